@@ -1,0 +1,65 @@
+cmake_minimum_required(VERSION 3.25)
+project(frustum3d VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+    set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+
+option(FRUSTUM3D_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(FRUSTUM3D_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(FRUSTUM3D_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nanoflann REQUIRED)
+find_package(simdjson REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+include(Frustum3dWarnings)
+
+# Pure computation core: Eigen + nanoflann, no file I/O, no printing.
+file(GLOB FRUSTUM3D_CORE_SOURCES CONFIGURE_DEPENDS src/core/*.cpp)
+add_library(frustum3d_core ${FRUSTUM3D_CORE_SOURCES})
+target_include_directories(frustum3d_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(frustum3d_core PUBLIC Eigen3::Eigen nanoflann::nanoflann)
+frustum3d_target_options(frustum3d_core)
+
+# Datasets and file formats (KITTI, nuScenes schema, point clouds, JSON writers).
+file(GLOB FRUSTUM3D_DATASETS_SOURCES CONFIGURE_DEPENDS src/datasets/*.cpp src/io/*.cpp)
+add_library(frustum3d_datasets ${FRUSTUM3D_DATASETS_SOURCES})
+target_link_libraries(frustum3d_datasets PUBLIC frustum3d_core PRIVATE simdjson::simdjson
+                      nlohmann_json::nlohmann_json)
+frustum3d_target_options(frustum3d_datasets)
+
+# Proposals: 2D boxes per camera and their LiDAR frustums.
+file(GLOB FRUSTUM3D_PROPOSALS_SOURCES CONFIGURE_DEPENDS src/proposals/*.cpp)
+add_library(frustum3d_proposals ${FRUSTUM3D_PROPOSALS_SOURCES})
+target_link_libraries(frustum3d_proposals PUBLIC frustum3d_core frustum3d_datasets)
+frustum3d_target_options(frustum3d_proposals)
+
+# Evaluation: dataset statistics and metrics.
+file(GLOB FRUSTUM3D_EVAL_SOURCES CONFIGURE_DEPENDS src/eval/*.cpp)
+add_library(frustum3d_eval ${FRUSTUM3D_EVAL_SOURCES})
+target_link_libraries(frustum3d_eval PUBLIC frustum3d_core frustum3d_proposals)
+frustum3d_target_options(frustum3d_eval)
+
+# Command-line tool.
+file(GLOB FRUSTUM3D_APP_SOURCES CONFIGURE_DEPENDS apps/*.cpp)
+add_executable(frustum3d ${FRUSTUM3D_APP_SOURCES})
+target_link_libraries(frustum3d PRIVATE frustum3d_eval frustum3d_proposals frustum3d_datasets
+                      CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
+frustum3d_target_options(frustum3d)
+
+if(FRUSTUM3D_BUILD_TESTS)
+    enable_testing()
+    add_subdirectory(tests)
+endif()
+if(FRUSTUM3D_BUILD_BENCH)
+    add_subdirectory(bench)
+endif()

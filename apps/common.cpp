@@ -1,0 +1,96 @@
+#include "common.hpp"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <limits>
+
+namespace frustum3d::cli {
+
+void DatasetArgs::Register(CLI::App* command) {
+    command->add_option("--dataset", dataset, "Dataset format")
+        ->required()
+        ->check(CLI::IsMember({"kitti", "nuscenes"}));
+    command->add_option("--dataroot", dataroot, "Dataset root folder")
+        ->required()
+        ->check(CLI::ExistingDirectory);
+    command
+        ->add_option("--version", version,
+                     "nuScenes version folder (v1.0-mini, v1.0-trainval, ...)")
+        ->capture_default_str();
+    auto* split_option = command->add_option(
+        "--split", split,
+        "nuScenes: mini_train, mini_val, train, val, test or a splits.json key; KITTI: training "
+        "(default) or testing");
+    command->add_option("--scenes", scenes, "Explicit nuScenes scene names (comma separated)")
+        ->delimiter(',')
+        ->excludes(split_option);
+    command
+        ->add_option("--classes", classes,
+                     "Detection classes to keep, e.g. car,truck (default all)")
+        ->delimiter(',');
+    command
+        ->add_option("--min-visibility", min_visibility,
+                     "Keep nuScenes visibility level >= this (1-4)")
+        ->check(CLI::Range(0, 4));
+    command
+        ->add_option("--min-lidar-points", min_lidar_points,
+                     "Keep annotations with num_lidar_pts >= this")
+        ->check(CLI::NonNegativeNumber);
+    command
+        ->add_option("--max-distance", max_distance,
+                     "Keep annotations within this BEV range of the LiDAR [m] (0 = all)")
+        ->check(CLI::NonNegativeNumber);
+}
+
+DatasetOptions DatasetArgs::ToOptions() const {
+    DatasetOptions options;
+    options.version = version;
+    options.split = split;
+    options.scenes = scenes;
+    options.filter.classes = classes;
+    options.filter.min_visibility = min_visibility;
+    options.filter.min_lidar_points = min_lidar_points;
+    options.filter.max_distance =
+        max_distance > 0.0 ? max_distance : std::numeric_limits<double>::infinity();
+    return options;
+}
+
+std::unique_ptr<Dataset> DatasetArgs::Open() const {
+    return OpenDataset(dataset, dataroot, ToOptions());
+}
+
+void ProposalArgs::Register(CLI::App* command) {
+    command
+        ->add_option("--min-depth", config.frustum.min_depth,
+                     "Frustum points must be this far in front of the camera [m]")
+        ->capture_default_str();
+    command
+        ->add_option("--near-plane", config.frustum.near_plane,
+                     "Ground-truth boxes are clipped to this camera depth before projection [m]")
+        ->capture_default_str();
+    command->add_flag("--all-cameras", config.all_cameras,
+                      "One proposal per camera that sees an object (default: the camera with the "
+                      "largest visible 2D box)");
+}
+
+ProgressBar::ProgressBar(std::string label)
+    : label_(std::move(label)), enabled_(::isatty(STDERR_FILENO) == 1) {}
+
+ProgressBar::~ProgressBar() {
+    if (enabled_ && last_permille_ >= 0) std::fputc('\n', stderr);
+}
+
+void ProgressBar::Update(size_t done, size_t total) {
+    if (!enabled_ || total == 0) return;
+    const int permille = int(1000 * done / total);
+    if (permille == last_permille_) return;
+    last_permille_ = permille;
+    constexpr int kWidth = 40;
+    const int filled = permille * kWidth / 1000;
+    std::fprintf(stderr, "\r%s [%.*s%*s] %zu/%zu", label_.c_str(), filled,
+                 "########################################", kWidth - filled, "", done, total);
+    std::fflush(stderr);
+}
+
+}  // namespace frustum3d::cli

@@ -1,0 +1,53 @@
+#pragma once
+// Options and helpers shared by the frustum3d commands.
+
+#include <CLI/CLI.hpp>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "frustum3d/datasets/dataset.hpp"
+#include "frustum3d/proposals/proposal.hpp"
+
+namespace frustum3d::cli {
+
+/// --dataset, --dataroot, --version, --split, --scenes and the annotation filters.
+struct DatasetArgs {
+    std::string dataset;
+    std::string dataroot;
+    std::string version = "v1.0-mini";
+    std::string split;
+    std::vector<std::string> scenes;
+    std::vector<std::string> classes;
+    int min_visibility = 0;
+    int min_lidar_points = 0;
+    double max_distance = 0.0;  // 0 = no limit
+
+    void Register(CLI::App* command);
+    DatasetOptions ToOptions() const;
+    std::unique_ptr<Dataset> Open() const;
+};
+
+/// --min-depth, --near-plane, --all-cameras.
+struct ProposalArgs {
+    GtProposalConfig config;
+    void Register(CLI::App* command);
+};
+
+/// A one-line progress bar on stderr, drawn only when stderr is a terminal.
+class ProgressBar {
+  public:
+    explicit ProgressBar(std::string label);
+    ~ProgressBar();
+    void Update(size_t done, size_t total);
+
+  private:
+    std::string label_;
+    bool enabled_;
+    int last_permille_ = -1;
+};
+
+void RegisterInfo(CLI::App* app);
+void RegisterFixture(CLI::App* app);
+
+}  // namespace frustum3d::cli

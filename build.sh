@@ -1,0 +1,74 @@
+#!/usr/bin/env bash
+# frustum3d build script: installs missing Debian packages, builds (Release), then runs a job.
+#
+#   ./build.sh demo       build, then run the main job on the embedded default dataset
+#   ./build.sh test       build, then run the whole test suite
+#   ./build.sh build      build only
+#   ./build.sh sanitize   build with ASan + UBSan in build-sanitize/ and run the tests there
+#   ./build.sh bench      build, then run the benchmarks
+set -euo pipefail
+
+cd "$(dirname "${BASH_SOURCE[0]}")"
+job="${1:-demo}"
+jobs="$(nproc 2>/dev/null || echo 2)"
+
+packages=(cmake g++ make pkg-config libeigen3-dev libnanoflann-dev libsimdjson-dev libcli11-dev
+          nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev)
+
+install_missing_packages() {
+    local missing=()
+    for package in "${packages[@]}"; do
+        dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" ||
+            missing+=("$package")
+    done
+    [ ${#missing[@]} -eq 0 ] && return 0
+    echo "build.sh: installing ${missing[*]}" >&2
+    local sudo=""
+    [ "$(id -u)" -ne 0 ] && sudo="sudo"
+    $sudo apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends \
+        "${missing[@]}" >/dev/null
+}
+
+configure_and_build() {
+    local dir="$1"
+    shift
+    cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
+    cmake --build "$dir" -j "$jobs"
+}
+
+install_missing_packages
+case "$job" in
+    build)
+        configure_and_build build
+        ;;
+    test)
+        configure_and_build build
+        ctest --test-dir build --output-on-failure -j "$jobs"
+        ;;
+    sanitize)
+        configure_and_build build-sanitize -DFRUSTUM3D_SANITIZE=ON -DFRUSTUM3D_BUILD_BENCH=OFF
+        ctest --test-dir build-sanitize --output-on-failure -j "$jobs"
+        ;;
+    bench)
+        configure_and_build build
+        for program in build/bench/bench_*; do
+            [ -x "$program" ] && "$program"
+        done
+        ;;
+    demo)
+        configure_and_build build
+        out="out/demo"
+        rm -rf "$out"
+        mkdir -p "$out"
+        build/frustum3d fixture --out "$out/data"
+        build/frustum3d info --dataset nuscenes --dataroot "$out/data" --version v1.0-tiny \
+            --json "$out/info.json"
+        echo
+        echo "demo outputs are in $(pwd)/$out"
+        ;;
+    *)
+        echo "usage: $0 [demo|test|build|sanitize|bench]" >&2
+        exit 2
+        ;;
+esac

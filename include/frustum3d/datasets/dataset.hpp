@@ -1,0 +1,38 @@
+#pragma once
+// The interface every dataset implements, and the factory the CLI uses.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "frustum3d/datasets/frame.hpp"
+
+namespace frustum3d {
+
+struct DatasetOptions {
+    std::string version = "v1.0-mini";  ///< nuScenes version folder; ignored for KITTI
+    std::string split;                  ///< official or splits.json split; KITTI: training|testing
+    std::vector<std::string> scenes;    ///< explicit scene names (nuScenes); overrides split
+    AnnotationFilter filter;            ///< which annotations frames carry
+};
+
+class Dataset {
+  public:
+    virtual ~Dataset() = default;
+    /// "kitti" or "nuscenes".
+    virtual std::string Name() const = 0;
+    /// The selected scenes, in order.
+    virtual std::vector<std::string> SceneNames() const = 0;
+    /// Number of selected frames (keyframe samples for nuScenes).
+    virtual size_t NumFrames() const = 0;
+    /// Frame `index` with cameras and filtered annotations; reads the point cloud when
+    /// `with_points`. Thread-safe. Throws DatasetError for a missing or damaged file.
+    virtual Frame LoadFrame(size_t index, bool with_points = true) const = 0;
+};
+
+/// Opens "kitti" or "nuscenes" at `dataroot`. Throws DatasetError for a bad dataroot or
+/// std::invalid_argument for an unknown dataset name.
+std::unique_ptr<Dataset> OpenDataset(const std::string& name, const std::string& dataroot,
+                                     const DatasetOptions& options);
+
+}  // namespace frustum3d

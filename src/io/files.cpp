@@ -1,0 +1,55 @@
+#include "frustum3d/io/files.hpp"
+
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <system_error>
+
+#include "frustum3d/datasets/errors.hpp"
+
+namespace frustum3d {
+
+void WriteFileAtomic(const std::string& path, const std::string& content) {
+    namespace fs = std::filesystem;
+    const fs::path target(path);
+    std::error_code ec;
+    if (target.has_parent_path()) {
+        fs::create_directories(target.parent_path(), ec);
+        if (ec) throw DatasetError(path, "cannot create folder: " + ec.message());
+    }
+    // A per-process name keeps two writers of the same file from clobbering each other's temp.
+    const fs::path temp = target.string() + ".tmp." + std::to_string(::getpid());
+    {
+        std::ofstream out(temp, std::ios::binary | std::ios::trunc);
+        if (!out) throw DatasetError(path, std::string("cannot write: ") + std::strerror(errno));
+        out.write(content.data(), std::streamsize(content.size()));
+        out.flush();
+        if (!out) {
+            fs::remove(temp, ec);
+            throw DatasetError(path, "write failed (disk full?)");
+        }
+    }
+    fs::rename(temp, target, ec);
+    if (ec) {
+        fs::remove(temp, ec);
+        throw DatasetError(path, "cannot move the finished file into place: " + ec.message());
+    }
+}
+
+std::string ReadFile(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) {
+        throw DatasetError(path,
+                           std::filesystem::exists(path) ? "cannot be read" : "file not found");
+    }
+    std::ostringstream buffer;
+    buffer << in.rdbuf();
+    if (in.bad()) throw DatasetError(path, "read error");
+    return buffer.str();
+}
+
+}  // namespace frustum3d

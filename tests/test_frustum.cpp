@@ -1,0 +1,167 @@
+// Frustum stage: ground-truth 2D boxes (near-plane clipping, image intersection) and frustum crops,
+// checked against brute force.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "frustum3d/core/frustum.hpp"
+#include "frustum3d/core/transform.hpp"
+
+namespace frustum3d {
+namespace {
+
+// A 1600x900 camera at the LiDAR origin looking along LiDAR +x (camera z), x right = LiDAR -y,
+// y down = LiDAR -z.
+PinholeCamera ForwardCamera() {
+    PinholeCamera camera;
+    camera.K << 1000, 0, 800, 0, 1000, 450, 0, 0, 1;
+    camera.width = 1600;
+    camera.height = 900;
+    Eigen::Matrix3d R_cam_lidar;
+    R_cam_lidar << 0, -1, 0, 0, 0, -1, 1, 0, 0;
+    camera.T_cam_lidar = Transform::Identity();
+    camera.T_cam_lidar.linear() = R_cam_lidar;
+    return camera;
+}
+
+Box3D MakeBox(double x, double y, double z, double w, double l, double h, double yaw) {
+    Box3D box;
+    box.center = {x, y, z};
+    box.w = w;
+    box.l = l;
+    box.h = h;
+    box.yaw = yaw;
+    return box;
+}
+
+// Dense samples of a box (faces and interior).
+std::vector<Eigen::Vector3d> SampleBox(const Box3D& box, int n, std::mt19937_64* rng) {
+    std::uniform_real_distribution<double> unit(-0.5, 0.5);
+    std::vector<Eigen::Vector3d> out;
+    const double c = std::cos(box.yaw), s = std::sin(box.yaw);
+    for (int i = 0; i < n; ++i) {
+        const double lx = unit(*rng) * box.l, ly = unit(*rng) * box.w, lz = unit(*rng) * box.h;
+        out.push_back(box.center + Eigen::Vector3d(c * lx - s * ly, s * lx + c * ly, lz));
+    }
+    for (const auto& corner : BoxCorners(box)) out.push_back(corner);
+    return out;
+}
+
+TEST(Frustum, BoxInFrontProjectsToItsCornersRectangle) {
+    const PinholeCamera camera = ForwardCamera();
+    // A 2 x 4 x 2 box 10 m ahead, axis aligned: the near face is at x = 8 (l along x).
+    const Box3D box = MakeBox(10, 0, 0, 2, 4, 2, 0.0);
+    const auto rect = ProjectBoxToImage(box, camera);
+    ASSERT_TRUE(rect.has_value());
+    // Extremes come from the near face: u = 800 +- 1000 * 1 / 8, v = 450 +- 1000 * 1 / 8.
+    EXPECT_NEAR(rect->x1, 675.0, 1e-9);
+    EXPECT_NEAR(rect->x2, 925.0, 1e-9);
+    EXPECT_NEAR(rect->y1, 325.0, 1e-9);
+    EXPECT_NEAR(rect->y2, 575.0, 1e-9);
+}
+
+TEST(Frustum, BoxBehindOrOutsideIsDropped) {
+    const PinholeCamera camera = ForwardCamera();
+    EXPECT_FALSE(ProjectBoxToImage(MakeBox(-10, 0, 0, 2, 4, 2, 0.3), camera).has_value());
+    // Ahead but far to the side: the projection misses the image.
+    EXPECT_FALSE(ProjectBoxToImage(MakeBox(5, 40, 0, 2, 4, 2, 0.0), camera).has_value());
+    // Degenerate camera is rejected by validation.
+    PinholeCamera broken = camera;
+    broken.K.setZero();
+    EXPECT_THROW(ValidateCamera(broken, "test"), std::invalid_argument);
+    broken = camera;
+    broken.width = 0;
+    EXPECT_THROW(ValidateCamera(broken, "test"), std::invalid_argument);
+    EXPECT_NO_THROW(ValidateCamera(camera, "test"));
+}
+
+TEST(Frustum, ClippedBoxMatchesBruteForceOverItsVisiblePart) {
+    const PinholeCamera camera = ForwardCamera();
+    FrustumConfig config;
+    config.near_plane = 0.1;
+    std::mt19937_64 rng(11);
+    // Boxes that straddle the near plane (a car beside and slightly ahead of the camera).
+    for (const Box3D& box :
+         {MakeBox(1.0, 1.5, 0, 2, 4.5, 1.6, 0.2), MakeBox(0.5, -2.0, -0.5, 2, 5, 2, -0.4),
+          MakeBox(3.0, 0, 0, 2, 8, 2, 1.2)}) {
+        const auto rect = ProjectBoxUnclipped(box, camera, config);
+        ASSERT_TRUE(rect.has_value());
+        double x1 = 1e18, y1 = 1e18, x2 = -1e18, y2 = -1e18;
+        for (const auto& p : SampleBox(box, 200000, &rng)) {
+            const Eigen::Vector3d pc = camera.T_cam_lidar * p;
+            if (pc.z() < config.near_plane) continue;
+            const Eigen::Vector2d uv = ProjectCameraPoint(camera.K, pc);
+            // Every visible point lies inside the rectangle ...
+            EXPECT_GE(uv.x(), rect->x1 - 1e-6);
+            EXPECT_LE(uv.x(), rect->x2 + 1e-6);
+            EXPECT_GE(uv.y(), rect->y1 - 1e-6);
+            EXPECT_LE(uv.y(), rect->y2 + 1e-6);
+            x1 = std::min(x1, uv.x()), y1 = std::min(y1, uv.y());
+            x2 = std::max(x2, uv.x()), y2 = std::max(y2, uv.y());
+        }
+        // ... and, within the image, the rectangle is tight: random samples come close to every
+        // side (outside the image the projection of points near the plane grows like 1 / depth,
+        // so samples cannot be expected to reach the unclipped extremes).
+        const auto visible = ProjectBoxToImage(box, camera, config);
+        ASSERT_TRUE(visible.has_value());
+        const Box2D sampled = Intersect({x1, y1, x2, y2}, camera.ImageBox());
+        const double tolerance = 0.02 * std::max(visible->Width(), visible->Height());
+        EXPECT_NEAR(sampled.x1, visible->x1, tolerance);
+        EXPECT_NEAR(sampled.x2, visible->x2, tolerance);
+        EXPECT_NEAR(sampled.y1, visible->y1, tolerance);
+        EXPECT_NEAR(sampled.y2, visible->y2, tolerance);
+        EXPECT_GE(visible->x1, 0.0);
+        EXPECT_LE(visible->x2, 1600.0);
+    }
+}
+
+TEST(Frustum, CropMatchesBruteForce) {
+    const PinholeCamera camera = ForwardCamera();
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<float> coord(-30.0f, 30.0f);
+    Points points(3, 20000);
+    for (Eigen::Index i = 0; i < points.cols(); ++i) {
+        points.col(i) << coord(rng), coord(rng), coord(rng) / 10.0f;
+    }
+    ProjectedPoints projected;
+    ProjectPoints(points, camera, &projected);
+    const Box2D box{600, 300, 1000, 600};
+    FrustumConfig config;
+    config.min_depth = 1.0;
+    std::vector<int> indices;
+    CropFrustum(projected, box, config, &indices);
+    std::vector<int> expected;
+    for (Eigen::Index i = 0; i < points.cols(); ++i) {
+        const Eigen::Vector3d pc = camera.T_cam_lidar * points.col(i).cast<double>();
+        if (pc.z() < 1.0) continue;
+        const Eigen::Vector2d uv = ProjectCameraPoint(camera.K, pc);
+        if (box.Contains(uv.x(), uv.y())) expected.push_back(int(i));
+    }
+    ASSERT_FALSE(expected.empty());
+    // Single-precision projection may flip points within a hair of the border.
+    int differences = 0;
+    for (int i : expected) differences += !std::binary_search(indices.begin(), indices.end(), i);
+    EXPECT_LE(differences, 2);
+    EXPECT_NEAR(double(indices.size()), double(expected.size()), 2.0);
+}
+
+TEST(Frustum, EmptyCloudAndEmptyBoxGiveNoPoints) {
+    const PinholeCamera camera = ForwardCamera();
+    ProjectedPoints projected;
+    ProjectPoints(Points(3, 0), camera, &projected);
+    std::vector<int> indices = {1, 2, 3};
+    CropFrustum(projected, {0, 0, 1600, 900}, {}, &indices);
+    EXPECT_TRUE(indices.empty());
+    Points one(3, 1);
+    one << 10, 0, 0;
+    ProjectPoints(one, camera, &projected);
+    CropFrustum(projected, {900, 500, 800, 400}, {}, &indices);  // inverted = empty box
+    EXPECT_TRUE(indices.empty());
+    CropFrustum(projected, {799, 449, 801, 451}, {}, &indices);
+    EXPECT_EQ(indices, std::vector<int>{0});
+}
+
+}  // namespace
+}  // namespace frustum3d

@@ -1,0 +1,27 @@
+#pragma once
+// Helpers shared by the tests: where ../shared is, and a skip when it is absent.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+namespace frustum3d::testing {
+
+/// ../shared beside the source tree (FRUSTUM3D_SHARED_DIR overrides it from the environment).
+std::filesystem::path SharedDir();
+
+/// A fresh empty directory under the build tree for one test's files.
+std::filesystem::path ScratchDir(const std::string& name);
+
+}  // namespace frustum3d::testing
+
+/// Skips the current test with a clear message when a ../shared dataset is missing.
+#define FRUSTUM3D_REQUIRE_SHARED(relative)                                                \
+    do {                                                                                  \
+        const auto shared_path__ = ::frustum3d::testing::SharedDir() / (relative);        \
+        if (!std::filesystem::exists(shared_path__)) {                                    \
+            GTEST_SKIP() << "real-data test skipped: " << shared_path__.string()          \
+                         << " is absent (it exists in CI; see ../shared/data/README.md)"; \
+        }                                                                                 \
+    } while (0)
