@@ -16,6 +16,7 @@ option(FRUSTUM3D_BUILD_BENCH "Build the Google Benchmark programs" ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nanoflann REQUIRED)
+find_package(LIBSVM REQUIRED)
 find_package(simdjson REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -23,11 +24,11 @@ find_package(Threads REQUIRED)
 
 include(Frustum3dWarnings)
 
-# Pure computation core: Eigen + nanoflann, no file I/O, no printing.
+# Pure computation core: Eigen + nanoflann + libsvm, no file I/O, no printing.
 file(GLOB FRUSTUM3D_CORE_SOURCES CONFIGURE_DEPENDS src/core/*.cpp)
 add_library(frustum3d_core ${FRUSTUM3D_CORE_SOURCES})
 target_include_directories(frustum3d_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(frustum3d_core PUBLIC Eigen3::Eigen nanoflann::nanoflann)
+target_link_libraries(frustum3d_core PUBLIC Eigen3::Eigen nanoflann::nanoflann PRIVATE LIBSVM::LIBSVM)
 frustum3d_target_options(frustum3d_core)
 
 # Datasets and file formats (KITTI, nuScenes schema, point clouds, JSON writers).

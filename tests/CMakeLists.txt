@@ -23,3 +23,8 @@ if(TARGET test_cli)
     add_dependencies(test_cli frustum3d)
     target_link_libraries(test_cli PRIVATE nlohmann_json::nlohmann_json)
 endif()
+
+# The SVR test compares against libsvm's own prediction.
+if(TARGET test_svr)
+    target_link_libraries(test_svr PRIVATE LIBSVM::LIBSVM)
+endif()

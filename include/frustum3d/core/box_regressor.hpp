@@ -1,0 +1,72 @@
+#pragma once
+// Step 4 of the method: one support vector regressor per box target.
+//
+// The paper regresses x, y, z, w, l, h and a raw yaw in the LiDAR frame. Two documented options fix
+// its weak spots: the centre can be regressed as an offset from the cluster centroid (the features
+// describe the cluster, so an absolute position is a function the RBF kernel extrapolates badly),
+// and the heading as (sin, cos) so that the +-pi jump of a raw angle disappears.
+
+#include <string>
+#include <vector>
+
+#include "frustum3d/core/box3d.hpp"
+#include "frustum3d/core/svr.hpp"
+
+namespace frustum3d {
+
+struct BoxRegressorConfig {
+    enum class Centre { kAbsolute, kClusterOffset };
+    enum class Yaw { kRaw, kSinCos };
+    SvrConfig svr;                           ///< C, epsilon, gamma for every target
+    Centre centre = Centre::kClusterOffset;  ///< kAbsolute = paper
+    Yaw yaw = Yaw::kSinCos;                  ///< kRaw = paper
+    bool grid_search = false;                ///< choose C, epsilon, gamma per target by k-fold CV
+    SvrGridSearchConfig grid;                ///< the grid and folds when grid_search is on
+    int threads = 0;                         ///< targets trained in parallel (0 = all cores)
+
+    /// The paper's settings: absolute centre, raw yaw, C = 10, epsilon = 0.01, gamma 'scale'.
+    static BoxRegressorConfig Paper();
+};
+
+/// The regression targets of a configuration, in model order: x, y, z (or dx, dy, dz), w, l, h,
+/// then yaw or yaw_sin, yaw_cos.
+std::vector<std::string> RegressionTargetNames(const BoxRegressorConfig& config);
+
+/// Target values of a box for a configuration; `centroid` is the cluster's mean point.
+Eigen::VectorXd EncodeBoxTargets(const Box3D& box, const Eigen::Vector3d& centroid,
+                                 const BoxRegressorConfig& config);
+
+/// The box from target values (sizes clamped to >= 1 cm, yaw wrapped to (-pi, pi]).
+Box3D DecodeBoxTargets(const Eigen::Ref<const Eigen::VectorXd>& targets,
+                       const Eigen::Vector3d& centroid, const BoxRegressorConfig& config);
+
+class BoxRegressor {
+  public:
+    BoxRegressor() = default;
+    /// Rebuilds a trained regressor (model files).
+    BoxRegressor(BoxRegressorConfig config, std::vector<Svr> models);
+
+    /// Trains one SVR per target on feature rows and their ground-truth boxes. Throws
+    /// std::invalid_argument for mismatched sizes or no samples.
+    void Fit(const Eigen::MatrixXd& features, const std::vector<Box3D>& boxes,
+             const std::vector<Eigen::Vector3d>& centroids, const BoxRegressorConfig& config);
+
+    /// The box for one feature vector (no allocation: `targets` is the caller's scratch of size
+    /// NumTargets()).
+    Box3D Predict(const Eigen::Ref<const Eigen::VectorXd>& features,
+                  const Eigen::Vector3d& centroid, Eigen::VectorXd* targets) const;
+
+    int NumTargets() const { return int(models_.size()); }
+    bool Trained() const { return !models_.empty(); }
+    const BoxRegressorConfig& Config() const { return config_; }
+    const std::vector<Svr>& Models() const { return models_; }
+    /// The SVR settings chosen per target (equal to the config's unless grid search ran).
+    const std::vector<SvrConfig>& ChosenSettings() const { return chosen_; }
+
+  private:
+    BoxRegressorConfig config_;
+    std::vector<Svr> models_;
+    std::vector<SvrConfig> chosen_;
+};
+
+}  // namespace frustum3d

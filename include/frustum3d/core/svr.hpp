@@ -1,0 +1,71 @@
+#pragma once
+// Epsilon support vector regression with an RBF kernel, trained by libsvm and kept as dense support
+// vectors so that prediction needs no allocation and no libsvm structures.
+
+#include <vector>
+
+#include "frustum3d/core/types.hpp"
+
+namespace frustum3d {
+
+struct SvrConfig {
+    double C = 10.0;          ///< penalty on errors beyond the tube (paper: 10)
+    double epsilon = 0.01;    ///< half-width of the insensitive tube [target units] (paper: 0.01)
+    double gamma = 0.0;       ///< RBF gamma [1 / feature^2]; 0 = 'scale': 1 / (n_features Var(X))
+    double tolerance = 1e-3;  ///< libsvm stopping tolerance
+    double cache_mb = 100.0;  ///< libsvm kernel cache [MiB]
+};
+
+/// scikit-learn's gamma = 'scale': 1 / (n_features * variance of all entries of X); 1 when X is
+/// constant or empty.
+double ScaleGamma(const Eigen::MatrixXd& X);
+
+/// A trained RBF epsilon-SVR: f(x) = sum_i coef_i exp(-gamma |sv_i - x|^2) - rho.
+class Svr {
+  public:
+    Svr() = default;
+    /// Trains on rows of X (samples x features) and targets y. Throws std::invalid_argument for
+    /// mismatched sizes, no samples or non-finite input.
+    static Svr Fit(const Eigen::MatrixXd& X, const Eigen::VectorXd& y, const SvrConfig& config);
+    /// Rebuilds a trained model from its parameters (for model files).
+    static Svr FromParameters(Eigen::MatrixXd support_vectors, Eigen::VectorXd coefficients,
+                              double rho, double gamma);
+
+    /// Prediction for one feature vector (no allocation).
+    double Predict(const Eigen::Ref<const Eigen::VectorXd>& x) const;
+
+    const Eigen::MatrixXd& SupportVectors() const { return support_vectors_; }  ///< features x n_sv
+    const Eigen::VectorXd& Coefficients() const { return coefficients_; }
+    double Rho() const { return rho_; }
+    double Gamma() const { return gamma_; }
+    int NumFeatures() const { return int(support_vectors_.rows()); }
+
+  private:
+    Eigen::MatrixXd support_vectors_;  // one support vector per column (contiguous)
+    Eigen::VectorXd coefficients_;
+    double rho_ = 0.0;
+    double gamma_ = 1.0;
+};
+
+/// Grid search with k-fold cross-validation (contiguous folds after a seeded shuffle).
+struct SvrGridSearchConfig {
+    std::vector<double> C = {1.0, 10.0, 100.0};          ///< candidate penalties
+    std::vector<double> epsilon = {0.01, 0.1};           ///< candidate tube half-widths
+    std::vector<double> gamma_factor = {0.5, 1.0, 2.0};  ///< multiples of the 'scale' gamma
+    int folds = 5;                                       ///< k of k-fold CV
+    uint64_t seed = 0;                                   ///< fold assignment shuffle
+};
+
+struct SvrGridSearchResult {
+    SvrConfig best;              ///< the combination with the lowest mean CV squared error
+    double best_mse = 0.0;       ///< its cross-validated mean squared error
+    std::vector<double> cv_mse;  ///< per combination, in C-major, then epsilon, then gamma order
+};
+
+/// Chooses C, epsilon and gamma by k-fold CV; `base` gives the other settings. `threads` workers
+/// evaluate combinations in parallel (0 = all cores).
+SvrGridSearchResult GridSearchSvr(const Eigen::MatrixXd& X, const Eigen::VectorXd& y,
+                                  const SvrConfig& base, const SvrGridSearchConfig& grid,
+                                  int threads = 0);
+
+}  // namespace frustum3d
