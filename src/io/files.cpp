@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -21,8 +22,10 @@ void WriteFileAtomic(const std::string& path, const std::string& content) {
         fs::create_directories(target.parent_path(), ec);
         if (ec) throw DatasetError(path, "cannot create folder: " + ec.message());
     }
-    // A per-process name keeps two writers of the same file from clobbering each other's temp.
-    const fs::path temp = target.string() + ".tmp." + std::to_string(::getpid());
+    // A per-process, per-call name keeps concurrent writers from clobbering each other's temp.
+    static std::atomic<unsigned> counter{0};
+    const fs::path temp =
+        target.string() + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
     {
         std::ofstream out(temp, std::ios::binary | std::ios::trunc);
         if (!out) throw DatasetError(path, std::string("cannot write: ") + std::strerror(errno));
