@@ -50,10 +50,18 @@ add_library(frustum3d_eval ${FRUSTUM3D_EVAL_SOURCES})
 target_link_libraries(frustum3d_eval PUBLIC frustum3d_core frustum3d_proposals)
 frustum3d_target_options(frustum3d_eval)
 
+# Dataset-level workflows: observe, train, evaluate, split.
+file(GLOB FRUSTUM3D_WORKFLOWS_SOURCES CONFIGURE_DEPENDS src/workflows/*.cpp)
+add_library(frustum3d_workflows ${FRUSTUM3D_WORKFLOWS_SOURCES})
+target_link_libraries(frustum3d_workflows PRIVATE nlohmann_json::nlohmann_json PUBLIC frustum3d_eval frustum3d_proposals
+                      frustum3d_datasets)
+frustum3d_target_options(frustum3d_workflows)
+
 # Command-line tool.
 file(GLOB FRUSTUM3D_APP_SOURCES CONFIGURE_DEPENDS apps/*.cpp)
 add_executable(frustum3d ${FRUSTUM3D_APP_SOURCES})
-target_link_libraries(frustum3d PRIVATE frustum3d_eval frustum3d_proposals frustum3d_datasets
+target_link_libraries(frustum3d PRIVATE frustum3d_workflows frustum3d_eval frustum3d_proposals
+                      frustum3d_datasets
                       CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
 frustum3d_target_options(frustum3d)
 

@@ -11,7 +11,7 @@ std::vector<Proposal> GenerateGtProposals(const Frame& frame, const GtProposalCo
     for (size_t c = 0; c < frame.cameras.size(); ++c) {
         const PinholeCamera& camera = frame.cameras[c].camera;
         ValidateCamera(camera, (frame.token + " " + frame.cameras[c].name).c_str());
-        ProjectPoints(frame.points, camera, &projected[c]);
+        if (config.crop_frustums) ProjectPoints(frame.points, camera, &projected[c]);
     }
     for (size_t a = 0; a < frame.annotations.size(); ++a) {
         const Annotation& annotation = frame.annotations[a];
@@ -45,7 +45,7 @@ std::vector<Proposal> GenerateGtProposals(const Frame& frame, const GtProposalCo
                 best_area = box2d->Area();
             }
         }
-        for (size_t p = first_new; p < proposals.size(); ++p) {
+        for (size_t p = first_new; config.crop_frustums && p < proposals.size(); ++p) {
             CropFrustum(projected[proposals[p].camera_index], proposals[p].box2d, config.frustum,
                         &proposals[p].frustum_indices);
         }

@@ -27,8 +27,9 @@ struct Proposal {
 };
 
 struct GtProposalConfig {
-    FrustumConfig frustum;     ///< near plane and minimum point depth
-    bool all_cameras = false;  ///< one proposal per camera that sees the object, not only the best
+    FrustumConfig frustum;      ///< near plane and minimum point depth
+    bool all_cameras = false;   ///< one proposal per camera that sees the object, not only the best
+    bool crop_frustums = true;  ///< false: leave frustum_indices empty (a Detector crops itself)
 };
 
 /// Ground-truth proposals of a frame: for every annotation, its projected 2D box in the camera

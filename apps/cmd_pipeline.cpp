@@ -1,0 +1,305 @@
+// frustum3d train | eval | experiment: the paper's pipeline on a dataset.
+
+#include <chrono>
+#include <cstdio>
+#include <map>
+#include <set>
+
+#include "common.hpp"
+#include "frustum3d/datasets/nuscenes.hpp"
+#include "frustum3d/io/files.hpp"
+#include "frustum3d/io/model_file.hpp"
+#include "frustum3d/workflows/report.hpp"
+
+namespace frustum3d::cli {
+namespace {
+
+std::string Join(const std::vector<std::string>& items) {
+    std::string out;
+    for (const auto& item : items) out += (out.empty() ? "" : ",") + item;
+    return out;
+}
+
+/// Options that shape the detector (steps 2-4).
+struct DetectorArgs {
+    bool paper = false;
+    std::string cluster_rule = "nearest-to-axis";
+    std::string feature_set = "paper";
+    std::string ground = "ransac";
+    std::string centre = "cluster-offset";
+    std::string yaw = "sin-cos";
+    int esf_samples = 2000;
+    double eps = 1.75;
+    int min_samples = 20;
+    double C = 10.0, epsilon = 0.01, gamma = 0.0;
+    bool grid_search = false;
+
+    void Register(CLI::App* command) {
+        command->add_flag("--paper", paper,
+                          "The paper's method exactly: largest cluster, absolute centre, raw yaw, "
+                          "ESF with 20000 samples (overrides the options below)");
+        command->add_option("--cluster-rule", cluster_rule, "Which DBSCAN cluster is the object")
+            ->check(CLI::IsMember({"largest", "nearest-to-axis"}))
+            ->capture_default_str();
+        command->add_option("--features", feature_set, "Feature set")
+            ->check(CLI::IsMember({"paper", "statistics", "esf"}))
+            ->capture_default_str();
+        command->add_option("--esf-samples", esf_samples, "ESF point triplets per object")
+            ->check(CLI::PositiveNumber)
+            ->capture_default_str();
+        command->add_option("--ground", ground, "Ground removal")
+            ->check(CLI::IsMember({"ransac", "none"}))
+            ->capture_default_str();
+        command->add_option("--eps", eps, "DBSCAN radius [m]")->capture_default_str();
+        command
+            ->add_option("--min-samples", min_samples,
+                         "DBSCAN core point neighbours (self included)")
+            ->capture_default_str();
+        command
+            ->add_option("--centre", centre,
+                         "Regress the centre absolutely (paper) or from the cluster centroid")
+            ->check(CLI::IsMember({"absolute", "cluster-offset"}))
+            ->capture_default_str();
+        command->add_option("--yaw", yaw, "Regress yaw as a raw angle (paper) or as sin and cos")
+            ->check(CLI::IsMember({"raw", "sin-cos"}))
+            ->capture_default_str();
+        command->add_option("--C", C, "SVR penalty")->capture_default_str();
+        command->add_option("--epsilon", epsilon, "SVR tube half-width")->capture_default_str();
+        command->add_option("--gamma", gamma, "RBF gamma (0 = 'scale')")->capture_default_str();
+        command->add_flag("--grid-search", grid_search,
+                          "Choose C, epsilon, gamma per target by 5-fold CV");
+    }
+
+    DetectorConfig ToConfig(int threads) const {
+        DetectorConfig config;
+        if (paper) {
+            config = DetectorConfig::Paper();
+            config.features.esf.samples = 20000;
+        } else {
+            config.cluster.rule = cluster_rule == "largest"
+                                      ? ClusterChoiceConfig::Rule::kLargest
+                                      : ClusterChoiceConfig::Rule::kNearestToAxis;
+            config.features.set = feature_set == "statistics" ? FeatureConfig::Set::kStatistics
+                                  : feature_set == "esf"      ? FeatureConfig::Set::kEsf
+                                                              : FeatureConfig::Set::kPaper;
+            config.features.esf.samples = esf_samples;
+            config.ground.method =
+                ground == "none" ? GroundConfig::Method::kNone : GroundConfig::Method::kRansac;
+            config.dbscan.eps = eps;
+            config.dbscan.min_samples = min_samples;
+            config.regression.centre = centre == "absolute"
+                                           ? BoxRegressorConfig::Centre::kAbsolute
+                                           : BoxRegressorConfig::Centre::kClusterOffset;
+            config.regression.yaw =
+                yaw == "raw" ? BoxRegressorConfig::Yaw::kRaw : BoxRegressorConfig::Yaw::kSinCos;
+            config.regression.svr.C = C;
+            config.regression.svr.epsilon = epsilon;
+            config.regression.svr.gamma = gamma;
+            config.regression.grid_search = grid_search;
+        }
+        config.regression.threads = threads;
+        return config;
+    }
+};
+
+/// Shared by the three commands.
+struct RunArgs {
+    DatasetArgs data;
+    ProposalArgs proposals;
+    bool paper_filters = false;
+    int threads = 0;
+
+    void Register(CLI::App* command) {
+        data.classes = {"car"};
+        data.Register(command);
+        proposals.Register(command);
+        command->add_flag("--paper-filters", paper_filters,
+                          "Add the paper's instance filters: visibility level 4 and >= 100 frustum "
+                          "points after ground removal");
+        command->add_option("--threads", threads, "Worker threads (0 = all cores)")
+            ->check(CLI::NonNegativeNumber);
+    }
+    InstanceFilter Filter() const {
+        InstanceFilter filter;
+        filter.paper = paper_filters;
+        return filter;
+    }
+    RunInfo Info(const std::string& protocol) const {
+        RunInfo info;
+        info.dataset = data.dataset;
+        info.dataroot = data.dataroot;
+        if (data.dataset == "nuscenes") info.version = data.version;
+        info.split = !data.scenes.empty() ? "scenes:" + Join(data.scenes) : data.split;
+        info.classes = Join(data.classes);
+        info.filters = Filter().Describe();
+        info.protocol = protocol;
+        return info;
+    }
+};
+
+CollectResult Collect(const RunArgs& args, const Dataset& dataset, const Detector& detector) {
+    ProgressBar bar("observing frames");
+    CollectResult result =
+        CollectObjects(dataset, detector, args.proposals.config, args.Filter(), args.threads,
+                       [&bar](size_t done, size_t total) { bar.Update(done, total); });
+    std::fprintf(stderr,
+                 "%d frames, %d proposals, %zu instances (%d without LiDAR points, %d removed by "
+                 "the paper's filters) in %.2f s\n",
+                 result.frames, result.proposals, result.objects.size(), result.dropped_no_points,
+                 result.dropped_paper_filter, result.seconds);
+    return result;
+}
+
+void RegisterTrain(CLI::App* app) {
+    auto* command =
+        app->add_subcommand("train", "Train a detector on a dataset's ground-truth objects");
+    auto args = std::make_shared<RunArgs>();
+    auto detector_args = std::make_shared<DetectorArgs>();
+    auto out = std::make_shared<std::string>();
+    args->Register(command);
+    detector_args->Register(command);
+    command->add_option("--out", *out, "Model file to write")->required();
+    command->callback([args, detector_args, out] {
+        const auto dataset = args->data.Open();
+        Detector detector(detector_args->ToConfig(args->threads));
+        const CollectResult collected = Collect(*args, *dataset, detector);
+        const auto train = AllObjects(collected.objects);
+        const TrainTimes times = TrainDetector(train, &detector);
+        TrainingRecord record;
+        record.dataset = args->data.dataset;
+        record.dataroot = args->data.dataroot;
+        record.version = args->data.dataset == "nuscenes" ? args->data.version : "";
+        record.split = args->Info("").split;
+        record.classes = Join(args->data.classes);
+        record.filters = args->Filter().Describe();
+        record.instances = int(train.size());
+        record.seconds = times.total_s;
+        SaveModel(*out, detector, record);
+        std::printf("trained on %zu objects in %.2f s (features %.2f s, SVR %.2f s); wrote %s\n",
+                    train.size(), times.total_s, times.features_fit_s, times.regression_fit_s,
+                    out->c_str());
+    });
+}
+
+void RegisterEval(CLI::App* app) {
+    auto* command =
+        app->add_subcommand("eval", "Evaluate a model on a dataset's ground-truth objects");
+    auto args = std::make_shared<RunArgs>();
+    auto model = std::make_shared<std::string>();
+    auto out = std::make_shared<std::string>();
+    args->Register(command);
+    command->add_option("--model", *model, "Model file from train")->required();
+    command->add_option("--out", *out, "Metrics JSON to write");
+    command->callback([args, model, out] {
+        TrainingRecord record;
+        const Detector detector = LoadModel(*model, &record);
+        const auto dataset = args->data.Open();
+        const CollectResult collected = Collect(*args, *dataset, detector);
+        const auto objects = AllObjects(collected.objects);
+        const EvalResult eval = EvaluateDetector(detector, objects, collected.times);
+        std::printf("%s", Table1({{"eval", &eval}}).c_str());
+        std::printf(
+            "\nper object: %.3f +- %.3f ms (frustum %.3f, ground %.3f, dbscan %.3f, "
+            "features %.3f, svr %.3f); fallbacks: %d no cluster, %d no points\n",
+            eval.total.mean, eval.total.std, eval.frustum.mean, eval.ground.mean,
+            eval.segmentation.mean, eval.features.mean, eval.regression.mean, eval.fallbacks,
+            eval.empties);
+        if (!out->empty()) {
+            RunInfo info = args->Info("eval");
+            info.model = *model;
+            WriteFileAtomic(*out, MetricsJson(info, eval, detector.Config()));
+            std::printf("wrote %s\n", out->c_str());
+        }
+    });
+}
+
+void RegisterExperiment(CLI::App* app) {
+    auto* command = app->add_subcommand(
+        "experiment", "Train and test on one dataset by the paper's protocol or split by scene");
+    auto args = std::make_shared<RunArgs>();
+    auto detector_args = std::make_shared<DetectorArgs>();
+    auto protocol = std::make_shared<std::string>("paper");
+    auto seed = std::make_shared<uint64_t>(0);
+    auto train_fraction = std::make_shared<double>(0.8);
+    auto train_scenes = std::make_shared<std::vector<std::string>>();
+    auto test_scenes = std::make_shared<std::vector<std::string>>();
+    auto out = std::make_shared<std::string>();
+    args->Register(command);
+    detector_args->Register(command);
+    command
+        ->add_option("--protocol", *protocol,
+                     "paper: random split of instances (as the paper; the same car may be in "
+                     "both sets); scene: split by scene")
+        ->check(CLI::IsMember({"paper", "scene"}))
+        ->capture_default_str();
+    command->add_option("--seed", *seed, "Seed of the paper protocol's random split")
+        ->capture_default_str();
+    command
+        ->add_option("--train-fraction", *train_fraction,
+                     "Paper protocol: share of instances for training")
+        ->check(CLI::Range(0.05, 0.95))
+        ->capture_default_str();
+    command->add_option("--train-scenes", *train_scenes, "Scene protocol: training scenes")
+        ->delimiter(',');
+    command->add_option("--test-scenes", *test_scenes, "Scene protocol: test scenes")
+        ->delimiter(',');
+    command->add_option("--out", *out, "Metrics JSON of the test set to write");
+    command->callback([=] {
+        const auto dataset = args->data.Open();
+        Detector detector(detector_args->ToConfig(args->threads));
+        const CollectResult collected = Collect(*args, *dataset, detector);
+        ObjectSplit split;
+        std::string description;
+        if (*protocol == "paper") {
+            split = SplitRandomly(collected.objects, *train_fraction, *seed);
+            description = "paper (random " + std::to_string(int(*train_fraction * 100 + 0.5)) +
+                          "/" + std::to_string(100 - int(*train_fraction * 100 + 0.5)) +
+                          " split of instances, seed " + std::to_string(*seed) + ")";
+        } else {
+            std::vector<std::string> train_list = *train_scenes, test_list = *test_scenes;
+            if (train_list.empty() && test_list.empty()) {
+                // The official mini split where the dataset has those scenes.
+                const std::vector<std::string> scenes = dataset->SceneNames();
+                const std::set<std::string> have(scenes.begin(), scenes.end());
+                for (const auto& s : NuScenesOfficialSplit("mini_train"))
+                    if (have.count(s)) train_list.push_back(s);
+                for (const auto& s : NuScenesOfficialSplit("mini_val"))
+                    if (have.count(s)) test_list.push_back(s);
+                if (train_list.empty() || test_list.empty()) {
+                    throw std::invalid_argument(
+                        "--protocol scene: the dataset does not hold the official mini_train and "
+                        "mini_val scenes; give --train-scenes and --test-scenes (scenes here: " +
+                        Join(scenes) + ")");
+                }
+            }
+            split = SplitByScene(collected.objects, train_list, test_list);
+            description = "scene (train: " + Join(train_list) + "; test: " + Join(test_list) + ")";
+        }
+        std::fprintf(stderr, "protocol %s: %zu train, %zu test objects\n", description.c_str(),
+                     split.train.size(), split.test.size());
+        const TrainTimes times = TrainDetector(split.train, &detector);
+        const EvalResult train_eval = EvaluateDetector(detector, split.train, collected.times);
+        const EvalResult test_eval = EvaluateDetector(detector, split.test, collected.times);
+        std::printf("protocol: %s\nfilters: %s\n\n", description.c_str(),
+                    args->Filter().Describe().c_str());
+        std::printf("%s\n", Table1({{"train", &train_eval}, {"test", &test_eval}}).c_str());
+        std::printf("%s", Table2(split.train, times, test_eval).c_str());
+        std::printf("fallbacks on test: %d no cluster, %d no points\n", test_eval.fallbacks,
+                    test_eval.empties);
+        if (!out->empty()) {
+            WriteFileAtomic(*out,
+                            MetricsJson(args->Info(description), test_eval, detector.Config()));
+            std::printf("wrote %s\n", out->c_str());
+        }
+    });
+}
+
+}  // namespace
+
+void RegisterPipeline(CLI::App* app) {
+    RegisterTrain(app);
+    RegisterEval(app);
+    RegisterExperiment(app);
+}
+
+}  // namespace frustum3d::cli

@@ -1,0 +1,138 @@
+#pragma once
+// The method of the paper, composed:
+//   1. a 2D box in a camera image defines a frustum: the LiDAR points that project inside it;
+//   2. ground points are removed (a RANSAC plane per frame) and the frustum is segmented with
+//      DBSCAN; the object's cluster is chosen;
+//   3. a global feature vector describes the cluster (ESF + statistics, scaled, PCA-reduced);
+//   4. one support vector regressor per target estimates the 3D box.
+// Steps 1-3 ("Observe") need no training; step 4 ("Regress") does. Everything is in the LiDAR
+// frame of the frame being processed.
+
+#include <vector>
+
+#include "frustum3d/core/box_regressor.hpp"
+#include "frustum3d/core/cluster_choice.hpp"
+#include "frustum3d/core/dbscan.hpp"
+#include "frustum3d/core/features.hpp"
+#include "frustum3d/core/frustum.hpp"
+#include "frustum3d/core/ground.hpp"
+
+namespace frustum3d {
+
+struct DetectorConfig {
+    FrustumConfig frustum;          ///< step 1
+    GroundConfig ground;            ///< step 2: ground removal
+    DbscanConfig dbscan;            ///< step 2: segmentation
+    ClusterChoiceConfig cluster;    ///< step 2: which cluster is the object
+    FeatureConfig features;         ///< step 3
+    BoxRegressorConfig regression;  ///< step 4
+
+    /// The paper's settings throughout (largest cluster, absolute centre, raw yaw).
+    static DetectorConfig Paper();
+};
+
+/// A 2D box in one camera: the input of step 1.
+struct Proposal2D {
+    int camera = 0;      ///< index into the frame's cameras
+    Box2D box;           ///< [px]
+    double score = 1.0;  ///< 2D confidence
+};
+
+/// Wall time of one object's stages [ms].
+struct ObjectTimes {
+    float frustum_ms = 0.0f;       ///< crop (the per-camera projection is per frame)
+    float ground_ms = 0.0f;        ///< ground removal (the plane fit is per frame)
+    float segmentation_ms = 0.0f;  ///< DBSCAN + cluster choice
+    float features_ms = 0.0f;      ///< raw features (+ scaling at regression time)
+    float regression_ms = 0.0f;    ///< SVR prediction
+};
+
+/// What steps 1-3 make of one proposal.
+struct ObjectObservation {
+    int frustum_points = 0;  ///< step 1
+    int object_points = 0;   ///< after ground removal
+    int cluster_points = 0;  ///< in the chosen cluster (or the fallback)
+    int clusters = 0;        ///< DBSCAN clusters in the frustum
+    bool fallback = false;   ///< no cluster: every non-ground point was used
+    bool empty = false;      ///< nothing left: step 4 answers with the prior box on the axis
+    FrustumAxis axis;        ///< the frustum's central ray
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  ///< of the chosen points
+    Eigen::VectorXd raw_features;                        ///< FeatureExtractor::RawFeatures
+    ObjectTimes times;                                   ///< steps 1-3
+};
+
+/// Accumulated wall time per stage [ms] and the work it covered (per-frame work included).
+struct StageTimes {
+    double frustum_ms = 0.0;       ///< projection + crop
+    double ground_ms = 0.0;        ///< plane fit (per frame) + removal
+    double projection_ms = 0.0;    ///< of that frustum time: per-camera projection (per frame)
+    double ground_fit_ms = 0.0;    ///< of that ground time: the plane fit (per frame)
+    double segmentation_ms = 0.0;  ///< DBSCAN + cluster choice
+    double features_ms = 0.0;      ///< raw features (+ scaling at regression time)
+    double regression_ms = 0.0;    ///< SVR prediction
+    int objects = 0;
+    int frames = 0;
+    void Add(const StageTimes& other);
+};
+
+/// The answer to one proposal.
+struct Detection {
+    Box3D box;              ///< LiDAR frame
+    double score = 0.0;     ///< 2D score x cluster quality (a fallback scores lower)
+    bool fallback = false;  ///< no cluster was found
+    bool empty = false;     ///< no points at all: the prior box
+    ObjectTimes times;      ///< steps 1-3 from the observation plus step 4
+};
+
+/// The box used when a frustum holds no points, learned from the training set.
+struct PriorBox {
+    double depth = 15.0;               ///< distance along the frustum axis [m]
+    double w = 1.9, l = 4.5, h = 1.7;  ///< size [m]
+};
+
+class Detector {
+  public:
+    explicit Detector(DetectorConfig config = {});
+    /// A trained detector from its parts (model files).
+    Detector(DetectorConfig config, FeatureExtractor features, BoxRegressor regressor,
+             PriorBox prior);
+
+    const DetectorConfig& Config() const { return config_; }
+    bool Trained() const { return regressor_.Trained() && features_.fitted(); }
+
+    /// Steps 1-3 for every proposal of one frame. The ground plane is fitted once per frame.
+    /// Thread-safe (const): frames may be observed in parallel.
+    std::vector<ObjectObservation> Observe(const Points& points,
+                                           const std::vector<PinholeCamera>& cameras,
+                                           const std::vector<Proposal2D>& proposals,
+                                           StageTimes* times = nullptr) const;
+
+    /// Step 4, training: fits the feature scalers / PCA and the regressors on the observations of
+    /// the training objects and their ground-truth boxes. Observations marked `empty` are left
+    /// out of the regression (they have no features) but count for the prior box.
+    /// `features_seconds` / `regression_seconds`, when given, receive the two fits' wall times.
+    void Fit(const std::vector<const ObjectObservation*>& observations,
+             const std::vector<Box3D>& boxes, double* features_seconds = nullptr,
+             double* regression_seconds = nullptr);
+
+    /// Step 4, inference for one observation. Throws std::logic_error when untrained.
+    Detection Regress(const ObjectObservation& observation, double score_2d,
+                      StageTimes* times = nullptr) const;
+
+    /// All four steps for the proposals of one frame.
+    std::vector<Detection> Detect(const Points& points, const std::vector<PinholeCamera>& cameras,
+                                  const std::vector<Proposal2D>& proposals,
+                                  StageTimes* times = nullptr) const;
+
+    const FeatureExtractor& Features() const { return features_; }
+    const BoxRegressor& Regressor() const { return regressor_; }
+    const PriorBox& Prior() const { return prior_; }
+
+  private:
+    DetectorConfig config_;
+    FeatureExtractor features_;
+    BoxRegressor regressor_;
+    PriorBox prior_;
+};
+
+}  // namespace frustum3d

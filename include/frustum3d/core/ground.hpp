@@ -1,0 +1,62 @@
+#pragma once
+// Ground removal: one plane per frame fitted by seeded RANSAC and refined by least squares, then
+// each frustum drops the points within (or below) the plane band.
+
+#include <cstdint>
+#include <vector>
+
+#include "frustum3d/core/types.hpp"
+
+namespace frustum3d {
+
+struct GroundConfig {
+    enum class Method {
+        kRansac,  ///< fit a plane per frame and remove the points near or below it
+        kNone     ///< keep every point
+    };
+
+    Method method = Method::kRansac;
+    double inlier_distance =
+        0.08;  ///< plane band half-width for fitting and for removal [m] (paper)
+    double max_normal_angle_deg = 10.0;  ///< the normal must be within this of LiDAR +z [deg]
+    int iterations = 200;                ///< RANSAC hypotheses (all are tried: deterministic)
+    int sample_points = 8000;  ///< hypotheses are scored on a random subset of this size (speed)
+    double fit_range = 30.0;   ///< only points within this BEV distance of the sensor fit [m]
+    /// Only points with z below this fit the plane [m, LiDAR frame]. The sensor sits 1.7-1.9 m
+    /// above the road, so 0 keeps all of the road within fit_range (slopes up to ~6 %) while
+    /// excluding overhead planes (bridge undersides, canopies, bus roofs). +inf disables it.
+    double max_height = 0.0;
+    int min_inliers = 100;      ///< fewer final inliers make the plane invalid (nothing removed)
+    int refine_iterations = 2;  ///< least-squares refits on the inliers of the current plane
+    std::uint64_t seed = 42;    ///< std::mt19937_64 seed
+};
+
+struct GroundPlane {
+    Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  ///< unit normal, pointing up (z > 0)
+    double offset = 0.0;  ///< normal . p + offset is the height above the plane [m]
+    bool valid = false;   ///< false: no plane found (or Method::kNone); RemoveGround keeps all
+    int inliers = 0;      ///< fit candidates within inlier_distance of the final plane
+
+    /// Signed height of a point above the plane [m] (negative below).
+    double SignedDistance(const Eigen::Vector3d& p) const { return normal.dot(p) + offset; }
+};
+
+/// Fits the ground plane of a frame (LiDAR frame, z up). Candidates are the finite points within
+/// fit_range (BEV) and below max_height; RANSAC scores up to `iterations` 3-point hypotheses whose
+/// normal is within max_normal_angle_deg of +z on a seeded subset of at most sample_points
+/// candidates (ties: the first best hypothesis), then refits by least squares (PCA) on the inliers
+/// among all candidates. The result depends only on the input and the seed. An invalid plane is
+/// returned for Method::kNone, for fewer than 3 candidates, when no hypothesis passes the angle
+/// test, or when fewer than min_inliers candidates support the plane. Throws
+/// std::invalid_argument for an unusable configuration.
+GroundPlane FitGroundPlane(const Points& frame_points, const GroundConfig& config);
+
+/// Keeps the indices of the points more than inlier_distance above the plane (points in the band
+/// and below it are ground). Method::kNone or an invalid plane keeps every index. `kept` is
+/// cleared first and its capacity reused; it may be the same vector as `indices`. A point with a
+/// non-finite coordinate is dropped when a plane is applied. Throws std::invalid_argument for an
+/// index out of range.
+void RemoveGround(const Points& points, const std::vector<int>& indices, const GroundPlane& plane,
+                  const GroundConfig& config, std::vector<int>* kept);
+
+}  // namespace frustum3d

@@ -1,0 +1,38 @@
+#pragma once
+// Model files: one JSON file with a format version holding the detector's configuration, the
+// fitted scalers and PCA, the support vectors of every regressor, the prior box, and a record of
+// how it was trained.
+
+#include <string>
+
+#include "frustum3d/core/detector.hpp"
+
+namespace frustum3d {
+
+/// The model format this build writes and reads.
+inline constexpr int kModelFormatVersion = 1;
+
+/// How a model was trained (written into the file; informational).
+struct TrainingRecord {
+    std::string dataset;
+    std::string dataroot;
+    std::string version;
+    std::string split;
+    std::string classes;  ///< comma-separated
+    std::string filters;  ///< "default" | "paper"
+    int instances = 0;
+    double seconds = 0.0;
+};
+
+/// Writes a trained detector atomically. Throws std::logic_error for an untrained detector and
+/// DatasetError when the file cannot be written.
+void SaveModel(const std::string& path, const Detector& detector, const TrainingRecord& record);
+
+/// Reads a model. Throws DatasetError naming the file for a missing file, malformed JSON (a
+/// damaged or truncated file), another format or version, or inconsistent contents.
+Detector LoadModel(const std::string& path, TrainingRecord* record = nullptr);
+
+/// The detector configuration as JSON text (for metrics files and --help-like dumps).
+std::string DetectorConfigJson(const DetectorConfig& config);
+
+}  // namespace frustum3d

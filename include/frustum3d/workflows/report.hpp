@@ -1,0 +1,35 @@
+#pragma once
+// The metrics JSON (../shared/DESIGN.md's layout plus provenance) and the paper's tables as text.
+
+#include <string>
+
+#include "frustum3d/workflows/workflows.hpp"
+
+namespace frustum3d {
+
+/// Where the numbers come from, written beside them.
+struct RunInfo {
+    std::string dataset;
+    std::string dataroot;
+    std::string version;
+    std::string split;     ///< split name, scene list, or protocol description
+    std::string classes;   ///< comma-separated
+    std::string filters;   ///< InstanceFilter::Describe()
+    std::string protocol;  ///< "eval", "paper (random 80/20, seed 0)", "scene (...)"
+    std::string model;     ///< model file, when evaluating one
+    int fallback_count = 0;
+};
+
+/// The metrics JSON of one evaluated set of objects.
+std::string MetricsJson(const RunInfo& info, const EvalResult& eval, const DetectorConfig& config);
+
+/// The paper's Table 1 layout: one row per evaluated set (R^2 per target, mean, mean 3D IoU, mean
+/// BEV IoU), followed by the honest extras (IoU shares, ATE / ASE / AOE, MAE).
+std::string Table1(const std::vector<std::pair<std::string, const EvalResult*>>& rows);
+
+/// The paper's Table 2 layout: per module, training time over the training set [s] and inference
+/// time per object [ms, mean +- std].
+std::string Table2(const std::vector<const ObjectRecord*>& train, const TrainTimes& train_times,
+                   const EvalResult& test);
+
+}  // namespace frustum3d

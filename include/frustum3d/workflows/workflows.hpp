@@ -1,0 +1,105 @@
+#pragma once
+// Dataset-level work: observe every ground-truth object of a dataset (steps 1-3 of the method),
+// train a detector on some objects, evaluate it on others, and split objects by the paper's
+// protocol (random instances) or by scene.
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "frustum3d/core/detector.hpp"
+#include "frustum3d/datasets/dataset.hpp"
+#include "frustum3d/eval/paper_metrics.hpp"
+#include "frustum3d/proposals/proposal.hpp"
+
+namespace frustum3d {
+
+/// Which ground-truth objects are instances. By default every object of the chosen classes with
+/// at least one LiDAR point and a visible 2D box; the paper's filters add visibility level 4
+/// (KITTI: occlusion 0) and at least 100 frustum points after ground removal.
+struct InstanceFilter {
+    bool paper = false;
+    int paper_min_visibility = 4;       ///< nuScenes visibility level (paper: 4 = 80-100 %)
+    int paper_min_object_points = 100;  ///< frustum points after ground removal (paper: 100)
+    std::string Describe() const;       ///< "default" or "paper (...)"
+};
+
+/// One observed ground-truth object.
+struct ObjectRecord {
+    size_t frame_index = 0;
+    std::string scene;
+    std::string sample_token;
+    std::string camera;
+    std::string annotation_token;
+    std::string instance_token;
+    std::string detection_class;
+    Box2D box2d;
+    Box3D gt_box;  ///< LiDAR frame
+    int num_lidar_pts = -1;
+    int visibility = 0;
+    ObjectObservation observation;
+};
+
+struct CollectResult {
+    std::vector<ObjectRecord> objects;  ///< in frame order, then proposal order
+    StageTimes times;                   ///< steps 1-3 over the whole dataset
+    int frames = 0;
+    int proposals = 0;             ///< ground-truth proposals formed
+    int dropped_no_points = 0;     ///< objects without a LiDAR point
+    int dropped_paper_filter = 0;  ///< objects the paper's filters removed
+    double seconds = 0.0;          ///< wall time including loading
+};
+
+/// Observes every instance of a dataset with `detector`'s steps 1-3 (frames in parallel).
+CollectResult CollectObjects(const Dataset& dataset, const Detector& detector,
+                             const GtProposalConfig& proposals, const InstanceFilter& filter,
+                             int threads, const std::function<void(size_t, size_t)>& progress = {});
+
+struct TrainTimes {
+    double features_fit_s = 0.0;    ///< scalers + PCA
+    double regression_fit_s = 0.0;  ///< SVRs
+    double total_s = 0.0;
+};
+
+/// Fits a detector (config from `detector`) on training objects.
+TrainTimes TrainDetector(const std::vector<const ObjectRecord*>& train, Detector* detector);
+
+/// Mean and standard deviation of per-object times [ms].
+struct TimeSummary {
+    double mean = 0.0;
+    double std = 0.0;
+};
+
+struct EvalResult {
+    BoxMetrics metrics;
+    std::vector<Detection> detections;  ///< one per object, in input order
+    int fallbacks = 0;                  ///< objects without a cluster
+    int empties = 0;                    ///< objects whose frustum had no point left
+    TimeSummary frustum, ground, segmentation, features, regression, total;  ///< per object
+    double ground_fit_per_frame_ms = 0.0;  ///< the per-frame plane fit, for information
+    double projection_per_frame_ms = 0.0;  ///< the per-frame projections
+};
+
+/// Step 4 on every object, and the metrics against ground truth.
+EvalResult EvaluateDetector(const Detector& detector,
+                            const std::vector<const ObjectRecord*>& objects,
+                            const StageTimes& collect_times);
+
+struct ObjectSplit {
+    std::vector<const ObjectRecord*> train;
+    std::vector<const ObjectRecord*> test;
+};
+
+/// The paper's protocol: a seeded random split of instances (the same car may land in both).
+ObjectSplit SplitRandomly(const std::vector<ObjectRecord>& objects, double train_fraction,
+                          uint64_t seed);
+
+/// Split by scene name. Throws std::invalid_argument when a side is empty.
+ObjectSplit SplitByScene(const std::vector<ObjectRecord>& objects,
+                         const std::vector<std::string>& train_scenes,
+                         const std::vector<std::string>& test_scenes);
+
+/// Every object, as pointers.
+std::vector<const ObjectRecord*> AllObjects(const std::vector<ObjectRecord>& objects);
+
+}  // namespace frustum3d

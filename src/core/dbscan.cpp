@@ -1,0 +1,482 @@
+#include "frustum3d/core/dbscan.hpp"
+
+#include <algorithm>
+#include <climits>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <nanoflann.hpp>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+
+namespace frustum3d {
+
+// Per-call scratch. "Gathered" points are the finite points of the subset, in input order; the
+// grid path also keeps them sorted by cell ("sorted" arrays).
+struct DbscanWorkspace::Buffers {
+    std::vector<float> xyz;            // gathered points, 3 floats each
+    std::vector<int> position;         // input position of each gathered point
+    std::vector<std::uint8_t> core;    // per gathered point
+    std::vector<int> label;            // per gathered point
+    std::vector<int> point_cell;       // grid: cell of each gathered point
+    std::vector<std::uint64_t> table;  // grid: open-addressing hash, cell keys
+    std::vector<int> table_cell;       // grid: cell id of each hash slot
+    std::vector<std::uint64_t> cell_key;
+    std::vector<double> cell_lo;      // grid: lower corner of each cell (3 doubles)
+    std::vector<int> cell_start;      // grid: CSR of the sorted points per cell
+    std::vector<int> cursor;          // grid: counting-sort cursor
+    std::vector<float> sorted_xyz;    // grid: points in cell order
+    std::vector<int> sorted_point;    // grid: gathered id of each sorted point
+    std::vector<int> nbr_start;       // grid: CSR of the non-empty neighbour cells of each cell
+    std::vector<int> nbr_cell;        //
+    std::vector<int> core_start;      // grid: CSR of the core points per cell
+    std::vector<float> core_xyz;      //
+    std::vector<int> parent;          // grid: union-find over cells
+    std::vector<int> cell_label;      // grid: cluster of a cell with core points
+    std::vector<int> stack;           // kd-tree: expansion stack
+    std::vector<std::uint32_t> hits;  // kd-tree: neighbours of one point
+};
+
+DbscanWorkspace::DbscanWorkspace() : buffers_(std::make_unique<Buffers>()) {}
+DbscanWorkspace::~DbscanWorkspace() = default;
+DbscanWorkspace::DbscanWorkspace(DbscanWorkspace&&) noexcept = default;
+DbscanWorkspace& DbscanWorkspace::operator=(DbscanWorkspace&&) noexcept = default;
+
+namespace {
+
+using Buffers = DbscanWorkspace::Buffers;
+
+// The neighbour test of the header, in double from the float coordinates.
+inline double Dist2(const float* a, const float* b) {
+    const double dx = double(a[0]) - double(b[0]);
+    const double dy = double(a[1]) - double(b[1]);
+    const double dz = double(a[2]) - double(b[2]);
+    return dx * dx + dy * dy + dz * dz;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Grid path.
+//
+// Cells have side s slightly below eps / sqrt(3), so any two points of one cell are neighbours;
+// a cell holding >= min_samples points is all core, and the core points of a cell are connected.
+// Clusters are then components of a union-find over cells, joined when some core pair across two
+// cells is within eps. Cells reach 2 cells in each direction (2 s > eps > s).
+
+constexpr int kAxisBits = 21;
+constexpr std::int64_t kAxisCells = std::int64_t{1} << kAxisBits;
+constexpr std::uint64_t kEmptyKey = ~std::uint64_t{0};
+// s = eps / sqrt(3) * (1 - kShrink) leaves room for the rounding of the cell index computation.
+constexpr double kShrink = 1e-6;
+
+inline std::uint64_t CellKey(std::int64_t ix, std::int64_t iy, std::int64_t iz) {
+    return std::uint64_t(ix) | (std::uint64_t(iy) << kAxisBits) |
+           (std::uint64_t(iz) << (2 * kAxisBits));
+}
+
+inline std::size_t HashSlot(std::uint64_t key, std::size_t mask) {
+    return std::size_t((key * 0x9E3779B97F4A7C15ull) >> 20) & mask;
+}
+
+int FindSlot(const Buffers& b, std::uint64_t key) {
+    const std::size_t mask = b.table.size() - 1;
+    std::size_t slot = HashSlot(key, mask);
+    while (b.table[slot] != kEmptyKey) {
+        if (b.table[slot] == key) return b.table_cell[slot];
+        slot = (slot + 1) & mask;
+    }
+    return -1;
+}
+
+int Find(std::vector<int>& parent, int x) {
+    while (parent[x] != x) {
+        parent[x] = parent[parent[x]];  // path halving
+        x = parent[x];
+    }
+    return x;
+}
+
+// Distance bounds from a point to a cell box. The box is widened by `pad` so that rounding in the
+// cell assignment cannot put a point outside the box it is tested against.
+struct CellGeometry {
+    double side;
+    double pad;
+    double eps2;
+    double eps2_inner;  // max distance^2 below this: every point of the box is a neighbour
+
+    double MinDist2(const float* p, const double* lo) const {
+        double acc = 0.0;
+        for (int a = 0; a < 3; ++a) {
+            const double v = p[a];
+            const double below = (lo[a] - pad) - v;
+            const double above = v - (lo[a] + side + pad);
+            if (below > 0.0) {
+                acc += below * below;
+            } else if (above > 0.0) {
+                acc += above * above;
+            }
+        }
+        return acc;
+    }
+    double MaxDist2(const float* p, const double* lo) const {
+        double acc = 0.0;
+        for (int a = 0; a < 3; ++a) {
+            const double v = p[a];
+            const double d = std::max(v - (lo[a] - pad), (lo[a] + side + pad) - v);
+            acc += d * d;
+        }
+        return acc;
+    }
+};
+
+// Returns false (and does nothing) when the cloud is too spread out for 21-bit cell indices.
+bool GridDbscan(Buffers& b, double eps, int min_samples, int* num_clusters) {
+    const int m = int(b.position.size());
+    double lo[3], hi[3];
+    for (int a = 0; a < 3; ++a) {
+        lo[a] = std::numeric_limits<double>::infinity();
+        hi[a] = -std::numeric_limits<double>::infinity();
+    }
+    for (int g = 0; g < m; ++g) {
+        for (int a = 0; a < 3; ++a) {
+            lo[a] = std::min(lo[a], double(b.xyz[3 * g + a]));
+            hi[a] = std::max(hi[a], double(b.xyz[3 * g + a]));
+        }
+    }
+    const double side = eps / std::sqrt(3.0) * (1.0 - kShrink);
+    const double inv_side = 1.0 / side;
+    for (int a = 0; a < 3; ++a) {
+        // NaN-safe: an infinite or huge ratio fails this test.
+        if (!((hi[a] - lo[a]) * inv_side < double(kAxisCells - 4))) return false;
+    }
+
+    // Hash the cells; cell ids follow the first point of each cell in input order.
+    std::size_t capacity = 64;
+    while (capacity < 2 * std::size_t(m)) capacity *= 2;
+    b.table.assign(capacity, kEmptyKey);
+    b.table_cell.resize(capacity);
+    b.point_cell.resize(m);
+    b.cell_key.clear();
+    b.cell_lo.clear();
+    const std::size_t mask = capacity - 1;
+    for (int g = 0; g < m; ++g) {
+        std::int64_t c[3];
+        for (int a = 0; a < 3; ++a) {
+            c[a] = std::int64_t((double(b.xyz[3 * g + a]) - lo[a]) * inv_side);
+        }
+        const std::uint64_t key = CellKey(c[0], c[1], c[2]);
+        std::size_t slot = HashSlot(key, mask);
+        while (b.table[slot] != kEmptyKey && b.table[slot] != key) slot = (slot + 1) & mask;
+        if (b.table[slot] == kEmptyKey) {
+            b.table[slot] = key;
+            b.table_cell[slot] = int(b.cell_key.size());
+            b.cell_key.push_back(key);
+            for (int a = 0; a < 3; ++a) b.cell_lo.push_back(lo[a] + double(c[a]) * side);
+        }
+        b.point_cell[g] = b.table_cell[slot];
+    }
+    const int num_cells = int(b.cell_key.size());
+
+    // Counting sort of the points by cell (stable: input order within a cell).
+    b.cell_start.assign(num_cells + 1, 0);
+    for (int g = 0; g < m; ++g) ++b.cell_start[b.point_cell[g] + 1];
+    for (int c = 0; c < num_cells; ++c) b.cell_start[c + 1] += b.cell_start[c];
+    b.cursor.assign(b.cell_start.begin(), b.cell_start.end() - 1);
+    b.sorted_xyz.resize(3 * std::size_t(m));
+    b.sorted_point.resize(m);
+    for (int g = 0; g < m; ++g) {
+        const int k = b.cursor[b.point_cell[g]]++;
+        for (int a = 0; a < 3; ++a) b.sorted_xyz[3 * k + a] = b.xyz[3 * g + a];
+        b.sorted_point[k] = g;
+    }
+
+    // Non-empty cells within 2 cells on every axis.
+    b.nbr_start.resize(num_cells + 1);
+    b.nbr_cell.clear();
+    for (int c = 0; c < num_cells; ++c) {
+        b.nbr_start[c] = int(b.nbr_cell.size());
+        const std::uint64_t key = b.cell_key[c];
+        const std::int64_t cx = std::int64_t(key & (kAxisCells - 1));
+        const std::int64_t cy = std::int64_t((key >> kAxisBits) & (kAxisCells - 1));
+        const std::int64_t cz = std::int64_t(key >> (2 * kAxisBits));
+        for (std::int64_t dz = -2; dz <= 2; ++dz) {
+            if (cz + dz < 0) continue;
+            for (std::int64_t dy = -2; dy <= 2; ++dy) {
+                if (cy + dy < 0) continue;
+                for (std::int64_t dx = -2; dx <= 2; ++dx) {
+                    if (cx + dx < 0 || (dx == 0 && dy == 0 && dz == 0)) continue;
+                    const int other = FindSlot(b, CellKey(cx + dx, cy + dy, cz + dz));
+                    if (other >= 0) b.nbr_cell.push_back(other);
+                }
+            }
+        }
+    }
+    b.nbr_start[num_cells] = int(b.nbr_cell.size());
+
+    CellGeometry geo;
+    geo.side = side;
+    // Covers the rounding of lo + c * side and of coordinate differences at large magnitudes.
+    double max_abs = 0.0;
+    for (int a = 0; a < 3; ++a) max_abs = std::max({max_abs, std::abs(lo[a]), std::abs(hi[a])});
+    geo.pad = side * 1e-7 + max_abs * 1e-14;
+    geo.eps2 = eps * eps;
+    geo.eps2_inner = geo.eps2 * (1.0 - 1e-9);
+
+    // Core points: a full cell is all core; otherwise count neighbours, stopping at min_samples.
+    b.core.assign(m, 0);
+    for (int c = 0; c < num_cells; ++c) {
+        const int begin = b.cell_start[c], end = b.cell_start[c + 1];
+        if (end - begin >= min_samples) {
+            for (int k = begin; k < end; ++k) b.core[b.sorted_point[k]] = 1;
+            continue;
+        }
+        for (int k = begin; k < end; ++k) {
+            const float* p = &b.sorted_xyz[3 * std::size_t(k)];
+            int count = end - begin;
+            for (int n = b.nbr_start[c]; n < b.nbr_start[c + 1] && count < min_samples; ++n) {
+                const int o = b.nbr_cell[n];
+                const double* olo = &b.cell_lo[3 * std::size_t(o)];
+                if (geo.MinDist2(p, olo) > geo.eps2) continue;
+                const int obegin = b.cell_start[o], oend = b.cell_start[o + 1];
+                if (geo.MaxDist2(p, olo) <= geo.eps2_inner) {
+                    count += oend - obegin;
+                    continue;
+                }
+                for (int j = obegin; j < oend && count < min_samples; ++j) {
+                    if (Dist2(p, &b.sorted_xyz[3 * std::size_t(j)]) <= geo.eps2) ++count;
+                }
+            }
+            if (count >= min_samples) b.core[b.sorted_point[k]] = 1;
+        }
+    }
+
+    // Core points per cell, contiguous.
+    b.core_start.resize(num_cells + 1);
+    b.core_xyz.clear();
+    for (int c = 0; c < num_cells; ++c) {
+        b.core_start[c] = int(b.core_xyz.size() / 3);
+        for (int k = b.cell_start[c]; k < b.cell_start[c + 1]; ++k) {
+            if (!b.core[b.sorted_point[k]]) continue;
+            for (int a = 0; a < 3; ++a) b.core_xyz.push_back(b.sorted_xyz[3 * std::size_t(k) + a]);
+        }
+    }
+    b.core_start[num_cells] = int(b.core_xyz.size() / 3);
+    auto core_count = [&b](int c) { return b.core_start[c + 1] - b.core_start[c]; };
+
+    // Some core point of `p`'s reach in cell o: p within eps of a core point of o.
+    auto reaches_core = [&](const float* p, int o) {
+        const double* olo = &b.cell_lo[3 * std::size_t(o)];
+        if (geo.MinDist2(p, olo) > geo.eps2) return false;
+        if (geo.MaxDist2(p, olo) <= geo.eps2_inner) return true;  // o has a core point
+        for (int j = b.core_start[o]; j < b.core_start[o + 1]; ++j) {
+            if (Dist2(p, &b.core_xyz[3 * std::size_t(j)]) <= geo.eps2) return true;
+        }
+        return false;
+    };
+
+    // Join cells that have a core pair within eps.
+    b.parent.resize(num_cells);
+    std::iota(b.parent.begin(), b.parent.end(), 0);
+    for (int c = 0; c < num_cells; ++c) {
+        if (core_count(c) == 0) continue;
+        for (int n = b.nbr_start[c]; n < b.nbr_start[c + 1]; ++n) {
+            const int o = b.nbr_cell[n];
+            if (o < c || core_count(o) == 0) continue;
+            int rc = Find(b.parent, c), ro = Find(b.parent, o);
+            if (rc == ro) continue;
+            for (int k = b.core_start[c]; k < b.core_start[c + 1]; ++k) {
+                if (reaches_core(&b.core_xyz[3 * std::size_t(k)], o)) {
+                    b.parent[std::max(rc, ro)] = std::min(rc, ro);
+                    break;
+                }
+            }
+        }
+    }
+
+    // Cluster numbers in the order of each cluster's first core point.
+    b.cell_label.assign(num_cells, -1);
+    b.label.assign(m, -1);
+    int clusters = 0;
+    for (int g = 0; g < m; ++g) {
+        if (!b.core[g]) continue;
+        const int root = Find(b.parent, b.point_cell[g]);
+        if (b.cell_label[root] < 0) b.cell_label[root] = clusters++;
+        b.label[g] = b.cell_label[root];
+    }
+    for (int c = 0; c < num_cells; ++c) {
+        if (core_count(c) > 0) b.cell_label[c] = b.cell_label[Find(b.parent, c)];
+    }
+
+    // Border points: the lowest label among the cells whose core points reach them.
+    for (int g = 0; g < m; ++g) {
+        if (b.core[g]) continue;
+        const int c = b.point_cell[g];
+        const float* p = &b.xyz[3 * std::size_t(g)];
+        int best = core_count(c) > 0 ? b.cell_label[c] : INT_MAX;  // same cell: within eps
+        for (int n = b.nbr_start[c]; n < b.nbr_start[c + 1] && best > 0; ++n) {
+            const int o = b.nbr_cell[n];
+            if (core_count(o) == 0 || b.cell_label[o] >= best) continue;
+            if (reaches_core(p, o)) best = b.cell_label[o];
+        }
+        if (best != INT_MAX) b.label[g] = best;
+    }
+    *num_clusters = clusters;
+    return true;
+}
+
+// ---------------------------------------------------------------------------------------------
+// kd-tree path: scikit-learn's expansion, with an early-exit count for core points.
+
+struct CloudAdaptor {
+    const float* xyz;
+    std::size_t n;
+    std::size_t kdtree_get_point_count() const { return n; }
+    float kdtree_get_pt(std::size_t i, std::size_t d) const { return xyz[3 * i + d]; }
+    template <class Bbox>
+    bool kdtree_get_bbox(Bbox&) const {
+        return false;
+    }
+};
+using KdTree =
+    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, CloudAdaptor, float>,
+                                        CloudAdaptor, 3, std::uint32_t>;
+
+// nanoflann measures in float; search a slightly larger radius and decide with Dist2.
+float SearchRadius2(double eps2) {
+    const float r2 = float(eps2 * (1.0 + 1e-5));
+    return std::max(std::nextafter(r2, std::numeric_limits<float>::infinity()),
+                    std::numeric_limits<float>::denorm_min());
+}
+
+struct CountNeighbours {
+    const float* xyz;
+    const float* query;
+    double eps2;
+    float radius2;
+    int target;
+    int count = 0;
+    std::size_t size() const { return std::size_t(count); }
+    bool full() const { return true; }
+    float worstDist() const { return radius2; }
+    bool addPoint(float, std::uint32_t i) {
+        if (Dist2(query, xyz + 3 * std::size_t(i)) <= eps2) ++count;
+        return count < target;  // false stops the search
+    }
+};
+
+struct CollectNeighbours {
+    const float* xyz;
+    const float* query;
+    double eps2;
+    float radius2;
+    std::vector<std::uint32_t>* out;
+    std::size_t size() const { return out->size(); }
+    bool full() const { return true; }
+    float worstDist() const { return radius2; }
+    bool addPoint(float, std::uint32_t i) {
+        if (Dist2(query, xyz + 3 * std::size_t(i)) <= eps2) out->push_back(i);
+        return true;
+    }
+};
+
+int KdTreeDbscan(Buffers& b, double eps, int min_samples) {
+    const int m = int(b.position.size());
+    const CloudAdaptor cloud{b.xyz.data(), std::size_t(m)};
+    const KdTree tree(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+    const nanoflann::SearchParams params(32, 0.0f, false);
+    const double eps2 = eps * eps;
+    const float radius2 = SearchRadius2(eps2);
+
+    b.core.assign(m, 0);
+    for (int g = 0; g < m; ++g) {
+        if (min_samples <= 1) {
+            b.core[g] = 1;
+            continue;
+        }
+        CountNeighbours counter{b.xyz.data(), &b.xyz[3 * std::size_t(g)], eps2, radius2,
+                                min_samples};
+        tree.findNeighbors(counter, counter.query, params);
+        b.core[g] = counter.count >= min_samples ? 1 : 0;
+    }
+
+    b.label.assign(m, -1);
+    int clusters = 0;
+    for (int g = 0; g < m; ++g) {
+        if (!b.core[g] || b.label[g] >= 0) continue;
+        b.label[g] = clusters;
+        b.stack.assign(1, g);
+        while (!b.stack.empty()) {
+            const int q = b.stack.back();
+            b.stack.pop_back();
+            b.hits.clear();
+            CollectNeighbours collect{b.xyz.data(), &b.xyz[3 * std::size_t(q)], eps2, radius2,
+                                      &b.hits};
+            tree.findNeighbors(collect, collect.query, params);
+            for (const std::uint32_t v : b.hits) {
+                if (b.label[v] >= 0) continue;
+                b.label[v] = clusters;  // a border point keeps the first cluster reaching it
+                if (b.core[v]) b.stack.push_back(int(v));
+            }
+        }
+        ++clusters;
+    }
+    return clusters;
+}
+
+}  // namespace
+
+int Dbscan(const Points& points, const std::vector<int>& indices, const DbscanConfig& config,
+           std::vector<int>* labels, DbscanWorkspace* workspace, std::vector<std::uint8_t>* core) {
+    if (!(std::isfinite(config.eps) && config.eps > 0.0)) {
+        throw std::invalid_argument("Dbscan: eps must be finite and positive, got " +
+                                    std::to_string(config.eps));
+    }
+    if (config.min_samples < 1) {
+        throw std::invalid_argument("Dbscan: min_samples must be >= 1, got " +
+                                    std::to_string(config.min_samples));
+    }
+    if (labels == nullptr) throw std::invalid_argument("Dbscan: labels is null");
+
+    DbscanWorkspace local;
+    Buffers& b = workspace != nullptr ? workspace->buffers() : local.buffers();
+    const int n = int(indices.size());
+    const Eigen::Index cols = points.cols();
+    b.xyz.clear();
+    b.position.clear();
+    for (int i = 0; i < n; ++i) {
+        const int index = indices[i];
+        if (index < 0 || index >= cols) {
+            throw std::invalid_argument("Dbscan: index " + std::to_string(index) +
+                                        " out of range for " + std::to_string(cols) + " points");
+        }
+        const auto p = points.col(index);
+        if (!p.allFinite()) continue;
+        b.xyz.insert(b.xyz.end(), {p.x(), p.y(), p.z()});
+        b.position.push_back(i);
+    }
+
+    labels->assign(n, -1);
+    if (core != nullptr) core->assign(n, 0);
+    if (b.position.empty()) return 0;
+
+    int clusters = 0;
+    const bool gridded = config.algorithm == DbscanConfig::Algorithm::kGrid &&
+                         GridDbscan(b, config.eps, config.min_samples, &clusters);
+    if (!gridded) clusters = KdTreeDbscan(b, config.eps, config.min_samples);
+
+    for (std::size_t g = 0; g < b.position.size(); ++g) {
+        (*labels)[b.position[g]] = b.label[g];
+        if (core != nullptr) (*core)[b.position[g]] = b.core[g];
+    }
+    return clusters;
+}
+
+std::vector<int> Dbscan(const Points& points, const DbscanConfig& config) {
+    std::vector<int> indices(points.cols());
+    std::iota(indices.begin(), indices.end(), 0);
+    std::vector<int> labels;
+    Dbscan(points, indices, config, &labels);
+    return labels;
+}
+
+}  // namespace frustum3d

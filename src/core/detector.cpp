@@ -1,0 +1,236 @@
+#include "frustum3d/core/detector.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+namespace frustum3d {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double MillisecondsSince(Clock::time_point start) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+double Median(std::vector<double> values, double fallback) {
+    if (values.empty()) return fallback;
+    const size_t mid = values.size() / 2;
+    std::nth_element(values.begin(), values.begin() + mid, values.end());
+    return values[mid];
+}
+
+}  // namespace
+
+DetectorConfig DetectorConfig::Paper() {
+    DetectorConfig config;
+    config.cluster.rule = ClusterChoiceConfig::Rule::kLargest;
+    config.features.set = FeatureConfig::Set::kPaper;
+    config.regression = BoxRegressorConfig::Paper();
+    return config;
+}
+
+void StageTimes::Add(const StageTimes& other) {
+    frustum_ms += other.frustum_ms;
+    ground_ms += other.ground_ms;
+    projection_ms += other.projection_ms;
+    ground_fit_ms += other.ground_fit_ms;
+    segmentation_ms += other.segmentation_ms;
+    features_ms += other.features_ms;
+    regression_ms += other.regression_ms;
+    objects += other.objects;
+    frames += other.frames;
+}
+
+Detector::Detector(DetectorConfig config)
+    : config_(std::move(config)), features_(config_.features) {}
+
+Detector::Detector(DetectorConfig config, FeatureExtractor features, BoxRegressor regressor,
+                   PriorBox prior)
+    : config_(std::move(config)),
+      features_(std::move(features)),
+      regressor_(std::move(regressor)),
+      prior_(prior) {
+    if (regressor_.Trained() && features_.fitted() &&
+        regressor_.Models().front().NumFeatures() != features_.OutputSize()) {
+        throw std::invalid_argument("detector: the regressors expect " +
+                                    std::to_string(regressor_.Models().front().NumFeatures()) +
+                                    " features but the feature extractor makes " +
+                                    std::to_string(features_.OutputSize()));
+    }
+}
+
+std::vector<ObjectObservation> Detector::Observe(const Points& points,
+                                                 const std::vector<PinholeCamera>& cameras,
+                                                 const std::vector<Proposal2D>& proposals,
+                                                 StageTimes* times) const {
+    StageTimes local;
+    local.frames = 1;
+    local.objects = int(proposals.size());
+    std::vector<ObjectObservation> observations(proposals.size());
+
+    // Step 2 needs the ground plane of the whole frame: fitted once, used by every frustum.
+    auto start = Clock::now();
+    const GroundPlane plane = FitGroundPlane(points, config_.ground);
+    local.ground_fit_ms = MillisecondsSince(start);
+    local.ground_ms += local.ground_fit_ms;
+
+    // Step 1: each camera's projection once, then one crop per proposal.
+    start = Clock::now();
+    std::vector<ProjectedPoints> projected(cameras.size());
+    std::vector<bool> needed(cameras.size(), false);
+    for (const Proposal2D& proposal : proposals) {
+        if (proposal.camera < 0 || size_t(proposal.camera) >= cameras.size()) {
+            throw std::invalid_argument("proposal camera index " + std::to_string(proposal.camera) +
+                                        " out of range");
+        }
+        needed[proposal.camera] = true;
+    }
+    for (size_t c = 0; c < cameras.size(); ++c) {
+        if (needed[c]) ProjectPoints(points, cameras[c], &projected[c]);
+    }
+    local.projection_ms = MillisecondsSince(start);
+    local.frustum_ms += local.projection_ms;
+
+    std::vector<int> frustum, object, labels, chosen;
+    DbscanWorkspace dbscan_workspace;
+    FeatureWorkspace feature_workspace;
+    Points cluster;
+    for (size_t p = 0; p < proposals.size(); ++p) {
+        const Proposal2D& proposal = proposals[p];
+        ObjectObservation& observation = observations[p];
+
+        start = Clock::now();
+        CropFrustum(projected[proposal.camera], proposal.box, config_.frustum, &frustum);
+        observation.frustum_points = int(frustum.size());
+        observation.times.frustum_ms = float(MillisecondsSince(start));
+
+        start = Clock::now();
+        RemoveGround(points, frustum, plane, config_.ground, &object);
+        observation.object_points = int(object.size());
+        observation.times.ground_ms = float(MillisecondsSince(start));
+
+        start = Clock::now();
+        observation.clusters =
+            Dbscan(points, object, config_.dbscan, &labels, &dbscan_workspace, nullptr);
+        observation.axis = FrustumAxisOf(cameras[proposal.camera], proposal.box);
+        const ClusterChoice choice =
+            ChooseCluster(points, object, labels, observation.axis, config_.cluster, &chosen);
+        observation.cluster_points = choice.size;
+        observation.fallback = choice.fallback;
+        observation.empty = choice.empty || chosen.empty();
+        observation.times.segmentation_ms = float(MillisecondsSince(start));
+
+        if (!observation.empty) {
+            start = Clock::now();
+            cluster.resize(3, Eigen::Index(chosen.size()));
+            for (size_t i = 0; i < chosen.size(); ++i)
+                cluster.col(Eigen::Index(i)) = points.col(chosen[i]);
+            observation.centroid = cluster.cast<double>().rowwise().mean();
+            observation.raw_features.resize(features_.RawSize());
+            features_.RawFeatures(cluster, &feature_workspace, observation.raw_features);
+            observation.times.features_ms = float(MillisecondsSince(start));
+        }
+        local.frustum_ms += observation.times.frustum_ms;
+        local.ground_ms += observation.times.ground_ms;
+        local.segmentation_ms += observation.times.segmentation_ms;
+        local.features_ms += observation.times.features_ms;
+    }
+    if (times != nullptr) times->Add(local);
+    return observations;
+}
+
+void Detector::Fit(const std::vector<const ObjectObservation*>& observations,
+                   const std::vector<Box3D>& boxes, double* features_seconds,
+                   double* regression_seconds) {
+    if (observations.size() != boxes.size()) {
+        throw std::invalid_argument("detector fit: observations and boxes differ in count");
+    }
+    std::vector<size_t> usable;
+    std::vector<double> depths, ws, ls, hs;
+    for (size_t i = 0; i < observations.size(); ++i) {
+        const ObjectObservation& o = *observations[i];
+        depths.push_back((boxes[i].center - o.axis.origin).dot(o.axis.direction));
+        ws.push_back(boxes[i].w);
+        ls.push_back(boxes[i].l);
+        hs.push_back(boxes[i].h);
+        if (!o.empty) usable.push_back(i);
+    }
+    if (usable.empty()) throw std::invalid_argument("detector fit: no training object has points");
+    prior_.depth = Median(depths, prior_.depth);
+    prior_.w = Median(ws, prior_.w);
+    prior_.l = Median(ls, prior_.l);
+    prior_.h = Median(hs, prior_.h);
+
+    Eigen::MatrixXd raw(Eigen::Index(usable.size()), features_.RawSize());
+    std::vector<Box3D> targets;
+    std::vector<Eigen::Vector3d> centroids;
+    for (size_t r = 0; r < usable.size(); ++r) {
+        raw.row(Eigen::Index(r)) = observations[usable[r]]->raw_features.transpose();
+        targets.push_back(boxes[usable[r]]);
+        centroids.push_back(observations[usable[r]]->centroid);
+    }
+    auto start = Clock::now();
+    features_ = FeatureExtractor(config_.features);
+    features_.Fit(raw);
+    const Eigen::MatrixXd X = features_.Transform(raw);
+    if (features_seconds != nullptr) *features_seconds = MillisecondsSince(start) / 1000.0;
+    start = Clock::now();
+    regressor_.Fit(X, targets, centroids, config_.regression);
+    if (regression_seconds != nullptr) *regression_seconds = MillisecondsSince(start) / 1000.0;
+}
+
+Detection Detector::Regress(const ObjectObservation& observation, double score_2d,
+                            StageTimes* times) const {
+    if (!Trained())
+        throw std::logic_error("detector: Regress called before Fit or loading a model");
+    Detection detection;
+    detection.times = observation.times;
+    detection.fallback = observation.fallback;
+    detection.empty = observation.empty;
+    if (observation.empty) {
+        // No point to describe: the typical training object placed on the frustum axis.
+        const FrustumAxis& axis = observation.axis;
+        detection.box.center = axis.origin + prior_.depth * axis.direction;
+        detection.box.w = prior_.w;
+        detection.box.l = prior_.l;
+        detection.box.h = prior_.h;
+        detection.box.yaw = std::atan2(axis.direction.y(), axis.direction.x());
+        detection.score = 0.01 * score_2d;
+        return detection;
+    }
+    auto start = Clock::now();
+    thread_local Eigen::VectorXd features, targets;
+    features.resize(features_.OutputSize());
+    features_.Transform(observation.raw_features, features);
+    const double features_ms = MillisecondsSince(start);
+    start = Clock::now();
+    detection.box = regressor_.Predict(features, observation.centroid, &targets);
+    const double regression_ms = MillisecondsSince(start);
+    // More points make a more trustworthy box; a fallback cluster is less trustworthy.
+    const double quality = double(observation.cluster_points) / (observation.cluster_points + 10.0);
+    detection.score = score_2d * quality * (observation.fallback ? 0.5 : 1.0);
+    detection.times.features_ms += float(features_ms);
+    detection.times.regression_ms = float(regression_ms);
+    if (times != nullptr) {
+        times->features_ms += features_ms;
+        times->regression_ms += regression_ms;
+    }
+    return detection;
+}
+
+std::vector<Detection> Detector::Detect(const Points& points,
+                                        const std::vector<PinholeCamera>& cameras,
+                                        const std::vector<Proposal2D>& proposals,
+                                        StageTimes* times) const {
+    const std::vector<ObjectObservation> observations = Observe(points, cameras, proposals, times);
+    std::vector<Detection> detections;
+    detections.reserve(observations.size());
+    for (size_t i = 0; i < observations.size(); ++i) {
+        detections.push_back(Regress(observations[i], proposals[i].score, times));
+    }
+    return detections;
+}
+
+}  // namespace frustum3d

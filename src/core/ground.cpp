@@ -1,0 +1,204 @@
+#include "frustum3d/core/ground.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <stdexcept>
+#include <string>
+
+namespace frustum3d {
+namespace {
+
+// Uniform integer in [0, n) from the raw engine output. std::uniform_int_distribution is not
+// specified across standard libraries; this is (Lemire's multiply-shift with rejection).
+std::uint64_t UniformBelow(std::mt19937_64& rng, std::uint64_t n) {
+    unsigned __int128 product = static_cast<unsigned __int128>(rng()) * n;
+    auto low = static_cast<std::uint64_t>(product);
+    if (low < n) {
+        const std::uint64_t threshold = (0 - n) % n;
+        while (low < threshold) {
+            product = static_cast<unsigned __int128>(rng()) * n;
+            low = static_cast<std::uint64_t>(product);
+        }
+    }
+    return static_cast<std::uint64_t>(product >> 64);
+}
+
+void Validate(const GroundConfig& c) {
+    auto fail = [](const std::string& what) {
+        throw std::invalid_argument("GroundConfig: " + what);
+    };
+    if (!(std::isfinite(c.inlier_distance) && c.inlier_distance > 0.0)) {
+        fail("inlier_distance must be finite and positive");
+    }
+    if (!(c.max_normal_angle_deg >= 0.0 && c.max_normal_angle_deg <= 90.0)) {
+        fail("max_normal_angle_deg must be in [0, 90]");
+    }
+    if (c.iterations < 1) fail("iterations must be >= 1");
+    if (c.sample_points < 3) fail("sample_points must be >= 3");
+    if (!(c.fit_range > 0.0)) fail("fit_range must be positive");
+    if (std::isnan(c.max_height)) fail("max_height is NaN");
+    if (c.min_inliers < 0) fail("min_inliers must be >= 0");
+    if (c.refine_iterations < 0) fail("refine_iterations must be >= 0");
+}
+
+// Inliers among the candidates (3 x M, double) of the plane n . p + d = 0.
+int CountInliers(const Eigen::Matrix3Xd& pts, const Eigen::Vector3d& n, double d, double band) {
+    const double* p = pts.data();
+    const Eigen::Index m = pts.cols();
+    int count = 0;
+    for (Eigen::Index i = 0; i < m; ++i) {
+        const double dist = n.x() * p[3 * i] + n.y() * p[3 * i + 1] + n.z() * p[3 * i + 2] + d;
+        count += std::abs(dist) <= band ? 1 : 0;
+    }
+    return count;
+}
+
+// Least-squares plane (smallest principal axis) through the inliers of (n, d); false when there
+// are fewer than 3 inliers or they are degenerate.
+bool RefitPlane(const Eigen::Matrix3Xd& pts, double band, Eigen::Vector3d* n, double* d) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
+    Eigen::Index count = 0;
+    // Shift by a point of the plane so the covariance does not lose precision far from the origin.
+    const Eigen::Vector3d shift = -(*d) * (*n);
+    for (Eigen::Index i = 0; i < pts.cols(); ++i) {
+        const Eigen::Vector3d p = pts.col(i);
+        if (std::abs(n->dot(p) + *d) > band) continue;
+        const Eigen::Vector3d q = p - shift;
+        sum += q;
+        outer.noalias() += q * q.transpose();
+        ++count;
+    }
+    if (count < 3) return false;
+    const Eigen::Vector3d mean = sum / double(count);
+    const Eigen::Matrix3d cov = outer / double(count) - mean * mean.transpose();
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(cov);
+    if (solver.info() != Eigen::Success) return false;
+    Eigen::Vector3d normal = solver.eigenvectors().col(0);  // smallest eigenvalue first
+    if (!normal.allFinite() || normal.norm() < 0.5) return false;
+    normal.normalize();
+    if (normal.z() < 0.0) normal = -normal;
+    *n = normal;
+    *d = -normal.dot(mean + shift);
+    return true;
+}
+
+}  // namespace
+
+GroundPlane FitGroundPlane(const Points& frame_points, const GroundConfig& config) {
+    Validate(config);
+    GroundPlane plane;
+    if (config.method == GroundConfig::Method::kNone) return plane;
+
+    // Candidates: finite, within the BEV fit range and below max_height.
+    const double range2 = config.fit_range * config.fit_range;
+    Eigen::Index num_candidates = 0;
+    std::vector<int> candidate_index;
+    candidate_index.reserve(frame_points.cols());
+    for (Eigen::Index i = 0; i < frame_points.cols(); ++i) {
+        const auto p = frame_points.col(i);
+        if (!p.allFinite()) continue;
+        const double x = p.x(), y = p.y(), z = p.z();
+        if (x * x + y * y > range2 || !(z < config.max_height)) continue;
+        candidate_index.push_back(int(i));
+    }
+    num_candidates = Eigen::Index(candidate_index.size());
+    if (num_candidates < 3) return plane;
+    Eigen::Matrix3Xd candidates(3, num_candidates);
+    for (Eigen::Index i = 0; i < num_candidates; ++i) {
+        candidates.col(i) = frame_points.col(candidate_index[i]).cast<double>();
+    }
+
+    // Seeded subset (partial Fisher-Yates) on which hypotheses are drawn and scored.
+    std::mt19937_64 rng(config.seed);
+    std::vector<int> order(num_candidates);
+    for (Eigen::Index i = 0; i < num_candidates; ++i) order[i] = int(i);
+    const Eigen::Index subset_size = std::min<Eigen::Index>(num_candidates, config.sample_points);
+    if (subset_size < num_candidates) {
+        for (Eigen::Index i = 0; i < subset_size; ++i) {
+            const auto j = i + Eigen::Index(UniformBelow(rng, std::uint64_t(num_candidates - i)));
+            std::swap(order[i], order[j]);
+        }
+    }
+    Eigen::Matrix3Xd subset(3, subset_size);
+    for (Eigen::Index i = 0; i < subset_size; ++i) subset.col(i) = candidates.col(order[i]);
+
+    const double min_cos = std::cos(config.max_normal_angle_deg * std::numbers::pi / 180.0);
+    const double band = config.inlier_distance;
+    int best_inliers = -1;
+    Eigen::Vector3d best_n = Eigen::Vector3d::UnitZ();
+    double best_d = 0.0;
+    for (int it = 0; it < config.iterations; ++it) {
+        const auto m = std::uint64_t(subset_size);
+        const auto i0 = Eigen::Index(UniformBelow(rng, m));
+        const auto i1 = Eigen::Index(UniformBelow(rng, m));
+        const auto i2 = Eigen::Index(UniformBelow(rng, m));
+        if (i0 == i1 || i0 == i2 || i1 == i2) continue;
+        const Eigen::Vector3d a = subset.col(i0);
+        const Eigen::Vector3d u = subset.col(i1) - a, v = subset.col(i2) - a;
+        Eigen::Vector3d n = u.cross(v);
+        const double norm = n.norm();
+        if (!(norm > 1e-9 * u.squaredNorm() + 1e-12)) continue;  // collinear sample
+        n /= norm;
+        if (n.z() < 0.0) n = -n;
+        if (n.z() < min_cos) continue;
+        const double d = -n.dot(a);
+        const int inliers = CountInliers(subset, n, d, band);
+        if (inliers > best_inliers) {
+            best_inliers = inliers;
+            best_n = n;
+            best_d = d;
+        }
+    }
+    if (best_inliers < 0) return plane;
+
+    // Refit on the inliers among all candidates; a refit leaving the angle cone is not taken.
+    for (int r = 0; r < config.refine_iterations; ++r) {
+        Eigen::Vector3d n = best_n;
+        double d = best_d;
+        if (!RefitPlane(candidates, band, &n, &d) || n.z() < min_cos) break;
+        best_n = n;
+        best_d = d;
+    }
+    plane.normal = best_n;
+    plane.offset = best_d;
+    plane.inliers = CountInliers(candidates, best_n, best_d, band);
+    plane.valid = plane.inliers >= std::max(3, config.min_inliers);
+    return plane;
+}
+
+void RemoveGround(const Points& points, const std::vector<int>& indices, const GroundPlane& plane,
+                  const GroundConfig& config, std::vector<int>* kept) {
+    if (kept == nullptr) throw std::invalid_argument("RemoveGround: kept is null");
+    const Eigen::Index cols = points.cols();
+    for (const int index : indices) {
+        if (index < 0 || index >= cols) {
+            throw std::invalid_argument("RemoveGround: index " + std::to_string(index) +
+                                        " out of range for " + std::to_string(cols) + " points");
+        }
+    }
+    if (config.method == GroundConfig::Method::kNone || !plane.valid) {
+        if (kept != &indices) kept->assign(indices.begin(), indices.end());
+        return;
+    }
+    const double nx = plane.normal.x(), ny = plane.normal.y(), nz = plane.normal.z();
+    const double offset = plane.offset, band = config.inlier_distance;
+    // In-place compaction works for kept == &indices as well: the write position never passes
+    // the read position.
+    const std::size_t n = indices.size();
+    if (kept != &indices) kept->resize(n);
+    int* out = kept->data();
+    std::size_t written = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        const int index = indices[i];
+        const auto p = points.col(index);
+        const double height = nx * p.x() + ny * p.y() + nz * p.z() + offset;
+        out[written] = index;
+        written += height > band ? 1 : 0;  // NaN compares false: dropped
+    }
+    kept->resize(written);
+}
+
+}  // namespace frustum3d

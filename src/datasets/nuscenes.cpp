@@ -1,0 +1,284 @@
+// NuScenesDataset: scene selection (explicit names, official or splits.json splits) and frames
+// assembled from the parsed tables (nuscenes_tables.cpp).
+
+#include "frustum3d/datasets/nuscenes.hpp"
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <unordered_map>
+#include <unordered_set>
+
+#include "frustum3d/core/transform.hpp"
+#include "frustum3d/datasets/errors.hpp"
+#include "frustum3d/io/point_cloud.hpp"
+#include "nuscenes_tables.hpp"
+
+namespace frustum3d {
+namespace {
+
+namespace fs = std::filesystem;
+using nuscenes_internal::kNone;
+
+std::string Join(const std::vector<std::string>& items, size_t max_items = 0) {
+    std::string out;
+    for (size_t i = 0; i < items.size(); ++i) {
+        if (max_items != 0 && i == max_items) {
+            out += ", ... (" + std::to_string(items.size()) + " in all)";
+            break;
+        }
+        if (i > 0) out += ", ";
+        out += items[i];
+    }
+    return out;
+}
+
+/// Folders of DATAROOT that look like version folders (they hold a scene.json).
+std::vector<std::string> VersionsIn(const fs::path& dataroot) {
+    std::vector<std::string> versions;
+    std::error_code ec;
+    for (fs::directory_iterator it(dataroot, ec), end; !ec && it != end; it.increment(ec)) {
+        if (it->is_directory(ec) && fs::exists(it->path() / "scene.json", ec)) {
+            versions.push_back(it->path().filename().string());
+        }
+    }
+    std::sort(versions.begin(), versions.end());
+    return versions;
+}
+
+/// splits.json in the devkit's format, {"name": ["scene-a", ...], ...}; empty when absent.
+std::map<std::string, std::vector<std::string>> ReadSplitsFile(const fs::path& path) {
+    std::map<std::string, std::vector<std::string>> splits;
+    std::error_code ec;
+    if (!fs::exists(path, ec)) return splits;
+    std::ifstream in(path);
+    if (!in) throw DatasetError(path.string(), "cannot open splits file");
+    nlohmann::json json;
+    try {
+        json = nlohmann::json::parse(in);
+    } catch (const nlohmann::json::exception& e) {
+        throw DatasetError(path.string(), std::string("malformed JSON: ") + e.what());
+    }
+    if (!json.is_object()) {
+        throw DatasetError(path.string(), "expected an object {\"split\": [scene names]}");
+    }
+    for (const auto& [name, scenes] : json.items()) {
+        if (!scenes.is_array()) {
+            throw DatasetError(path.string(), "split '" + name + "' is not a list of scene names");
+        }
+        auto& list = splits[name];
+        for (const auto& scene : scenes) {
+            if (!scene.is_string()) {
+                throw DatasetError(path.string(),
+                                   "split '" + name + "' holds a value that is not a scene name");
+            }
+            list.push_back(scene.get<std::string>());
+        }
+    }
+    return splits;
+}
+
+}  // namespace
+
+NuScenesDataset::NuScenesDataset(std::string dataroot, const DatasetOptions& options)
+    : dataroot_(std::move(dataroot)), version_(options.version), filter_(options.filter) {
+    std::error_code ec;
+    if (!fs::is_directory(dataroot_, ec)) {
+        throw DatasetError(dataroot_, "nuScenes dataroot is not a directory");
+    }
+    if (version_.empty() || version_.find('/') != std::string::npos) {
+        throw DatasetError(dataroot_, "invalid nuScenes version '" + version_ + "'");
+    }
+    const fs::path version_dir = fs::path(dataroot_) / version_;
+    if (!fs::is_directory(version_dir, ec)) {
+        const auto versions = VersionsIn(dataroot_);
+        throw DatasetError(version_dir.string(),
+                           "nuScenes version folder not found (versions here: " +
+                               (versions.empty() ? std::string("none") : Join(versions)) + ")");
+    }
+    tables_ = nuscenes_internal::ReadTables(version_dir.string());
+    const Tables& t = *tables_;
+
+    std::unordered_map<std::string_view, uint32_t> scene_by_name;
+    for (uint32_t i = 0; i < t.scenes.size(); ++i) scene_by_name.emplace(t.scenes[i].name, i);
+    const std::string scene_path = (version_dir / "scene.json").string();
+    const fs::path splits_path = version_dir / "splits.json";
+    const auto custom = ReadSplitsFile(splits_path);
+    for (const auto& [name, scenes] : custom) custom_splits_.push_back(name);
+
+    std::vector<uint32_t> selected;
+    if (!options.scenes.empty()) {
+        std::unordered_set<uint32_t> seen;
+        for (const auto& name : options.scenes) {
+            const auto it = scene_by_name.find(name);
+            if (it == scene_by_name.end()) {
+                throw DatasetError(scene_path, "unknown scene '" + name + "' in " + version_ +
+                                                   " (scenes: " + Join(AllSceneNames(), 8) + ")");
+            }
+            if (seen.insert(it->second).second) selected.push_back(it->second);
+        }
+    } else if (!options.split.empty()) {
+        split_ = options.split;
+        if (const auto it = custom.find(split_); it != custom.end()) {
+            for (const auto& name : it->second) {
+                const auto scene = scene_by_name.find(name);
+                if (scene == scene_by_name.end()) {
+                    throw DatasetError(splits_path.string(), "split '" + split_ +
+                                                                 "' names scene '" + name +
+                                                                 "', which is not in scene.json");
+                }
+                selected.push_back(scene->second);
+            }
+        } else if (const auto official = NuScenesOfficialSplit(split_); !official.empty()) {
+            // Versions hold subsets of the 1000 scenes: keep the split's scenes that are here.
+            for (const auto& name : official) {
+                if (const auto scene = scene_by_name.find(name); scene != scene_by_name.end()) {
+                    selected.push_back(scene->second);
+                }
+            }
+            if (selected.empty()) {
+                throw DatasetError(version_dir.string(),
+                                   "none of the " + std::to_string(official.size()) +
+                                       " scenes of split '" + split_ + "' is in " + version_);
+            }
+        } else {
+            throw DatasetError(version_dir.string(),
+                               "unknown split '" + split_ +
+                                   "' (available splits: " + Join(AvailableSplits()) + ")");
+        }
+        std::sort(selected.begin(), selected.end());
+        selected.erase(std::unique(selected.begin(), selected.end()), selected.end());
+    } else {
+        selected.resize(t.scenes.size());
+        for (uint32_t i = 0; i < selected.size(); ++i) selected[i] = i;
+    }
+    if (options.scenes.empty()) {
+        std::sort(selected.begin(), selected.end(),
+                  [&](uint32_t a, uint32_t b) { return t.scenes[a].name < t.scenes[b].name; });
+    }
+
+    frame_of_sample_.assign(t.samples.size(), -1);
+    for (const uint32_t scene : selected) {
+        scene_names_.push_back(t.scenes[scene].name);
+        for (const uint32_t sample : t.scene_samples[scene]) {
+            frame_of_sample_[sample] = int32_t(frame_samples_.size());
+            frame_samples_.push_back(sample);
+            sample_tokens_.push_back(t.sample_tokens.Get(sample));
+        }
+    }
+}
+
+NuScenesDataset::~NuScenesDataset() = default;
+
+Frame NuScenesDataset::LoadFrame(size_t index, bool with_points) const {
+    if (index >= frame_samples_.size()) {
+        throw std::out_of_range("NuScenesDataset::LoadFrame: index " + std::to_string(index) +
+                                " >= " + std::to_string(frame_samples_.size()) + " frames");
+    }
+    return BuildFrame(frame_samples_[index], with_points);
+}
+
+std::optional<size_t> NuScenesDataset::FrameIndex(const std::string& sample_token) const {
+    const uint32_t sample = tables_->sample_tokens.Find(sample_token);
+    if (sample == kNone || frame_of_sample_[sample] < 0) return std::nullopt;
+    return size_t(frame_of_sample_[sample]);
+}
+
+Frame NuScenesDataset::LoadSample(const std::string& sample_token, bool with_points) const {
+    const uint32_t sample = tables_->sample_tokens.Find(sample_token);
+    if (sample == kNone) {
+        throw DatasetError((fs::path(tables_->version_dir) / "sample.json").string(),
+                           "unknown sample token '" + sample_token + "'");
+    }
+    return BuildFrame(sample, with_points);
+}
+
+std::vector<std::string> NuScenesDataset::AllSceneNames() const {
+    std::vector<std::string> names;
+    names.reserve(tables_->scenes.size());
+    for (const auto& scene : tables_->scenes) names.push_back(scene.name);
+    return names;
+}
+
+std::vector<std::string> NuScenesDataset::AvailableSplits() const {
+    auto names = NuScenesSplitNames();
+    names.insert(names.end(), custom_splits_.begin(), custom_splits_.end());
+    return names;
+}
+
+const NuScenesTableCounts& NuScenesDataset::Counts() const { return tables_->counts; }
+
+Frame NuScenesDataset::BuildFrame(uint32_t sample, bool with_points) const {
+    const Tables& t = *tables_;
+    const auto& record = t.samples[sample];
+    Frame frame;
+    frame.dataset = "nuscenes";
+    frame.scene = t.scenes[record.scene].name;
+    frame.token = t.sample_tokens.Get(sample);
+    frame.timestamp = record.timestamp;
+
+    const uint32_t lidar_index = record.keyframes[0];
+    const auto& lidar = t.keyframes[lidar_index];
+    frame.lidar_path = (fs::path(dataroot_) / lidar.filename).string();
+    frame.lidar_token = t.keyframe_tokens.Get(lidar_index);
+    const Transform& T_global_ego_lidar = t.ego_poses[lidar.ego_pose];
+    frame.T_global_lidar =
+        T_global_ego_lidar * t.calibrated_sensors[lidar.calibrated_sensor].T_ego_sensor;
+
+    // Cameras compose through their own ego pose: lidar -> ego(t_lidar) -> global -> ego(t_cam)
+    // -> camera, as the devkit does; the car moves ~0.3 m between the two timestamps.
+    for (size_t slot = 1; slot < record.keyframes.size(); ++slot) {
+        const uint32_t index = record.keyframes[slot];
+        if (index == kNone) continue;
+        const auto& data = t.keyframes[index];
+        const auto& calib = t.calibrated_sensors[data.calibrated_sensor];
+        CameraView view;
+        view.name = std::string(kNuScenesCameras[slot - 1]);
+        view.camera.K = calib.K;
+        view.camera.T_cam_lidar = calib.T_ego_sensor.inverse(Eigen::Isometry) *
+                                  t.ego_poses[data.ego_pose].inverse(Eigen::Isometry) *
+                                  frame.T_global_lidar;
+        view.camera.width = data.width;
+        view.camera.height = data.height;
+        view.image_path = (fs::path(dataroot_) / data.filename).string();
+        view.token = t.keyframe_tokens.Get(index);
+        view.timestamp = data.timestamp;
+        frame.cameras.push_back(std::move(view));
+    }
+
+    const Transform T_lidar_global = frame.T_global_lidar.inverse(Eigen::Isometry);
+    const Eigen::Matrix3d R_lidar_global = T_lidar_global.linear();
+    for (uint32_t k = t.annotation_offsets[sample]; k < t.annotation_offsets[sample + 1]; ++k) {
+        const uint32_t a = t.annotation_order[k];
+        const auto& rec = t.annotations[a];
+        Annotation ann;
+        ann.token = t.annotation_tokens.Get(a);
+        ann.instance_token = t.instance_tokens.Get(rec.instance);
+        const auto& category = t.categories[t.instance_categories[rec.instance]];
+        ann.category = category.name;
+        ann.detection_class = category.detection_class;
+        ann.box_global.center = {rec.translation[0], rec.translation[1], rec.translation[2]};
+        ann.box_global.w = rec.size[0];
+        ann.box_global.l = rec.size[1];
+        ann.box_global.h = rec.size[2];
+        ann.box_global.yaw = rec.yaw;
+        ann.box = ann.box_global;
+        ann.box.center = T_lidar_global * ann.box_global.center;
+        ann.box.yaw = TransformYaw(R_lidar_global, rec.yaw);
+        ann.num_lidar_pts = rec.num_lidar_pts;
+        ann.num_radar_pts = rec.num_radar_pts;
+        ann.visibility = rec.visibility;
+        for (uint32_t i = 0; i < rec.attribute_count; ++i) {
+            ann.attributes.push_back(t.attribute_names[t.attribute_pool[rec.attribute_begin + i]]);
+        }
+        if (PassesFilter(ann, filter_)) frame.annotations.push_back(std::move(ann));
+    }
+
+    if (with_points) ReadFloatPointFile(frame.lidar_path, 5, &frame.points, &frame.intensity);
+    return frame;
+}
+
+}  // namespace frustum3d

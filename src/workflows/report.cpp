@@ -1,0 +1,131 @@
+#include "frustum3d/workflows/report.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+#include "frustum3d/io/model_file.hpp"
+
+namespace frustum3d {
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+// NaN is not JSON: empty sets report null.
+Json Number(double value) { return std::isfinite(value) ? Json(value) : Json(nullptr); }
+
+std::string Format(const char* format, double value) {
+    char buffer[64];
+    std::snprintf(buffer, sizeof buffer, format, value);
+    return buffer;
+}
+
+}  // namespace
+
+std::string MetricsJson(const RunInfo& info, const EvalResult& eval, const DetectorConfig& config) {
+    const BoxMetrics& m = eval.metrics;
+    Json j;
+    j["dataset"] = info.dataset;
+    j["dataroot"] = info.dataroot;
+    if (!info.version.empty()) j["version"] = info.version;
+    j["split"] = info.split;
+    j["protocol"] = info.protocol;
+    j["classes"] = info.classes;
+    j["filters"] = info.filters;
+    if (!info.model.empty()) j["model"] = info.model;
+    j["instances"] = m.instances;
+    j["fallbacks"] = {{"no_cluster", eval.fallbacks}, {"no_points", eval.empties}};
+    Json r2, mae;
+    for (size_t t = 0; t < kBoxTargetNames.size(); ++t) {
+        r2[kBoxTargetNames[t]] = Number(m.r2[t]);
+        mae[kBoxTargetNames[t]] = Number(m.mae[t]);
+    }
+    r2["mean"] = Number(m.r2_mean);
+    j["r2"] = r2;
+    j["mae"] = mae;
+    j["iou3d_mean"] = Number(m.iou3d_mean);
+    j["iou_bev_mean"] = Number(m.iou_bev_mean);
+    j["iou3d_ge_0.5"] = Number(m.iou3d_ge_05);
+    j["iou3d_ge_0.7"] = Number(m.iou3d_ge_07);
+    j["ate"] = Number(m.ate);
+    j["ase"] = Number(m.ase);
+    j["aoe"] = Number(m.aoe);
+    j["aoe_mod_pi"] = Number(m.aoe_mod_pi);
+    j["timing_ms"] = {
+        {"frustum", eval.frustum.mean},
+        {"ground", eval.ground.mean},
+        {"segmentation", eval.segmentation.mean},
+        {"features", eval.features.mean},
+        {"regression", eval.regression.mean},
+        {"total_per_object", eval.total.mean},
+        {"total_per_frame", eval.ground_fit_per_frame_ms + eval.projection_per_frame_ms},
+        {"ground_fit_per_frame", eval.ground_fit_per_frame_ms},
+        {"projection_per_frame", eval.projection_per_frame_ms}};
+    j["timing_ms_std"] = {
+        {"frustum", eval.frustum.std},           {"ground", eval.ground.std},
+        {"segmentation", eval.segmentation.std}, {"features", eval.features.std},
+        {"regression", eval.regression.std},     {"total_per_object", eval.total.std}};
+    j["config"] = nlohmann::json::parse(DetectorConfigJson(config));
+    return j.dump(2) + "\n";
+}
+
+std::string Table1(const std::vector<std::pair<std::string, const EvalResult*>>& rows) {
+    std::string out = "Table 1: R^2 per target (the paper's \"accuracy\") and mean IoU\n";
+    out +=
+        "set      objects      x      y      z      w      l      h    yaw   mean  IoU3D  IoUBEV\n";
+    for (const auto& [name, eval] : rows) {
+        const BoxMetrics& m = eval->metrics;
+        char line[256];
+        std::snprintf(line, sizeof line, "%-8s %7d", name.c_str(), m.instances);
+        out += line;
+        for (double v : m.r2) out += Format(" %6.3f", v);
+        out += Format(" %6.3f", m.r2_mean) + Format(" %6.3f", m.iou3d_mean) +
+               Format(" %7.3f", m.iou_bev_mean) + "\n";
+    }
+    out += "\nHonest extras: IoU shares, nuScenes-style errors (wrapped heading), MAE\n";
+    out +=
+        "set      IoU>=0.5 IoU>=0.7  ATE[m]   ASE  AOE[rad] AOE%pi   MAE x    y    z    w    l    "
+        "h  yaw\n";
+    for (const auto& [name, eval] : rows) {
+        const BoxMetrics& m = eval->metrics;
+        char line[256];
+        std::snprintf(line, sizeof line, "%-8s %8.3f %8.3f %7.3f %5.3f %8.3f %6.3f  ", name.c_str(),
+                      m.iou3d_ge_05, m.iou3d_ge_07, m.ate, m.ase, m.aoe, m.aoe_mod_pi);
+        out += line;
+        for (double v : m.mae) out += Format(" %4.2f", v);
+        out += "\n";
+    }
+    return out;
+}
+
+std::string Table2(const std::vector<const ObjectRecord*>& train, const TrainTimes& train_times,
+                   const EvalResult& test) {
+    double frustum = 0, ground = 0, segmentation = 0, features = 0;
+    for (const ObjectRecord* r : train) {
+        frustum += r->observation.times.frustum_ms;
+        ground += r->observation.times.ground_ms;
+        segmentation += r->observation.times.segmentation_ms;
+        features += r->observation.times.features_ms;
+    }
+    std::string out = "Table 2: time per module (training over " + std::to_string(train.size()) +
+                      " objects [s]; inference per object [ms])\n";
+    out += "module          train [s]   inference [ms]\n";
+    auto row = [&](const char* name, double train_s, const TimeSummary& inference) {
+        char line[128];
+        std::snprintf(line, sizeof line, "%-14s %10.3f   %7.3f +- %.3f\n", name, train_s,
+                      inference.mean, inference.std);
+        out += line;
+    };
+    row("frustum", frustum / 1000, test.frustum);
+    row("ground", ground / 1000, test.ground);
+    row("dbscan", segmentation / 1000, test.segmentation);
+    row("features", features / 1000 + train_times.features_fit_s, test.features);
+    row("svr", train_times.regression_fit_s, test.regression);
+    row("total", (frustum + ground + segmentation + features) / 1000 + train_times.total_s,
+        test.total);
+    out += Format("per frame: ground plane fit %.3f ms", test.ground_fit_per_frame_ms) +
+           Format(", camera projections %.3f ms\n", test.projection_per_frame_ms);
+    return out;
+}
+
+}  // namespace frustum3d

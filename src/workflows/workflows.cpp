@@ -1,0 +1,220 @@
+#include "frustum3d/workflows/workflows.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <numeric>
+#include <random>
+#include <set>
+#include <stdexcept>
+
+#include "frustum3d/core/parallel.hpp"
+
+namespace frustum3d {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double SecondsSince(Clock::time_point start) {
+    return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+TimeSummary Summarize(const std::vector<double>& values) {
+    TimeSummary s;
+    if (values.empty()) return s;
+    s.mean = std::accumulate(values.begin(), values.end(), 0.0) / double(values.size());
+    double squared = 0.0;
+    for (double v : values) squared += (v - s.mean) * (v - s.mean);
+    s.std = std::sqrt(squared / double(values.size()));
+    return s;
+}
+
+}  // namespace
+
+std::string InstanceFilter::Describe() const {
+    if (!paper) return "default (>= 1 LiDAR point, visible 2D box)";
+    return "paper (visibility level >= " + std::to_string(paper_min_visibility) +
+           " (KITTI: occlusion 0), >= " + std::to_string(paper_min_object_points) +
+           " frustum points after ground removal)";
+}
+
+CollectResult CollectObjects(const Dataset& dataset, const Detector& detector,
+                             const GtProposalConfig& proposal_config, const InstanceFilter& filter,
+                             int threads, const std::function<void(size_t, size_t)>& progress) {
+    const auto start = Clock::now();
+    const size_t frames = dataset.NumFrames();
+    std::vector<std::vector<ObjectRecord>> per_frame(frames);
+    std::vector<StageTimes> times(frames);
+    std::vector<int> proposals_formed(frames, 0), no_points(frames, 0), paper_dropped(frames, 0);
+    GtProposalConfig config = proposal_config;
+    config.crop_frustums = false;  // the detector crops (and times) the frustums itself
+
+    ParallelFor(
+        frames, threads,
+        [&](size_t f) {
+            const Frame frame = dataset.LoadFrame(f, true);
+            std::vector<Proposal> proposals = GenerateGtProposals(frame, config);
+            proposals_formed[f] = int(proposals.size());
+            std::vector<Proposal2D> inputs;
+            std::vector<const Proposal*> kept;
+            for (const Proposal& proposal : proposals) {
+                const Annotation& a = frame.annotations[proposal.annotation_index];
+                const int points =
+                    a.num_lidar_pts >= 0 ? a.num_lidar_pts : CountPointsInBox(frame.points, a.box);
+                if (points < 1) {
+                    ++no_points[f];
+                    continue;
+                }
+                if (filter.paper) {
+                    const bool fully_visible = frame.dataset == "kitti"
+                                                   ? a.occlusion == 0
+                                                   : a.visibility >= filter.paper_min_visibility;
+                    if (!fully_visible) {
+                        ++paper_dropped[f];
+                        continue;
+                    }
+                }
+                inputs.push_back({proposal.camera_index, proposal.box2d, proposal.score});
+                kept.push_back(&proposal);
+            }
+            std::vector<PinholeCamera> cameras;
+            for (const CameraView& view : frame.cameras) cameras.push_back(view.camera);
+            std::vector<ObjectObservation> observations =
+                detector.Observe(frame.points, cameras, inputs, &times[f]);
+            for (size_t i = 0; i < kept.size(); ++i) {
+                if (filter.paper &&
+                    observations[i].object_points < filter.paper_min_object_points) {
+                    ++paper_dropped[f];
+                    continue;
+                }
+                const Proposal& p = *kept[i];
+                const Annotation& a = frame.annotations[p.annotation_index];
+                ObjectRecord record;
+                record.frame_index = f;
+                record.scene = frame.scene;
+                record.sample_token = frame.token;
+                record.camera = p.camera_name;
+                record.annotation_token = a.token;
+                record.instance_token = a.instance_token.empty() ? a.token : a.instance_token;
+                record.detection_class = a.detection_class;
+                record.box2d = p.box2d;
+                record.gt_box = a.box;
+                record.num_lidar_pts = a.num_lidar_pts;
+                record.visibility = a.visibility;
+                record.observation = std::move(observations[i]);
+                per_frame[f].push_back(std::move(record));
+            }
+        },
+        progress);
+
+    CollectResult result;
+    result.frames = int(frames);
+    for (size_t f = 0; f < frames; ++f) {
+        result.times.Add(times[f]);
+        result.proposals += proposals_formed[f];
+        result.dropped_no_points += no_points[f];
+        result.dropped_paper_filter += paper_dropped[f];
+        for (ObjectRecord& record : per_frame[f]) result.objects.push_back(std::move(record));
+    }
+    result.seconds = SecondsSince(start);
+    return result;
+}
+
+TrainTimes TrainDetector(const std::vector<const ObjectRecord*>& train, Detector* detector) {
+    if (train.empty()) throw std::invalid_argument("training: no training objects");
+    std::vector<const ObjectObservation*> observations;
+    std::vector<Box3D> boxes;
+    for (const ObjectRecord* record : train) {
+        observations.push_back(&record->observation);
+        boxes.push_back(record->gt_box);
+    }
+    TrainTimes times;
+    const auto start = Clock::now();
+    detector->Fit(observations, boxes, &times.features_fit_s, &times.regression_fit_s);
+    times.total_s = SecondsSince(start);
+    return times;
+}
+
+EvalResult EvaluateDetector(const Detector& detector,
+                            const std::vector<const ObjectRecord*>& objects,
+                            const StageTimes& collect_times) {
+    EvalResult result;
+    std::vector<Box3D> truth, predicted;
+    std::vector<double> frustum, ground, segmentation, features, regression, total;
+    for (const ObjectRecord* record : objects) {
+        Detection detection = detector.Regress(record->observation, 1.0);
+        truth.push_back(record->gt_box);
+        predicted.push_back(detection.box);
+        result.fallbacks += detection.fallback;
+        result.empties += detection.empty;
+        const ObjectTimes& t = detection.times;
+        frustum.push_back(t.frustum_ms);
+        ground.push_back(t.ground_ms);
+        segmentation.push_back(t.segmentation_ms);
+        features.push_back(t.features_ms);
+        regression.push_back(t.regression_ms);
+        total.push_back(double(t.frustum_ms) + t.ground_ms + t.segmentation_ms + t.features_ms +
+                        t.regression_ms);
+        result.detections.push_back(std::move(detection));
+    }
+    result.metrics = ComputeBoxMetrics(truth, predicted);
+    result.frustum = Summarize(frustum);
+    result.ground = Summarize(ground);
+    result.segmentation = Summarize(segmentation);
+    result.features = Summarize(features);
+    result.regression = Summarize(regression);
+    result.total = Summarize(total);
+    if (collect_times.frames > 0) {
+        result.ground_fit_per_frame_ms = collect_times.ground_fit_ms / collect_times.frames;
+        result.projection_per_frame_ms = collect_times.projection_ms / collect_times.frames;
+    }
+    return result;
+}
+
+ObjectSplit SplitRandomly(const std::vector<ObjectRecord>& objects, double train_fraction,
+                          uint64_t seed) {
+    std::vector<size_t> order(objects.size());
+    std::iota(order.begin(), order.end(), 0);
+    // A hand-rolled Fisher-Yates over mt19937_64 keeps the split identical on every standard
+    // library (std::shuffle's use of the engine is unspecified).
+    std::mt19937_64 rng(seed);
+    for (size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng() % i]);
+    const size_t n_train = size_t(std::llround(train_fraction * double(objects.size())));
+    ObjectSplit split;
+    for (size_t i = 0; i < order.size(); ++i) {
+        (i < n_train ? split.train : split.test).push_back(&objects[order[i]]);
+    }
+    return split;
+}
+
+ObjectSplit SplitByScene(const std::vector<ObjectRecord>& objects,
+                         const std::vector<std::string>& train_scenes,
+                         const std::vector<std::string>& test_scenes) {
+    const std::set<std::string> train(train_scenes.begin(), train_scenes.end());
+    const std::set<std::string> test(test_scenes.begin(), test_scenes.end());
+    for (const std::string& scene : train) {
+        if (test.count(scene)) {
+            throw std::invalid_argument("scene '" + scene +
+                                        "' is in both the train and test scenes");
+        }
+    }
+    ObjectSplit split;
+    for (const ObjectRecord& object : objects) {
+        if (train.count(object.scene)) split.train.push_back(&object);
+        if (test.count(object.scene)) split.test.push_back(&object);
+    }
+    if (split.train.empty())
+        throw std::invalid_argument("scene split: no objects in the train scenes");
+    if (split.test.empty())
+        throw std::invalid_argument("scene split: no objects in the test scenes");
+    return split;
+}
+
+std::vector<const ObjectRecord*> AllObjects(const std::vector<ObjectRecord>& objects) {
+    std::vector<const ObjectRecord*> all;
+    for (const ObjectRecord& object : objects) all.push_back(&object);
+    return all;
+}
+
+}  // namespace frustum3d
