@@ -454,6 +454,8 @@ int main(int argc, char** argv) {
             config.keep = true;
         } else if (arg == "--reuse") {
             config.reuse = config.keep = true;
+        } else if (arg.rfind("--benchmark", 0) == 0) {
+            // Google Benchmark flags from a runner that starts every bench_* program: ignored.
         } else {
             std::fprintf(stderr,
                          "usage: %s [--sweeps-per-sample N] [--annotations N] [--dir PATH] "

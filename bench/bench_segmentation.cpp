@@ -124,6 +124,24 @@ BENCHMARK_CAPTURE(BM_Dbscan, kdtree, Algorithm::kKdTree)
     ->Arg(20000)
     ->Unit(benchmark::kMillisecond);
 
+// Adversarial for the grid: two dense walls 1.8 m apart (just beyond eps), 10000 points.
+void BM_DbscanParallelWalls(benchmark::State& state) {
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<float> unit(0.f, 1.f);
+    Points cloud(3, 10000);
+    for (Eigen::Index i = 0; i < cloud.cols(); ++i) {
+        cloud.col(i) = Eigen::Vector3f(i % 2 ? 10.f : 11.8f, 16.f * unit(rng), 4.f * unit(rng));
+    }
+    const std::vector<int> indices = Iota(cloud.cols());
+    DbscanWorkspace workspace;
+    std::vector<int> labels;
+    for (auto _ : state) {
+        Dbscan(cloud, indices, DbscanConfig{}, &labels, &workspace);
+        benchmark::DoNotOptimize(labels.data());
+    }
+}
+BENCHMARK(BM_DbscanParallelWalls)->Unit(benchmark::kMillisecond);
+
 // Real frustum-like crops of KITTI 000001: non-ground points in an azimuth wedge ahead, its
 // width (arg, milliradians) setting the size.
 void BM_DbscanKittiWedge(benchmark::State& state, Algorithm algorithm) {

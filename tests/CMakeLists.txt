@@ -3,9 +3,9 @@ include(GoogleTest)
 
 # One test file per stage; each becomes its own executable so failures are easy to place.
 file(GLOB FRUSTUM3D_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
-add_library(frustum3d_test_support STATIC test_support.cpp)
+add_library(frustum3d_test_support STATIC testing_support.cpp)
 target_link_libraries(frustum3d_test_support PUBLIC frustum3d_workflows frustum3d_eval frustum3d_proposals
-                      frustum3d_datasets GTest::gtest)
+                      frustum3d_datasets GTest::gtest nlohmann_json::nlohmann_json)
 target_compile_definitions(frustum3d_test_support PUBLIC
     FRUSTUM3D_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
     FRUSTUM3D_BINARY_DIR="${CMAKE_BINARY_DIR}")
@@ -21,7 +21,6 @@ endforeach()
 # The CLI test runs the real binary.
 if(TARGET test_cli)
     add_dependencies(test_cli frustum3d)
-    target_link_libraries(test_cli PRIVATE nlohmann_json::nlohmann_json)
 endif()
 
 # The SVR test compares against libsvm's own prediction.

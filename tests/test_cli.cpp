@@ -9,7 +9,7 @@
 #include <sstream>
 #include <string>
 
-#include "test_support.hpp"
+#include "testing_support.hpp"
 
 namespace {
 
@@ -20,7 +20,7 @@ struct Result {
     std::string output;  // stdout and stderr
 };
 
-Result Run(const std::string& arguments) {
+Result RunCli(const std::string& arguments) {
     const std::string command =
         std::string(FRUSTUM3D_BINARY_DIR) + "/frustum3d " + arguments + " 2>&1";
     Result result;
@@ -41,7 +41,7 @@ nlohmann::json ReadJson(const fs::path& path) {
 
 TEST(Cli, HelpOnEveryCommand) {
     for (const char* command : {"", "info ", "fixture "}) {
-        const Result result = Run(std::string(command) + "--help");
+        const Result result = RunCli(std::string(command) + "--help");
         EXPECT_EQ(result.exit_code, 0) << command << result.output;
         EXPECT_NE(result.output.find("Usage"), std::string::npos) << result.output;
     }
@@ -49,9 +49,9 @@ TEST(Cli, HelpOnEveryCommand) {
 
 TEST(Cli, InfoOnTheEmbeddedFixture) {
     const fs::path dir = frustum3d::testing::ScratchDir("cli_info");
-    ASSERT_EQ(Run("fixture --out " + (dir / "data").string()).exit_code, 0);
+    ASSERT_EQ(RunCli("fixture --out " + (dir / "data").string()).exit_code, 0);
     const fs::path json_path = dir / "info.json";
-    const Result result = Run("info --dataset nuscenes --dataroot " + (dir / "data").string() +
+    const Result result = RunCli("info --dataset nuscenes --dataroot " + (dir / "data").string() +
                               " --version v1.0-tiny --json " + json_path.string());
     ASSERT_EQ(result.exit_code, 0) << result.output;
     EXPECT_NE(result.output.find("CAM_FRONT"), std::string::npos);
@@ -66,7 +66,7 @@ TEST(Cli, InfoOnTheEmbeddedFixture) {
     // Restricting to one scene halves the samples.
     const std::string scene = json["scene_names"][0];
     const Result one =
-        Run("info --dataset nuscenes --dataroot " + (dir / "data").string() +
+        RunCli("info --dataset nuscenes --dataroot " + (dir / "data").string() +
             " --version v1.0-tiny --scenes " + scene + " --json " + json_path.string());
     ASSERT_EQ(one.exit_code, 0) << one.output;
     EXPECT_EQ(ReadJson(json_path)["samples"].get<int>(), 3);
@@ -75,13 +75,13 @@ TEST(Cli, InfoOnTheEmbeddedFixture) {
 TEST(Cli, BadInputIsAClearError) {
     const fs::path dir = frustum3d::testing::ScratchDir("cli_errors");
     Result result =
-        Run("info --dataset nuscenes --dataroot " + dir.string() + " --version v1.0-nope");
+        RunCli("info --dataset nuscenes --dataroot " + dir.string() + " --version v1.0-nope");
     EXPECT_NE(result.exit_code, 0);
     EXPECT_NE(result.output.find("v1.0-nope"), std::string::npos) << result.output;
-    result = Run("info --dataset kitti --dataroot /nonexistent/folder");
+    result = RunCli("info --dataset kitti --dataroot /nonexistent/folder");
     EXPECT_NE(result.exit_code, 0);
     EXPECT_NE(result.output.find("/nonexistent/folder"), std::string::npos) << result.output;
-    result = Run("info --dataset waymo --dataroot " + dir.string());
+    result = RunCli("info --dataset waymo --dataroot " + dir.string());
     EXPECT_NE(result.exit_code, 0);
 }
 
@@ -89,7 +89,7 @@ TEST(Cli, InfoOnRealKitti) {
     FRUSTUM3D_REQUIRE_SHARED("data/kitti");
     const fs::path dir = frustum3d::testing::ScratchDir("cli_kitti");
     const fs::path json_path = dir / "info.json";
-    const Result result = Run("info --dataset kitti --dataroot " +
+    const Result result = RunCli("info --dataset kitti --dataroot " +
                               (frustum3d::testing::SharedDir() / "data/kitti").string() +
                               " --json " + json_path.string());
     ASSERT_EQ(result.exit_code, 0) << result.output;

@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "frustum3d/core/dbscan.hpp"
-#include "test_support.hpp"
+#include "testing_support.hpp"
 
 namespace frustum3d {
 namespace {
@@ -270,6 +270,22 @@ TEST(Dbscan, IsolatedPairsJustInsideAndOutsideEps) {
         config.min_samples = 2;
         config.algorithm = algorithm;
         EXPECT_EQ(Dbscan(p, config), expected);
+    }
+}
+
+TEST(Dbscan, DenseSurfacesJustBeyondAndWithinEps) {
+    // Two dense parallel walls: 1.76 m apart they are two clusters, 1.74 m apart one (a car beside
+    // a wall). The grid must neither join them through its cell boxes nor miss the join.
+    for (const float gap : {1.76f, 1.74f}) {
+        std::mt19937_64 rng(23);
+        std::uniform_real_distribution<float> unit(0.f, 1.f);
+        Points p(3, 3000);
+        for (int i = 0; i < 3000; ++i) {
+            p.col(i) = Eigen::Vector3f(i % 2 ? 10.f : 10.f + gap, 8.f * unit(rng), 3.f * unit(rng));
+        }
+        ExpectBothMatch(p, 1.75, 20, "walls " + std::to_string(gap));
+        const std::vector<int> labels = Dbscan(p, DbscanConfig{});
+        EXPECT_EQ(*std::max_element(labels.begin(), labels.end()), gap > 1.75f ? 1 : 0);
     }
 }
 

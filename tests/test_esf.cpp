@@ -113,6 +113,35 @@ TEST(Esf, OtherBinCountsChangeTheSize) {
     EXPECT_NEAR(HistogramSum(d, EsfHistogram::kD2Ratio, 16), 1.0f, 1e-4f);
 }
 
+TEST(Esf, AnyGridSizeWorks) {
+    // 50 is not a power of two (another index path); 16 and 256 are.
+    for (int grid : {16, 50, 256}) {
+        EsfConfig config;
+        config.grid = grid;
+        config.samples = 5000;
+        const Eigen::VectorXf plate = ComputeEsf(Plate(), config);
+        const Eigen::VectorXf hollow = ComputeEsf(HollowBox(5000, 8), config);
+        EXPECT_NEAR(FamilySum(hollow, EsfHistogram::kD2In), 1.0f, 1e-4f) << grid;
+        // The plate's lattice is denser than the voxels up to grid 64, not at 256: holes appear.
+        if (grid <= 64) {
+            EXPECT_GT(HistogramSum(plate, EsfHistogram::kD2In), 0.99f) << grid;
+        } else {
+            EXPECT_LT(HistogramSum(plate, EsfHistogram::kD2In), 0.9f) << grid;
+        }
+        EXPECT_LT(HistogramSum(hollow, EsfHistogram::kD2In), 0.5f) << grid;
+    }
+    // Grid size does not change the distances, only the classes.
+    EsfConfig coarse;
+    coarse.grid = 50;
+    const Points cloud = HollowBox(2000, 9);
+    const Eigen::VectorXf a = ComputeEsf(cloud);
+    const Eigen::VectorXf b = ComputeEsf(cloud, coarse);
+    for (int bin = 0; bin < kBins; ++bin) {
+        EXPECT_FLOAT_EQ(FamilyBin(a, EsfHistogram::kD2In, bin),
+                        FamilyBin(b, EsfHistogram::kD2In, bin));
+    }
+}
+
 TEST(Esf, DeterministicForASeedWhateverTheWorkspaceHeld) {
     const Points cloud = HollowBox(1500, 3);
     EsfConfig config;

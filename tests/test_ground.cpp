@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "frustum3d/core/ground.hpp"
-#include "test_support.hpp"
+#include "testing_support.hpp"
 
 namespace frustum3d {
 namespace {

@@ -20,7 +20,7 @@
 #include "frustum3d/datasets/errors.hpp"
 #include "frustum3d/datasets/fixture.hpp"
 #include "frustum3d/datasets/nuscenes.hpp"
-#include "test_support.hpp"
+#include "testing_support.hpp"
 
 namespace fs = std::filesystem;
 using frustum3d::Annotation;
@@ -369,6 +369,40 @@ TEST(NuScenesErrors, DanglingTokensAreReportedAtLoad) {
         EXPECT_TRUE(Contains(message, std::string(c.table) + ".json")) << message;
         EXPECT_TRUE(Contains(message, c.field)) << message;
         EXPECT_TRUE(Contains(message, "0123456789abcdef0123456789abcdef")) << message;
+    }
+}
+
+TEST(NuScenesErrors, BadRecordValues) {
+    struct Case {
+        const char* table;
+        const char* field;
+        nlohmann::json value;  ///< null: remove the field
+        const char* expected;
+    };
+    const std::vector<Case> cases = {
+        {"calibrated_sensor", "camera_intrinsic",
+         nlohmann::json::array({{0, 0, 0}, {0, 0, 0}, {0, 0, 1}}), "pinhole"},
+        {"calibrated_sensor", "camera_intrinsic", nlohmann::json::array({{1, 0, 0}}), "3x3"},
+        {"ego_pose", "rotation", nlohmann::json::array({0, 0, 0, 0}), "quaternion"},
+        {"sample_annotation", "translation", nlohmann::json::array({1, 2}), "translation"},
+        {"sample_annotation", "size", "big", "malformed JSON"},
+        {"sample", "timestamp", nullptr, "missing field 'timestamp'"},
+        {"sample_data", "is_key_frame", nullptr, "missing field 'is_key_frame'"},
+    };
+    for (const Case& c : cases) {
+        const fs::path dir = FixtureCopy("err_values");
+        const fs::path path = dir / "v1.0-tiny" / (std::string(c.table) + ".json");
+        nlohmann::json json = ReadJson(path);
+        if (c.value.is_null()) {
+            json[1].erase(c.field);
+        } else {
+            json[1][c.field] = c.value;
+        }
+        WriteJson(path, json);
+        const std::string message =
+            ErrorOf([&] { NuScenesDataset(dir.string(), Version("v1.0-tiny")); });
+        EXPECT_TRUE(Contains(message, std::string(c.table) + ".json")) << message;
+        EXPECT_TRUE(Contains(message, c.expected)) << message;
     }
 }
 

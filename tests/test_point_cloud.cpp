@@ -12,7 +12,7 @@
 
 #include "frustum3d/datasets/errors.hpp"
 #include "frustum3d/io/point_cloud.hpp"
-#include "test_support.hpp"
+#include "testing_support.hpp"
 
 namespace frustum3d {
 namespace {

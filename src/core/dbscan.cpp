@@ -15,27 +15,31 @@ namespace frustum3d {
 // Per-call scratch. "Gathered" points are the finite points of the subset, in input order; the
 // grid path also keeps them sorted by cell ("sorted" arrays).
 struct DbscanWorkspace::Buffers {
-    std::vector<float> xyz;            // gathered points, 3 floats each
-    std::vector<int> position;         // input position of each gathered point
-    std::vector<std::uint8_t> core;    // per gathered point
-    std::vector<int> label;            // per gathered point
-    std::vector<int> point_cell;       // grid: cell of each gathered point
-    std::vector<std::uint64_t> table;  // grid: open-addressing hash, cell keys
-    std::vector<int> table_cell;       // grid: cell id of each hash slot
-    std::vector<std::uint64_t> cell_key;
-    std::vector<double> cell_lo;      // grid: lower corner of each cell (3 doubles)
-    std::vector<int> cell_start;      // grid: CSR of the sorted points per cell
-    std::vector<int> cursor;          // grid: counting-sort cursor
-    std::vector<float> sorted_xyz;    // grid: points in cell order
-    std::vector<int> sorted_point;    // grid: gathered id of each sorted point
-    std::vector<int> nbr_start;       // grid: CSR of the non-empty neighbour cells of each cell
-    std::vector<int> nbr_cell;        //
-    std::vector<int> core_start;      // grid: CSR of the core points per cell
-    std::vector<float> core_xyz;      //
-    std::vector<int> parent;          // grid: union-find over cells
-    std::vector<int> cell_label;      // grid: cluster of a cell with core points
-    std::vector<int> stack;           // kd-tree: expansion stack
-    std::vector<std::uint32_t> hits;  // kd-tree: neighbours of one point
+    std::vector<float> xyz;                // gathered points, 3 floats each
+    std::vector<int> position;             // input position of each gathered point
+    std::vector<std::uint8_t> core;        // per gathered point
+    std::vector<int> label;                // per gathered point
+    std::vector<int> point_cell;           // grid: cell of each gathered point
+    std::vector<int> dense;                // grid: cell id per cell of the bounding box, or -1
+    bool dense_dirty = false;              // grid: `dense` holds ids of an interrupted call
+    std::vector<std::uint64_t> table;      // grid: open-addressing hash of cell keys (large boxes)
+    std::vector<int> table_cell;           // grid: cell id of each hash slot
+    std::vector<std::int32_t> cell_coord;  // grid: integer coordinates of each cell (3 each)
+    std::vector<double> cell_box;          // grid: bounding box of each cell's points (lo, hi)
+    std::vector<double> core_box;          // grid: bounding box of each cell's core points
+    std::vector<int> cell_start;           // grid: CSR of the sorted points per cell
+    std::vector<int> cursor;               // grid: counting-sort cursor, then neighbour reach
+    std::vector<float> sorted_xyz;         // grid: points in cell order
+    std::vector<int> sorted_point;         // grid: gathered id of each sorted point
+    std::vector<int> nbr_start;            // grid: CSR of the non-empty neighbour cells
+    std::vector<int> nbr_cell;             //
+    std::vector<int> nbr_far;              // grid: where each cell's non-adjacent neighbours begin
+    std::vector<int> core_start;           // grid: CSR of the core points per cell
+    std::vector<float> core_xyz;           //
+    std::vector<int> parent;               // grid: union-find over cells
+    std::vector<int> cell_label;           // grid: cluster of a cell with core points
+    std::vector<int> stack;                // kd-tree: expansion stack
+    std::vector<std::uint32_t> hits;       // kd-tree: neighbours of one point
 };
 
 DbscanWorkspace::DbscanWorkspace() : buffers_(std::make_unique<Buffers>()) {}
@@ -96,20 +100,19 @@ int Find(std::vector<int>& parent, int x) {
     return x;
 }
 
-// Distance bounds from a point to a cell box. The box is widened by `pad` so that rounding in the
-// cell assignment cannot put a point outside the box it is tested against.
-struct CellGeometry {
-    double side;
+// Distance bounds from a point to the bounding box (lo[3], hi[3]) of some points. The box is
+// widened by `pad` to absorb the rounding of the bound itself at large coordinates.
+struct BoxBounds {
     double pad;
     double eps2;
     double eps2_inner;  // max distance^2 below this: every point of the box is a neighbour
 
-    double MinDist2(const float* p, const double* lo) const {
+    double MinDist2(const float* p, const double* box) const {
         double acc = 0.0;
         for (int a = 0; a < 3; ++a) {
             const double v = p[a];
-            const double below = (lo[a] - pad) - v;
-            const double above = v - (lo[a] + side + pad);
+            const double below = (box[a] - pad) - v;
+            const double above = v - (box[3 + a] + pad);
             if (below > 0.0) {
                 acc += below * below;
             } else if (above > 0.0) {
@@ -118,16 +121,67 @@ struct CellGeometry {
         }
         return acc;
     }
-    double MaxDist2(const float* p, const double* lo) const {
+    double MaxDist2(const float* p, const double* box) const {
         double acc = 0.0;
         for (int a = 0; a < 3; ++a) {
             const double v = p[a];
-            const double d = std::max(v - (lo[a] - pad), (lo[a] + side + pad) - v);
+            const double d = std::max(v - (box[a] - pad), (box[3 + a] + pad) - v);
             acc += d * d;
         }
         return acc;
     }
 };
+
+// Bounding box of points [begin, end) of a 3-float array, as lo[3], hi[3] appended to `out`.
+void AppendBox(const float* xyz, int begin, int end, std::vector<double>* out) {
+    double box[6] = {
+        std::numeric_limits<double>::infinity(),  std::numeric_limits<double>::infinity(),
+        std::numeric_limits<double>::infinity(),  -std::numeric_limits<double>::infinity(),
+        -std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+    for (int k = begin; k < end; ++k) {
+        for (int a = 0; a < 3; ++a) {
+            box[a] = std::min(box[a], double(xyz[3 * std::size_t(k) + a]));
+            box[3 + a] = std::max(box[3 + a], double(xyz[3 * std::size_t(k) + a]));
+        }
+    }
+    out->insert(out->end(), box, box + 6);
+}
+
+// The 124 neighbour offsets, nearest first (fewest coordinates of magnitude 2, then of 1), so
+// that counting stops early and unions happen before the farther pairs are examined. The first
+// kNumAdjacent are the cells sharing a face, edge or corner.
+constexpr int kNumOffsets = 124;
+constexpr int kNumAdjacent = 26;
+struct Offset {
+    int d[3];
+};
+const std::vector<Offset>& NeighbourOffsets() {
+    static const std::vector<Offset> offsets = [] {
+        std::vector<Offset> out;
+        for (int dz = -2; dz <= 2; ++dz) {
+            for (int dy = -2; dy <= 2; ++dy) {
+                for (int dx = -2; dx <= 2; ++dx) {
+                    if (dx != 0 || dy != 0 || dz != 0) out.push_back({{dx, dy, dz}});
+                }
+            }
+        }
+        auto rank = [](const Offset& o) {
+            int twos = 0, ones = 0;
+            for (const int v : o.d) {
+                twos += std::abs(v) == 2;
+                ones += std::abs(v) == 1;
+            }
+            return 4 * twos + ones;
+        };
+        std::stable_sort(out.begin(), out.end(),
+                         [&](const Offset& a, const Offset& b) { return rank(a) < rank(b); });
+        return out;
+    }();
+    return offsets;
+}
+
+// Boxes of up to this many cells (or 8 per point) use a dense id array instead of the hash.
+constexpr double kMaxDenseCells = double(1 << 18);
 
 // Returns false (and does nothing) when the cloud is too spread out for 21-bit cell indices.
 bool GridDbscan(Buffers& b, double eps, int min_samples, int* num_clusters) {
@@ -145,37 +199,62 @@ bool GridDbscan(Buffers& b, double eps, int min_samples, int* num_clusters) {
     }
     const double side = eps / std::sqrt(3.0) * (1.0 - kShrink);
     const double inv_side = 1.0 / side;
+    std::int64_t dims[3];
     for (int a = 0; a < 3; ++a) {
         // NaN-safe: an infinite or huge ratio fails this test.
         if (!((hi[a] - lo[a]) * inv_side < double(kAxisCells - 4))) return false;
+        dims[a] = std::int64_t((hi[a] - lo[a]) * inv_side) + 1;
     }
 
-    // Hash the cells; cell ids follow the first point of each cell in input order.
-    std::size_t capacity = 64;
-    while (capacity < 2 * std::size_t(m)) capacity *= 2;
-    b.table.assign(capacity, kEmptyKey);
-    b.table_cell.resize(capacity);
+    // Cell ids follow the first point of each cell in input order. The dense array is all -1
+    // between calls: only the entries used are reset at the end.
+    // The dense array has a margin of 2 empty cells on every side, so neighbour lookups need no
+    // bounds checks.
+    const std::int64_t padded[3] = {dims[0] + 4, dims[1] + 4, dims[2] + 4};
+    const bool dense = double(padded[0]) * double(padded[1]) * double(padded[2]) <=
+                       std::max(kMaxDenseCells, 8.0 * double(m));
+    auto linear = [&padded](std::int64_t x, std::int64_t y, std::int64_t z) {
+        return std::size_t(((z + 2) * padded[1] + (y + 2)) * padded[0] + (x + 2));
+    };
+    if (dense) {
+        const std::size_t total = std::size_t(padded[0] * padded[1] * padded[2]);
+        if (b.dense_dirty) std::fill(b.dense.begin(), b.dense.end(), -1);
+        if (b.dense.size() < total) b.dense.resize(total, -1);
+        b.dense_dirty = true;
+    } else {
+        std::size_t capacity = 64;
+        while (capacity < 2 * std::size_t(m)) capacity *= 2;
+        b.table.assign(capacity, kEmptyKey);
+        b.table_cell.resize(capacity);
+    }
+    const std::size_t mask = b.table.size() - 1;
     b.point_cell.resize(m);
-    b.cell_key.clear();
-    b.cell_lo.clear();
-    const std::size_t mask = capacity - 1;
+    b.cell_coord.clear();
     for (int g = 0; g < m; ++g) {
         std::int64_t c[3];
         for (int a = 0; a < 3; ++a) {
             c[a] = std::int64_t((double(b.xyz[3 * g + a]) - lo[a]) * inv_side);
         }
-        const std::uint64_t key = CellKey(c[0], c[1], c[2]);
-        std::size_t slot = HashSlot(key, mask);
-        while (b.table[slot] != kEmptyKey && b.table[slot] != key) slot = (slot + 1) & mask;
-        if (b.table[slot] == kEmptyKey) {
-            b.table[slot] = key;
-            b.table_cell[slot] = int(b.cell_key.size());
-            b.cell_key.push_back(key);
-            for (int a = 0; a < 3; ++a) b.cell_lo.push_back(lo[a] + double(c[a]) * side);
+        int* id = nullptr;
+        if (dense) {
+            id = &b.dense[linear(c[0], c[1], c[2])];
+        } else {
+            const std::uint64_t key = CellKey(c[0], c[1], c[2]);
+            std::size_t slot = HashSlot(key, mask);
+            while (b.table[slot] != kEmptyKey && b.table[slot] != key) slot = (slot + 1) & mask;
+            if (b.table[slot] == kEmptyKey) {
+                b.table[slot] = key;
+                b.table_cell[slot] = -1;
+            }
+            id = &b.table_cell[slot];
         }
-        b.point_cell[g] = b.table_cell[slot];
+        if (*id < 0) {
+            *id = int(b.cell_coord.size() / 3);
+            for (int a = 0; a < 3; ++a) b.cell_coord.push_back(std::int32_t(c[a]));
+        }
+        b.point_cell[g] = *id;
     }
-    const int num_cells = int(b.cell_key.size());
+    const int num_cells = int(b.cell_coord.size() / 3);
 
     // Counting sort of the points by cell (stable: input order within a cell).
     b.cell_start.assign(num_cells + 1, 0);
@@ -189,36 +268,60 @@ bool GridDbscan(Buffers& b, double eps, int min_samples, int* num_clusters) {
         for (int a = 0; a < 3; ++a) b.sorted_xyz[3 * k + a] = b.xyz[3 * g + a];
         b.sorted_point[k] = g;
     }
+    auto cell_size = [&b](int c) { return b.cell_start[c + 1] - b.cell_start[c]; };
+    b.cell_box.clear();
+    for (int c = 0; c < num_cells; ++c) {
+        AppendBox(b.sorted_xyz.data(), b.cell_start[c], b.cell_start[c + 1], &b.cell_box);
+    }
 
-    // Non-empty cells within 2 cells on every axis.
+    // Non-empty cells within 2 cells on every axis, nearest first. `cursor` now holds each cell's
+    // reach: its points plus all of these, a bound on the neighbour count of any of its points.
     b.nbr_start.resize(num_cells + 1);
+    b.nbr_far.resize(num_cells);
     b.nbr_cell.clear();
+    const std::vector<Offset>& offsets = NeighbourOffsets();
+    std::int64_t offset_linear[kNumOffsets];
+    for (int k = 0; k < kNumOffsets; ++k) {
+        const int* d = offsets[k].d;
+        offset_linear[k] = (d[2] * padded[1] + d[1]) * padded[0] + d[0];
+    }
     for (int c = 0; c < num_cells; ++c) {
         b.nbr_start[c] = int(b.nbr_cell.size());
-        const std::uint64_t key = b.cell_key[c];
-        const std::int64_t cx = std::int64_t(key & (kAxisCells - 1));
-        const std::int64_t cy = std::int64_t((key >> kAxisBits) & (kAxisCells - 1));
-        const std::int64_t cz = std::int64_t(key >> (2 * kAxisBits));
-        for (std::int64_t dz = -2; dz <= 2; ++dz) {
-            if (cz + dz < 0) continue;
-            for (std::int64_t dy = -2; dy <= 2; ++dy) {
-                if (cy + dy < 0) continue;
-                for (std::int64_t dx = -2; dx <= 2; ++dx) {
-                    if (cx + dx < 0 || (dx == 0 && dy == 0 && dz == 0)) continue;
-                    const int other = FindSlot(b, CellKey(cx + dx, cy + dy, cz + dz));
-                    if (other >= 0) b.nbr_cell.push_back(other);
+        const std::int32_t* cc = &b.cell_coord[3 * std::size_t(c)];
+        const std::size_t base = dense ? linear(cc[0], cc[1], cc[2]) : 0;
+        int reach = cell_size(c);
+        for (int k = 0; k < kNumOffsets; ++k) {
+            if (k == kNumAdjacent) b.nbr_far[c] = int(b.nbr_cell.size());
+            int other = -1;
+            if (dense) {
+                other = b.dense[std::size_t(std::int64_t(base) + offset_linear[k])];
+            } else {
+                const int* d = offsets[k].d;
+                const std::int64_t x = cc[0] + d[0], y = cc[1] + d[1], z = cc[2] + d[2];
+                if (x >= 0 && y >= 0 && z >= 0 && x < dims[0] && y < dims[1] && z < dims[2]) {
+                    other = FindSlot(b, CellKey(x, y, z));
                 }
             }
+            if (other < 0) continue;
+            b.nbr_cell.push_back(other);
+            reach += cell_size(other);
         }
+        b.cursor[c] = reach;
     }
     b.nbr_start[num_cells] = int(b.nbr_cell.size());
+    if (dense) {
+        for (int c = 0; c < num_cells; ++c) {
+            const std::int32_t* cc = &b.cell_coord[3 * std::size_t(c)];
+            b.dense[linear(cc[0], cc[1], cc[2])] = -1;
+        }
+        b.dense_dirty = false;
+    }
 
-    CellGeometry geo;
-    geo.side = side;
-    // Covers the rounding of lo + c * side and of coordinate differences at large magnitudes.
+    // Covers the rounding of coordinate differences at large magnitudes.
     double max_abs = 0.0;
     for (int a = 0; a < 3; ++a) max_abs = std::max({max_abs, std::abs(lo[a]), std::abs(hi[a])});
-    geo.pad = side * 1e-7 + max_abs * 1e-14;
+    BoxBounds geo;
+    geo.pad = max_abs * 1e-14 + 1e-30;
     geo.eps2 = eps * eps;
     geo.eps2_inner = geo.eps2 * (1.0 - 1e-9);
 
@@ -230,15 +333,16 @@ bool GridDbscan(Buffers& b, double eps, int min_samples, int* num_clusters) {
             for (int k = begin; k < end; ++k) b.core[b.sorted_point[k]] = 1;
             continue;
         }
+        if (b.cursor[c] < min_samples) continue;  // too few points within reach
         for (int k = begin; k < end; ++k) {
             const float* p = &b.sorted_xyz[3 * std::size_t(k)];
             int count = end - begin;
             for (int n = b.nbr_start[c]; n < b.nbr_start[c + 1] && count < min_samples; ++n) {
                 const int o = b.nbr_cell[n];
-                const double* olo = &b.cell_lo[3 * std::size_t(o)];
-                if (geo.MinDist2(p, olo) > geo.eps2) continue;
+                const double* obox = &b.cell_box[6 * std::size_t(o)];
+                if (geo.MinDist2(p, obox) > geo.eps2) continue;
                 const int obegin = b.cell_start[o], oend = b.cell_start[o + 1];
-                if (geo.MaxDist2(p, olo) <= geo.eps2_inner) {
+                if (geo.MaxDist2(p, obox) <= geo.eps2_inner) {
                     count += oend - obegin;
                     continue;
                 }
@@ -261,13 +365,19 @@ bool GridDbscan(Buffers& b, double eps, int min_samples, int* num_clusters) {
         }
     }
     b.core_start[num_cells] = int(b.core_xyz.size() / 3);
+    // Tight boxes of the core points: two dense surfaces just over eps apart are then told apart
+    // by one box test per point instead of a scan of all pairs.
+    b.core_box.clear();
+    for (int c = 0; c < num_cells; ++c) {
+        AppendBox(b.core_xyz.data(), b.core_start[c], b.core_start[c + 1], &b.core_box);
+    }
     auto core_count = [&b](int c) { return b.core_start[c + 1] - b.core_start[c]; };
 
     // Some core point of `p`'s reach in cell o: p within eps of a core point of o.
     auto reaches_core = [&](const float* p, int o) {
-        const double* olo = &b.cell_lo[3 * std::size_t(o)];
-        if (geo.MinDist2(p, olo) > geo.eps2) return false;
-        if (geo.MaxDist2(p, olo) <= geo.eps2_inner) return true;  // o has a core point
+        const double* obox = &b.core_box[6 * std::size_t(o)];
+        if (geo.MinDist2(p, obox) > geo.eps2) return false;
+        if (geo.MaxDist2(p, obox) <= geo.eps2_inner) return true;  // o has a core point
         for (int j = b.core_start[o]; j < b.core_start[o + 1]; ++j) {
             if (Dist2(p, &b.core_xyz[3 * std::size_t(j)]) <= geo.eps2) return true;
         }
@@ -277,17 +387,22 @@ bool GridDbscan(Buffers& b, double eps, int min_samples, int* num_clusters) {
     // Join cells that have a core pair within eps.
     b.parent.resize(num_cells);
     std::iota(b.parent.begin(), b.parent.end(), 0);
-    for (int c = 0; c < num_cells; ++c) {
-        if (core_count(c) == 0) continue;
-        for (int n = b.nbr_start[c]; n < b.nbr_start[c + 1]; ++n) {
-            const int o = b.nbr_cell[n];
-            if (o < c || core_count(o) == 0) continue;
-            int rc = Find(b.parent, c), ro = Find(b.parent, o);
-            if (rc == ro) continue;
-            for (int k = b.core_start[c]; k < b.core_start[c + 1]; ++k) {
-                if (reaches_core(&b.core_xyz[3 * std::size_t(k)], o)) {
-                    b.parent[std::max(rc, ro)] = std::min(rc, ro);
-                    break;
+    // Adjacent cells first: afterwards most farther pairs already share a root and are skipped.
+    for (const bool far : {false, true}) {
+        for (int c = 0; c < num_cells; ++c) {
+            if (core_count(c) == 0) continue;
+            const int begin = far ? b.nbr_far[c] : b.nbr_start[c];
+            const int end = far ? b.nbr_start[c + 1] : b.nbr_far[c];
+            for (int n = begin; n < end; ++n) {
+                const int o = b.nbr_cell[n];
+                if (o < c || core_count(o) == 0) continue;
+                const int rc = Find(b.parent, c), ro = Find(b.parent, o);
+                if (rc == ro) continue;
+                for (int k = b.core_start[c]; k < b.core_start[c + 1]; ++k) {
+                    if (reaches_core(&b.core_xyz[3 * std::size_t(k)], o)) {
+                        b.parent[std::max(rc, ro)] = std::min(rc, ro);
+                        break;
+                    }
                 }
             }
         }

@@ -115,9 +115,9 @@ inline int Bin(float value, int bins) {
 }
 
 // A3 bins without std::acos (three per triplet, the largest cost after the line walks): a
-// polynomial arccosine (Abramowitz & Stegun 4.4.45, error < 7e-5 rad) guesses the bin, and the
-// exact cosines of the bin edges correct the guess, so the bin is exactly the one whose edges
-// bracket the cosine.
+// polynomial arccosine (Abramowitz & Stegun 4.4.45, error < 7e-5 rad, well under a bin for up to
+// 1024 bins) guesses the bin, and the cosines of the bin edges correct the guess by one, so the
+// bin is exactly the one whose edges bracket the cosine.
 class AngleBins {
   public:
     explicit AngleBins(int bins) : bins_(bins) {}
@@ -241,8 +241,9 @@ void ValidateEsfConfig(const EsfConfig& config) {
         throw std::invalid_argument("ESF: grid must be in [2, 256], got " +
                                     std::to_string(config.grid));
     }
-    if (config.bins < 1) {
-        throw std::invalid_argument("ESF: bins must be >= 1, got " + std::to_string(config.bins));
+    if (config.bins < 1 || config.bins > 1024) {
+        throw std::invalid_argument("ESF: bins must be in [1, 1024], got " +
+                                    std::to_string(config.bins));
     }
     if (!(config.out_ratio >= 0.0f && config.out_ratio < config.in_ratio &&
           config.in_ratio <= 1.0f)) {

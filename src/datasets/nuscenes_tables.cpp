@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <numeric>
 #include <stdexcept>
@@ -409,6 +410,13 @@ void ReadCalibratedSensors(od::parser& parser, Tables* t) {
                 }
             }
             seen.Require(kRequired);
+            // Projection divides by the focal lengths; catch a zeroed matrix here, not later.
+            if (record.has_intrinsic && !(record.K(0, 0) > 0.0 && record.K(1, 1) > 0.0 &&
+                                          std::abs(record.K(2, 2) - 1.0) < 1e-9)) {
+                throw RecordError(
+                    "camera_intrinsic is not a pinhole matrix [[fx,0,cx],[0,fy,cy],"
+                    "[0,0,1]] with fx, fy > 0");
+            }
             InsertToken(&t->calibrated_sensor_tokens, token);
             record.T_ego_sensor = MakeTransform(translation, rotation);
             t->calibrated_sensors.push_back(record);

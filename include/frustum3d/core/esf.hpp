@@ -25,6 +25,9 @@
 // out, mixed; D3 in, out, mixed; D2 ratio. D2 and D3 bins cover [0, 1], A3 bins [0, pi].
 // Normalisation: each family (D2, A3, D3, ratio) is divided by its own number of samples, so each
 // family sums to 1 and the in/out/mixed split stays visible; the whole vector sums to 4.
+// On sparse LiDAR clusters few lines are fully occupied: IN is rare, and the OUT/MIXED split and
+// the ratio histogram follow the point density as much as the shape (in_ratio / out_ratio relax
+// the classes).
 // Degenerate input: fewer than 3 points, or a bounding-box diagonal below kEsfMinDiagonal (all
 // points identical), gives all zeros. Non-finite coordinates throw std::invalid_argument.
 
@@ -36,9 +39,9 @@
 namespace frustum3d {
 
 struct EsfConfig {
-    int samples = 20000;     ///< random point triplets (the original uses 20000); cost is linear
+    int samples = 20000;     ///< random point triplets (the original's 20000); linear cost
     int grid = 64;           ///< voxels along each side of the occupancy cube, in [2, 256]
-    int bins = 64;           ///< bins per histogram; the descriptor has 10 * bins values
+    int bins = 64;           ///< bins per histogram, in [1, 1024]; 10 * bins values in all
     uint64_t seed = 1;       ///< seed of the triplet sampling
     float in_ratio = 1.0f;   ///< a line with at least this fraction of occupied voxels is IN
     float out_ratio = 0.0f;  ///< a line with at most this fraction of occupied voxels is OUT
@@ -75,7 +78,7 @@ struct EsfWorkspace {
 };
 
 /// Throws std::invalid_argument unless samples >= 1 (and at most 2^22, so that counts stay exact
-/// in float), 2 <= grid <= 256, bins >= 1 and 0 <= out_ratio < in_ratio <= 1.
+/// in float), 2 <= grid <= 256, 1 <= bins <= 1024 and 0 <= out_ratio < in_ratio <= 1.
 void ValidateEsfConfig(const EsfConfig& config);
 
 /// The ESF descriptor of a cluster into `out`, which must have EsfSize(config) values.

@@ -25,8 +25,11 @@ struct FeatureConfig {
         kStatistics,  ///< the 22 statistics -> Standard only
         kEsf,         ///< ESF -> MinMax -> PCA(k) only
     };
-    Set set = Set::kPaper;    ///< which features feed the regressors
-    EsfConfig esf;            ///< ESF parameters (see esf.hpp)
+    Set set = Set::kPaper;  ///< which features feed the regressors
+    /// ESF parameters (see esf.hpp). 2000 triplets rather than the original 20000: ~0.25 ms
+    /// instead of ~2.5-4 ms per object, and the sampling noise stays ~1 % of the variance of the
+    /// PCA scores (bench_features).
+    EsfConfig esf{.samples = 2000};
     int pca_components = 20;  ///< PCA components kept of the scaled ESF block (k)
 };
 

@@ -46,7 +46,8 @@ class MinMaxScaler {
 };
 
 /// Zero mean and unit variance per column: (x - mean) / std with the population std (ddof = 0)
-/// as scikit-learn. A constant training column (max == min) gets scale 1, so it maps to 0.
+/// as scikit-learn. A constant training column gets scale 1, so it maps to 0: max == min, or (as
+/// scikit-learn) a variance no larger than the rounding error of computing the mean.
 class StandardScaler {
   public:
     StandardScaler() = default;

@@ -1,4 +1,4 @@
-#include "test_support.hpp"
+#include "testing_support.hpp"
 
 #include <cstdlib>
 

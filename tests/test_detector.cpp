@@ -1,0 +1,257 @@
+// The composed pipeline on synthetic frames whose answer is known: ground + cars seen by one
+// camera. Steps 1-3 must isolate the car; a trained detector must recover boxes of held-out cars;
+// a model file must reproduce the detector exactly and reject damaged files.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <random>
+
+#include "frustum3d/core/detector.hpp"
+#include "frustum3d/datasets/errors.hpp"
+#include "frustum3d/io/model_file.hpp"
+#include "testing_support.hpp"
+
+namespace frustum3d {
+namespace {
+
+PinholeCamera ForwardCamera() {
+    PinholeCamera camera;
+    camera.K << 1000, 0, 800, 0, 1000, 450, 0, 0, 1;
+    camera.width = 1600;
+    camera.height = 900;
+    Eigen::Matrix3d R;
+    R << 0, -1, 0, 0, 0, -1, 1, 0, 0;  // LiDAR x forward -> camera z
+    camera.T_cam_lidar = Transform::Identity();
+    camera.T_cam_lidar.linear() = R;
+    return camera;
+}
+
+struct SyntheticFrame {
+    Points points;
+    Box3D car;
+    int car_points_above_ground_band = 0;  ///< car points the ground removal must keep
+};
+
+// Ground at z = -1.8 (LiDAR 1.8 m up) and one car whose faces towards the sensor carry points.
+SyntheticFrame MakeFrame(std::mt19937_64* rng, double spacing = 0.08) {
+    std::uniform_real_distribution<double> dist(8.0, 25.0), lateral(-4.0, 4.0), yaw(-3.0, 3.0),
+        length(3.8, 5.0), width(1.6, 2.0), height(1.4, 1.8);
+    std::normal_distribution<double> noise(0.0, 0.01);
+    SyntheticFrame frame;
+    Box3D& car = frame.car;
+    car.l = length(*rng);
+    car.w = width(*rng);
+    car.h = height(*rng);
+    car.center = {dist(*rng), lateral(*rng), -1.8 + car.h / 2};
+    car.yaw = yaw(*rng);
+    std::vector<Eigen::Vector3f> points;
+    for (double x = 2.0; x < 40.0; x += 0.25) {
+        for (double y = -15.0; y < 15.0; y += 0.25) {
+            const Eigen::Vector3d p(x, y, -1.8 + noise(*rng));
+            if (!BoxContains(car, p, 0.05)) points.push_back(p.cast<float>());
+        }
+    }
+    // Sample the box surface and keep the points whose face looks at the sensor.
+    const double c = std::cos(car.yaw), s = std::sin(car.yaw);
+    for (double u = -0.5; u <= 0.5; u += spacing / car.l) {
+        for (double v = -0.5; v <= 0.5; v += spacing / car.h) {
+            for (double side : {-1.0, 1.0}) {
+                // Long sides (local y = +-w/2) and short sides (local x = +-l/2).
+                const Eigen::Vector2d long_side(u * car.l, side * car.w / 2);
+                const Eigen::Vector2d short_side(side * car.l / 2, u * car.w);
+                for (const auto& local : {long_side, short_side}) {
+                    const Eigen::Vector3d p(car.center.x() + c * local.x() - s * local.y(),
+                                            car.center.y() + s * local.x() + c * local.y(),
+                                            car.center.z() + v * car.h);
+                    const Eigen::Vector2d outward = local == long_side
+                                                        ? Eigen::Vector2d(-s * side, c * side)
+                                                        : Eigen::Vector2d(c * side, s * side);
+                    if (outward.dot(p.head<2>()) < 0.0) {
+                        points.push_back(p.cast<float>());
+                        frame.car_points_above_ground_band += p.z() > -1.8 + 0.1;
+                    }
+                }
+            }
+        }
+    }
+    frame.points.resize(3, Eigen::Index(points.size()));
+    for (size_t i = 0; i < points.size(); ++i) frame.points.col(Eigen::Index(i)) = points[i];
+    return frame;
+}
+
+DetectorConfig FastConfig() {
+    DetectorConfig config;
+    config.features.esf.samples = 500;
+    config.regression.threads = 2;
+    return config;
+}
+
+TEST(Detector, ObserveIsolatesTheCar) {
+    std::mt19937_64 rng(1);
+    const PinholeCamera camera = ForwardCamera();
+    Detector detector(FastConfig());
+    int checked = 0;
+    for (int i = 0; i < 10; ++i) {
+        const SyntheticFrame frame = MakeFrame(&rng);
+        const auto box2d = ProjectBoxToImage(frame.car, camera);
+        if (!box2d) continue;
+        const int in_box = frame.car_points_above_ground_band;
+        StageTimes times;
+        const auto observations =
+            detector.Observe(frame.points, {camera}, {{0, *box2d, 1.0}}, &times);
+        ASSERT_EQ(observations.size(), 1u);
+        const ObjectObservation& o = observations[0];
+        EXPECT_FALSE(o.empty);
+        EXPECT_FALSE(o.fallback);
+        // The ground (and the car's lowest 8 cm, within the ground band) is removed and the cluster
+        // is the car: nearly all its points, little else.
+        EXPECT_GE(o.cluster_points, int(0.9 * in_box));
+        EXPECT_LE(o.cluster_points, int(1.1 * in_box) + 5);
+        EXPECT_LT((o.centroid - frame.car.center).head<2>().norm(), frame.car.l / 2 + 0.2);
+        EXPECT_EQ(o.raw_features.size(), detector.Features().RawSize());
+        EXPECT_TRUE(o.raw_features.allFinite());
+        EXPECT_EQ(times.frames, 1);
+        ++checked;
+    }
+    EXPECT_GE(checked, 8);
+}
+
+TEST(Detector, EmptyFrustumAndUntrainedUse) {
+    const PinholeCamera camera = ForwardCamera();
+    Detector detector(FastConfig());
+    const auto observations =
+        detector.Observe(Points(3, 0), {camera}, {{0, {700, 400, 900, 500}, 1}});
+    ASSERT_EQ(observations.size(), 1u);
+    EXPECT_TRUE(observations[0].empty);
+    EXPECT_EQ(observations[0].frustum_points, 0);
+    EXPECT_THROW(detector.Regress(observations[0], 1.0), std::logic_error);
+    EXPECT_THROW(detector.Observe(Points(3, 0), {camera}, {{3, {0, 0, 1, 1}, 1}}),
+                 std::invalid_argument);
+}
+
+class TrainedDetector : public ::testing::Test {
+  protected:
+    static void SetUpTestSuite() {
+        std::mt19937_64 rng(2);
+        const PinholeCamera camera = ForwardCamera();
+        detector_ = new Detector(FastConfig());
+        auto observe = [&](int n, std::vector<ObjectObservation>* observations,
+                           std::vector<Box3D>* boxes, std::vector<Proposal2D>* proposals,
+                           std::vector<Points>* clouds) {
+            while (int(boxes->size()) < n) {
+                SyntheticFrame frame = MakeFrame(&rng);
+                const auto box2d = ProjectBoxToImage(frame.car, camera);
+                if (!box2d) continue;
+                const Proposal2D proposal{0, *box2d, 1.0};
+                observations->push_back(detector_->Observe(frame.points, {camera}, {proposal})[0]);
+                boxes->push_back(frame.car);
+                proposals->push_back(proposal);
+                clouds->push_back(std::move(frame.points));
+            }
+        };
+        std::vector<ObjectObservation> train;
+        std::vector<Box3D> train_boxes;
+        std::vector<Proposal2D> train_proposals;
+        std::vector<Points> train_clouds;
+        observe(150, &train, &train_boxes, &train_proposals, &train_clouds);
+        observe(40, &test_, &test_boxes_, &test_proposals_, &test_clouds_);
+        std::vector<const ObjectObservation*> pointers;
+        for (const auto& o : train) pointers.push_back(&o);
+        detector_->Fit(pointers, train_boxes);
+    }
+    static void TearDownTestSuite() { delete detector_; }
+
+    static Detector* detector_;
+    static std::vector<ObjectObservation> test_;
+    static std::vector<Box3D> test_boxes_;
+    static std::vector<Proposal2D> test_proposals_;
+    static std::vector<Points> test_clouds_;
+};
+Detector* TrainedDetector::detector_ = nullptr;
+std::vector<ObjectObservation> TrainedDetector::test_;
+std::vector<Box3D> TrainedDetector::test_boxes_;
+std::vector<Proposal2D> TrainedDetector::test_proposals_;
+std::vector<Points> TrainedDetector::test_clouds_;
+
+TEST_F(TrainedDetector, RecoversHeldOutCars) {
+    ASSERT_TRUE(detector_->Trained());
+    double iou = 0.0, centre_error = 0.0;
+    for (size_t i = 0; i < test_.size(); ++i) {
+        const Detection d = detector_->Regress(test_[i], 1.0);
+        iou += BevIou(d.box, test_boxes_[i]);
+        centre_error += (d.box.center - test_boxes_[i].center).head<2>().norm();
+        EXPECT_GT(d.score, 0.0);
+        EXPECT_TRUE(IsValidBox(d.box));
+    }
+    EXPECT_GT(iou / test_.size(), 0.5);
+    EXPECT_LT(centre_error / test_.size(), 0.6);
+    // Detect = Observe + Regress.
+    const auto detections =
+        detector_->Detect(test_clouds_[0], {ForwardCamera()}, {test_proposals_[0]});
+    ASSERT_EQ(detections.size(), 1u);
+    EXPECT_NEAR((detections[0].box.center - detector_->Regress(test_[0], 1.0).box.center).norm(),
+                0.0, 1e-9);
+}
+
+TEST_F(TrainedDetector, EmptyFrustumGetsThePriorBox) {
+    ObjectObservation empty;
+    empty.empty = true;
+    empty.axis.origin = Eigen::Vector3d::Zero();
+    empty.axis.direction = Eigen::Vector3d::UnitX();
+    const Detection d = detector_->Regress(empty, 1.0);
+    EXPECT_TRUE(d.empty);
+    EXPECT_NEAR(d.box.center.x(), detector_->Prior().depth, 1e-12);
+    EXPECT_GT(detector_->Prior().depth, 8.0);
+    EXPECT_LT(detector_->Prior().depth, 25.0);
+    EXPECT_LT(d.score, 0.05);
+}
+
+TEST_F(TrainedDetector, ModelFileReproducesTheDetector) {
+    const auto dir = testing::ScratchDir("model_file");
+    const std::string path = (dir / "model.json").string();
+    TrainingRecord record;
+    record.dataset = "synthetic";
+    record.instances = 150;
+    SaveModel(path, *detector_, record);
+    TrainingRecord loaded_record;
+    const Detector loaded = LoadModel(path, &loaded_record);
+    EXPECT_EQ(loaded_record.dataset, "synthetic");
+    EXPECT_EQ(loaded_record.instances, 150);
+    for (size_t i = 0; i < test_.size(); ++i) {
+        const Box3D a = detector_->Regress(test_[i], 1.0).box;
+        const Box3D b = loaded.Regress(test_[i], 1.0).box;
+        EXPECT_NEAR((a.center - b.center).norm(), 0.0, 1e-9);
+        EXPECT_NEAR(a.yaw, b.yaw, 1e-9);
+        EXPECT_NEAR(a.l, b.l, 1e-9);
+    }
+
+    // Damaged files are clear errors naming the file.
+    std::ifstream in(path);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    auto expect_error = [&](const std::string& content, const std::string& fragment) {
+        const std::string bad = (dir / "bad.json").string();
+        std::ofstream(bad) << content;
+        try {
+            LoadModel(bad);
+            ADD_FAILURE() << "no error for " << fragment;
+        } catch (const DatasetError& e) {
+            EXPECT_NE(std::string(e.what()).find("bad.json"), std::string::npos) << e.what();
+            EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+        }
+    };
+    expect_error(text.substr(0, text.size() / 2), "not valid JSON");
+    std::string other_version = text;
+    other_version.replace(other_version.find("\"format_version\":1"), 18, "\"format_version\":99");
+    expect_error(other_version, "version 99");
+    expect_error("{\"format\":\"something-else\"}", "not a frustum3d model");
+    std::string broken = text;
+    broken.replace(broken.find("\"rho\":"), 6, "\"rh0\":");
+    expect_error(broken, "damaged");
+    EXPECT_THROW(LoadModel((dir / "missing.json").string()), DatasetError);
+}
+
+}  // namespace
+}  // namespace frustum3d

@@ -1,0 +1,133 @@
+// Dataset-level workflows: splits, observing a dataset, train + evaluate end to end (the embedded
+// fixture everywhere; the real PandaSet and nuScenes data when ../shared is there).
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "frustum3d/datasets/fixture.hpp"
+#include "frustum3d/workflows/report.hpp"
+#include "frustum3d/workflows/workflows.hpp"
+#include "testing_support.hpp"
+
+namespace frustum3d {
+namespace {
+
+std::vector<ObjectRecord> FakeObjects(int n) {
+    std::vector<ObjectRecord> objects(n);
+    for (int i = 0; i < n; ++i) {
+        objects[i].scene = i % 3 == 0 ? "scene-a" : (i % 3 == 1 ? "scene-b" : "scene-c");
+        objects[i].annotation_token = std::to_string(i);
+    }
+    return objects;
+}
+
+TEST(Workflows, RandomSplitIsSeededAndDisjoint) {
+    const auto objects = FakeObjects(101);
+    const ObjectSplit a = SplitRandomly(objects, 0.8, 7);
+    const ObjectSplit b = SplitRandomly(objects, 0.8, 7);
+    const ObjectSplit c = SplitRandomly(objects, 0.8, 8);
+    EXPECT_EQ(a.train.size(), 81u);
+    EXPECT_EQ(a.test.size(), 20u);
+    EXPECT_EQ(a.train, b.train);
+    EXPECT_NE(a.train, c.train);
+    std::set<const ObjectRecord*> seen(a.train.begin(), a.train.end());
+    for (const ObjectRecord* o : a.test) EXPECT_FALSE(seen.count(o));
+    seen.insert(a.test.begin(), a.test.end());
+    EXPECT_EQ(seen.size(), 101u);
+}
+
+TEST(Workflows, SceneSplitKeepsScenesApart) {
+    const auto objects = FakeObjects(30);
+    const ObjectSplit split = SplitByScene(objects, {"scene-a", "scene-b"}, {"scene-c"});
+    EXPECT_EQ(split.train.size(), 20u);
+    EXPECT_EQ(split.test.size(), 10u);
+    for (const ObjectRecord* o : split.test) EXPECT_EQ(o->scene, "scene-c");
+    EXPECT_THROW(SplitByScene(objects, {"scene-a"}, {"scene-a"}), std::invalid_argument);
+    EXPECT_THROW(SplitByScene(objects, {"scene-a"}, {"scene-z"}), std::invalid_argument);
+}
+
+DetectorConfig FastConfig() {
+    DetectorConfig config;
+    config.features.esf.samples = 500;
+    return config;
+}
+
+TEST(Workflows, TrainAndEvaluateOnTheFixture) {
+    const auto dir = testing::ScratchDir("workflows_fixture");
+    TinyFixtureOptions options;
+    options.samples_per_scene = 6;
+    WriteTinyNuScenesFixture(dir.string(), options);
+    DatasetOptions dataset_options;
+    dataset_options.version = "v1.0-tiny";
+    const auto dataset = OpenDataset("nuscenes", dir.string(), dataset_options);
+    Detector detector(FastConfig());
+    const CollectResult collected =
+        CollectObjects(*dataset, detector, GtProposalConfig{}, InstanceFilter{}, 2);
+    ASSERT_GT(collected.objects.size(), 10u);
+    EXPECT_EQ(collected.frames, 12);
+    for (const ObjectRecord& o : collected.objects) EXPECT_GE(o.num_lidar_pts, 1);
+
+    const ObjectSplit split = SplitRandomly(collected.objects, 0.7, 1);
+    const TrainTimes times = TrainDetector(split.train, &detector);
+    EXPECT_GT(times.total_s, 0.0);
+    const EvalResult eval = EvaluateDetector(detector, split.test, collected.times);
+    EXPECT_EQ(eval.metrics.instances, int(split.test.size()));
+    EXPECT_EQ(eval.detections.size(), split.test.size());
+    EXPECT_GT(eval.total.mean, 0.0);
+
+    // The metrics JSON has the documented keys.
+    RunInfo info;
+    info.dataset = "nuscenes";
+    const auto json = nlohmann::json::parse(MetricsJson(info, eval, detector.Config()));
+    for (const char* key : {"instances", "r2", "mae", "iou3d_mean", "iou_bev_mean", "iou3d_ge_0.5",
+                            "iou3d_ge_0.7", "ate", "ase", "aoe", "timing_ms", "filters"}) {
+        EXPECT_TRUE(json.contains(key)) << key;
+    }
+    for (const char* key : {"frustum", "ground", "segmentation", "features", "regression",
+                            "total_per_object", "total_per_frame"}) {
+        EXPECT_TRUE(json["timing_ms"].contains(key)) << key;
+    }
+    EXPECT_EQ(json["r2"].size(), 8u);  // seven targets and the mean
+    EXPECT_NE(Table1({{"test", &eval}}).find("IoU3D"), std::string::npos);
+    EXPECT_NE(Table2(split.train, times, eval).find("svr"), std::string::npos);
+}
+
+TEST(Workflows, PaperProtocolOnPandaSet) {
+    FRUSTUM3D_REQUIRE_SHARED("data/nuscenes-pandaset");
+    DatasetOptions options;
+    options.version = "v1.0-pandaset";
+    options.filter.classes = {"car"};
+    const auto dataset = OpenDataset(
+        "nuscenes", (testing::SharedDir() / "data/nuscenes-pandaset").string(), options);
+    DetectorConfig config = FastConfig();
+    config.features.set = FeatureConfig::Set::kStatistics;
+    Detector detector(config);
+    const CollectResult collected =
+        CollectObjects(*dataset, detector, GtProposalConfig{}, InstanceFilter{}, 2);
+    // Every one of the 3645 car boxes is seen by a camera; those with a LiDAR point are instances.
+    EXPECT_EQ(collected.objects.size() + collected.dropped_no_points, 3645u);
+    const ObjectSplit split = SplitRandomly(collected.objects, 0.8, 0);
+    TrainDetector(split.train, &detector);
+    const EvalResult test = EvaluateDetector(detector, split.test, collected.times);
+    RecordProperty("test_iou3d_mean", std::to_string(test.metrics.iou3d_mean));
+    EXPECT_GT(test.metrics.iou3d_mean, 0.25);
+    EXPECT_GT(test.metrics.r2_mean, 0.5);
+
+    // The PandaSet model evaluates on the real nuScenes keyframe.
+    FRUSTUM3D_REQUIRE_SHARED("data/nuscenes-sample");
+    DatasetOptions sample_options;
+    sample_options.version = "v1.0-sample";
+    sample_options.filter.classes = {"car"};
+    const auto sample = OpenDataset(
+        "nuscenes", (testing::SharedDir() / "data/nuscenes-sample").string(), sample_options);
+    const CollectResult real = CollectObjects(*sample, detector, GtProposalConfig{}, {}, 2);
+    ASSERT_GT(real.objects.size(), 0u);
+    const EvalResult cross = EvaluateDetector(detector, AllObjects(real.objects), real.times);
+    EXPECT_EQ(cross.metrics.instances, int(real.objects.size()));
+    EXPECT_TRUE(std::isfinite(cross.metrics.iou3d_mean));
+}
+
+}  // namespace
+}  // namespace frustum3d
