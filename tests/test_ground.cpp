@@ -115,15 +115,20 @@ TEST(Ground, SteeperTiltAndNoSubsamplingAgree) {
 }
 
 TEST(Ground, NormalConeRejectsALargerWall) {
-    // A flat road of 5000 points and a vertical wall (x = 6) of twice as many, all in fit range.
+    // A flat road of 5000 points and a near-vertical wall (x = 6) of four times as many, all in fit
+    // range (enough that the wall outscores the road even with the road behind it counted against
+    // it).
     Scene s = TiltedRoad(5000, 0, 0.0, 0.01, 3, 20.0);
     std::mt19937_64 rng(4);
     std::uniform_real_distribution<float> y(-20.f, 20.f), z(-1.7f, 4.0f);
-    const int wall = 10000;
+    const int wall = 20000;
     Points points(3, s.points.cols() + wall);
     points << s.points, Points::Zero(3, wall);
-    for (int i = 0; i < wall; ++i)
-        points.col(s.points.cols() + i) = Eigen::Vector3f(6.f, y(rng), z(rng));
+    for (int i = 0; i < wall; ++i) {
+        // Leaning 3 degrees off vertical so its normal lies inside a 90 degree cone.
+        const float height = z(rng);
+        points.col(s.points.cols() + i) = Eigen::Vector3f(6.f + 0.05f * height, y(rng), height);
+    }
 
     GroundConfig config;
     config.max_height = std::numeric_limits<double>::infinity();  // let the whole wall compete
@@ -136,6 +141,27 @@ TEST(Ground, NormalConeRejectsALargerWall) {
     const GroundPlane unconstrained = FitGroundPlane(points, config);
     ASSERT_TRUE(unconstrained.valid);
     EXPECT_GT(AngleDeg(unconstrained.normal, Eigen::Vector3d::UnitZ()), 80.0);
+}
+
+TEST(Ground, ElevatedPlaneWithMoreInliersDoesNotWin) {
+    // Car roofs and bonnets in a car park: a horizontal surface 1.3 m above a sparse road with
+    // more points in its band than the road has. The road beneath it decides.
+    Scene s = TiltedRoad(3000, 0, 0.0, 0.01, 8);
+    std::mt19937_64 rng(9);
+    std::uniform_real_distribution<float> xy(-20.f, 20.f);
+    const int roofs = 2500;  // about 1700 road points lie within the fit range
+    Points points(3, s.points.cols() + roofs);
+    points << s.points, Points::Zero(3, roofs);
+    for (int i = 0; i < roofs; ++i) {
+        points.col(s.points.cols() + i) = Eigen::Vector3f(xy(rng), xy(rng), -0.4f);
+    }
+    const GroundPlane plane = FitGroundPlane(points, GroundConfig{});
+    ASSERT_TRUE(plane.valid);
+    EXPECT_NEAR(plane.offset, 1.7, 0.02);
+    // Without the penalty for points below, the roofs would win.
+    GroundConfig no_penalty;
+    no_penalty.below_margin = std::numeric_limits<double>::infinity();
+    EXPECT_NEAR(FitGroundPlane(points, no_penalty).offset, 0.4, 0.02);
 }
 
 TEST(Ground, MaxHeightIgnoresAnOverheadPlane) {

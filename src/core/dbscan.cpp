@@ -65,7 +65,12 @@ inline double Dist2(const float* a, const float* b) {
 // Cells have side s slightly below eps / sqrt(3), so any two points of one cell are neighbours;
 // a cell holding >= min_samples points is all core, and the core points of a cell are connected.
 // Clusters are then components of a union-find over cells, joined when some core pair across two
-// cells is within eps. Cells reach 2 cells in each direction (2 s > eps > s).
+// cells is within eps. Neighbours lie at most 2 cells away on each axis (2 s > eps > s).
+// Per-point work is cut by distance bounds to the tight bounding box of a cell's points (or core
+// points): a box wholly beyond eps is skipped, one wholly within eps counts without a scan.
+// Cell ids are looked up in a dense array over the cloud's box of cells when it is small (any
+// frustum), else in a hash table. Only the non-empty neighbour cells of each cell are listed;
+// per-point neighbour lists, which are long for eps = 1.75 m, are never built.
 
 constexpr int kAxisBits = 21;
 constexpr std::int64_t kAxisCells = std::int64_t{1} << kAxisBits;

@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <random>
 #include <stdexcept>
@@ -39,6 +40,7 @@ void Validate(const GroundConfig& c) {
     if (c.sample_points < 3) fail("sample_points must be >= 3");
     if (!(c.fit_range > 0.0)) fail("fit_range must be positive");
     if (std::isnan(c.max_height)) fail("max_height is NaN");
+    if (!(c.below_margin >= 0.0)) fail("below_margin must be >= 0");
     if (c.min_inliers < 0) fail("min_inliers must be >= 0");
     if (c.refine_iterations < 0) fail("refine_iterations must be >= 0");
 }
@@ -53,6 +55,21 @@ int CountInliers(const Eigen::Matrix3Xd& pts, const Eigen::Vector3d& n, double d
         count += std::abs(dist) <= band ? 1 : 0;
     }
     return count;
+}
+
+// RANSAC score of a hypothesis: its inliers minus the points clearly below it. The ground is the
+// lowest large surface, so a plane through car roofs, bonnets or a raised platform, which has the
+// road beneath it, loses even where it collects more inliers than a sparse or curved road.
+int ScorePlane(const Eigen::Matrix3Xd& pts, const Eigen::Vector3d& n, double d, double band,
+               double below_margin) {
+    const double* p = pts.data();
+    const Eigen::Index m = pts.cols();
+    int score = 0;
+    for (Eigen::Index i = 0; i < m; ++i) {
+        const double dist = n.x() * p[3 * i] + n.y() * p[3 * i + 1] + n.z() * p[3 * i + 2] + d;
+        score += std::abs(dist) <= band ? 1 : (dist < -below_margin ? -1 : 0);
+    }
+    return score;
 }
 
 // Least-squares plane (smallest principal axis) through the inliers of (n, d); false when there
@@ -127,10 +144,14 @@ GroundPlane FitGroundPlane(const Points& frame_points, const GroundConfig& confi
 
     const double min_cos = std::cos(config.max_normal_angle_deg * std::numbers::pi / 180.0);
     const double band = config.inlier_distance;
-    int best_inliers = -1;
+    int best_score = std::numeric_limits<int>::min();
     Eigen::Vector3d best_n = Eigen::Vector3d::UnitZ();
     double best_d = 0.0;
-    for (int it = 0; it < config.iterations; ++it) {
+    // Hypotheses outside the cone (walls, poles) do not count against `iterations`, so a scene
+    // dominated by vertical surfaces still gets its share of ground hypotheses; draws are capped.
+    const long long max_draws = 20LL * config.iterations;
+    int accepted = 0;
+    for (long long draw = 0; draw < max_draws && accepted < config.iterations; ++draw) {
         const auto m = std::uint64_t(subset_size);
         const auto i0 = Eigen::Index(UniformBelow(rng, m));
         const auto i1 = Eigen::Index(UniformBelow(rng, m));
@@ -144,15 +165,16 @@ GroundPlane FitGroundPlane(const Points& frame_points, const GroundConfig& confi
         n /= norm;
         if (n.z() < 0.0) n = -n;
         if (n.z() < min_cos) continue;
+        ++accepted;
         const double d = -n.dot(a);
-        const int inliers = CountInliers(subset, n, d, band);
-        if (inliers > best_inliers) {
-            best_inliers = inliers;
+        const int score = ScorePlane(subset, n, d, band, config.below_margin);
+        if (score > best_score) {
+            best_score = score;
             best_n = n;
             best_d = d;
         }
     }
-    if (best_inliers < 0) return plane;
+    if (best_score == std::numeric_limits<int>::min()) return plane;
 
     // Refit on the inliers among all candidates; a refit leaving the angle cone is not taken.
     for (int r = 0; r < config.refine_iterations; ++r) {

@@ -105,6 +105,7 @@ Json ConfigJson(const DetectorConfig& c) {
                    {"sample_points", g.sample_points},
                    {"fit_range", g.fit_range},
                    {"max_height", g.max_height},
+                   {"below_margin", g.below_margin},
                    {"min_inliers", g.min_inliers},
                    {"refine_iterations", g.refine_iterations},
                    {"seed", g.seed}};
@@ -151,6 +152,7 @@ DetectorConfig ConfigFrom(const Json& j) {
     c.ground.sample_points = g.at("sample_points");
     c.ground.fit_range = g.at("fit_range");
     c.ground.max_height = g.at("max_height");
+    c.ground.below_margin = g.at("below_margin");
     c.ground.min_inliers = g.at("min_inliers");
     c.ground.refine_iterations = g.at("refine_iterations");
     c.ground.seed = g.at("seed");

@@ -19,13 +19,17 @@ struct GroundConfig {
     double inlier_distance =
         0.08;  ///< plane band half-width for fitting and for removal [m] (paper)
     double max_normal_angle_deg = 10.0;  ///< the normal must be within this of LiDAR +z [deg]
-    int iterations = 200;                ///< RANSAC hypotheses (all are tried: deterministic)
+    int iterations = 200;  ///< RANSAC hypotheses inside the cone (at most 20x as many draws)
     int sample_points = 8000;  ///< hypotheses are scored on a random subset of this size (speed)
     double fit_range = 30.0;   ///< only points within this BEV distance of the sensor fit [m]
     /// Only points with z below this fit the plane [m, LiDAR frame]. The sensor sits 1.7-1.9 m
     /// above the road, so 0 keeps all of the road within fit_range (slopes up to ~6 %) while
     /// excluding overhead planes (bridge undersides, canopies, bus roofs). +inf disables it.
     double max_height = 0.0;
+    /// A hypothesis loses one point of score for every point further than this below it, so the
+    /// lowest large surface wins over car roofs or platforms with the road beneath them [m];
+    /// +inf scores by inliers only.
+    double below_margin = 0.5;
     int min_inliers = 100;      ///< fewer final inliers make the plane invalid (nothing removed)
     int refine_iterations = 2;  ///< least-squares refits on the inliers of the current plane
     std::uint64_t seed = 42;    ///< std::mt19937_64 seed
@@ -42,12 +46,13 @@ struct GroundPlane {
 };
 
 /// Fits the ground plane of a frame (LiDAR frame, z up). Candidates are the finite points within
-/// fit_range (BEV) and below max_height; RANSAC scores up to `iterations` 3-point hypotheses whose
-/// normal is within max_normal_angle_deg of +z on a seeded subset of at most sample_points
-/// candidates (ties: the first best hypothesis), then refits by least squares (PCA) on the inliers
-/// among all candidates. The result depends only on the input and the seed. An invalid plane is
-/// returned for Method::kNone, for fewer than 3 candidates, when no hypothesis passes the angle
-/// test, or when fewer than min_inliers candidates support the plane. Throws
+/// fit_range (BEV) and below max_height; RANSAC scores (inliers minus points more than
+/// below_margin below the plane, so the lowest large surface wins) up to `iterations` 3-point
+/// hypotheses whose normal is within max_normal_angle_deg of +z on a seeded subset of at most
+/// sample_points candidates (ties: the first best hypothesis), then refits by least squares (PCA)
+/// on the inliers among all candidates. The result depends only on the input and the seed. An
+/// invalid plane is returned for Method::kNone, for fewer than 3 candidates, when no hypothesis
+/// passes the angle test, or when fewer than min_inliers candidates support the plane. Throws
 /// std::invalid_argument for an unusable configuration.
 GroundPlane FitGroundPlane(const Points& frame_points, const GroundConfig& config);
 
