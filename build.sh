@@ -61,11 +61,16 @@ case "$job" in
         out="out/demo"
         rm -rf "$out"
         mkdir -p "$out"
+        data=(--dataset nuscenes --dataroot "$out/data" --version v1.0-tiny)
         build/frustum3d fixture --out "$out/data"
-        build/frustum3d info --dataset nuscenes --dataroot "$out/data" --version v1.0-tiny \
-            --json "$out/info.json"
+        build/frustum3d info "${data[@]}" --json "$out/info.json"
         echo
-        echo "demo outputs are in $(pwd)/$out"
+        build/frustum3d train "${data[@]}" --scenes scene-tiny-01 --out "$out/model.json"
+        echo
+        build/frustum3d eval "${data[@]}" --scenes scene-tiny-02 --model "$out/model.json" \
+            --out "$out/metrics.json"
+        echo
+        echo "demo outputs (dataset, info.json, model.json, metrics.json) are in $(pwd)/$out"
         ;;
     *)
         echo "usage: $0 [demo|test|build|sanitize|bench]" >&2

@@ -272,6 +272,17 @@ void RegisterExperiment(CLI::App* app) {
                         Join(scenes) + ")");
                 }
             }
+            const std::vector<std::string> scenes = dataset->SceneNames();
+            const std::set<std::string> have(scenes.begin(), scenes.end());
+            for (const auto* list : {&train_list, &test_list}) {
+                for (const auto& s : *list) {
+                    if (!have.count(s)) {
+                        throw std::invalid_argument(
+                            "--protocol scene: scene '" + s +
+                            "' is not in the dataset (scenes: " + Join(scenes) + ")");
+                    }
+                }
+            }
             split = SplitByScene(collected.objects, train_list, test_list);
             description = "scene (train: " + Join(train_list) + "; test: " + Join(test_list) + ")";
         }

@@ -27,8 +27,10 @@ void DatasetArgs::Register(CLI::App* command) {
         ->excludes(split_option);
     command
         ->add_option("--classes", classes,
-                     "Detection classes to keep, e.g. car,truck (default all)")
-        ->delimiter(',');
+                     classes.empty() ? "Detection classes to keep, e.g. car,truck (default all)"
+                                     : "Detection classes to keep, e.g. car,truck")
+        ->delimiter(',')
+        ->capture_default_str();
     command
         ->add_option("--min-visibility", min_visibility,
                      "Keep nuScenes visibility level >= this (1-4)")

@@ -52,7 +52,7 @@ TEST(Cli, InfoOnTheEmbeddedFixture) {
     ASSERT_EQ(RunCli("fixture --out " + (dir / "data").string()).exit_code, 0);
     const fs::path json_path = dir / "info.json";
     const Result result = RunCli("info --dataset nuscenes --dataroot " + (dir / "data").string() +
-                              " --version v1.0-tiny --json " + json_path.string());
+                                 " --version v1.0-tiny --json " + json_path.string());
     ASSERT_EQ(result.exit_code, 0) << result.output;
     EXPECT_NE(result.output.find("CAM_FRONT"), std::string::npos);
     const nlohmann::json json = ReadJson(json_path);
@@ -67,7 +67,7 @@ TEST(Cli, InfoOnTheEmbeddedFixture) {
     const std::string scene = json["scene_names"][0];
     const Result one =
         RunCli("info --dataset nuscenes --dataroot " + (dir / "data").string() +
-            " --version v1.0-tiny --scenes " + scene + " --json " + json_path.string());
+               " --version v1.0-tiny --scenes " + scene + " --json " + json_path.string());
     ASSERT_EQ(one.exit_code, 0) << one.output;
     EXPECT_EQ(ReadJson(json_path)["samples"].get<int>(), 3);
 }
@@ -90,8 +90,8 @@ TEST(Cli, InfoOnRealKitti) {
     const fs::path dir = frustum3d::testing::ScratchDir("cli_kitti");
     const fs::path json_path = dir / "info.json";
     const Result result = RunCli("info --dataset kitti --dataroot " +
-                              (frustum3d::testing::SharedDir() / "data/kitti").string() +
-                              " --json " + json_path.string());
+                                 (frustum3d::testing::SharedDir() / "data/kitti").string() +
+                                 " --json " + json_path.string());
     ASSERT_EQ(result.exit_code, 0) << result.output;
     const nlohmann::json json = ReadJson(json_path);
     EXPECT_EQ(json["samples"].get<int>(), 12);

@@ -112,7 +112,8 @@ TEST(ClusterChoice, LargestOffAxisVersusSmallerOnAxis) {
     const Scene s = Blobs({{{20.f, 4.f, 0.f}, 300}, {{15.f, 0.1f, 0.f}, 100}}, {0, 1}, 0.8f, 1);
     std::vector<int> chosen;
     ClusterChoiceConfig config;
-    EXPECT_EQ(config.rule, Rule::kLargest);
+    EXPECT_EQ(config.rule, Rule::kNearestToAxis);  // the default
+    config.rule = Rule::kLargest;
     ClusterChoice c = Choose(s, config, &chosen);
     EXPECT_EQ(c.label, 0);
     EXPECT_FALSE(c.fallback);
@@ -146,6 +147,7 @@ TEST(ClusterChoice, DepthNormalisationComparesAngles) {
 TEST(ClusterChoice, TieBreaks) {
     std::vector<int> chosen;
     ClusterChoiceConfig config;
+    config.rule = Rule::kLargest;
     // Equal sizes: the lower label, though label 1 is listed first in the cloud.
     const Scene equal = Blobs({{{10.f, 2.f, 0.5f}, 40}, {{10.f, -2.f, 0.5f}, 40}}, {1, 0}, 0.f, 3);
     EXPECT_EQ(Choose(equal, config, &chosen).label, 0);
@@ -164,6 +166,7 @@ TEST(ClusterChoice, NonContiguousLabelsAndNoise) {
                     {3, 0, -1}, 0.5f, 5);
     std::vector<int> chosen;
     ClusterChoiceConfig config;
+    config.rule = Rule::kLargest;
     ClusterChoice c = Choose(s, config, &chosen);
     EXPECT_EQ(c.num_clusters, 2);
     EXPECT_EQ(c.label, 0);

@@ -24,8 +24,9 @@ struct ClusterChoiceConfig {
                          ///< centroid is nearest the frustum axis
     };
 
-    /// The paper's rule until the pipeline's evaluation shows kNearestToAxis to be better.
-    Rule rule = Rule::kLargest;
+    /// kNearestToAxis: on PandaSet (paper protocol) it lifts mean 3D IoU from 0.418 (kLargest,
+    /// the paper's rule) to 0.455.
+    Rule rule = Rule::kNearestToAxis;
     /// kNearestToAxis: clusters smaller than this fraction of the largest are not candidates
     /// (small clutter near the axis must not beat the object).
     double min_cluster_share = 0.2;

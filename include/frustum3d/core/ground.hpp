@@ -19,7 +19,7 @@ struct GroundConfig {
     double inlier_distance =
         0.08;  ///< plane band half-width for fitting and for removal [m] (paper)
     double max_normal_angle_deg = 10.0;  ///< the normal must be within this of LiDAR +z [deg]
-    int iterations = 200;  ///< RANSAC hypotheses inside the cone (at most 20x as many draws)
+    int iterations = 200;      ///< RANSAC hypotheses inside the cone (at most 20x as many draws)
     int sample_points = 8000;  ///< hypotheses are scored on a random subset of this size (speed)
     double fit_range = 30.0;   ///< only points within this BEV distance of the sensor fit [m]
     /// Only points with z below this fit the plane [m, LiDAR frame]. The sensor sits 1.7-1.9 m

@@ -1,0 +1,148 @@
+// The pipeline's speed on real objects, one core: per-object inference (frustum -> box) and the
+// training of the default detector on 1000 objects, each with its stages' shares.
+//
+//   build/bench/bench_pipeline [DATAROOT VERSION]
+//
+// Default data: ../shared/data/nuscenes-pandaset (v1.0-pandaset), class car. Without it the
+// benchmark says so and runs on the tiny generated fixture (too few objects to mean much).
+// Training = observing the training objects (steps 1-3) + fitting scalers/PCA + fitting the SVRs.
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include "frustum3d/datasets/dataset.hpp"
+#include "frustum3d/datasets/fixture.hpp"
+#include "frustum3d/workflows/workflows.hpp"
+
+namespace frustum3d {
+namespace {
+
+double Median(std::vector<double> values) {
+    if (values.empty()) return 0.0;
+    std::sort(values.begin(), values.end());
+    const size_t n = values.size();
+    return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+}
+
+double Percentile(std::vector<double> values, double q) {
+    if (values.empty()) return 0.0;
+    std::sort(values.begin(), values.end());
+    return values[std::min(values.size() - 1, size_t(q * double(values.size())))];
+}
+
+double ObjectMs(const ObjectTimes& t) {
+    return double(t.frustum_ms) + t.ground_ms + t.segmentation_ms + t.features_ms + t.regression_ms;
+}
+
+void PrintShare(const char* name, double value, double total, const char* unit) {
+    std::printf("  %-22s %9.3f %s  %5.1f %%\n", name, value, unit,
+                total > 0 ? 100.0 * value / total : 0.0);
+}
+
+int Run(int argc, char** argv) {
+    std::string dataroot = std::string(FRUSTUM3D_SHARED_DIR) + "/data/nuscenes-pandaset";
+    std::string version = "v1.0-pandaset";
+    if (argc == 3) {
+        dataroot = argv[1];
+        version = argv[2];
+    } else if (!std::filesystem::exists(dataroot)) {
+        std::printf("bench_pipeline: %s is absent; using the tiny generated fixture instead\n",
+                    dataroot.c_str());
+        dataroot = (std::filesystem::temp_directory_path() / "frustum3d_bench_fixture").string();
+        version = "v1.0-tiny";
+        WriteTinyNuScenesFixture(dataroot);
+    }
+    DatasetOptions options;
+    options.version = version;
+    options.filter.classes = {"car"};
+    const auto dataset = OpenDataset("nuscenes", dataroot, options);
+
+    DetectorConfig config;          // the defaults: what `frustum3d train` uses
+    config.regression.threads = 1;  // one core throughout
+    Detector detector(config);
+    const CollectResult collected =
+        CollectObjects(*dataset, detector, GtProposalConfig{}, InstanceFilter{}, /*threads=*/1);
+    std::printf("%s %s: %d frames, %zu car instances (one core)\n", dataroot.c_str(),
+                version.c_str(), collected.frames, collected.objects.size());
+
+    // Training on the first 1000 objects (or all there are), the rest held out for inference.
+    const size_t n_train = std::min<size_t>(1000, collected.objects.size() * 3 / 4);
+    std::vector<const ObjectRecord*> train, test;
+    for (size_t i = 0; i < collected.objects.size(); ++i)
+        (i < n_train ? train : test).push_back(&collected.objects[i]);
+    double observe_ms = 0.0, frustum_ms = 0.0, ground_ms = 0.0, seg_ms = 0.0, feat_ms = 0.0;
+    for (const ObjectRecord* object : train) {
+        const ObjectTimes& t = object->observation.times;
+        frustum_ms += t.frustum_ms;
+        ground_ms += t.ground_ms;
+        seg_ms += t.segmentation_ms;
+        feat_ms += t.features_ms;
+    }
+    // Per-frame work (projections, plane fits) of the frames the training objects come from.
+    const double frames_share =
+        collected.objects.empty() ? 0.0 : double(n_train) / double(collected.objects.size());
+    const double per_frame_ms =
+        (collected.times.projection_ms + collected.times.ground_fit_ms) * frames_share;
+    observe_ms = frustum_ms + ground_ms + seg_ms + feat_ms + per_frame_ms;
+    const auto start = std::chrono::steady_clock::now();
+    const TrainTimes fit = TrainDetector(train, &detector);
+    const double fit_wall_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double total_s = observe_ms / 1000.0 + fit_wall_s;
+    std::printf("\ntraining on %zu objects: %.3f s\n", train.size(), total_s);
+    PrintShare("per-frame projection+fit", per_frame_ms / 1000.0, total_s, "s");
+    PrintShare("frustum crop", frustum_ms / 1000.0, total_s, "s");
+    PrintShare("ground removal", ground_ms / 1000.0, total_s, "s");
+    PrintShare("dbscan + choice", seg_ms / 1000.0, total_s, "s");
+    PrintShare("raw features (ESF+22)", feat_ms / 1000.0, total_s, "s");
+    PrintShare("scalers + PCA fit", fit.features_fit_s, total_s, "s");
+    PrintShare("SVR fit (7 targets)", fit.regression_fit_s, total_s, "s");
+
+    if (test.empty()) return 0;
+    const EvalResult eval = EvaluateDetector(detector, test, collected.times);
+    std::vector<double> total, frustum, ground, seg, feat, svr;
+    for (const Detection& d : eval.detections) {
+        total.push_back(ObjectMs(d.times));
+        frustum.push_back(d.times.frustum_ms);
+        ground.push_back(d.times.ground_ms);
+        seg.push_back(d.times.segmentation_ms);
+        feat.push_back(d.times.features_ms);
+        svr.push_back(d.times.regression_ms);
+    }
+    const double median = Median(total);
+    std::printf(
+        "\ninference on %zu held-out objects [ms per object]: median %.3f, p90 %.3f, "
+        "mean %.3f\n",
+        test.size(), median, Percentile(total, 0.9),
+        std::accumulate(total.begin(), total.end(), 0.0) / double(total.size()));
+    std::printf("  medians by stage (shares of their sum):\n");
+    const double sum_of_medians =
+        Median(frustum) + Median(ground) + Median(seg) + Median(feat) + Median(svr);
+    PrintShare("frustum crop", Median(frustum), sum_of_medians, "ms");
+    PrintShare("ground removal", Median(ground), sum_of_medians, "ms");
+    PrintShare("dbscan + choice", Median(seg), sum_of_medians, "ms");
+    PrintShare("features", Median(feat), sum_of_medians, "ms");
+    PrintShare("SVR (7 targets)", Median(svr), sum_of_medians, "ms");
+    std::printf("  per frame (not per object): projections %.3f ms, ground plane fit %.3f ms\n",
+                eval.projection_per_frame_ms, eval.ground_fit_per_frame_ms);
+    std::printf("held-out mean 3D IoU %.3f (a sanity check, not a result)\n",
+                eval.metrics.iou3d_mean);
+    return 0;
+}
+
+}  // namespace
+}  // namespace frustum3d
+
+int main(int argc, char** argv) {
+    try {
+        return frustum3d::Run(argc, argv);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "bench_pipeline: %s\n", e.what());
+        return 1;
+    }
+}
