@@ -1,4 +1,5 @@
-// The frustum3d command line, end to end: fixture -> info (text and JSON), --help, bad input.
+// The frustum3d command line, end to end: fixture -> info (text and JSON), train -> eval (model
+// file and metrics JSON), experiment on real KITTI, --help, bad input.
 
 #include <gtest/gtest.h>
 
@@ -97,6 +98,55 @@ TEST(Cli, InfoOnRealKitti) {
     EXPECT_EQ(json["samples"].get<int>(), 12);
     EXPECT_EQ(json["annotations"]["car"].get<int>(), 38);
     EXPECT_GT(json["proposals"]["image_2"].get<int>(), 30);
+}
+
+TEST(Cli, TrainThenEvaluateAnotherScene) {
+    const fs::path dir = frustum3d::testing::ScratchDir("cli_train_eval");
+    ASSERT_EQ(RunCli("fixture --out " + (dir / "data").string()).exit_code, 0);
+    const std::string data =
+        "--dataset nuscenes --dataroot " + (dir / "data").string() + " --version v1.0-tiny ";
+    const fs::path model = dir / "model.json", metrics = dir / "metrics.json";
+    Result result = RunCli("train " + data + "--scenes scene-tiny-01 --out " + model.string());
+    ASSERT_EQ(result.exit_code, 0) << result.output;
+    EXPECT_EQ(ReadJson(model)["format_version"].get<int>(), 1);
+    result = RunCli("eval " + data + "--scenes scene-tiny-02 --model " + model.string() +
+                    " --out " + metrics.string());
+    ASSERT_EQ(result.exit_code, 0) << result.output;
+    EXPECT_NE(result.output.find("Table 1"), std::string::npos) << result.output;
+    const nlohmann::json json = ReadJson(metrics);
+    EXPECT_EQ(json["instances"].get<int>(), 12);  // the cars of the second scene
+    EXPECT_EQ(json["classes"].get<std::string>(), "car");
+    EXPECT_GT(json["iou3d_mean"].get<double>(), 0.3);  // well-separated synthetic cars
+    for (const char* key : {"r2", "mae", "timing_ms", "config", "filters"})
+        EXPECT_TRUE(json.contains(key)) << key;
+
+    // Bad input: a missing model, an unknown scene, a damaged model file.
+    result = RunCli("eval " + data + "--model " + (dir / "nope.json").string());
+    EXPECT_NE(result.exit_code, 0);
+    EXPECT_NE(result.output.find("nope.json"), std::string::npos) << result.output;
+    result = RunCli("experiment " + data +
+                    "--protocol scene --train-scenes scene-x --test-scenes scene-tiny-02");
+    EXPECT_NE(result.exit_code, 0);
+    EXPECT_NE(result.output.find("scene-x"), std::string::npos) << result.output;
+    const fs::path damaged = dir / "damaged.json";
+    std::ofstream(damaged) << "{\"format_version\": 1, \"config\": {";
+    result = RunCli("eval " + data + "--model " + damaged.string());
+    EXPECT_NE(result.exit_code, 0);
+    EXPECT_NE(result.output.find("damaged.json"), std::string::npos) << result.output;
+}
+
+TEST(Cli, ExperimentOnRealKitti) {
+    FRUSTUM3D_REQUIRE_SHARED("data/kitti");
+    const fs::path dir = frustum3d::testing::ScratchDir("cli_kitti_experiment");
+    const fs::path metrics = dir / "metrics.json";
+    const Result result = RunCli("experiment --dataset kitti --dataroot " +
+                                 (frustum3d::testing::SharedDir() / "data/kitti").string() +
+                                 " --protocol paper --seed 1 --out " + metrics.string());
+    ASSERT_EQ(result.exit_code, 0) << result.output;
+    EXPECT_NE(result.output.find("Table 2"), std::string::npos) << result.output;
+    const nlohmann::json json = ReadJson(metrics);
+    EXPECT_GE(json["instances"].get<int>(), 5);
+    EXPECT_GT(json["iou3d_mean"].get<double>(), 0.0);
 }
 
 }  // namespace
