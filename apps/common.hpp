@@ -50,5 +50,6 @@ class ProgressBar {
 void RegisterInfo(CLI::App* app);
 void RegisterFixture(CLI::App* app);
 void RegisterPipeline(CLI::App* app);
+void RegisterDetect(CLI::App* app);
 
 }  // namespace frustum3d::cli

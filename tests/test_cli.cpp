@@ -149,4 +149,36 @@ TEST(Cli, ExperimentOnRealKitti) {
     EXPECT_GT(json["iou3d_mean"].get<double>(), 0.0);
 }
 
+TEST(Cli, DetectWritesKittiResultsForEveryFrame) {
+    FRUSTUM3D_REQUIRE_SHARED("data/kitti");
+    const fs::path dir = frustum3d::testing::ScratchDir("cli_kitti_detect");
+    const std::string data =
+        "--dataset kitti --dataroot " + (frustum3d::testing::SharedDir() / "data/kitti").string();
+    const fs::path model = dir / "model.json", results = dir / "results";
+    Result result = RunCli("train " + data + " --out " + model.string());
+    ASSERT_EQ(result.exit_code, 0) << result.output;
+    result = RunCli("detect " + data + " --model " + model.string() + " --out " + results.string());
+    ASSERT_EQ(result.exit_code, 0) << result.output;
+    int files = 0, cars = 0;
+    for (const auto& entry : fs::directory_iterator(results)) {
+        ++files;
+        std::ifstream in(entry.path());
+        std::string type;
+        double values[15];
+        while (in >> type) {
+            for (double& v : values) ASSERT_TRUE(in >> v) << entry.path();
+            EXPECT_EQ(type, "Car");
+            EXPECT_GT(values[14], 0.0);  // score
+            EXPECT_GT(values[12], 0.0);  // z: in front of the camera
+            ++cars;
+        }
+    }
+    EXPECT_EQ(files, 12);
+    EXPECT_EQ(cars, 38);  // every labelled car gets a box
+    // A results format that the dataset cannot hold is refused.
+    result = RunCli("detect " + data + " --model " + model.string() + " --format nuscenes --out " +
+                    (dir / "x.json").string());
+    EXPECT_NE(result.exit_code, 0);
+}
+
 }  // namespace

@@ -1,0 +1,72 @@
+#pragma once
+// Detection over a dataset: proposals from any source, all four steps of the method per frame
+// (frames in parallel), and one box per object where several cameras (or proposals) saw it.
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "frustum3d/core/detector.hpp"
+#include "frustum3d/datasets/dataset.hpp"
+#include "frustum3d/proposals/proposal.hpp"
+
+namespace frustum3d {
+
+/// One scored 3D box and where it came from.
+struct DetectedObject {
+    std::string detection_class;  ///< of the 2D proposal
+    int camera_index = -1;        ///< into Frame::cameras
+    std::string camera_name;
+    Box2D box2d;                ///< the proposal [px]
+    double score_2d = 1.0;      ///< the proposal's score
+    int annotation_index = -1;  ///< matched ground truth, -1 when none
+    Detection detection;        ///< box in the LiDAR frame, score, fallback flags, times
+};
+
+/// The detections of one frame.
+struct FrameDetections {
+    size_t frame_index = 0;
+    std::string token;  ///< nuScenes sample token; KITTI frame id
+    std::string scene;
+    Transform T_global_lidar = Transform::Identity();
+    std::vector<DetectedObject> objects;
+    int proposals = 0;  ///< proposals formed
+    int merged = 0;     ///< boxes dropped as duplicates of a better-scored box
+};
+
+/// Proposals of a frame (ground truth, a detection file, a 2D detector). Called concurrently
+/// for different frames.
+using ProposalFunction = std::function<std::vector<Proposal>(const Frame&)>;
+
+struct DuplicateConfig {
+    bool enabled = true;
+    /// Two boxes of one class are one object when their BEV centres are this close [m] ...
+    double max_centre_distance = 1.0;
+    /// ... or their BEV IoU reaches this.
+    double min_bev_iou = 0.1;
+};
+
+struct DetectRunConfig {
+    int threads = 0;  ///< frames in parallel (0 = all cores)
+    DuplicateConfig duplicates;
+};
+
+struct DetectRunResult {
+    std::vector<FrameDetections> frames;  ///< in dataset order
+    StageTimes times;                     ///< summed over frames
+    int proposals = 0;
+    int detections = 0;  ///< after merging
+    int merged = 0;
+    double seconds = 0.0;  ///< wall time including loading
+};
+
+/// Keeps, per class, the best-scored box of every group of duplicates (greedy, in descending
+/// score; ties keep the earlier object). Returns the number dropped.
+int MergeDuplicates(const DuplicateConfig& config, std::vector<DetectedObject>* objects);
+
+/// Runs `detector` on every frame of `dataset` with the proposals of `propose`.
+DetectRunResult DetectDataset(const Dataset& dataset, const Detector& detector,
+                              const ProposalFunction& propose, const DetectRunConfig& config,
+                              const std::function<void(size_t, size_t)>& progress = {});
+
+}  // namespace frustum3d
