@@ -41,7 +41,8 @@ nlohmann::json ReadJson(const fs::path& path) {
 }
 
 TEST(Cli, HelpOnEveryCommand) {
-    for (const char* command : {"", "info ", "fixture "}) {
+    for (const char* command :
+         {"", "info ", "fixture ", "train ", "eval ", "experiment ", "detect "}) {
         const Result result = RunCli(std::string(command) + "--help");
         EXPECT_EQ(result.exit_code, 0) << command << result.output;
         EXPECT_NE(result.output.find("Usage"), std::string::npos) << result.output;
