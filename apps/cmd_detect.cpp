@@ -4,10 +4,10 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <numbers>
 #include <sstream>
 
 #include "common.hpp"
+#include "frustum3d/core/transform.hpp"
 #include "frustum3d/datasets/kitti.hpp"
 #include "frustum3d/io/model_file.hpp"
 #include "frustum3d/workflows/detect.hpp"
@@ -23,11 +23,6 @@ std::vector<std::string> SplitCommas(const std::string& text) {
         if (!item.empty()) items.push_back(item);
     }
     return items;
-}
-
-double WrapAngle(double angle) {
-    angle = std::remainder(angle, 2.0 * std::numbers::pi);
-    return angle <= -std::numbers::pi ? angle + 2.0 * std::numbers::pi : angle;
 }
 
 std::string KittiType(const std::string& detection_class) {
