@@ -21,6 +21,7 @@ find_package(simdjson REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 
 include(Frustum3dWarnings)
 
@@ -57,10 +58,17 @@ target_link_libraries(frustum3d_workflows PRIVATE nlohmann_json::nlohmann_json P
                       frustum3d_datasets)
 frustum3d_target_options(frustum3d_workflows)
 
+# Visualization: camera and bird's-eye views, plots, the HTML report (OpenCV for drawing and PNG).
+file(GLOB FRUSTUM3D_VIZ_SOURCES CONFIGURE_DEPENDS src/viz/*.cpp)
+add_library(frustum3d_viz ${FRUSTUM3D_VIZ_SOURCES})
+target_link_libraries(frustum3d_viz PUBLIC frustum3d_workflows opencv_core PRIVATE opencv_imgproc
+                      opencv_imgcodecs nlohmann_json::nlohmann_json)
+frustum3d_target_options(frustum3d_viz)
+
 # Command-line tool.
 file(GLOB FRUSTUM3D_APP_SOURCES CONFIGURE_DEPENDS apps/*.cpp)
 add_executable(frustum3d ${FRUSTUM3D_APP_SOURCES})
-target_link_libraries(frustum3d PRIVATE frustum3d_workflows frustum3d_eval frustum3d_proposals
+target_link_libraries(frustum3d PRIVATE frustum3d_viz frustum3d_workflows frustum3d_eval frustum3d_proposals
                       frustum3d_datasets
                       CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
 frustum3d_target_options(frustum3d)

@@ -12,7 +12,7 @@ cd "$(dirname "${BASH_SOURCE[0]}")"
 job="${1:-demo}"
 jobs="$(nproc 2>/dev/null || echo 2)"
 
-packages=(cmake g++ make pkg-config libeigen3-dev libnanoflann-dev libsimdjson-dev libcli11-dev
+packages=(cmake g++ make pkg-config libeigen3-dev libnanoflann-dev libsimdjson-dev libcli11-dev libopencv-dev
           nlohmann-json3-dev libsvm-dev libgtest-dev libgmock-dev libbenchmark-dev)
 
 install_missing_packages() {

@@ -9,6 +9,7 @@
 #include "frustum3d/datasets/nuscenes.hpp"
 #include "frustum3d/io/files.hpp"
 #include "frustum3d/io/model_file.hpp"
+#include "frustum3d/viz/report.hpp"
 #include "frustum3d/workflows/report.hpp"
 
 namespace frustum3d::cli {
@@ -150,6 +151,30 @@ CollectResult Collect(const RunArgs& args, const Dataset& dataset, const Detecto
     return result;
 }
 
+/// The metrics JSON and, beside it, what a report needs: the per-object records and a gallery
+/// of the best, median and worst objects. With `report_dir`, the metrics go there and the HTML
+/// report is written too.
+void WriteEvalOutputs(const std::string& metrics_path, const std::string& report_dir,
+                      const RunInfo& info, const EvalResult& eval, const Detector& detector,
+                      const Dataset& dataset, const std::vector<const ObjectRecord*>& objects) {
+    std::vector<std::string> metrics_files;
+    if (!metrics_path.empty()) metrics_files.push_back(metrics_path);
+    if (!report_dir.empty()) metrics_files.push_back(report_dir + "/metrics.json");
+    for (const std::string& path : metrics_files) {
+        WriteFileAtomic(path, MetricsJson(info, eval, detector.Config()));
+        WriteFileAtomic(ObjectsPathFor(path), ObjectsJson(objects, eval));
+        RenderGallery(dataset, detector, objects, eval, GalleryPathFor(path));
+        std::printf("wrote %s (and %s, %s)\n", path.c_str(), ObjectsPathFor(path).c_str(),
+                    GalleryPathFor(path).c_str());
+    }
+    if (!report_dir.empty()) {
+        ReportInputs inputs;
+        inputs.metrics_json = report_dir + "/metrics.json";
+        WriteReport(inputs, report_dir);
+        std::printf("wrote the report %s/index.html\n", report_dir.c_str());
+    }
+}
+
 void RegisterTrain(CLI::App* app) {
     auto* command =
         app->add_subcommand("train", "Train a detector on a dataset's ground-truth objects");
@@ -187,10 +212,15 @@ void RegisterEval(CLI::App* app) {
     auto args = std::make_shared<RunArgs>();
     auto model = std::make_shared<std::string>();
     auto out = std::make_shared<std::string>();
+    auto report = std::make_shared<std::string>();
     args->Register(command);
     command->add_option("--model", *model, "Model file from train")->required();
-    command->add_option("--out", *out, "Metrics JSON to write");
-    command->callback([args, model, out] {
+    command->add_option("--out", *out,
+                        "Metrics JSON to write (with METRICS.objects.json and METRICS.gallery/ "
+                        "beside it, for `report`)");
+    command->add_option("--report", *report,
+                        "Folder for the HTML report (index.html) and its inputs");
+    command->callback([args, model, out, report] {
         TrainingRecord record;
         const Detector detector = LoadModel(*model, &record);
         const auto dataset = args->data.Open();
@@ -204,12 +234,9 @@ void RegisterEval(CLI::App* app) {
             eval.total.mean, eval.total.std, eval.frustum.mean, eval.ground.mean,
             eval.segmentation.mean, eval.features.mean, eval.regression.mean, eval.fallbacks,
             eval.empties);
-        if (!out->empty()) {
-            RunInfo info = args->Info("eval");
-            info.model = *model;
-            WriteFileAtomic(*out, MetricsJson(info, eval, detector.Config()));
-            std::printf("wrote %s\n", out->c_str());
-        }
+        RunInfo info = args->Info("eval");
+        info.model = *model;
+        WriteEvalOutputs(*out, *report, info, eval, detector, *dataset, objects);
     });
 }
 
@@ -243,7 +270,12 @@ void RegisterExperiment(CLI::App* app) {
         ->delimiter(',');
     command->add_option("--test-scenes", *test_scenes, "Scene protocol: test scenes")
         ->delimiter(',');
-    command->add_option("--out", *out, "Metrics JSON of the test set to write");
+    auto report = std::make_shared<std::string>();
+    command->add_option("--out", *out,
+                        "Metrics JSON of the test set to write (with METRICS.objects.json and "
+                        "METRICS.gallery/ beside it, for `report`)");
+    command->add_option("--report", *report,
+                        "Folder for the HTML report of the test set (index.html) and its inputs");
     command->callback([=] {
         const auto dataset = args->data.Open();
         Detector detector(detector_args->ToConfig(args->threads));
@@ -297,11 +329,8 @@ void RegisterExperiment(CLI::App* app) {
         std::printf("%s", Table2(split.train, times, test_eval).c_str());
         std::printf("fallbacks on test: %d no cluster, %d no points\n", test_eval.fallbacks,
                     test_eval.empties);
-        if (!out->empty()) {
-            WriteFileAtomic(*out,
-                            MetricsJson(args->Info(description), test_eval, detector.Config()));
-            std::printf("wrote %s\n", out->c_str());
-        }
+        WriteEvalOutputs(*out, *report, args->Info(description), test_eval, detector, *dataset,
+                         split.test);
     });
 }
 

@@ -51,5 +51,6 @@ void RegisterInfo(CLI::App* app);
 void RegisterFixture(CLI::App* app);
 void RegisterPipeline(CLI::App* app);
 void RegisterDetect(CLI::App* app);
+void RegisterReport(CLI::App* app);
 
 }  // namespace frustum3d::cli

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
     frustum3d::cli::RegisterFixture(&app);
     frustum3d::cli::RegisterPipeline(&app);
     frustum3d::cli::RegisterDetect(&app);
+    frustum3d::cli::RegisterReport(&app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

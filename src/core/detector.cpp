@@ -64,8 +64,10 @@ Detector::Detector(DetectorConfig config, FeatureExtractor features, BoxRegresso
 std::vector<ObjectObservation> Detector::Observe(const Points& points,
                                                  const std::vector<PinholeCamera>& cameras,
                                                  const std::vector<Proposal2D>& proposals,
-                                                 StageTimes* times) const {
+                                                 StageTimes* times,
+                                                 std::vector<ObjectTrace>* traces) const {
     StageTimes local;
+    if (traces != nullptr) traces->assign(proposals.size(), ObjectTrace{});
     local.frames = 1;
     local.objects = int(proposals.size());
     std::vector<ObjectObservation> observations(proposals.size());
@@ -121,6 +123,9 @@ std::vector<ObjectObservation> Detector::Observe(const Points& points,
         observation.fallback = choice.fallback;
         observation.empty = choice.empty || chosen.empty();
         observation.times.segmentation_ms = float(MillisecondsSince(start));
+        if (traces != nullptr) {
+            (*traces)[p] = ObjectTrace{frustum, object, labels, chosen, choice.label};
+        }
 
         if (!observation.empty) {
             start = Clock::now();

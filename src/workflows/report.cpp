@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 
 #include "frustum3d/io/model_file.hpp"
 
@@ -20,7 +21,50 @@ std::string Format(const char* format, double value) {
     return buffer;
 }
 
+Json BoxJson(const Box3D& b) {
+    return {{"x", b.center.x()}, {"y", b.center.y()}, {"z", b.center.z()}, {"w", b.w},
+            {"l", b.l},          {"h", b.h},          {"yaw", b.yaw}};
+}
+
 }  // namespace
+
+std::string ObjectsJson(const std::vector<const ObjectRecord*>& objects, const EvalResult& eval) {
+    if (objects.size() != eval.detections.size()) {
+        throw std::invalid_argument("ObjectsJson: objects and detections differ in count");
+    }
+    Json list = Json::array();
+    for (size_t i = 0; i < objects.size(); ++i) {
+        const ObjectRecord& o = *objects[i];
+        const Detection& d = eval.detections[i];
+        const ObjectTimes& t = d.times;
+        list.push_back({
+            {"frame_index", o.frame_index},
+            {"sample_token", o.sample_token},
+            {"scene", o.scene},
+            {"camera", o.camera},
+            {"annotation_token", o.annotation_token},
+            {"class", o.detection_class},
+            {"box2d", {o.box2d.x1, o.box2d.y1, o.box2d.x2, o.box2d.y2}},
+            {"truth", BoxJson(o.gt_box)},
+            {"predicted", BoxJson(d.box)},
+            {"iou3d", Number(Iou3D(o.gt_box, d.box))},
+            {"iou_bev", Number(BevIou(o.gt_box, d.box))},
+            {"distance", o.gt_box.center.head<2>().norm()},
+            {"frustum_points", o.observation.frustum_points},
+            {"cluster_points", o.observation.cluster_points},
+            {"fallback", d.fallback},
+            {"empty", d.empty},
+            {"score", d.score},
+            {"times_ms",
+             {{"frustum", t.frustum_ms},
+              {"ground", t.ground_ms},
+              {"segmentation", t.segmentation_ms},
+              {"features", t.features_ms},
+              {"regression", t.regression_ms}}},
+        });
+    }
+    return Json{{"objects", list}}.dump(1);
+}
 
 std::string MetricsJson(const RunInfo& info, const EvalResult& eval, const DetectorConfig& config) {
     const BoxMetrics& m = eval.metrics;

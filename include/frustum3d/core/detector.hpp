@@ -61,6 +61,16 @@ struct ObjectObservation {
     ObjectTimes times;                                   ///< steps 1-3
 };
 
+/// Which points steps 1-2 kept for one proposal, for pictures and debugging (indices into the
+/// frame's points).
+struct ObjectTrace {
+    std::vector<int> frustum;  ///< step 1: inside the 2D box's frustum
+    std::vector<int> object;   ///< after ground removal
+    std::vector<int> labels;   ///< DBSCAN label of each `object` point (-1 = noise)
+    std::vector<int> chosen;   ///< the object's points (the chosen cluster or the fallback)
+    int chosen_label = -1;     ///< -1 for a fallback
+};
+
 /// Accumulated wall time per stage [ms] and the work it covered (per-frame work included).
 struct StageTimes {
     double frustum_ms = 0.0;       ///< projection + crop
@@ -101,11 +111,13 @@ class Detector {
     bool Trained() const { return regressor_.Trained() && features_.fitted(); }
 
     /// Steps 1-3 for every proposal of one frame. The ground plane is fitted once per frame.
-    /// Thread-safe (const): frames may be observed in parallel.
+    /// Thread-safe (const): frames may be observed in parallel. `traces`, when given, receives
+    /// one ObjectTrace per proposal (a copy of the point sets: for pictures, not the hot path).
     std::vector<ObjectObservation> Observe(const Points& points,
                                            const std::vector<PinholeCamera>& cameras,
                                            const std::vector<Proposal2D>& proposals,
-                                           StageTimes* times = nullptr) const;
+                                           StageTimes* times = nullptr,
+                                           std::vector<ObjectTrace>* traces = nullptr) const;
 
     /// Step 4, training: fits the feature scalers / PCA and the regressors on the observations of
     /// the training objects and their ground-truth boxes. Observations marked `empty` are left

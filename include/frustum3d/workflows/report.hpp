@@ -23,6 +23,12 @@ struct RunInfo {
 /// The metrics JSON of one evaluated set of objects.
 std::string MetricsJson(const RunInfo& info, const EvalResult& eval, const DetectorConfig& config);
 
+/// One record per evaluated object (for plots and the report): where it is (sample, camera,
+/// 2D box), its ground truth and predicted boxes (LiDAR frame), 3D / BEV IoU, BEV distance from
+/// the sensor, cluster size, fallback flags and stage times. `objects` and `eval.detections`
+/// are parallel.
+std::string ObjectsJson(const std::vector<const ObjectRecord*>& objects, const EvalResult& eval);
+
 /// The paper's Table 1 layout: one row per evaluated set (R^2 per target, mean, mean 3D IoU, mean
 /// BEV IoU), followed by the honest extras (IoU shares, ATE / ASE / AOE, MAE).
 std::string Table1(const std::vector<std::pair<std::string, const EvalResult*>>& rows);

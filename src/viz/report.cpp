@@ -1,0 +1,447 @@
+#include "frustum3d/viz/report.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "frustum3d/datasets/errors.hpp"
+#include "frustum3d/io/files.hpp"
+#include "frustum3d/viz/plots.hpp"
+#include "frustum3d/viz/views.hpp"
+
+namespace frustum3d {
+namespace {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::json;
+
+std::string EncodePng(const cv::Mat& image, const std::string& what) {
+    std::vector<uchar> bytes;
+    if (!cv::imencode(".png", image, bytes)) throw DatasetError(what, "PNG encoding failed");
+    return std::string(bytes.begin(), bytes.end());
+}
+
+void WritePng(const std::string& path, const cv::Mat& image) {
+    WriteFileAtomic(path, EncodePng(image, path));
+}
+
+std::string Base64(const std::string& bytes) {
+    static const char* alphabet =
+        "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    std::string out;
+    out.reserve((bytes.size() + 2) / 3 * 4);
+    size_t i = 0;
+    for (; i + 2 < bytes.size(); i += 3) {
+        const unsigned v = (unsigned char)bytes[i] << 16 | (unsigned char)bytes[i + 1] << 8 |
+                           (unsigned char)bytes[i + 2];
+        for (const int shift : {18, 12, 6, 0}) out += alphabet[(v >> shift) & 63];
+    }
+    if (i < bytes.size()) {
+        unsigned v = (unsigned char)bytes[i] << 16;
+        if (i + 1 < bytes.size()) v |= (unsigned char)bytes[i + 1] << 8;
+        out += alphabet[(v >> 18) & 63];
+        out += alphabet[(v >> 12) & 63];
+        out += i + 1 < bytes.size() ? alphabet[(v >> 6) & 63] : '=';
+        out += '=';
+    }
+    return out;
+}
+
+std::string Escape(const std::string& text) {
+    std::string out;
+    for (const char c : text) {
+        switch (c) {
+            case '<':
+                out += "&lt;";
+                break;
+            case '>':
+                out += "&gt;";
+                break;
+            case '&':
+                out += "&amp;";
+                break;
+            case '"':
+                out += "&quot;";
+                break;
+            default:
+                out += c;
+        }
+    }
+    return out;
+}
+
+std::string Fixed(const Json& value, int digits = 3) {
+    if (!value.is_number()) return "–";
+    char text[32];
+    std::snprintf(text, sizeof text, "%.*f", digits, value.get<double>());
+    return text;
+}
+
+Json ReadJson(const std::string& path) {
+    const std::string text = ReadFile(path);
+    try {
+        return Json::parse(text);
+    } catch (const std::exception& e) {
+        throw DatasetError(path, std::string("malformed JSON: ") + e.what());
+    }
+}
+
+Box3D BoxFromJson(const Json& j) {
+    Box3D b;
+    b.center = {j.at("x").get<double>(), j.at("y").get<double>(), j.at("z").get<double>()};
+    b.w = j.at("w").get<double>();
+    b.l = j.at("l").get<double>();
+    b.h = j.at("h").get<double>();
+    b.yaw = j.at("yaw").get<double>();
+    return b;
+}
+
+// An image as an <img> with the PNG embedded, and written beside the page as well.
+struct Page {
+    std::string out_dir;
+    std::string html;
+
+    void Image(const std::string& file_name, const cv::Mat& image, const std::string& alt) {
+        const std::string png = EncodePng(image, out_dir + "/" + file_name);
+        WriteFileAtomic(out_dir + "/" + file_name, png);
+        html += "<img src=\"data:image/png;base64," + Base64(png) + "\" alt=\"" + Escape(alt) +
+                "\" title=\"" + Escape(file_name) + "\">\n";
+    }
+};
+
+const std::vector<std::string> kTargets = {"x", "y", "z", "w", "l", "h", "yaw"};
+
+void MetricsTables(const Json& m, std::string* html) {
+    *html +=
+        "<h2>Table 1: R² per target (the paper's \"accuracy\") and mean IoU</h2>\n<table><tr>"
+        "<th>objects</th>";
+    for (const auto& t : kTargets) *html += "<th>" + t + "</th>";
+    *html += "<th>mean</th><th>IoU3D</th><th>IoU BEV</th></tr>\n<tr><td>" +
+             std::to_string(m.value("instances", 0)) + "</td>";
+    for (const auto& t : kTargets) *html += "<td>" + Fixed(m["r2"][t]) + "</td>";
+    *html += "<td>" + Fixed(m["r2"]["mean"]) + "</td><td>" + Fixed(m["iou3d_mean"]) + "</td><td>" +
+             Fixed(m["iou_bev_mean"]) + "</td></tr></table>\n";
+
+    *html +=
+        "<h2>Honest extras</h2>\n<table><tr><th>3D IoU ≥ 0.5</th><th>3D IoU ≥ 0.7</th>"
+        "<th>ATE [m]</th><th>ASE</th><th>AOE [rad]</th><th>AOE mod π</th>";
+    for (const auto& t : kTargets) *html += "<th>MAE " + t + "</th>";
+    *html += "</tr>\n<tr><td>" + Fixed(m["iou3d_ge_0.5"]) + "</td><td>" + Fixed(m["iou3d_ge_0.7"]) +
+             "</td><td>" + Fixed(m["ate"]) + "</td><td>" + Fixed(m["ase"]) + "</td><td>" +
+             Fixed(m["aoe"]) + "</td><td>" + Fixed(m["aoe_mod_pi"]) + "</td>";
+    for (const auto& t : kTargets) *html += "<td>" + Fixed(m["mae"][t]) + "</td>";
+    *html += "</tr></table>\n";
+
+    if (m.contains("timing_ms")) {
+        *html += "<h2>Table 2: inference time per module [ms per object]</h2>\n<table><tr>";
+        const Json& t = m["timing_ms"];
+        const Json& s = m.contains("timing_ms_std") ? m["timing_ms_std"] : Json::object();
+        for (auto it = t.begin(); it != t.end(); ++it) *html += "<th>" + Escape(it.key()) + "</th>";
+        *html += "</tr>\n<tr>";
+        for (auto it = t.begin(); it != t.end(); ++it) {
+            *html += "<td>" + Fixed(it.value()) +
+                     (s.contains(it.key()) ? " ± " + Fixed(s[it.key()]) : std::string()) + "</td>";
+        }
+        *html += "</tr></table>\n";
+    }
+}
+
+void ObjectPlots(const Json& objects, Page* page) {
+    std::vector<double> iou, distance;
+    std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> scatter;
+    for (const Json& o : objects) {
+        iou.push_back(o["iou3d"].is_number() ? o["iou3d"].get<double>() : 0.0);
+        distance.push_back(o.value("distance", 0.0));
+        for (const auto& t : kTargets) {
+            scatter[t].first.push_back(o["truth"][t].get<double>());
+            scatter[t].second.push_back(o["predicted"][t].get<double>());
+        }
+    }
+    page->html += "<h2>Plots</h2>\n<div class=\"grid\">\n";
+    PlotConfig config;
+    config.title = "3D IoU over " + std::to_string(objects.size()) + " objects";
+    config.x_label = "3D IoU";
+    config.y_label = "objects";
+    page->Image("iou_histogram.png", PlotHistogram(iou, 20, 0.0, 1.0, config), config.title);
+    for (const auto& t : kTargets) {
+        PlotConfig c;
+        c.title = "predicted vs true " + t;
+        c.x_label = "true " + t;
+        c.y_label = "predicted";
+        c.width_px = 420;
+        c.height_px = 360;
+        page->Image("scatter_" + t + ".png",
+                    PlotScatter(scatter[t].first, scatter[t].second, true, c), c.title);
+    }
+    // Error by distance: mean 3D IoU and mean centre error per 10 m bin.
+    std::map<int, std::vector<size_t>> bins;
+    for (size_t i = 0; i < distance.size(); ++i) bins[int(distance[i] / 10.0)].push_back(i);
+    Curve iou_curve{"mean 3D IoU", {}, {}}, ate_curve{"mean centre error / 10 m", {}, {}};
+    for (const auto& [bin, members] : bins) {
+        double iou_sum = 0.0, err_sum = 0.0;
+        for (const size_t i : members) {
+            iou_sum += iou[i];
+            const Json& o = objects[i];
+            const Box3D truth = BoxFromJson(o["truth"]), predicted = BoxFromJson(o["predicted"]);
+            err_sum += (truth.center - predicted.center).head<2>().norm();
+        }
+        const double centre = 10.0 * bin + 5.0;
+        iou_curve.x.push_back(centre);
+        iou_curve.y.push_back(iou_sum / double(members.size()));
+        ate_curve.x.push_back(centre);
+        ate_curve.y.push_back(err_sum / double(members.size()) / 10.0);
+    }
+    PlotConfig d;
+    d.title = "error by distance (10 m bins)";
+    d.x_label = "BEV distance from the LiDAR [m]";
+    d.y_label = "IoU / (error / 10 m)";
+    page->Image("error_by_distance.png", PlotCurves({iou_curve, ate_curve}, d), d.title);
+    page->html += "</div>\n";
+}
+
+void TimeBars(const Json& metrics, Page* page) {
+    if (!metrics.contains("timing_ms")) return;
+    std::vector<std::string> labels;
+    std::vector<double> values, errors;
+    for (const char* key : {"frustum", "ground", "segmentation", "features", "regression"}) {
+        if (!metrics["timing_ms"].contains(key)) continue;
+        labels.push_back(key);
+        values.push_back(metrics["timing_ms"][key].get<double>());
+        const Json& s = metrics.contains("timing_ms_std") ? metrics["timing_ms_std"] : Json();
+        errors.push_back(s.is_object() && s.contains(key) ? s[key].get<double>() : 0.0);
+    }
+    PlotConfig config;
+    config.title = "inference time per module (mean +- std)";
+    config.y_label = "ms per object";
+    page->Image("time_per_module.png", PlotBars(labels, values, errors, config), config.title);
+}
+
+// Precision-recall curves of a nuScenes summary that carries them (per class, per threshold).
+void PrCurves(const Json& summary, Page* page) {
+    if (!summary.contains("pr_curves")) return;
+    page->html += "<h2>nuScenes precision-recall</h2>\n<div class=\"grid\">\n";
+    for (auto it = summary["pr_curves"].begin(); it != summary["pr_curves"].end(); ++it) {
+        std::vector<Curve> curves;
+        for (auto th = it.value().begin(); th != it.value().end(); ++th) {
+            Curve c{"d = " + th.key() + " m", th.value().at("recall").get<std::vector<double>>(),
+                    th.value().at("precision").get<std::vector<double>>()};
+            curves.push_back(std::move(c));
+        }
+        PlotConfig config;
+        config.title = "precision-recall: " + it.key();
+        config.x_label = "recall";
+        config.y_label = "precision";
+        page->Image("pr_" + it.key() + ".png", PlotCurves(curves, config, {0, 1}, {0, 1.05}),
+                    config.title);
+    }
+    page->html += "</div>\n";
+}
+
+void NuScenesTable(const Json& s, std::string* html) {
+    *html +=
+        "<h2>nuScenes detection metrics</h2>\n<table><tr><th>mAP</th><th>mATE</th>"
+        "<th>mASE</th><th>mAOE</th><th>mAVE</th><th>mAAE</th><th>NDS</th></tr>\n<tr><td>" +
+        Fixed(s["mean_ap"], 4) + "</td>";
+    for (const char* key : {"trans_err", "scale_err", "orient_err", "vel_err", "attr_err"})
+        *html += "<td>" + Fixed(s["tp_errors"][key], 4) + "</td>";
+    *html += "<td>" + Fixed(s["nd_score"], 4) + "</td></tr></table>\n";
+    if (!s.contains("label_aps")) return;
+    *html +=
+        "<table><tr><th>class</th><th>AP</th><th>ATE</th><th>ASE</th><th>AOE</th>"
+        "<th>AVE</th><th>AAE</th></tr>\n";
+    for (auto it = s["label_aps"].begin(); it != s["label_aps"].end(); ++it) {
+        double ap = 0.0;
+        for (auto th = it.value().begin(); th != it.value().end(); ++th)
+            ap += th.value().get<double>() / double(it.value().size());
+        *html += "<tr><td>" + Escape(it.key()) + "</td><td>" + Fixed(Json(ap)) + "</td>";
+        const Json& e = s["label_tp_errors"][it.key()];
+        for (const char* key : {"trans_err", "scale_err", "orient_err", "vel_err", "attr_err"})
+            *html += "<td>" + Fixed(e.contains(key) ? e[key] : Json()) + "</td>";
+        *html += "</tr>\n";
+    }
+    *html += "</table>\n";
+}
+
+}  // namespace
+
+std::string ObjectsPathFor(const std::string& metrics_json) {
+    fs::path p(metrics_json);
+    return (p.parent_path() / (p.stem().string() + ".objects.json")).string();
+}
+
+std::string GalleryPathFor(const std::string& metrics_json) {
+    fs::path p(metrics_json);
+    return (p.parent_path() / (p.stem().string() + ".gallery")).string();
+}
+
+std::vector<GalleryEntry> RenderGallery(const Dataset& dataset, const Detector& detector,
+                                        const std::vector<const ObjectRecord*>& objects,
+                                        const EvalResult& eval, const std::string& dir,
+                                        int per_group) {
+    if (objects.size() != eval.detections.size()) {
+        throw std::invalid_argument("RenderGallery: objects and detections differ in count");
+    }
+    std::vector<size_t> order(objects.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::vector<double> iou(objects.size());
+    for (size_t i = 0; i < objects.size(); ++i)
+        iou[i] = Iou3D(objects[i]->gt_box, eval.detections[i].box);
+    std::stable_sort(order.begin(), order.end(),
+                     [&](size_t a, size_t b) { return iou[a] > iou[b]; });
+    // Best, median and worst groups, without repeats when there are few objects.
+    std::vector<std::pair<std::string, size_t>> chosen;
+    const size_t n = order.size(), k = size_t(std::max(0, per_group));
+    std::vector<bool> taken(n, false);
+    auto take = [&](const std::string& group, size_t start) {
+        for (size_t j = 0, rank = 1; j < k && start + j < n; ++j) {
+            const size_t at = start + j;
+            if (taken[at]) continue;
+            taken[at] = true;
+            chosen.push_back({group + " " + std::to_string(rank++), order[at]});
+        }
+    };
+    take("best", 0);
+    take("median", n > k ? (n - k) / 2 : 0);
+    take("worst", n > k ? n - k : 0);
+
+    fs::create_directories(dir);
+    std::vector<GalleryEntry> entries;
+    Json listing = Json::array();
+    for (size_t e = 0; e < chosen.size(); ++e) {
+        const auto& [title, index] = chosen[e];
+        const ObjectRecord& object = *objects[index];
+        const Detection& detection = eval.detections[index];
+        const Frame frame = dataset.LoadFrame(object.frame_index, true);
+        int camera = -1;
+        std::vector<PinholeCamera> cameras;
+        for (size_t c = 0; c < frame.cameras.size(); ++c) {
+            cameras.push_back(frame.cameras[c].camera);
+            if (frame.cameras[c].name == object.camera) camera = int(c);
+        }
+        if (camera < 0) continue;  // cannot happen for records of this dataset
+        std::vector<ObjectTrace> traces;
+        detector.Observe(frame.points, cameras, {{camera, object.box2d, 1.0}}, nullptr, &traces);
+        ViewObject view;
+        view.camera = camera;
+        view.box2d = object.box2d;
+        view.truth = object.gt_box;
+        view.predicted = detection.box;
+        view.trace = &traces[0];
+        char caption[96];
+        std::snprintf(caption, sizeof caption, "3D IoU %.2f", iou[index]);
+        view.caption = caption;
+        const cv::Mat image = cv::imread(frame.cameras[camera].image_path, cv::IMREAD_COLOR);
+        cv::Mat full = DrawCameraView(image, cameras, camera, frame.points, {view});
+        // Crop around the 2D box (2.5 times its size, at least 480 x 320 px), then scale.
+        const double cx = 0.5 * (object.box2d.x1 + object.box2d.x2);
+        const double cy = 0.5 * (object.box2d.y1 + object.box2d.y2);
+        const double half_w = std::max(240.0, 1.25 * (object.box2d.x2 - object.box2d.x1));
+        const double half_h = std::max(160.0, 1.25 * (object.box2d.y2 - object.box2d.y1));
+        cv::Rect crop(int(cx - half_w), int(cy - half_h), int(2 * half_w), int(2 * half_h));
+        crop &= cv::Rect(0, 0, full.cols, full.rows);
+        cv::Mat camera_view = crop.area() > 0 ? full(crop).clone() : full;
+        const double scale = 560.0 / std::max(camera_view.cols, camera_view.rows);
+        cv::resize(camera_view, camera_view, cv::Size(), scale, scale, cv::INTER_AREA);
+        BevStyle bev;
+        bev.centre = object.gt_box.center.head<2>();
+        bev.half_extent_m = 12.0;
+        bev.size_px = 420;
+        bev.grid_m = 5.0;
+        const cv::Mat bev_view = DrawBev(frame.points, cameras, {view}, bev);
+
+        GalleryEntry entry;
+        char text[160];
+        std::snprintf(text, sizeof text, "%s: %s %s, 3D IoU %.2f, %.1f m, %d cluster points%s",
+                      title.c_str(), object.sample_token.substr(0, 8).c_str(),
+                      object.camera.c_str(), iou[index], object.gt_box.center.head<2>().norm(),
+                      object.observation.cluster_points, detection.fallback ? " (fallback)" : "");
+        entry.title = text;
+        entry.camera_png = "object_" + std::to_string(e) + "_camera.png";
+        entry.bev_png = "object_" + std::to_string(e) + "_bev.png";
+        WritePng(dir + "/" + entry.camera_png, camera_view);
+        WritePng(dir + "/" + entry.bev_png, bev_view);
+        listing.push_back(
+            {{"title", entry.title}, {"camera", entry.camera_png}, {"bev", entry.bev_png}});
+        entries.push_back(entry);
+    }
+    WriteFileAtomic(dir + "/gallery.json", listing.dump(1));
+    return entries;
+}
+
+void WriteReport(const ReportInputs& inputs, const std::string& out_dir) {
+    const Json metrics = ReadJson(inputs.metrics_json);
+    const std::string objects_path =
+        inputs.objects_json.empty() ? ObjectsPathFor(inputs.metrics_json) : inputs.objects_json;
+    const Json objects_file = ReadJson(objects_path);
+    if (!objects_file.contains("objects") || !objects_file["objects"].is_array()) {
+        throw DatasetError(objects_path, "no \"objects\" list");
+    }
+    const Json& objects = objects_file["objects"];
+    fs::create_directories(out_dir);
+    Page page{out_dir, ""};
+    page.html =
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
+        "<title>frustum3d report</title><style>"
+        "body{font-family:sans-serif;margin:24px;color:#222}"
+        "table{border-collapse:collapse;margin:8px 0 16px}"
+        "td,th{border:1px solid #bbb;padding:3px 8px;text-align:right}"
+        "th{background:#eee}.grid{display:flex;flex-wrap:wrap;gap:8px}"
+        ".gallery figure{display:inline-block;margin:6px;vertical-align:top}"
+        "figcaption{font-size:13px;max-width:980px}img{border:1px solid #ccc}"
+        "</style></head><body>\n<h1>frustum3d report</h1>\n<p>";
+    for (const char* key :
+         {"dataset", "dataroot", "version", "split", "protocol", "classes", "filters", "model"}) {
+        if (metrics.contains(key) && metrics[key].is_string()) {
+            page.html += "<b>" + std::string(key) +
+                         "</b>: " + Escape(metrics[key].get<std::string>()) + "<br>\n";
+        }
+    }
+    if (metrics.contains("fallbacks")) {
+        page.html +=
+            "<b>fallbacks</b>: " + std::to_string(metrics["fallbacks"].value("no_cluster", 0)) +
+            " without a cluster, " + std::to_string(metrics["fallbacks"].value("no_points", 0)) +
+            " without points<br>\n";
+    }
+    page.html += "</p>\n";
+    MetricsTables(metrics, &page.html);
+    if (!inputs.nuscenes_summary_json.empty()) {
+        NuScenesTable(ReadJson(inputs.nuscenes_summary_json), &page.html);
+    }
+    ObjectPlots(objects, &page);
+    page.html += "<div class=\"grid\">\n";
+    TimeBars(metrics, &page);
+    page.html += "</div>\n";
+    if (!inputs.nuscenes_summary_json.empty()) {
+        PrCurves(ReadJson(inputs.nuscenes_summary_json), &page);
+    }
+
+    const std::string gallery =
+        inputs.gallery_dir.empty() ? GalleryPathFor(inputs.metrics_json) : inputs.gallery_dir;
+    if (fs::exists(gallery + "/gallery.json")) {
+        page.html +=
+            "<h2>Gallery: best, median and worst objects by 3D IoU</h2>\n"
+            "<div class=\"gallery\">\n";
+        for (const Json& entry : ReadJson(gallery + "/gallery.json")) {
+            page.html += "<figure>";
+            for (const char* key : {"camera", "bev"}) {
+                const std::string path = gallery + "/" + entry.at(key).get<std::string>();
+                const cv::Mat image = cv::imread(path, cv::IMREAD_COLOR);
+                if (image.empty()) throw DatasetError(path, "missing or unreadable image");
+                page.Image("gallery_" + entry.at(key).get<std::string>(), image,
+                           entry.at("title").get<std::string>());
+            }
+            page.html += "<figcaption>" + Escape(entry.at("title").get<std::string>()) +
+                         "</figcaption></figure>\n";
+        }
+        page.html += "</div>\n";
+    }
+    page.html += "</body></html>\n";
+    WriteFileAtomic(out_dir + "/index.html", page.html);
+}
+
+}  // namespace frustum3d
