@@ -674,6 +674,7 @@ TEST(KittiEvalReports, JsonAndTableCarryEveryNumber) {
               std::string::npos);
     EXPECT_NE(table.find("Car valid ground truth: easy 45, moderate 45, hard 45\n"),
               std::string::npos);
+    EXPECT_EQ(table.find("fewer than 41"), std::string::npos);  // 45 objects reach every sample
 }
 
 // ---------------------------------------------------------------------------- real KITTI
@@ -697,7 +698,10 @@ TEST(KittiEvalReal, GroundTruthAsDetectionsOnTheTwelveFrames) {
     RealLabels(&gt, &det);
     ASSERT_EQ(gt.size(), 12u);
     const KittiEvalResult result = EvaluateKitti(gt, det);
-    std::cout << FormatKittiEvalTable(result);
+    const std::string table = FormatKittiEvalTable(result);
+    std::cout << table;
+    EXPECT_NE(table.find("Car valid ground truth: easy 6, moderate 21, hard 30 (fewer than 41"),
+              std::string::npos);
     EXPECT_EQ(result.classes[0].num_gt, (std::array<int, 3>{6, 21, 30}));
     EXPECT_EQ(result.classes[1].num_gt, (std::array<int, 3>{10, 16, 20}));
     EXPECT_EQ(result.classes[2].num_gt, (std::array<int, 3>{3, 8, 9}));

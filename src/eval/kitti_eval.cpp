@@ -614,8 +614,8 @@ std::string FormatKittiEvalTable(const KittiEvalResult& result) {
             if (d > 0) out += ", ";
             out += std::string(kKittiDifficultyNames[d]) + " " + std::to_string(cls.num_gt[d]);
         }
-        const int fewest = *std::min_element(cls.num_gt.begin(), cls.num_gt.end());
-        if (fewest > 0 && fewest < kKittiSamplePoints) {
+        if (std::any_of(cls.num_gt.begin(), cls.num_gt.end(),
+                        [](int n) { return n > 0 && n < kKittiSamplePoints; })) {
             out +=
                 " (fewer than 41 objects: the devkit's recall samples are not all reached, so "
                 "AP stays below 100 even for perfect detections)";
