@@ -21,6 +21,7 @@ find_package(simdjson REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs dnn)
 
 include(Frustum3dWarnings)
 
@@ -41,8 +42,18 @@ frustum3d_target_options(frustum3d_datasets)
 # Proposals: 2D boxes per camera and their LiDAR frustums.
 file(GLOB FRUSTUM3D_PROPOSALS_SOURCES CONFIGURE_DEPENDS src/proposals/*.cpp)
 add_library(frustum3d_proposals ${FRUSTUM3D_PROPOSALS_SOURCES})
-target_link_libraries(frustum3d_proposals PUBLIC frustum3d_core frustum3d_datasets)
+target_link_libraries(frustum3d_proposals PUBLIC frustum3d_core frustum3d_datasets
+                      PRIVATE nlohmann_json::nlohmann_json)
 frustum3d_target_options(frustum3d_proposals)
+
+# 2D detectors on OpenCV DNN (YOLO: Darknet and ONNX) and the proposal source factory. OpenCV stays
+# out of every other library target.
+file(GLOB FRUSTUM3D_DETECTORS2D_SOURCES CONFIGURE_DEPENDS src/detectors2d/*.cpp)
+add_library(frustum3d_detectors2d ${FRUSTUM3D_DETECTORS2D_SOURCES})
+target_include_directories(frustum3d_detectors2d SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(frustum3d_detectors2d PUBLIC frustum3d_proposals frustum3d_datasets
+                      frustum3d_core ${OpenCV_LIBS})
+frustum3d_target_options(frustum3d_detectors2d)
 
 # Evaluation: dataset statistics and metrics.
 file(GLOB FRUSTUM3D_EVAL_SOURCES CONFIGURE_DEPENDS src/eval/*.cpp)

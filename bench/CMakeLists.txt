@@ -8,3 +8,8 @@ foreach(source ${FRUSTUM3D_BENCH_SOURCES})
     target_compile_definitions(${name} PRIVATE FRUSTUM3D_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
     frustum3d_target_options(${name})
 endforeach()
+
+# The 2D detector benchmark needs OpenCV.
+if(TARGET bench_detector2d)
+    target_link_libraries(bench_detector2d PRIVATE frustum3d_detectors2d)
+endif()

@@ -27,3 +27,10 @@ endif()
 if(TARGET test_svr)
     target_link_libraries(test_svr PRIVATE LIBSVM::LIBSVM)
 endif()
+
+# The 2D detector tests need OpenCV.
+foreach(name test_dnn_detector test_proposal_sources)
+    if(TARGET ${name})
+        target_link_libraries(${name} PRIVATE frustum3d_detectors2d)
+    endif()
+endforeach()

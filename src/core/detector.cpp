@@ -181,6 +181,13 @@ void Detector::Fit(const std::vector<const ObjectObservation*>& observations,
     if (regression_seconds != nullptr) *regression_seconds = MillisecondsSince(start) / 1000.0;
 }
 
+double DetectionScore(double score_2d, const ObjectObservation& observation) {
+    if (observation.empty) return 0.01 * score_2d;
+    // More points make a more trustworthy box; a fallback cluster is less trustworthy.
+    const double quality = double(observation.cluster_points) / (observation.cluster_points + 10.0);
+    return score_2d * quality * (observation.fallback ? 0.5 : 1.0);
+}
+
 Detection Detector::Regress(const ObjectObservation& observation, double score_2d,
                             StageTimes* times) const {
     if (!Trained())
@@ -197,7 +204,7 @@ Detection Detector::Regress(const ObjectObservation& observation, double score_2
         detection.box.l = prior_.l;
         detection.box.h = prior_.h;
         detection.box.yaw = std::atan2(axis.direction.y(), axis.direction.x());
-        detection.score = 0.01 * score_2d;
+        detection.score = DetectionScore(score_2d, observation);
         return detection;
     }
     auto start = Clock::now();
@@ -208,9 +215,7 @@ Detection Detector::Regress(const ObjectObservation& observation, double score_2
     start = Clock::now();
     detection.box = regressor_.Predict(features, observation.centroid, &targets);
     const double regression_ms = MillisecondsSince(start);
-    // More points make a more trustworthy box; a fallback cluster is less trustworthy.
-    const double quality = double(observation.cluster_points) / (observation.cluster_points + 10.0);
-    detection.score = score_2d * quality * (observation.fallback ? 0.5 : 1.0);
+    detection.score = DetectionScore(score_2d, observation);
     detection.times.features_ms += float(features_ms);
     detection.times.regression_ms = float(regression_ms);
     if (times != nullptr) {

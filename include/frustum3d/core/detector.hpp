@@ -84,6 +84,11 @@ struct Detection {
     ObjectTimes times;      ///< steps 1-3 from the observation plus step 4
 };
 
+/// The score of the 3D box of one observation: the proposal's 2D score times the cluster's quality
+/// n / (n + 10) for n cluster points (saturating towards 1), halved for a fallback cluster; 1 % of
+/// the 2D score for an empty frustum (the prior box). Detector::Regress scores with this.
+double DetectionScore(double score_2d, const ObjectObservation& observation);
+
 /// The box used when a frustum holds no points, learned from the training set.
 struct PriorBox {
     double depth = 15.0;               ///< distance along the frustum axis [m]

@@ -1,0 +1,147 @@
+#pragma once
+// A YOLO-family 2D detector on OpenCV DNN: Darknet (cfg + weights) and ONNX models (YOLOv5- and
+// YOLOv8-style outputs). Preprocessing (letterbox or stretch), decoding, class-wise NMS and the
+// mapping of boxes back to the full image are separate functions so they can be tested on
+// hand-built network outputs.
+
+#include <memory>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "frustum3d/proposals/proposal_source.hpp"
+
+namespace frustum3d {
+
+/// How the rows of a YOLO output are laid out.
+enum class YoloLayout {
+    kAuto,     ///< Darknet for a Darknet model; for ONNX from the output shape (see DecodeYolo)
+    kDarknet,  ///< OpenCV's Darknet [yolo] layers: rows [cx, cy, w, h, objectness, C class
+               ///< scores], coordinates normalised to the input size, class scores already
+               ///< multiplied by the objectness (OpenCV's region layer does this)
+    kYoloV5,   ///< rows [cx, cy, w, h, objectness, C class probabilities] in input pixels;
+               ///< score = objectness x class probability
+    kYoloV8,   ///< columns [cx, cy, w, h, C class scores] in input pixels ([4 + C, N], transposed
+               ///< against v5, no objectness); score = class score
+};
+
+/// "auto" | "darknet" | "v5" | "v8". Throws std::invalid_argument for another name.
+YoloLayout ParseYoloLayout(const std::string& name);
+
+/// How an image is fitted to the network input.
+enum class YoloResize {
+    kAuto,       ///< as the model was trained: Darknet's [net] letterbox option (stretch when
+                 ///< absent, Darknet's default); letterbox for ONNX (YOLOv5/v8 practice)
+    kLetterbox,  ///< keep the aspect ratio, centre, pad with gray 114
+    kStretch,    ///< resize to the input size, aspect ratio not kept
+};
+
+/// "auto" | "letterbox" | "stretch". Throws std::invalid_argument for another name.
+YoloResize ParseYoloResize(const std::string& name);
+
+/// The map from image pixels to network-input pixels: input = image * scale + pad.
+struct InputTransform {
+    double scale_x = 1.0;  ///< input px per image px, horizontally
+    double scale_y = 1.0;  ///< input px per image px, vertically
+    double pad_x = 0.0;    ///< left padding [input px]
+    double pad_y = 0.0;    ///< top padding [input px]
+
+    /// A box in input pixels -> image pixels (not clipped).
+    Box2D ToImage(const Box2D& input_box) const;
+    /// A box in image pixels -> input pixels.
+    Box2D ToInput(const Box2D& image_box) const;
+};
+
+/// The transform of an image of `image_size` fitted into `input_size` (kLetterbox or kStretch).
+/// Letterbox: scale = min(W / w, H / h), the scaled image rounded to whole pixels and centred
+/// (the odd pixel of padding goes right / bottom). Throws std::invalid_argument for an empty size
+/// or kAuto.
+InputTransform ComputeInputTransform(cv::Size image_size, cv::Size input_size, YoloResize resize);
+
+/// The image fitted into the input (same type as `image`), padded with (114, 114, 114).
+cv::Mat FitImageToInput(const cv::Mat& image, cv::Size input_size, YoloResize resize,
+                        InputTransform* transform);
+
+/// Decodes the output of one image (a 2D float matrix: [N, 5 + C] rows for Darknet and v5,
+/// [4 + C, N] for v8; or a 3D [1, ., .] blob) into detections in input pixels, before NMS: per
+/// candidate the best class, kept when its score is at least `confidence_threshold`.
+/// kAuto decides from the shape: [4 + C, N] with N > 4 + C is v8, [N, 5 + C] is v5. Throws
+/// std::invalid_argument for a shape that does not fit the layout and the number of classes.
+std::vector<Detection2D> DecodeYolo(const cv::Mat& output, YoloLayout layout,
+                                    const std::vector<std::string>& class_names,
+                                    double confidence_threshold, cv::Size input_size);
+
+/// The 2D output of image `index` of a batch of `batch` images ([B, ., .] blobs, or 2D Darknet
+/// outputs stacked by image). Throws std::invalid_argument when the shape does not split.
+cv::Mat OutputOfImage(const cv::Mat& output, int index, int batch);
+
+/// Detections of one image from its raw outputs: decoded, mapped to image pixels through
+/// `transform`, clipped to the image, class-wise NMS, at most `max_detections` by score.
+std::vector<Detection2D> PostprocessYolo(const std::vector<cv::Mat>& outputs, YoloLayout layout,
+                                         const std::vector<std::string>& class_names,
+                                         double confidence_threshold, double nms_iou,
+                                         cv::Size input_size, const InputTransform& transform,
+                                         cv::Size image_size, int max_detections);
+
+struct Detector2DConfig {
+    std::string darknet_cfg;      ///< Darknet .cfg (with darknet_weights) ...
+    std::string darknet_weights;  ///< ... Darknet .weights
+    std::string onnx;             ///< or an ONNX model
+    std::string class_names;      ///< file with one class name per line; empty: the COCO-80 names
+    int input_width = 0;   ///< network input [px], a multiple of 32; 0: Darknet cfg, else 640
+    int input_height = 0;  ///< network input [px], a multiple of 32; 0: Darknet cfg, else 640
+    YoloResize resize = YoloResize::kAuto;  ///< how images are fitted to the input
+    YoloLayout layout = YoloLayout::kAuto;  ///< output layout
+    double confidence_threshold = 0.25;     ///< minimum detection score [0, 1]
+    double nms_iou = 0.45;                  ///< class-wise NMS IoU threshold [0, 1]
+    int max_detections = 300;               ///< per image, highest scores first
+    int threads = 1;    ///< OpenCV threads (cv::setNumThreads, process-wide); 0 leaves OpenCV's
+    bool batch = true;  ///< run the images of one call as one batch where the model allows
+};
+
+/// A YOLO detector. Not thread-safe (one forward pass at a time).
+class YoloDetector {
+  public:
+    /// Loads the model. Throws DatasetError naming the file for a missing or unreadable model or
+    /// class names file, std::invalid_argument for a bad configuration.
+    explicit YoloDetector(Detector2DConfig config);
+    ~YoloDetector();
+    YoloDetector(YoloDetector&&) noexcept;
+    YoloDetector& operator=(YoloDetector&&) noexcept;
+
+    /// Detections of each image (BGR, 8-bit, as cv::imread gives them), in image pixels.
+    std::vector<std::vector<Detection2D>> Detect(const std::vector<cv::Mat>& images);
+
+    const std::vector<std::string>& ClassNames() const;
+    /// The configuration with the model's input size, resize and layout resolved.
+    const Detector2DConfig& Config() const;
+    /// False once the model refused a batch (then images run one by one).
+    bool Batching() const;
+
+  private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+/// Proposals from a YOLO detector run on the frame's camera images (all cameras of a frame in one
+/// batch). Thread-safe: calls are serialised.
+class DnnProposalSource : public ProposalSource {
+  public:
+    DnnProposalSource(Detector2DConfig detector, ClassMap classes,
+                      DetectionProposalConfig config = {});
+    ~DnnProposalSource() override;
+    std::string Name() const override { return "dnn"; }
+    /// Throws DatasetError naming the image for a missing or undecodable image, or one whose size
+    /// differs from the camera's calibration.
+    std::vector<Proposal> Propose(const Frame& frame) const override;
+    /// The raw detections of each camera of a frame (before class mapping).
+    std::vector<std::vector<Detection2D>> DetectFrame(const Frame& frame) const;
+
+  private:
+    struct State;
+    std::unique_ptr<State> state_;
+    ClassMap classes_;
+    DetectionProposalConfig config_;
+};
+
+}  // namespace frustum3d

@@ -1,0 +1,255 @@
+// The YOLO detector on OpenCV DNN and the proposal source built on it.
+
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <opencv2/core/utility.hpp>
+#include <opencv2/dnn.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+#include <stdexcept>
+
+#include "frustum3d/datasets/errors.hpp"
+#include "frustum3d/detectors2d/yolo.hpp"
+
+namespace frustum3d {
+namespace {
+
+namespace fs = std::filesystem;
+
+void RequireFile(const std::string& path, const char* what) {
+    std::error_code ec;
+    if (!fs::is_regular_file(path, ec)) throw DatasetError(path, std::string(what) + " is missing");
+}
+
+std::string Trim(const std::string& text) {
+    const size_t first = text.find_first_not_of(" \t\r");
+    if (first == std::string::npos) return {};
+    const size_t last = text.find_last_not_of(" \t\r");
+    return text.substr(first, last - first + 1);
+}
+
+// The [net] section of a Darknet cfg: width, height and letterbox.
+struct DarknetNet {
+    int width = 0;
+    int height = 0;
+    bool letterbox = false;  // Darknet's default
+};
+
+DarknetNet ReadDarknetNet(const std::string& path) {
+    std::ifstream in(path);
+    if (!in) throw DatasetError(path, "Darknet cfg cannot be opened");
+    DarknetNet net;
+    std::string line;
+    bool in_net = false;
+    while (std::getline(in, line)) {
+        line = Trim(line.substr(0, line.find_first_of("#;")));
+        if (line.empty()) continue;
+        if (line.front() == '[') {
+            if (in_net) break;  // the [net] section is over
+            in_net = line == "[net]" || line == "[network]";
+            continue;
+        }
+        if (!in_net) continue;
+        const size_t equals = line.find('=');
+        if (equals == std::string::npos) continue;
+        const std::string key = Trim(line.substr(0, equals));
+        const std::string value = Trim(line.substr(equals + 1));
+        try {
+            if (key == "width") net.width = std::stoi(value);
+            if (key == "height") net.height = std::stoi(value);
+            if (key == "letterbox") net.letterbox = std::stoi(value) != 0;
+        } catch (const std::exception&) {
+            throw DatasetError(path, "[net] " + key + " '" + value + "' is not an integer");
+        }
+    }
+    return net;
+}
+
+std::vector<std::string> ReadClassNames(const std::string& path) {
+    std::ifstream in(path);
+    if (!in) throw DatasetError(path, "class names file is missing or cannot be opened");
+    std::vector<std::string> names;
+    std::string line;
+    while (std::getline(in, line)) {
+        line = Trim(line);
+        if (!line.empty()) names.push_back(line);
+    }
+    if (names.empty()) throw DatasetError(path, "class names file has no names");
+    return names;
+}
+
+}  // namespace
+
+struct YoloDetector::Impl {
+    Detector2DConfig config;
+    std::vector<std::string> class_names;
+    cv::dnn::Net net;
+    std::vector<std::string> output_names;
+    bool batching = true;
+
+    std::vector<cv::Mat> Forward(const std::vector<cv::Mat>& inputs) {
+        const cv::Mat blob = cv::dnn::blobFromImages(inputs, 1.0 / 255.0, inputs.front().size(),
+                                                     cv::Scalar(), true, false, CV_32F);
+        net.setInput(blob);
+        std::vector<cv::Mat> outputs;
+        net.forward(outputs, output_names);
+        return outputs;
+    }
+};
+
+YoloDetector::YoloDetector(Detector2DConfig config) : impl_(std::make_unique<Impl>()) {
+    Impl& impl = *impl_;
+    const bool darknet = !config.darknet_cfg.empty() || !config.darknet_weights.empty();
+    if (darknet == !config.onnx.empty()) {
+        throw std::invalid_argument(
+            "2D detector: give either a Darknet cfg and weights or an ONNX model");
+    }
+    if (!(config.confidence_threshold >= 0.0 && config.confidence_threshold <= 1.0) ||
+        !(config.nms_iou >= 0.0 && config.nms_iou <= 1.0) || config.max_detections < 1 ||
+        config.threads < 0 || config.input_width < 0 || config.input_height < 0) {
+        throw std::invalid_argument(
+            "2D detector: confidence and NMS thresholds must be in [0, 1], max_detections >= 1, "
+            "threads >= 0 and the input size >= 0");
+    }
+    if (darknet) {
+        if (config.darknet_cfg.empty() || config.darknet_weights.empty()) {
+            throw std::invalid_argument("2D detector: a Darknet model needs both cfg and weights");
+        }
+        RequireFile(config.darknet_cfg, "Darknet cfg");
+        RequireFile(config.darknet_weights, "Darknet weights");
+        const DarknetNet net = ReadDarknetNet(config.darknet_cfg);
+        if (config.input_width == 0) config.input_width = net.width;
+        if (config.input_height == 0) config.input_height = net.height;
+        if (config.resize == YoloResize::kAuto) {
+            config.resize = net.letterbox ? YoloResize::kLetterbox : YoloResize::kStretch;
+        }
+        if (config.layout == YoloLayout::kAuto) config.layout = YoloLayout::kDarknet;
+        try {
+            impl.net = cv::dnn::readNetFromDarknet(config.darknet_cfg, config.darknet_weights);
+        } catch (const cv::Exception& error) {
+            throw DatasetError(config.darknet_weights,
+                               std::string("Darknet model cannot be loaded: ") + error.what());
+        }
+    } else {
+        RequireFile(config.onnx, "ONNX model");
+        if (config.resize == YoloResize::kAuto) config.resize = YoloResize::kLetterbox;
+        try {
+            impl.net = cv::dnn::readNetFromONNX(config.onnx);
+        } catch (const cv::Exception& error) {
+            throw DatasetError(config.onnx,
+                               std::string("ONNX model cannot be loaded: ") + error.what());
+        }
+    }
+    if (config.input_width == 0) config.input_width = 640;
+    if (config.input_height == 0) config.input_height = 640;
+    if (config.input_width % 32 != 0 || config.input_height % 32 != 0) {
+        throw std::invalid_argument(
+            "2D detector: input size " + std::to_string(config.input_width) + "x" +
+            std::to_string(config.input_height) + " is not a multiple of 32");
+    }
+    if (impl.net.empty()) {
+        throw DatasetError(darknet ? config.darknet_weights : config.onnx, "model is empty");
+    }
+    impl.class_names =
+        config.class_names.empty() ? CocoClassNames() : ReadClassNames(config.class_names);
+    impl.net.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
+    impl.net.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
+    impl.output_names = impl.net.getUnconnectedOutLayersNames();
+    impl.batching = config.batch;
+    if (config.threads > 0) cv::setNumThreads(config.threads);
+    impl.config = std::move(config);
+}
+
+YoloDetector::~YoloDetector() = default;
+YoloDetector::YoloDetector(YoloDetector&&) noexcept = default;
+YoloDetector& YoloDetector::operator=(YoloDetector&&) noexcept = default;
+
+const std::vector<std::string>& YoloDetector::ClassNames() const { return impl_->class_names; }
+const Detector2DConfig& YoloDetector::Config() const { return impl_->config; }
+bool YoloDetector::Batching() const { return impl_->batching; }
+
+std::vector<std::vector<Detection2D>> YoloDetector::Detect(const std::vector<cv::Mat>& images) {
+    Impl& impl = *impl_;
+    const Detector2DConfig& config = impl.config;
+    const cv::Size input_size(config.input_width, config.input_height);
+    std::vector<cv::Mat> inputs(images.size());
+    std::vector<InputTransform> transforms(images.size());
+    for (size_t i = 0; i < images.size(); ++i) {
+        if (images[i].empty() || images[i].type() != CV_8UC3) {
+            throw std::invalid_argument("2D detector: image " + std::to_string(i) +
+                                        " is empty or not 8-bit BGR");
+        }
+        inputs[i] = FitImageToInput(images[i], input_size, config.resize, &transforms[i]);
+    }
+    std::vector<std::vector<Detection2D>> results(images.size());
+    auto postprocess = [&](const std::vector<cv::Mat>& outputs, size_t image, int index,
+                           int batch) {
+        std::vector<cv::Mat> own;
+        for (const cv::Mat& output : outputs) own.push_back(OutputOfImage(output, index, batch));
+        results[image] = PostprocessYolo(
+            own, config.layout, impl.class_names, config.confidence_threshold, config.nms_iou,
+            input_size, transforms[image], images[image].size(), config.max_detections);
+    };
+    if (impl.batching && images.size() > 1) {
+        try {
+            const std::vector<cv::Mat> outputs = impl.Forward(inputs);
+            for (size_t i = 0; i < images.size(); ++i) {
+                postprocess(outputs, i, int(i), int(images.size()));
+            }
+            return results;
+        } catch (const cv::Exception&) {
+            impl.batching = false;  // a fixed-batch model: run the images one by one from now on
+        }
+    }
+    for (size_t i = 0; i < images.size(); ++i) {
+        postprocess(impl.Forward({inputs[i]}), i, 0, 1);
+    }
+    return results;
+}
+
+// ------------------------------------------------------------------------ the proposal source
+
+struct DnnProposalSource::State {
+    std::mutex mutex;
+    YoloDetector detector;
+    explicit State(Detector2DConfig config) : detector(std::move(config)) {}
+};
+
+DnnProposalSource::DnnProposalSource(Detector2DConfig detector, ClassMap classes,
+                                     DetectionProposalConfig config)
+    : state_(std::make_unique<State>(std::move(detector))),
+      classes_(std::move(classes)),
+      config_(config) {}
+
+DnnProposalSource::~DnnProposalSource() = default;
+
+std::vector<std::vector<Detection2D>> DnnProposalSource::DetectFrame(const Frame& frame) const {
+    std::vector<cv::Mat> images;
+    for (const CameraView& view : frame.cameras) {
+        cv::Mat image = cv::imread(view.image_path, cv::IMREAD_COLOR);
+        if (image.empty()) {
+            std::error_code ec;
+            throw DatasetError(view.image_path, fs::exists(view.image_path, ec)
+                                                    ? "image cannot be decoded"
+                                                    : "image is missing");
+        }
+        if (image.cols != view.camera.width || image.rows != view.camera.height) {
+            throw DatasetError(view.image_path, "image is " + std::to_string(image.cols) + "x" +
+                                                    std::to_string(image.rows) +
+                                                    " but the calibration says " +
+                                                    std::to_string(view.camera.width) + "x" +
+                                                    std::to_string(view.camera.height));
+        }
+        images.push_back(std::move(image));
+    }
+    if (images.empty()) return {};
+    const std::lock_guard<std::mutex> lock(state_->mutex);
+    return state_->detector.Detect(images);
+}
+
+std::vector<Proposal> DnnProposalSource::Propose(const Frame& frame) const {
+    return ProposalsFromDetections(frame, DetectFrame(frame), classes_, config_);
+}
+
+}  // namespace frustum3d
