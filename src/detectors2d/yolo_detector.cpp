@@ -1,5 +1,7 @@
 // The YOLO detector on OpenCV DNN and the proposal source built on it.
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
@@ -172,7 +174,13 @@ bool YoloDetector::Batching() const { return impl_->batching; }
 std::vector<std::vector<Detection2D>> YoloDetector::Detect(const std::vector<cv::Mat>& images) {
     Impl& impl = *impl_;
     const Detector2DConfig& config = impl.config;
-    const cv::Size input_size(config.input_width, config.input_height);
+    if (images.empty()) return {};
+    cv::Size input_size(config.input_width, config.input_height);
+    if (config.fit_aspect && !images.front().empty()) {
+        const double height =
+            double(config.input_width) * images.front().rows / std::max(1, images.front().cols);
+        input_size.height = std::max(32, int(std::lround(height / 32.0)) * 32);
+    }
     std::vector<cv::Mat> inputs(images.size());
     std::vector<InputTransform> transforms(images.size());
     for (size_t i = 0; i < images.size(); ++i) {
@@ -227,13 +235,12 @@ DnnProposalSource::~DnnProposalSource() = default;
 std::vector<std::vector<Detection2D>> DnnProposalSource::DetectFrame(const Frame& frame) const {
     std::vector<cv::Mat> images;
     for (const CameraView& view : frame.cameras) {
-        cv::Mat image = cv::imread(view.image_path, cv::IMREAD_COLOR);
-        if (image.empty()) {
-            std::error_code ec;
-            throw DatasetError(view.image_path, fs::exists(view.image_path, ec)
-                                                    ? "image cannot be decoded"
-                                                    : "image is missing");
+        std::error_code ec;
+        if (!fs::is_regular_file(view.image_path, ec)) {
+            throw DatasetError(view.image_path, "image is missing");
         }
+        cv::Mat image = cv::imread(view.image_path, cv::IMREAD_COLOR);
+        if (image.empty()) throw DatasetError(view.image_path, "image cannot be decoded");
         if (image.cols != view.camera.width || image.rows != view.camera.height) {
             throw DatasetError(view.image_path, "image is " + std::to_string(image.cols) + "x" +
                                                     std::to_string(image.rows) +

@@ -88,11 +88,15 @@ struct Detector2DConfig {
     std::string darknet_weights;  ///< ... Darknet .weights
     std::string onnx;             ///< or an ONNX model
     std::string class_names;      ///< file with one class name per line; empty: the COCO-80 names
-    int input_width = 0;   ///< network input [px], a multiple of 32; 0: Darknet cfg, else 640
-    int input_height = 0;  ///< network input [px], a multiple of 32; 0: Darknet cfg, else 640
+    int input_width = 0;      ///< network input [px], a multiple of 32; 0: Darknet cfg, else 640
+    int input_height = 0;     ///< network input [px], a multiple of 32; 0: Darknet cfg, else 640
+    bool fit_aspect = false;  ///< true: input height = input width x the image's aspect ratio,
+                              ///< rounded to 32 (fully convolutional models such as Darknet's;
+                              ///< the first image of a batch decides)
     YoloResize resize = YoloResize::kAuto;  ///< how images are fitted to the input
     YoloLayout layout = YoloLayout::kAuto;  ///< output layout
-    double confidence_threshold = 0.25;     ///< minimum detection score [0, 1]
+    double confidence_threshold = 0.25;     ///< minimum detection score [0, 1] (OpenCV's Darknet
+                                            ///< [yolo] layers already zero scores <= 0.2)
     double nms_iou = 0.45;                  ///< class-wise NMS IoU threshold [0, 1]
     int max_detections = 300;               ///< per image, highest scores first
     int threads = 1;    ///< OpenCV threads (cv::setNumThreads, process-wide); 0 leaves OpenCV's
