@@ -29,7 +29,7 @@ if(TARGET test_svr)
 endif()
 
 # The 2D detector tests need OpenCV.
-foreach(name test_dnn_detector test_proposal_sources)
+foreach(name test_dnn_detector)
     if(TARGET ${name})
         target_link_libraries(${name} PRIVATE frustum3d_detectors2d)
     endif()

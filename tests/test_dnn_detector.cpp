@@ -467,6 +467,27 @@ TEST(DnnProposalSource, SixCameraBatchEqualsOneByOne) {
     EXPECT_GT(matched, 0);
 }
 
+TEST(MakeProposalSource, EveryKind) {
+    EXPECT_EQ(ParseProposalKind("gt"), ProposalKind::kGroundTruth);
+    EXPECT_EQ(ParseProposalKind("file"), ProposalKind::kFile);
+    EXPECT_EQ(ParseProposalKind("dnn"), ProposalKind::kDnn);
+    EXPECT_THROW(ParseProposalKind("yolo"), std::invalid_argument);
+    ProposalSourceOptions options;
+    EXPECT_EQ(MakeProposalSource(options)->Name(), "gt");
+    options.kind = ProposalKind::kFile;
+    const auto dir = testing::ScratchDir("make_proposal_source");
+    options.file.path = dir.string();
+    EXPECT_EQ(MakeProposalSource(options)->Name(), "file");
+    options.class_map = "Van";
+    EXPECT_THROW(MakeProposalSource(options), std::invalid_argument);
+    options.class_map.clear();
+    options.file.path = (dir / "absent.json").string();
+    EXPECT_THROW(MakeProposalSource(options), DatasetError);
+    options.kind = ProposalKind::kDnn;
+    options.dnn.onnx = (dir / "absent.onnx").string();
+    EXPECT_THROW(MakeProposalSource(options), DatasetError);
+}
+
 TEST(DnnProposalSource, MissingImageIsAnError) {
     FRUSTUM3D_REQUIRE_SHARED("models/yolo-fastest-1.1");
     Frame frame;
