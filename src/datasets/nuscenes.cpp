@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -79,6 +80,27 @@ std::map<std::string, std::vector<std::string>> ReadSplitsFile(const fs::path& p
         }
     }
     return splits;
+}
+
+/// The devkit's NuScenes.box_velocity: centre difference over time difference between the
+/// previous and the next annotation of the instance (or the current one where a neighbour is
+/// missing); NaN without neighbours or when they are more than 1.5 s apart (3 s for the centred
+/// difference). Times are taken as the devkit takes them, 1e-6 * timestamp, so the numbers agree.
+Eigen::Vector2d BoxVelocity(const NuScenesDataset::Tables& t, uint32_t annotation) {
+    constexpr double kMaxTimeDiff = 1.5;  // [s], the devkit's default
+    const auto& current = t.annotations[annotation];
+    const bool has_prev = current.prev != kNone;
+    const bool has_next = current.next != kNone;
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    if (!has_prev && !has_next) return {nan, nan};
+    const auto& first = has_prev ? t.annotations[current.prev] : current;
+    const auto& last = has_next ? t.annotations[current.next] : current;
+    const double time_diff = 1e-6 * double(t.samples[last.sample].timestamp) -
+                             1e-6 * double(t.samples[first.sample].timestamp);
+    const double max_time_diff = has_prev && has_next ? 2.0 * kMaxTimeDiff : kMaxTimeDiff;
+    if (time_diff > max_time_diff) return {nan, nan};
+    return {(last.translation[0] - first.translation[0]) / time_diff,
+            (last.translation[1] - first.translation[1]) / time_diff};
 }
 
 }  // namespace
@@ -224,9 +246,9 @@ Frame NuScenesDataset::BuildFrame(uint32_t sample, bool with_points) const {
     const auto& lidar = t.keyframes[lidar_index];
     frame.lidar_path = (fs::path(dataroot_) / lidar.filename).string();
     frame.lidar_token = t.keyframe_tokens.Get(lidar_index);
-    const Transform& T_global_ego_lidar = t.ego_poses[lidar.ego_pose];
+    frame.T_global_ego = t.ego_poses[lidar.ego_pose];
     frame.T_global_lidar =
-        T_global_ego_lidar * t.calibrated_sensors[lidar.calibrated_sensor].T_ego_sensor;
+        frame.T_global_ego * t.calibrated_sensors[lidar.calibrated_sensor].T_ego_sensor;
 
     // Cameras compose through their own ego pose: lidar -> ego(t_lidar) -> global -> ego(t_cam)
     // -> camera, as the devkit does; the car moves ~0.3 m between the two timestamps.
@@ -268,6 +290,7 @@ Frame NuScenesDataset::BuildFrame(uint32_t sample, bool with_points) const {
         ann.box = ann.box_global;
         ann.box.center = T_lidar_global * ann.box_global.center;
         ann.box.yaw = TransformYaw(R_lidar_global, rec.yaw);
+        ann.velocity_global = BoxVelocity(t, a);
         ann.num_lidar_pts = rec.num_lidar_pts;
         ann.num_radar_pts = rec.num_radar_pts;
         ann.visibility = rec.visibility;

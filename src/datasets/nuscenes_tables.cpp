@@ -728,6 +728,11 @@ void ReadEgoPoses(od::parser& parser, Tables* t, const TokenTable& ego_pose_slot
 
 void ReadAnnotations(od::parser& parser, Tables* t) {
     std::vector<uint16_t> attributes;
+    // prev/next are resolved once every token is known: a temporary index of the annotation
+    // tokens, and the neighbour tokens by position in `links` (record.prev/next hold that position
+    // until then).
+    TokenTable index;
+    TokenList links;
     CachedResolver sample_of(t->sample_tokens, "sample_token", "sample");
     CachedResolver visibility_of(t->visibility_tokens, "visibility_token", "visibility");
     CachedResolver attribute_of(t->attribute_tokens, "attribute_token", "attribute");
@@ -770,6 +775,12 @@ void ReadAnnotations(od::parser& parser, Tables* t) {
                     for (auto element : field.value().get_array()) {
                         attributes.push_back(uint16_t(attribute_of(Str(element.value()))));
                     }
+                } else if (key == "prev" || key == "next") {
+                    const std::string_view link = Str(field.value());
+                    if (!link.empty()) {
+                        (key == "prev" ? record.prev : record.next) = uint32_t(links.Size());
+                        links.Append(link);
+                    }
                 } else if (key == "num_lidar_pts") {
                     record.num_lidar_pts = int32_t(ReadInt(field.value()));
                 } else if (key == "num_radar_pts") {
@@ -778,6 +789,7 @@ void ReadAnnotations(od::parser& parser, Tables* t) {
             }
             seen.Require(kRequired);
             if (token.empty()) throw RecordError("empty token");
+            if (index.Insert(token) == kNone) throw RecordError("duplicate token " + Quoted(token));
             if (attributes.size() > 0xFF) throw RecordError("too many attribute_tokens");
             record.attribute_begin = uint32_t(t->attribute_pool.size());
             record.attribute_count = uint8_t(attributes.size());
@@ -785,6 +797,21 @@ void ReadAnnotations(od::parser& parser, Tables* t) {
             t->annotation_tokens.Append(token);
             t->annotations.push_back(record);
         });
+    for (size_t a = 0; a < t->annotations.size(); ++a) {
+        for (const char* field : {"prev", "next"}) {
+            uint32_t& link = field[0] == 'p' ? t->annotations[a].prev : t->annotations[a].next;
+            if (link == kNone) continue;
+            const std::string token = links.Get(link);
+            link = index.Find(token);
+            if (link == kNone) {
+                throw DatasetError((fs::path(t->version_dir) / "sample_annotation.json").string(),
+                                   "sample_annotation " + Quoted(t->annotation_tokens.Get(
+                                                              uint32_t(a))) +
+                                       ": " + field + " " + Quoted(token) +
+                                       " is not in sample_annotation.json");
+            }
+        }
+    }
 }
 
 /// Groups annotations by sample (stable counting sort) and samples by scene and timestamp.

@@ -128,6 +128,8 @@ struct AnnotationRecord {
     double yaw = 0.0;                     ///< global heading [rad]
     uint32_t sample = kNone;
     uint32_t instance = kNone;
+    uint32_t prev = kNone;         ///< annotation index of the instance's previous box, or kNone
+    uint32_t next = kNone;         ///< annotation index of the instance's next box, or kNone
     uint32_t attribute_begin = 0;  ///< into Tables::attribute_pool
     int32_t num_lidar_pts = -1;
     int32_t num_radar_pts = -1;

@@ -36,6 +36,11 @@ struct Annotation {
     int num_radar_pts = -1;       ///< as annotated (-1 when the dataset does not say)
     int visibility = 0;           ///< nuScenes visibility level 1..4; 0 unknown
     std::vector<std::string> attributes;  ///< nuScenes attribute names
+    /// nuScenes: global (vx, vy) [m/s] as the devkit's box_velocity estimates it from the previous
+    /// and next annotation of the instance; NaN when it has no neighbour or they are too far apart
+    /// in time. KITTI: NaN.
+    Eigen::Vector2d velocity_global{std::numeric_limits<double>::quiet_NaN(),
+                                    std::numeric_limits<double>::quiet_NaN()};
     // KITTI label fields (defaults elsewhere).
     double truncation = 0.0;  ///< KITTI truncated, 0..1
     int occlusion = 0;        ///< KITTI occluded, 0..3
@@ -53,6 +58,9 @@ struct Frame {
     std::string lidar_path;   ///< point cloud file
     std::string lidar_token;  ///< nuScenes LIDAR_TOP sample_data token
     Transform T_global_lidar = Transform::Identity();  ///< nuScenes; identity for KITTI
+    /// nuScenes: the ego pose of the LIDAR_TOP keyframe (the devkit measures ego_dist from its
+    /// translation); identity for KITTI.
+    Transform T_global_ego = Transform::Identity();
     Points points;                        ///< LiDAR points in the LiDAR frame (empty until loaded)
     std::vector<float> intensity;         ///< one per point
     std::vector<CameraView> cameras;      ///< every camera of the frame

@@ -80,6 +80,8 @@ class NuScenesDataset : public Dataset {
     const std::string& Version() const { return version_; }
     /// DATAROOT as given.
     const std::string& Dataroot() const { return dataroot_; }
+    /// The annotation filter frames are built with.
+    const AnnotationFilter& Filter() const { return filter_; }
     /// The split used for the selection; empty for explicit scenes or all scenes.
     const std::string& Split() const { return split_; }
     /// The sample tokens of the selected frames, in frame order.
