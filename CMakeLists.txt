@@ -47,7 +47,8 @@ frustum3d_target_options(frustum3d_proposals)
 # Evaluation: dataset statistics and metrics.
 file(GLOB FRUSTUM3D_EVAL_SOURCES CONFIGURE_DEPENDS src/eval/*.cpp)
 add_library(frustum3d_eval ${FRUSTUM3D_EVAL_SOURCES})
-target_link_libraries(frustum3d_eval PUBLIC frustum3d_core frustum3d_proposals)
+target_link_libraries(frustum3d_eval PUBLIC frustum3d_core frustum3d_proposals PRIVATE
+                      nlohmann_json::nlohmann_json)
 frustum3d_target_options(frustum3d_eval)
 
 # Dataset-level workflows: observe, train, evaluate, split.

@@ -804,11 +804,10 @@ void ReadAnnotations(od::parser& parser, Tables* t) {
             const std::string token = links.Get(link);
             link = index.Find(token);
             if (link == kNone) {
-                throw DatasetError((fs::path(t->version_dir) / "sample_annotation.json").string(),
-                                   "sample_annotation " + Quoted(t->annotation_tokens.Get(
-                                                              uint32_t(a))) +
-                                       ": " + field + " " + Quoted(token) +
-                                       " is not in sample_annotation.json");
+                throw DatasetError(
+                    (fs::path(t->version_dir) / "sample_annotation.json").string(),
+                    "sample_annotation " + Quoted(t->annotation_tokens.Get(uint32_t(a))) + ": " +
+                        field + " " + Quoted(token) + " is not in sample_annotation.json");
             }
         }
     }
