@@ -7,7 +7,7 @@
 
 namespace frustum3d::cli {
 
-void DatasetArgs::Register(CLI::App* command) {
+void DatasetArgs::Register(CLI::App* command, bool with_filters) {
     command->add_option("--dataset", dataset, "Dataset format")
         ->required()
         ->check(CLI::IsMember({"kitti", "nuscenes"}));
@@ -25,6 +25,7 @@ void DatasetArgs::Register(CLI::App* command) {
     command->add_option("--scenes", scenes, "Explicit nuScenes scene names (comma separated)")
         ->delimiter(',')
         ->excludes(split_option);
+    if (!with_filters) return;
     command
         ->add_option("--classes", classes,
                      classes.empty() ? "Detection classes to keep, e.g. car,truck (default all)"

@@ -23,7 +23,9 @@ struct DatasetArgs {
     int min_lidar_points = 0;
     double max_distance = 0.0;  // 0 = no limit
 
-    void Register(CLI::App* command);
+    /// Adds the options; `with_filters` false leaves out the annotation filters (for commands
+    /// that need every annotation, such as evaluate).
+    void Register(CLI::App* command, bool with_filters = true);
     DatasetOptions ToOptions() const;
     std::unique_ptr<Dataset> Open() const;
 };
@@ -50,5 +52,6 @@ class ProgressBar {
 void RegisterInfo(CLI::App* app);
 void RegisterFixture(CLI::App* app);
 void RegisterPipeline(CLI::App* app);
+void RegisterEvaluate(CLI::App* app);
 
 }  // namespace frustum3d::cli

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
     frustum3d::cli::RegisterInfo(&app);
     frustum3d::cli::RegisterFixture(&app);
     frustum3d::cli::RegisterPipeline(&app);
+    frustum3d::cli::RegisterEvaluate(&app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -10,6 +10,9 @@
 #include <sstream>
 #include <string>
 
+#include "frustum3d/datasets/nuscenes.hpp"
+#include "frustum3d/datasets/nuscenes_ground_truth.hpp"
+#include "frustum3d/io/nuscenes_submission.hpp"
 #include "testing_support.hpp"
 
 namespace {
@@ -41,7 +44,7 @@ nlohmann::json ReadJson(const fs::path& path) {
 }
 
 TEST(Cli, HelpOnEveryCommand) {
-    for (const char* command : {"", "info ", "fixture "}) {
+    for (const char* command : {"", "info ", "fixture ", "evaluate "}) {
         const Result result = RunCli(std::string(command) + "--help");
         EXPECT_EQ(result.exit_code, 0) << command << result.output;
         EXPECT_NE(result.output.find("Usage"), std::string::npos) << result.output;
@@ -150,3 +153,45 @@ TEST(Cli, ExperimentOnRealKitti) {
 }
 
 }  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// evaluate: the fixture's ground truth written as a nuScenes submission and scored by the CLI.
+
+TEST(Cli, EvaluateNuScenesSubmissionOnTheFixture) {
+    const fs::path dir = frustum3d::testing::ScratchDir("cli_evaluate");
+    const fs::path data = dir / "data";
+    ASSERT_EQ(RunCli("fixture --out " + data.string()).exit_code, 0);
+    frustum3d::DatasetOptions options;
+    options.version = "v1.0-tiny";
+    const frustum3d::NuScenesDataset dataset(data.string(), options);
+    frustum3d::NuScenesSubmission submission;
+    for (const auto& sample : frustum3d::NuScenesEvalSamples(dataset)) {
+        frustum3d::NuScenesSampleBoxes boxes{sample.sample_token, sample.gt};
+        for (auto& box : boxes.boxes) box.detection_score = 0.9;
+        submission.results.push_back(std::move(boxes));
+    }
+    const fs::path results = dir / "results.json";
+    frustum3d::WriteNuScenesSubmission(results.string(), submission);
+
+    const std::string base = "evaluate --dataset nuscenes --dataroot " + data.string() +
+                             " --version v1.0-tiny --results " + results.string();
+    const fs::path summary = dir / "summary.json";
+    Result result = RunCli(base + " --format nuscenes --out " + summary.string());
+    ASSERT_EQ(result.exit_code, 0) << result.output;
+    EXPECT_NE(result.output.find("mAP: 0.3000\n"), std::string::npos) << result.output;
+    EXPECT_NE(result.output.find("Per-class results:"), std::string::npos) << result.output;
+    const nlohmann::json json = ReadJson(summary);
+    EXPECT_NEAR(json["mean_ap"].get<double>(), 0.3, 1e-12);
+    EXPECT_NEAR(json["label_aps"]["car"]["0.5"].get<double>(), 1.0, 1e-14);
+
+    // One scene only: the submission has samples the split does not.
+    result = RunCli(base + " --split tiny_train");
+    EXPECT_EQ(result.exit_code, 1);
+    EXPECT_NE(result.output.find("not in the evaluated split"), std::string::npos) << result.output;
+    result = RunCli(base + " --format kitti");
+    EXPECT_EQ(result.exit_code, 1);
+    EXPECT_NE(result.output.find("not implemented"), std::string::npos) << result.output;
+    result = RunCli("evaluate --help");
+    EXPECT_EQ(result.exit_code, 0);
+    EXPECT_NE(result.output.find("--results"), std::string::npos) << result.output;
+}

@@ -113,6 +113,12 @@ double TransErr(const BoxesBySample& gt, const BoxesBySample& pred) {
 
 constexpr double kExact = 1e-12;
 
+/// A perfect AP: numpy's pairwise mean of 90 values of 0.9, divided by 0.9, is 1 only up to
+/// rounding, in the devkit as here.
+void ExpectPerfectAp(const std::vector<double>& aps, const std::string& name) {
+    for (double ap : aps) EXPECT_NEAR(ap, 1.0, 1e-14) << name;
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -129,7 +135,7 @@ TEST(NuScenesDetection, PerfectSubmissionScoresOneOnPresentClasses) {
     const NuScenesDetectionResult result = Evaluate(gt, pred);
     for (const char* name : {"car", "bus", "barrier"}) {
         const auto& c = ClassOf(result, name);
-        for (double ap : c.ap) EXPECT_EQ(ap, 1.0) << name;
+        ExpectPerfectAp(c.ap, name);
         EXPECT_EQ(c.tp_errors[frustum3d::kTransErr], 0.0) << name;
         EXPECT_EQ(c.tp_errors[frustum3d::kScaleErr], 0.0) << name;
         EXPECT_EQ(c.tp_errors[frustum3d::kOrientErr], 0.0) << name;
@@ -174,7 +180,7 @@ TEST(NuScenesDetection, ShiftedResizedAndRotatedCopies) {
     // One car per sample so that every match has the same error.
     BoxesBySample gt, shifted, resized, rotated;
     for (int i = 0; i < 4; ++i) {
-        const std::string s = "s" + std::to_string(i);
+        const std::string s = std::string("s") + std::to_string(i);
         const NuScenesBox g = WithSize(WithYaw(Box(s, 4.0 * i, 10), 0.1 * i), 2, 4, 1.5);
         gt.push_back({s, {g}});
         NuScenesBox p = g;
@@ -188,7 +194,8 @@ TEST(NuScenesDetection, ShiftedResizedAndRotatedCopies) {
         rotated.push_back({s, {WithYaw(p, 0.1 * i + 0.3)}});
     }
     const auto shift = ClassOf(Evaluate(gt, shifted), "car");
-    EXPECT_EQ(shift.ap, (std::vector<double>{0.0, 1.0, 1.0, 1.0}));
+    EXPECT_EQ(shift.ap[0], 0.0);
+    ExpectPerfectAp({shift.ap[1], shift.ap[2], shift.ap[3]}, "car");
     EXPECT_NEAR(shift.mean_ap, 0.75, kExact);
     EXPECT_NEAR(shift.tp_errors[frustum3d::kTransErr], 0.6, 1e-9);
     EXPECT_NEAR(shift.tp_errors[frustum3d::kScaleErr], 0.0, kExact);
@@ -476,8 +483,8 @@ TEST(NuScenesDetection, SummaryJsonAndTable) {
                             "tp_scores", "nd_score", "eval_time", "cfg", "meta"}) {
         EXPECT_TRUE(json.contains(key)) << key;
     }
-    EXPECT_EQ(json["label_aps"]["car"]["0.5"].get<double>(), 1.0);
-    EXPECT_EQ(json["label_aps"]["car"]["4.0"].get<double>(), 1.0);
+    EXPECT_NEAR(json["label_aps"]["car"]["0.5"].get<double>(), 1.0, 1e-14);
+    EXPECT_NEAR(json["label_aps"]["car"]["4.0"].get<double>(), 1.0, 1e-14);
     EXPECT_NEAR(json["mean_ap"].get<double>(), 0.2, kExact);
     EXPECT_TRUE(json["label_tp_errors"]["traffic_cone"]["orient_err"].is_null());
     EXPECT_EQ(json["label_tp_errors"]["car"]["trans_err"].get<double>(), 0.0);
@@ -501,6 +508,240 @@ TEST(NuScenesDetection, SummaryJsonAndTable) {
     EXPECT_EQ(details.size(), 40u);
     EXPECT_EQ(details["car:2.0"]["precision"].size(), 101u);
     EXPECT_EQ(details["car:2.0"]["recall"][100].get<double>(), 1.0);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Bit for bit against numpy. The expected lines were computed with numpy 1.24 by a Python
+// re-implementation of the devkit's arithmetic (accumulate, calc_ap, calc_tp, DetectionMetrics:
+// np.interp, np.mean, np.nanmean, np.linalg.norm, cummean), on a random scene of 4 samples, 7
+// classes, 12 GT and 24 predictions with tied scores (yaw taken as atan2 of the rotation matrix,
+// as pyquaternion's rotation_matrix gives it). 1000 such random scenes agreed exactly.
+
+namespace {
+
+const char* const kNumpyGt =
+    R"({"meta":{},"results":{"s0":[],"s1":[{"sample_token":"s1","translation":[9.0649,-3.1813,1.0],"si)"
+    R"(ze":[1.9429,4.283,1.7241],"rotation":[0.9927,0.0,0.0,-0.1203],"velocity":[-1.1198,-1.1662],"det)"
+    R"(ection_name":"traffic_cone","detection_score":-1.0,"attribute_name":""},{"sample_token":"s1","t)"
+    R"(ranslation":[-19.3048,1.1994,1.0],"size":[0.8792,4.35,2.7296],"rotation":[0.9479,0.0,0.0,-0.318)"
+    R"(7],"velocity":[1.7098,2.0646],"detection_name":"bicycle","detection_score":-1.0,"attribute_name)"
+    R"(":"cycle.with_rider"},{"sample_token":"s1","translation":[16.2988,11.8461,1.0],"size":[1.6861,1)"
+    R"(.0193,1.7312],"rotation":[0.9272,0.0,0.0,-0.3746],"velocity":[-0.3507,-2.5548],"detection_name")"
+    R"(:"pedestrian","detection_score":-1.0,"attribute_name":"pedestrian.standing"},{"sample_token":"s)"
+    R"(1","translation":[-17.6236,-9.7978,1.0],"size":[2.557,3.0426,2.6812],"rotation":[1.0,0.0,0.0,-0)"
+    R"(.0048],"velocity":[-2.6147,-0.2959],"detection_name":"barrier","detection_score":-1.0,"attribut)"
+    R"(e_name":""},{"sample_token":"s1","translation":[4.7422,8.208,1.0],"size":[1.9886,1.9028,2.5544])"
+    R"(,"rotation":[0.5961,0.0,0.0,0.8029],"velocity":[-0.7213,-0.916],"detection_name":"traffic_cone")"
+    R"(,"detection_score":-1.0,"attribute_name":""},{"sample_token":"s1","translation":[16.3496,-19.88)"
+    R"(72,1.0],"size":[1.1275,2.7456,1.7814],"rotation":[0.8562,0.0,0.0,-0.5166],"velocity":[2.4877,0.)"
+    R"(6987],"detection_name":"pedestrian","detection_score":-1.0,"attribute_name":"pedestrian.moving")"
+    R"(}],"s2":[{"sample_token":"s2","translation":[-1.5228,-13.6082,1.0],"size":[0.9899,2.9496,2.0431)"
+    R"(],"rotation":[0.8519,0.0,0.0,-0.5237],"velocity":[2.0817,1.25],"detection_name":"pedestrian","d)"
+    R"(etection_score":-1.0,"attribute_name":"pedestrian.moving"},{"sample_token":"s2","translation":[)"
+    R"(-12.5312,-1.3599,1.0],"size":[2.9879,3.1258,1.0317],"rotation":[0.2271,0.0,0.0,-0.9739],"veloci)"
+    R"(ty":[1.5591,-0.8572],"detection_name":"car","detection_score":-1.0,"attribute_name":"vehicle.pa)"
+    R"(rked"},{"sample_token":"s2","translation":[-0.8474,-1.0677,1.0],"size":[1.6706,3.1835,1.5811],")"
+    R"(rotation":[0.9717,0.0,0.0,-0.2362],"velocity":[0.416,0.0077],"detection_name":"pedestrian","det)"
+    R"(ection_score":-1.0,"attribute_name":"pedestrian.moving"}],"s3":[{"sample_token":"s3","translati)"
+    R"(on":[-6.7844,8.3929,1.0],"size":[1.6711,0.8812,2.6198],"rotation":[0.5206,0.0,0.0,-0.8538],"vel)"
+    R"(ocity":[-1.1217,2.4686],"detection_name":"truck","detection_score":-1.0,"attribute_name":"vehic)"
+    R"(le.parked"},{"sample_token":"s3","translation":[3.0058,16.8797,1.0],"size":[0.8797,3.4702,1.101)"
+    R"(1],"rotation":[0.4652,0.0,0.0,-0.8852],"velocity":[1.13,-1.3804],"detection_name":"bus","detect)"
+    R"(ion_score":-1.0,"attribute_name":"vehicle.moving"},{"sample_token":"s3","translation":[-11.1668)"
+    R"(,-8.5297,1.0],"size":[1.5188,3.4041,2.123],"rotation":[0.8544,0.0,0.0,0.5197],"velocity":[-1.70)"
+    R"(02,2.8819],"detection_name":"car","detection_score":-1.0,"attribute_name":"vehicle.stopped"}]}})";
+const char* const kNumpyPred =
+    R"({"meta":{},"results":{"s0":[{"sample_token":"s0","translation":[-18.5529,16.5206,1.0],"size":[1)"
+    R"(.0,2.0,1.5],"rotation":[0.9888,0.0,0.0,0.1494],"velocity":[0.0,0.0],"detection_name":"barrier",)"
+    R"("detection_score":0.24,"attribute_name":""},{"sample_token":"s0","translation":[15.1797,7.254,1)"
+    R"(.0],"size":[1.0,2.0,1.5],"rotation":[0.9888,0.0,0.0,0.1494],"velocity":[0.0,0.0],"detection_nam)"
+    R"(e":"car","detection_score":0.86,"attribute_name":"vehicle.parked"},{"sample_token":"s0","transl)"
+    R"(ation":[-10.4114,-6.4769,1.0],"size":[1.0,2.0,1.5],"rotation":[0.9888,0.0,0.0,0.1494],"velocity)"
+    R"(":[0.0,0.0],"detection_name":"bus","detection_score":0.71,"attribute_name":"vehicle.moving"},{")"
+    R"(sample_token":"s0","translation":[-4.309,-6.2264,1.0],"size":[1.0,2.0,1.5],"rotation":[0.9888,0)"
+    R"(.0,0.0,0.1494],"velocity":[0.0,0.0],"detection_name":"bus","detection_score":0.94,"attribute_na)"
+    R"(me":"vehicle.moving"}],"s1":[{"sample_token":"s1","translation":[8.2573,-2.8574,1.0],"size":[2.)"
+    R"(1691,4.1561,2.0105],"rotation":[0.5737,0.0,0.0,0.8191],"velocity":[-2.605,2.7553],"detection_na)"
+    R"(me":"traffic_cone","detection_score":0.8,"attribute_name":""},{"sample_token":"s1","translation)"
+    R"(":[-19.6499,-1.03,1.0],"size":[0.7715,5.4531,2.2913],"rotation":[0.9908,0.0,0.0,0.135],"velocit)"
+    R"(y":[0.0004,-2.5301],"detection_name":"bicycle","detection_score":0.3,"attribute_name":"cycle.wi)"
+    R"(thout_rider"},{"sample_token":"s1","translation":[-18.0312,-9.7318,1.0],"size":[3.2631,2.5529,3)"
+    R"(.0916],"rotation":[0.9876,0.0,0.0,-0.1571],"velocity":[1.3255,1.0696],"detection_name":"barrier)"
+    R"(","detection_score":0.6,"attribute_name":""},{"sample_token":"s1","translation":[15.3551,-20.49)"
+    R"(15,1.0],"size":[0.791,2.5073,1.4876],"rotation":[0.2488,0.0,0.0,0.9686],"velocity":[2.1316,0.84)"
+    R"(85],"detection_name":"pedestrian","detection_score":0.505553,"attribute_name":"pedestrian.stand)"
+    R"(ing"},{"sample_token":"s1","translation":[15.7581,-14.8498,1.0],"size":[1.0,2.0,1.5],"rotation")"
+    R"(:[0.9888,0.0,0.0,0.1494],"velocity":[0.0,0.0],"detection_name":"traffic_cone","detection_score")"
+    R"(:0.1,"attribute_name":""},{"sample_token":"s1","translation":[-1.664,4.5479,1.0],"size":[1.0,2.)"
+    R"(0,1.5],"rotation":[0.9888,0.0,0.0,0.1494],"velocity":[0.0,0.0],"detection_name":"bus","detectio)"
+    R"(n_score":0.62,"attribute_name":"vehicle.moving"}],"s2":[{"sample_token":"s2","translation":[-0.)"
+    R"(0918,-13.7874,1.0],"size":[1.0663,3.8266,2.317],"rotation":[0.9637,0.0,0.0,0.267],"velocity":[1)"
+    R"(.983,1.1132],"detection_name":"pedestrian","detection_score":0.919652,"attribute_name":"pedestr)"
+    R"(ian.standing"},{"sample_token":"s2","translation":[-12.5433,-1.7428,1.0],"size":[3.6718,3.021,0)"
+    R"(.822],"rotation":[0.3538,0.0,0.0,0.9353],"velocity":[-1.0673,0.6825],"detection_name":"car","de)"
+    R"(tection_score":0.878499,"attribute_name":"vehicle.moving"},{"sample_token":"s2","translation":[)"
+    R"(6.604,19.0998,1.0],"size":[1.0,2.0,1.5],"rotation":[0.9888,0.0,0.0,0.1494],"velocity":[0.0,0.0])"
+    R"(,"detection_name":"truck","detection_score":0.45,"attribute_name":"vehicle.parked"},{"sample_to)"
+    R"(ken":"s2","translation":[15.963,-13.2373,1.0],"size":[1.0,2.0,1.5],"rotation":[0.9888,0.0,0.0,0)"
+    R"(.1494],"velocity":[0.0,0.0],"detection_name":"pedestrian","detection_score":0.67,"attribute_nam)"
+    R"(e":"pedestrian.moving"},{"sample_token":"s2","translation":[4.4799,-1.6191,1.0],"size":[1.0,2.0)"
+    R"(,1.5],"rotation":[0.9888,0.0,0.0,0.1494],"velocity":[0.0,0.0],"detection_name":"car","detection)"
+    R"(_score":0.03,"attribute_name":"vehicle.parked"},{"sample_token":"s2","translation":[15.4652,3.8)"
+    R"(641,1.0],"size":[1.0,2.0,1.5],"rotation":[0.9888,0.0,0.0,0.1494],"velocity":[0.0,0.0],"detectio)"
+    R"(n_name":"pedestrian","detection_score":0.26,"attribute_name":"pedestrian.moving"},{"sample_toke)"
+    R"(n":"s2","translation":[12.2296,-3.7916,1.0],"size":[1.0,2.0,1.5],"rotation":[0.9888,0.0,0.0,0.1)"
+    R"(494],"velocity":[0.0,0.0],"detection_name":"pedestrian","detection_score":0.64,"attribute_name")"
+    R"(:"pedestrian.moving"}],"s3":[{"sample_token":"s3","translation":[-7.1715,8.6768,1.0],"size":[1.)"
+    R"(5698,0.7921,3.2521],"rotation":[0.4192,0.0,0.0,0.9079],"velocity":[-1.4756,2.6018],"detection_n)"
+    R"(ame":"truck","detection_score":0.271005,"attribute_name":"vehicle.parked"},{"sample_token":"s3")"
+    R"(,"translation":[-10.0927,-8.8724,1.0],"size":[1.269,4.024,1.9355],"rotation":[0.8833,0.0,0.0,-0)"
+    R"(.4688],"velocity":[-1.0281,-0.9938],"detection_name":"car","detection_score":0.774142,"attribut)"
+    R"(e_name":"vehicle.stopped"},{"sample_token":"s3","translation":[2.817,13.0895,1.0],"size":[1.0,2)"
+    R"(.0,1.5],"rotation":[0.9888,0.0,0.0,0.1494],"velocity":[0.0,0.0],"detection_name":"truck","detec)"
+    R"(tion_score":0.18,"attribute_name":"vehicle.parked"},{"sample_token":"s3","translation":[8.0838,)"
+    R"(-9.7357,1.0],"size":[1.0,2.0,1.5],"rotation":[0.9888,0.0,0.0,0.1494],"velocity":[0.0,0.0],"dete)"
+    R"(ction_name":"bicycle","detection_score":0.24,"attribute_name":"cycle.without_rider"},{"sample_t)"
+    R"(oken":"s3","translation":[19.2754,14.1218,1.0],"size":[1.0,2.0,1.5],"rotation":[0.9888,0.0,0.0,)"
+    R"(0.1494],"velocity":[0.0,0.0],"detection_name":"bus","detection_score":0.84,"attribute_name":"ve)"
+    R"(hicle.moving"},{"sample_token":"s3","translation":[12.1753,17.4565,1.0],"size":[1.0,2.0,1.5],"r)"
+    R"(otation":[0.9888,0.0,0.0,0.1494],"velocity":[0.0,0.0],"detection_name":"traffic_cone","detectio)"
+    R"(n_score":0.16,"attribute_name":""},{"sample_token":"s3","translation":[5.9215,-11.4108,1.0],"si)"
+    R"(ze":[1.0,2.0,1.5],"rotation":[0.9888,0.0,0.0,0.1494],"velocity":[0.0,0.0],"detection_name":"bic)"
+    R"(ycle","detection_score":0.93,"attribute_name":"cycle.without_rider"}]}})";
+const char* const kNumpyExpected = R"(car ap 0.43518518518518517
+car ap 0.43518518518518517
+car ap 0.73559670781893005
+car ap 0.73559670781893005
+car tp0 0.50723418229973039
+car tp1 0.34296832520006865
+car tp2 1.3294533595702507
+car tp3 3.1927294793060477
+car tp4 0.83322057935739813
+truck ap 0.19794238683127574
+truck ap 0.19794238683127574
+truck ap 0.19794238683127574
+truck ap 0.19794238683127574
+truck tp0 0.48004751848124438
+truck tp1 0.2985554205925674
+truck tp2 1.9602306712069757
+truck tp3 0.37813681386503489
+truck tp4 0
+bus ap 0
+bus ap 0
+bus ap 0
+bus ap 0
+bus tp0 1
+bus tp1 1
+bus tp2 1
+bus tp3 1
+bus tp4 1
+trailer ap 0
+trailer ap 0
+trailer ap 0
+trailer ap 0
+trailer tp0 1
+trailer tp1 1
+trailer tp2 1
+trailer tp3 1
+trailer tp4 1
+construction_vehicle ap 0
+construction_vehicle ap 0
+construction_vehicle ap 0
+construction_vehicle ap 0
+construction_vehicle tp0 1
+construction_vehicle tp1 1
+construction_vehicle tp2 1
+construction_vehicle tp3 1
+construction_vehicle tp4 1
+pedestrian ap 0
+pedestrian ap 0
+pedestrian ap 0.25596707818930042
+pedestrian ap 0.25596707818930042
+pedestrian tp0 1.366365345430157
+pedestrian tp1 0.39513913809934842
+pedestrian tp2 1.8922364456956255
+pedestrian tp3 0.22793832428941077
+pedestrian tp4 1
+motorcycle ap 0
+motorcycle ap 0
+motorcycle ap 0
+motorcycle ap 0
+motorcycle tp0 1
+motorcycle tp1 1
+motorcycle tp2 1
+motorcycle tp3 1
+motorcycle tp4 1
+bicycle ap 0
+bicycle ap 0
+bicycle ap 0
+bicycle ap 0.19794238683127574
+bicycle tp0 1
+bicycle tp1 1
+bicycle tp2 1
+bicycle tp3 1
+bicycle tp4 1
+traffic_cone ap 0
+traffic_cone ap 0.43621399176954734
+traffic_cone ap 0.43621399176954734
+traffic_cone ap 0.43621399176954734
+traffic_cone tp0 0.87013158200354856
+traffic_cone tp1 0.24948185493649469
+traffic_cone tp2 nan
+traffic_cone tp3 nan
+traffic_cone tp4 nan
+barrier ap 0.99382716049382747
+barrier ap 0.99382716049382747
+barrier ap 0.99382716049382747
+barrier ap 0.99382716049382747
+barrier tp0 0.41290890036423178
+barrier tp1 0.39878517225672233
+barrier tp2 0.30590163752128846
+barrier tp3 nan
+barrier tp4 nan
+mean_ap 0.22817901234567906
+tp_err0 0.86366875285789124
+tp_err1 0.66849299110852001
+tp_err2 1.1653135682215712
+tp_err3 1.0998505771825617
+tp_err4 0.85415257241967479
+nds 0.17545807453423093
+)";
+
+}  // namespace
+
+TEST(NuScenesDetection, EqualsNumpyBitForBit) {
+    const NuScenesSubmission gt = frustum3d::ParseNuScenesSubmission(kNumpyGt, "gt");
+    const NuScenesSubmission pred = frustum3d::ParseNuScenesSubmission(kNumpyPred, "pred");
+    std::vector<NuScenesEvalSample> samples;
+    for (const auto& s : gt.results) {
+        NuScenesEvalSample sample;
+        sample.sample_token = s.sample_token;
+        sample.gt = s.boxes;
+        samples.push_back(std::move(sample));
+    }
+    const NuScenesDetectionResult r = frustum3d::EvaluateNuScenesDetection(samples, pred);
+    std::string text;
+    char line[128];
+    for (const auto& c : r.classes) {
+        for (double ap : c.ap) {
+            std::snprintf(line, sizeof line, "%s ap %.17g\n", c.name.c_str(), ap);
+            text += line;
+        }
+        for (int m = 0; m < 5; ++m) {
+            std::snprintf(line, sizeof line, "%s tp%d %.17g\n", c.name.c_str(), m,
+                          c.tp_errors[size_t(m)]);
+            text += line;
+        }
+    }
+    std::snprintf(line, sizeof line, "mean_ap %.17g\n", r.mean_ap);
+    text += line;
+    for (int m = 0; m < 5; ++m) {
+        std::snprintf(line, sizeof line, "tp_err%d %.17g\n", m, r.tp_errors[size_t(m)]);
+        text += line;
+    }
+    std::snprintf(line, sizeof line, "nds %.17g\n", r.nd_score);
+    text += line;
+    EXPECT_EQ(text, kNumpyExpected);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -561,11 +802,11 @@ TEST(NuScenesDetectionPandaset, GroundTruthAsSubmissionScoresPerfectly) {
             EXPECT_EQ(c.mean_ap, 0.0) << c.name;
             continue;
         }
-        for (double ap : c.ap) EXPECT_EQ(ap, 1.0) << c.name;
+        ExpectPerfectAp(c.ap, c.name);
         EXPECT_EQ(c.tp_errors[frustum3d::kTransErr], 0.0) << c.name;
         EXPECT_NEAR(c.tp_errors[frustum3d::kScaleErr], 0.0, 1e-12) << c.name;
-        EXPECT_NEAR(c.tp_errors[frustum3d::kOrientErr], 0.0, 1e-12) << c.name;
-        if (c.name != "traffic_cone") {
+        if (c.name != "traffic_cone") {  // cones: no orientation, velocity or attribute
+            EXPECT_NEAR(c.tp_errors[frustum3d::kOrientErr], 0.0, 1e-12) << c.name;
             EXPECT_NEAR(c.tp_errors[frustum3d::kVelErr], 0.0, 1e-12) << c.name;
             EXPECT_EQ(c.tp_errors[frustum3d::kAttrErr], 0.0) << c.name;
         }
