@@ -73,6 +73,11 @@ std::string ErrorOf(const json& j, const NuScenesSubmissionCheck& check = Split(
     return ErrorOf(j.dump(), check);
 }
 
+json ReadJsonFile(const fs::path& path) {
+    std::ifstream in(path);
+    return json::parse(in);
+}
+
 bool Contains(const std::string& text, const std::string& part) {
     return text.find(part) != std::string::npos;
 }
@@ -133,8 +138,7 @@ TEST(NuScenesSubmission, WriteThenReadIsExact) {
     EXPECT_TRUE(back.meta.use_lidar);
     EXPECT_EQ(back.results[1].sample_token, "t2");
     // The official layout: meta and results at the top, fields by name.
-    std::ifstream in(path);
-    const json j = json::parse(in);
+    const json j = ReadJsonFile(path);
     EXPECT_EQ(j["results"]["t1"][0]["detection_name"], "truck");
     EXPECT_EQ(j["results"]["t1"][0]["size"].size(), 3u);
     EXPECT_EQ(j["meta"]["use_map"], false);
@@ -395,11 +399,7 @@ TEST(NuScenesGroundTruth, VelocityRespectsTheTimeLimit) {
     // centred one over 2.9 s is kept (<= 3 s), the backward one over 1.3 s is kept.
     const fs::path dir = Fixture("velocity_limit");
     const fs::path sample_path = dir / "v1.0-tiny" / "sample.json";
-    json samples;
-    {
-        std::ifstream in(sample_path);
-        samples = json::parse(in);
-    }
+    json samples = ReadJsonFile(sample_path);
     std::map<std::string, std::vector<size_t>> by_scene;
     for (size_t i = 0; i < samples.size(); ++i) {
         by_scene[samples[i]["scene_token"].get<std::string>()].push_back(i);
@@ -473,11 +473,7 @@ TEST(NuScenesGroundTruth, EvalSamplesAndGroundTruthSubmission) {
 TEST(NuScenesGroundTruth, DanglingPrevIsAnError) {
     const fs::path dir = Fixture("dangling");
     const fs::path path = dir / "v1.0-tiny" / "sample_annotation.json";
-    json annotations;
-    {
-        std::ifstream in(path);
-        annotations = json::parse(in);
-    }
+    json annotations = ReadJsonFile(path);
     for (auto& a : annotations) {
         if (!a["prev"].get<std::string>().empty()) {
             a["prev"] = "0123456789abcdef0123456789abcdef";
