@@ -14,9 +14,11 @@
 #include <vector>
 
 #include "frustum3d/core/box3d.hpp"
+#include "frustum3d/core/random.hpp"
 #include "frustum3d/core/transform.hpp"
 #include "frustum3d/datasets/errors.hpp"
 #include "frustum3d/datasets/nuscenes.hpp"
+#include "frustum3d/datasets/nuscenes_schema.hpp"
 #include "frustum3d/io/files.hpp"
 #include "frustum3d/io/point_cloud.hpp"
 
@@ -27,95 +29,25 @@ namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
 constexpr double kPi = std::numbers::pi;
 
-// ---------------------------------------------------------------------------------------------
-// Determinism: our own generator and token hash, so that every platform writes the same bytes
-// (std:: distributions are implementation-defined).
+using Rng = SeededRng;
 
-uint64_t SplitMix(uint64_t x) {
-    x += 0x9E3779B97F4A7C15ull;
-    x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-    x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-    return x ^ (x >> 31);
-}
-
-class Rng {
-  public:
-    explicit Rng(uint64_t seed) : state_(SplitMix(seed)) {}
-    double Uniform(double lo, double hi) {
-        state_ = SplitMix(state_);
-        return lo + (hi - lo) * double(state_ >> 11) * 0x1.0p-53;
-    }
-
-  private:
-    uint64_t state_;
-};
-
-/// A 32-hex token derived from a name (nuScenes tokens look the same).
-std::string Token(const std::string& name) {
-    uint64_t h = 0xCBF29CE484222325ull;  // FNV-1a
-    for (const char c : name) h = (h ^ uint8_t(c)) * 0x100000001B3ull;
-    const uint64_t halves[2] = {SplitMix(h), SplitMix(h ^ 0x5555555555555555ull)};
-    static constexpr char kDigits[] = "0123456789abcdef";
-    std::string token;
-    for (const uint64_t half : halves) {
-        for (int shift = 60; shift >= 0; shift -= 4) token += kDigits[(half >> shift) & 0xF];
-    }
-    return token;
-}
-
-/// (w, x, y, z) with w >= 0 as nuScenes writes them (and no "-0.0").
-Json Wxyz(Eigen::Quaterniond q) {
-    if (q.w() < 0.0) q.coeffs() = -q.coeffs();
-    return Json::array({q.w() + 0.0, q.x() + 0.0, q.y() + 0.0, q.z() + 0.0});
-}
+std::string Token(const std::string& name) { return NuScenesToken(name); }
+Json Wxyz(const Eigen::Quaterniond& q) { return Json(NuScenesWxyz(q)); }
 Json Xyz(const Eigen::Vector3d& v) { return Json::array({v.x(), v.y(), v.z()}); }
-
-/// One record per line, as the shared nuScenes folders are written.
-std::string TableText(const std::vector<Json>& records) {
-    std::string text = "[\n";
-    for (size_t i = 0; i < records.size(); ++i) {
-        text += records[i].dump();
-        text += i + 1 < records.size() ? ",\n" : "\n";
-    }
-    return text + "]\n";
-}
 
 // ---------------------------------------------------------------------------------------------
 // The rig (nuScenes-like values; cameras: x right, y down, z forward).
 
-struct CameraRig {
-    const char* channel;
-    double yaw_deg;  ///< optical axis in ego, from +x (forward) towards +y (left)
-    Eigen::Vector3d translation;
-    double f, cx, cy;
-    int64_t offset_us;  ///< camera time - lidar time
-};
+using CameraRig = NuScenesCameraRig;
+const std::array<CameraRig, 6>& Cameras() { return NuScenesCameraRigs(); }
 
-const std::array<CameraRig, 6>& Cameras() {
-    static const std::array<CameraRig, 6> rig = {{
-        {"CAM_FRONT", 0.0, {1.700, 0.016, 1.511}, 1266.4, 816.3, 491.5, -35491},
-        {"CAM_FRONT_RIGHT", -55.0, {1.551, -0.493, 1.496}, 1260.8, 808.0, 495.3, -27612},
-        {"CAM_BACK_RIGHT", -110.0, {1.015, -0.481, 1.562}, 1259.5, 807.3, 501.2, -20058},
-        {"CAM_BACK", 180.0, {0.028, 0.003, 1.579}, 809.2, 829.2, 481.8, -10426},
-        {"CAM_BACK_LEFT", 110.0, {1.036, 0.485, 1.591}, 1256.7, 792.1, 492.8, -528},
-        {"CAM_FRONT_LEFT", 55.0, {1.524, 0.495, 1.509}, 1272.6, 826.6, 479.8, -43107},
-    }};
-    return rig;
-}
-
-const Eigen::Vector3d kLidarTranslation(0.943713, 0.0, 1.84023);
-constexpr int kImageWidth = 1600;
-constexpr int kImageHeight = 900;
+const Eigen::Vector3d kLidarTranslation = NuScenesLidarTranslation();
+constexpr int kImageWidth = kNuScenesImageWidth;
+constexpr int kImageHeight = kNuScenesImageHeight;
 constexpr double kEgoSpeed = 5.0;  // [m/s] along global +x
 
-Eigen::Quaterniond LidarRotation() { return QuaternionFromYaw(-0.5 * kPi); }
-
-Eigen::Quaterniond CameraRotation(double yaw_deg) {
-    // Columns: the camera's x (right), y (down), z (forward) axes in ego for a forward camera.
-    Eigen::Matrix3d base;
-    base << 0, 0, 1, -1, 0, 0, 0, -1, 0;
-    return Eigen::Quaterniond(QuaternionFromYaw(yaw_deg * kPi / 180.0).toRotationMatrix() * base);
-}
+Eigen::Quaterniond LidarRotation() { return NuScenesLidarRotation(); }
+Eigen::Quaterniond CameraRotation(double yaw_deg) { return NuScenesCameraRotation(yaw_deg); }
 
 // ---------------------------------------------------------------------------------------------
 // The objects.
@@ -259,101 +191,11 @@ void Validate(const TinyFixtureOptions& options) {
     }
 }
 
-// ---------------------------------------------------------------------------------------------
-// Fixed tables.
-
-std::vector<Json> CategoryTable() {
-    // The 32 v1.0 categories with their lidarseg index; tokens are derived from the names.
-    static const char* const kNames[] = {
-        "noise",
-        "animal",
-        "human.pedestrian.adult",
-        "human.pedestrian.child",
-        "human.pedestrian.construction_worker",
-        "human.pedestrian.personal_mobility",
-        "human.pedestrian.police_officer",
-        "human.pedestrian.stroller",
-        "human.pedestrian.wheelchair",
-        "movable_object.barrier",
-        "movable_object.debris",
-        "movable_object.pushable_pullable",
-        "movable_object.trafficcone",
-        "static_object.bicycle_rack",
-        "vehicle.bicycle",
-        "vehicle.bus.bendy",
-        "vehicle.bus.rigid",
-        "vehicle.car",
-        "vehicle.construction",
-        "vehicle.emergency.ambulance",
-        "vehicle.emergency.police",
-        "vehicle.motorcycle",
-        "vehicle.trailer",
-        "vehicle.truck",
-        "flat.driveable_surface",
-        "flat.other",
-        "flat.sidewalk",
-        "flat.terrain",
-        "static.manmade",
-        "static.other",
-        "static.vegetation",
-        "vehicle.ego",
-    };
-    std::vector<Json> records;
-    int index = 0;
-    for (const char* name : kNames) {
-        records.push_back(Json{{"token", Token(std::string("category/") + name)},
-                               {"name", name},
-                               {"description", std::string("nuScenes category ") + name + "."},
-                               {"index", index++}});
-    }
-    return records;
-}
-
-/// The official attribute tokens, so that attribute tokens mean the same as in nuScenes.
-const std::vector<std::pair<std::string, std::string>>& Attributes() {
-    static const std::vector<std::pair<std::string, std::string>> attributes = {
-        {"cb5118da1ab342aa947717dc53544259", "vehicle.moving"},
-        {"c3246a1e22a14fcb878aa61e69ae3329", "vehicle.stopped"},
-        {"58aa28b1c2a54dc88e169808c07331e3", "vehicle.parked"},
-        {"a14936d865eb4216b396adae8cb3939c", "cycle.with_rider"},
-        {"5a655f9751944309a277276b8f473452", "cycle.without_rider"},
-        {"03aa62109bf043afafdea7d875dd4f43", "pedestrian.sitting_lying_down"},
-        {"4d8821270b4a47e3a8a300cbec48188e", "pedestrian.standing"},
-        {"ab83627ff28b465b85c427162dec722f", "pedestrian.moving"},
-    };
-    return attributes;
-}
-
-std::string AttributeToken(const std::string& name) {
-    for (const auto& [token, attribute] : Attributes()) {
-        if (attribute == name) return token;
-    }
-    throw std::logic_error("fixture: unknown attribute " + name);
-}
-
-std::vector<Json> AttributeTable() {
-    std::vector<Json> records;
-    for (const auto& [token, name] : Attributes()) {
-        records.push_back(
-            Json{{"token", token}, {"name", name}, {"description", "nuScenes attribute " + name}});
-    }
-    return records;
-}
-
-std::vector<Json> VisibilityTable() {
-    static const char* const kLevels[][2] = {{"v0-40", "0 and 40"},
-                                             {"v40-60", "40 and 60"},
-                                             {"v60-80", "60 and 80"},
-                                             {"v80-100", "80 and 100"}};
-    std::vector<Json> records;
-    for (int i = 0; i < 4; ++i) {
-        records.push_back(
-            Json{{"description",
-                  std::string("visibility of whole object is between ") + kLevels[i][1] + "%"},
-                 {"token", std::to_string(i + 1)},
-                 {"level", kLevels[i][0]}});
-    }
-    return records;
+/// One record per line, as the shared nuScenes folders are written.
+std::string TableText(const std::vector<Json>& records) {
+    std::vector<std::string> lines;
+    for (const Json& record : records) lines.push_back(record.dump());
+    return NuScenesTableText(lines);
 }
 
 }  // namespace
@@ -511,7 +353,8 @@ void WriteTinyNuScenesFixture(const std::string& dataroot, const TinyFixtureOpti
                     {"sample_token", sample_token(k)},
                     {"instance_token", Token("instance/" + scene_name + "/" + std::to_string(o))},
                     {"visibility_token", "4"},
-                    {"attribute_tokens", Json::array({AttributeToken(objects[o].attribute)})},
+                    {"attribute_tokens",
+                     Json::array({NuScenesAttributeToken(objects[o].attribute)})},
                     {"translation", Xyz(boxes[o].center)},
                     {"size", Json::array({boxes[o].w, boxes[o].l, boxes[o].h})},
                     {"rotation", Wxyz(QuaternionFromYaw(boxes[o].yaw))},
@@ -524,7 +367,7 @@ void WriteTinyNuScenesFixture(const std::string& dataroot, const TinyFixtureOpti
         for (size_t o = 0; o < objects.size(); ++o) {
             instance.push_back(Json{
                 {"token", Token("instance/" + scene_name + "/" + std::to_string(o))},
-                {"category_token", Token("category/" + objects[o].category)},
+                {"category_token", NuScenesCategoryToken(objects[o].category)},
                 {"nbr_annotations", options.samples_per_scene},
                 {"first_annotation_token", annotation_token(o, 0)},
                 {"last_annotation_token", annotation_token(o, options.samples_per_scene - 1)}});
@@ -545,9 +388,7 @@ void WriteTinyNuScenesFixture(const std::string& dataroot, const TinyFixtureOpti
                                         {"category", "semantic_prior"},
                                         {"filename", ""}}};
     const std::vector<std::pair<const char*, std::vector<Json>>> tables = {
-        {"attribute", AttributeTable()},
         {"calibrated_sensor", calibrated_sensor},
-        {"category", CategoryTable()},
         {"ego_pose", ego_pose},
         {"instance", instance},
         {"log", log},
@@ -557,10 +398,13 @@ void WriteTinyNuScenesFixture(const std::string& dataroot, const TinyFixtureOpti
         {"sample_data", sample_data},
         {"scene", scene},
         {"sensor", sensor},
-        {"visibility", VisibilityTable()},
     };
     for (const auto& [name, records] : tables) {
         WriteFileAtomic((version_dir / (std::string(name) + ".json")).string(), TableText(records));
+    }
+    for (const char* name : {"attribute", "category", "visibility"}) {
+        WriteFileAtomic((version_dir / (std::string(name) + ".json")).string(),
+                        NuScenesFixedTable(name));
     }
     Json splits = Json::object();
     splits["tiny_train"] = Json::array({scene_names.front()});
