@@ -38,6 +38,15 @@ target_link_libraries(frustum3d_datasets PUBLIC frustum3d_core PRIVATE simdjson:
                       nlohmann_json::nlohmann_json)
 frustum3d_target_options(frustum3d_datasets)
 
+# The LiDAR + camera simulator writing nuScenes-schema datasets (PNG through libdeflate).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
+file(GLOB FRUSTUM3D_SYNTH_SOURCES CONFIGURE_DEPENDS src/synth/*.cpp)
+add_library(frustum3d_synth ${FRUSTUM3D_SYNTH_SOURCES})
+target_link_libraries(frustum3d_synth PUBLIC frustum3d_core frustum3d_datasets PRIVATE
+                      nlohmann_json::nlohmann_json PkgConfig::LIBDEFLATE Threads::Threads)
+frustum3d_target_options(frustum3d_synth)
+
 # Proposals: 2D boxes per camera and their LiDAR frustums.
 file(GLOB FRUSTUM3D_PROPOSALS_SOURCES CONFIGURE_DEPENDS src/proposals/*.cpp)
 add_library(frustum3d_proposals ${FRUSTUM3D_PROPOSALS_SOURCES})
@@ -61,7 +70,7 @@ frustum3d_target_options(frustum3d_workflows)
 file(GLOB FRUSTUM3D_APP_SOURCES CONFIGURE_DEPENDS apps/*.cpp)
 add_executable(frustum3d ${FRUSTUM3D_APP_SOURCES})
 target_link_libraries(frustum3d PRIVATE frustum3d_workflows frustum3d_eval frustum3d_proposals
-                      frustum3d_datasets
+                      frustum3d_synth frustum3d_datasets
                       CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
 frustum3d_target_options(frustum3d)
 

@@ -49,6 +49,7 @@ class ProgressBar {
 
 void RegisterInfo(CLI::App* app);
 void RegisterFixture(CLI::App* app);
+void RegisterSynth(CLI::App* app);
 void RegisterPipeline(CLI::App* app);
 
 }  // namespace frustum3d::cli

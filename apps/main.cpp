@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
     app.set_version_flag("--version-info", "frustum3d 0.1.0");
     frustum3d::cli::RegisterInfo(&app);
     frustum3d::cli::RegisterFixture(&app);
+    frustum3d::cli::RegisterSynth(&app);
     frustum3d::cli::RegisterPipeline(&app);
     try {
         app.parse(argc, argv);

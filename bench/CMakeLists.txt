@@ -3,7 +3,8 @@ file(GLOB FRUSTUM3D_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/
 foreach(source ${FRUSTUM3D_BENCH_SOURCES})
     get_filename_component(name ${source} NAME_WE)
     add_executable(${name} ${source})
-    target_link_libraries(${name} PRIVATE frustum3d_workflows frustum3d_eval frustum3d_proposals frustum3d_datasets
+    target_link_libraries(${name} PRIVATE frustum3d_workflows frustum3d_eval frustum3d_proposals frustum3d_synth
+                          frustum3d_datasets
                           benchmark::benchmark)
     target_compile_definitions(${name} PRIVATE FRUSTUM3D_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
     frustum3d_target_options(${name})

@@ -1,0 +1,513 @@
+// Scene generation: a straight road with lanes, parking strips, kerbs and sidewalks, populated
+// without overlaps (checked over the whole scene duration for moving things).
+
+#include "frustum3d/synth/scene.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "frustum3d/core/random.hpp"
+#include "frustum3d/core/transform.hpp"
+#include "frustum3d/synth/palette.hpp"
+
+namespace frustum3d::synth {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+Part LocalBox(double x0, double x1, double y0, double y1, double z0, double z1, Material material,
+              uint8_t colour) {
+    Part part;
+    part.center = {0.5 * (x0 + x1), 0.5 * (y0 + y1), 0.5 * (z0 + z1)};
+    part.half = {0.5 * (x1 - x0), 0.5 * (y1 - y0), 0.5 * (z1 - z0)};
+    part.material = material;
+    part.colour = colour;
+    return part;
+}
+
+/// Parts are given from the bottom of the box (z0 = 0 on the ground); shift them to the centre.
+void Finish(SceneObject* object) {
+    for (Part& part : object->parts) part.center.z() -= 0.5 * object->h;
+}
+
+/// Four wheels at the two axles, outer faces just inside the body's sides.
+void AddWheels(SceneObject* o, double length, double width, double diameter, double front_overhang,
+               double rear_overhang, int rear_axles) {
+    const double tyre = std::min(0.3, 0.12 * width);
+    const double hw = 0.5 * width - 0.02;
+    std::vector<double> axles = {0.5 * length - front_overhang};
+    for (int a = 0; a < rear_axles; ++a) {
+        axles.push_back(-0.5 * length + rear_overhang + a * (diameter + 0.15));
+    }
+    for (const double x : axles) {
+        for (const double side : {-1.0, 1.0}) {
+            const double y0 = side > 0 ? hw - tyre : -hw, y1 = side > 0 ? hw : -hw + tyre;
+            o->parts.push_back(LocalBox(x - 0.5 * diameter, x + 0.5 * diameter, y0, y1, 0.0,
+                                        diameter, Material::kTyre, kColourTyre));
+        }
+    }
+}
+
+SceneObject MakeCar(SeededRng* rng) {
+    SceneObject o;
+    o.category = "vehicle.car";
+    const double l = rng->Uniform(4.0, 5.0);
+    const double w = std::clamp(1.7 + 0.3 * (l - 4.0) + rng->Uniform(-0.08, 0.08), 1.7, 2.0);
+    const double h = rng->Uniform(1.4, 1.7);
+    o.l = l, o.w = w, o.h = h;
+    // The solid car is the box less the margin (bottom on the ground).
+    const double L = l - 2 * kBoxMargin, W = w - 2 * kBoxMargin, H = h - kBoxMargin;
+    const uint8_t paint = uint8_t(kColourCarPaint + rng->UniformInt(0, kCarPaints - 1));
+    const double clearance = rng->Uniform(0.17, 0.26), belt = rng->Uniform(0.55, 0.63) * H;
+    const double hood = rng->Uniform(0.95, 1.35), trunk = rng->Uniform(0.35, 0.75);
+    const double inset = rng->Uniform(0.07, 0.12);
+    o.parts.push_back(
+        LocalBox(-L / 2, L / 2, -W / 2, W / 2, clearance, belt, Material::kPaint, paint));
+    o.parts.push_back(LocalBox(-L / 2 + trunk, L / 2 - hood, -W / 2 + inset, W / 2 - inset, belt, H,
+                               Material::kGlass, kColourGlass));
+    // A roof panel over the glass cabin, so the top reads as paint.
+    o.parts.push_back(LocalBox(-L / 2 + trunk + 0.25, L / 2 - hood - 0.25, -W / 2 + inset,
+                               W / 2 - inset, H - 0.04, H, Material::kPaint, paint));
+    const double d = rng->Uniform(0.6, 0.7);
+    AddWheels(&o, L, W, d, rng->Uniform(0.78, 0.95), rng->Uniform(0.75, 1.0), 1);
+    Finish(&o);
+    return o;
+}
+
+SceneObject MakeTruck(SeededRng* rng) {
+    SceneObject o;
+    o.category = "vehicle.truck";
+    o.l = rng->Uniform(6.0, 10.0), o.w = rng->Uniform(2.3, 2.6), o.h = rng->Uniform(2.8, 3.8);
+    const double L = o.l - 2 * kBoxMargin, W = o.w - 2 * kBoxMargin, H = o.h - kBoxMargin;
+    const uint8_t paint = uint8_t(kColourTruckPaint + rng->UniformInt(0, kTruckPaints - 1));
+    const double cab = rng->Uniform(1.8, 2.4), cab_h = rng->Uniform(0.72, 0.88) * H;
+    o.parts.push_back(
+        LocalBox(L / 2 - cab, L / 2, -W / 2, W / 2, 0.45, cab_h, Material::kPaint, paint));
+    o.parts.push_back(LocalBox(L / 2 - cab + 0.1, L / 2 - 0.05, -W / 2 + 0.05, W / 2 - 0.05,
+                               cab_h - 0.8, cab_h - 0.15, Material::kGlass, kColourGlass));
+    o.parts.push_back(LocalBox(-L / 2, L / 2 - cab - 0.25, -W / 2, W / 2, 1.0, H, Material::kPaint,
+                               uint8_t(kColourCargo + rng->UniformInt(0, 2))));
+    o.parts.push_back(LocalBox(-L / 2 + 0.5, L / 2 - 0.3, -W / 2 + 0.35, W / 2 - 0.35, 0.45, 1.0,
+                               Material::kMetal, kColourMetal));
+    AddWheels(&o, L, W, rng->Uniform(0.9, 1.05), 1.2, rng->Uniform(1.2, 1.8), 2);
+    Finish(&o);
+    return o;
+}
+
+SceneObject MakeBus(SeededRng* rng) {
+    SceneObject o;
+    o.category = "vehicle.bus.rigid";
+    o.l = rng->Uniform(10.5, 12.5), o.w = rng->Uniform(2.5, 2.8), o.h = rng->Uniform(3.0, 3.5);
+    const double L = o.l - 2 * kBoxMargin, W = o.w - 2 * kBoxMargin, H = o.h - kBoxMargin;
+    const uint8_t paint = uint8_t(kColourBusPaint + rng->UniformInt(0, kBusPaints - 1));
+    o.parts.push_back(LocalBox(-L / 2, L / 2, -W / 2, W / 2, 0.35, H, Material::kPaint, paint));
+    // The window band, 2 cm proud of the body (still inside the box margin).
+    o.parts.push_back(LocalBox(-L / 2 + 0.3, L / 2 + 0.02, -W / 2 - 0.02, W / 2 + 0.02, 1.35,
+                               H - 0.35, Material::kGlass, kColourGlass));
+    AddWheels(&o, L, W, rng->Uniform(0.95, 1.05), 2.6, 3.0, 1);
+    Finish(&o);
+    return o;
+}
+
+SceneObject MakePedestrian(SeededRng* rng) {
+    SceneObject o;
+    o.category = "human.pedestrian.adult";
+    o.w = rng->Uniform(0.55, 0.75), o.l = rng->Uniform(0.55, 0.85), o.h = rng->Uniform(1.55, 1.9);
+    const double H = o.h - kBoxMargin;
+    const double shoulders = std::min(o.w - 2 * kBoxMargin, rng->Uniform(0.4, 0.5));
+    const double depth = std::min(o.l - 2 * kBoxMargin, rng->Uniform(0.22, 0.3));
+    const uint8_t legs = uint8_t(kColourCloth + rng->UniformInt(0, kCloths - 1));
+    const uint8_t top = uint8_t(kColourCloth + rng->UniformInt(0, kCloths - 1));
+    const double hip = 0.47 * H, neck = 0.86 * H;
+    o.parts.push_back(LocalBox(-0.4 * depth, 0.4 * depth, -0.36 * shoulders, 0.36 * shoulders, 0.0,
+                               hip, Material::kCloth, legs));
+    o.parts.push_back(LocalBox(-depth / 2, depth / 2, -shoulders / 2, shoulders / 2, hip, neck,
+                               Material::kCloth, top));
+    o.parts.push_back(LocalBox(-0.1, 0.1, -0.09, 0.09, neck + 0.01, H, Material::kSkin,
+                               uint8_t(kColourSkin + rng->UniformInt(0, kSkins - 1))));
+    Finish(&o);
+    return o;
+}
+
+/// A footprint for the overlap test: the BEV box at t = 0, its velocity and a clearance.
+struct Footprint {
+    Box3D box;
+    Eigen::Vector2d velocity = Eigen::Vector2d::Zero();
+    double clearance = 0.3;
+    Eigen::Vector4d bounds;  ///< x0, y0, x1, y1 swept over the duration
+};
+
+Footprint MakeFootprint(double x, double y, double w, double l, double yaw,
+                        const Eigen::Vector2d& velocity, double clearance, double duration) {
+    Footprint f;
+    f.box.center = {x, y, 0.0};
+    f.box.w = w + 2 * clearance;
+    f.box.l = l + 2 * clearance;
+    f.box.h = 1.0;
+    f.box.yaw = yaw;
+    f.velocity = velocity;
+    f.clearance = clearance;
+    const double r = 0.5 * std::hypot(f.box.w, f.box.l);
+    const Eigen::Vector2d end = Eigen::Vector2d(x, y) + duration * velocity;
+    f.bounds = {std::min(x, end.x()) - r, std::min(y, end.y()) - r, std::max(x, end.x()) + r,
+                std::max(y, end.y()) + r};
+    return f;
+}
+
+bool Overlap(const Footprint& a, const Footprint& b, double duration) {
+    if (a.bounds[2] < b.bounds[0] || b.bounds[2] < a.bounds[0] || a.bounds[3] < b.bounds[1] ||
+        b.bounds[3] < a.bounds[1]) {
+        return false;
+    }
+    const bool still = a.velocity.isZero() && b.velocity.isZero();
+    const int steps = still ? 1 : int(std::ceil(duration / 0.1)) + 1;
+    const double ra = 0.5 * std::hypot(a.box.w, a.box.l), rb = 0.5 * std::hypot(b.box.w, b.box.l);
+    for (int i = 0; i < steps; ++i) {
+        const double t = still ? 0.0 : std::min(duration, 0.1 * i);
+        Box3D pa = a.box, pb = b.box;
+        pa.center.head<2>() += t * a.velocity;
+        pb.center.head<2>() += t * b.velocity;
+        if ((pa.center - pb.center).head<2>().norm() > ra + rb) continue;
+        if (BevIntersectionArea(pa, pb) > 0.0) return true;
+    }
+    return false;
+}
+
+class Placer {
+  public:
+    explicit Placer(double duration) : duration_(duration) {}
+    /// Adds the footprint unless it overlaps one already placed.
+    bool TryPlace(const Footprint& f) {
+        for (const Footprint& other : placed_) {
+            if (Overlap(f, other, duration_)) return false;
+        }
+        placed_.push_back(f);
+        return true;
+    }
+
+  private:
+    double duration_;
+    std::vector<Footprint> placed_;
+};
+
+}  // namespace
+
+double Reflectivity(Material material) {
+    switch (material) {
+        case Material::kAsphalt:
+            return 0.06;
+        case Material::kLaneMarking:
+            return 0.45;
+        case Material::kTerrain:
+            return 0.12;
+        case Material::kConcrete:
+            return 0.22;
+        case Material::kBuilding:
+            return 0.25;
+        case Material::kWall:
+            return 0.2;
+        case Material::kMetal:
+            return 0.35;
+        case Material::kBark:
+            return 0.1;
+        case Material::kFoliage:
+            return 0.15;
+        case Material::kPaint:
+            return 0.3;
+        case Material::kGlass:
+            return 0.05;
+        case Material::kTyre:
+            return 0.03;
+        case Material::kSkin:
+            return 0.18;
+        case Material::kCloth:
+            return 0.14;
+    }
+    return 0.1;
+}
+
+double Terrain::Height(double x, double y) const {
+    double z = gx * x + gy * y;
+    for (const Wave& w : waves) z += w.amplitude * std::sin(w.kx * x + w.ky * y + w.phase);
+    return z;
+}
+
+Eigen::Vector2d Terrain::Gradient(double x, double y) const {
+    Eigen::Vector2d g(gx, gy);
+    for (const Wave& w : waves) {
+        const double c = w.amplitude * std::cos(w.kx * x + w.ky * y + w.phase);
+        g += c * Eigen::Vector2d(w.kx, w.ky);
+    }
+    return g;
+}
+
+double GroundHeight(const Scene& scene, double x, double y) {
+    const bool raised = y < -scene.road.KerbRight() || y > scene.road.KerbLeft();
+    return scene.terrain.Height(x, y) + (raised ? scene.road.kerb_height : 0.0);
+}
+
+Material GroundMaterial(const RoadLayout& road, double x, double y) {
+    constexpr double kLine = 0.075;  // half width of a painted line [m]
+    const double half = road.HalfCarriageway();
+    if (y < -road.KerbRight() || y > road.KerbLeft()) {
+        const double back = (y < 0 ? road.KerbRight() : road.KerbLeft()) + road.sidewalk_width;
+        return std::abs(y) < back ? Material::kConcrete : Material::kTerrain;
+    }
+    // The centre line and the edge lines are solid, the lane dividers dashed (3 m in 12 m).
+    if (std::abs(y) < kLine) return Material::kLaneMarking;
+    if (std::abs(std::abs(y) - half) < kLine) return Material::kLaneMarking;
+    for (int lane = 1; lane < road.lanes_each_way; ++lane) {
+        if (std::abs(std::abs(y) - lane * road.lane_width) < kLine &&
+            x - 12.0 * std::floor(x / 12.0) < 3.0) {
+            return Material::kLaneMarking;
+        }
+    }
+    return Material::kAsphalt;
+}
+
+Transform Scene::EgoPose(double t) const {
+    const double x = ego_speed * t, y = ego_y;
+    const Eigen::Vector2d g = terrain.Gradient(x, y);
+    const Eigen::Matrix3d R = (Eigen::AngleAxisd(-std::atan(g.x()), Eigen::Vector3d::UnitY()) *
+                               Eigen::AngleAxisd(std::atan(g.y()), Eigen::Vector3d::UnitX()))
+                                  .toRotationMatrix();
+    Transform T = Transform::Identity();
+    T.linear() = R;
+    T.translation() = Eigen::Vector3d(x, y, terrain.Height(x, y));
+    return T;
+}
+
+Box3D Scene::ObjectBox(size_t i, double t) const {
+    const SceneObject& o = objects.at(i);
+    const Eigen::Vector2d xy = o.start + t * o.velocity;
+    Box3D box;
+    box.w = o.w, box.l = o.l, box.h = o.h, box.yaw = WrapAngle(o.yaw);
+    box.center = {xy.x(), xy.y(), GroundHeight(*this, xy.x(), xy.y()) + o.base_height + 0.5 * o.h};
+    return box;
+}
+
+Snapshot SceneAt(const Scene& scene, double t) {
+    Snapshot snapshot;
+    snapshot.parts = scene.statics;
+    snapshot.owner.assign(scene.statics.size(), -1);
+    for (size_t i = 0; i < scene.objects.size(); ++i) {
+        const Box3D box = scene.ObjectBox(i, t);
+        const double c = std::cos(box.yaw), s = std::sin(box.yaw);
+        for (const Part& local : scene.objects[i].parts) {
+            Part part = local;
+            part.center = box.center + Eigen::Vector3d(c * local.center.x() - s * local.center.y(),
+                                                       s * local.center.x() + c * local.center.y(),
+                                                       local.center.z());
+            part.yaw = box.yaw + local.yaw;
+            snapshot.parts.push_back(part);
+            snapshot.owner.push_back(int32_t(i));
+        }
+    }
+    return snapshot;
+}
+
+Scene GenerateScene(uint64_t seed, const SceneConfig& config) {
+    SeededRng rng(seed);
+    Scene scene;
+    scene.config = config;
+    const double T = config.duration;
+
+    Terrain& terrain = scene.terrain;
+    terrain.gx = rng.Uniform(-0.025, 0.025);
+    terrain.gy = rng.Uniform(-0.012, 0.012);
+    for (int i = 0; i < 2; ++i) {
+        const double wavelength = rng.Uniform(12.0, 35.0), direction = rng.Uniform(-kPi, kPi);
+        const double k = 2 * kPi / wavelength;
+        terrain.waves.push_back({k * std::cos(direction), k * std::sin(direction),
+                                 rng.Uniform(-kPi, kPi), rng.Uniform(0.015, 0.04)});
+    }
+
+    RoadLayout& road = scene.road;
+    road.lanes_each_way = rng.Bernoulli(0.5) ? 1 : 2;
+    road.lane_width = rng.Uniform(3.2, 3.7);
+    const bool angled_right = rng.Bernoulli(0.3), angled_left = rng.Bernoulli(0.3);
+    road.parking_right = rng.Bernoulli(0.85) ? (angled_right ? 5.2 : 2.4) : 0.0;
+    road.parking_left = rng.Bernoulli(0.85) ? (angled_left ? 5.2 : 2.4) : 0.0;
+    road.sidewalk_width = rng.Uniform(2.5, 5.0);
+    road.kerb_height = rng.Uniform(0.1, 0.16);
+
+    scene.ego_speed = rng.Bernoulli(0.15) ? 0.0 : rng.Uniform(3.0, config.max_ego_speed);
+    const int ego_lane = rng.UniformInt(0, road.lanes_each_way - 1);
+    scene.ego_y = -(ego_lane + 0.5) * road.lane_width;
+    const double x_min = -config.margin, x_max = scene.ego_speed * T + config.margin;
+
+    Placer placer(T);
+    // The ego itself (its box centre is ~1.3 m ahead of the rear axle).
+    placer.TryPlace(MakeFootprint(1.3, scene.ego_y, 1.9, 4.8, 0.0, {scene.ego_speed, 0.0}, 0.5, T));
+
+    auto add_object = [&](SceneObject object, double x, double y, double yaw,
+                          const Eigen::Vector2d& velocity, double base, double clearance) {
+        const Footprint f = MakeFootprint(x, y, object.w, object.l, yaw, velocity, clearance, T);
+        if (!placer.TryPlace(f)) return false;
+        object.start = {x, y};
+        object.yaw = WrapAngle(yaw);
+        object.velocity = velocity;
+        object.base_height = base;
+        scene.objects.push_back(std::move(object));
+        return true;
+    };
+    auto make_vehicle = [&](double car_share, double truck_share) {
+        const double u = rng.Uniform(0.0, 1.0);
+        if (u < car_share) return MakeCar(&rng);
+        if (u < car_share + truck_share) return MakeTruck(&rng);
+        return MakeBus(&rng);
+    };
+
+    // Moving traffic: every vehicle in a lane keeps the lane's speed, so a lane never collides.
+    for (int direction : {1, -1}) {
+        for (int lane = 0; lane < road.lanes_each_way; ++lane) {
+            const double y = -direction * (lane + 0.5) * road.lane_width;
+            const bool ego_lane_here = direction == 1 && lane == ego_lane;
+            double speed = ego_lane_here ? scene.ego_speed : rng.Uniform(2.0, 13.0);
+            if (!ego_lane_here && rng.Bernoulli(0.1)) speed = 0.0;  // a queue
+            const double yaw = direction == 1 ? 0.0 : kPi;
+            const char* attribute = speed > 0.3 ? "vehicle.moving" : "vehicle.stopped";
+            for (double x = x_min + rng.Uniform(0.0, 20.0); x < x_max;) {
+                SceneObject vehicle = make_vehicle(0.86, 0.08);
+                vehicle.attribute = attribute;
+                const double cx = x + 0.5 * vehicle.l;
+                const double lateral = rng.Uniform(-0.25, 0.25);
+                add_object(std::move(vehicle), cx, y + lateral, yaw + rng.Uniform(-0.02, 0.02),
+                           {direction * speed, 0.0}, 0.0, 0.4);
+                x = cx + 6.0 +
+                    rng.Uniform(config.traffic_gap_min, config.traffic_gap_max) *
+                        (speed > 0.3 ? 1.0 : 0.25);
+            }
+        }
+    }
+
+    // Parked vehicles: parallel along the kerb, or angled bays.
+    for (int side : {-1, 1}) {
+        const double width = side < 0 ? road.parking_right : road.parking_left;
+        if (width <= 0.0) continue;
+        const bool angled = width > 3.0;
+        const double strip_mid = side * (road.HalfCarriageway() + 0.5 * width);
+        const double bay_yaw = angled ? side * rng.Uniform(0.9, 1.6) : 0.0;
+        for (double x = x_min; x < x_max;) {
+            SceneObject vehicle = make_vehicle(0.93, 0.07);
+            const double slot = angled ? 2.7 : vehicle.l + rng.Uniform(1.0, 3.5);
+            if (rng.Bernoulli(config.parked_occupancy) && (!angled || vehicle.l < 5.5)) {
+                vehicle.attribute = "vehicle.parked";
+                const double flip = rng.Bernoulli(angled ? 0.5 : 0.2) ? kPi : 0.0;
+                const double yaw = bay_yaw + flip + rng.Uniform(-0.08, 0.08);
+                const double y =
+                    angled ? side * (road.HalfCarriageway() + width - 0.5 * vehicle.l - 0.2) +
+                                 rng.Uniform(-0.15, 0.15)
+                           : strip_mid + side * rng.Uniform(-0.1, 0.3);
+                add_object(std::move(vehicle), x + 0.5 * slot, y, yaw, Eigen::Vector2d::Zero(), 0.0,
+                           0.15);
+            }
+            x += slot;
+        }
+    }
+
+    // Clutter on the sidewalks and behind them.
+    auto add_static = [&](double x, double y, double w, double l, double yaw, double base,
+                          const std::vector<Part>& parts) {
+        if (!placer.TryPlace(MakeFootprint(x, y, w, l, yaw, Eigen::Vector2d::Zero(), 0.2, T))) {
+            return;
+        }
+        const double c = std::cos(yaw), s = std::sin(yaw);
+        const double ground = GroundHeight(scene, x, y) + base;
+        for (Part part : parts) {
+            part.center = Eigen::Vector3d(x + c * part.center.x() - s * part.center.y(),
+                                          y + s * part.center.x() + c * part.center.y(),
+                                          ground + part.center.z());
+            part.yaw = yaw + part.yaw;
+            scene.statics.push_back(part);
+        }
+    };
+    for (int side : {-1, 1}) {
+        const double kerb = side < 0 ? road.KerbRight() : road.KerbLeft();
+        const double back = kerb + road.sidewalk_width;
+        // Street lights and signs at the kerb.
+        for (double x = x_min + rng.Uniform(0.0, 20.0); x < x_max; x += rng.Uniform(15.0, 35.0)) {
+            const double height = rng.Uniform(4.5, 9.0);
+            const double y = side * (kerb + rng.Uniform(0.4, 0.7));
+            std::vector<Part> parts = {
+                LocalBox(-0.09, 0.09, -0.09, 0.09, -0.2, height, Material::kMetal, kColourMetal)};
+            if (rng.Bernoulli(0.3)) {  // a sign plate instead of a lamp
+                parts[0] =
+                    LocalBox(-0.04, 0.04, -0.04, 0.04, -0.2, 2.6, Material::kMetal, kColourMetal);
+                parts.push_back(
+                    LocalBox(-0.03, 0.03, -0.35, 0.35, 1.9, 2.6, Material::kMetal, kColourSign));
+            }
+            add_static(x, y, 0.2, 0.2, 0.0, 0.0, parts);
+        }
+        // Trees along some sidewalks.
+        if (rng.Bernoulli(0.5)) {
+            for (double x = x_min + rng.Uniform(0.0, 10.0); x < x_max;
+                 x += rng.Uniform(8.0, 20.0)) {
+                const double crown = rng.Uniform(2.0, 3.5), trunk = rng.Uniform(2.2, 3.2);
+                const double y = side * (kerb + std::min(1.6, 0.5 * road.sidewalk_width));
+                add_static(x, y, 0.35, 0.35, rng.Uniform(-kPi, kPi), 0.0,
+                           {LocalBox(-0.15, 0.15, -0.15, 0.15, -0.2, trunk + 0.3, Material::kBark,
+                                     kColourBark),
+                            LocalBox(-crown / 2, crown / 2, -crown / 2, crown / 2, trunk,
+                                     trunk + crown * rng.Uniform(0.8, 1.2), Material::kFoliage,
+                                     uint8_t(kColourFoliage + rng.UniformInt(0, 1)))});
+            }
+        }
+        // Buildings behind the sidewalk, walls in the gaps.
+        for (double x = x_min - 20.0; x < x_max + 20.0;) {
+            const double length = rng.Uniform(8.0, 35.0);
+            const double setback = rng.Uniform(0.0, 2.0);
+            if (rng.Bernoulli(0.7)) {
+                const double depth = rng.Uniform(8.0, 20.0), height = rng.Uniform(4.0, 25.0);
+                const uint8_t colour = uint8_t(kColourBuilding + rng.UniformInt(0, kBuildings - 1));
+                add_static(x + 0.5 * length, side * (back + setback + 0.5 * depth), depth, length,
+                           0.0, 0.0,
+                           {LocalBox(-length / 2, length / 2, -depth / 2, depth / 2, -0.3, height,
+                                     Material::kBuilding, colour)});
+            } else if (rng.Bernoulli(0.6)) {
+                const double height = rng.Uniform(0.8, 2.5);
+                add_static(x + 0.5 * length, side * (back + 0.3), 0.25, length, 0.0, 0.0,
+                           {LocalBox(-length / 2, length / 2, -0.12, 0.12, -0.3, height,
+                                     Material::kWall, kColourWall)});
+            }
+            x += length + rng.Uniform(0.0, 8.0);
+        }
+    }
+
+    // Pedestrians on the sidewalks, walking along them or standing.
+    for (int side : {-1, 1}) {
+        const double kerb = side < 0 ? road.KerbRight() : road.KerbLeft();
+        const int count = int((x_max - x_min) / 100.0 * config.pedestrians_per_100m);
+        for (int i = 0; i < count * 3 && i < 400; ++i) {
+            if (int(std::count_if(scene.objects.begin(), scene.objects.end(), [&](const auto& o) {
+                    return o.category == "human.pedestrian.adult" &&
+                           (o.start.y() > 0) == (side > 0);
+                })) >= count) {
+                break;
+            }
+            SceneObject person = MakePedestrian(&rng);
+            const double x = rng.Uniform(x_min, x_max);
+            const double y = side * (kerb + rng.Uniform(0.5, road.sidewalk_width - 0.4));
+            Eigen::Vector2d velocity = Eigen::Vector2d::Zero();
+            double yaw = rng.Uniform(-kPi, kPi);
+            if (rng.Bernoulli(0.7)) {
+                const double speed = rng.Uniform(0.8, 1.6) * (rng.Bernoulli(0.5) ? 1.0 : -1.0);
+                velocity = {speed, 0.0};
+                yaw = speed > 0 ? 0.0 : kPi;
+                person.attribute = "pedestrian.moving";
+            } else {
+                person.attribute = "pedestrian.standing";
+            }
+            add_object(std::move(person), x, y, yaw, velocity, 0.0, 0.15);
+        }
+    }
+
+    scene.description = std::to_string(road.lanes_each_way) + "+" +
+                        std::to_string(road.lanes_each_way) + " lanes, " +
+                        std::to_string(scene.objects.size()) + " objects, ego at " +
+                        std::to_string(int(std::round(scene.ego_speed * 3.6))) + " km/h";
+    return scene;
+}
+
+}  // namespace frustum3d::synth
