@@ -13,7 +13,7 @@ job="${1:-demo}"
 jobs="$(nproc 2>/dev/null || echo 2)"
 
 packages=(cmake g++ make pkg-config libeigen3-dev libnanoflann-dev libsimdjson-dev libcli11-dev
-          nlohmann-json3-dev libsvm-dev libgtest-dev libgmock-dev libbenchmark-dev)
+          nlohmann-json3-dev libsvm-dev libgtest-dev libgmock-dev libbenchmark-dev libdeflate-dev)
 
 install_missing_packages() {
     local missing=()

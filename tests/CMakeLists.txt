@@ -5,7 +5,7 @@ include(GoogleTest)
 file(GLOB FRUSTUM3D_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_library(frustum3d_test_support STATIC testing_support.cpp)
 target_link_libraries(frustum3d_test_support PUBLIC frustum3d_workflows frustum3d_eval frustum3d_proposals
-                      frustum3d_datasets GTest::gtest nlohmann_json::nlohmann_json)
+                      frustum3d_synth frustum3d_datasets GTest::gtest nlohmann_json::nlohmann_json)
 target_compile_definitions(frustum3d_test_support PUBLIC
     FRUSTUM3D_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
     FRUSTUM3D_BINARY_DIR="${CMAKE_BINARY_DIR}")

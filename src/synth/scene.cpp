@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
 
 #include "frustum3d/core/random.hpp"
 #include "frustum3d/core/transform.hpp"
@@ -305,6 +306,15 @@ Snapshot SceneAt(const Scene& scene, double t) {
         }
     }
     return snapshot;
+}
+
+SceneObject MakeObject(const std::string& category, uint64_t seed) {
+    SeededRng rng(seed);
+    if (category == "vehicle.car") return MakeCar(&rng);
+    if (category == "vehicle.truck") return MakeTruck(&rng);
+    if (category == "vehicle.bus.rigid") return MakeBus(&rng);
+    if (category == "human.pedestrian.adult") return MakePedestrian(&rng);
+    throw std::invalid_argument("MakeObject: no model for category '" + category + "'");
 }
 
 Scene GenerateScene(uint64_t seed, const SceneConfig& config) {

@@ -116,6 +116,11 @@ struct Scene {
     Box3D ObjectBox(size_t i, double t) const;
 };
 
+/// One object of a category ("vehicle.car", "vehicle.truck", "vehicle.bus.rigid",
+/// "human.pedestrian.adult") with sizes and proportions drawn from `seed`, at the origin with yaw
+/// 0 and no motion. Throws std::invalid_argument for another category.
+SceneObject MakeObject(const std::string& category, uint64_t seed);
+
 /// Generates a scene from a seed (positions, sizes, motion, clutter).
 Scene GenerateScene(uint64_t seed, const SceneConfig& config = {});
 

@@ -1,0 +1,383 @@
+// The simulator: known answers of the ray caster and the renderer on an isolated car, the detector
+// on simulated returns, the written dataset through the project's loader (tokens, counts,
+// visibility), determinism, and a detector trained and tested on simulated scenes.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "frustum3d/core/detector.hpp"
+#include "frustum3d/core/transform.hpp"
+#include "frustum3d/datasets/nuscenes.hpp"
+#include "frustum3d/datasets/nuscenes_schema.hpp"
+#include "frustum3d/io/files.hpp"
+#include "frustum3d/proposals/proposal.hpp"
+#include "frustum3d/synth/lidar.hpp"
+#include "frustum3d/synth/render.hpp"
+#include "frustum3d/synth/writer.hpp"
+#include "frustum3d/workflows/workflows.hpp"
+#include "testing_support.hpp"
+
+namespace frustum3d::synth {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// Flat ground, a wide road, nothing but one car 10 m ahead of the ego (yaw `car_yaw`).
+Scene IsolatedCar(double car_yaw, uint64_t seed) {
+    Scene scene;
+    scene.road.lanes_each_way = 3;
+    scene.road.parking_left = scene.road.parking_right = 2.4;
+    SceneObject car = MakeObject("vehicle.car", seed);
+    car.attribute = "vehicle.parked";
+    car.start = {10.0 + 0.943713, -2.0};  // 10 m ahead of the LiDAR, one lane to the right
+    car.yaw = car_yaw;
+    scene.objects.push_back(car);
+    return scene;
+}
+
+Transform EgoToLidar() {
+    return MakeTransform(NuScenesLidarTranslation(), NuScenesLidarRotation());
+}
+
+/// Distance from a point to the surface of the nearest part (negative inside).
+double DistanceToParts(const Snapshot& snapshot, const Eigen::Vector3d& p) {
+    double best = 1e9;
+    for (const Part& part : snapshot.parts) {
+        const double c = std::cos(part.yaw), s = std::sin(part.yaw);
+        const Eigen::Vector3d r = p - part.center;
+        const Eigen::Vector3d local(c * r.x() + s * r.y(), -s * r.x() + c * r.y(), r.z());
+        const Eigen::Vector3d q = local.cwiseAbs() - part.half;
+        const double outside = q.cwiseMax(0.0).norm();
+        const double inside = std::min(q.maxCoeff(), 0.0);
+        best = std::min(best, std::abs(outside + inside));
+    }
+    return best;
+}
+
+TEST(SynthLidar, RaysHitTheCarWhereItsSurfacesAre) {
+    const Scene scene = IsolatedCar(0.0, 3);
+    const Snapshot snapshot = SceneAt(scene, 0.0);
+    const Transform T_road_lidar = scene.EgoPose(0.0) * EgoToLidar();
+    const Eigen::Vector3d origin = T_road_lidar.translation();
+    const RayCaster caster(scene, snapshot, origin, 80.0);
+
+    // Exact answers: the rear face of the body straight ahead, the ground below.
+    const Part& body = snapshot.parts[0];
+    const Eigen::Vector3d rear(body.center.x() - body.half.x(), body.center.y(), body.center.z());
+    const RayHit hit = caster.Cast((rear - origin).normalized());
+    ASSERT_TRUE(hit.hit);
+    EXPECT_EQ(hit.owner, 0);
+    EXPECT_NEAR(hit.t, (rear - origin).norm(), 1e-9);
+    EXPECT_NEAR(hit.normal.x(), -1.0, 1e-12);
+    const RayHit down = caster.Cast(Eigen::Vector3d(0.0, 0.6, -0.8));
+    ASSERT_TRUE(down.hit);
+    EXPECT_EQ(down.owner, kOwnerGround);
+    EXPECT_NEAR(down.t, origin.z() / 0.8, 1e-9);
+    EXPECT_FALSE(caster.Cast(Eigen::Vector3d(0.0, 0.0, 1.0)).hit);  // the sky
+
+    // A whole sweep with noise: the car's returns lie on its parts (within 4 sigma of the range
+    // noise) and on the side facing the sensor, inside the annotation box.
+    LidarConfig config;
+    const LidarSweep sweep = CastLidar(scene, snapshot, T_road_lidar, config, 11);
+    const Box3D box = scene.ObjectBox(0, 0.0);
+    int on_car = 0, on_surface = 0, in_box = 0, facing = 0;
+    for (Eigen::Index i = 0; i < sweep.points.cols(); ++i) {
+        if (sweep.owner[size_t(i)] != 0) continue;
+        ++on_car;
+        const Eigen::Vector3d p = T_road_lidar * sweep.points.col(i).cast<double>();
+        on_surface += DistanceToParts(snapshot, p) < 4 * config.range_noise;
+        in_box += BoxContains(box, p);
+        facing += p.x() < box.center.x() + 0.5 * box.l - 0.5;  // the front is hidden
+    }
+    EXPECT_GT(on_car, 150);  // HDL-32E: ~23 cm rows, ~6 cm columns at 10 m
+    EXPECT_EQ(on_surface, on_car);
+    EXPECT_EQ(in_box, on_car);
+    EXPECT_EQ(facing, on_car);
+    // Every return is within range and carries its ring.
+    for (size_t i = 0; i < sweep.ring.size(); ++i) ASSERT_LT(sweep.ring[i], config.beams);
+    EXPECT_EQ(CountPointsInBox(sweep.points, Box3D{}), 0);
+}
+
+TEST(SynthRender, AnIsolatedCarIsFullyVisibleAndOccludedOnesAreNot) {
+    Scene scene = IsolatedCar(0.3, 4);
+    const Transform T_road_cam =
+        scene.EgoPose(0.0) * MakeTransform(NuScenesCameraRigs()[0].translation,
+                                           NuScenesCameraRotation(NuScenesCameraRigs()[0].yaw_deg));
+    CameraModel camera;
+    const NuScenesCameraRig& rig = NuScenesCameraRigs()[0];
+    camera.K << rig.f, 0, rig.cx, 0, rig.f, rig.cy, 0, 0, 1;
+    camera.T_road_cam = T_road_cam;
+    Renderer renderer(camera.width, camera.height);
+    std::vector<ObjectPixels> pixels(1);
+    renderer.Render(scene, SceneAt(scene, 0.0), camera, &pixels);
+    EXPECT_GT(pixels[0].total, 10000);
+    EXPECT_EQ(pixels[0].visible, pixels[0].total);
+
+    // A wall between the camera and the car hides its lower part.
+    Part wall;
+    wall.center = {6.0, -2.0, 0.6};
+    wall.half = {0.1, 3.0, 0.6};
+    wall.material = Material::kWall;
+    scene.statics.push_back(wall);
+    pixels.assign(1, {});
+    renderer.Render(scene, SceneAt(scene, 0.0), camera, &pixels);
+    EXPECT_GT(pixels[0].total, 10000);
+    EXPECT_LT(pixels[0].visible, pixels[0].total * 7 / 10);
+    EXPECT_GT(pixels[0].visible, 0);
+}
+
+TEST(SynthDetector, ObserveClustersTheCarsReturns) {
+    for (const double yaw : {0.0, 0.8, -1.9}) {
+        const Scene scene = IsolatedCar(yaw, 5);
+        const Snapshot snapshot = SceneAt(scene, 0.0);
+        const Transform T_road_lidar = scene.EgoPose(0.0) * EgoToLidar();
+        const LidarSweep sweep = CastLidar(scene, snapshot, T_road_lidar, LidarConfig{}, 12);
+        const int returns = int(std::count(sweep.owner.begin(), sweep.owner.end(), 0));
+        // The car in the LiDAR frame and the front camera as the loader would build them.
+        Box3D box = scene.ObjectBox(0, 0.0);
+        const Transform T_lidar_road = T_road_lidar.inverse(Eigen::Isometry);
+        box.center = T_lidar_road * box.center;
+        box.yaw = TransformYaw(T_lidar_road.linear(), box.yaw);
+        const NuScenesCameraRig& rig = NuScenesCameraRigs()[0];
+        PinholeCamera camera;
+        camera.K << rig.f, 0, rig.cx, 0, rig.f, rig.cy, 0, 0, 1;
+        camera.width = kNuScenesImageWidth;
+        camera.height = kNuScenesImageHeight;
+        camera.T_cam_lidar =
+            MakeTransform(rig.translation, NuScenesCameraRotation(rig.yaw_deg)).inverse() *
+            EgoToLidar();
+        const auto box2d = ProjectBoxToImage(box, camera);
+        ASSERT_TRUE(box2d);
+        DetectorConfig config;
+        config.features.esf.samples = 500;
+        const Detector detector(config);
+        const auto observations = detector.Observe(sweep.points, {camera}, {{0, *box2d, 1.0}});
+        ASSERT_EQ(observations.size(), 1u);
+        EXPECT_FALSE(observations[0].fallback);
+        EXPECT_GE(observations[0].cluster_points, int(0.9 * returns)) << "yaw " << yaw;
+        EXPECT_LE(observations[0].cluster_points, int(1.1 * returns)) << "yaw " << yaw;
+        EXPECT_LT((observations[0].centroid - box.center).head<2>().norm(), 0.5 * box.l);
+    }
+}
+
+/// Every file of a folder tree, by relative path.
+std::map<std::string, std::string> ReadTree(const fs::path& root) {
+    std::map<std::string, std::string> files;
+    for (const auto& entry : fs::recursive_directory_iterator(root)) {
+        if (entry.is_regular_file()) {
+            files[fs::relative(entry.path(), root).string()] = ReadFile(entry.path().string());
+        }
+    }
+    return files;
+}
+
+nlohmann::json Table(const fs::path& dir, const std::string& name) {
+    return nlohmann::json::parse(ReadFile((dir / "v1.0-synth" / (name + ".json")).string()));
+}
+
+class SynthDataset : public ::testing::Test {
+  protected:
+    static void SetUpTestSuite() {
+        dir_ = new fs::path(testing::ScratchDir("synth_dataset"));
+        SynthOptions options;
+        options.seed = 21;
+        options.num_scenes = 2;
+        options.samples_per_scene = 4;
+        options.threads = 2;
+        WriteSyntheticNuScenes(dir_->string(), options);
+    }
+    static void TearDownTestSuite() { delete dir_; }
+    static fs::path* dir_;
+};
+fs::path* SynthDataset::dir_ = nullptr;
+
+TEST_F(SynthDataset, TheLoaderReadsItAndEveryTokenResolves) {
+    DatasetOptions options;
+    options.version = "v1.0-synth";
+    const NuScenesDataset dataset(dir_->string(), options);
+    EXPECT_EQ(dataset.SceneNames(), (std::vector<std::string>{"synth-0000", "synth-0001"}));
+    ASSERT_EQ(dataset.NumFrames(), 8u);
+    const NuScenesTableCounts& counts = dataset.Counts();
+    EXPECT_EQ(counts.sample_data, 8u * 7u);
+    EXPECT_EQ(counts.keyframe_sample_data, 8u * 7u);
+    EXPECT_EQ(counts.category, 32u);
+    EXPECT_EQ(counts.log, 2u);
+    std::set<std::string> categories;
+    for (size_t i = 0; i < dataset.NumFrames(); ++i) {
+        const Frame frame = dataset.LoadFrame(i);
+        EXPECT_EQ(frame.cameras.size(), 6u);
+        EXPECT_GT(frame.points.cols(), 15000);
+        EXPECT_GT(frame.annotations.size(), 10u);
+        for (const CameraView& camera : frame.cameras) EXPECT_TRUE(fs::exists(camera.image_path));
+        for (const Annotation& a : frame.annotations) {
+            categories.insert(a.category);
+            EXPECT_GE(a.visibility, 1);
+            EXPECT_EQ(a.attributes.size(), 1u);
+        }
+    }
+    EXPECT_TRUE(categories.count("vehicle.car"));
+    EXPECT_TRUE(categories.count("human.pedestrian.adult"));
+    // The train / val split of splits.json.
+    DatasetOptions train = options;
+    train.split = "train";
+    EXPECT_EQ(NuScenesDataset(dir_->string(), train).SceneNames(),
+              std::vector<std::string>{"synth-0000"});
+
+    // The links the loader does not follow: prev / next chains and the instances' ends.
+    std::map<std::string, nlohmann::json> annotations;
+    for (const auto& a : Table(*dir_, "sample_annotation")) annotations[a["token"]] = a;
+    for (const auto& [token, a] : annotations) {
+        for (const char* link : {"prev", "next"}) {
+            const std::string other = a[link];
+            if (other.empty()) continue;
+            ASSERT_TRUE(annotations.count(other)) << token << " " << link;
+            EXPECT_EQ(annotations[other][std::string(link) == "prev" ? "next" : "prev"], token);
+            EXPECT_EQ(annotations[other]["instance_token"], a["instance_token"]);
+        }
+    }
+    size_t chained = 0;
+    for (const auto& instance : Table(*dir_, "instance")) {
+        std::string token = instance["first_annotation_token"];
+        int n = 1;
+        while (!annotations.at(token)["next"].get<std::string>().empty()) {
+            token = annotations.at(token)["next"];
+            ++n;
+        }
+        EXPECT_EQ(token, instance["last_annotation_token"]);
+        EXPECT_EQ(n, instance["nbr_annotations"]);
+        chained += size_t(n);
+    }
+    EXPECT_EQ(chained, annotations.size());
+    std::set<std::string> samples, data;
+    for (const auto& s : Table(*dir_, "sample")) samples.insert(s["token"].get<std::string>());
+    for (const auto& d : Table(*dir_, "sample_data")) data.insert(d["token"].get<std::string>());
+    for (const auto& s : Table(*dir_, "sample")) {
+        for (const char* link : {"prev", "next"}) {
+            const std::string other = s[link];
+            EXPECT_TRUE(other.empty() || samples.count(other));
+        }
+    }
+    for (const auto& d : Table(*dir_, "sample_data")) {
+        for (const char* link : {"prev", "next"}) {
+            const std::string other = d[link];
+            EXPECT_TRUE(other.empty() || data.count(other));
+        }
+    }
+}
+
+TEST_F(SynthDataset, NumLidarPtsIsTheRecountUpToTheGround) {
+    DatasetOptions options;
+    options.version = "v1.0-synth";
+    const NuScenesDataset dataset(dir_->string(), options);
+    int boxes = 0, with_points = 0, total = 0, recount = 0;
+    std::map<int, int> visibility;
+    for (size_t i = 0; i < dataset.NumFrames(); ++i) {
+        const Frame frame = dataset.LoadFrame(i);
+        const Points global = (frame.T_global_lidar.cast<float>() * frame.points).eval();
+        for (const Annotation& a : frame.annotations) {
+            // Raising the bottom by 15 cm leaves out the ground under the box; widening the box
+            // by 5 sigma of the range noise takes in every return of the object.
+            Box3D raised = a.box_global;
+            raised.h -= 0.15;
+            raised.center.z() += 0.075;
+            Box3D wide = a.box_global;
+            wide.w += 0.2, wide.l += 0.2, wide.h += 0.2;
+            EXPECT_LE(CountPointsInBox(global, raised), a.num_lidar_pts) << a.token;
+            EXPECT_GE(CountPointsInBox(global, wide), a.num_lidar_pts) << a.token;
+            ++boxes;
+            with_points += a.num_lidar_pts > 0;
+            total += a.num_lidar_pts;
+            recount += CountPointsInBox(global, a.box_global);
+            ++visibility[a.visibility];
+        }
+    }
+    EXPECT_GT(with_points, boxes / 3);
+    EXPECT_NEAR(double(recount), double(total), 0.1 * total);
+    // Some objects are hidden, some in full view.
+    EXPECT_GT(visibility[4], 0);
+    EXPECT_GT(visibility[1], 0);
+}
+
+TEST(SynthWriter, TheSameSeedGivesTheSameBytes) {
+    SynthOptions options;
+    options.num_scenes = 1;
+    options.samples_per_scene = 2;
+    options.seed = 5;
+    const fs::path a = testing::ScratchDir("synth_seed_a"), b = testing::ScratchDir("synth_seed_b"),
+                   c = testing::ScratchDir("synth_seed_c");
+    WriteSyntheticNuScenes(a.string(), options);
+    options.threads = 2;  // parallel samples write the same bytes
+    WriteSyntheticNuScenes(b.string(), options);
+    options.seed = 6;
+    WriteSyntheticNuScenes(c.string(), options);
+    const auto files_a = ReadTree(a), files_b = ReadTree(b), files_c = ReadTree(c);
+    EXPECT_EQ(files_a.size(), 1u * 2u * 7u + 14u);  // sample files, 13 tables and splits.json
+    EXPECT_TRUE(files_a == files_b);
+    int differ = 0;
+    for (const auto& [name, bytes] : files_a)
+        differ += !files_c.count(name) || files_c.at(name) != bytes;
+    EXPECT_GT(differ, 10);
+    options.num_scenes = 0;
+    EXPECT_THROW(WriteSyntheticNuScenes(a.string(), options), std::invalid_argument);
+}
+
+TEST(SynthWriter, PngFilesAreValid) {
+    std::vector<uint8_t> pixels(7 * 3);
+    for (size_t i = 0; i < pixels.size(); ++i) pixels[i] = uint8_t(i < 10 ? 5 : i);
+    const std::string png = EncodePalettePng(pixels, 7, 3, Palette());
+    EXPECT_EQ(png.substr(1, 3), "PNG");
+    EXPECT_EQ(png.substr(png.size() - 8, 4), "IEND");
+    EXPECT_THROW(EncodePalettePng(pixels, 8, 3, Palette()), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace frustum3d::synth
+
+namespace frustum3d::synth {
+namespace {
+
+// Train on 14 simulated scenes, test on 6 others (cars, the paper's instance filters: visibility
+// 4 and >= 100 points). Many scenes of few samples: the samples of one scene show the same cars,
+// so scene diversity is what generalises (6 scenes x 10 samples reach only ~0.45; see the report
+// in the branch's history). The statistics features generalise better than ESF here.
+TEST(SynthTraining, HeldOutScenesReachMeanIou06) {
+    const fs::path dir = testing::ScratchDir("synth_training");
+    SynthOptions options;
+    options.seed = 4;
+    options.num_scenes = 20;
+    options.samples_per_scene = 5;
+    options.write_images = false;
+    options.threads = 2;
+    WriteSyntheticNuScenes(dir.string(), options);
+    DatasetOptions dataset_options;
+    dataset_options.version = "v1.0-synth";
+    dataset_options.filter.classes = {"car"};
+    const NuScenesDataset dataset(dir.string(), dataset_options);
+    DetectorConfig config;
+    config.features.set = FeatureConfig::Set::kStatistics;
+    config.regression.threads = 2;
+    Detector detector(config);
+    InstanceFilter filter;
+    filter.paper = true;
+    const CollectResult collected =
+        CollectObjects(dataset, detector, GtProposalConfig{}, filter, 2);
+    std::vector<std::string> train, test;
+    for (int s = 0; s < options.num_scenes; ++s)
+        (s < 14 ? train : test).push_back(SynthSceneName(s));
+    const ObjectSplit split = SplitByScene(collected.objects, train, test);
+    ASSERT_GT(split.test.size(), 100u);
+    TrainDetector(split.train, &detector);
+    const EvalResult result = EvaluateDetector(detector, split.test, collected.times);
+    RecordProperty("test_iou3d_mean", std::to_string(result.metrics.iou3d_mean));
+    EXPECT_GE(result.metrics.iou3d_mean, 0.6);
+}
+
+}  // namespace
+}  // namespace frustum3d::synth
