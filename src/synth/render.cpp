@@ -194,8 +194,15 @@ void Renderer::Render(const Scene& scene, const Snapshot& snapshot, const Camera
     const Eigen::Vector3d o = camera.T_road_cam.translation();
     const Eigen::Matrix3d Kinv = camera.K.inverse();
     const Transform T_cam_road = camera.T_road_cam.inverse(Eigen::Isometry);
-    std::fill(inverse_depth_.begin(), inverse_depth_.end(), 0.0f);
-    std::fill(id_.begin(), id_.end(), uint16_t(0));
+    // Only the rows the last image's faces wrote to need clearing.
+    if (dirty_first_ <= dirty_last_) {
+        const size_t begin = size_t(dirty_first_) * size_t(width_);
+        const size_t end = size_t(dirty_last_ + 1) * size_t(width_);
+        std::fill(inverse_depth_.begin() + begin, inverse_depth_.begin() + end, 0.0f);
+        std::fill(id_.begin() + begin, id_.begin() + end, uint16_t(0));
+    }
+    dirty_first_ = height_;
+    dirty_last_ = -1;
 
     // 1. Sky and ground, row by row: along a row the ground point's y is a Moebius function of
     // the column, so the boundaries between road, lines, sidewalk and terrain are solved for.
@@ -303,6 +310,8 @@ void Renderer::Render(const Scene& scene, const Snapshot& snapshot, const Camera
                 const uint16_t id = owner >= 0 ? uint16_t(owner + 1) : uint16_t(0);
                 const float wu = float(polygon.w.x());
                 ForEachSpan(polygon, width_, height_, [&](int row, int c0, int c1) {
+                    dirty_first_ = std::min(dirty_first_, row);
+                    dirty_last_ = std::max(dirty_last_, row);
                     const size_t base = size_t(row) * size_t(width_);
                     float w = float(polygon.w.x() * c0 + polygon.w.y() * row + polygon.w.z());
                     for (int col = c0; col <= c1; ++col, w += wu) {

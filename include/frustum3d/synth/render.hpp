@@ -51,6 +51,7 @@ class Renderer {
     std::vector<float> inverse_depth_;
     std::vector<uint16_t> id_;  ///< object index + 1, 0 for the rest
     std::vector<uint8_t> mask_;
+    int dirty_first_ = 0, dirty_last_ = -1;  ///< rows of the buffers written since the last clear
 };
 
 /// An 8-bit palette PNG (no filter, fast deflate), as bytes.
