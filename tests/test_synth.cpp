@@ -3,6 +3,7 @@
 // visibility), determinism, and a detector trained and tested on simulated scenes.
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -185,7 +186,8 @@ nlohmann::json Table(const fs::path& dir, const std::string& name) {
 class SynthDataset : public ::testing::Test {
   protected:
     static void SetUpTestSuite() {
-        dir_ = new fs::path(testing::ScratchDir("synth_dataset"));
+        // ctest runs each test in its own process, possibly at once: one folder per process.
+        dir_ = new fs::path(testing::ScratchDir("synth_dataset_" + std::to_string(::getpid())));
         SynthOptions options;
         options.seed = 21;
         options.num_scenes = 2;
