@@ -51,6 +51,7 @@ class ProgressBar {
 
 void RegisterInfo(CLI::App* app);
 void RegisterFixture(CLI::App* app);
+void RegisterSynth(CLI::App* app);
 void RegisterPipeline(CLI::App* app);
 void RegisterDetect(CLI::App* app);
 void RegisterReport(CLI::App* app);
