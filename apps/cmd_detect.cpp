@@ -4,12 +4,18 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <set>
 #include <sstream>
 
 #include "common.hpp"
 #include "frustum3d/core/transform.hpp"
+#include "frustum3d/datasets/detection_classes.hpp"
 #include "frustum3d/datasets/kitti.hpp"
+#include "frustum3d/detectors2d/proposal_sources.hpp"
+#include "frustum3d/io/files.hpp"
 #include "frustum3d/io/model_file.hpp"
+#include "frustum3d/io/nuscenes_submission.hpp"
+#include "frustum3d/viz/report.hpp"
 #include "frustum3d/workflows/detect.hpp"
 
 namespace frustum3d::cli {
@@ -60,26 +66,80 @@ void WriteKittiResults(const std::string& dataroot, const std::string& split,
     }
 }
 
+/// One submission for the whole run, in the global frame: velocity 0 (one frame gives none),
+/// the class's usual attribute, the box's score.
+void WriteNuScenesResults(const DetectRunResult& run, const std::string& path) {
+    NuScenesSubmission submission;
+    submission.meta.use_camera = true;
+    submission.meta.use_lidar = true;
+    for (const FrameDetections& frame : run.frames) {
+        NuScenesSampleBoxes sample;
+        sample.sample_token = frame.token;
+        for (const DetectedObject& object : frame.objects) {
+            if (!IsDetectionClass(object.detection_class)) continue;
+            sample.boxes.push_back(
+                SubmissionBoxFromLidar(object.detection.box, frame.T_global_lidar, frame.token,
+                                       object.detection_class, object.detection.score));
+        }
+        submission.results.push_back(std::move(sample));
+    }
+    WriteNuScenesSubmission(path, submission);
+}
+
 }  // namespace
 
 void RegisterDetect(CLI::App* app) {
     auto* command = app->add_subcommand(
-        "detect", "Detect 3D boxes on every frame of a dataset and write them as official results");
+        "detect",
+        "Detect 3D boxes on every frame of a dataset from 2D proposals (ground truth, a detection "
+        "file or a built-in 2D detector) and write them as official results");
     auto data = std::make_shared<DatasetArgs>();
     auto proposals = std::make_shared<ProposalArgs>();
     auto model = std::make_shared<std::string>();
     auto source = std::make_shared<std::string>("gt");
     auto format = std::make_shared<std::string>();
     auto out = std::make_shared<std::string>();
+    auto report = std::make_shared<std::string>();
     auto threads = std::make_shared<int>(0);
     auto no_merge = std::make_shared<bool>(false);
+    auto detections = std::make_shared<std::string>();
+    auto detections_format = std::make_shared<std::string>("auto");
+    auto detector_files = std::make_shared<std::vector<std::string>>();
+    auto class_map = std::make_shared<std::string>();
+    auto min_score = std::make_shared<double>(0.0);
+    auto dnn = std::make_shared<Detector2DConfig>();
     data->Register(command);
     proposals->Register(command);
     command->add_option("--model", *model, "Model file from train")->required();
     command
         ->add_option("--proposals", *source,
-                     "2D proposal source: gt = ground-truth boxes projected into the images")
-        ->check(CLI::IsMember({"gt"}))
+                     "2D proposal source: gt = ground-truth boxes projected into the images; "
+                     "file = --detections; dnn = the YOLO model of --detector on the images")
+        ->check(CLI::IsMember({"gt", "file", "dnn"}))
+        ->capture_default_str();
+    command->add_option("--detections", *detections,
+                        "--proposals file: a folder of KITTI 2D detection files (<frame>.txt) or "
+                        "a COCO-style results JSON");
+    command->add_option("--detections-format", *detections_format, "auto, kitti or coco")
+        ->check(CLI::IsMember({"auto", "kitti", "coco"}))
+        ->capture_default_str();
+    command
+        ->add_option("--detector", *detector_files,
+                     "--proposals dnn: Darknet CFG,WEIGHTS or an ONNX file (YOLO family, COCO "
+                     "classes)")
+        ->delimiter(',');
+    command->add_option("--dnn-input-width", dnn->input_width,
+                        "Network input width [px] (0 = the model's); a multiple of 32");
+    command->add_flag("--dnn-fit-aspect", dnn->fit_aspect,
+                      "Input height from the image's aspect ratio (fully convolutional models)");
+    command->add_option("--dnn-confidence", dnn->confidence_threshold, "2D score threshold")
+        ->capture_default_str();
+    command->add_option("--dnn-threads", dnn->threads, "OpenCV threads for the 2D detector")
+        ->capture_default_str();
+    command->add_option("--class-map", *class_map,
+                        "Detector class names to ours, e.g. \"motorbike=motorcycle,van=car\" "
+                        "(on top of the COCO and KITTI defaults; \"name=\" drops a name)");
+    command->add_option("--min-score", *min_score, "Drop 2D detections below this score")
         ->capture_default_str();
     command
         ->add_option("--format", *format,
@@ -87,7 +147,10 @@ void RegisterDetect(CLI::App* app) {
                      "files); default: the dataset's")
         ->check(CLI::IsMember({"nuscenes", "kitti"}));
     command->add_option("--out", *out, "Results file (nuscenes) or folder (kitti)")->required();
-    command->add_option("--threads", *threads, "Worker threads (0 = all cores)")
+    command->add_option("--report", *report,
+                        "Also evaluate the results officially and write an HTML report with "
+                        "pictures of the frames to this folder");
+    command->add_option("--threads", *threads, "Frames in parallel (0 = all cores)")
         ->check(CLI::NonNegativeNumber);
     command->add_flag("--no-merge", *no_merge,
                       "Keep every proposal's box (default: one box per object where several "
@@ -102,37 +165,96 @@ void RegisterDetect(CLI::App* app) {
             throw std::invalid_argument("--format " + results_format + " needs a " +
                                         results_format + " dataset");
         }
-        if (results_format == "nuscenes") {
-            throw std::invalid_argument("--format nuscenes is not available yet");
-        }
         const auto dataset = args.Open();
-        const GtProposalConfig gt_config = proposals->config;
-        const ProposalFunction propose = [&gt_config](const Frame& frame) {
-            GtProposalConfig config = gt_config;
-            config.crop_frustums = false;  // the detector crops
-            return GenerateGtProposals(frame, config);
+
+        ProposalSourceOptions options;
+        options.kind = ParseProposalKind(*source);
+        options.gt = proposals->config;
+        options.gt.crop_frustums = false;  // the detector crops (and times) the frustums
+        options.detections.crop_frustums = false;
+        options.detections.min_score = *min_score;
+        options.class_map = *class_map;
+        if (options.kind == ProposalKind::kFile) {
+            if (detections->empty())
+                throw std::invalid_argument("--proposals file needs --detections");
+            options.file.path = *detections;
+            options.file.format = ParseDetectionFileFormat(*detections_format);
+            options.file.missing_is_empty = true;
+        }
+        if (options.kind == ProposalKind::kDnn) {
+            options.dnn = *dnn;
+            if (detector_files->size() == 2) {
+                options.dnn.darknet_cfg = (*detector_files)[0];
+                options.dnn.darknet_weights = (*detector_files)[1];
+            } else if (detector_files->size() == 1) {
+                options.dnn.onnx = (*detector_files)[0];
+            } else {
+                throw std::invalid_argument(
+                    "--proposals dnn needs --detector CFG,WEIGHTS (Darknet) or --detector "
+                    "MODEL.onnx");
+            }
+        }
+        const std::unique_ptr<ProposalSource> proposal_source = MakeProposalSource(options);
+        proposal_source->CheckDataset(*dataset);
+        // Only the classes the model was trained for are answered.
+        const std::set<std::string> classes(args.classes.begin(), args.classes.end());
+        const ProposalFunction propose = [&](const Frame& frame) {
+            std::vector<Proposal> all = proposal_source->Propose(frame);
+            std::vector<Proposal> kept;
+            for (Proposal& p : all) {
+                if (classes.empty() || classes.count(p.detection_class))
+                    kept.push_back(std::move(p));
+            }
+            return kept;
         };
         DetectRunConfig config;
-        config.threads = *threads;
+        // One 2D network at a time: its own threads do the work (OpenCV's are process-wide).
+        config.threads = options.kind == ProposalKind::kDnn ? 1 : *threads;
         config.duplicates.enabled = !*no_merge;
         ProgressBar bar("detecting");
         const DetectRunResult run =
             DetectDataset(*dataset, detector, propose, config,
                           [&bar](size_t done, size_t total) { bar.Update(done, total); });
-        WriteKittiResults(args.dataroot, args.split, run, *out);
+        if (results_format == "kitti") {
+            WriteKittiResults(args.dataroot, args.split, run, *out);
+        } else {
+            WriteNuScenesResults(run, *out);
+        }
         const double objects = std::max(1, run.proposals);
         std::printf(
-            "%zu frames, %d proposals (%s), %d boxes (%d merged duplicates) in %.2f s; per "
-            "object %.3f ms (frustum %.3f, ground %.3f, dbscan %.3f, features %.3f, svr %.3f); "
-            "wrote %s\n",
+            "%zu frames, %d proposals (%s), %d boxes (%d merged duplicates) in %.2f s "
+            "(%.1f ms per frame); per object %.3f ms (frustum %.3f, ground %.3f, dbscan %.3f, "
+            "features %.3f, svr %.3f); wrote %s\n",
             run.frames.size(), run.proposals, source->c_str(), run.detections, run.merged,
-            run.seconds,
+            run.seconds, 1000.0 * run.seconds / std::max<size_t>(1, run.frames.size()),
             (run.times.frustum_ms + run.times.ground_ms + run.times.segmentation_ms +
              run.times.features_ms + run.times.regression_ms) /
                 objects,
             run.times.frustum_ms / objects, run.times.ground_ms / objects,
             run.times.segmentation_ms / objects, run.times.features_ms / objects,
             run.times.regression_ms / objects, out->c_str());
+        if (!report->empty()) {
+            ReportInputs inputs;
+            DatasetArgs unfiltered = args;  // the official evaluation needs every annotation
+            unfiltered.classes.clear();
+            unfiltered.min_visibility = unfiltered.min_lidar_points = 0;
+            unfiltered.max_distance = 0.0;
+            if (results_format == "nuscenes") {
+                inputs.nuscenes_summary_json = *report + "/nuscenes_summary.json";
+                inputs.nuscenes_details_json = *report + "/nuscenes_details.json";
+            }
+            const std::string summary = results_format == "nuscenes"
+                                            ? inputs.nuscenes_summary_json
+                                            : *report + "/kitti_summary.json";
+            inputs.evaluation_text = EvaluateResults(unfiltered, *out, results_format, summary,
+                                                     inputs.nuscenes_details_json)
+                                         .table;
+            if (results_format == "nuscenes") inputs.evaluation_text.clear();  // tables instead
+            inputs.gallery_dir = *report + "/frames.gallery";
+            RenderDetectionGallery(*dataset, detector, run, inputs.gallery_dir);
+            WriteReport(inputs, *report);
+            std::printf("wrote the report %s/index.html\n", report->c_str());
+        }
     });
 }
 

@@ -49,6 +49,17 @@ class ProgressBar {
     int last_permille_ = -1;
 };
 
+/// What `evaluate` printed, for commands that evaluate their own output.
+struct EvaluateOutputs {
+    std::string table;
+};
+
+/// Scores a results file (nuScenes submission or KITTI label folder) against `data`'s ground
+/// truth, prints the official table and writes the summary (`out`) and curves (`details`).
+EvaluateOutputs EvaluateResults(const DatasetArgs& data, const std::string& results,
+                                const std::string& format, const std::string& out,
+                                const std::string& details);
+
 void RegisterInfo(CLI::App* app);
 void RegisterFixture(CLI::App* app);
 void RegisterSynth(CLI::App* app);

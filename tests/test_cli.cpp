@@ -223,7 +223,7 @@ TEST(Cli, EvaluateNuScenesSubmissionOnTheFixture) {
     EXPECT_NE(result.output.find("not in the evaluated split"), std::string::npos) << result.output;
     result = RunCli(base + " --format kitti");
     EXPECT_EQ(result.exit_code, 1);
-    EXPECT_NE(result.output.find("not implemented"), std::string::npos) << result.output;
+    EXPECT_NE(result.output.find("needs --dataset kitti"), std::string::npos) << result.output;
     result = RunCli("evaluate --help");
     EXPECT_EQ(result.exit_code, 0);
     EXPECT_NE(result.output.find("--results"), std::string::npos) << result.output;

@@ -221,22 +221,33 @@ void TimeBars(const Json& metrics, Page* page) {
     page->Image("time_per_module.png", PlotBars(labels, values, errors, config), config.title);
 }
 
-// Precision-recall curves of a nuScenes summary that carries them (per class, per threshold).
-void PrCurves(const Json& summary, Page* page) {
-    if (!summary.contains("pr_curves")) return;
+// Precision-recall curves from a nuScenes details JSON ({"class:threshold": {recall,
+// precision, ...}}), one plot per class that has any precision.
+void PrCurves(const Json& details, Page* page) {
+    std::map<std::string, std::vector<Curve>> by_class;
+    for (auto it = details.begin(); it != details.end(); ++it) {
+        const std::string key = it.key();
+        const size_t colon = key.find(':');
+        if (colon == std::string::npos || !it.value().contains("precision")) continue;
+        std::vector<double> recall, precision;
+        for (const Json& v : it.value()["recall"])
+            recall.push_back(v.is_number() ? v.get<double>() : 0.0);
+        for (const Json& v : it.value()["precision"])
+            precision.push_back(v.is_number() ? v.get<double>() : 0.0);
+        if (*std::max_element(precision.begin(), precision.end()) <= 0.0) continue;
+        by_class[key.substr(0, colon)].push_back(
+            {"d = " + key.substr(colon + 1) + " m", recall, precision});
+    }
+    if (by_class.empty()) return;
     page->html += "<h2>nuScenes precision-recall</h2>\n<div class=\"grid\">\n";
-    for (auto it = summary["pr_curves"].begin(); it != summary["pr_curves"].end(); ++it) {
-        std::vector<Curve> curves;
-        for (auto th = it.value().begin(); th != it.value().end(); ++th) {
-            Curve c{"d = " + th.key() + " m", th.value().at("recall").get<std::vector<double>>(),
-                    th.value().at("precision").get<std::vector<double>>()};
-            curves.push_back(std::move(c));
-        }
+    for (const auto& [name, curves] : by_class) {
         PlotConfig config;
-        config.title = "precision-recall: " + it.key();
+        config.title = "precision-recall: " + name;
         config.x_label = "recall";
         config.y_label = "precision";
-        page->Image("pr_" + it.key() + ".png", PlotCurves(curves, config, {0, 1}, {0, 1.05}),
+        config.width_px = 480;
+        config.height_px = 380;
+        page->Image("pr_" + name + ".png", PlotCurves(curves, config, {0, 1}, {0, 1.05}),
                     config.title);
     }
     page->html += "</div>\n";
@@ -374,14 +385,8 @@ std::vector<GalleryEntry> RenderGallery(const Dataset& dataset, const Detector& 
 }
 
 void WriteReport(const ReportInputs& inputs, const std::string& out_dir) {
-    const Json metrics = ReadJson(inputs.metrics_json);
-    const std::string objects_path =
-        inputs.objects_json.empty() ? ObjectsPathFor(inputs.metrics_json) : inputs.objects_json;
-    const Json objects_file = ReadJson(objects_path);
-    if (!objects_file.contains("objects") || !objects_file["objects"].is_array()) {
-        throw DatasetError(objects_path, "no \"objects\" list");
-    }
-    const Json& objects = objects_file["objects"];
+    const Json metrics =
+        inputs.metrics_json.empty() ? Json::object() : ReadJson(inputs.metrics_json);
     fs::create_directories(out_dir);
     Page page{out_dir, ""};
     page.html =
@@ -393,6 +398,7 @@ void WriteReport(const ReportInputs& inputs, const std::string& out_dir) {
         "th{background:#eee}.grid{display:flex;flex-wrap:wrap;gap:8px}"
         ".gallery figure{display:inline-block;margin:6px;vertical-align:top}"
         "figcaption{font-size:13px;max-width:980px}img{border:1px solid #ccc}"
+        "pre{background:#f6f6f6;padding:8px}"
         "</style></head><body>\n<h1>frustum3d report</h1>\n<p>";
     for (const char* key :
          {"dataset", "dataroot", "version", "split", "protocol", "classes", "filters", "model"}) {
@@ -408,24 +414,35 @@ void WriteReport(const ReportInputs& inputs, const std::string& out_dir) {
             " without points<br>\n";
     }
     page.html += "</p>\n";
-    MetricsTables(metrics, &page.html);
+    if (!inputs.metrics_json.empty()) MetricsTables(metrics, &page.html);
     if (!inputs.nuscenes_summary_json.empty()) {
         NuScenesTable(ReadJson(inputs.nuscenes_summary_json), &page.html);
     }
-    ObjectPlots(objects, &page);
-    page.html += "<div class=\"grid\">\n";
-    TimeBars(metrics, &page);
-    page.html += "</div>\n";
-    if (!inputs.nuscenes_summary_json.empty()) {
-        PrCurves(ReadJson(inputs.nuscenes_summary_json), &page);
+    if (!inputs.evaluation_text.empty()) {
+        page.html +=
+            "<h2>Official evaluation</h2>\n<pre>" + Escape(inputs.evaluation_text) + "</pre>\n";
+    }
+    if (!inputs.metrics_json.empty()) {
+        const std::string objects_path =
+            inputs.objects_json.empty() ? ObjectsPathFor(inputs.metrics_json) : inputs.objects_json;
+        const Json objects_file = ReadJson(objects_path);
+        if (!objects_file.contains("objects") || !objects_file["objects"].is_array()) {
+            throw DatasetError(objects_path, "no \"objects\" list");
+        }
+        ObjectPlots(objects_file["objects"], &page);
+        page.html += "<div class=\"grid\">\n";
+        TimeBars(metrics, &page);
+        page.html += "</div>\n";
+    }
+    if (!inputs.nuscenes_details_json.empty()) {
+        PrCurves(ReadJson(inputs.nuscenes_details_json), &page);
     }
 
-    const std::string gallery =
-        inputs.gallery_dir.empty() ? GalleryPathFor(inputs.metrics_json) : inputs.gallery_dir;
-    if (fs::exists(gallery + "/gallery.json")) {
-        page.html +=
-            "<h2>Gallery: best, median and worst objects by 3D IoU</h2>\n"
-            "<div class=\"gallery\">\n";
+    const std::string gallery = !inputs.gallery_dir.empty()   ? inputs.gallery_dir
+                                : inputs.metrics_json.empty() ? std::string()
+                                                              : GalleryPathFor(inputs.metrics_json);
+    if (!gallery.empty() && fs::exists(gallery + "/gallery.json")) {
+        page.html += "<h2>Gallery</h2>\n<div class=\"gallery\">\n";
         for (const Json& entry : ReadJson(gallery + "/gallery.json")) {
             page.html += "<figure>";
             for (const char* key : {"camera", "bev"}) {
@@ -442,6 +459,75 @@ void WriteReport(const ReportInputs& inputs, const std::string& out_dir) {
     }
     page.html += "</body></html>\n";
     WriteFileAtomic(out_dir + "/index.html", page.html);
+}
+
+std::vector<GalleryEntry> RenderDetectionGallery(const Dataset& dataset, const Detector& detector,
+                                                 const DetectRunResult& run, const std::string& dir,
+                                                 int frames) {
+    std::vector<size_t> order(run.frames.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+        return run.frames[a].objects.size() > run.frames[b].objects.size();
+    });
+    order.resize(std::min(order.size(), size_t(std::max(0, frames))));
+    fs::create_directories(dir);
+    std::vector<GalleryEntry> entries;
+    Json listing = Json::array();
+    for (size_t e = 0; e < order.size(); ++e) {
+        const FrameDetections& detections = run.frames[order[e]];
+        if (detections.objects.empty()) continue;
+        const Frame frame = dataset.LoadFrame(detections.frame_index, true);
+        std::vector<PinholeCamera> cameras;
+        for (const CameraView& view : frame.cameras) cameras.push_back(view.camera);
+        std::vector<Proposal2D> proposals;
+        std::map<int, int> per_camera;
+        for (const DetectedObject& o : detections.objects) {
+            proposals.push_back({o.camera_index, o.box2d, o.score_2d});
+            ++per_camera[o.camera_index];
+        }
+        std::vector<ObjectTrace> traces;
+        detector.Observe(frame.points, cameras, proposals, nullptr, &traces);
+        std::vector<ViewObject> views;
+        for (size_t i = 0; i < detections.objects.size(); ++i) {
+            const DetectedObject& o = detections.objects[i];
+            ViewObject view;
+            view.camera = o.camera_index;
+            view.box2d = o.box2d;
+            view.predicted = o.detection.box;
+            if (o.annotation_index >= 0 && size_t(o.annotation_index) < frame.annotations.size())
+                view.truth = frame.annotations[o.annotation_index].box;
+            view.trace = &traces[i];
+            char caption[64];
+            std::snprintf(caption, sizeof caption, "%s %.2f", o.detection_class.c_str(),
+                          o.detection.score);
+            view.caption = caption;
+            views.push_back(view);
+        }
+        const int camera =
+            std::max_element(per_camera.begin(), per_camera.end(),
+                             [](const auto& a, const auto& b) { return a.second < b.second; })
+                ->first;
+        const cv::Mat image = cv::imread(frame.cameras[camera].image_path, cv::IMREAD_COLOR);
+        cv::Mat camera_view = DrawCameraView(image, cameras, camera, frame.points, views);
+        const double scale = 960.0 / std::max(camera_view.cols, camera_view.rows);
+        cv::resize(camera_view, camera_view, cv::Size(), scale, scale, cv::INTER_AREA);
+        BevStyle bev;
+        bev.half_extent_m = 45.0;
+        bev.size_px = 640;
+        const cv::Mat bev_view = DrawBev(frame.points, cameras, views, bev);
+        GalleryEntry entry;
+        entry.title = "frame " + frame.token + ": " + std::to_string(detections.objects.size()) +
+                      " boxes; camera " + frame.cameras[camera].name;
+        entry.camera_png = "frame_" + std::to_string(e) + "_camera.png";
+        entry.bev_png = "frame_" + std::to_string(e) + "_bev.png";
+        WritePng(dir + "/" + entry.camera_png, camera_view);
+        WritePng(dir + "/" + entry.bev_png, bev_view);
+        listing.push_back(
+            {{"title", entry.title}, {"camera", entry.camera_png}, {"bev", entry.bev_png}});
+        entries.push_back(entry);
+    }
+    WriteFileAtomic(dir + "/gallery.json", listing.dump(1));
+    return entries;
 }
 
 }  // namespace frustum3d

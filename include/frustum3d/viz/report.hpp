@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "frustum3d/datasets/dataset.hpp"
+#include "frustum3d/workflows/detect.hpp"
 #include "frustum3d/workflows/workflows.hpp"
 
 namespace frustum3d {
@@ -25,11 +26,20 @@ std::vector<GalleryEntry> RenderGallery(const Dataset& dataset, const Detector& 
                                         const EvalResult& eval, const std::string& dir,
                                         int per_group = 3);
 
+/// Pictures of whole frames from a detection run: the camera with the most boxes and the
+/// bird's-eye view, with every box of the frame (ground truth where a proposal matched one), for
+/// the `frames` frames with the most boxes. Writes `dir/gallery.json` like RenderGallery.
+std::vector<GalleryEntry> RenderDetectionGallery(const Dataset& dataset, const Detector& detector,
+                                                 const DetectRunResult& run, const std::string& dir,
+                                                 int frames = 4);
+
 struct ReportInputs {
-    std::string metrics_json;  ///< what eval / experiment wrote (required)
+    std::string metrics_json;  ///< what eval / experiment wrote; empty: no paper tables or plots
     std::string objects_json;  ///< per-object records; empty: METRICS stem + ".objects.json"
     std::string gallery_dir;   ///< empty: METRICS stem + ".gallery" when it exists
-    std::string nuscenes_summary_json;  ///< optional: `evaluate` output with PR curves
+    std::string nuscenes_summary_json;  ///< optional: `evaluate --out` (nuScenes tables)
+    std::string nuscenes_details_json;  ///< optional: `evaluate --details` (PR curves)
+    std::string evaluation_text;        ///< optional: an official table as printed (KITTI)
 };
 
 /// The files a metrics JSON has beside it (`m.json` -> `m.objects.json`, `m.gallery`).
