@@ -16,9 +16,12 @@ packages=(cmake g++ make pkg-config libeigen3-dev libnanoflann-dev libsimdjson-d
           nlohmann-json3-dev libsvm-dev libgtest-dev libgmock-dev libbenchmark-dev libdeflate-dev
           libopencv-dev)
 
+# The test job also opens the HTML report in a real browser.
+test_packages=(chromium)
+
 install_missing_packages() {
     local missing=()
-    for package in "${packages[@]}"; do
+    for package in "$@"; do
         dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" ||
             missing+=("$package")
     done
@@ -38,7 +41,10 @@ configure_and_build() {
     cmake --build "$dir" -j "$jobs"
 }
 
-install_missing_packages
+case "$job" in
+    test | sanitize) install_missing_packages "${packages[@]}" "${test_packages[@]}" ;;
+    *) install_missing_packages "${packages[@]}" ;;
+esac
 case "$job" in
     build)
         configure_and_build build
@@ -59,19 +65,29 @@ case "$job" in
         ;;
     demo)
         configure_and_build build
+        # The main job on the embedded default: a synthetic nuScenes-schema dataset (10 scenes),
+        # train on its 7 "train" scenes, evaluate on the 3 "val" scenes (paper tables, report),
+        # detect on them and score the submission with the official nuScenes metrics.
         out="out/demo"
         rm -rf "$out"
         mkdir -p "$out"
-        data=(--dataset nuscenes --dataroot "$out/data" --version v1.0-tiny)
-        build/frustum3d fixture --out "$out/data"
-        build/frustum3d info "${data[@]}" --json "$out/info.json"
+        data=(--dataset nuscenes --dataroot "$out/data" --version v1.0-synth)
+        build/frustum3d synth --out "$out/data" --scenes 10 --samples-per-scene 5 --seed 1
         echo
-        build/frustum3d train "${data[@]}" --scenes scene-tiny-01 --out "$out/model.json"
+        build/frustum3d info "${data[@]}" --json "$out/info.json" | head -12
         echo
-        build/frustum3d eval "${data[@]}" --scenes scene-tiny-02 --model "$out/model.json" \
-            --out "$out/metrics.json"
+        build/frustum3d train "${data[@]}" --split train --out "$out/model.json"
         echo
-        echo "demo outputs (dataset, info.json, model.json, metrics.json) are in $(pwd)/$out"
+        build/frustum3d eval "${data[@]}" --split val --model "$out/model.json" \
+            --report "$out/report"
+        echo
+        build/frustum3d detect "${data[@]}" --split val --model "$out/model.json" \
+            --out "$out/submission.json" --report "$out/detect_report"
+        echo
+        echo "demo outputs are in $(pwd)/$out:"
+        echo "  data/ (synthetic dataset), info.json, model.json, submission.json (nuScenes results),"
+        echo "  report/index.html (paper metrics, plots, gallery), detect_report/index.html"
+        echo "  (official nuScenes metrics, precision-recall, frames)"
         ;;
     *)
         echo "usage: $0 [demo|test|build|sanitize|bench]" >&2

@@ -43,7 +43,8 @@ TEST(MergeDuplicates, KeepsTheBestScoredBoxOfEachObject) {
 }
 
 TEST(MergeDuplicates, DisabledOrTrivialInputIsUntouched) {
-    std::vector<DetectedObject> objects = {Object("car", 0, 0, 0.5), Object("car", 0, 0, 0.6)};
+    std::vector<DetectedObject> objects = {Object("car", 0, 0, 0.5, 0),
+                                           Object("car", 0, 0, 0.6, 1)};
     DuplicateConfig config;
     config.enabled = false;
     EXPECT_EQ(MergeDuplicates(config, &objects), 0);
@@ -52,7 +53,7 @@ TEST(MergeDuplicates, DisabledOrTrivialInputIsUntouched) {
     EXPECT_EQ(MergeDuplicates(DuplicateConfig{}, &none), 0);
     // Far apart with no overlap: both stay.
     config.enabled = true;
-    objects = {Object("car", 0, 0, 0.5), Object("car", 20, 0, 0.6)};
+    objects = {Object("car", 0, 0, 0.5, 0), Object("car", 20, 0, 0.6, 1)};
     EXPECT_EQ(MergeDuplicates(config, &objects), 0);
 }
 

@@ -278,6 +278,22 @@ void NuScenesTable(const Json& s, std::string* html) {
     *html += "</table>\n";
 }
 
+GalleryEntry SaveGalleryEntry(const std::string& dir, const std::string& stem,
+                              const std::string& title, const cv::Mat& camera_view,
+                              const cv::Mat& bev_view) {
+    GalleryEntry entry{title, stem + "_camera.png", stem + "_bev.png"};
+    WritePng(dir + "/" + entry.camera_png, camera_view);
+    WritePng(dir + "/" + entry.bev_png, bev_view);
+    return entry;
+}
+
+void WriteGalleryListing(const std::string& dir, const std::vector<GalleryEntry>& entries) {
+    Json listing = Json::array();
+    for (const GalleryEntry& e : entries)
+        listing.push_back({{"title", e.title}, {"camera", e.camera_png}, {"bev", e.bev_png}});
+    WriteFileAtomic(dir + "/gallery.json", listing.dump(1));
+}
+
 }  // namespace
 
 std::string ObjectsPathFor(const std::string& metrics_json) {
@@ -322,7 +338,6 @@ std::vector<GalleryEntry> RenderGallery(const Dataset& dataset, const Detector& 
 
     fs::create_directories(dir);
     std::vector<GalleryEntry> entries;
-    Json listing = Json::array();
     for (size_t e = 0; e < chosen.size(); ++e) {
         const auto& [title, index] = chosen[e];
         const ObjectRecord& object = *objects[index];
@@ -365,22 +380,15 @@ std::vector<GalleryEntry> RenderGallery(const Dataset& dataset, const Detector& 
         bev.grid_m = 5.0;
         const cv::Mat bev_view = DrawBev(frame.points, cameras, {view}, bev);
 
-        GalleryEntry entry;
         char text[160];
         std::snprintf(text, sizeof text, "%s: %s %s, 3D IoU %.2f, %.1f m, %d cluster points%s",
                       title.c_str(), object.sample_token.substr(0, 8).c_str(),
                       object.camera.c_str(), iou[index], object.gt_box.center.head<2>().norm(),
                       object.observation.cluster_points, detection.fallback ? " (fallback)" : "");
-        entry.title = text;
-        entry.camera_png = "object_" + std::to_string(e) + "_camera.png";
-        entry.bev_png = "object_" + std::to_string(e) + "_bev.png";
-        WritePng(dir + "/" + entry.camera_png, camera_view);
-        WritePng(dir + "/" + entry.bev_png, bev_view);
-        listing.push_back(
-            {{"title", entry.title}, {"camera", entry.camera_png}, {"bev", entry.bev_png}});
-        entries.push_back(entry);
+        entries.push_back(
+            SaveGalleryEntry(dir, "object_" + std::to_string(e), text, camera_view, bev_view));
     }
-    WriteFileAtomic(dir + "/gallery.json", listing.dump(1));
+    WriteGalleryListing(dir, entries);
     return entries;
 }
 
@@ -472,7 +480,6 @@ std::vector<GalleryEntry> RenderDetectionGallery(const Dataset& dataset, const D
     order.resize(std::min(order.size(), size_t(std::max(0, frames))));
     fs::create_directories(dir);
     std::vector<GalleryEntry> entries;
-    Json listing = Json::array();
     for (size_t e = 0; e < order.size(); ++e) {
         const FrameDetections& detections = run.frames[order[e]];
         if (detections.objects.empty()) continue;
@@ -515,18 +522,13 @@ std::vector<GalleryEntry> RenderDetectionGallery(const Dataset& dataset, const D
         bev.half_extent_m = 45.0;
         bev.size_px = 640;
         const cv::Mat bev_view = DrawBev(frame.points, cameras, views, bev);
-        GalleryEntry entry;
-        entry.title = "frame " + frame.token + ": " + std::to_string(detections.objects.size()) +
-                      " boxes; camera " + frame.cameras[camera].name;
-        entry.camera_png = "frame_" + std::to_string(e) + "_camera.png";
-        entry.bev_png = "frame_" + std::to_string(e) + "_bev.png";
-        WritePng(dir + "/" + entry.camera_png, camera_view);
-        WritePng(dir + "/" + entry.bev_png, bev_view);
-        listing.push_back(
-            {{"title", entry.title}, {"camera", entry.camera_png}, {"bev", entry.bev_png}});
-        entries.push_back(entry);
+        const std::string title = "frame " + frame.token + ": " +
+                                  std::to_string(detections.objects.size()) + " boxes; camera " +
+                                  frame.cameras[camera].name;
+        entries.push_back(
+            SaveGalleryEntry(dir, "frame_" + std::to_string(e), title, camera_view, bev_view));
     }
-    WriteFileAtomic(dir + "/gallery.json", listing.dump(1));
+    WriteGalleryListing(dir, entries);
     return entries;
 }
 

@@ -21,7 +21,12 @@ int MergeDuplicates(const DuplicateConfig& config, std::vector<DetectedObject>* 
         const DetectedObject& candidate = (*objects)[i];
         const bool duplicate = std::any_of(kept.begin(), kept.end(), [&](size_t k) {
             const DetectedObject& better = (*objects)[k];
-            if (better.detection_class != candidate.detection_class) return false;
+            // Within one camera the proposals are distinct objects (a 2D detector's NMS has run);
+            // only another camera's view of the same object is a duplicate.
+            if (better.detection_class != candidate.detection_class ||
+                better.camera_index == candidate.camera_index) {
+                return false;
+            }
             const Box3D& a = better.detection.box;
             const Box3D& b = candidate.detection.box;
             const double d2 = (a.center.head<2>() - b.center.head<2>()).squaredNorm();

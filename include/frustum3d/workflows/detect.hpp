@@ -40,7 +40,8 @@ using ProposalFunction = std::function<std::vector<Proposal>(const Frame&)>;
 
 struct DuplicateConfig {
     bool enabled = true;
-    /// Two boxes of one class are one object when their BEV centres are this close [m] ...
+    /// Two boxes of one class from two cameras are one object when their BEV centres are this
+    /// close [m] ...
     double max_centre_distance = 1.0;
     /// ... or their BEV IoU reaches this.
     double min_bev_iou = 0.1;
@@ -61,7 +62,8 @@ struct DetectRunResult {
 };
 
 /// Keeps, per class, the best-scored box of every group of duplicates (greedy, in descending
-/// score; ties keep the earlier object). Returns the number dropped.
+/// score; ties keep the earlier object). Only boxes from different cameras can be duplicates:
+/// one camera's proposals are distinct objects. Returns the number dropped.
 int MergeDuplicates(const DuplicateConfig& config, std::vector<DetectedObject>* objects);
 
 /// Runs `detector` on every frame of `dataset` with the proposals of `propose`.
