@@ -96,51 +96,16 @@ void RegisterDetect(CLI::App* app) {
     auto data = std::make_shared<DatasetArgs>();
     auto proposals = std::make_shared<ProposalArgs>();
     auto model = std::make_shared<std::string>();
-    auto source = std::make_shared<std::string>("gt");
+    auto sources = std::make_shared<ProposalSourceArgs>();
     auto format = std::make_shared<std::string>();
     auto out = std::make_shared<std::string>();
     auto report = std::make_shared<std::string>();
     auto threads = std::make_shared<int>(0);
     auto no_merge = std::make_shared<bool>(false);
-    auto detections = std::make_shared<std::string>();
-    auto detections_format = std::make_shared<std::string>("auto");
-    auto detector_files = std::make_shared<std::vector<std::string>>();
-    auto class_map = std::make_shared<std::string>();
-    auto min_score = std::make_shared<double>(0.0);
-    auto dnn = std::make_shared<Detector2DConfig>();
     data->Register(command);
     proposals->Register(command);
     command->add_option("--model", *model, "Model file from train")->required();
-    command
-        ->add_option("--proposals", *source,
-                     "2D proposal source: gt = ground-truth boxes projected into the images; "
-                     "file = --detections; dnn = the YOLO model of --detector on the images")
-        ->check(CLI::IsMember({"gt", "file", "dnn"}))
-        ->capture_default_str();
-    command->add_option("--detections", *detections,
-                        "--proposals file: a folder of KITTI 2D detection files (<frame>.txt) or "
-                        "a COCO-style results JSON");
-    command->add_option("--detections-format", *detections_format, "auto, kitti or coco")
-        ->check(CLI::IsMember({"auto", "kitti", "coco"}))
-        ->capture_default_str();
-    command
-        ->add_option("--detector", *detector_files,
-                     "--proposals dnn: Darknet CFG,WEIGHTS or an ONNX file (YOLO family, COCO "
-                     "classes)")
-        ->delimiter(',');
-    command->add_option("--dnn-input-width", dnn->input_width,
-                        "Network input width [px] (0 = the model's); a multiple of 32");
-    command->add_flag("--dnn-fit-aspect", dnn->fit_aspect,
-                      "Input height from the image's aspect ratio (fully convolutional models)");
-    command->add_option("--dnn-confidence", dnn->confidence_threshold, "2D score threshold")
-        ->capture_default_str();
-    command->add_option("--dnn-threads", dnn->threads, "OpenCV threads for the 2D detector")
-        ->capture_default_str();
-    command->add_option("--class-map", *class_map,
-                        "Detector class names to ours, e.g. \"motorbike=motorcycle,van=car\" "
-                        "(on top of the COCO and KITTI defaults; \"name=\" drops a name)");
-    command->add_option("--min-score", *min_score, "Drop 2D detections below this score")
-        ->capture_default_str();
+    sources->Register(command, "");
     command
         ->add_option("--format", *format,
                      "Results format: nuscenes (one submission JSON) or kitti (a folder of label "
@@ -167,33 +132,7 @@ void RegisterDetect(CLI::App* app) {
         }
         const auto dataset = args.Open();
 
-        ProposalSourceOptions options;
-        options.kind = ParseProposalKind(*source);
-        options.gt = proposals->config;
-        options.gt.crop_frustums = false;  // the detector crops (and times) the frustums
-        options.detections.crop_frustums = false;
-        options.detections.min_score = *min_score;
-        options.class_map = *class_map;
-        if (options.kind == ProposalKind::kFile) {
-            if (detections->empty())
-                throw std::invalid_argument("--proposals file needs --detections");
-            options.file.path = *detections;
-            options.file.format = ParseDetectionFileFormat(*detections_format);
-            options.file.missing_is_empty = true;
-        }
-        if (options.kind == ProposalKind::kDnn) {
-            options.dnn = *dnn;
-            if (detector_files->size() == 2) {
-                options.dnn.darknet_cfg = (*detector_files)[0];
-                options.dnn.darknet_weights = (*detector_files)[1];
-            } else if (detector_files->size() == 1) {
-                options.dnn.onnx = (*detector_files)[0];
-            } else {
-                throw std::invalid_argument(
-                    "--proposals dnn needs --detector CFG,WEIGHTS (Darknet) or --detector "
-                    "MODEL.onnx");
-            }
-        }
+        const ProposalSourceOptions options = sources->ToOptions(proposals->config);
         const std::unique_ptr<ProposalSource> proposal_source = MakeProposalSource(options);
         proposal_source->CheckDataset(*dataset);
         // Only the classes the model was trained for are answered.
@@ -225,7 +164,7 @@ void RegisterDetect(CLI::App* app) {
             "%zu frames, %d proposals (%s), %d boxes (%d merged duplicates) in %.2f s "
             "(%.1f ms per frame); per object %.3f ms (frustum %.3f, ground %.3f, dbscan %.3f, "
             "features %.3f, svr %.3f); wrote %s\n",
-            run.frames.size(), run.proposals, source->c_str(), run.detections, run.merged,
+            run.frames.size(), run.proposals, sources->source.c_str(), run.detections, run.merged,
             run.seconds, 1000.0 * run.seconds / std::max<size_t>(1, run.frames.size()),
             (run.times.frustum_ms + run.times.ground_ms + run.times.segmentation_ms +
              run.times.features_ms + run.times.regression_ms) /

@@ -107,6 +107,7 @@ struct DetectorArgs {
 struct RunArgs {
     DatasetArgs data;
     ProposalArgs proposals;
+    ProposalSourceArgs sources;
     bool paper_filters = false;
     int threads = 0;
 
@@ -114,6 +115,7 @@ struct RunArgs {
         data.classes = {"car"};
         data.Register(command);
         proposals.Register(command);
+        sources.Register(command, "of the objects");
         command->add_flag("--paper-filters", paper_filters,
                           "Add the paper's instance filters: visibility level 4 and >= 100 frustum "
                           "points after ground removal");
@@ -140,14 +142,33 @@ struct RunArgs {
 
 CollectResult Collect(const RunArgs& args, const Dataset& dataset, const Detector& detector) {
     ProgressBar bar("observing frames");
-    CollectResult result =
-        CollectObjects(dataset, detector, args.proposals.config, args.Filter(), args.threads,
-                       [&bar](size_t done, size_t total) { bar.Update(done, total); });
+    ProposalFunction propose;
+    std::unique_ptr<ProposalSource> source;
+    int threads = args.threads;
+    if (args.sources.source != "gt") {
+        source = MakeProposalSource(args.sources.ToOptions(args.proposals.config));
+        source->CheckDataset(dataset);
+        const std::set<std::string> classes(args.data.classes.begin(), args.data.classes.end());
+        propose = [&source, classes](const Frame& frame) {
+            std::vector<Proposal> kept;
+            for (Proposal& p : source->Propose(frame)) {
+                if (classes.empty() || classes.count(p.detection_class))
+                    kept.push_back(std::move(p));
+            }
+            return kept;
+        };
+        if (args.sources.Dnn()) threads = 1;  // one network at a time; its own threads work
+    }
+    CollectResult result = CollectObjects(
+        dataset, detector, args.proposals.config, args.Filter(), threads,
+        [&bar](size_t done, size_t total) { bar.Update(done, total); }, propose);
     std::fprintf(stderr,
-                 "%d frames, %d proposals, %zu instances (%d without LiDAR points, %d removed by "
-                 "the paper's filters) in %.2f s\n",
-                 result.frames, result.proposals, result.objects.size(), result.dropped_no_points,
-                 result.dropped_paper_filter, result.seconds);
+                 "%d frames, %d proposals (%s), %zu instances (%d without LiDAR points, %d "
+                 "removed by the paper's filters, %d detector boxes matched no annotation) in "
+                 "%.2f s\n",
+                 result.frames, result.proposals, args.sources.source.c_str(),
+                 result.objects.size(), result.dropped_no_points, result.dropped_paper_filter,
+                 result.dropped_unmatched, result.seconds);
     return result;
 }
 

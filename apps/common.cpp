@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <limits>
 
+#include "frustum3d/proposals/detection_files.hpp"
+
 namespace frustum3d::cli {
 
 void DatasetArgs::Register(CLI::App* command, bool with_filters) {
@@ -75,6 +77,70 @@ void ProposalArgs::Register(CLI::App* command) {
     command->add_flag("--all-cameras", config.all_cameras,
                       "One proposal per camera that sees an object (default: the camera with the "
                       "largest visible 2D box)");
+}
+
+void ProposalSourceArgs::Register(CLI::App* command, const std::string& purpose) {
+    command
+        ->add_option("--proposals", source,
+                     "2D proposal source " + purpose +
+                         ": gt = ground-truth boxes projected into the images; file = "
+                         "--detections; dnn = the YOLO model of --detector on the images "
+                         "(detector boxes are matched to the ground truth by 2D IoU >= 0.5)")
+        ->check(CLI::IsMember({"gt", "file", "dnn"}))
+        ->capture_default_str();
+    command->add_option("--detections", detections,
+                        "--proposals file: a folder of KITTI 2D detection files (<frame>.txt) or "
+                        "a COCO-style results JSON");
+    command->add_option("--detections-format", detections_format, "auto, kitti or coco")
+        ->check(CLI::IsMember({"auto", "kitti", "coco"}))
+        ->capture_default_str();
+    command
+        ->add_option("--detector", detector_files,
+                     "--proposals dnn: Darknet CFG,WEIGHTS or an ONNX file (YOLO family, COCO "
+                     "classes)")
+        ->delimiter(',');
+    command->add_option("--dnn-input-width", dnn.input_width,
+                        "Network input width [px] (0 = the model's); a multiple of 32");
+    command->add_flag("--dnn-fit-aspect", dnn.fit_aspect,
+                      "Input height from the image's aspect ratio (fully convolutional models)");
+    command->add_option("--dnn-confidence", dnn.confidence_threshold, "2D score threshold")
+        ->capture_default_str();
+    command->add_option("--dnn-threads", dnn.threads, "OpenCV threads for the 2D detector")
+        ->capture_default_str();
+    command->add_option("--class-map", class_map,
+                        "Detector class names to ours, e.g. \"motorbike=motorcycle,van=car\" "
+                        "(on top of the COCO and KITTI defaults; \"name=\" drops a name)");
+    command->add_option("--min-score", min_score, "Drop 2D detections below this score")
+        ->capture_default_str();
+}
+
+ProposalSourceOptions ProposalSourceArgs::ToOptions(const GtProposalConfig& gt) const {
+    ProposalSourceOptions options;
+    options.kind = ParseProposalKind(source);
+    options.gt = gt;
+    options.gt.crop_frustums = false;  // the detector crops (and times) the frustums
+    options.detections.crop_frustums = false;
+    options.detections.min_score = min_score;
+    options.class_map = class_map;
+    if (options.kind == ProposalKind::kFile) {
+        if (detections.empty()) throw std::invalid_argument("--proposals file needs --detections");
+        options.file.path = detections;
+        options.file.format = ParseDetectionFileFormat(detections_format);
+        options.file.missing_is_empty = true;
+    }
+    if (options.kind == ProposalKind::kDnn) {
+        options.dnn = dnn;
+        if (detector_files.size() == 2) {
+            options.dnn.darknet_cfg = detector_files[0];
+            options.dnn.darknet_weights = detector_files[1];
+        } else if (detector_files.size() == 1) {
+            options.dnn.onnx = detector_files[0];
+        } else {
+            throw std::invalid_argument(
+                "--proposals dnn needs --detector CFG,WEIGHTS (Darknet) or --detector MODEL.onnx");
+        }
+    }
+    return options;
 }
 
 ProgressBar::ProgressBar(std::string label)

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "frustum3d/datasets/dataset.hpp"
+#include "frustum3d/detectors2d/proposal_sources.hpp"
 #include "frustum3d/proposals/proposal.hpp"
 
 namespace frustum3d::cli {
@@ -34,6 +35,23 @@ struct DatasetArgs {
 struct ProposalArgs {
     GtProposalConfig config;
     void Register(CLI::App* command);
+};
+
+/// --proposals gt|file|dnn and the options of the file and dnn sources.
+struct ProposalSourceArgs {
+    std::string source = "gt";
+    std::string detections;
+    std::string detections_format = "auto";
+    std::vector<std::string> detector_files;
+    std::string class_map;
+    double min_score = 0.0;
+    Detector2DConfig dnn;
+
+    void Register(CLI::App* command, const std::string& purpose);
+    /// The source's options; `gt` carries the ground-truth proposal settings. Detector proposals
+    /// are matched to the ground truth (2D IoU >= 0.5) and never cropped (the detector crops).
+    ProposalSourceOptions ToOptions(const GtProposalConfig& gt) const;
+    bool Dnn() const { return source == "dnn"; }
 };
 
 /// A one-line progress bar on stderr, drawn only when stderr is a terminal.

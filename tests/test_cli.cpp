@@ -185,6 +185,44 @@ TEST(Cli, DetectWritesKittiResultsForEveryFrame) {
     EXPECT_NE(result.exit_code, 0);
 }
 
+TEST(Cli, DetectWritesANuScenesSubmissionThatEvaluates) {
+    const fs::path dir = frustum3d::testing::ScratchDir("cli_detect_nuscenes");
+    ASSERT_EQ(RunCli("fixture --out " + (dir / "data").string()).exit_code, 0);
+    const std::string data =
+        "--dataset nuscenes --dataroot " + (dir / "data").string() + " --version v1.0-tiny ";
+    const fs::path model = dir / "model.json", results = dir / "results.json";
+    Result result = RunCli("train " + data + "--out " + model.string());
+    ASSERT_EQ(result.exit_code, 0) << result.output;
+    result = RunCli("detect " + data + "--model " + model.string() + " --out " + results.string() +
+                    " --report " + (dir / "report").string());
+    ASSERT_EQ(result.exit_code, 0) << result.output;
+    const nlohmann::json submission = ReadJson(results);
+    EXPECT_EQ(submission["results"].size(), 6u);  // every sample, boxes or not
+    for (const auto& [token, boxes] : submission["results"].items()) {
+        for (const auto& box : boxes) {
+            EXPECT_EQ(box["sample_token"].get<std::string>(), token);
+            EXPECT_EQ(box["detection_name"].get<std::string>(), "car");
+            EXPECT_EQ(box["attribute_name"].get<std::string>(), "vehicle.parked");
+            EXPECT_EQ(box["rotation"].size(), 4u);
+        }
+    }
+    // The report evaluated it: the well-separated fixture cars are found (trained on them).
+    const nlohmann::json summary = ReadJson(dir / "report/nuscenes_summary.json");
+    EXPECT_GT(summary["label_aps"]["car"]["2.0"].get<double>(), 0.5);
+    EXPECT_TRUE(fs::exists(dir / "report/index.html"));
+    result = RunCli("evaluate " + data + "--results " + results.string());
+    ASSERT_EQ(result.exit_code, 0) << result.output;
+    EXPECT_NE(result.output.find("NDS"), std::string::npos);
+    // Detector proposals without their inputs are a clear error.
+    result = RunCli("detect " + data + "--model " + model.string() + " --proposals dnn --out " +
+                    (dir / "x.json").string());
+    EXPECT_NE(result.exit_code, 0);
+    EXPECT_NE(result.output.find("--detector"), std::string::npos) << result.output;
+    result = RunCli("train " + data + "--proposals file --out " + (dir / "m.json").string());
+    EXPECT_NE(result.exit_code, 0);
+    EXPECT_NE(result.output.find("--detections"), std::string::npos) << result.output;
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------

@@ -129,5 +129,30 @@ TEST(Workflows, PaperProtocolOnPandaSet) {
     EXPECT_TRUE(std::isfinite(cross.metrics.iou3d_mean));
 }
 
+TEST(Workflows, DetectorProposalsTrainOnTheirMatchedObjectsOnly) {
+    const auto dir = testing::ScratchDir("workflows_matched");
+    WriteTinyNuScenesFixture(dir.string());
+    DatasetOptions options;
+    options.version = "v1.0-tiny";
+    const auto dataset = OpenDataset("nuscenes", dir.string(), options);
+    Detector detector(FastConfig());
+    const CollectResult all =
+        CollectObjects(*dataset, detector, GtProposalConfig{}, InstanceFilter{}, 2);
+    // A "detector" that finds every object but whose first box per frame matches nothing.
+    const ProposalFunction propose = [](const Frame& frame) {
+        GtProposalConfig config;
+        config.crop_frustums = false;
+        std::vector<Proposal> proposals = GenerateGtProposals(frame, config);
+        if (!proposals.empty()) proposals.front().annotation_index = -1;
+        return proposals;
+    };
+    const CollectResult matched =
+        CollectObjects(*dataset, detector, GtProposalConfig{}, InstanceFilter{}, 2, {}, propose);
+    EXPECT_EQ(matched.dropped_unmatched, matched.frames);
+    EXPECT_EQ(matched.proposals, all.proposals);
+    EXPECT_EQ(matched.objects.size() + size_t(matched.dropped_unmatched), all.objects.size());
+    for (const ObjectRecord& o : matched.objects) EXPECT_FALSE(o.annotation_token.empty());
+}
+
 }  // namespace
 }  // namespace frustum3d

@@ -41,12 +41,14 @@ std::string InstanceFilter::Describe() const {
 
 CollectResult CollectObjects(const Dataset& dataset, const Detector& detector,
                              const GtProposalConfig& proposal_config, const InstanceFilter& filter,
-                             int threads, const std::function<void(size_t, size_t)>& progress) {
+                             int threads, const std::function<void(size_t, size_t)>& progress,
+                             const ProposalFunction& propose) {
     const auto start = Clock::now();
     const size_t frames = dataset.NumFrames();
     std::vector<std::vector<ObjectRecord>> per_frame(frames);
     std::vector<StageTimes> times(frames);
-    std::vector<int> proposals_formed(frames, 0), no_points(frames, 0), paper_dropped(frames, 0);
+    std::vector<int> proposals_formed(frames, 0), no_points(frames, 0), paper_dropped(frames, 0),
+        unmatched(frames, 0);
     GtProposalConfig config = proposal_config;
     config.crop_frustums = false;  // the detector crops (and times) the frustums itself
 
@@ -54,8 +56,18 @@ CollectResult CollectObjects(const Dataset& dataset, const Detector& detector,
         frames, threads,
         [&](size_t f) {
             const Frame frame = dataset.LoadFrame(f, true);
-            std::vector<Proposal> proposals = GenerateGtProposals(frame, config);
+            std::vector<Proposal> proposals =
+                propose ? propose(frame) : GenerateGtProposals(frame, config);
             proposals_formed[f] = int(proposals.size());
+            if (propose) {
+                const auto matched =
+                    std::partition(proposals.begin(), proposals.end(), [&](const Proposal& p) {
+                        return p.annotation_index >= 0 &&
+                               size_t(p.annotation_index) < frame.annotations.size();
+                    });
+                unmatched[f] = int(proposals.end() - matched);
+                proposals.erase(matched, proposals.end());
+            }
             std::vector<Proposal2D> inputs;
             std::vector<const Proposal*> kept;
             for (const Proposal& proposal : proposals) {
@@ -115,6 +127,7 @@ CollectResult CollectObjects(const Dataset& dataset, const Detector& detector,
         result.proposals += proposals_formed[f];
         result.dropped_no_points += no_points[f];
         result.dropped_paper_filter += paper_dropped[f];
+        result.dropped_unmatched += unmatched[f];
         for (ObjectRecord& record : per_frame[f]) result.objects.push_back(std::move(record));
     }
     result.seconds = SecondsSince(start);

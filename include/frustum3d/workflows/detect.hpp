@@ -9,6 +9,7 @@
 #include "frustum3d/core/detector.hpp"
 #include "frustum3d/datasets/dataset.hpp"
 #include "frustum3d/proposals/proposal.hpp"
+#include "frustum3d/workflows/workflows.hpp"
 
 namespace frustum3d {
 
@@ -33,10 +34,6 @@ struct FrameDetections {
     int proposals = 0;  ///< proposals formed
     int merged = 0;     ///< boxes dropped as duplicates of a better-scored box
 };
-
-/// Proposals of a frame (ground truth, a detection file, a 2D detector). Called concurrently
-/// for different frames.
-using ProposalFunction = std::function<std::vector<Proposal>(const Frame&)>;
 
 struct DuplicateConfig {
     bool enabled = true;

@@ -47,13 +47,22 @@ struct CollectResult {
     int proposals = 0;             ///< ground-truth proposals formed
     int dropped_no_points = 0;     ///< objects without a LiDAR point
     int dropped_paper_filter = 0;  ///< objects the paper's filters removed
+    int dropped_unmatched = 0;     ///< detector proposals matched to no annotation
     double seconds = 0.0;          ///< wall time including loading
 };
 
-/// Observes every instance of a dataset with `detector`'s steps 1-3 (frames in parallel).
+/// Proposals of a frame (ground truth, a detection file, a 2D detector). Called concurrently
+/// for different frames.
+using ProposalFunction = std::function<std::vector<Proposal>(const Frame&)>;
+
+/// Observes every instance of a dataset with `detector`'s steps 1-3 (frames in parallel). The
+/// proposals are the projected ground truth (`proposals`), or those of `propose` when given:
+/// then only proposals matched to an annotation (annotation_index >= 0) become objects, with that
+/// annotation's box as the truth, so a detector trains on the boxes it will see at test time.
 CollectResult CollectObjects(const Dataset& dataset, const Detector& detector,
                              const GtProposalConfig& proposals, const InstanceFilter& filter,
-                             int threads, const std::function<void(size_t, size_t)>& progress = {});
+                             int threads, const std::function<void(size_t, size_t)>& progress = {},
+                             const ProposalFunction& propose = {});
 
 struct TrainTimes {
     double features_fit_s = 0.0;    ///< scalers + PCA
