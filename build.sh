@@ -34,11 +34,12 @@ install_missing_packages() {
         "${missing[@]}" >/dev/null
 }
 
+# configure_and_build DIR [TARGET] [CMAKE-OPTIONS...]: TARGET "all" builds everything.
 configure_and_build() {
-    local dir="$1"
-    shift
+    local dir="$1" target="${2:-all}"
+    shift $(($# < 2 ? $# : 2))
     cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
-    cmake --build "$dir" -j "$jobs"
+    cmake --build "$dir" -j "$jobs" --target "$target"
 }
 
 case "$job" in
@@ -54,7 +55,7 @@ case "$job" in
         ctest --test-dir build --output-on-failure -j "$jobs"
         ;;
     sanitize)
-        configure_and_build build-sanitize -DFRUSTUM3D_SANITIZE=ON -DFRUSTUM3D_BUILD_BENCH=OFF
+        configure_and_build build-sanitize all -DFRUSTUM3D_SANITIZE=ON -DFRUSTUM3D_BUILD_BENCH=OFF
         ctest --test-dir build-sanitize --output-on-failure -j "$jobs"
         ;;
     bench)
@@ -64,7 +65,7 @@ case "$job" in
         done
         ;;
     demo)
-        configure_and_build build
+        configure_and_build build frustum3d  # the CLI only: the demo needs no tests
         # The main job on the embedded default: a synthetic nuScenes-schema dataset (10 scenes),
         # train on its 7 "train" scenes, evaluate on the 3 "val" scenes (paper tables, report),
         # detect on them and score the submission with the official nuScenes metrics.
