@@ -284,7 +284,10 @@ TEST(NuScenesDetection, RecallBelowTenPercentGivesErrorOne) {
     for (double ap : car.ap) EXPECT_EQ(ap, 0.0);
     // Recall exactly 0.1 is not above min_recall either.
     gt[0].second.resize(10);
-    for (double e : ClassOf(Evaluate(gt, pred), "car").tp_errors) EXPECT_EQ(e, 1.0);
+    // (The result is kept in a variable: a range-for over a member of a reference into a
+    // temporary would outlive it.)
+    const auto at_ten_percent = ClassOf(Evaluate(gt, pred), "car");
+    for (double e : at_ten_percent.tp_errors) EXPECT_EQ(e, 1.0);
     // Two of ten (recall 0.2): the errors are measured (ATE 0.3 then 0.3).
     const BoxesBySample two = {{"s", {Box("s", 0.3, 0, 0.9), Box("s", 3.3, 0, 0.8)}}};
     EXPECT_NEAR(ClassOf(Evaluate(gt, two), "car").tp_errors[frustum3d::kTransErr], 0.3, 1e-9);
