@@ -198,7 +198,9 @@ void WriteEvalOutputs(const std::string& metrics_path, const std::string& report
 
 void RegisterTrain(CLI::App* app) {
     auto* command =
-        app->add_subcommand("train", "Train a detector on a dataset's ground-truth objects");
+        app->add_subcommand("train",
+                            "Train a detector on a dataset's objects (ground-truth proposals, or "
+                            "detector proposals matched to the ground truth)");
     auto args = std::make_shared<RunArgs>();
     auto detector_args = std::make_shared<DetectorArgs>();
     auto out = std::make_shared<std::string>();
@@ -228,8 +230,9 @@ void RegisterTrain(CLI::App* app) {
 }
 
 void RegisterEval(CLI::App* app) {
-    auto* command =
-        app->add_subcommand("eval", "Evaluate a model on a dataset's ground-truth objects");
+    auto* command = app->add_subcommand("eval",
+                                        "Evaluate a model on a dataset's objects with the paper's "
+                                        "metrics (R², IoU, ATE, ASE, AOE, times)");
     auto args = std::make_shared<RunArgs>();
     auto model = std::make_shared<std::string>();
     auto out = std::make_shared<std::string>();
