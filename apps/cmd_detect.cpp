@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <set>
 #include <sstream>
 
 #include "common.hpp"
@@ -31,27 +30,17 @@ std::vector<std::string> SplitCommas(const std::string& text) {
     return items;
 }
 
-std::string KittiType(const std::string& detection_class) {
-    if (detection_class == "car") return "Car";
-    if (detection_class == "truck") return "Truck";
-    if (detection_class == "pedestrian") return "Pedestrian";
-    if (detection_class == "bicycle") return "Cyclist";
-    return "";  // no KITTI type: not written
-}
-
 /// One label file per frame (an empty file for a frame without detections, so that an
 /// evaluation sees it), in the rectified camera frame of image_2.
-void WriteKittiResults(const std::string& dataroot, const std::string& split,
-                       const DetectRunResult& run, const std::string& out_dir) {
+void WriteKittiResults(const KittiDataset& dataset, const DetectRunResult& run,
+                       const std::string& out_dir) {
     std::filesystem::create_directories(out_dir);
     for (const FrameDetections& frame : run.frames) {
-        const std::string calib_path = dataroot + "/" + (split.empty() ? "training" : split) +
-                                       "/calib/" + frame.token + ".txt";
-        const KittiCalib calib = ReadKittiCalib(calib_path);
+        const KittiCalib calib = ReadKittiCalib(dataset.CalibPath(frame.token));
         std::vector<KittiLabel> labels;
         for (const DetectedObject& object : frame.objects) {
             KittiLabel label;
-            label.type = KittiType(object.detection_class);
+            label.type = KittiTypeOf(object.detection_class);
             if (label.type.empty()) continue;
             label.truncation = -1.0;  // unknown, as in KITTI result files
             label.occlusion = -1;
@@ -135,17 +124,7 @@ void RegisterDetect(CLI::App* app) {
         const ProposalSourceOptions options = sources->ToOptions(proposals->config);
         const std::unique_ptr<ProposalSource> proposal_source = MakeProposalSource(options);
         proposal_source->CheckDataset(*dataset);
-        // Only the classes the model was trained for are answered.
-        const std::set<std::string> classes(args.classes.begin(), args.classes.end());
-        const ProposalFunction propose = [&](const Frame& frame) {
-            std::vector<Proposal> all = proposal_source->Propose(frame);
-            std::vector<Proposal> kept;
-            for (Proposal& p : all) {
-                if (classes.empty() || classes.count(p.detection_class))
-                    kept.push_back(std::move(p));
-            }
-            return kept;
-        };
+        const ProposalFunction propose = ProposalsOfClasses(*proposal_source, args.classes);
         DetectRunConfig config;
         // One 2D network at a time: its own threads do the work (OpenCV's are process-wide).
         config.threads = options.kind == ProposalKind::kDnn ? 1 : *threads;
@@ -155,7 +134,7 @@ void RegisterDetect(CLI::App* app) {
             DetectDataset(*dataset, detector, propose, config,
                           [&bar](size_t done, size_t total) { bar.Update(done, total); });
         if (results_format == "kitti") {
-            WriteKittiResults(args.dataroot, args.split, run, *out);
+            WriteKittiResults(dynamic_cast<const KittiDataset&>(*dataset), run, *out);
         } else {
             WriteNuScenesResults(run, *out);
         }

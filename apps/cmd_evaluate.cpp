@@ -6,6 +6,7 @@
 #include <string>
 
 #include "common.hpp"
+#include "frustum3d/datasets/kitti.hpp"
 #include "frustum3d/datasets/nuscenes.hpp"
 #include "frustum3d/datasets/nuscenes_ground_truth.hpp"
 #include "frustum3d/eval/kitti_eval.hpp"
@@ -23,8 +24,7 @@ EvaluateOutputs EvaluateResults(const DatasetArgs& data, const std::string& resu
         if (data.dataset != "kitti") {
             throw std::invalid_argument("--format kitti needs --dataset kitti");
         }
-        const std::string split = data.split.empty() ? "training" : data.split;
-        const std::string labels = data.dataroot + "/" + split + "/label_2";
+        const std::string labels = KittiDataset(data.dataroot, data.ToOptions()).LabelDir();
         const KittiEvalResult result =
             EvaluateKittiFolders(labels, results, ListKittiLabelIds(labels), KittiEvalConfig{});
         outputs.table = FormatKittiEvalTable(result);

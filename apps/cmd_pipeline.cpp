@@ -148,15 +148,7 @@ CollectResult Collect(const RunArgs& args, const Dataset& dataset, const Detecto
     if (args.sources.source != "gt") {
         source = MakeProposalSource(args.sources.ToOptions(args.proposals.config));
         source->CheckDataset(dataset);
-        const std::set<std::string> classes(args.data.classes.begin(), args.data.classes.end());
-        propose = [&source, classes](const Frame& frame) {
-            std::vector<Proposal> kept;
-            for (Proposal& p : source->Propose(frame)) {
-                if (classes.empty() || classes.count(p.detection_class))
-                    kept.push_back(std::move(p));
-            }
-            return kept;
-        };
+        propose = ProposalsOfClasses(*source, args.data.classes);
         if (args.sources.Dnn()) threads = 1;  // one network at a time; its own threads work
     }
     CollectResult result = CollectObjects(

@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <limits>
+#include <set>
 
 #include "frustum3d/proposals/detection_files.hpp"
 
@@ -141,6 +142,18 @@ ProposalSourceOptions ProposalSourceArgs::ToOptions(const GtProposalConfig& gt) 
         }
     }
     return options;
+}
+
+ProposalFunction ProposalsOfClasses(const ProposalSource& source,
+                                    const std::vector<std::string>& classes) {
+    return [&source,
+            wanted = std::set<std::string>(classes.begin(), classes.end())](const Frame& frame) {
+        std::vector<Proposal> kept;
+        for (Proposal& p : source.Propose(frame)) {
+            if (wanted.empty() || wanted.count(p.detection_class)) kept.push_back(std::move(p));
+        }
+        return kept;
+    };
 }
 
 ProgressBar::ProgressBar(std::string label)

@@ -15,15 +15,7 @@
 namespace frustum3d {
 namespace {
 
-template <typename Fn>
-std::string DatasetErrorOf(Fn&& fn) {
-    try {
-        fn();
-    } catch (const DatasetError& error) {
-        return error.what();
-    }
-    return "(no DatasetError)";
-}
+using testing::DatasetErrorOf;
 
 bool Contains(const std::string& text, const std::string& part) {
     return text.find(part) != std::string::npos;

@@ -37,15 +37,7 @@ void WriteBytes(const fs::path& path, const std::vector<unsigned char>& bytes) {
     out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
 }
 
-template <typename Fn>
-std::string DatasetErrorOf(Fn&& fn) {
-    try {
-        fn();
-    } catch (const DatasetError& e) {
-        return e.what();
-    }
-    return {};
-}
+using testing::DatasetErrorOf;
 
 bool Has(const std::string& text, const std::string& part) {
     return text.find(part) != std::string::npos;

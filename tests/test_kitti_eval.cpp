@@ -581,15 +581,7 @@ void WriteText(const fs::path& path, const std::string& text) {
     out << text;
 }
 
-template <typename Fn>
-std::string DatasetErrorOf(Fn&& fn) {
-    try {
-        fn();
-    } catch (const DatasetError& e) {
-        return e.what();
-    }
-    return {};
-}
+using testing::DatasetErrorOf;
 
 TEST(KittiEvalFiles, FoldersEvaluateLikeTheLabelsAndReportBadFiles) {
     const fs::path dir = testing::ScratchDir("kitti_eval_folders");

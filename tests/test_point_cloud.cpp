@@ -33,16 +33,7 @@ std::vector<float> ReadRaw(const fs::path& path) {
     return values;
 }
 
-// The message of the DatasetError `fn` throws (empty when it throws none).
-template <typename Fn>
-std::string DatasetErrorOf(Fn&& fn) {
-    try {
-        fn();
-    } catch (const DatasetError& e) {
-        return e.what();
-    }
-    return {};
-}
+using testing::DatasetErrorOf;
 
 bool Has(const std::string& text, const std::string& part) {
     return text.find(part) != std::string::npos;

@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <string>
 
+#include "frustum3d/datasets/errors.hpp"
+
 namespace frustum3d::testing {
 
 /// ../shared beside the source tree (FRUSTUM3D_SHARED_DIR overrides it from the environment).
@@ -13,6 +15,17 @@ std::filesystem::path SharedDir();
 
 /// A fresh empty directory under the build tree for one test's files.
 std::filesystem::path ScratchDir(const std::string& name);
+
+/// The message of the DatasetError `fn` throws (empty when it throws none).
+template <typename Fn>
+std::string DatasetErrorOf(Fn&& fn) {
+    try {
+        fn();
+    } catch (const DatasetError& e) {
+        return e.what();
+    }
+    return {};
+}
 
 }  // namespace frustum3d::testing
 

@@ -38,6 +38,14 @@ std::string KittiDetectionClass(std::string_view type) {
     return {};
 }
 
+std::string KittiTypeOf(std::string_view detection_class) {
+    if (detection_class == "car") return "Car";
+    if (detection_class == "truck") return "Truck";
+    if (detection_class == "pedestrian") return "Pedestrian";
+    if (detection_class == "bicycle") return "Cyclist";
+    return {};
+}
+
 bool IsDetectionClass(std::string_view name) {
     return std::find(kDetectionClasses.begin(), kDetectionClasses.end(), name) !=
            kDetectionClasses.end();

@@ -248,29 +248,46 @@ void AppendFixed(std::string* out, double value, int precision) {
     out->append(buffer, ptr);
 }
 
+}  // namespace
+
+namespace {
+
+// The label's numbers in file order after type and occlusion: truncation, alpha, bbox, h w l,
+// location, rotation_y.
+std::array<double, 13> LabelNumbers(const KittiLabel& label) {
+    return {label.truncation,
+            label.alpha,
+            label.bbox.x1,
+            label.bbox.y1,
+            label.bbox.x2,
+            label.bbox.y2,
+            label.h,
+            label.w,
+            label.l,
+            label.location.x(),
+            label.location.y(),
+            label.location.z(),
+            label.rotation_y};
+}
+
+}  // namespace
+
+bool KittiLabelIsFinite(const KittiLabel& label) {
+    const auto values = LabelNumbers(label);
+    return std::all_of(values.begin(), values.end(), [](double v) { return std::isfinite(v); }) &&
+           std::isfinite(label.score.value_or(0.0));
+}
+
+namespace {
+
 std::string FormatLabel(const KittiLabel& label, size_t index) {
     const std::string where = "WriteKittiLabels: label " + std::to_string(index);
     if (label.type.empty() || std::any_of(label.type.begin(), label.type.end(),
                                           [](char c) { return IsSpace(c) || c == '\n'; })) {
         throw std::invalid_argument(where + ": type '" + label.type + "' is empty or has spaces");
     }
-    const double values[] = {label.truncation,
-                             label.alpha,
-                             label.bbox.x1,
-                             label.bbox.y1,
-                             label.bbox.x2,
-                             label.bbox.y2,
-                             label.h,
-                             label.w,
-                             label.l,
-                             label.location.x(),
-                             label.location.y(),
-                             label.location.z(),
-                             label.rotation_y,
-                             label.score.value_or(0.0)};
-    for (double value : values) {
-        if (!std::isfinite(value)) throw std::invalid_argument(where + ": non-finite value");
-    }
+    if (!KittiLabelIsFinite(label)) throw std::invalid_argument(where + ": non-finite value");
+    const auto values = LabelNumbers(label);
     // KITTI's own files use 2 decimals; 4 keep sub-millimetre boxes for our own round trips and
     // the devkit reads any precision.
     std::string line = label.type;
@@ -424,6 +441,12 @@ KittiDataset::KittiDataset(std::string dataroot, const DatasetOptions& options)
     std::sort(frame_ids_.begin(), frame_ids_.end());
 }
 
+std::string KittiDataset::LabelDir() const { return (fs::path(root_) / "label_2").string(); }
+
+std::string KittiDataset::CalibPath(const std::string& frame_id) const {
+    return (fs::path(root_) / "calib" / (frame_id + ".txt")).string();
+}
+
 Frame KittiDataset::LoadFrame(size_t index, bool with_points) const {
     if (index >= frame_ids_.size()) {
         throw std::out_of_range("KittiDataset::LoadFrame: index " + std::to_string(index) +
@@ -437,7 +460,7 @@ Frame KittiDataset::LoadFrame(size_t index, bool with_points) const {
     frame.token = id;
     frame.lidar_path = (root / "velodyne" / (id + ".bin")).string();
 
-    const KittiCalib calib = ReadKittiCalib((root / "calib" / (id + ".txt")).string());
+    const KittiCalib calib = ReadKittiCalib(CalibPath(id));
     CameraView view;
     view.name = "image_2";
     view.image_path = (root / "image_2" / (id + ".png")).string();
@@ -451,7 +474,7 @@ Frame KittiDataset::LoadFrame(size_t index, bool with_points) const {
     if (count_points) ReadFloatPointFile(frame.lidar_path, 4, &frame.points, &frame.intensity);
 
     if (has_labels_) {
-        const auto labels = ReadKittiLabels((root / "label_2" / (id + ".txt")).string());
+        const auto labels = ReadKittiLabels((fs::path(LabelDir()) / (id + ".txt")).string());
         for (size_t i = 0; i < labels.size(); ++i) {
             const KittiLabel& label = labels[i];
             // DontCare marks an unlabelled image region, not an object: it has no 3D box (sizes

@@ -61,23 +61,7 @@ void CheckLabel(const KittiLabel& label, size_t frame, size_t index, bool detect
                               (detection ? " detection " : " ground truth ") +
                               std::to_string(index);
     if (detection && !label.score) throw std::invalid_argument(where + " has no score");
-    const double values[] = {label.truncation,
-                             label.alpha,
-                             label.bbox.x1,
-                             label.bbox.y1,
-                             label.bbox.x2,
-                             label.bbox.y2,
-                             label.h,
-                             label.w,
-                             label.l,
-                             label.location.x(),
-                             label.location.y(),
-                             label.location.z(),
-                             label.rotation_y,
-                             label.score.value_or(0.0)};
-    for (double value : values) {
-        if (!std::isfinite(value)) throw std::invalid_argument(where + " has a non-finite value");
-    }
+    if (!KittiLabelIsFinite(label)) throw std::invalid_argument(where + " has a non-finite value");
 }
 
 // -------------------------------------------------------------------------------- overlaps

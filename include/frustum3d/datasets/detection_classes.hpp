@@ -20,6 +20,10 @@ std::string NuScenesDetectionClass(std::string_view category);
 /// evaluation treats as neighbours or ignores).
 std::string KittiDetectionClass(std::string_view type);
 
+/// The KITTI type written for a detection class (the inverse of KittiDetectionClass); empty for
+/// a class KITTI has no type for.
+std::string KittiTypeOf(std::string_view detection_class);
+
 /// Whether `name` is one of the ten detection classes.
 bool IsDetectionClass(std::string_view name);
 

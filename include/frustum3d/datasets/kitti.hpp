@@ -56,6 +56,9 @@ void LidarBoxToKittiLabel(const Box3D& box, const KittiCalib& calib, KittiLabel*
 /// devkit's evaluate_object.cpp ignores a box with height <= MIN_HEIGHT; height = y2 - y1.
 KittiDifficulty ComputeKittiDifficulty(const KittiLabel& label);
 
+/// Whether every numeric field of a label (and its score, when set) is finite.
+bool KittiLabelIsFinite(const KittiLabel& label);
+
 /// Writes labels in the label_2 format (15 values, 16 when `score` is set) atomically (temporary
 /// file + rename). Throws DatasetError naming the file when it cannot be written, and
 /// std::invalid_argument for a label that cannot be written (empty type or type with spaces,
@@ -77,6 +80,9 @@ class KittiDataset : public Dataset {
     size_t NumFrames() const override { return frame_ids_.size(); }
     Frame LoadFrame(size_t index, bool with_points = true) const override;
     const std::vector<std::string>& FrameIds() const { return frame_ids_; }
+    /// The split's label folder and a frame's calibration file, as LoadFrame reads them.
+    std::string LabelDir() const;
+    std::string CalibPath(const std::string& frame_id) const;
 
   private:
     std::string root_;   ///< dataroot/split
