@@ -173,16 +173,20 @@ void WriteEvalOutputs(const std::string& metrics_path, const std::string& report
     std::vector<std::string> metrics_files;
     if (!metrics_path.empty()) metrics_files.push_back(metrics_path);
     if (!report_dir.empty()) metrics_files.push_back(report_dir + "/metrics.json");
+    if (metrics_files.empty()) return;
+    // The gallery re-runs steps 1-2 on its frames: rendered once, beside the first metrics file.
+    const std::string gallery = GalleryPathFor(metrics_files.front());
+    RenderGallery(dataset, detector, objects, eval, gallery);
     for (const std::string& path : metrics_files) {
         WriteFileAtomic(path, MetricsJson(info, eval, detector.Config()));
         WriteFileAtomic(ObjectsPathFor(path), ObjectsJson(objects, eval));
-        RenderGallery(dataset, detector, objects, eval, GalleryPathFor(path));
-        std::printf("wrote %s (and %s, %s)\n", path.c_str(), ObjectsPathFor(path).c_str(),
-                    GalleryPathFor(path).c_str());
+        std::printf("wrote %s (and %s)\n", path.c_str(), ObjectsPathFor(path).c_str());
     }
+    std::printf("wrote the gallery %s\n", gallery.c_str());
     if (!report_dir.empty()) {
         ReportInputs inputs;
         inputs.metrics_json = report_dir + "/metrics.json";
+        inputs.gallery_dir = gallery;
         WriteReport(inputs, report_dir);
         std::printf("wrote the report %s/index.html\n", report_dir.c_str());
     }
