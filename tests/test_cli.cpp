@@ -179,6 +179,26 @@ TEST(Cli, DetectWritesKittiResultsForEveryFrame) {
     }
     EXPECT_EQ(files, 12);
     EXPECT_EQ(cars, 38);  // every labelled car gets a box
+    // The official KITTI evaluation scores them (on the training frames: a path check, not a
+    // result): valid Car AP in [0, 100] for every difficulty, R11 and R40.
+    const fs::path summary = dir / "kitti_summary.json";
+    result = RunCli("evaluate " + data + " --results " + results.string() + " --out " +
+                    summary.string());
+    ASSERT_EQ(result.exit_code, 0) << result.output;
+    EXPECT_NE(result.output.find("Car AP_R40@0.70"), std::string::npos) << result.output;
+    const nlohmann::json json = ReadJson(summary);
+    for (const char* interpolation : {"R11", "R40"}) {
+        ASSERT_TRUE(json.contains(interpolation)) << json.dump();
+        for (const char* difficulty : {"easy", "moderate", "hard"}) {
+            const double ap = json[interpolation]["Car"]["3d"][difficulty].get<double>();
+            EXPECT_GE(ap, 0.0);
+            EXPECT_LE(ap, 100.0);
+        }
+    }
+    // A results folder that is missing is an error naming it.
+    result = RunCli("evaluate " + data + " --format kitti --results " + (dir / "none").string());
+    EXPECT_NE(result.exit_code, 0);
+    EXPECT_NE(result.output.find("none"), std::string::npos) << result.output;
     // A results format that the dataset cannot hold is refused.
     result = RunCli("detect " + data + " --model " + model.string() + " --format nuscenes --out " +
                     (dir / "x.json").string());
