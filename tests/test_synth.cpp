@@ -134,6 +134,53 @@ TEST(SynthRender, AnIsolatedCarIsFullyVisibleAndOccludedOnesAreNot) {
     EXPECT_GT(pixels[0].visible, 0);
 }
 
+// The root cause of a crash (issue 18): on nearly level ground the column where a row's rays
+// meet the ground, -a / b, is far outside int's range; converted unclamped it became INT_MIN and
+// reached memset. Every camera of the rig, on ground tilted by 1e-13..1e-6 either way.
+TEST(SynthRender, NearlyLevelGroundStaysInsideTheImage) {
+    for (const double slope : {1e-13, -1e-13, 1e-10, -1e-10, 1e-7, -1e-7, 1e-6}) {
+        for (const bool along : {false, true}) {
+            Scene scene = IsolatedCar(0.3, 4);
+            (along ? scene.terrain.gx : scene.terrain.gy) = slope;
+            const Snapshot snapshot = SceneAt(scene, 0.0);
+            // A level ego: the ego pose tilts with the ground, which hides the slope.
+            Transform T_road_ego = Transform::Identity();
+            T_road_ego.translation() = scene.EgoPose(0.0).translation();
+            for (const NuScenesCameraRig& rig : NuScenesCameraRigs()) {
+                CameraModel camera;
+                camera.K << rig.f, 0, rig.cx, 0, rig.f, rig.cy, 0, 0, 1;
+                camera.T_road_cam = T_road_ego * MakeTransform(rig.translation,
+                                                               NuScenesCameraRotation(rig.yaw_deg));
+                Renderer renderer(camera.width, camera.height);
+                std::vector<ObjectPixels> pixels(1);
+                renderer.Render(scene, snapshot, camera, &pixels);
+                ASSERT_LE(pixels[0].visible, pixels[0].total) << rig.channel << " " << slope;
+                // The top row is sky and the bottom row ground, whatever the tiny slope.
+                const std::vector<uint8_t>& image = renderer.Image();
+                EXPECT_LT(image.front(), 16) << rig.channel << " " << slope;
+                EXPECT_GE(image.back(), 16) << rig.channel << " " << slope;
+            }
+        }
+    }
+}
+
+// Property: the simulator writes a dataset for every seed (issue 18 crashed for many). The CI
+// scale; the full one (50 seeds x 10 scenes x 10 samples) is in the issue's closing note.
+TEST(SynthWriter, EverySeedWritesADataset) {
+    const fs::path dir = testing::ScratchDir("synth_every_seed");
+    SynthOptions options;
+    options.threads = 2;
+    for (uint64_t seed = 1; seed <= 12; ++seed) {
+        options.seed = seed;
+        options.num_scenes = 10;
+        options.samples_per_scene = 2;
+        options.write_images = seed <= 3;
+        const SynthSummary summary = WriteSyntheticNuScenes(dir.string(), options);
+        EXPECT_EQ(summary.samples, 20) << "seed " << seed;
+        EXPECT_GT(summary.annotations, 0) << "seed " << seed;
+    }
+}
+
 TEST(SynthDetector, ObserveClustersTheCarsReturns) {
     for (const double yaw : {0.0, 0.8, -1.9}) {
         const Scene scene = IsolatedCar(yaw, 5);

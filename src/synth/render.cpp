@@ -33,10 +33,16 @@ Rgb Mix(Rgb a, Rgb b, double f) {
 
 constexpr Rgb kHaze = {186, 196, 206};
 
+/// v clamped to [lo, hi] while still a double, then converted. Converting a double outside int's
+/// range is undefined behaviour, and far off-screen vertices or rays grazing the horizon give
+/// such values. NaN gives lo.
+int ClampToInt(double v, int lo, int hi) {
+    return std::isnan(v) ? lo : int(std::clamp(v, double(lo), double(hi)));
+}
+
 int DistanceLevel(double t, int levels) {
     // Roughly logarithmic: near ground is darkest, far ground fades into the haze.
-    const int level = int(std::log2(std::max(t, 2.0) / 2.0) * levels / 7.0);
-    return std::clamp(level, 0, levels - 1);
+    return ClampToInt(std::log2(std::max(t, 2.0) / 2.0) * levels / 7.0, 0, levels - 1);
 }
 
 uint8_t GroundIndex(Material material, double t) {
@@ -74,8 +80,8 @@ void ForEachSpan(const ScreenPolygon& p, int width, int height, Fn&& fn) {
         vmin = std::min(vmin, p.v[i].y());
         vmax = std::max(vmax, p.v[i].y());
     }
-    const int r0 = std::max(0, int(std::ceil(vmin))),
-              r1 = std::min(height - 1, int(std::floor(vmax)));
+    const int r0 = ClampToInt(std::ceil(vmin), 0, height),
+              r1 = ClampToInt(std::floor(vmax), -1, height - 1);
     for (int row = r0; row <= r1; ++row) {
         double xl = 1e30, xr = -1e30;
         for (int i = 0; i < p.n; ++i) {
@@ -94,8 +100,8 @@ void ForEachSpan(const ScreenPolygon& p, int width, int height, Fn&& fn) {
                 }
             }
         }
-        const int c0 = std::max(0, int(std::ceil(xl))),
-                  c1 = std::min(width - 1, int(std::floor(xr)));
+        const int c0 = ClampToInt(std::ceil(xl), 0, width),
+                  c1 = ClampToInt(std::floor(xr), -1, width - 1);
         if (c0 <= c1) fn(row, c0, c1);
     }
 }
@@ -243,7 +249,9 @@ void Renderer::Render(const Scene& scene, const Snapshot& snapshot, const Camera
         const double elevation = std::clamp(
             -(d0.z() + du.z() * 0.5 * width_) / (d0 + du * 0.5 * width_).norm(), -1.0, 1.0);
         const uint8_t sky = uint8_t(kSky + std::clamp(int(-elevation * 40.0), 0, kSkyLevels - 1));
-        const int g0 = int(std::ceil(u_lo)), g1 = int(std::floor(u_hi));
+        // u_lo and u_hi are unbounded (-a / b with b near 0): clamp before converting.
+        const int g0 = ClampToInt(std::ceil(u_lo), 0, width_),
+                  g1 = ClampToInt(std::floor(u_hi), -1, width_ - 1);
         if (g0 > g1) {
             std::memset(line, sky, size_t(width_));
             continue;
@@ -261,6 +269,7 @@ void Renderer::Render(const Scene& scene, const Snapshot& snapshot, const Camera
         cuts.push_back(g1 + 0.5);
         std::sort(cuts.begin(), cuts.end());
         for (size_t i = 0; i + 1 < cuts.size(); ++i) {
+            // Every cut lies in [g0 - 0.5, g1 + 0.5], so these conversions are in range.
             const int c0 = std::max(g0, int(std::ceil(cuts[i]))),
                       c1 = std::min(g1, int(std::ceil(cuts[i + 1])) - 1);
             if (c0 > c1) continue;
@@ -340,10 +349,10 @@ void Renderer::Render(const Scene& scene, const Snapshot& snapshot, const Camera
                 y0 = std::min(y0, p.v[i].y()), y1 = std::max(y1, p.v[i].y());
             }
         }
-        const int c0 = std::max(0, int(std::floor(x0))),
-                  c1 = std::min(width_ - 1, int(std::ceil(x1)));
-        const int r0 = std::max(0, int(std::floor(y0))),
-                  r1 = std::min(height_ - 1, int(std::ceil(y1)));
+        const int c0 = ClampToInt(std::floor(x0), 0, width_),
+                  c1 = ClampToInt(std::ceil(x1), -1, width_ - 1);
+        const int r0 = ClampToInt(std::floor(y0), 0, height_),
+                  r1 = ClampToInt(std::ceil(y1), -1, height_ - 1);
         if (c0 <= c1 && r0 <= r1 && size_t(owner) < pixels->size()) {
             const int bw = c1 - c0 + 1;
             mask_.assign(size_t(bw) * size_t(r1 - r0 + 1), 0);
