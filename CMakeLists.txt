@@ -32,11 +32,19 @@ target_include_directories(frustum3d_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inc
 target_link_libraries(frustum3d_core PUBLIC Eigen3::Eigen nanoflann::nanoflann PRIVATE LIBSVM::LIBSVM)
 frustum3d_target_options(frustum3d_core)
 
-# Datasets and file formats (KITTI, nuScenes schema, point clouds, JSON writers).
-file(GLOB FRUSTUM3D_DATASETS_SOURCES CONFIGURE_DEPENDS src/datasets/*.cpp src/io/*.cpp)
-add_library(frustum3d_datasets ${FRUSTUM3D_DATASETS_SOURCES})
-target_link_libraries(frustum3d_datasets PUBLIC frustum3d_core PRIVATE simdjson::simdjson
+# File formats: whole-file helpers, point clouds, model files, nuScenes submissions. Below the
+# datasets: io includes only core.
+file(GLOB FRUSTUM3D_IO_SOURCES CONFIGURE_DEPENDS src/io/*.cpp)
+add_library(frustum3d_io ${FRUSTUM3D_IO_SOURCES})
+target_link_libraries(frustum3d_io PUBLIC frustum3d_core PRIVATE simdjson::simdjson
                       nlohmann_json::nlohmann_json)
+frustum3d_target_options(frustum3d_io)
+
+# Datasets (KITTI, nuScenes schema, the tiny fixture) on top of io.
+file(GLOB FRUSTUM3D_DATASETS_SOURCES CONFIGURE_DEPENDS src/datasets/*.cpp)
+add_library(frustum3d_datasets ${FRUSTUM3D_DATASETS_SOURCES})
+target_link_libraries(frustum3d_datasets PUBLIC frustum3d_io frustum3d_core PRIVATE
+                      simdjson::simdjson nlohmann_json::nlohmann_json)
 frustum3d_target_options(frustum3d_datasets)
 
 # The LiDAR + camera simulator writing nuScenes-schema datasets (PNG through libdeflate).

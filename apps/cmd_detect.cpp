@@ -7,8 +7,8 @@
 #include <sstream>
 
 #include "common.hpp"
+#include "frustum3d/core/detection_classes.hpp"
 #include "frustum3d/core/transform.hpp"
-#include "frustum3d/datasets/detection_classes.hpp"
 #include "frustum3d/datasets/kitti.hpp"
 #include "frustum3d/detectors2d/proposal_sources.hpp"
 #include "frustum3d/io/files.hpp"

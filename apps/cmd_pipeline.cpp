@@ -6,6 +6,7 @@
 #include <set>
 
 #include "common.hpp"
+#include "frustum3d/core/config_names.hpp"
 #include "frustum3d/datasets/nuscenes.hpp"
 #include "frustum3d/io/files.hpp"
 #include "frustum3d/io/model_file.hpp"
@@ -21,83 +22,99 @@ std::string Join(const std::vector<std::string>& items) {
     return out;
 }
 
-/// Options that shape the detector (steps 2-4).
+/// Options that shape the detector (steps 2-4). Defaults come from DetectorConfig{}; with --paper
+/// the base is DetectorConfig::Paper() and only the options given explicitly change it.
 struct DetectorArgs {
+    const DetectorConfig defaults;
     bool paper = false;
-    std::string cluster_rule = "nearest-to-axis";
+    std::string cluster_rule = NameOf(defaults.cluster.rule, kClusterRuleNames);
     std::string feature_set = "paper";
-    std::string ground = "ransac";
-    std::string centre = "cluster-offset";
-    std::string yaw = "sin-cos";
-    int esf_samples = 2000;
-    double eps = 1.75;
-    int min_samples = 20;
-    double C = 10.0, epsilon = 0.01, gamma = 0.0;
-    bool grid_search = false;
+    std::string ground = NameOf(defaults.ground.method, kGroundMethodNames);
+    std::string centre = NameOf(defaults.regression.centre, kCentreNames);
+    std::string yaw = NameOf(defaults.regression.yaw, kYawNames);
+    std::string learner = defaults.regression.learner.kind;
+    int esf_samples = defaults.features.esf.samples;
+    double eps = defaults.dbscan.eps;
+    int min_samples = defaults.dbscan.min_samples;
+    double C = defaults.regression.learner.svr.C;
+    double epsilon = defaults.regression.learner.svr.epsilon;
+    double gamma = defaults.regression.learner.svr.gamma;
+    bool grid_search = defaults.regression.learner.grid_search;
+    std::vector<CLI::Option*> options;
 
     void Register(CLI::App* command) {
         command->add_flag("--paper", paper,
                           "The paper's method exactly: largest cluster, absolute centre, raw yaw, "
-                          "ESF with 20000 samples (overrides the options below)");
-        command->add_option("--cluster-rule", cluster_rule, "Which DBSCAN cluster is the object")
-            ->check(CLI::IsMember({"largest", "nearest-to-axis"}))
-            ->capture_default_str();
-        command->add_option("--features", feature_set, "Feature set")
-            ->check(CLI::IsMember({"paper", "statistics", "esf"}))
-            ->capture_default_str();
-        command->add_option("--esf-samples", esf_samples, "ESF point triplets per object")
-            ->check(CLI::PositiveNumber)
-            ->capture_default_str();
-        command->add_option("--ground", ground, "Ground removal")
-            ->check(CLI::IsMember({"ransac", "none"}))
-            ->capture_default_str();
-        command->add_option("--eps", eps, "DBSCAN radius [m]")->capture_default_str();
-        command
-            ->add_option("--min-samples", min_samples,
-                         "DBSCAN core point neighbours (self included)")
-            ->capture_default_str();
-        command
-            ->add_option("--centre", centre,
-                         "Regress the centre absolutely (paper) or from the cluster centroid")
-            ->check(CLI::IsMember({"absolute", "cluster-offset"}))
-            ->capture_default_str();
-        command->add_option("--yaw", yaw, "Regress yaw as a raw angle (paper) or as sin and cos")
-            ->check(CLI::IsMember({"raw", "sin-cos"}))
-            ->capture_default_str();
-        command->add_option("--C", C, "SVR penalty")->capture_default_str();
-        command->add_option("--epsilon", epsilon, "SVR tube half-width")->capture_default_str();
-        command->add_option("--gamma", gamma, "RBF gamma (0 = 'scale')")->capture_default_str();
-        command->add_flag("--grid-search", grid_search,
-                          "Choose C, epsilon, gamma per target by 5-fold CV");
+                          "ESF with 20000 samples (the options below, when given, change it)");
+        options = {
+            command
+                ->add_option("--cluster-rule", cluster_rule, "Which DBSCAN cluster is the object")
+                ->check(CLI::IsMember(NamesOf(kClusterRuleNames))),
+            command
+                ->add_option("--features", feature_set,
+                             "Feature blocks: paper (= esf,statistics) or block names joined by "
+                             "commas (" +
+                                 Join(FeatureBlockNames()) + ")")
+                ->check([](const std::string& spec) {
+                    try {
+                        FeatureBlocksOf(spec);
+                    } catch (const std::invalid_argument& e) {
+                        return std::string(e.what());
+                    }
+                    return std::string();
+                }),
+            command->add_option("--esf-samples", esf_samples, "ESF point triplets per object")
+                ->check(CLI::PositiveNumber),
+            command->add_option("--ground", ground, "Ground removal")
+                ->check(CLI::IsMember(NamesOf(kGroundMethodNames))),
+            command->add_option("--eps", eps, "DBSCAN radius [m]"),
+            command->add_option("--min-samples", min_samples,
+                                "DBSCAN core point neighbours (self included)"),
+            command
+                ->add_option("--centre", centre,
+                             "Regress the centre absolutely (paper) or from the cluster centroid")
+                ->check(CLI::IsMember(NamesOf(kCentreNames))),
+            command
+                ->add_option("--yaw", yaw, "Regress yaw as a raw angle (paper) or as sin and cos")
+                ->check(CLI::IsMember(NamesOf(kYawNames))),
+            command->add_option("--learner", learner, "Learner of every box target")
+                ->check(CLI::IsMember(LearnerKinds())),
+            command->add_option("--C", C, "SVR penalty"),
+            command->add_option("--epsilon", epsilon, "SVR tube half-width"),
+            command->add_option("--gamma", gamma, "RBF gamma (0 = 'scale')"),
+            command->add_flag("--grid-search", grid_search,
+                              "SVR: choose C, epsilon, gamma per target by 5-fold CV"),
+        };
+        for (CLI::Option* option : options) {
+            if (option->get_expected_min() > 0) option->capture_default_str();
+        }
+    }
+
+    bool Given(const std::string& name) const {
+        for (const CLI::Option* option : options) {
+            if (option->check_lname(name.substr(2))) return option->count() > 0;
+        }
+        throw std::logic_error("DetectorArgs: no option " + name);
     }
 
     DetectorConfig ToConfig(int threads) const {
-        DetectorConfig config;
-        if (paper) {
-            config = DetectorConfig::Paper();
-            config.features.esf.samples = 20000;
-        } else {
-            config.cluster.rule = cluster_rule == "largest"
-                                      ? ClusterChoiceConfig::Rule::kLargest
-                                      : ClusterChoiceConfig::Rule::kNearestToAxis;
-            config.features.set = feature_set == "statistics" ? FeatureConfig::Set::kStatistics
-                                  : feature_set == "esf"      ? FeatureConfig::Set::kEsf
-                                                              : FeatureConfig::Set::kPaper;
-            config.features.esf.samples = esf_samples;
-            config.ground.method =
-                ground == "none" ? GroundConfig::Method::kNone : GroundConfig::Method::kRansac;
-            config.dbscan.eps = eps;
-            config.dbscan.min_samples = min_samples;
-            config.regression.centre = centre == "absolute"
-                                           ? BoxRegressorConfig::Centre::kAbsolute
-                                           : BoxRegressorConfig::Centre::kClusterOffset;
-            config.regression.yaw =
-                yaw == "raw" ? BoxRegressorConfig::Yaw::kRaw : BoxRegressorConfig::Yaw::kSinCos;
-            config.regression.svr.C = C;
-            config.regression.svr.epsilon = epsilon;
-            config.regression.svr.gamma = gamma;
-            config.regression.grid_search = grid_search;
-        }
+        DetectorConfig config = paper ? DetectorConfig::Paper() : defaults;
+        // Without --paper every option applies (its value is the default when not given).
+        auto use = [&](const char* name) { return !paper || Given(name); };
+        if (use("--cluster-rule")) config.cluster.rule = ValueOf(cluster_rule, kClusterRuleNames);
+        if (use("--features")) config.features.blocks = FeatureBlocksOf(feature_set);
+        if (use("--esf-samples")) config.features.esf.samples = esf_samples;
+        if (use("--ground")) config.ground.method = ValueOf(ground, kGroundMethodNames);
+        if (use("--eps")) config.dbscan.eps = eps;
+        if (use("--min-samples")) config.dbscan.min_samples = min_samples;
+        if (use("--centre")) config.regression.centre = ValueOf(centre, kCentreNames);
+        if (use("--yaw")) config.regression.yaw = ValueOf(yaw, kYawNames);
+        LearnerConfig& l = config.regression.learner;
+        if (use("--learner")) l.kind = learner;
+        if (use("--C")) l.svr.C = C;
+        if (use("--epsilon")) l.svr.epsilon = epsilon;
+        if (use("--gamma")) l.svr.gamma = gamma;
+        if (use("--grid-search")) l.grid_search = grid_search;
         config.regression.threads = threads;
         return config;
     }
@@ -178,7 +195,7 @@ void WriteEvalOutputs(const std::string& metrics_path, const std::string& report
     const std::string gallery = GalleryPathFor(metrics_files.front());
     RenderGallery(dataset, detector, objects, eval, gallery);
     for (const std::string& path : metrics_files) {
-        WriteFileAtomic(path, MetricsJson(info, eval, detector.Config()));
+        WriteFileAtomic(path, MetricsJson(info, eval, detector));
         WriteFileAtomic(ObjectsPathFor(path), ObjectsJson(objects, eval));
         std::printf("wrote %s (and %s)\n", path.c_str(), ObjectsPathFor(path).c_str());
     }
@@ -248,6 +265,7 @@ void RegisterEval(CLI::App* app) {
         const auto objects = AllObjects(collected.objects);
         const EvalResult eval = EvaluateDetector(detector, objects, collected.times);
         std::printf("%s", Table1({{"eval", &eval}}).c_str());
+        std::printf("\n%s", LearnerTable(detector).c_str());
         std::printf(
             "\nper object: %.3f +- %.3f ms (frustum %.3f, ground %.3f, dbscan %.3f, "
             "features %.3f, svr %.3f); fallbacks: %d no cluster, %d no points\n",
@@ -347,6 +365,7 @@ void RegisterExperiment(CLI::App* app) {
                     args->Filter().Describe().c_str());
         std::printf("%s\n", Table1({{"train", &train_eval}, {"test", &test_eval}}).c_str());
         std::printf("%s", Table2(split.train, times, test_eval).c_str());
+        std::printf("%s", LearnerTable(detector).c_str());
         std::printf("fallbacks on test: %d no cluster, %d no points\n", test_eval.fallbacks,
                     test_eval.empties);
         WriteEvalOutputs(*out, *report, args->Info(description), test_eval, detector, *dataset,

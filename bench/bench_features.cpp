@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "frustum3d/core/features.hpp"
+#include "frustum3d/core/statistics_features.hpp"
 
 namespace frustum3d {
 namespace {
@@ -191,8 +192,7 @@ void BM_PcaScoreNoise(benchmark::State& state) {
                 FeatureConfig reseeded = config;
                 reseeded.esf.seed = uint64_t(100 + seed);
                 const FeatureExtractor other = FeatureExtractor::FromParameters(
-                    reseeded, extractor.esf_scaler(), extractor.esf_pca(),
-                    extractor.statistics_scaler());
+                    reseeded, {extractor.block(0).Save(), extractor.block(1).Save()});
                 Eigen::VectorXd out(other.OutputSize());
                 other.Transform(other.RawFeatures(object, &workspace), out);
                 scores.row(seed) = out.head(k).transpose();
@@ -201,7 +201,7 @@ void BM_PcaScoreNoise(benchmark::State& state) {
             noise += (centred.array().square().colwise().sum() / (kSeeds - 1)).matrix().transpose();
         }
         noise /= double(test.size());
-        fraction = noise.sum() / extractor.esf_pca().explained_variance().sum();
+        fraction = noise.sum() / extractor.block(0).Save().Vector("explained_variance").sum();
     }
     state.counters["noise_fraction"] = fraction;
 }

@@ -81,12 +81,15 @@ TEST(BoxRegressor, RecoversBoxesFromInformativeFeatures) {
     }
     EXPECT_GT(iou / test_X.rows(), 0.8);
     // Rebuilt from its models, it predicts the same.
-    const BoxRegressor copy(regressor.Config(), regressor.Models());
+    const BoxRegressor copy(regressor.config(), regressor.learners());
     Eigen::VectorXd scratch2;
     const Box3D a = regressor.Predict(test_X.row(0).transpose(), test_centroids[0], &scratch);
     const Box3D b = copy.Predict(test_X.row(0).transpose(), test_centroids[0], &scratch2);
     EXPECT_EQ(a.center, b.center);
-    EXPECT_THROW(BoxRegressor(BoxRegressorConfig{}, std::vector<Svr>(3)), std::invalid_argument);
+    EXPECT_THROW(BoxRegressor(BoxRegressorConfig{}, {regressor.learners()[0]}),
+                 std::invalid_argument);
+    EXPECT_THROW(BoxRegressor(BoxRegressorConfig{}, std::vector<std::shared_ptr<const Learner>>(8)),
+                 std::invalid_argument);
 }
 
 TEST(BoxRegressor, RejectsMismatchedInput) {

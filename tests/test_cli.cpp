@@ -12,6 +12,7 @@
 
 #include "frustum3d/datasets/nuscenes.hpp"
 #include "frustum3d/datasets/nuscenes_ground_truth.hpp"
+#include "frustum3d/io/model_file.hpp"
 #include "frustum3d/io/nuscenes_submission.hpp"
 #include "testing_support.hpp"
 
@@ -112,7 +113,12 @@ TEST(Cli, TrainThenEvaluateAnotherScene) {
     const fs::path model = dir / "model.json", metrics = dir / "metrics.json";
     Result result = RunCli("train " + data + "--scenes scene-tiny-01 --out " + model.string());
     ASSERT_EQ(result.exit_code, 0) << result.output;
-    EXPECT_EQ(ReadJson(model)["format_version"].get<int>(), 1);
+    const nlohmann::json model_json = ReadJson(model);
+    EXPECT_EQ(model_json["format_version"].get<int>(), frustum3d::kModelFormatVersion);
+    // The learner of every target and the settings its fit used.
+    ASSERT_EQ(model_json["regressors"].size(), 8u);
+    EXPECT_EQ(model_json["regressors"][0]["learner"], "svr");
+    EXPECT_GT(model_json["regressors"][0]["settings"]["gamma"].get<double>(), 0.0);
     result = RunCli("eval " + data + "--scenes scene-tiny-02 --model " + model.string() +
                     " --out " + metrics.string());
     ASSERT_EQ(result.exit_code, 0) << result.output;

@@ -6,7 +6,7 @@
 #include <fstream>
 
 #include "frustum3d/core/detector.hpp"
-#include "frustum3d/datasets/errors.hpp"
+#include "frustum3d/io/errors.hpp"
 #include "frustum3d/io/files.hpp"
 #include "frustum3d/proposals/detection_files.hpp"
 #include "frustum3d/proposals/proposal_source.hpp"

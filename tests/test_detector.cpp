@@ -10,7 +10,7 @@
 #include <random>
 
 #include "frustum3d/core/detector.hpp"
-#include "frustum3d/datasets/errors.hpp"
+#include "frustum3d/io/errors.hpp"
 #include "frustum3d/io/model_file.hpp"
 #include "testing_support.hpp"
 
@@ -111,7 +111,7 @@ TEST(Detector, ObserveIsolatesTheCar) {
         EXPECT_GE(o.cluster_points, int(0.9 * in_box));
         EXPECT_LE(o.cluster_points, int(1.1 * in_box) + 5);
         EXPECT_LT((o.centroid - frame.car.center).head<2>().norm(), frame.car.l / 2 + 0.2);
-        EXPECT_EQ(o.raw_features.size(), detector.Features().RawSize());
+        EXPECT_EQ(o.raw_features.size(), detector.features().RawSize());
         EXPECT_TRUE(o.raw_features.allFinite());
         EXPECT_EQ(times.frames, 1);
         ++checked;
@@ -177,7 +177,7 @@ std::vector<Proposal2D> TrainedDetector::test_proposals_;
 std::vector<Points> TrainedDetector::test_clouds_;
 
 TEST_F(TrainedDetector, RecoversHeldOutCars) {
-    ASSERT_TRUE(detector_->Trained());
+    ASSERT_TRUE(detector_->fitted());
     double iou = 0.0, centre_error = 0.0;
     for (size_t i = 0; i < test_.size(); ++i) {
         const Detection d = detector_->Regress(test_[i], 1.0);
@@ -203,9 +203,9 @@ TEST_F(TrainedDetector, EmptyFrustumGetsThePriorBox) {
     empty.axis.direction = Eigen::Vector3d::UnitX();
     const Detection d = detector_->Regress(empty, 1.0);
     EXPECT_TRUE(d.empty);
-    EXPECT_NEAR(d.box.center.x(), detector_->Prior().depth, 1e-12);
-    EXPECT_GT(detector_->Prior().depth, 8.0);
-    EXPECT_LT(detector_->Prior().depth, 25.0);
+    EXPECT_NEAR(d.box.center.x(), detector_->prior().depth, 1e-12);
+    EXPECT_GT(detector_->prior().depth, 8.0);
+    EXPECT_LT(detector_->prior().depth, 25.0);
     EXPECT_LT(d.score, 0.05);
 }
 
@@ -244,8 +244,19 @@ TEST_F(TrainedDetector, ModelFileReproducesTheDetector) {
     };
     expect_error(text.substr(0, text.size() / 2), "not valid JSON");
     std::string other_version = text;
-    other_version.replace(other_version.find("\"format_version\":1"), 18, "\"format_version\":99");
+    const size_t at = other_version.find("\"format_version\":2");
+    ASSERT_NE(at, std::string::npos);
+    other_version.replace(at, 18, "\"format_version\":99");
     expect_error(other_version, "version 99");
+    // A version 1 file (the SVR-only format before learners and feature blocks) asks to retrain.
+    other_version.replace(at, 19, "\"format_version\":1");
+    expect_error(other_version, "retrain with this build");
+    std::string no_eps = text;
+    no_eps.replace(no_eps.find("\"eps\":"), 6, "\"ep5\":");
+    expect_error(no_eps, "config field 'dbscan/eps' is missing");
+    std::string unknown_learner = text;
+    unknown_learner.replace(unknown_learner.find("\"learner\":\"svr\""), 15, "\"learner\":\"rvs\"");
+    expect_error(unknown_learner, "unknown learner 'rvs'");
     expect_error("{\"format\":\"something-else\"}", "not a frustum3d model");
     std::string broken = text;
     broken.replace(broken.find("\"rho\":"), 6, "\"rh0\":");

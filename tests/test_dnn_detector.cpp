@@ -11,10 +11,10 @@
 #include <set>
 
 #include "frustum3d/datasets/dataset.hpp"
-#include "frustum3d/datasets/errors.hpp"
 #include "frustum3d/datasets/kitti.hpp"
 #include "frustum3d/detectors2d/proposal_sources.hpp"
 #include "frustum3d/detectors2d/yolo.hpp"
+#include "frustum3d/io/errors.hpp"
 #include "testing_support.hpp"
 
 namespace frustum3d {
@@ -319,11 +319,11 @@ double BestCarIou(const std::vector<Detection2D>& detections, const Box2D& box,
 TEST(YoloDetector, ModelSettingsComeFromTheDarknetCfg) {
     FRUSTUM3D_REQUIRE_SHARED("models/yolo-fastest-1.1");
     const YoloDetector detector(YoloFastest());
-    EXPECT_EQ(detector.Config().input_width, 320);
-    EXPECT_EQ(detector.Config().input_height, 320);
+    EXPECT_EQ(detector.config().input_width, 320);
+    EXPECT_EQ(detector.config().input_height, 320);
     // The cfg's [net] has no letterbox=1: Darknet trained and runs it stretched.
-    EXPECT_EQ(detector.Config().resize, YoloResize::kStretch);
-    EXPECT_EQ(detector.Config().layout, YoloLayout::kDarknet);
+    EXPECT_EQ(detector.config().resize, YoloResize::kStretch);
+    EXPECT_EQ(detector.config().layout, YoloLayout::kDarknet);
     EXPECT_EQ(detector.ClassNames().size(), 80u);
 }
 

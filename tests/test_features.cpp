@@ -15,6 +15,8 @@
 #include <vector>
 
 #include "frustum3d/core/features.hpp"
+#include "frustum3d/core/pca.hpp"
+#include "frustum3d/core/statistics_features.hpp"
 
 // Counts heap allocations (operator new and Eigen both end in malloc) by interposing glibc's
 // malloc; off under AddressSanitizer, which owns malloc itself.
@@ -225,9 +227,9 @@ TEST(Statistics, TranslationMovesPositionsOnly) {
 
 // --- Feature-set composition ---------------------------------------------------------------
 
-FeatureConfig FastConfig(FeatureConfig::Set set = FeatureConfig::Set::kPaper) {
+FeatureConfig FastConfig(const std::string& blocks = "paper") {
     FeatureConfig config;
-    config.set = set;
+    config.blocks = FeatureBlocksOf(blocks);
     config.esf.samples = 2000;
     return config;
 }
@@ -250,40 +252,74 @@ Eigen::MatrixXd RawTrainingSet(const FeatureExtractor& extractor, int objects, u
 
 TEST(Features, SizesPerSet) {
     const FeatureExtractor paper(FastConfig());
+    EXPECT_EQ(paper.NumBlocks(), 2);
+    EXPECT_EQ(paper.block(0).Name(), "esf");
+    EXPECT_EQ(paper.block(1).Name(), "statistics");
     EXPECT_EQ(paper.RawSize(), 662);
-    EXPECT_EQ(paper.StatisticsOffset(), 640);
+    EXPECT_EQ(paper.RawOffset(1), 640);
     EXPECT_EQ(paper.OutputSize(), 42);
     // The pipeline default samples fewer triplets than ESF's own; the rest stays ESF's default.
+    EXPECT_EQ(FeatureConfig{}.blocks, FeatureBlocksOf("paper"));
     EXPECT_EQ(FeatureConfig{}.esf.samples, 2000);
     EXPECT_EQ(FeatureConfig{}.esf.grid, EsfConfig{}.grid);
     EXPECT_EQ(FeatureConfig{}.esf.bins, 64);
-    EXPECT_EQ(FeatureExtractor(FastConfig(FeatureConfig::Set::kStatistics)).OutputSize(), 22);
-    EXPECT_EQ(FeatureExtractor(FastConfig(FeatureConfig::Set::kEsf)).OutputSize(), 20);
+    EXPECT_EQ(FeatureExtractor(FastConfig("statistics")).OutputSize(), 22);
+    EXPECT_EQ(FeatureExtractor(FastConfig("statistics")).RawSize(), 22);
+    EXPECT_EQ(FeatureExtractor(FastConfig("esf")).OutputSize(), 20);
+    // Blocks in the order given.
+    const FeatureExtractor reversed(FastConfig("statistics,esf"));
+    EXPECT_EQ(reversed.block(0).Name(), "statistics");
+    EXPECT_EQ(reversed.RawOffset(1), 22);
     FeatureConfig bad = FastConfig();
     bad.pca_components = 0;
     EXPECT_THROW(FeatureExtractor{bad}, std::invalid_argument);
-    bad.set = FeatureConfig::Set::kStatistics;
+    bad.blocks = {"statistics"};
     EXPECT_NO_THROW(FeatureExtractor{bad});  // no PCA in this set
+    bad.blocks = {"esf"};
+    bad.pca_components = 20;
     bad.esf.grid = 1;
+    EXPECT_THROW(FeatureExtractor{bad}, std::invalid_argument);
+    bad = FastConfig();
+    bad.blocks = {};
+    EXPECT_THROW(FeatureExtractor{bad}, std::invalid_argument);
+    bad.blocks = {"statistics", "statistics"};
+    EXPECT_THROW(FeatureExtractor{bad}, std::invalid_argument);
+    bad.blocks = {"colour"};
     EXPECT_THROW(FeatureExtractor{bad}, std::invalid_argument);
 }
 
-TEST(Features, RawLayoutIsEsfThenStatistics) {
+TEST(Features, BlockSpecifications) {
+    EXPECT_EQ(FeatureBlocksOf("paper"), (std::vector<std::string>{"esf", "statistics"}));
+    EXPECT_EQ(FeatureBlocksOf("statistics"), (std::vector<std::string>{"statistics"}));
+    EXPECT_EQ(FeatureBlocksOf("statistics,esf"), (std::vector<std::string>{"statistics", "esf"}));
+    EXPECT_THROW(FeatureBlocksOf(""), std::invalid_argument);
+    EXPECT_THROW(FeatureBlocksOf("esf,esf"), std::invalid_argument);
+    try {
+        FeatureBlocksOf("esf,shape");
+        ADD_FAILURE() << "no exception";
+    } catch (const std::invalid_argument& e) {
+        EXPECT_NE(std::string(e.what()).find("'shape'"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("statistics"), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(FeatureBlockNames(), (std::vector<std::string>{"esf", "statistics"}));
+}
+
+TEST(Features, RawLayoutIsTheBlocksInOrder) {
     const Points cloud = BoxSurface(800, Eigen::Vector3f(4.2f, 1.8f, 1.5f), 0.3f, 1);
     const FeatureExtractor paper(FastConfig());
     FeatureWorkspace workspace;
     const Eigen::VectorXd raw = paper.RawFeatures(cloud, &workspace);
     EXPECT_TRUE(raw.head(640).isApprox(ComputeEsf(cloud, paper.config().esf).cast<double>()));
     EXPECT_TRUE(raw.tail(22).isApprox(ComputeStatistics(cloud)));
-    // Unused blocks stay zero (and are not computed).
-    const FeatureExtractor statistics(FastConfig(FeatureConfig::Set::kStatistics));
+    // A set holds only its blocks; a workspace from another set is rebuilt.
+    const FeatureExtractor statistics(FastConfig("statistics"));
     const Eigen::VectorXd s = statistics.RawFeatures(cloud, &workspace);
-    EXPECT_TRUE(s.head(640).isZero(0.0));
-    EXPECT_EQ(s.tail(22), raw.tail(22));
-    const FeatureExtractor esf(FastConfig(FeatureConfig::Set::kEsf));
+    EXPECT_EQ(s, raw.tail(22));
+    const FeatureExtractor esf(FastConfig("esf"));
     const Eigen::VectorXd e = esf.RawFeatures(cloud, &workspace);
-    EXPECT_EQ(e.head(640), raw.head(640));
-    EXPECT_TRUE(e.tail(22).isZero(0.0));
+    EXPECT_EQ(e, raw.head(640));
+    Eigen::VectorXd wrong(100);
+    EXPECT_THROW(paper.RawFeatures(cloud, &workspace, wrong), std::invalid_argument);
 }
 
 TEST(Features, FitOnTrainingRowsAndTransformEverySplit) {
@@ -302,7 +338,8 @@ TEST(Features, FitOnTrainingRowsAndTransformEverySplit) {
     EXPECT_LT(scores.colwise().mean().cwiseAbs().maxCoeff(), 1e-9);
     const Eigen::RowVectorXd variance = scores.array().square().colwise().sum() / 59.0;
     for (int i = 1; i < 20; ++i) EXPECT_GE(variance[i - 1], variance[i] * (1.0 - 1e-9));
-    EXPECT_TRUE(variance.transpose().isApprox(extractor.esf_pca().explained_variance(), 1e-8));
+    EXPECT_TRUE(variance.transpose().isApprox(
+        extractor.block(0).Save().Vector("explained_variance"), 1e-8));
     // Statistics: zero mean, unit population variance on the training split.
     const Eigen::MatrixXd stats = features.rightCols(22);
     EXPECT_LT(stats.colwise().mean().cwiseAbs().maxCoeff(), 1e-9);
@@ -323,43 +360,47 @@ TEST(Features, FitOnTrainingRowsAndTransformEverySplit) {
     EXPECT_THROW(extractor.Transform(test.leftCols(100)), std::invalid_argument);
 }
 
-TEST(Features, OtherSetsTransformTheirBlockOnly) {
+TEST(Features, EachBlockTransformsItsOwnColumns) {
     FeatureExtractor paper(FastConfig());
     const Eigen::MatrixXd train = RawTrainingSet(paper, 30, 3);
     paper.Fit(train);
     const Eigen::MatrixXd all = paper.Transform(train);
-    FeatureExtractor statistics(FastConfig(FeatureConfig::Set::kStatistics));
-    statistics.Fit(train);
-    EXPECT_TRUE(statistics.Transform(train).isApprox(all.rightCols(22), 1e-12));
-    EXPECT_FALSE(statistics.esf_pca().fitted());
-    FeatureExtractor esf(FastConfig(FeatureConfig::Set::kEsf));
-    esf.Fit(train);
-    EXPECT_TRUE(esf.Transform(train).isApprox(all.leftCols(20), 1e-12));
+    FeatureExtractor statistics(FastConfig("statistics"));
+    statistics.Fit(train.rightCols(22));
+    EXPECT_TRUE(statistics.Transform(train.rightCols(22)).isApprox(all.rightCols(22), 1e-12));
+    FeatureExtractor esf(FastConfig("esf"));
+    esf.Fit(train.leftCols(640));
+    EXPECT_TRUE(esf.Transform(train.leftCols(640)).isApprox(all.leftCols(20), 1e-12));
     Eigen::VectorXd out(20);
-    esf.Transform(train.row(4), out);
+    esf.Transform(train.row(4).head(640), out);
     EXPECT_TRUE(out.transpose().isApprox(all.row(4).head(20), 1e-10));
+    // A copy is independent of the original.
+    FeatureExtractor copy = paper;
+    copy.Fit(RawTrainingSet(paper, 30, 33));
+    EXPECT_EQ(paper.Transform(train), all);
+    EXPECT_FALSE(copy.Transform(train).isApprox(all, 1e-6));
 }
 
 TEST(Features, FromParametersReproducesTheFit) {
     FeatureExtractor fitted(FastConfig());
     const Eigen::MatrixXd train = RawTrainingSet(fitted, 40, 4);
     fitted.Fit(train);
-    const FeatureExtractor loaded = FeatureExtractor::FromParameters(
-        fitted.config(), fitted.esf_scaler(), fitted.esf_pca(), fitted.statistics_scaler());
+    const std::vector<Parameters> saved = {fitted.block(0).Save(), fitted.block(1).Save()};
+    const FeatureExtractor loaded = FeatureExtractor::FromParameters(fitted.config(), saved);
     EXPECT_EQ(loaded.Transform(train), fitted.Transform(train));
     // Mismatched parameters are refused.
     FeatureConfig other = FastConfig();
     other.pca_components = 10;
-    EXPECT_THROW(FeatureExtractor::FromParameters(other, fitted.esf_scaler(), fitted.esf_pca(),
-                                                  fitted.statistics_scaler()),
+    EXPECT_THROW(FeatureExtractor::FromParameters(other, saved), std::invalid_argument);
+    EXPECT_THROW(FeatureExtractor::FromParameters(fitted.config(), {saved[0]}),
                  std::invalid_argument);
-    EXPECT_THROW(FeatureExtractor::FromParameters(fitted.config(), fitted.esf_scaler(),
-                                                  fitted.esf_pca(), StandardScaler()),
+    EXPECT_THROW(FeatureExtractor::FromParameters(fitted.config(), {saved[0], Parameters{}}),
                  std::invalid_argument);
-    // The statistics set needs no ESF parameters.
+    EXPECT_THROW(FeatureExtractor::FromParameters(fitted.config(), {saved[1], saved[0]}),
+                 std::invalid_argument);
+    // The statistics set needs only its own.
     const FeatureExtractor statistics =
-        FeatureExtractor::FromParameters(FastConfig(FeatureConfig::Set::kStatistics),
-                                         MinMaxScaler(), Pca(), fitted.statistics_scaler());
+        FeatureExtractor::FromParameters(FastConfig("statistics"), {saved[1]});
     EXPECT_TRUE(statistics.fitted());
 }
 
@@ -367,7 +408,10 @@ TEST(Features, TinyTrainingSetsKeepTheOutputSize) {
     FeatureExtractor extractor(FastConfig());
     const Eigen::MatrixXd train = RawTrainingSet(extractor, 5, 5);
     extractor.Fit(train);
-    EXPECT_EQ(extractor.esf_pca().rank(), 4);  // 5 samples span 4 centred directions
+    const Parameters esf = extractor.block(0).Save();
+    const Pca pca = Pca::FromParameters(esf.Vector("pca_mean"), esf.Matrix("pca_components"),
+                                        esf.Vector("explained_variance"));
+    EXPECT_EQ(pca.rank(), 4);  // 5 samples span 4 centred directions
     const Eigen::MatrixXd features = extractor.Transform(RawTrainingSet(extractor, 3, 6));
     EXPECT_EQ(features.cols(), 42);
     EXPECT_TRUE(features.allFinite());
@@ -379,6 +423,7 @@ TEST(Features, TinyTrainingSetsKeepTheOutputSize) {
     EXPECT_THROW(extractor.Fit(train.leftCols(600)), std::invalid_argument);
     EXPECT_THROW(extractor.Fit(train.topRows(0)), std::invalid_argument);
     EXPECT_TRUE(extractor.fitted());
+    EXPECT_EQ(extractor.Transform(train), FeatureExtractor(extractor).Transform(train));
 }
 
 #ifndef FRUSTUM3D_NO_MALLOC_COUNT
@@ -392,9 +437,11 @@ TEST(Features, HotPathDoesNotAllocate) {
     Eigen::VectorXd out(extractor.OutputSize());
     Eigen::VectorXd stats(kStatisticsSize);
     Eigen::VectorXf esf(kEsfSize);
-    Eigen::VectorXd scaled(kEsfSize);
-    Eigen::VectorXd scores(20);
-    extractor.RawFeatures(big, &workspace, raw);  // grows the workspace
+    EsfWorkspace esf_workspace;
+    StatisticsWorkspace statistics_workspace;
+    extractor.RawFeatures(big, &workspace, raw);  // grows the workspaces
+    ComputeEsf(big, extractor.config().esf, &esf_workspace, esf);
+    ComputeStatistics(big, &statistics_workspace, stats);
 
     // The counter itself works.
     g_allocations = 0;
@@ -411,11 +458,8 @@ TEST(Features, HotPathDoesNotAllocate) {
     for (const Points* cloud : {&small, &big}) {
         extractor.RawFeatures(*cloud, &workspace, raw);
         extractor.Transform(raw, out);
-        ComputeEsf(*cloud, extractor.config().esf, &workspace.esf, esf);
-        ComputeStatistics(*cloud, &workspace.statistics, stats);
-        extractor.esf_scaler().Transform(raw.head(kEsfSize), scaled);
-        extractor.esf_pca().Transform(scaled, scores);
-        extractor.statistics_scaler().Transform(stats, stats);
+        ComputeEsf(*cloud, extractor.config().esf, &esf_workspace, esf);
+        ComputeStatistics(*cloud, &statistics_workspace, stats);
     }
     g_count_allocations = false;
     EXPECT_EQ(g_allocations.load(), 0);

@@ -16,8 +16,8 @@
 #include "frustum3d/core/box3d.hpp"
 #include "frustum3d/core/frustum.hpp"
 #include "frustum3d/core/transform.hpp"
-#include "frustum3d/datasets/errors.hpp"
 #include "frustum3d/datasets/kitti.hpp"
+#include "frustum3d/io/errors.hpp"
 #include "frustum3d/io/point_cloud.hpp"
 #include "testing_support.hpp"
 

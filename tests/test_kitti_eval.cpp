@@ -14,9 +14,9 @@
 #include <vector>
 
 #include "frustum3d/core/box3d.hpp"
-#include "frustum3d/datasets/errors.hpp"
 #include "frustum3d/datasets/kitti.hpp"
 #include "frustum3d/eval/kitti_eval.hpp"
+#include "frustum3d/io/errors.hpp"
 #include "testing_support.hpp"
 
 namespace frustum3d {

@@ -17,9 +17,9 @@
 #include <vector>
 
 #include "frustum3d/core/box3d.hpp"
-#include "frustum3d/datasets/errors.hpp"
 #include "frustum3d/datasets/fixture.hpp"
 #include "frustum3d/datasets/nuscenes.hpp"
+#include "frustum3d/io/errors.hpp"
 #include "testing_support.hpp"
 
 namespace fs = std::filesystem;

@@ -16,11 +16,11 @@
 #include <vector>
 
 #include "frustum3d/core/transform.hpp"
-#include "frustum3d/datasets/errors.hpp"
 #include "frustum3d/datasets/fixture.hpp"
 #include "frustum3d/datasets/nuscenes.hpp"
 #include "frustum3d/datasets/nuscenes_ground_truth.hpp"
 #include "frustum3d/eval/nuscenes_detection.hpp"
+#include "frustum3d/io/errors.hpp"
 #include "frustum3d/io/nuscenes_submission.hpp"
 #include "testing_support.hpp"
 

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "frustum3d/datasets/errors.hpp"
+#include "frustum3d/io/errors.hpp"
 #include "frustum3d/io/point_cloud.hpp"
 #include "testing_support.hpp"
 

@@ -410,7 +410,7 @@ TEST(SynthTraining, HeldOutScenesReachMeanIou06) {
     dataset_options.filter.classes = {"car"};
     const NuScenesDataset dataset(dir.string(), dataset_options);
     DetectorConfig config;
-    config.features.set = FeatureConfig::Set::kStatistics;
+    config.features.blocks = {"statistics"};
     config.regression.threads = 2;
     Detector detector(config);
     InstanceFilter filter;

@@ -10,7 +10,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
-#include "frustum3d/datasets/errors.hpp"
+#include "frustum3d/io/errors.hpp"
 #include "frustum3d/io/files.hpp"
 #include "frustum3d/viz/plots.hpp"
 #include "frustum3d/viz/report.hpp"

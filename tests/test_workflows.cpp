@@ -80,7 +80,7 @@ TEST(Workflows, TrainAndEvaluateOnTheFixture) {
     // The metrics JSON has the documented keys.
     RunInfo info;
     info.dataset = "nuscenes";
-    const auto json = nlohmann::json::parse(MetricsJson(info, eval, detector.Config()));
+    const auto json = nlohmann::json::parse(MetricsJson(info, eval, detector));
     for (const char* key : {"instances", "r2", "mae", "iou3d_mean", "iou_bev_mean", "iou3d_ge_0.5",
                             "iou3d_ge_0.7", "ate", "ase", "aoe", "timing_ms", "filters"}) {
         EXPECT_TRUE(json.contains(key)) << key;
@@ -102,7 +102,7 @@ TEST(Workflows, PaperProtocolOnPandaSet) {
     const auto dataset = OpenDataset(
         "nuscenes", (testing::SharedDir() / "data/nuscenes-pandaset").string(), options);
     DetectorConfig config = FastConfig();
-    config.features.set = FeatureConfig::Set::kStatistics;
+    config.features.blocks = {"statistics"};
     Detector detector(config);
     const CollectResult collected =
         CollectObjects(*dataset, detector, GtProposalConfig{}, InstanceFilter{}, 2);

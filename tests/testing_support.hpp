@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <string>
 
-#include "frustum3d/datasets/errors.hpp"
+#include "frustum3d/io/errors.hpp"
 
 namespace frustum3d::testing {
 

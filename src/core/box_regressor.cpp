@@ -68,19 +68,19 @@ Box3D DecodeBoxTargets(const Eigen::Ref<const Eigen::VectorXd>& t, const Eigen::
     return box;
 }
 
-BoxRegressor::BoxRegressor(BoxRegressorConfig config, std::vector<Svr> models)
-    : config_(std::move(config)), models_(std::move(models)) {
-    if (int(models_.size()) != int(RegressionTargetNames(config_).size())) {
-        throw std::invalid_argument(
-            "box regressor: " + std::to_string(models_.size()) + " models for " +
-            std::to_string(RegressionTargetNames(config_).size()) + " targets");
+BoxRegressor::BoxRegressor(BoxRegressorConfig config,
+                           std::vector<std::shared_ptr<const Learner>> learners)
+    : config_(std::move(config)), learners_(std::move(learners)) {
+    const size_t targets = RegressionTargetNames(config_).size();
+    if (learners_.size() != targets) {
+        throw std::invalid_argument("box regressor: " + std::to_string(learners_.size()) +
+                                    " learners for " + std::to_string(targets) + " targets");
     }
-    for (const Svr& model : models_) {
-        if (model.NumFeatures() != models_.front().NumFeatures()) {
-            throw std::invalid_argument("box regressor: models disagree on the feature count");
+    for (const auto& learner : learners_) {
+        if (learner == nullptr || learner->NumFeatures() != learners_.front()->NumFeatures()) {
+            throw std::invalid_argument("box regressor: learners disagree on the feature count");
         }
     }
-    chosen_.assign(models_.size(), config_.svr);
 }
 
 void BoxRegressor::Fit(const Eigen::MatrixXd& features, const std::vector<Box3D>& boxes,
@@ -91,29 +91,30 @@ void BoxRegressor::Fit(const Eigen::MatrixXd& features, const std::vector<Box3D>
     if (size_t(features.rows()) != n || centroids.size() != n) {
         throw std::invalid_argument("box regressor: features, boxes and centroids differ in count");
     }
-    config_ = config;
     const size_t targets = RegressionTargetNames(config).size();
     Eigen::MatrixXd Y(n, targets);
     for (size_t i = 0; i < n; ++i) {
         Y.row(Eigen::Index(i)) = EncodeBoxTargets(boxes[i], centroids[i], config).transpose();
     }
-    models_.assign(targets, Svr());
-    chosen_.assign(targets, config.svr);
     // Targets are independent problems; with grid search, parallelism moves inside each search.
-    const int outer_threads = config.grid_search ? 1 : config.threads;
+    LearnerConfig learner_config = config.learner;
+    const int outer_threads = learner_config.grid_search ? 1 : config.threads;
+    learner_config.threads = learner_config.grid_search ? config.threads : 1;
+    std::vector<std::shared_ptr<const Learner>> learners(targets);
     ParallelFor(targets, outer_threads, [&](size_t t) {
-        const Eigen::VectorXd y = Y.col(Eigen::Index(t));
-        if (config.grid_search) {
-            chosen_[t] = GridSearchSvr(features, y, config.svr, config.grid, config.threads).best;
-        }
-        models_[t] = Svr::Fit(features, y, chosen_[t]);
+        std::unique_ptr<Learner> learner = MakeLearner(learner_config);
+        learner->Fit(features, Y.col(Eigen::Index(t)));
+        learners[t] = std::move(learner);
     });
+    // Replaced only once every target fitted: a failure leaves the regressor as it was.
+    config_ = config;
+    learners_ = std::move(learners);
 }
 
 Box3D BoxRegressor::Predict(const Eigen::Ref<const Eigen::VectorXd>& features,
                             const Eigen::Vector3d& centroid, Eigen::VectorXd* targets) const {
     if (targets->size() != NumTargets()) targets->resize(NumTargets());
-    for (int t = 0; t < NumTargets(); ++t) (*targets)[t] = models_[t].Predict(features);
+    for (int t = 0; t < NumTargets(); ++t) (*targets)[t] = learners_[t]->Predict(features);
     return DecodeBoxTargets(*targets, centroid, config_);
 }
 

@@ -26,7 +26,8 @@ double Median(std::vector<double> values, double fallback) {
 DetectorConfig DetectorConfig::Paper() {
     DetectorConfig config;
     config.cluster.rule = ClusterChoiceConfig::Rule::kLargest;
-    config.features.set = FeatureConfig::Set::kPaper;
+    config.features.blocks = {"esf", "statistics"};
+    config.features.esf.samples = 20000;  // the original ESF's
     config.regression = BoxRegressorConfig::Paper();
     return config;
 }
@@ -52,12 +53,11 @@ Detector::Detector(DetectorConfig config, FeatureExtractor features, BoxRegresso
       features_(std::move(features)),
       regressor_(std::move(regressor)),
       prior_(prior) {
-    if (regressor_.Trained() && features_.fitted() &&
-        regressor_.Models().front().NumFeatures() != features_.OutputSize()) {
-        throw std::invalid_argument("detector: the regressors expect " +
-                                    std::to_string(regressor_.Models().front().NumFeatures()) +
-                                    " features but the feature extractor makes " +
-                                    std::to_string(features_.OutputSize()));
+    if (regressor_.fitted() && features_.fitted() &&
+        regressor_.NumFeatures() != features_.OutputSize()) {
+        throw std::invalid_argument(
+            "detector: the regressors expect " + std::to_string(regressor_.NumFeatures()) +
+            " features but the feature extractor makes " + std::to_string(features_.OutputSize()));
     }
 }
 
@@ -134,7 +134,8 @@ std::vector<ObjectObservation> Detector::Observe(const Points& points,
                 cluster.col(Eigen::Index(i)) = points.col(chosen[i]);
             observation.centroid = cluster.cast<double>().rowwise().mean();
             observation.raw_features.resize(features_.RawSize());
-            features_.RawFeatures(cluster, &feature_workspace, observation.raw_features);
+            features_.RawFeatures(cluster, &feature_workspace, observation.raw_features,
+                                  FeatureContext{observation.axis});
             observation.times.features_ms = float(MillisecondsSince(start));
         }
         local.frustum_ms += observation.times.frustum_ms;
@@ -195,8 +196,7 @@ double DetectionScore(double score_2d, const ObjectObservation& observation) {
 
 Detection Detector::Regress(const ObjectObservation& observation, double score_2d,
                             StageTimes* times) const {
-    if (!Trained())
-        throw std::logic_error("detector: Regress called before Fit or loading a model");
+    if (!fitted()) throw std::logic_error("detector: Regress called before Fit or loading a model");
     Detection detection;
     detection.times = observation.times;
     detection.fallback = observation.fallback;

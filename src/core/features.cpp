@@ -1,66 +1,95 @@
 #include "frustum3d/core/features.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 
 namespace frustum3d {
 
-FeatureExtractor::FeatureExtractor(const FeatureConfig& config) : config_(config) {
-    ValidateEsfConfig(config_.esf);
-    if (UsesEsf() && config_.pca_components < 1) {
-        throw std::invalid_argument("features: pca_components must be >= 1, got " +
-                                    std::to_string(config_.pca_components));
+std::vector<std::string> FeatureBlocksOf(const std::string& spec) {
+    if (spec == "paper") return {"esf", "statistics"};
+    std::vector<std::string> blocks;
+    size_t start = 0;
+    while (start <= spec.size()) {
+        const size_t comma = std::min(spec.find(',', start), spec.size());
+        const std::string name = spec.substr(start, comma - start);
+        if (!name.empty()) blocks.push_back(name);
+        start = comma + 1;
     }
+    const std::vector<std::string> known = FeatureBlockNames();
+    for (size_t i = 0; i < blocks.size(); ++i) {
+        if (std::find(known.begin(), known.end(), blocks[i]) == known.end()) {
+            MakeFeatureBlock(blocks[i], FeatureConfig{});  // throws, naming the known blocks
+        }
+        if (std::count(blocks.begin(), blocks.end(), blocks[i]) > 1) {
+            throw std::invalid_argument("features: block '" + blocks[i] + "' given twice");
+        }
+    }
+    if (blocks.empty()) throw std::invalid_argument("features: no feature block in '" + spec + "'");
+    return blocks;
+}
+
+FeatureExtractor::FeatureExtractor(const FeatureConfig& config) : config_(config) {
+    if (config_.blocks.empty()) throw std::invalid_argument("features: no feature block");
+    for (const std::string& name : config_.blocks) {
+        for (const auto& block : blocks_) {
+            if (block->Name() == name) {
+                throw std::invalid_argument("features: block '" + name + "' given twice");
+            }
+        }
+        blocks_.push_back(MakeFeatureBlock(name, config_));
+        raw_offsets_.push_back(raw_offsets_.back() + blocks_.back()->RawSize());
+        output_offsets_.push_back(output_offsets_.back() + blocks_.back()->OutputSize());
+    }
+}
+
+FeatureExtractor::FeatureExtractor(const FeatureExtractor& other)
+    : config_(other.config_),
+      raw_offsets_(other.raw_offsets_),
+      output_offsets_(other.output_offsets_) {
+    for (const auto& block : other.blocks_) blocks_.push_back(block->Clone());
+}
+
+FeatureExtractor& FeatureExtractor::operator=(const FeatureExtractor& other) {
+    if (this != &other) *this = FeatureExtractor(other);
+    return *this;
 }
 
 FeatureExtractor FeatureExtractor::FromParameters(const FeatureConfig& config,
-                                                  MinMaxScaler esf_scaler, Pca esf_pca,
-                                                  StandardScaler statistics_scaler) {
+                                                  const std::vector<Parameters>& blocks) {
     FeatureExtractor extractor(config);
-    if (extractor.UsesEsf()) {
-        if (esf_scaler.features() != extractor.EsfRawSize() ||
-            esf_pca.features() != extractor.EsfRawSize() ||
-            esf_pca.components_count() != config.pca_components) {
-            throw std::invalid_argument(
-                "features: the ESF scaler and PCA do not match the configuration");
-        }
+    if (int(blocks.size()) != extractor.NumBlocks()) {
+        throw std::invalid_argument("features: " + std::to_string(blocks.size()) +
+                                    " saved blocks for " + std::to_string(extractor.NumBlocks()) +
+                                    " configured");
     }
-    if (extractor.UsesStatistics() && statistics_scaler.features() != kStatisticsSize) {
-        throw std::invalid_argument("features: the statistics scaler does not have 22 features");
-    }
-    extractor.esf_scaler_ = std::move(esf_scaler);
-    extractor.esf_pca_ = std::move(esf_pca);
-    extractor.statistics_scaler_ = std::move(statistics_scaler);
+    for (size_t i = 0; i < blocks.size(); ++i) extractor.blocks_[i]->Load(blocks[i]);
     return extractor;
 }
 
-int FeatureExtractor::OutputSize() const {
-    return (UsesEsf() ? config_.pca_components : 0) + (UsesStatistics() ? kStatisticsSize : 0);
-}
-
 void FeatureExtractor::RawFeatures(const Points& cluster, FeatureWorkspace* workspace,
-                                   Eigen::Ref<Eigen::VectorXd> raw) const {
+                                   Eigen::Ref<Eigen::VectorXd> raw,
+                                   const FeatureContext& context) const {
     if (workspace == nullptr) throw std::invalid_argument("features: null workspace");
     if (raw.size() != RawSize()) {
         throw std::invalid_argument("features: raw vector has " + std::to_string(raw.size()) +
                                     " values, expected " + std::to_string(RawSize()));
     }
-    raw.setZero();
-    if (UsesEsf()) {
-        Eigen::VectorXf& esf = workspace->esf_values;
-        if (esf.size() != EsfRawSize()) esf.resize(EsfRawSize());
-        ComputeEsf(cluster, config_.esf, &workspace->esf, esf);
-        raw.head(EsfRawSize()) = esf.cast<double>();
+    if (workspace->names != config_.blocks) {  // first use, or another extractor's
+        workspace->blocks.clear();
+        for (const auto& block : blocks_) workspace->blocks.push_back(block->MakeScratch());
+        workspace->names = config_.blocks;
     }
-    if (UsesStatistics()) {
-        ComputeStatistics(cluster, &workspace->statistics, raw.tail(kStatisticsSize));
+    for (size_t i = 0; i < blocks_.size(); ++i) {
+        blocks_[i]->Compute(cluster, context, workspace->blocks[i].get(),
+                            raw.segment(raw_offsets_[i], blocks_[i]->RawSize()));
     }
 }
 
-Eigen::VectorXd FeatureExtractor::RawFeatures(const Points& cluster,
-                                              FeatureWorkspace* workspace) const {
+Eigen::VectorXd FeatureExtractor::RawFeatures(const Points& cluster, FeatureWorkspace* workspace,
+                                              const FeatureContext& context) const {
     Eigen::VectorXd raw(RawSize());
-    RawFeatures(cluster, workspace, raw);
+    RawFeatures(cluster, workspace, raw, context);
     return raw;
 }
 
@@ -71,24 +100,17 @@ void FeatureExtractor::Fit(const Eigen::MatrixXd& raw) {
     }
     if (raw.rows() == 0) throw std::invalid_argument("features: no training objects");
     if (!raw.allFinite()) throw std::invalid_argument("features: non-finite training value");
-    // Fit into locals first so that a failure leaves the extractor as it was.
-    MinMaxScaler esf_scaler;
-    Pca esf_pca;
-    StandardScaler statistics_scaler;
-    if (UsesEsf()) {
-        const Eigen::MatrixXd esf = raw.leftCols(EsfRawSize());
-        esf_scaler.Fit(esf);
-        esf_pca.Fit(esf_scaler.Transform(esf), config_.pca_components);
+    // Fit copies first so that a failure leaves the extractor as it was.
+    std::vector<std::unique_ptr<FeatureBlock>> fitted;
+    for (size_t i = 0; i < blocks_.size(); ++i) {
+        fitted.push_back(blocks_[i]->Clone());
+        fitted.back()->Fit(raw.middleCols(raw_offsets_[i], blocks_[i]->RawSize()));
     }
-    if (UsesStatistics()) statistics_scaler.Fit(raw.rightCols(kStatisticsSize));
-    esf_scaler_ = std::move(esf_scaler);
-    esf_pca_ = std::move(esf_pca);
-    statistics_scaler_ = std::move(statistics_scaler);
+    blocks_ = std::move(fitted);
 }
 
 bool FeatureExtractor::fitted() const {
-    return (!UsesEsf() || (esf_scaler_.fitted() && esf_pca_.fitted())) &&
-           (!UsesStatistics() || statistics_scaler_.fitted());
+    return std::all_of(blocks_.begin(), blocks_.end(), [](const auto& b) { return b->fitted(); });
 }
 
 void FeatureExtractor::CheckFitted() const {
@@ -102,16 +124,9 @@ Eigen::MatrixXd FeatureExtractor::Transform(const Eigen::MatrixXd& raw) const {
                                     " columns, expected " + std::to_string(RawSize()));
     }
     Eigen::MatrixXd out(raw.rows(), OutputSize());
-    Eigen::Index column = 0;
-    if (UsesEsf()) {
-        const int k = config_.pca_components;
-        out.middleCols(column, k) =
-            esf_pca_.Transform(esf_scaler_.Transform(raw.leftCols(EsfRawSize())));
-        column += k;
-    }
-    if (UsesStatistics()) {
-        out.middleCols(column, kStatisticsSize) =
-            statistics_scaler_.Transform(raw.rightCols(kStatisticsSize));
+    for (size_t i = 0; i < blocks_.size(); ++i) {
+        out.middleCols(output_offsets_[i], blocks_[i]->OutputSize()) =
+            blocks_[i]->Transform(raw.middleCols(raw_offsets_[i], blocks_[i]->RawSize()));
     }
     return out;
 }
@@ -124,26 +139,9 @@ void FeatureExtractor::Transform(const SampleIn& raw, SampleOut out) const {
                                     " output values, expected " + std::to_string(RawSize()) +
                                     " / " + std::to_string(OutputSize()));
     }
-    Eigen::Index column = 0;
-    if (UsesEsf()) {
-        // MinMax and PCA fused column by column: the same arithmetic as chaining the two
-        // single-sample transforms, without a 640-value temporary.
-        const int k = config_.pca_components;
-        auto scores = out.segment(0, k);
-        scores.setZero();
-        const Eigen::VectorXd& lo = esf_scaler_.data_min();
-        const Eigen::VectorXd& scale = esf_scaler_.scale();
-        const Eigen::VectorXd& mean = esf_pca_.mean();
-        const Eigen::MatrixXd& components = esf_pca_.components();
-        for (Eigen::Index j = 0; j < EsfRawSize(); ++j) {
-            const double scaled = (raw[j] - lo[j]) * scale[j];
-            scores += components.col(j) * (scaled - mean[j]);
-        }
-        column += k;
-    }
-    if (UsesStatistics()) {
-        statistics_scaler_.Transform(raw.segment(StatisticsOffset(), kStatisticsSize),
-                                     out.segment(column, kStatisticsSize));
+    for (size_t i = 0; i < blocks_.size(); ++i) {
+        blocks_[i]->Transform(raw.segment(raw_offsets_[i], blocks_[i]->RawSize()),
+                              out.segment(output_offsets_[i], blocks_[i]->OutputSize()));
     }
 }
 

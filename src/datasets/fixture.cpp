@@ -16,9 +16,9 @@
 #include "frustum3d/core/box3d.hpp"
 #include "frustum3d/core/random.hpp"
 #include "frustum3d/core/transform.hpp"
-#include "frustum3d/datasets/errors.hpp"
 #include "frustum3d/datasets/nuscenes.hpp"
 #include "frustum3d/datasets/nuscenes_schema.hpp"
+#include "frustum3d/io/errors.hpp"
 #include "frustum3d/io/files.hpp"
 #include "frustum3d/io/point_cloud.hpp"
 

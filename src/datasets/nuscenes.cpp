@@ -14,7 +14,7 @@
 #include <unordered_set>
 
 #include "frustum3d/core/transform.hpp"
-#include "frustum3d/datasets/errors.hpp"
+#include "frustum3d/io/errors.hpp"
 #include "frustum3d/io/point_cloud.hpp"
 #include "nuscenes_tables.hpp"
 

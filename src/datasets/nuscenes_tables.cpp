@@ -19,9 +19,9 @@
 #include <string>
 #include <vector>
 
+#include "frustum3d/core/detection_classes.hpp"
 #include "frustum3d/core/transform.hpp"
-#include "frustum3d/datasets/detection_classes.hpp"
-#include "frustum3d/datasets/errors.hpp"
+#include "frustum3d/io/errors.hpp"
 
 namespace frustum3d::nuscenes_internal {
 namespace {

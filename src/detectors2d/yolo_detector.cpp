@@ -11,8 +11,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "frustum3d/datasets/errors.hpp"
 #include "frustum3d/detectors2d/yolo.hpp"
+#include "frustum3d/io/errors.hpp"
 
 namespace frustum3d {
 namespace {
@@ -168,7 +168,7 @@ YoloDetector::YoloDetector(YoloDetector&&) noexcept = default;
 YoloDetector& YoloDetector::operator=(YoloDetector&&) noexcept = default;
 
 const std::vector<std::string>& YoloDetector::ClassNames() const { return impl_->class_names; }
-const Detector2DConfig& YoloDetector::Config() const { return impl_->config; }
+const Detector2DConfig& YoloDetector::config() const { return impl_->config; }
 bool YoloDetector::Batching() const { return impl_->batching; }
 
 std::vector<std::vector<Detection2D>> YoloDetector::Detect(const std::vector<cv::Mat>& images) {

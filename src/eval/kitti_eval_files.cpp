@@ -9,8 +9,8 @@
 #include <string_view>
 #include <system_error>
 
-#include "frustum3d/datasets/errors.hpp"
 #include "frustum3d/eval/kitti_eval.hpp"
+#include "frustum3d/io/errors.hpp"
 
 namespace frustum3d {
 namespace {

@@ -16,7 +16,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
-#include "frustum3d/datasets/detection_classes.hpp"
+#include "frustum3d/core/detection_classes.hpp"
 
 namespace frustum3d {
 namespace {

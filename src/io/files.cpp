@@ -10,7 +10,7 @@
 #include <sstream>
 #include <system_error>
 
-#include "frustum3d/datasets/errors.hpp"
+#include "frustum3d/io/errors.hpp"
 
 namespace frustum3d {
 

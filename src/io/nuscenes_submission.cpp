@@ -12,9 +12,9 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "frustum3d/core/detection_classes.hpp"
 #include "frustum3d/core/transform.hpp"
-#include "frustum3d/datasets/detection_classes.hpp"
-#include "frustum3d/datasets/errors.hpp"
+#include "frustum3d/io/errors.hpp"
 #include "frustum3d/io/files.hpp"
 
 namespace frustum3d {

@@ -12,7 +12,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "frustum3d/datasets/errors.hpp"
+#include "frustum3d/io/errors.hpp"
 #include "frustum3d/io/files.hpp"
 
 namespace frustum3d {

@@ -4,7 +4,7 @@
 #include <stdexcept>
 #include <utility>
 
-#include "frustum3d/datasets/detection_classes.hpp"
+#include "frustum3d/core/detection_classes.hpp"
 
 namespace frustum3d {
 namespace {

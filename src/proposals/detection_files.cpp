@@ -5,8 +5,8 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
-#include "frustum3d/datasets/errors.hpp"
 #include "frustum3d/datasets/kitti.hpp"
+#include "frustum3d/io/errors.hpp"
 #include "frustum3d/io/files.hpp"
 
 namespace frustum3d {

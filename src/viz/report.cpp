@@ -9,7 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "frustum3d/datasets/errors.hpp"
+#include "frustum3d/io/errors.hpp"
 #include "frustum3d/io/files.hpp"
 #include "frustum3d/viz/plots.hpp"
 #include "frustum3d/viz/views.hpp"

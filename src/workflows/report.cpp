@@ -1,11 +1,12 @@
 #include "frustum3d/workflows/report.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
-#include "frustum3d/io/model_file.hpp"
+#include "frustum3d/io/config_json.hpp"
 
 namespace frustum3d {
 namespace {
@@ -66,7 +67,7 @@ std::string ObjectsJson(const std::vector<const ObjectRecord*>& objects, const E
     return Json{{"objects", list}}.dump(1);
 }
 
-std::string MetricsJson(const RunInfo& info, const EvalResult& eval, const DetectorConfig& config) {
+std::string MetricsJson(const RunInfo& info, const EvalResult& eval, const Detector& detector) {
     const BoxMetrics& m = eval.metrics;
     Json j;
     j["dataset"] = info.dataset;
@@ -109,8 +110,32 @@ std::string MetricsJson(const RunInfo& info, const EvalResult& eval, const Detec
         {"frustum", eval.frustum.std},           {"ground", eval.ground.std},
         {"segmentation", eval.segmentation.std}, {"features", eval.features.std},
         {"regression", eval.regression.std},     {"total_per_object", eval.total.std}};
-    j["config"] = nlohmann::json::parse(DetectorConfigJson(config));
+    j["config"] = nlohmann::json::parse(DetectorConfigJson(detector.config()));
+    Json learners = Json::array();
+    const std::vector<std::string> targets = RegressionTargetNames(detector.config().regression);
+    for (size_t t = 0; t < detector.regressor().learners().size(); ++t) {
+        const Learner& learner = *detector.regressor().learners()[t];
+        learners.push_back({{"target", targets[t]},
+                            {"learner", learner.Kind()},
+                            {"settings", learner.UsedSettings()}});
+    }
+    j["learners"] = learners;
     return j.dump(2) + "\n";
+}
+
+std::string LearnerTable(const Detector& detector) {
+    std::string out = "Learners (settings each target's fit used)\n";
+    const std::vector<std::string> targets = RegressionTargetNames(detector.config().regression);
+    for (size_t t = 0; t < detector.regressor().learners().size(); ++t) {
+        const Learner& learner = *detector.regressor().learners()[t];
+        out += "  " + targets[t] + std::string(9 - std::min<size_t>(8, targets[t].size()), ' ') +
+               learner.Kind();
+        for (const auto& [name, value] : learner.UsedSettings()) {
+            out += " " + name + Format("=%.4g", value);
+        }
+        out += "\n";
+    }
+    return out;
 }
 
 std::string Table1(const std::vector<std::pair<std::string, const EvalResult*>>& rows) {

@@ -1,30 +1,29 @@
 #pragma once
-// Step 4 of the method: one support vector regressor per box target.
+// Step 4 of the method: one learner per box target (the paper's: a support vector regressor).
 //
 // The paper regresses x, y, z, w, l, h and a raw yaw in the LiDAR frame. Two documented options fix
 // its weak spots: the centre can be regressed as an offset from the cluster centroid (the features
 // describe the cluster, so an absolute position is a function the RBF kernel extrapolates badly),
 // and the heading as (sin, cos) so that the +-pi jump of a raw angle disappears.
 
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "frustum3d/core/box3d.hpp"
-#include "frustum3d/core/svr.hpp"
+#include "frustum3d/core/learner.hpp"
 
 namespace frustum3d {
 
 struct BoxRegressorConfig {
     enum class Centre { kAbsolute, kClusterOffset };
     enum class Yaw { kRaw, kSinCos };
-    SvrConfig svr;                           ///< C, epsilon, gamma for every target
+    LearnerConfig learner;                   ///< the learner of every target and its settings
     Centre centre = Centre::kClusterOffset;  ///< kAbsolute = paper
     Yaw yaw = Yaw::kSinCos;                  ///< kRaw = paper
-    bool grid_search = false;                ///< choose C, epsilon, gamma per target by k-fold CV
-    SvrGridSearchConfig grid;                ///< the grid and folds when grid_search is on
     int threads = 0;                         ///< targets trained in parallel (0 = all cores)
 
-    /// The paper's settings: absolute centre, raw yaw, C = 10, epsilon = 0.01, gamma 'scale'.
+    /// The paper's settings: SVR, absolute centre, raw yaw, C = 10, epsilon = 0.01, gamma 'scale'.
     static BoxRegressorConfig Paper();
 };
 
@@ -43,10 +42,12 @@ Box3D DecodeBoxTargets(const Eigen::Ref<const Eigen::VectorXd>& targets,
 class BoxRegressor {
   public:
     BoxRegressor() = default;
-    /// Rebuilds a trained regressor (model files).
-    BoxRegressor(BoxRegressorConfig config, std::vector<Svr> models);
+    /// Rebuilds a trained regressor from one fitted learner per target (model files). Throws
+    /// std::invalid_argument when the count does not match the targets or the learners disagree
+    /// on the feature count.
+    BoxRegressor(BoxRegressorConfig config, std::vector<std::shared_ptr<const Learner>> learners);
 
-    /// Trains one SVR per target on feature rows and their ground-truth boxes. Throws
+    /// Trains one learner per target on feature rows and their ground-truth boxes. Throws
     /// std::invalid_argument for mismatched sizes or no samples.
     void Fit(const Eigen::MatrixXd& features, const std::vector<Box3D>& boxes,
              const std::vector<Eigen::Vector3d>& centroids, const BoxRegressorConfig& config);
@@ -56,17 +57,17 @@ class BoxRegressor {
     Box3D Predict(const Eigen::Ref<const Eigen::VectorXd>& features,
                   const Eigen::Vector3d& centroid, Eigen::VectorXd* targets) const;
 
-    int NumTargets() const { return int(models_.size()); }
-    bool Trained() const { return !models_.empty(); }
-    const BoxRegressorConfig& Config() const { return config_; }
-    const std::vector<Svr>& Models() const { return models_; }
-    /// The SVR settings chosen per target (equal to the config's unless grid search ran).
-    const std::vector<SvrConfig>& ChosenSettings() const { return chosen_; }
+    int NumTargets() const { return int(learners_.size()); }
+    /// Features the learners expect (0 when untrained).
+    int NumFeatures() const { return learners_.empty() ? 0 : learners_.front()->NumFeatures(); }
+    bool fitted() const { return !learners_.empty(); }
+    const BoxRegressorConfig& config() const { return config_; }
+    /// The fitted learners, one per target in RegressionTargetNames order (immutable, shared).
+    const std::vector<std::shared_ptr<const Learner>>& learners() const { return learners_; }
 
   private:
     BoxRegressorConfig config_;
-    std::vector<Svr> models_;
-    std::vector<SvrConfig> chosen_;
+    std::vector<std::shared_ptr<const Learner>> learners_;
 };
 
 }  // namespace frustum3d

@@ -3,8 +3,9 @@
 //   1. a 2D box in a camera image defines a frustum: the LiDAR points that project inside it;
 //   2. ground points are removed (a RANSAC plane per frame) and the frustum is segmented with
 //      DBSCAN; the object's cluster is chosen;
-//   3. a global feature vector describes the cluster (ESF + statistics, scaled, PCA-reduced);
-//   4. one support vector regressor per target estimates the 3D box.
+//   3. a global feature vector describes the cluster (feature blocks: ESF + statistics, scaled,
+//      PCA-reduced);
+//   4. one learner per target (a support vector regressor) estimates the 3D box.
 // Steps 1-3 ("Observe") need no training; step 4 ("Regress") does. Everything is in the LiDAR
 // frame of the frame being processed.
 
@@ -27,7 +28,8 @@ struct DetectorConfig {
     FeatureConfig features;         ///< step 3
     BoxRegressorConfig regression;  ///< step 4
 
-    /// The paper's settings throughout (largest cluster, absolute centre, raw yaw).
+    /// The paper's method throughout: largest cluster, ESF (20000 samples) + statistics, SVR with
+    /// absolute centre and raw yaw.
     static DetectorConfig Paper();
 };
 
@@ -44,7 +46,7 @@ struct ObjectTimes {
     float ground_ms = 0.0f;        ///< ground removal (the plane fit is per frame)
     float segmentation_ms = 0.0f;  ///< DBSCAN + cluster choice
     float features_ms = 0.0f;      ///< raw features (+ scaling at regression time)
-    float regression_ms = 0.0f;    ///< SVR prediction
+    float regression_ms = 0.0f;    ///< learner prediction
 };
 
 /// What steps 1-3 make of one proposal.
@@ -79,7 +81,7 @@ struct StageTimes {
     double ground_fit_ms = 0.0;    ///< of that ground time: the plane fit (per frame)
     double segmentation_ms = 0.0;  ///< DBSCAN + cluster choice
     double features_ms = 0.0;      ///< raw features (+ scaling at regression time)
-    double regression_ms = 0.0;    ///< SVR prediction
+    double regression_ms = 0.0;    ///< learner prediction
     int objects = 0;
     int frames = 0;
     void Add(const StageTimes& other);
@@ -112,8 +114,8 @@ class Detector {
     Detector(DetectorConfig config, FeatureExtractor features, BoxRegressor regressor,
              PriorBox prior);
 
-    const DetectorConfig& Config() const { return config_; }
-    bool Trained() const { return regressor_.Trained() && features_.fitted(); }
+    const DetectorConfig& config() const { return config_; }
+    bool fitted() const { return regressor_.fitted() && features_.fitted(); }
 
     /// Steps 1-3 for every proposal of one frame. The ground plane is fitted once per frame.
     /// Thread-safe (const): frames may be observed in parallel. `traces`, when given, receives
@@ -141,9 +143,9 @@ class Detector {
                                   const std::vector<Proposal2D>& proposals,
                                   StageTimes* times = nullptr) const;
 
-    const FeatureExtractor& Features() const { return features_; }
-    const BoxRegressor& Regressor() const { return regressor_; }
-    const PriorBox& Prior() const { return prior_; }
+    const FeatureExtractor& features() const { return features_; }
+    const BoxRegressor& regressor() const { return regressor_; }
+    const PriorBox& prior() const { return prior_; }
 
   private:
     DetectorConfig config_;

@@ -118,7 +118,7 @@ class YoloDetector {
 
     const std::vector<std::string>& ClassNames() const;
     /// The configuration with the model's input size, resize and layout resolved.
-    const Detector2DConfig& Config() const;
+    const Detector2DConfig& config() const;
     /// False once the model refused a batch (then images run one by one).
     bool Batching() const;
 

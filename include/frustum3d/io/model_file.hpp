@@ -1,7 +1,9 @@
 #pragma once
-// Model files: one JSON file with a format version holding the detector's configuration, the
-// fitted scalers and PCA, the support vectors of every regressor, the prior box, and a record of
-// how it was trained.
+// Model files: one JSON file with a format version holding the detector's configuration
+// (config_json.hpp), each feature block's fitted parameters, each target's learner (its kind, the
+// settings its fit used and its parameters), the prior box, and a record of how it was trained.
+// Version 2: learners and feature blocks by name. Version 1 files (SVR only) are refused with a
+// message to retrain: their ESF differs from this build's.
 
 #include <string>
 
@@ -10,7 +12,7 @@
 namespace frustum3d {
 
 /// The model format this build writes and reads.
-inline constexpr int kModelFormatVersion = 1;
+inline constexpr int kModelFormatVersion = 2;
 
 /// How a model was trained (written into the file; informational).
 struct TrainingRecord {
@@ -31,8 +33,5 @@ void SaveModel(const std::string& path, const Detector& detector, const Training
 /// Reads a model. Throws DatasetError naming the file for a missing file, malformed JSON (a
 /// damaged or truncated file), another format or version, or inconsistent contents.
 Detector LoadModel(const std::string& path, TrainingRecord* record = nullptr);
-
-/// The detector configuration as JSON text (for metrics files and --help-like dumps).
-std::string DetectorConfigJson(const DetectorConfig& config);
 
 }  // namespace frustum3d

@@ -20,8 +20,12 @@ struct RunInfo {
     int fallback_count = 0;
 };
 
-/// The metrics JSON of one evaluated set of objects.
-std::string MetricsJson(const RunInfo& info, const EvalResult& eval, const DetectorConfig& config);
+/// The metrics JSON of one evaluated set of objects, with the detector's configuration and, per
+/// target, its learner and the settings its fit used ("learners").
+std::string MetricsJson(const RunInfo& info, const EvalResult& eval, const Detector& detector);
+
+/// One line per target: its learner and the settings its fit used (grid search's choices).
+std::string LearnerTable(const Detector& detector);
 
 /// One record per evaluated object (for plots and the report): where it is (sample, camera,
 /// 2D box), its ground truth and predicted boxes (LiDAR frame), 3D / BEV IoU, BEV distance from

@@ -1,5 +1,5 @@
 #pragma once
-// The error every loader throws for bad input: it names the file and the problem.
+// The error every reader and loader throws for bad input: it names the file and the problem.
 
 #include <stdexcept>
 #include <string>

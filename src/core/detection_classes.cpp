@@ -1,4 +1,4 @@
-#include "frustum3d/datasets/detection_classes.hpp"
+#include "frustum3d/core/detection_classes.hpp"
 
 #include <algorithm>
 #include <utility>

@@ -1,0 +1,53 @@
+#pragma once
+// Step 4's learners: one scalar target learned from feature rows. The box regressor holds one per
+// target and knows them only through this interface; model files store a learner as its kind, its
+// settings and its Parameters. Implementations register by name in learners.cpp: "svr" (libsvm's
+// epsilon-SVR, the paper's) and "mean" (the training targets' mean: a baseline for tests).
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "frustum3d/core/parameters.hpp"
+#include "frustum3d/core/svr.hpp"
+
+namespace frustum3d {
+
+struct LearnerConfig {
+    std::string kind = "svr";  ///< a name of LearnerKinds()
+    SvrConfig svr;             ///< "svr": C, epsilon, gamma
+    bool grid_search = false;  ///< "svr": choose C, epsilon, gamma by k-fold CV per target
+    SvrGridSearchConfig grid;  ///< "svr": the grid and folds when grid_search is on
+    int threads = 1;           ///< worker threads inside one fit (0 = all cores)
+};
+
+class Learner {
+  public:
+    virtual ~Learner() = default;
+    /// The registered name ("svr", ...).
+    virtual std::string Kind() const = 0;
+    /// Fits on rows of `features` (samples x features) and one target value per row. Throws
+    /// std::invalid_argument for mismatched sizes, no samples or non-finite input.
+    virtual void Fit(const Eigen::MatrixXd& features, const Eigen::VectorXd& target) = 0;
+    /// The prediction for one feature vector; no allocation.
+    virtual double Predict(const Eigen::Ref<const Eigen::VectorXd>& features) const = 0;
+    /// Features the fitted learner expects.
+    virtual int NumFeatures() const = 0;
+    /// The hyper-parameters the fit used.
+    virtual Settings UsedSettings() const = 0;
+    /// The fitted state, for model files (LoadLearner rebuilds the learner from it).
+    virtual Parameters Save() const = 0;
+};
+
+/// The registered learner kinds.
+std::vector<std::string> LearnerKinds();
+
+/// An unfitted learner. Throws std::invalid_argument for an unknown kind (naming the known ones).
+std::unique_ptr<Learner> MakeLearner(const LearnerConfig& config);
+
+/// A fitted learner from what Save gave. Throws std::invalid_argument for an unknown kind or
+/// missing or inconsistent parameters.
+std::unique_ptr<Learner> LoadLearner(const std::string& kind, const Settings& settings,
+                                     const Parameters& parameters);
+
+}  // namespace frustum3d

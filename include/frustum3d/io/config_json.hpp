@@ -1,0 +1,22 @@
+#pragma once
+// The detector configuration as JSON, in one place: the model file, the metrics JSON and the
+// report all use this schema. Every field of DetectorConfig appears, grouped by stage:
+//   {"frustum": {...}, "ground": {...}, "dbscan": {...}, "cluster": {...},
+//    "features": {"blocks": [...], "pca_components": k, "esf": {...}},
+//    "regression": {"centre", "yaw", "threads", "learner": {"kind", "svr", "grid_search", "grid"}}}
+// with enum values by their names (config_names.hpp).
+
+#include <string>
+
+#include "frustum3d/core/detector.hpp"
+
+namespace frustum3d {
+
+/// The configuration as JSON text (2-space indent).
+std::string DetectorConfigJson(const DetectorConfig& config);
+
+/// The configuration from JSON text. Every field must be present with the right type; throws
+/// std::invalid_argument naming the first missing or malformed one.
+DetectorConfig DetectorConfigFromJson(const std::string& text);
+
+}  // namespace frustum3d

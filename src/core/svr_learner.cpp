@@ -1,0 +1,70 @@
+// The "svr" learner: libsvm's epsilon-SVR with an RBF kernel (svr.hpp), with optional grid search.
+
+#include <stdexcept>
+
+#include "frustum3d/core/learner.hpp"
+
+namespace frustum3d {
+namespace {
+
+class SvrLearner final : public Learner {
+  public:
+    explicit SvrLearner(LearnerConfig config) : config_(std::move(config)) {}
+    SvrLearner(Svr model, SvrConfig used) : model_(std::move(model)), used_(used) {}
+
+    std::string Kind() const override { return "svr"; }
+
+    void Fit(const Eigen::MatrixXd& features, const Eigen::VectorXd& target) override {
+        used_ = config_.svr;
+        if (config_.grid_search) {
+            used_ =
+                GridSearchSvr(features, target, config_.svr, config_.grid, config_.threads).best;
+        }
+        // Resolve gamma 'scale' now, so that the settings say what the model uses.
+        if (used_.gamma <= 0.0) used_.gamma = ScaleGamma(features);
+        model_ = Svr::Fit(features, target, used_);
+    }
+
+    double Predict(const Eigen::Ref<const Eigen::VectorXd>& features) const override {
+        return model_.Predict(features);
+    }
+
+    int NumFeatures() const override { return model_.NumFeatures(); }
+
+    Settings UsedSettings() const override {
+        return {{"C", used_.C}, {"epsilon", used_.epsilon}, {"gamma", used_.gamma}};
+    }
+
+    Parameters Save() const override {
+        Parameters p;
+        p.matrices["support_vectors"] = model_.SupportVectors();
+        p.vectors["coefficients"] = model_.Coefficients();
+        p.scalars["rho"] = model_.Rho();
+        p.scalars["gamma"] = model_.Gamma();
+        return p;
+    }
+
+  private:
+    LearnerConfig config_;
+    Svr model_;
+    SvrConfig used_;
+};
+
+}  // namespace
+
+std::unique_ptr<Learner> MakeSvrLearner(const LearnerConfig& config) {
+    return std::make_unique<SvrLearner>(config);
+}
+
+std::unique_ptr<Learner> LoadSvrLearner(const Settings& settings, const Parameters& parameters) {
+    SvrConfig used;
+    if (settings.count("C")) used.C = settings.at("C");
+    if (settings.count("epsilon")) used.epsilon = settings.at("epsilon");
+    used.gamma = parameters.Scalar("gamma");
+    Svr model =
+        Svr::FromParameters(parameters.Matrix("support_vectors"), parameters.Vector("coefficients"),
+                            parameters.Scalar("rho"), used.gamma);
+    return std::make_unique<SvrLearner>(std::move(model), used);
+}
+
+}  // namespace frustum3d
