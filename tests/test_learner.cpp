@@ -99,5 +99,25 @@ TEST(Learner, SvrGridSearchRecordsTheChosenSettings) {
     EXPECT_EQ(learner->UsedSettings().at("C"), 100.0);  // a smooth target wants little slack
 }
 
+TEST(Learner, MeanLearnerPredictsTheTrainingMean) {
+    Eigen::MatrixXd X;
+    Eigen::VectorXd y;
+    MakeData(40, 4, &X, &y);
+    LearnerConfig config;
+    config.kind = "mean";
+    std::unique_ptr<Learner> learner = MakeLearner(config);
+    learner->Fit(X, y);
+    EXPECT_EQ(learner->Kind(), "mean");
+    EXPECT_EQ(learner->NumFeatures(), 3);
+    EXPECT_DOUBLE_EQ(learner->Predict(X.row(0).transpose()), y.mean());
+    EXPECT_DOUBLE_EQ(learner->Predict(Eigen::VectorXd::Constant(3, 1e3)), y.mean());
+    const std::unique_ptr<Learner> loaded =
+        LoadLearner("mean", learner->UsedSettings(), learner->Save());
+    EXPECT_EQ(loaded->Predict(X.row(1).transpose()), learner->Predict(X.row(1).transpose()));
+    EXPECT_EQ(loaded->NumFeatures(), 3);
+    EXPECT_THROW(learner->Fit(X, y.head(3)), std::invalid_argument);
+    EXPECT_THROW(LoadLearner("mean", {}, Parameters{}), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace frustum3d

@@ -9,6 +9,8 @@ namespace frustum3d {
 // Defined in each learner's own file.
 std::unique_ptr<Learner> MakeSvrLearner(const LearnerConfig& config);
 std::unique_ptr<Learner> LoadSvrLearner(const Settings& settings, const Parameters& parameters);
+std::unique_ptr<Learner> MakeMeanLearner(const LearnerConfig& config);
+std::unique_ptr<Learner> LoadMeanLearner(const Settings& settings, const Parameters& parameters);
 
 namespace {
 
@@ -20,6 +22,7 @@ struct LearnerEntry {
 
 constexpr LearnerEntry kLearners[] = {
     {"svr", MakeSvrLearner, LoadSvrLearner},
+    {"mean", MakeMeanLearner, LoadMeanLearner},
 };
 
 const LearnerEntry& Find(const std::string& kind) {
