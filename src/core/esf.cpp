@@ -27,11 +27,12 @@ struct LineCount {
 
 // Occupied voxels along the 3D Bresenham line from voxel a towards voxel b, as PCL's lci walks
 // it: L = max(|d|) voxels from a, the end voxel excluded. The secondary axes step in closed
-// form, offset_k = floor((2 m k + L - 1) / (2 L)) kept incrementally, which is Bresenham's
-// error-term rule, so the voxels are PCL's.
+// form, offset_k = floor((2 m k + L - 1) / (2 L)) (Bresenham's error-term rule, so the voxels
+// are PCL's), which lets four voxels k, k+1, k+2, k+3 advance by four steps at once: the walk
+// is the descriptor's hot loop. GCC/Clang vector extension (SSE2, NEON).
 inline LineCount WalkLine(const int32_t* a, const int32_t* b, const uint8_t* occupancy,
-                          int32_t grid) {
-    const int32_t stride[3] = {1, grid, grid * grid};
+                          int32_t side) {
+    const int32_t stride[3] = {1, side, side * side};
     int32_t length[3];
     int32_t step[3];
     for (int axis = 0; axis < 3; ++axis) {
@@ -49,24 +50,66 @@ inline LineCount WalkLine(const int32_t* a, const int32_t* b, const uint8_t* occ
     const int q = p == 0 ? 1 : 0;
     const int r = p == 2 ? 1 : 2;
     const int32_t n = length[p];
+    const int32_t start = a[0] * stride[0] + a[1] * stride[1] + a[2] * stride[2];
+    if (n <= 1) return {occupancy[start], 1};
     const int32_t two_n = 2 * n;
     const int32_t two_q = 2 * length[q];
     const int32_t two_r = 2 * length[r];
-    int32_t rest_q = n - 1;
-    int32_t rest_r = n - 1;
-    int32_t index = a[0] * stride[0] + a[1] * stride[1] + a[2] * stride[2];
-    int occupied = occupancy[index];
-    for (int32_t k = 1; k < n; ++k) {
-        rest_q += two_q;
-        rest_r += two_r;
-        const bool carry_q = rest_q >= two_n;
-        const bool carry_r = rest_r >= two_n;
-        rest_q -= carry_q ? two_n : 0;
-        rest_r -= carry_r ? two_n : 0;
-        index += step[p] + (carry_q ? step[q] : 0) + (carry_r ? step[r] : 0);
-        occupied += occupancy[index];
+
+    using V4 = int32_t __attribute__((vector_size(16)));
+    // Lane j: voxel k = j, its index and the remainders of both secondary offsets.
+    int32_t lane_index[4];
+    int32_t lane_q[4];
+    int32_t lane_r[4];
+    {
+        int32_t i = start;
+        int32_t rq = n - 1;
+        int32_t rr = n - 1;
+        for (int j = 0; j < 4; ++j) {
+            lane_index[j] = i;
+            lane_q[j] = rq;
+            lane_r[j] = rr;
+            rq += two_q;
+            rr += two_r;
+            const bool cq = rq >= two_n;
+            const bool cr = rr >= two_n;
+            rq -= cq ? two_n : 0;
+            rr -= cr ? two_n : 0;
+            i += step[p] + (cq ? step[q] : 0) + (cr ? step[r] : 0);
+        }
     }
-    return {occupied, std::max(n, 1)};
+    V4 index = {lane_index[0], lane_index[1], lane_index[2], lane_index[3]};
+    V4 rest_q = {lane_q[0], lane_q[1], lane_q[2], lane_q[3]};
+    V4 rest_r = {lane_r[0], lane_r[1], lane_r[2], lane_r[3]};
+    // Four steps: 8m = quotient * 2n + remainder, plus a carry where the remainder overflows.
+    // The quotient is at most 4 (m <= n): compares, not a division.
+    auto quotient = [two_n](int32_t eight_m) {
+        return int32_t(eight_m >= two_n) + int32_t(eight_m >= 2 * two_n) +
+               int32_t(eight_m >= 3 * two_n) + int32_t(eight_m >= 4 * two_n);
+    };
+    const int32_t quotient_q = quotient(4 * two_q);
+    const int32_t quotient_r = quotient(4 * two_r);
+    const V4 add_q = V4{} + (4 * two_q - quotient_q * two_n);
+    const V4 add_r = V4{} + (4 * two_r - quotient_r * two_n);
+    const V4 wrap = V4{} + two_n;
+    const V4 step4 = V4{} + (4 * step[p] + quotient_q * step[q] + quotient_r * step[r]);
+    const V4 carry_q = V4{} + step[q];
+    const V4 carry_r = V4{} + step[r];
+    int occupied = 0;
+    int32_t k = 0;
+    for (; k + 4 <= n; k += 4) {
+        occupied +=
+            occupancy[index[0]] + occupancy[index[1]] + occupancy[index[2]] + occupancy[index[3]];
+        rest_q += add_q;
+        rest_r += add_r;
+        const V4 over_q = rest_q >= wrap;  // -1 where the offset carries
+        const V4 over_r = rest_r >= wrap;
+        rest_q -= wrap & over_q;
+        rest_r -= wrap & over_r;
+        index += step4 + (carry_q & over_q) + (carry_r & over_r);
+    }
+    for (int j = 0; k < n; ++j, ++k) occupied += occupancy[index[j]];
+    return {occupied, n};
 }
 
 inline uint8_t Classify(const LineCount& line) {
@@ -78,23 +121,69 @@ inline uint8_t Classify(const LineCount& line) {
 // PCL's pcl_round for the non-negative values binned here.
 inline int Round(float x) { return int(std::floor(x + 0.5f)); }
 
-// The voxel of a scaled coordinate, PCL's asymmetric rule (0 belongs to the voxel below).
-inline int32_t VoxelOf(float c, int32_t half, int32_t grid) {
+// The A3 bin of a folded cosine x in [0, 1], round(acos(x) / (pi/2) (bins - 1)), without acos
+// (three per triplet): a polynomial arccosine (Abramowitz & Stegun 4.4.45, error < 7e-5 rad,
+// under a tenth of a bin up to 1024 bins) guesses the bin, and the cosines of the rounding edges
+// correct it by one: bin >= k + 1 <=> x <= edge[k] = cos((k + 0.5) (pi/2) / (bins - 1)).
+class AngleBins {
+  public:
+    AngleBins(int bins, const float* edges)
+        : top_(bins - 1),
+          scale_(float(bins - 1) / (std::numbers::pi_v<float> / 2.0f)),
+          edges_(edges) {}
+    static float Edge(int k, int bins) {
+        return float(std::cos((k + 0.5) * (std::numbers::pi / 2.0) / double(bins - 1)));
+    }
+    int operator()(float x) const {
+        const float angle = std::sqrt(1.0f - x) *
+                            (1.5707288f + x * (-0.2121144f + x * (0.0742610f + x * -0.0187293f)));
+        int bin = std::min(top_, Round(angle * scale_));
+        if (bin > 0 && x > edges_[bin - 1]) --bin;
+        if (bin < top_ && x <= edges_[bin]) ++bin;
+        return bin;
+    }
+
+  private:
+    int top_;
+    float scale_;
+    const float* edges_;
+};
+
+// x % d for 32-bit x and d, exactly, with two multiplications instead of a division (Lemire,
+// Kaser & Kurz 2019, "Faster remainder by direct computation").
+class FastModulo {
+  public:
+    explicit FastModulo(uint32_t d) : d_(d), m_(~uint64_t(0) / d + 1) {}
+    uint32_t operator()(uint32_t x) const {
+        const uint64_t low = m_ * x;
+        __extension__ using U128 = unsigned __int128;
+        return uint32_t((U128(low) * d_) >> 64);
+    }
+
+  private:
+    uint64_t d_;
+    uint64_t m_;
+};
+
+// The voxel of a scaled coordinate, PCL's asymmetric rule (0 belongs to the voxel below), plus
+// 1 for the padding layer of the occupancy grid.
+inline int32_t PaddedVoxelOf(float c, int32_t half, int32_t grid) {
     const int32_t v = c < 0.0f ? int32_t(std::floor(c)) + half : int32_t(std::ceil(c)) + half - 1;
-    return std::clamp(v, 0, grid - 1);
+    return std::clamp(v, 0, grid - 1) + 1;
 }
 
-// Marks (value 1) or clears (value 0) the 3 x 3 x 3 block around each point's voxel.
-void Dilate(const int32_t* voxels, size_t count, int32_t grid, uint8_t value, uint8_t* occupancy) {
+// Marks (value 1) or clears (value 0) the 3 x 3 x 3 block around each point's voxel. The grid
+// has a layer of padding voxels on every side, never walked, so the block needs no bounds check.
+void Dilate(const int32_t* voxels, size_t count, int32_t side, uint8_t value, uint8_t* occupancy) {
     for (size_t i = 0; i < count; ++i) {
         const int32_t* v = voxels + 3 * i;
-        const int32_t x0 = std::max(v[0] - 1, 0), x1 = std::min(v[0] + 1, grid - 1);
-        const int32_t y0 = std::max(v[1] - 1, 0), y1 = std::min(v[1] + 1, grid - 1);
-        const int32_t z0 = std::max(v[2] - 1, 0), z1 = std::min(v[2] + 1, grid - 1);
-        for (int32_t z = z0; z <= z1; ++z) {
-            for (int32_t y = y0; y <= y1; ++y) {
-                uint8_t* row = occupancy + (size_t(z) * size_t(grid) + size_t(y)) * size_t(grid);
-                for (int32_t x = x0; x <= x1; ++x) row[x] = value;
+        uint8_t* centre = occupancy + (v[2] * side + v[1]) * side + v[0];
+        for (int32_t dz = -1; dz <= 1; ++dz) {
+            for (int32_t dy = -1; dy <= 1; ++dy) {
+                uint8_t* row = centre + (dz * side + dy) * side;
+                row[-1] = value;
+                row[0] = value;
+                row[1] = value;
             }
         }
     }
@@ -152,12 +241,13 @@ void ComputeEsf(const Points& cluster, const EsfConfig& config, EsfWorkspace* wo
         for (int axis = 0; axis < 3; ++axis) {
             const float c = (cluster(axis, Eigen::Index(i)) - centroid[axis]) * scale;
             scaled[3 * i + size_t(axis)] = c;
-            voxels[3 * i + size_t(axis)] = VoxelOf(c, half, grid);
+            voxels[3 * i + size_t(axis)] = PaddedVoxelOf(c, half, grid);
         }
     }
     std::vector<uint8_t>& occupancy = workspace->occupancy;
-    occupancy.resize(size_t(grid) * size_t(grid) * size_t(grid), 0);
-    Dilate(voxels.data(), n, grid, 1, occupancy.data());
+    const int32_t side = grid + 2;
+    occupancy.resize(size_t(side) * size_t(side) * size_t(side), 0);
+    Dilate(voxels.data(), n, side, 1, occupancy.data());
 
     const size_t samples = size_t(config.samples);
     std::vector<float>& pair_distance = workspace->pair_distance;
@@ -174,7 +264,13 @@ void ComputeEsf(const Points& cluster, const EsfConfig& config, EsfWorkspace* wo
     float* hist = out.data();
     float* a3 = hist + int(EsfHistogram::kA3In) * bins;
     float* ratio_hist = hist + int(EsfHistogram::kD2Ratio) * bins;
-    const float angle_to_bin = top_bin / (std::numbers::pi_v<float> / 2.0f);
+    std::vector<float>& edges = workspace->angle_edges;
+    if (edges.size() != size_t(bins - 1)) {
+        edges.resize(size_t(bins - 1));
+        for (int k = 0; k + 1 < bins; ++k) edges[size_t(k)] = AngleBins::Edge(k, bins);
+    }
+    const AngleBins angle_bin(bins, edges.data());
+    const FastModulo modulo{uint32_t(n)};
 
     SeededRng rng(config.seed);
     const uint64_t max_draws = uint64_t(kMaxDrawsPerSample) * samples;
@@ -184,9 +280,9 @@ void ComputeEsf(const Points& cluster, const EsfConfig& config, EsfWorkspace* wo
     for (uint64_t draw = 0; draw < max_draws && accepted < samples; ++draw) {
         // Three draws per attempt whatever is rejected, as PCL does, so that the stream maps to
         // the same triplets (tools/pcl_esf_reference relies on it).
-        const uint32_t i1 = uint32_t((rng.Next() >> 33) % n);
-        const uint32_t i2 = uint32_t((rng.Next() >> 33) % n);
-        const uint32_t i3 = uint32_t((rng.Next() >> 33) % n);
+        const uint32_t i1 = modulo(uint32_t(rng.Next() >> 33));
+        const uint32_t i2 = modulo(uint32_t(rng.Next() >> 33));
+        const uint32_t i3 = modulo(uint32_t(rng.Next() >> 33));
         if (i1 == i2 || i1 == i3 || i2 == i3) continue;
         const Eigen::Map<const Eigen::Vector3f> p1(&scaled[3 * i1]);
         const Eigen::Map<const Eigen::Vector3f> p2(&scaled[3 * i2]);
@@ -205,16 +301,16 @@ void ComputeEsf(const Points& cluster, const EsfConfig& config, EsfWorkspace* wo
         const float cos3 = std::abs(v23.dot(v31)) / (c * b);
         const float cos2 = std::abs(v23.dot(v21)) / (c * a);
         if (!(cos1 <= 1.0f && cos2 <= 1.0f && cos3 <= 1.0f)) continue;  // PCL: acos is NaN
-        const int th1 = Round(std::acos(cos1) * angle_to_bin);
-        const int th3 = Round(std::acos(cos3) * angle_to_bin);
-        const int th2 = Round(std::acos(cos2) * angle_to_bin);
+        const int th1 = angle_bin(cos1);
+        const int th3 = angle_bin(cos3);
+        const int th2 = angle_bin(cos2);
 
         const int32_t* w1 = &voxels[3 * i1];
         const int32_t* w2 = &voxels[3 * i2];
         const int32_t* w3 = &voxels[3 * i3];
-        const LineCount l12 = WalkLine(w1, w2, occupancy.data(), grid);
-        const LineCount l13 = WalkLine(w1, w3, occupancy.data(), grid);
-        const LineCount l23 = WalkLine(w2, w3, occupancy.data(), grid);
+        const LineCount l12 = WalkLine(w1, w2, occupancy.data(), side);
+        const LineCount l13 = WalkLine(w1, w3, occupancy.data(), side);
+        const LineCount l23 = WalkLine(w2, w3, occupancy.data(), side);
         const uint8_t c12 = Classify(l12);
         const uint8_t c13 = Classify(l13);
         const uint8_t c23 = Classify(l23);
@@ -247,7 +343,7 @@ void ComputeEsf(const Points& cluster, const EsfConfig& config, EsfWorkspace* wo
         max_triangle = std::max(max_triangle, size);
         ++accepted;
     }
-    Dilate(voxels.data(), n, grid, 0, occupancy.data());
+    Dilate(voxels.data(), n, side, 0, occupancy.data());
     if (accepted == 0) return;
 
     float* d2 = hist + int(EsfHistogram::kD2In) * bins;

@@ -75,13 +75,14 @@ inline int EsfSize(const EsfConfig& config) { return kEsfHistograms * config.bin
 /// Buffers reused across calls so that ComputeEsf does not allocate once they have grown to the
 /// largest cloud, sample count and grid seen. One workspace per thread.
 struct EsfWorkspace {
-    std::vector<uint8_t> occupancy;    ///< grid^3 occupancy, all zero between calls
-    std::vector<int32_t> voxels;       ///< 3 voxel coordinates per point
+    std::vector<uint8_t> occupancy;    ///< (grid + 2)^3 padded occupancy, zero between calls
+    std::vector<int32_t> voxels;       ///< 3 padded voxel coordinates per point
     std::vector<float> scaled;         ///< 3 scaled coordinates per point
     std::vector<float> pair_distance;  ///< 3 per accepted triplet, binned once the max is known
     std::vector<float> triangle_size;  ///< sqrt(area) per accepted triplet
     std::vector<uint8_t> pair_class;   ///< line class per pair
     std::vector<uint8_t> triangle_class;
+    std::vector<float> angle_edges;  ///< cosines of the A3 bins' rounding edges
 };
 
 /// Throws std::invalid_argument unless 1 <= samples <= 2^22, 2 <= grid <= 256 and
