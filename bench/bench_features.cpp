@@ -3,7 +3,7 @@
 // fitted transform of one object, and the fit on a training split.
 //
 // noise_l1 = L1 distance of the descriptor from a 200 000-triplet reference of the same cluster
-// (the four families sum to 4, so 0.1 is 2.5 % of the mass misplaced).
+// (PCL's ESF sums to 1, so 0.1 is 5 % of the mass misplaced).
 // BM_PcaScoreNoise/samples is an experiment, not a cost (its time is meaningless): the kPaper
 // extractor is fitted on 200 varied objects (cars, pedestrians, cyclists at 8-38 m), and 40 other
 // objects are described with 8 seeds each. noise_fraction = the seed-to-seed variance of the 20
