@@ -175,9 +175,13 @@ inline int32_t PaddedVoxelOf(float c, int32_t half, int32_t grid) {
 // Marks (value 1) or clears (value 0) the 3 x 3 x 3 block around each point's voxel. The grid
 // has a layer of padding voxels on every side, never walked, so the block needs no bounds check.
 void Dilate(const int32_t* voxels, size_t count, int32_t side, uint8_t value, uint8_t* occupancy) {
+    const uint8_t* previous = nullptr;
     for (size_t i = 0; i < count; ++i) {
         const int32_t* v = voxels + 3 * i;
         uint8_t* centre = occupancy + (v[2] * side + v[1]) * side + v[0];
+        // Consecutive LiDAR points often share a voxel: its block is done already.
+        if (centre == previous) continue;
+        previous = centre;
         for (int32_t dz = -1; dz <= 1; ++dz) {
             for (int32_t dy = -1; dy <= 1; ++dy) {
                 uint8_t* row = centre + (dz * side + dy) * side;
