@@ -577,16 +577,6 @@ TEST(Esf, DeterministicForASeedWhateverTheWorkspaceHeld) {
     EXPECT_LT(L1(first, reseeded), 0.15f);
 }
 
-TEST(Esf, InAndOutRatiosAreIgnored) {
-    EsfConfig config;
-    config.samples = 3000;
-    const Eigen::VectorXf reference = ComputeEsf(HollowBox(800, 4), config);
-    config.in_ratio = 0.3f;
-    config.out_ratio = 0.9f;
-    EXPECT_NO_THROW(ValidateEsfConfig(config));
-    EXPECT_EQ(reference, ComputeEsf(HollowBox(800, 4), config));
-}
-
 TEST(Esf, StraightLineHasAllAnglesAtZero) {
     // Float rounding leaves most collinear triplets above Heron's threshold, in PCL too: their
     // folded angles are all 0 (0, 0 and pi).

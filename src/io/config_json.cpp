@@ -97,8 +97,6 @@ void VisitConfig(Visitor& v, Config& c) {
     v("features/esf/grid", c.features.esf.grid);
     v("features/esf/bins", c.features.esf.bins);
     v("features/esf/seed", c.features.esf.seed);
-    v("features/esf/in_ratio", c.features.esf.in_ratio);
-    v("features/esf/out_ratio", c.features.esf.out_ratio);
     v.Enum("regression/centre", c.regression.centre, kCentreNames);
     v.Enum("regression/yaw", c.regression.yaw, kYawNames);
     v("regression/threads", c.regression.threads);

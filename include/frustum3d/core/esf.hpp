@@ -43,10 +43,6 @@ struct EsfConfig {
     int grid = 64;        ///< voxels along each side of the occupancy cube, in [2, 256] (PCL 64)
     int bins = 64;        ///< bins per histogram, in [1, 1024]; 10 * bins values (PCL 64)
     uint64_t seed = 1;    ///< seed of the triplet sampling
-    /// Unused since the descriptor follows PCL's fixed line rule (step 4 above); kept so that
-    /// model files that store them still load. Not validated.
-    float in_ratio = 1.0f;
-    float out_ratio = 0.0f;  ///< unused, see in_ratio
 };
 
 /// The histograms in the order they appear in the descriptor (index * bins = offset): PCL's.
