@@ -188,41 +188,52 @@ const std::vector<Offset>& NeighbourOffsets() {
 // Boxes of up to this many cells (or 8 per point) use a dense id array instead of the hash.
 constexpr double kMaxDenseCells = double(1 << 18);
 
-// Returns false (and does nothing) when the cloud is too spread out for 21-bit cell indices.
-bool GridDbscan(Buffers& b, double eps, int min_samples, int* num_clusters) {
-    const int m = int(b.position.size());
+// The cell grid of one call: cells of side eps / sqrt(3) (shrunk a little, so that any two
+// points of one cell are within eps), over the points' bounding box.
+struct Grid {
     double lo[3], hi[3];
+    double inv_side = 0.0;
+    std::int64_t dims[3];
+    std::int64_t padded[3];  ///< dims + a margin of 2 empty cells on every side
+    bool dense = false;      ///< cell ids in the dense array (else the hash table)
+
+    std::size_t Linear(std::int64_t x, std::int64_t y, std::int64_t z) const {
+        return std::size_t(((z + 2) * padded[1] + (y + 2)) * padded[0] + (x + 2));
+    }
+};
+
+// Plans the grid; false when the cloud is too spread out for 21-bit cell indices.
+bool PlanGrid(const Buffers& b, double eps, Grid* grid) {
+    const int m = int(b.position.size());
     for (int a = 0; a < 3; ++a) {
-        lo[a] = std::numeric_limits<double>::infinity();
-        hi[a] = -std::numeric_limits<double>::infinity();
+        grid->lo[a] = std::numeric_limits<double>::infinity();
+        grid->hi[a] = -std::numeric_limits<double>::infinity();
     }
     for (int g = 0; g < m; ++g) {
         for (int a = 0; a < 3; ++a) {
-            lo[a] = std::min(lo[a], double(b.xyz[3 * g + a]));
-            hi[a] = std::max(hi[a], double(b.xyz[3 * g + a]));
+            grid->lo[a] = std::min(grid->lo[a], double(b.xyz[3 * g + a]));
+            grid->hi[a] = std::max(grid->hi[a], double(b.xyz[3 * g + a]));
         }
     }
     const double side = eps / std::sqrt(3.0) * (1.0 - kShrink);
-    const double inv_side = 1.0 / side;
-    std::int64_t dims[3];
+    grid->inv_side = 1.0 / side;
     for (int a = 0; a < 3; ++a) {
         // NaN-safe: an infinite or huge ratio fails this test.
-        if (!((hi[a] - lo[a]) * inv_side < double(kAxisCells - 4))) return false;
-        dims[a] = std::int64_t((hi[a] - lo[a]) * inv_side) + 1;
+        if (!((grid->hi[a] - grid->lo[a]) * grid->inv_side < double(kAxisCells - 4))) return false;
+        grid->dims[a] = std::int64_t((grid->hi[a] - grid->lo[a]) * grid->inv_side) + 1;
+        grid->padded[a] = grid->dims[a] + 4;
     }
+    grid->dense = double(grid->padded[0]) * double(grid->padded[1]) * double(grid->padded[2]) <=
+                  std::max(kMaxDenseCells, 8.0 * double(m));
+    return true;
+}
 
-    // Cell ids follow the first point of each cell in input order. The dense array is all -1
-    // between calls: only the entries used are reset at the end.
-    // The dense array has a margin of 2 empty cells on every side, so neighbour lookups need no
-    // bounds checks.
-    const std::int64_t padded[3] = {dims[0] + 4, dims[1] + 4, dims[2] + 4};
-    const bool dense = double(padded[0]) * double(padded[1]) * double(padded[2]) <=
-                       std::max(kMaxDenseCells, 8.0 * double(m));
-    auto linear = [&padded](std::int64_t x, std::int64_t y, std::int64_t z) {
-        return std::size_t(((z + 2) * padded[1] + (y + 2)) * padded[0] + (x + 2));
-    };
-    if (dense) {
-        const std::size_t total = std::size_t(padded[0] * padded[1] * padded[2]);
+// Cell ids, which follow the first point of each cell in input order. The dense array is all -1
+// between calls: only the entries used are reset (FindNeighbourCells).
+void AssignCells(Buffers& b, const Grid& grid) {
+    const int m = int(b.position.size());
+    if (grid.dense) {
+        const std::size_t total = std::size_t(grid.padded[0] * grid.padded[1] * grid.padded[2]);
         if (b.dense_dirty) std::fill(b.dense.begin(), b.dense.end(), -1);
         if (b.dense.size() < total) b.dense.resize(total, -1);
         b.dense_dirty = true;
@@ -238,11 +249,11 @@ bool GridDbscan(Buffers& b, double eps, int min_samples, int* num_clusters) {
     for (int g = 0; g < m; ++g) {
         std::int64_t c[3];
         for (int a = 0; a < 3; ++a) {
-            c[a] = std::int64_t((double(b.xyz[3 * g + a]) - lo[a]) * inv_side);
+            c[a] = std::int64_t((double(b.xyz[3 * g + a]) - grid.lo[a]) * grid.inv_side);
         }
         int* id = nullptr;
-        if (dense) {
-            id = &b.dense[linear(c[0], c[1], c[2])];
+        if (grid.dense) {
+            id = &b.dense[grid.Linear(c[0], c[1], c[2])];
         } else {
             const std::uint64_t key = CellKey(c[0], c[1], c[2]);
             std::size_t slot = HashSlot(key, mask);
@@ -259,9 +270,15 @@ bool GridDbscan(Buffers& b, double eps, int min_samples, int* num_clusters) {
         }
         b.point_cell[g] = *id;
     }
-    const int num_cells = int(b.cell_coord.size() / 3);
+}
 
-    // Counting sort of the points by cell (stable: input order within a cell).
+int NumCells(const Buffers& b) { return int(b.cell_coord.size() / 3); }
+int CellSize(const Buffers& b, int c) { return b.cell_start[c + 1] - b.cell_start[c]; }
+int CoreCount(const Buffers& b, int c) { return b.core_start[c + 1] - b.core_start[c]; }
+
+// Counting sort of the points by cell (stable: input order within a cell), and each cell's box.
+void SortByCell(Buffers& b) {
+    const int m = int(b.position.size()), num_cells = NumCells(b);
     b.cell_start.assign(num_cells + 1, 0);
     for (int g = 0; g < m; ++g) ++b.cell_start[b.point_cell[g] + 1];
     for (int c = 0; c < num_cells; ++c) b.cell_start[c + 1] += b.cell_start[c];
@@ -273,14 +290,16 @@ bool GridDbscan(Buffers& b, double eps, int min_samples, int* num_clusters) {
         for (int a = 0; a < 3; ++a) b.sorted_xyz[3 * k + a] = b.xyz[3 * g + a];
         b.sorted_point[k] = g;
     }
-    auto cell_size = [&b](int c) { return b.cell_start[c + 1] - b.cell_start[c]; };
     b.cell_box.clear();
     for (int c = 0; c < num_cells; ++c) {
         AppendBox(b.sorted_xyz.data(), b.cell_start[c], b.cell_start[c + 1], &b.cell_box);
     }
+}
 
-    // Non-empty cells within 2 cells on every axis, nearest first. `cursor` now holds each cell's
-    // reach: its points plus all of these, a bound on the neighbour count of any of its points.
+// Non-empty cells within 2 cells on every axis, nearest first. `cursor` then holds each cell's
+// reach: its points plus all of these, a bound on the neighbour count of any of its points.
+void FindNeighbourCells(Buffers& b, const Grid& grid) {
+    const int num_cells = NumCells(b);
     b.nbr_start.resize(num_cells + 1);
     b.nbr_far.resize(num_cells);
     b.nbr_cell.clear();
@@ -288,51 +307,46 @@ bool GridDbscan(Buffers& b, double eps, int min_samples, int* num_clusters) {
     std::int64_t offset_linear[kNumOffsets];
     for (int k = 0; k < kNumOffsets; ++k) {
         const int* d = offsets[k].d;
-        offset_linear[k] = (d[2] * padded[1] + d[1]) * padded[0] + d[0];
+        offset_linear[k] = (d[2] * grid.padded[1] + d[1]) * grid.padded[0] + d[0];
     }
     for (int c = 0; c < num_cells; ++c) {
         b.nbr_start[c] = int(b.nbr_cell.size());
         const std::int32_t* cc = &b.cell_coord[3 * std::size_t(c)];
-        const std::size_t base = dense ? linear(cc[0], cc[1], cc[2]) : 0;
-        int reach = cell_size(c);
+        const std::size_t base = grid.dense ? grid.Linear(cc[0], cc[1], cc[2]) : 0;
+        int reach = CellSize(b, c);
         for (int k = 0; k < kNumOffsets; ++k) {
             if (k == kNumAdjacent) b.nbr_far[c] = int(b.nbr_cell.size());
             int other = -1;
-            if (dense) {
+            if (grid.dense) {
                 other = b.dense[std::size_t(std::int64_t(base) + offset_linear[k])];
             } else {
                 const int* d = offsets[k].d;
                 const std::int64_t x = cc[0] + d[0], y = cc[1] + d[1], z = cc[2] + d[2];
-                if (x >= 0 && y >= 0 && z >= 0 && x < dims[0] && y < dims[1] && z < dims[2]) {
+                if (x >= 0 && y >= 0 && z >= 0 && x < grid.dims[0] && y < grid.dims[1] &&
+                    z < grid.dims[2]) {
                     other = FindSlot(b, CellKey(x, y, z));
                 }
             }
             if (other < 0) continue;
             b.nbr_cell.push_back(other);
-            reach += cell_size(other);
+            reach += CellSize(b, other);
         }
         b.cursor[c] = reach;
     }
     b.nbr_start[num_cells] = int(b.nbr_cell.size());
-    if (dense) {
+    if (grid.dense) {
         for (int c = 0; c < num_cells; ++c) {
             const std::int32_t* cc = &b.cell_coord[3 * std::size_t(c)];
-            b.dense[linear(cc[0], cc[1], cc[2])] = -1;
+            b.dense[grid.Linear(cc[0], cc[1], cc[2])] = -1;
         }
         b.dense_dirty = false;
     }
+}
 
-    // Covers the rounding of coordinate differences at large magnitudes.
-    double max_abs = 0.0;
-    for (int a = 0; a < 3; ++a) max_abs = std::max({max_abs, std::abs(lo[a]), std::abs(hi[a])});
-    BoxBounds geo;
-    geo.pad = max_abs * 1e-14 + 1e-30;
-    geo.eps2 = eps * eps;
-    geo.eps2_inner = geo.eps2 * (1.0 - 1e-9);
-
-    // Core points: a full cell is all core; otherwise count neighbours, stopping at min_samples.
-    b.core.assign(m, 0);
-    for (int c = 0; c < num_cells; ++c) {
+// Core points: a full cell is all core; otherwise count neighbours, stopping at min_samples.
+void MarkCorePoints(Buffers& b, const BoxBounds& geo, int min_samples) {
+    b.core.assign(b.position.size(), 0);
+    for (int c = 0; c < NumCells(b); ++c) {
         const int begin = b.cell_start[c], end = b.cell_start[c + 1];
         if (end - begin >= min_samples) {
             for (int k = begin; k < end; ++k) b.core[b.sorted_point[k]] = 1;
@@ -358,8 +372,12 @@ bool GridDbscan(Buffers& b, double eps, int min_samples, int* num_clusters) {
             if (count >= min_samples) b.core[b.sorted_point[k]] = 1;
         }
     }
+}
 
-    // Core points per cell, contiguous.
+// Core points per cell, contiguous, with their tight boxes: two dense surfaces just over eps
+// apart are then told apart by one box test per point instead of a scan of all pairs.
+void GatherCorePoints(Buffers& b) {
+    const int num_cells = NumCells(b);
     b.core_start.resize(num_cells + 1);
     b.core_xyz.clear();
     for (int c = 0; c < num_cells; ++c) {
@@ -370,41 +388,41 @@ bool GridDbscan(Buffers& b, double eps, int min_samples, int* num_clusters) {
         }
     }
     b.core_start[num_cells] = int(b.core_xyz.size() / 3);
-    // Tight boxes of the core points: two dense surfaces just over eps apart are then told apart
-    // by one box test per point instead of a scan of all pairs.
     b.core_box.clear();
     for (int c = 0; c < num_cells; ++c) {
         AppendBox(b.core_xyz.data(), b.core_start[c], b.core_start[c + 1], &b.core_box);
     }
-    auto core_count = [&b](int c) { return b.core_start[c + 1] - b.core_start[c]; };
+}
 
-    // Some core point of `p`'s reach in cell o: p within eps of a core point of o.
-    auto reaches_core = [&](const float* p, int o) {
-        const double* obox = &b.core_box[6 * std::size_t(o)];
-        if (geo.MinDist2(p, obox) > geo.eps2) return false;
-        if (geo.MaxDist2(p, obox) <= geo.eps2_inner) return true;  // o has a core point
-        for (int j = b.core_start[o]; j < b.core_start[o + 1]; ++j) {
-            if (Dist2(p, &b.core_xyz[3 * std::size_t(j)]) <= geo.eps2) return true;
-        }
-        return false;
-    };
+// Whether `p` is within eps of some core point of cell o.
+bool ReachesCore(const Buffers& b, const BoxBounds& geo, const float* p, int o) {
+    const double* obox = &b.core_box[6 * std::size_t(o)];
+    if (geo.MinDist2(p, obox) > geo.eps2) return false;
+    if (geo.MaxDist2(p, obox) <= geo.eps2_inner) return true;  // o has a core point
+    for (int j = b.core_start[o]; j < b.core_start[o + 1]; ++j) {
+        if (Dist2(p, &b.core_xyz[3 * std::size_t(j)]) <= geo.eps2) return true;
+    }
+    return false;
+}
 
-    // Join cells that have a core pair within eps.
+// Joins cells that have a core pair within eps (union-find over cells).
+void JoinCells(Buffers& b, const BoxBounds& geo) {
+    const int num_cells = NumCells(b);
     b.parent.resize(num_cells);
     std::iota(b.parent.begin(), b.parent.end(), 0);
     // Adjacent cells first: afterwards most farther pairs already share a root and are skipped.
     for (const bool far : {false, true}) {
         for (int c = 0; c < num_cells; ++c) {
-            if (core_count(c) == 0) continue;
+            if (CoreCount(b, c) == 0) continue;
             const int begin = far ? b.nbr_far[c] : b.nbr_start[c];
             const int end = far ? b.nbr_start[c + 1] : b.nbr_far[c];
             for (int n = begin; n < end; ++n) {
                 const int o = b.nbr_cell[n];
-                if (o < c || core_count(o) == 0) continue;
+                if (o < c || CoreCount(b, o) == 0) continue;
                 const int rc = Find(b.parent, c), ro = Find(b.parent, o);
                 if (rc == ro) continue;
                 for (int k = b.core_start[c]; k < b.core_start[c + 1]; ++k) {
-                    if (reaches_core(&b.core_xyz[3 * std::size_t(k)], o)) {
+                    if (ReachesCore(b, geo, &b.core_xyz[3 * std::size_t(k)], o)) {
                         b.parent[std::max(rc, ro)] = std::min(rc, ro);
                         break;
                     }
@@ -412,8 +430,12 @@ bool GridDbscan(Buffers& b, double eps, int min_samples, int* num_clusters) {
             }
         }
     }
+}
 
-    // Cluster numbers in the order of each cluster's first core point.
+// Labels: clusters numbered in the order of their first core point; a border point takes the
+// lowest label among the cells whose core points reach it. Returns the number of clusters.
+int LabelPoints(Buffers& b, const BoxBounds& geo) {
+    const int m = int(b.position.size()), num_cells = NumCells(b);
     b.cell_label.assign(num_cells, -1);
     b.label.assign(m, -1);
     int clusters = 0;
@@ -424,23 +446,43 @@ bool GridDbscan(Buffers& b, double eps, int min_samples, int* num_clusters) {
         b.label[g] = b.cell_label[root];
     }
     for (int c = 0; c < num_cells; ++c) {
-        if (core_count(c) > 0) b.cell_label[c] = b.cell_label[Find(b.parent, c)];
+        if (CoreCount(b, c) > 0) b.cell_label[c] = b.cell_label[Find(b.parent, c)];
     }
-
-    // Border points: the lowest label among the cells whose core points reach them.
     for (int g = 0; g < m; ++g) {
         if (b.core[g]) continue;
         const int c = b.point_cell[g];
         const float* p = &b.xyz[3 * std::size_t(g)];
-        int best = core_count(c) > 0 ? b.cell_label[c] : INT_MAX;  // same cell: within eps
+        int best = CoreCount(b, c) > 0 ? b.cell_label[c] : INT_MAX;  // same cell: within eps
         for (int n = b.nbr_start[c]; n < b.nbr_start[c + 1] && best > 0; ++n) {
             const int o = b.nbr_cell[n];
-            if (core_count(o) == 0 || b.cell_label[o] >= best) continue;
-            if (reaches_core(p, o)) best = b.cell_label[o];
+            if (CoreCount(b, o) == 0 || b.cell_label[o] >= best) continue;
+            if (ReachesCore(b, geo, p, o)) best = b.cell_label[o];
         }
         if (best != INT_MAX) b.label[g] = best;
     }
-    *num_clusters = clusters;
+    return clusters;
+}
+
+// Returns false (and does nothing) when the cloud is too spread out for 21-bit cell indices.
+bool GridDbscan(Buffers& b, double eps, int min_samples, int* num_clusters) {
+    Grid grid;
+    if (!PlanGrid(b, eps, &grid)) return false;
+    AssignCells(b, grid);
+    SortByCell(b);
+    FindNeighbourCells(b, grid);
+    // Covers the rounding of coordinate differences at large magnitudes.
+    double max_abs = 0.0;
+    for (int a = 0; a < 3; ++a) {
+        max_abs = std::max({max_abs, std::abs(grid.lo[a]), std::abs(grid.hi[a])});
+    }
+    BoxBounds geo;
+    geo.pad = max_abs * 1e-14 + 1e-30;
+    geo.eps2 = eps * eps;
+    geo.eps2_inner = geo.eps2 * (1.0 - 1e-9);
+    MarkCorePoints(b, geo, min_samples);
+    GatherCorePoints(b);
+    JoinCells(b, geo);
+    *num_clusters = LabelPoints(b, geo);
     return true;
 }
 
