@@ -6,64 +6,28 @@
 #include <string>
 
 #include "common.hpp"
-#include "frustum3d/datasets/kitti.hpp"
-#include "frustum3d/datasets/nuscenes.hpp"
-#include "frustum3d/datasets/nuscenes_ground_truth.hpp"
-#include "frustum3d/eval/kitti_eval.hpp"
-#include "frustum3d/eval/nuscenes_detection.hpp"
 #include "frustum3d/io/files.hpp"
-#include "frustum3d/io/nuscenes_submission.hpp"
+#include "frustum3d/workflows/results.hpp"
 
 namespace frustum3d::cli {
 
-EvaluateOutputs EvaluateResults(const DatasetArgs& data, const std::string& results,
-                                const std::string& format, const std::string& out,
-                                const std::string& details) {
-    EvaluateOutputs outputs;
-    if (format == "kitti") {
-        if (data.dataset != "kitti") {
-            throw std::invalid_argument("--format kitti needs --dataset kitti");
-        }
-        const std::string labels = KittiDataset(data.dataroot, data.ToOptions()).LabelDir();
-        const KittiEvalResult result =
-            EvaluateKittiFolders(labels, results, ListKittiLabelIds(labels), KittiEvalConfig{});
-        outputs.table = FormatKittiEvalTable(result);
-        std::printf("%s", outputs.table.c_str());
-        if (!out.empty()) {
-            WriteFileAtomic(out, KittiEvalJson(result));
-            std::printf("wrote %s\n", out.c_str());
-        }
-        return outputs;
-    }
-    if (data.dataset != "nuscenes") {
-        throw std::invalid_argument("--format nuscenes needs --dataset nuscenes");
-    }
-    const NuScenesDataset dataset(data.dataroot, data.ToOptions());
-    const NuScenesDetectionConfig config;
-    const auto samples = NuScenesEvalSamples(dataset);
-    NuScenesSubmissionCheck check;
-    check.sample_tokens = dataset.SampleTokens();
-    check.max_boxes_per_sample = config.max_boxes_per_sample;
-    const NuScenesSubmission submission = ReadNuScenesSubmission(results, check);
-    const NuScenesDetectionResult result = EvaluateNuScenesDetection(samples, submission, config);
-    std::fprintf(stderr,
-                 "%zu samples; ground truth %zu boxes -> %zu in range -> %zu with points -> "
-                 "%zu outside bike racks; predictions %zu -> %zu in range -> %zu\n",
-                 samples.size(), result.gt_filter.total, result.gt_filter.after_range,
-                 result.gt_filter.after_points, result.gt_filter.after_bike_racks,
-                 result.pred_filter.total, result.pred_filter.after_range,
-                 result.pred_filter.after_bike_racks);
-    outputs.table = NuScenesSummaryTable(result);
-    std::printf("%s", outputs.table.c_str());
+std::string EvaluateResults(const DatasetArgs& data, const std::string& results,
+                            const std::string& format, const std::string& out,
+                            const std::string& details) {
+    const ResultsEvaluation evaluation =
+        EvaluateResultsFile(*data.Open(), results, format.empty() ? data.dataset : format);
+    if (!evaluation.filter_note.empty())
+        std::fprintf(stderr, "%s\n", evaluation.filter_note.c_str());
+    std::printf("%s", evaluation.table.c_str());
     if (!out.empty()) {
-        WriteFileAtomic(out, NuScenesSummaryJson(result));
+        WriteFileAtomic(out, evaluation.summary_json);
         std::printf("wrote %s\n", out.c_str());
     }
-    if (!details.empty()) {
-        WriteFileAtomic(details, NuScenesDetailsJson(result));
+    if (!details.empty() && !evaluation.details_json.empty()) {
+        WriteFileAtomic(details, evaluation.details_json);
         std::printf("wrote %s\n", details.c_str());
     }
-    return outputs;
+    return evaluation.table;
 }
 
 void RegisterEvaluate(CLI::App* app) {
@@ -94,7 +58,7 @@ void RegisterEvaluate(CLI::App* app) {
                         "nuScenes: curves JSON to write (metrics_details.json: recall, precision, "
                         "confidence and TP errors at 101 recall points per class and threshold)");
     command->callback([data, results, format, out, details] {
-        EvaluateResults(*data, *results, format->empty() ? data->dataset : *format, *out, *details);
+        EvaluateResults(*data, *results, *format, *out, *details);
     });
 }
 

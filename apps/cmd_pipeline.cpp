@@ -7,6 +7,7 @@
 
 #include "common.hpp"
 #include "frustum3d/core/config_names.hpp"
+#include "frustum3d/core/text.hpp"
 #include "frustum3d/datasets/nuscenes.hpp"
 #include "frustum3d/io/files.hpp"
 #include "frustum3d/io/model_file.hpp"
@@ -15,12 +16,6 @@
 
 namespace frustum3d::cli {
 namespace {
-
-std::string Join(const std::vector<std::string>& items) {
-    std::string out;
-    for (const auto& item : items) out += (out.empty() ? "" : ",") + item;
-    return out;
-}
 
 /// Options that shape the detector (steps 2-4). Defaults come from DetectorConfig{}; with --paper
 /// the base is DetectorConfig::Paper() and only the options given explicitly change it.
@@ -149,8 +144,8 @@ struct RunArgs {
         info.dataset = data.dataset;
         info.dataroot = data.dataroot;
         if (data.dataset == "nuscenes") info.version = data.version;
-        info.split = !data.scenes.empty() ? "scenes:" + Join(data.scenes) : data.split;
-        info.classes = Join(data.classes);
+        info.split = !data.scenes.empty() ? "scenes:" + Join(data.scenes, ",") : data.split;
+        info.classes = Join(data.classes, ",");
         info.filters = Filter().Describe();
         info.protocol = protocol;
         return info;
@@ -161,13 +156,13 @@ CollectResult Collect(const RunArgs& args, const Dataset& dataset, const Detecto
     ProgressBar bar("observing frames");
     ProposalFunction propose;
     std::unique_ptr<ProposalSource> source;
-    int threads = args.threads;
-    if (args.sources.source != "gt") {
-        source = MakeProposalSource(args.sources.ToOptions(args.proposals.config));
+    const ProposalSourceOptions options = args.sources.ToOptions(args.proposals.config);
+    if (options.kind != ProposalKind::kGroundTruth) {
+        source = MakeProposalSource(options);
         source->CheckDataset(dataset);
         propose = ProposalsOfClasses(*source, args.data.classes);
-        if (args.sources.Dnn()) threads = 1;  // one network at a time; its own threads work
     }
+    const int threads = FrameThreads(options, args.threads);
     CollectResult result = CollectObjects(
         dataset, detector, args.proposals.config, args.Filter(), threads,
         [&bar](size_t done, size_t total) { bar.Update(done, total); }, propose);
@@ -231,7 +226,7 @@ void RegisterTrain(CLI::App* app) {
         record.dataroot = args->data.dataroot;
         record.version = args->data.dataset == "nuscenes" ? args->data.version : "";
         record.split = args->Info("").split;
-        record.classes = Join(args->data.classes);
+        record.classes = Join(args->data.classes, ",");
         record.filters = args->Filter().Describe();
         record.instances = int(train.size());
         record.seconds = times.total_s;
@@ -266,12 +261,16 @@ void RegisterEval(CLI::App* app) {
         const EvalResult eval = EvaluateDetector(detector, objects, collected.times);
         std::printf("%s", Table1({{"eval", &eval}}).c_str());
         std::printf("\n%s", LearnerTable(detector).c_str());
-        std::printf(
-            "\nper object: %.3f +- %.3f ms (frustum %.3f, ground %.3f, dbscan %.3f, "
-            "features %.3f, svr %.3f); fallbacks: %d no cluster, %d no points\n",
-            eval.total.mean, eval.total.std, eval.frustum.mean, eval.ground.mean,
-            eval.segmentation.mean, eval.features.mean, eval.regression.mean, eval.fallbacks,
-            eval.empties);
+        if (objects.empty()) {
+            std::printf("\nno objects, so no time per object\n");
+        } else {
+            std::printf(
+                "\nper object: %.3f +- %.3f ms (frustum %.3f, ground %.3f, dbscan %.3f, "
+                "features %.3f, regression %.3f); fallbacks: %d no cluster, %d no points\n",
+                eval.total.mean, eval.total.std, eval.frustum.mean, eval.ground.mean,
+                eval.segmentation.mean, eval.features.mean, eval.regression.mean, eval.fallbacks,
+                eval.empties);
+        }
         RunInfo info = args->Info("eval");
         info.model = *model;
         WriteEvalOutputs(*out, *report, info, eval, detector, *dataset, objects);
@@ -326,35 +325,10 @@ void RegisterExperiment(CLI::App* app) {
                           "/" + std::to_string(100 - int(*train_fraction * 100 + 0.5)) +
                           " split of instances, seed " + std::to_string(*seed) + ")";
         } else {
-            std::vector<std::string> train_list = *train_scenes, test_list = *test_scenes;
-            if (train_list.empty() && test_list.empty()) {
-                // The official mini split where the dataset has those scenes.
-                const std::vector<std::string> scenes = dataset->SceneNames();
-                const std::set<std::string> have(scenes.begin(), scenes.end());
-                for (const auto& s : NuScenesOfficialSplit("mini_train"))
-                    if (have.count(s)) train_list.push_back(s);
-                for (const auto& s : NuScenesOfficialSplit("mini_val"))
-                    if (have.count(s)) test_list.push_back(s);
-                if (train_list.empty() || test_list.empty()) {
-                    throw std::invalid_argument(
-                        "--protocol scene: the dataset does not hold the official mini_train and "
-                        "mini_val scenes; give --train-scenes and --test-scenes (scenes here: " +
-                        Join(scenes) + ")");
-                }
-            }
-            const std::vector<std::string> scenes = dataset->SceneNames();
-            const std::set<std::string> have(scenes.begin(), scenes.end());
-            for (const auto* list : {&train_list, &test_list}) {
-                for (const auto& s : *list) {
-                    if (!have.count(s)) {
-                        throw std::invalid_argument(
-                            "--protocol scene: scene '" + s +
-                            "' is not in the dataset (scenes: " + Join(scenes) + ")");
-                    }
-                }
-            }
-            split = SplitByScene(collected.objects, train_list, test_list);
-            description = "scene (train: " + Join(train_list) + "; test: " + Join(test_list) + ")";
+            const SceneLists lists = ResolveSceneSplit(*dataset, *train_scenes, *test_scenes);
+            split = SplitByScene(collected.objects, lists.train, lists.test);
+            description = "scene (train: " + Join(lists.train, ",") +
+                          "; test: " + Join(lists.test, ",") + ")";
         }
         std::fprintf(stderr, "protocol %s: %zu train, %zu test objects\n", description.c_str(),
                      split.train.size(), split.test.size());

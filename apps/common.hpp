@@ -52,7 +52,6 @@ struct ProposalSourceArgs {
     /// The source's options; `gt` carries the ground-truth proposal settings. Detector proposals
     /// are matched to the ground truth (2D IoU >= 0.5) and never cropped (the detector crops).
     ProposalSourceOptions ToOptions(const GtProposalConfig& gt) const;
-    bool Dnn() const { return source == "dnn"; }
 };
 
 /// The proposals of `source` whose class is one of `classes` (all when empty): a model answers
@@ -73,16 +72,12 @@ class ProgressBar {
     int last_permille_ = -1;
 };
 
-/// What `evaluate` printed, for commands that evaluate their own output.
-struct EvaluateOutputs {
-    std::string table;
-};
-
-/// Scores a results file (nuScenes submission or KITTI label folder) against `data`'s ground
-/// truth, prints the official table and writes the summary (`out`) and curves (`details`).
-EvaluateOutputs EvaluateResults(const DatasetArgs& data, const std::string& results,
-                                const std::string& format, const std::string& out,
-                                const std::string& details);
+/// `evaluate`: scores a results file (nuScenes submission or KITTI label folder; `format` empty
+/// = the dataset's) against `data`'s ground truth, prints the official table and writes the
+/// summary (`out`) and curves (`details`). Returns the table.
+std::string EvaluateResults(const DatasetArgs& data, const std::string& results,
+                            const std::string& format, const std::string& out,
+                            const std::string& details);
 
 void RegisterInfo(CLI::App* app);
 void RegisterFixture(CLI::App* app);

@@ -4,18 +4,13 @@
 #include <stdexcept>
 #include <string>
 
+#include "frustum3d/core/text.hpp"
+
 namespace frustum3d {
 
 std::vector<std::string> FeatureBlocksOf(const std::string& spec) {
     if (spec == "paper") return {"esf", "statistics"};
-    std::vector<std::string> blocks;
-    size_t start = 0;
-    while (start <= spec.size()) {
-        const size_t comma = std::min(spec.find(',', start), spec.size());
-        const std::string name = spec.substr(start, comma - start);
-        if (!name.empty()) blocks.push_back(name);
-        start = comma + 1;
-    }
+    const std::vector<std::string> blocks = SplitList(spec);
     const std::vector<std::string> known = FeatureBlockNames();
     for (size_t i = 0; i < blocks.size(); ++i) {
         if (std::find(known.begin(), known.end(), blocks[i]) == known.end()) {

@@ -13,6 +13,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "frustum3d/core/text.hpp"
 #include "frustum3d/core/transform.hpp"
 #include "frustum3d/io/errors.hpp"
 #include "frustum3d/io/point_cloud.hpp"
@@ -23,19 +24,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using nuscenes_internal::kNone;
-
-std::string Join(const std::vector<std::string>& items, size_t max_items = 0) {
-    std::string out;
-    for (size_t i = 0; i < items.size(); ++i) {
-        if (max_items != 0 && i == max_items) {
-            out += ", ... (" + std::to_string(items.size()) + " in all)";
-            break;
-        }
-        if (i > 0) out += ", ";
-        out += items[i];
-    }
-    return out;
-}
 
 /// Folders of DATAROOT that look like version folders (they hold a scene.json).
 std::vector<std::string> VersionsIn(const fs::path& dataroot) {
@@ -138,7 +126,8 @@ NuScenesDataset::NuScenesDataset(std::string dataroot, const DatasetOptions& opt
             const auto it = scene_by_name.find(name);
             if (it == scene_by_name.end()) {
                 throw DatasetError(scene_path, "unknown scene '" + name + "' in " + version_ +
-                                                   " (scenes: " + Join(AllSceneNames(), 8) + ")");
+                                                   " (scenes: " + Join(AllSceneNames(), ", ", 8) +
+                                                   ")");
             }
             if (seen.insert(it->second).second) selected.push_back(it->second);
         }

@@ -11,6 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "frustum3d/core/text.hpp"
 #include "frustum3d/detectors2d/yolo.hpp"
 #include "frustum3d/io/errors.hpp"
 
@@ -22,13 +23,6 @@ namespace fs = std::filesystem;
 void RequireFile(const std::string& path, const char* what) {
     std::error_code ec;
     if (!fs::is_regular_file(path, ec)) throw DatasetError(path, std::string(what) + " is missing");
-}
-
-std::string Trim(const std::string& text) {
-    const size_t first = text.find_first_not_of(" \t\r");
-    if (first == std::string::npos) return {};
-    const size_t last = text.find_last_not_of(" \t\r");
-    return text.substr(first, last - first + 1);
 }
 
 // The [net] section of a Darknet cfg: width, height and letterbox.
@@ -45,7 +39,7 @@ DarknetNet ReadDarknetNet(const std::string& path) {
     std::string line;
     bool in_net = false;
     while (std::getline(in, line)) {
-        line = Trim(line.substr(0, line.find_first_of("#;")));
+        line = std::string(Trim(line.substr(0, line.find_first_of("#;"))));
         if (line.empty()) continue;
         if (line.front() == '[') {
             if (in_net) break;  // the [net] section is over
@@ -55,8 +49,8 @@ DarknetNet ReadDarknetNet(const std::string& path) {
         if (!in_net) continue;
         const size_t equals = line.find('=');
         if (equals == std::string::npos) continue;
-        const std::string key = Trim(line.substr(0, equals));
-        const std::string value = Trim(line.substr(equals + 1));
+        const std::string key(Trim(line.substr(0, equals)));
+        const std::string value(Trim(line.substr(equals + 1)));
         try {
             if (key == "width") net.width = std::stoi(value);
             if (key == "height") net.height = std::stoi(value);
@@ -74,7 +68,7 @@ std::vector<std::string> ReadClassNames(const std::string& path) {
     std::vector<std::string> names;
     std::string line;
     while (std::getline(in, line)) {
-        line = Trim(line);
+        line = std::string(Trim(line));
         if (!line.empty()) names.push_back(line);
     }
     if (names.empty()) throw DatasetError(path, "class names file has no names");

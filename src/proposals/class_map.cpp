@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "frustum3d/core/detection_classes.hpp"
+#include "frustum3d/core/text.hpp"
 
 namespace frustum3d {
 namespace {
@@ -44,12 +45,6 @@ constexpr std::array<CocoCategory, 80> kCoco = {{
     {86, "vase"},          {87, "scissors"},     {88, "teddy bear"},
     {89, "hair drier"},    {90, "toothbrush"},
 }};
-
-std::string_view Trim(std::string_view text) {
-    while (!text.empty() && (text.front() == ' ' || text.front() == '\t')) text.remove_prefix(1);
-    while (!text.empty() && (text.back() == ' ' || text.back() == '\t')) text.remove_suffix(1);
-    return text;
-}
 
 }  // namespace
 

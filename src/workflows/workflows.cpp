@@ -10,6 +10,8 @@
 #include <stdexcept>
 
 #include "frustum3d/core/parallel.hpp"
+#include "frustum3d/core/text.hpp"
+#include "frustum3d/datasets/nuscenes.hpp"
 
 namespace frustum3d {
 namespace {
@@ -222,6 +224,35 @@ ObjectSplit SplitByScene(const std::vector<ObjectRecord>& objects,
     if (split.test.empty())
         throw std::invalid_argument("scene split: no objects in the test scenes");
     return split;
+}
+
+SceneLists ResolveSceneSplit(const Dataset& dataset, const std::vector<std::string>& train,
+                             const std::vector<std::string>& test) {
+    const std::vector<std::string> scenes = dataset.SceneNames();
+    const std::set<std::string> have(scenes.begin(), scenes.end());
+    SceneLists lists{train, test};
+    if (lists.train.empty() && lists.test.empty()) {
+        for (const auto& s : NuScenesOfficialSplit("mini_train"))
+            if (have.count(s)) lists.train.push_back(s);
+        for (const auto& s : NuScenesOfficialSplit("mini_val"))
+            if (have.count(s)) lists.test.push_back(s);
+        if (lists.train.empty() || lists.test.empty()) {
+            throw std::invalid_argument(
+                "--protocol scene: the dataset does not hold the official mini_train and mini_val "
+                "scenes; give --train-scenes and --test-scenes (scenes here: " +
+                Join(scenes) + ")");
+        }
+    }
+    for (const auto* list : {&lists.train, &lists.test}) {
+        for (const auto& s : *list) {
+            if (!have.count(s)) {
+                throw std::invalid_argument("--protocol scene: scene '" + s +
+                                            "' is not in the dataset (scenes: " + Join(scenes) +
+                                            ")");
+            }
+        }
+    }
+    return lists;
 }
 
 std::vector<const ObjectRecord*> AllObjects(const std::vector<ObjectRecord>& objects) {

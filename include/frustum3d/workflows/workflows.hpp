@@ -108,6 +108,17 @@ ObjectSplit SplitByScene(const std::vector<ObjectRecord>& objects,
                          const std::vector<std::string>& train_scenes,
                          const std::vector<std::string>& test_scenes);
 
+/// The train and test scenes of a scene-wise split.
+struct SceneLists {
+    std::vector<std::string> train, test;
+};
+
+/// The given scene lists, or, when both are empty, the official mini_train / mini_val scenes
+/// that the dataset holds. Throws std::invalid_argument, naming the dataset's scenes, when a
+/// given scene is not in the dataset or, with no lists given, when it lacks either official side.
+SceneLists ResolveSceneSplit(const Dataset& dataset, const std::vector<std::string>& train,
+                             const std::vector<std::string>& test);
+
 /// Every object, as pointers.
 std::vector<const ObjectRecord*> AllObjects(const std::vector<ObjectRecord>& objects);
 

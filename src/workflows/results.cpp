@@ -1,0 +1,138 @@
+#include "frustum3d/workflows/results.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+
+#include "frustum3d/core/detection_classes.hpp"
+#include "frustum3d/core/transform.hpp"
+#include "frustum3d/datasets/nuscenes.hpp"
+#include "frustum3d/datasets/nuscenes_ground_truth.hpp"
+#include "frustum3d/eval/kitti_eval.hpp"
+#include "frustum3d/eval/nuscenes_detection.hpp"
+#include "frustum3d/io/nuscenes_submission.hpp"
+
+namespace frustum3d {
+
+void WriteKittiResults(const KittiDataset& dataset, const DetectRunResult& run,
+                       const std::string& out_dir) {
+    std::filesystem::create_directories(out_dir);
+    for (const FrameDetections& frame : run.frames) {
+        const KittiCalib calib = ReadKittiCalib(dataset.CalibPath(frame.token));
+        std::vector<KittiLabel> labels;
+        for (const DetectedObject& object : frame.objects) {
+            KittiLabel label;
+            label.type = KittiTypeOf(object.detection_class);
+            if (label.type.empty()) continue;
+            label.truncation = -1.0;  // unknown, as in KITTI result files
+            label.occlusion = -1;
+            label.bbox = object.box2d;
+            LidarBoxToKittiLabel(object.detection.box, calib, &label);
+            // The observation angle: the heading relative to the ray to the box centre.
+            label.alpha =
+                WrapAngle(label.rotation_y - std::atan2(label.location.x(), label.location.z()));
+            label.score = object.detection.score;
+            labels.push_back(label);
+        }
+        WriteKittiLabels(out_dir + "/" + frame.token + ".txt", labels);
+    }
+}
+
+void WriteNuScenesResults(const DetectRunResult& run, const std::string& path) {
+    NuScenesSubmission submission;
+    submission.meta.use_camera = true;
+    submission.meta.use_lidar = true;
+    for (const FrameDetections& frame : run.frames) {
+        NuScenesSampleBoxes sample;
+        sample.sample_token = frame.token;
+        for (const DetectedObject& object : frame.objects) {
+            if (!IsDetectionClass(object.detection_class)) continue;
+            sample.boxes.push_back(
+                SubmissionBoxFromLidar(object.detection.box, frame.T_global_lidar, frame.token,
+                                       object.detection_class, object.detection.score));
+        }
+        submission.results.push_back(std::move(sample));
+    }
+    WriteNuScenesSubmission(path, submission);
+}
+
+std::string DescribeDetectRun(const DetectRunResult& run, const std::string& source) {
+    char line[512];
+    std::snprintf(line, sizeof line,
+                  "%zu frames, %d proposals (%s), %d boxes (%d merged duplicates) in %.2f s "
+                  "(%.1f ms per frame)",
+                  run.frames.size(), run.proposals, source.c_str(), run.detections, run.merged,
+                  run.seconds,
+                  1000.0 * run.seconds / double(std::max<size_t>(1, run.frames.size())));
+    std::string out = line;
+    if (run.proposals == 0) return out + "; no proposals, so no time per object";
+    const StageTimes& t = run.times;
+    const double n = run.proposals;
+    std::snprintf(
+        line, sizeof line,
+        "; per object %.3f ms (frustum %.3f, ground %.3f, dbscan %.3f, features %.3f, "
+        "regression %.3f)",
+        (t.frustum_ms + t.ground_ms + t.segmentation_ms + t.features_ms + t.regression_ms) / n,
+        t.frustum_ms / n, t.ground_ms / n, t.segmentation_ms / n, t.features_ms / n,
+        t.regression_ms / n);
+    return out + line;
+}
+
+namespace {
+
+ResultsEvaluation EvaluateKitti(const KittiDataset& dataset, const std::string& results) {
+    const std::string labels = dataset.LabelDir();
+    const KittiEvalResult result =
+        EvaluateKittiFolders(labels, results, ListKittiLabelIds(labels), KittiEvalConfig{});
+    ResultsEvaluation evaluation;
+    evaluation.table = FormatKittiEvalTable(result);
+    evaluation.summary_json = KittiEvalJson(result);
+    return evaluation;
+}
+
+ResultsEvaluation EvaluateNuScenes(const NuScenesDataset& dataset, const std::string& results) {
+    const NuScenesDetectionConfig config;
+    const auto samples = NuScenesEvalSamples(dataset);
+    NuScenesSubmissionCheck check;
+    check.sample_tokens = dataset.SampleTokens();
+    check.max_boxes_per_sample = config.max_boxes_per_sample;
+    const NuScenesSubmission submission = ReadNuScenesSubmission(results, check);
+    const NuScenesDetectionResult result = EvaluateNuScenesDetection(samples, submission, config);
+    ResultsEvaluation evaluation;
+    char note[512];
+    std::snprintf(note, sizeof note,
+                  "%zu samples; ground truth %zu boxes -> %zu in range -> %zu with points -> "
+                  "%zu outside bike racks; predictions %zu -> %zu in range -> %zu",
+                  samples.size(), result.gt_filter.total, result.gt_filter.after_range,
+                  result.gt_filter.after_points, result.gt_filter.after_bike_racks,
+                  result.pred_filter.total, result.pred_filter.after_range,
+                  result.pred_filter.after_bike_racks);
+    evaluation.filter_note = note;
+    evaluation.table = NuScenesSummaryTable(result);
+    evaluation.summary_json = NuScenesSummaryJson(result);
+    evaluation.details_json = NuScenesDetailsJson(result);
+    return evaluation;
+}
+
+}  // namespace
+
+ResultsEvaluation EvaluateResultsFile(const Dataset& dataset, const std::string& results,
+                                      const std::string& format) {
+    if (format == "kitti") {
+        const auto* kitti = dynamic_cast<const KittiDataset*>(&dataset);
+        if (kitti == nullptr) throw std::invalid_argument("--format kitti needs --dataset kitti");
+        return EvaluateKitti(*kitti, results);
+    }
+    if (format == "nuscenes") {
+        const auto* nuscenes = dynamic_cast<const NuScenesDataset*>(&dataset);
+        if (nuscenes == nullptr) {
+            throw std::invalid_argument("--format nuscenes needs --dataset nuscenes");
+        }
+        return EvaluateNuScenes(*nuscenes, results);
+    }
+    throw std::invalid_argument("unknown results format '" + format + "' (nuscenes, kitti)");
+}
+
+}  // namespace frustum3d
