@@ -57,6 +57,18 @@ TEST(MergeDuplicates, DisabledOrTrivialInputIsUntouched) {
     EXPECT_EQ(MergeDuplicates(config, &objects), 0);
 }
 
+TEST(MergeDuplicates, OverlappingBoxesFromOneCameraAreBothKept) {
+    // Two cars one behind the other in one image: their boxes overlap in BEV, but one camera's
+    // proposals are distinct objects.
+    std::vector<DetectedObject> objects = {Object("car", 10.0, 0.0, 0.5, 0),
+                                           Object("car", 10.5, 0.2, 0.9, 0)};
+    EXPECT_EQ(MergeDuplicates(DuplicateConfig{}, &objects), 0);
+    EXPECT_EQ(objects.size(), 2u);
+    // The same pair from two cameras is one object.
+    objects[1].camera_index = 1;
+    EXPECT_EQ(MergeDuplicates(DuplicateConfig{}, &objects), 1);
+}
+
 TEST(DetectDataset, AnswersEveryFrameWithOneBoxPerObject) {
     const auto dir = testing::ScratchDir("detect_fixture");
     WriteTinyNuScenesFixture(dir.string());

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <nlohmann/json.hpp>
 #include <set>
 
@@ -54,6 +55,22 @@ DetectorConfig FastConfig() {
     return config;
 }
 
+// The prior box on the frustum axis: what a detector answers without looking at the points.
+double PriorBoxIou(const Detector& detector, const std::vector<const ObjectRecord*>& objects) {
+    double sum = 0.0;
+    for (const ObjectRecord* o : objects) {
+        const FrustumAxis& axis = o->observation.axis;
+        Box3D prior;
+        prior.center = axis.origin + detector.prior().depth * axis.direction;
+        prior.w = detector.prior().w;
+        prior.l = detector.prior().l;
+        prior.h = detector.prior().h;
+        prior.yaw = std::atan2(axis.direction.y(), axis.direction.x());
+        sum += Iou3D(prior, o->gt_box);
+    }
+    return sum / double(objects.size());
+}
+
 TEST(Workflows, TrainAndEvaluateOnTheFixture) {
     const auto dir = testing::ScratchDir("workflows_fixture");
     TinyFixtureOptions options;
@@ -69,7 +86,9 @@ TEST(Workflows, TrainAndEvaluateOnTheFixture) {
     EXPECT_EQ(collected.frames, 12);
     for (const ObjectRecord& o : collected.objects) EXPECT_GE(o.num_lidar_pts, 1);
 
-    const ObjectSplit split = SplitRandomly(collected.objects, 0.7, 1);
+    // Held out by scene: the test cars are not the training cars.
+    const SceneLists scenes = ResolveSceneSplit(*dataset, {"scene-tiny-01"}, {"scene-tiny-02"});
+    const ObjectSplit split = SplitByScene(collected.objects, scenes.train, scenes.test);
     const TrainTimes times = TrainDetector(split.train, &detector);
     EXPECT_GT(times.total_s, 0.0);
     const EvalResult eval = EvaluateDetector(detector, split.test, collected.times);
@@ -77,12 +96,28 @@ TEST(Workflows, TrainAndEvaluateOnTheFixture) {
     EXPECT_EQ(eval.detections.size(), split.test.size());
     EXPECT_GT(eval.total.mean, 0.0);
 
+    // It beats what needs no features: the prior box on the frustum axis, and the same targets
+    // learned as their training means.
+    const double prior_iou = PriorBoxIou(detector, split.test);
+    RecordProperty("test_iou3d_mean", std::to_string(eval.metrics.iou3d_mean));
+    RecordProperty("prior_box_iou3d_mean", std::to_string(prior_iou));
+    EXPECT_GT(eval.metrics.iou3d_mean, prior_iou + 0.2);
+    DetectorConfig mean_config = FastConfig();
+    mean_config.regression.learner.kind = "mean";
+    Detector mean_detector(mean_config);
+    TrainDetector(split.train, &mean_detector);
+    const EvalResult mean_eval = EvaluateDetector(mean_detector, split.test, collected.times);
+    RecordProperty("mean_learner_iou3d_mean", std::to_string(mean_eval.metrics.iou3d_mean));
+    EXPECT_GT(eval.metrics.iou3d_mean, mean_eval.metrics.iou3d_mean + 0.05);
+    EXPECT_LT(eval.metrics.ate, mean_eval.metrics.ate);
+
     // The metrics JSON has the documented keys.
     RunInfo info;
     info.dataset = "nuscenes";
     const auto json = nlohmann::json::parse(MetricsJson(info, eval, detector));
-    for (const char* key : {"instances", "r2", "mae", "iou3d_mean", "iou_bev_mean", "iou3d_ge_0.5",
-                            "iou3d_ge_0.7", "ate", "ase", "aoe", "timing_ms", "filters"}) {
+    for (const char* key :
+         {"instances", "r2", "mae", "iou3d_mean", "iou_bev_mean", "iou3d_ge_0.5", "iou3d_ge_0.7",
+          "ate", "ase", "aoe", "timing_ms", "filters", "config", "learners"}) {
         EXPECT_TRUE(json.contains(key)) << key;
     }
     for (const char* key : {"frustum", "ground", "segmentation", "features", "regression",
@@ -90,8 +125,38 @@ TEST(Workflows, TrainAndEvaluateOnTheFixture) {
         EXPECT_TRUE(json["timing_ms"].contains(key)) << key;
     }
     EXPECT_EQ(json["r2"].size(), 8u);  // seven targets and the mean
+    ASSERT_EQ(json["learners"].size(), 8u);
+    EXPECT_EQ(json["learners"][0]["target"], "dx");
+    EXPECT_EQ(json["learners"][0]["learner"], "svr");
+    EXPECT_EQ(json["config"]["regression"]["learner"]["kind"], "svr");
     EXPECT_NE(Table1({{"test", &eval}}).find("IoU3D"), std::string::npos);
     EXPECT_NE(Table2(split.train, times, eval).find("svr"), std::string::npos);
+    EXPECT_NE(LearnerTable(detector).find("yaw_cos  svr C=10"), std::string::npos)
+        << LearnerTable(detector);
+}
+
+TEST(Workflows, SceneSplitResolution) {
+    const auto dir = testing::ScratchDir("workflows_scenes");
+    WriteTinyNuScenesFixture(dir.string());
+    DatasetOptions options;
+    options.version = "v1.0-tiny";
+    const auto dataset = OpenDataset("nuscenes", dir.string(), options);
+    const SceneLists given = ResolveSceneSplit(*dataset, {"scene-tiny-02"}, {"scene-tiny-01"});
+    EXPECT_EQ(given.train, std::vector<std::string>{"scene-tiny-02"});
+    EXPECT_EQ(given.test, std::vector<std::string>{"scene-tiny-01"});
+    // A scene the dataset does not hold, or no lists on a dataset without the official mini
+    // scenes: errors that name the scenes there are.
+    for (const auto& [train, test] :
+         std::vector<std::pair<std::vector<std::string>, std::vector<std::string>>>{
+             {{"scene-0061"}, {"scene-tiny-01"}}, {{}, {}}}) {
+        try {
+            ResolveSceneSplit(*dataset, train, test);
+            ADD_FAILURE() << "no exception";
+        } catch (const std::invalid_argument& e) {
+            EXPECT_NE(std::string(e.what()).find("scene-tiny-01, scene-tiny-02"), std::string::npos)
+                << e.what();
+        }
+    }
 }
 
 TEST(Workflows, PaperProtocolOnPandaSet) {

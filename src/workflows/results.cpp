@@ -21,6 +21,7 @@ void WriteKittiResults(const KittiDataset& dataset, const DetectRunResult& run,
     std::filesystem::create_directories(out_dir);
     for (const FrameDetections& frame : run.frames) {
         const KittiCalib calib = ReadKittiCalib(dataset.CalibPath(frame.token));
+        const Eigen::Vector3d lidar_in_rect = calib.T_rect_velo().translation();
         std::vector<KittiLabel> labels;
         for (const DetectedObject& object : frame.objects) {
             KittiLabel label;
@@ -30,9 +31,11 @@ void WriteKittiResults(const KittiDataset& dataset, const DetectRunResult& run,
             label.occlusion = -1;
             label.bbox = object.box2d;
             LidarBoxToKittiLabel(object.detection.box, calib, &label);
-            // The observation angle: the heading relative to the ray to the box centre.
-            label.alpha =
-                WrapAngle(label.rotation_y - std::atan2(label.location.x(), label.location.z()));
+            // The observation angle: the heading relative to the ray to the box, seen from the
+            // LiDAR as KITTI's labels are (within 0.01 rad on the shared frames; from the
+            // camera origin, up to 0.03 rad off for near cars).
+            const Eigen::Vector3d ray = label.location - lidar_in_rect;
+            label.alpha = WrapAngle(label.rotation_y - std::atan2(ray.x(), ray.z()));
             label.score = object.detection.score;
             labels.push_back(label);
         }
@@ -67,7 +70,7 @@ std::string DescribeDetectRun(const DetectRunResult& run, const std::string& sou
                   run.seconds,
                   1000.0 * run.seconds / double(std::max<size_t>(1, run.frames.size())));
     std::string out = line;
-    if (run.proposals == 0) return out + "; no proposals, so no time per object";
+    if (run.proposals == 0) return out + "; no proposals, so no stage times";
     const StageTimes& t = run.times;
     const double n = run.proposals;
     std::snprintf(

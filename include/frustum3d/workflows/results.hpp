@@ -12,9 +12,9 @@ namespace frustum3d {
 
 /// One KITTI label file per frame in `out_dir` (an empty file for a frame without detections, so
 /// that an evaluation sees it), in the rectified camera frame of image_2: type, truncation and
-/// occlusion unknown (-1), the observation angle alpha, the proposal's 2D box, the 3D box and
-/// its score. Classes KITTI has no type for are left out. Throws DatasetError when a calibration
-/// cannot be read or a file cannot be written.
+/// occlusion unknown (-1), the observation angle alpha (seen from the LiDAR, as KITTI labels it),
+/// the proposal's 2D box, the 3D box and its score. Classes KITTI has no type for are left out.
+/// Throws DatasetError when a calibration cannot be read or a file cannot be written.
 void WriteKittiResults(const KittiDataset& dataset, const DetectRunResult& run,
                        const std::string& out_dir);
 
