@@ -19,7 +19,9 @@
 #include "frustum3d/core/box3d.hpp"
 #include "frustum3d/datasets/fixture.hpp"
 #include "frustum3d/datasets/nuscenes.hpp"
+#include "frustum3d/datasets/nuscenes_writer.hpp"
 #include "frustum3d/io/errors.hpp"
+#include "frustum3d/io/files.hpp"
 #include "testing_support.hpp"
 
 namespace fs = std::filesystem;
@@ -231,6 +233,39 @@ TEST(NuScenesFixture, OptionsAndRewriting) {
     NuScenesDataset dataset(dir.string(), Version("v1.0-tiny3"));
     EXPECT_EQ(dataset.SceneNames().size(), 3u);
     EXPECT_EQ(dataset.NumFrames(), 6u);
+}
+
+TEST(NuScenesWriter, WritesEveryTableOneRecordPerLineInNuScenesKeyOrder) {
+    const fs::path dir = frustum3d::testing::ScratchDir("nuscenes_writer_tables");
+    frustum3d::NuScenesTables tables;
+    tables.sensor.push_back({"s0", "LIDAR_TOP", "lidar"});
+    tables.sensor.push_back({"s1", "CAM_FRONT", "camera"});
+    frustum3d::NuScenesCalibratedSensorRecord lidar{"c0", "s0", {0.5, 0.0, 1.5}, {1, 0, 0, 0}, {}};
+    frustum3d::NuScenesCalibratedSensorRecord camera = lidar;
+    camera.token = "c1";
+    camera.sensor_token = "s1";
+    camera.camera_intrinsic = Eigen::Matrix3d::Identity() * 2.0;
+    tables.calibrated_sensor = {lidar, camera};
+    tables.splits = {{"train", {"scene-1"}}, {"val", {}}};
+    frustum3d::WriteNuScenesTables(dir.string(), "v1.0-w", tables);
+
+    size_t files = 0;
+    for (const auto& entry : fs::directory_iterator(dir / "v1.0-w"))
+        files += entry.is_regular_file();
+    EXPECT_EQ(files, 14u);  // 13 tables and splits.json
+    const fs::path version = dir / "v1.0-w";
+    EXPECT_EQ(frustum3d::ReadFile((version / "sensor.json").string()),
+              "[\n{\"token\":\"s0\",\"channel\":\"LIDAR_TOP\",\"modality\":\"lidar\"},\n"
+              "{\"token\":\"s1\",\"channel\":\"CAM_FRONT\",\"modality\":\"camera\"}\n]\n");
+    EXPECT_EQ(frustum3d::ReadFile((version / "calibrated_sensor.json").string()),
+              "[\n{\"token\":\"c0\",\"sensor_token\":\"s0\",\"translation\":[0.5,0.0,1.5],"
+              "\"rotation\":[1.0,0.0,0.0,0.0],\"camera_intrinsic\":[]},\n"
+              "{\"token\":\"c1\",\"sensor_token\":\"s1\",\"translation\":[0.5,0.0,1.5],"
+              "\"rotation\":[1.0,0.0,0.0,0.0],"
+              "\"camera_intrinsic\":[[2.0,0.0,0.0],[0.0,2.0,0.0],[0.0,0.0,2.0]]}\n]\n");
+    EXPECT_EQ(frustum3d::ReadFile((version / "sample.json").string()), "[\n]\n");
+    EXPECT_EQ(frustum3d::ReadFile((version / "splits.json").string()),
+              "{\"train\":[\"scene-1\"],\"val\":[]}\n");
 }
 
 TEST(NuScenesFixture, CamerasSeeTheBoxesInFrontOfThem) {

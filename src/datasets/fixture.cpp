@@ -7,7 +7,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <nlohmann/json.hpp>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -18,6 +17,7 @@
 #include "frustum3d/core/transform.hpp"
 #include "frustum3d/datasets/nuscenes.hpp"
 #include "frustum3d/datasets/nuscenes_schema.hpp"
+#include "frustum3d/datasets/nuscenes_writer.hpp"
 #include "frustum3d/io/errors.hpp"
 #include "frustum3d/io/files.hpp"
 #include "frustum3d/io/point_cloud.hpp"
@@ -26,14 +26,11 @@ namespace frustum3d {
 namespace {
 
 namespace fs = std::filesystem;
-using Json = nlohmann::ordered_json;
 constexpr double kPi = std::numbers::pi;
 
 using Rng = SeededRng;
 
 std::string Token(const std::string& name) { return NuScenesToken(name); }
-Json Wxyz(const Eigen::Quaterniond& q) { return Json(NuScenesWxyz(q)); }
-Json Xyz(const Eigen::Vector3d& v) { return Json::array({v.x(), v.y(), v.z()}); }
 
 // ---------------------------------------------------------------------------------------------
 // The rig (nuScenes-like values; cameras: x right, y down, z forward).
@@ -191,11 +188,206 @@ void Validate(const TinyFixtureOptions& options) {
     }
 }
 
-/// One record per line, as the shared nuScenes folders are written.
-std::string TableText(const std::vector<Json>& records) {
-    std::vector<std::string> lines;
-    for (const Json& record : records) lines.push_back(record.dump());
-    return NuScenesTableText(lines);
+/// The sensors of the rig: LIDAR_TOP, then the cameras.
+std::vector<std::string> Channels() {
+    std::vector<std::string> channels = {"LIDAR_TOP"};
+    for (const auto& camera : Cameras()) channels.emplace_back(camera.channel);
+    return channels;
+}
+
+/// One scene of the fixture: its names, where and when it is, and its objects.
+struct TinyScene {
+    std::string name, logfile;
+    Eigen::Vector3d origin;
+    int64_t t0 = 0;  ///< first keyframe [us]
+    int samples = 0;
+    std::vector<Object> objects;
+
+    std::string SceneToken() const { return NuScenesToken("scene/" + name); }
+    std::string SampleToken(int k) const {
+        return k < 0 || k >= samples ? std::string()
+                                     : NuScenesToken("sample/" + name + "/" + std::to_string(k));
+    }
+    std::string DataToken(const std::string& channel, int k) const {
+        return k < 0 || k >= samples
+                   ? std::string()
+                   : NuScenesToken("sample_data/" + name + "/" + channel + "/" + std::to_string(k));
+    }
+    std::string InstanceToken(size_t o) const {
+        return NuScenesToken("instance/" + name + "/" + std::to_string(o));
+    }
+    std::string AnnotationToken(size_t o, int k) const {
+        return k < 0 || k >= samples ? std::string()
+                                     : NuScenesToken("sample_annotation/" + name + "/" +
+                                                     std::to_string(o) + "/" + std::to_string(k));
+    }
+    std::string CalibrationToken(const std::string& channel) const {
+        return NuScenesToken("calibrated_sensor/" + logfile + "/" + channel);
+    }
+    /// The ego drives along +x at kEgoSpeed, level.
+    Eigen::Vector3d EgoAt(int64_t timestamp) const {
+        const double t = double(timestamp - t0) * 1e-6;
+        return origin + Eigen::Vector3d(kEgoSpeed * t, 0.0, 0.0);
+    }
+};
+
+TinyScene MakeTinyScene(int s, const TinyFixtureOptions& options) {
+    TinyScene scene;
+    char name_buffer[32];
+    std::snprintf(name_buffer, sizeof(name_buffer), "scene-tiny-%02d", s + 1);
+    scene.name = name_buffer;
+    scene.logfile = "tiny-2018-08-01-12-00-0" + std::to_string(s % 10) + "+0800";
+    scene.origin = Eigen::Vector3d(600.0 + 700.0 * s, 1600.0 - 500.0 * s, 0.0);
+    scene.t0 = 1533110400000000 + int64_t(s) * 600000000;  // 10 min apart
+    scene.samples = options.samples_per_scene;
+    return scene;
+}
+
+void AddSensors(const std::vector<std::string>& channels, NuScenesTables* tables) {
+    for (const auto& channel : channels) {
+        tables->sensor.push_back(
+            {Token("sensor/" + channel), channel, channel == "LIDAR_TOP" ? "lidar" : "camera"});
+    }
+}
+
+/// The scene's log and its calibration (one per log, as in nuScenes); returns ego <- sensor per
+/// channel.
+std::vector<Transform> AddLogAndCalibration(const TinyScene& scene, int s,
+                                            const std::vector<std::string>& channels,
+                                            NuScenesTables* tables) {
+    tables->log.push_back({Token("log/" + scene.logfile), scene.logfile, "tiny", "2018-08-01",
+                           s % 2 == 0 ? "singapore-onenorth" : "boston-seaport"});
+    std::vector<Transform> T_ego_sensor;
+    for (size_t c = 0; c < channels.size(); ++c) {
+        NuScenesCalibratedSensorRecord record;
+        record.token = scene.CalibrationToken(channels[c]);
+        record.sensor_token = Token("sensor/" + channels[c]);
+        if (c == 0) {
+            record.translation = kLidarTranslation;
+            record.rotation = NuScenesWxyz(LidarRotation());
+            T_ego_sensor.push_back(MakeTransform(kLidarTranslation, LidarRotation()));
+        } else {
+            const CameraRig& rig = Cameras()[c - 1];
+            record.translation = rig.translation;
+            record.rotation = NuScenesWxyz(CameraRotation(rig.yaw_deg));
+            Eigen::Matrix3d K;
+            K << rig.f, 0.0, rig.cx, 0.0, rig.f, rig.cy, 0.0, 0.0, 1.0;
+            record.camera_intrinsic = K;
+            T_ego_sensor.push_back(MakeTransform(rig.translation, CameraRotation(rig.yaw_deg)));
+        }
+        tables->calibrated_sensor.push_back(std::move(record));
+    }
+    return T_ego_sensor;
+}
+
+/// Sample data and ego poses of sample k: each sensor has its own timestamp and its own ego
+/// pose. Returns the LiDAR file name and sets `T_global_lidar` at the LiDAR's time.
+std::string AddSensorData(const TinyScene& scene, int k, int64_t timestamp,
+                          const std::vector<std::string>& channels, const Transform& T_ego_lidar,
+                          NuScenesTables* tables, Transform* T_global_lidar) {
+    std::string lidar_filename;
+    for (size_t c = 0; c < channels.size(); ++c) {
+        const bool lidar = c == 0;
+        const int64_t sensor_time = lidar ? timestamp : timestamp + Cameras()[c - 1].offset_us;
+        const Eigen::Vector3d ego_translation = scene.EgoAt(sensor_time);
+        const std::string token = scene.DataToken(channels[c], k);
+        tables->ego_pose.push_back({token, sensor_time, {1.0, 0.0, 0.0, 0.0}, ego_translation});
+        const std::string filename = "samples/" + channels[c] + "/" + scene.logfile + "__" +
+                                     channels[c] + "__" + std::to_string(sensor_time) +
+                                     (lidar ? ".pcd.bin" : ".jpg");
+        tables->sample_data.push_back(
+            {.token = token,
+             .sample_token = scene.SampleToken(k),
+             .ego_pose_token = token,
+             .calibrated_sensor_token = scene.CalibrationToken(channels[c]),
+             .timestamp = sensor_time,
+             .fileformat = lidar ? "pcd" : "jpg",
+             .is_key_frame = true,
+             .height = lidar ? 0 : kImageHeight,
+             .width = lidar ? 0 : kImageWidth,
+             .filename = filename,
+             .prev = scene.DataToken(channels[c], k - 1),
+             .next = scene.DataToken(channels[c], k + 1)});
+        if (lidar) {
+            lidar_filename = filename;
+            *T_global_lidar =
+                MakeTransform(ego_translation, Eigen::Quaterniond::Identity()) * T_ego_lidar;
+        }
+    }
+    return lidar_filename;
+}
+
+/// The LiDAR sweep, built in the global frame and written in the sensor frame; returns its points
+/// in the sensor frame.
+Points WriteSweep(const std::vector<Box3D>& boxes, const Transform& T_global_lidar,
+                  const std::string& path, Rng* rng) {
+    const Eigen::Vector3d eye = T_global_lidar.translation();
+    std::vector<Eigen::Vector3d> global_points;
+    for (const Box3D& box : boxes) AddFacePoints(box, eye, rng, &global_points);
+    const size_t object_points = global_points.size();
+    AddGroundPoints(eye, boxes, rng, &global_points);
+    const Transform T_lidar_global = T_global_lidar.inverse(Eigen::Isometry);
+    Points points(3, Eigen::Index(global_points.size()));
+    std::vector<float> intensity(global_points.size());
+    for (size_t i = 0; i < global_points.size(); ++i) {
+        points.col(Eigen::Index(i)) = (T_lidar_global * global_points[i]).cast<float>();
+        intensity[i] = float(i < object_points ? rng->Uniform(20, 80) : rng->Uniform(2, 12));
+    }
+    WriteFloatPointFile(path, 5, points, intensity);
+    return points;
+}
+
+void AddAnnotations(const TinyScene& scene, int k, const std::vector<Box3D>& boxes,
+                    const Points& points, const Transform& T_global_lidar, NuScenesTables* tables) {
+    const Transform T_lidar_global = T_global_lidar.inverse(Eigen::Isometry);
+    for (size_t o = 0; o < boxes.size(); ++o) {
+        // num_lidar_pts as the loader will see it: the box moved into the LiDAR frame.
+        Box3D box_lidar = boxes[o];
+        box_lidar.center = T_lidar_global * boxes[o].center;
+        box_lidar.yaw = TransformYaw(T_lidar_global.linear(), boxes[o].yaw);
+        NuScenesAnnotationRecord record;
+        record.token = scene.AnnotationToken(o, k);
+        record.sample_token = scene.SampleToken(k);
+        record.instance_token = scene.InstanceToken(o);
+        record.visibility_token = "4";
+        record.attribute_tokens = {NuScenesAttributeToken(scene.objects[o].attribute)};
+        record.translation = boxes[o].center;
+        record.size = {boxes[o].w, boxes[o].l, boxes[o].h};
+        record.rotation = NuScenesWxyz(QuaternionFromYaw(boxes[o].yaw));
+        record.prev = scene.AnnotationToken(o, k - 1);
+        record.next = scene.AnnotationToken(o, k + 1);
+        record.num_lidar_pts = CountPointsInBox(points, box_lidar);
+        tables->sample_annotation.push_back(std::move(record));
+    }
+}
+
+void AddSample(const TinyScene& scene, int k, const std::vector<std::string>& channels,
+               const Transform& T_ego_lidar, const fs::path& root, Rng* rng,
+               NuScenesTables* tables) {
+    const int64_t timestamp = scene.t0 + int64_t(k) * 500000;
+    const double t = double(timestamp - scene.t0) * 1e-6;
+    tables->sample.push_back({scene.SampleToken(k), timestamp, scene.SampleToken(k - 1),
+                              scene.SampleToken(k + 1), scene.SceneToken()});
+    Transform T_global_lidar = Transform::Identity();
+    const std::string lidar_filename =
+        AddSensorData(scene, k, timestamp, channels, T_ego_lidar, tables, &T_global_lidar);
+    std::vector<Box3D> boxes;
+    for (const Object& object : scene.objects) boxes.push_back(BoxAt(object, t));
+    const Points points = WriteSweep(boxes, T_global_lidar, (root / lidar_filename).string(), rng);
+    AddAnnotations(scene, k, boxes, points, T_global_lidar, tables);
+}
+
+void AddInstancesAndScene(const TinyScene& scene, NuScenesTables* tables) {
+    for (size_t o = 0; o < scene.objects.size(); ++o) {
+        tables->instance.push_back({scene.InstanceToken(o),
+                                    NuScenesCategoryToken(scene.objects[o].category), scene.samples,
+                                    scene.AnnotationToken(o, 0),
+                                    scene.AnnotationToken(o, scene.samples - 1)});
+    }
+    tables->scene.push_back({scene.SceneToken(), Token("log/" + scene.logfile), scene.samples,
+                             scene.SampleToken(0), scene.SampleToken(scene.samples - 1), scene.name,
+                             "Tiny fixture: parked cars, a truck, pedestrians, "
+                             "ego driving straight along +x"});
 }
 
 }  // namespace
@@ -203,214 +395,28 @@ std::string TableText(const std::vector<Json>& records) {
 void WriteTinyNuScenesFixture(const std::string& dataroot, const TinyFixtureOptions& options) {
     Validate(options);
     const fs::path root(dataroot);
-    const fs::path version_dir = root / options.version;
     Rng rng(options.seed);
-
-    std::vector<Json> sensor, calibrated_sensor, log, scene, sample, sample_data, ego_pose,
-        sample_annotation, instance;
-    std::vector<std::string> channels = {"LIDAR_TOP"};
-    for (const auto& camera : Cameras()) channels.emplace_back(camera.channel);
-    for (const auto& channel : channels) {
-        sensor.push_back(Json{{"token", Token("sensor/" + channel)},
-                              {"channel", channel},
-                              {"modality", channel == "LIDAR_TOP" ? "lidar" : "camera"}});
-    }
-
+    const std::vector<std::string> channels = Channels();
+    NuScenesTables tables;
+    AddSensors(channels, &tables);
     std::vector<std::string> scene_names, log_tokens;
     for (int s = 0; s < options.num_scenes; ++s) {
-        char name_buffer[32];
-        std::snprintf(name_buffer, sizeof(name_buffer), "scene-tiny-%02d", s + 1);
-        const std::string scene_name = name_buffer;
-        scene_names.push_back(scene_name);
-        const std::string logfile = "tiny-2018-08-01-12-00-0" + std::to_string(s % 10) + "+0800";
-        const std::string log_token = Token("log/" + logfile);
-        log_tokens.push_back(log_token);
-        log.push_back(Json{{"token", log_token},
-                           {"logfile", logfile},
-                           {"vehicle", "tiny"},
-                           {"date_captured", "2018-08-01"},
-                           {"location", s % 2 == 0 ? "singapore-onenorth" : "boston-seaport"}});
-
-        // One calibration per log, as in nuScenes.
-        std::vector<std::string> calib_tokens;
-        std::vector<Transform> T_ego_sensor;
-        for (size_t c = 0; c < channels.size(); ++c) {
-            const std::string token = Token("calibrated_sensor/" + logfile + "/" + channels[c]);
-            calib_tokens.push_back(token);
-            Json record{{"token", token}, {"sensor_token", Token("sensor/" + channels[c])}};
-            if (c == 0) {
-                record["translation"] = Xyz(kLidarTranslation);
-                record["rotation"] = Wxyz(LidarRotation());
-                record["camera_intrinsic"] = Json::array();
-                T_ego_sensor.push_back(MakeTransform(kLidarTranslation, LidarRotation()));
-            } else {
-                const CameraRig& rig = Cameras()[c - 1];
-                record["translation"] = Xyz(rig.translation);
-                record["rotation"] = Wxyz(CameraRotation(rig.yaw_deg));
-                record["camera_intrinsic"] =
-                    Json::array({Json::array({rig.f, 0.0, rig.cx}),
-                                 Json::array({0.0, rig.f, rig.cy}), Json::array({0.0, 0.0, 1.0})});
-                T_ego_sensor.push_back(MakeTransform(rig.translation, CameraRotation(rig.yaw_deg)));
-            }
-            calibrated_sensor.push_back(std::move(record));
+        TinyScene scene = MakeTinyScene(s, options);
+        scene_names.push_back(scene.name);
+        log_tokens.push_back(Token("log/" + scene.logfile));
+        const std::vector<Transform> T_ego_sensor =
+            AddLogAndCalibration(scene, s, channels, &tables);
+        scene.objects = SceneObjects(scene.origin, &rng);
+        for (int k = 0; k < scene.samples; ++k) {
+            AddSample(scene, k, channels, T_ego_sensor[0], root, &rng, &tables);
         }
-
-        const Eigen::Vector3d origin(600.0 + 700.0 * s, 1600.0 - 500.0 * s, 0.0);
-        const int64_t t0 = 1533110400000000 + int64_t(s) * 600000000;  // 10 min apart
-        const std::vector<Object> objects = SceneObjects(origin, &rng);
-        const std::string scene_token = Token("scene/" + scene_name);
-        auto sample_token = [&](int k) {
-            return k < 0 || k >= options.samples_per_scene
-                       ? std::string()
-                       : Token("sample/" + scene_name + "/" + std::to_string(k));
-        };
-        auto data_token = [&](size_t c, int k) {
-            return k < 0 || k >= options.samples_per_scene
-                       ? std::string()
-                       : Token("sample_data/" + scene_name + "/" + channels[c] + "/" +
-                               std::to_string(k));
-        };
-        auto annotation_token = [&](size_t o, int k) {
-            return k < 0 || k >= options.samples_per_scene
-                       ? std::string()
-                       : Token("sample_annotation/" + scene_name + "/" + std::to_string(o) + "/" +
-                               std::to_string(k));
-        };
-        auto ego_at = [&](int64_t timestamp) -> Eigen::Vector3d {
-            const double t = double(timestamp - t0) * 1e-6;
-            return origin + Eigen::Vector3d(kEgoSpeed * t, 0.0, 0.0);
-        };
-
-        for (int k = 0; k < options.samples_per_scene; ++k) {
-            const int64_t timestamp = t0 + int64_t(k) * 500000;
-            const double t = double(timestamp - t0) * 1e-6;
-            sample.push_back(Json{{"token", sample_token(k)},
-                                  {"timestamp", timestamp},
-                                  {"prev", sample_token(k - 1)},
-                                  {"next", sample_token(k + 1)},
-                                  {"scene_token", scene_token}});
-
-            // Sensor data: each sensor has its own timestamp and its own ego pose.
-            Transform T_global_lidar = Transform::Identity();
-            std::string lidar_filename;
-            for (size_t c = 0; c < channels.size(); ++c) {
-                const int64_t sensor_time =
-                    c == 0 ? timestamp : timestamp + Cameras()[c - 1].offset_us;
-                const Eigen::Vector3d ego_translation = ego_at(sensor_time);
-                const std::string token = data_token(c, k);
-                ego_pose.push_back(Json{{"token", token},
-                                        {"timestamp", sensor_time},
-                                        {"rotation", Json::array({1.0, 0.0, 0.0, 0.0})},
-                                        {"translation", Xyz(ego_translation)}});
-                const bool lidar = c == 0;
-                const std::string filename = "samples/" + channels[c] + "/" + logfile + "__" +
-                                             channels[c] + "__" + std::to_string(sensor_time) +
-                                             (lidar ? ".pcd.bin" : ".jpg");
-                sample_data.push_back(Json{{"token", token},
-                                           {"sample_token", sample_token(k)},
-                                           {"ego_pose_token", token},
-                                           {"calibrated_sensor_token", calib_tokens[c]},
-                                           {"timestamp", sensor_time},
-                                           {"fileformat", lidar ? "pcd" : "jpg"},
-                                           {"is_key_frame", true},
-                                           {"height", lidar ? 0 : kImageHeight},
-                                           {"width", lidar ? 0 : kImageWidth},
-                                           {"filename", filename},
-                                           {"prev", data_token(c, k - 1)},
-                                           {"next", data_token(c, k + 1)}});
-                if (lidar) {
-                    lidar_filename = filename;
-                    T_global_lidar =
-                        MakeTransform(ego_translation, Eigen::Quaterniond::Identity()) *
-                        T_ego_sensor[0];
-                }
-            }
-
-            // The LiDAR sweep, built in the global frame and stored in the sensor frame.
-            std::vector<Box3D> boxes;
-            for (const Object& object : objects) boxes.push_back(BoxAt(object, t));
-            const Eigen::Vector3d eye = T_global_lidar.translation();
-            std::vector<Eigen::Vector3d> global_points;
-            for (const Box3D& box : boxes) AddFacePoints(box, eye, &rng, &global_points);
-            const size_t object_points = global_points.size();
-            AddGroundPoints(eye, boxes, &rng, &global_points);
-            const Transform T_lidar_global = T_global_lidar.inverse(Eigen::Isometry);
-            Points points(3, Eigen::Index(global_points.size()));
-            std::vector<float> intensity(global_points.size());
-            for (size_t i = 0; i < global_points.size(); ++i) {
-                points.col(Eigen::Index(i)) = (T_lidar_global * global_points[i]).cast<float>();
-                intensity[i] = float(i < object_points ? rng.Uniform(20, 80) : rng.Uniform(2, 12));
-            }
-            WriteFloatPointFile((root / lidar_filename).string(), 5, points, intensity);
-
-            for (size_t o = 0; o < objects.size(); ++o) {
-                // num_lidar_pts as the loader will see it: the box moved into the LiDAR frame.
-                Box3D box_lidar = boxes[o];
-                box_lidar.center = T_lidar_global * boxes[o].center;
-                box_lidar.yaw = TransformYaw(T_lidar_global.linear(), boxes[o].yaw);
-                sample_annotation.push_back(Json{
-                    {"token", annotation_token(o, k)},
-                    {"sample_token", sample_token(k)},
-                    {"instance_token", Token("instance/" + scene_name + "/" + std::to_string(o))},
-                    {"visibility_token", "4"},
-                    {"attribute_tokens",
-                     Json::array({NuScenesAttributeToken(objects[o].attribute)})},
-                    {"translation", Xyz(boxes[o].center)},
-                    {"size", Json::array({boxes[o].w, boxes[o].l, boxes[o].h})},
-                    {"rotation", Wxyz(QuaternionFromYaw(boxes[o].yaw))},
-                    {"prev", annotation_token(o, k - 1)},
-                    {"next", annotation_token(o, k + 1)},
-                    {"num_lidar_pts", CountPointsInBox(points, box_lidar)},
-                    {"num_radar_pts", 0}});
-            }
-        }
-        for (size_t o = 0; o < objects.size(); ++o) {
-            instance.push_back(Json{
-                {"token", Token("instance/" + scene_name + "/" + std::to_string(o))},
-                {"category_token", NuScenesCategoryToken(objects[o].category)},
-                {"nbr_annotations", options.samples_per_scene},
-                {"first_annotation_token", annotation_token(o, 0)},
-                {"last_annotation_token", annotation_token(o, options.samples_per_scene - 1)}});
-        }
-        scene.push_back(Json{{"token", scene_token},
-                             {"log_token", log_token},
-                             {"nbr_samples", options.samples_per_scene},
-                             {"first_sample_token", sample_token(0)},
-                             {"last_sample_token", sample_token(options.samples_per_scene - 1)},
-                             {"name", scene_name},
-                             {"description",
-                              "Tiny fixture: parked cars, a truck, pedestrians, "
-                              "ego driving straight along +x"}});
+        AddInstancesAndScene(scene, &tables);
     }
-
-    const std::vector<Json> map = {Json{{"token", Token("map/semantic_prior")},
-                                        {"log_tokens", log_tokens},
-                                        {"category", "semantic_prior"},
-                                        {"filename", ""}}};
-    const std::vector<std::pair<const char*, std::vector<Json>>> tables = {
-        {"calibrated_sensor", calibrated_sensor},
-        {"ego_pose", ego_pose},
-        {"instance", instance},
-        {"log", log},
-        {"map", map},
-        {"sample", sample},
-        {"sample_annotation", sample_annotation},
-        {"sample_data", sample_data},
-        {"scene", scene},
-        {"sensor", sensor},
-    };
-    for (const auto& [name, records] : tables) {
-        WriteFileAtomic((version_dir / (std::string(name) + ".json")).string(), TableText(records));
-    }
-    for (const char* name : {"attribute", "category", "visibility"}) {
-        WriteFileAtomic((version_dir / (std::string(name) + ".json")).string(),
-                        NuScenesFixedTable(name));
-    }
-    Json splits = Json::object();
-    splits["tiny_train"] = Json::array({scene_names.front()});
-    splits["tiny_val"] = Json::array();
-    for (size_t s = 1; s < scene_names.size(); ++s) splits["tiny_val"].push_back(scene_names[s]);
-    WriteFileAtomic((version_dir / "splits.json").string(), splits.dump() + "\n");
+    tables.map.push_back({Token("map/semantic_prior"), log_tokens, "semantic_prior", ""});
+    tables.splits = {
+        {"tiny_train", {scene_names.front()}},
+        {"tiny_val", std::vector<std::string>(scene_names.begin() + 1, scene_names.end())}};
+    WriteNuScenesTables(dataroot, options.version, tables);
 }
 
 }  // namespace frustum3d
