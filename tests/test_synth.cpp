@@ -17,6 +17,7 @@
 #include "frustum3d/core/transform.hpp"
 #include "frustum3d/datasets/nuscenes.hpp"
 #include "frustum3d/datasets/nuscenes_schema.hpp"
+#include "frustum3d/io/errors.hpp"
 #include "frustum3d/io/files.hpp"
 #include "frustum3d/proposals/proposal.hpp"
 #include "frustum3d/synth/lidar.hpp"
@@ -375,6 +376,20 @@ TEST(SynthWriter, TheSameSeedGivesTheSameBytes) {
     EXPECT_GT(differ, 10);
     options.num_scenes = 0;
     EXPECT_THROW(WriteSyntheticNuScenes(a.string(), options), std::invalid_argument);
+}
+
+TEST(SynthWriter, AFailedSampleWriteIsRethrownWithAnyThreadCount) {
+    // A regular file where the samples/ folder should be: every sample file write fails.
+    const fs::path root = testing::ScratchDir("synth_write_failure");
+    WriteFileAtomic((root / "samples").string(), "not a folder");
+    SynthOptions options;
+    options.num_scenes = 2;
+    options.samples_per_scene = 2;
+    options.write_images = false;
+    for (const int threads : {1, 3}) {
+        options.threads = threads;
+        EXPECT_THROW(WriteSyntheticNuScenes(root.string(), options), DatasetError) << threads;
+    }
 }
 
 TEST(SynthWriter, PngFilesAreValid) {

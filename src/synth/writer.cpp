@@ -2,24 +2,25 @@
 
 #include "frustum3d/synth/writer.hpp"
 
-#include <atomic>
-#include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <exception>
 #include <filesystem>
+#include <memory>
 #include <mutex>
-#include <nlohmann/json.hpp>
 #include <numbers>
+#include <optional>
 #include <stdexcept>
-#include <thread>
 #include <vector>
 
+#include "frustum3d/core/parallel.hpp"
 #include "frustum3d/core/random.hpp"
+#include "frustum3d/core/timer.hpp"
 #include "frustum3d/core/transform.hpp"
 #include "frustum3d/datasets/nuscenes.hpp"
 #include "frustum3d/datasets/nuscenes_schema.hpp"
+#include "frustum3d/datasets/nuscenes_writer.hpp"
 #include "frustum3d/io/files.hpp"
 #include "frustum3d/synth/render.hpp"
 
@@ -27,17 +28,15 @@ namespace frustum3d::synth {
 namespace {
 
 namespace fs = std::filesystem;
-using Json = nlohmann::ordered_json;
-using Clock = std::chrono::steady_clock;
 constexpr double kPi = std::numbers::pi;
 constexpr int64_t kSampleInterval = 500000;  // [us], nuScenes keyframes
 
-double Seconds(Clock::time_point a, Clock::time_point b) {
-    return std::chrono::duration<double>(b - a).count();
-}
+// "+ 0.0" turns -0.0 into 0.0, which nuScenes never writes.
 double RoundMm(double v) { return std::round(v * 1000.0) / 1000.0 + 0.0; }
-Json Xyz(const Eigen::Vector3d& v) { return Json::array({v.x(), v.y(), v.z()}); }
-Json Wxyz(const Eigen::Quaterniond& q) { return Json(NuScenesWxyz(q)); }
+Eigen::Vector3d RoundMm(const Eigen::Vector3d& v) {
+    return {RoundMm(v.x()), RoundMm(v.y()), RoundMm(v.z())};
+}
+NuScenesRotation Wxyz(const Eigen::Matrix3d& R) { return NuScenesWxyz(Eigen::Quaterniond(R)); }
 
 void Validate(const SynthOptions& o) {
     if (o.num_scenes < 1 || o.num_scenes > 9999) {
@@ -132,87 +131,115 @@ struct AnnotationOut {
     int visibility = 1;
 };
 
+/// Everything one sample contributes: its records, its annotations and its statistics.
 struct SampleOut {
-    std::vector<Json> sample_data, ego_pose;
+    std::vector<NuScenesSampleDataRecord> sample_data;
+    std::vector<NuScenesEgoPoseRecord> ego_pose;
     std::vector<AnnotationOut> annotations;
     int64_t points = 0, bytes = 0;
     double lidar_s = 0.0, render_s = 0.0, encode_s = 0.0, write_s = 0.0;
 };
 
-SampleOut MakeSample(const SceneSlot& slot, const Rig& rig, int k, const fs::path& root,
-                     const SynthOptions& options, Renderer* renderer) {
-    SampleOut out;
-    const Scene& scene = slot.scene;
-    const int n = options.samples_per_scene;
-    const int64_t timestamp = slot.t0 + int64_t(k) * kSampleInterval;
-    const std::string sample_token = SampleToken(slot.name, k, n);
-    std::vector<ObjectPixels> pixels(scene.objects.size());
-    LidarSweep sweep;
-    for (size_t c = 0; c < rig.channels.size(); ++c) {
-        const bool lidar = c == 0;
-        const int64_t sensor_time =
-            lidar ? timestamp : timestamp + NuScenesCameraRigs()[c - 1].offset_us;
-        const double t = double(sensor_time - slot.t0) * 1e-6;
-        const Transform T_road_ego = scene.EgoPose(t);
-        const Transform T_global_ego = slot.T_global_road * T_road_ego;
-        const Transform T_road_sensor = T_road_ego * rig.T_ego_sensor[c];
-        const std::string token = DataToken(slot.name, rig.channels[c], k, n);
-        out.ego_pose.push_back(Json{{"token", token},
-                                    {"timestamp", sensor_time},
-                                    {"rotation", Wxyz(Eigen::Quaterniond(T_global_ego.linear()))},
-                                    {"translation", Xyz(T_global_ego.translation())}});
-        const std::string filename = "samples/" + rig.channels[c] + "/" + slot.logfile + "__" +
-                                     rig.channels[c] + "__" + std::to_string(sensor_time) +
-                                     (lidar ? ".pcd.bin" : ".png");
-        out.sample_data.push_back(
-            Json{{"token", token},
-                 {"sample_token", sample_token},
-                 {"ego_pose_token", token},
-                 {"calibrated_sensor_token",
-                  NuScenesToken("calibrated_sensor/" + slot.logfile + "/" + rig.channels[c])},
-                 {"timestamp", sensor_time},
-                 {"fileformat", lidar ? "pcd" : "png"},
-                 {"is_key_frame", true},
-                 {"height", lidar ? 0 : kNuScenesImageHeight},
-                 {"width", lidar ? 0 : kNuScenesImageWidth},
-                 {"filename", filename},
-                 {"prev", DataToken(slot.name, rig.channels[c], k - 1, n)},
-                 {"next", DataToken(slot.name, rig.channels[c], k + 1, n)}});
-        const Snapshot snapshot = SceneAt(scene, t);
-        std::string bytes;
-        if (lidar) {
-            const auto start = Clock::now();
-            const uint64_t seed = SeededRng::Derive(options.seed, uint64_t(slot.t0), uint64_t(k));
-            sweep = CastLidar(scene, snapshot, T_road_sensor, options.lidar, seed);
-            bytes = PointFileBytes(sweep);
-            out.lidar_s += Seconds(start, Clock::now());
-            out.points += sweep.points.cols();
-        } else {
-            auto start = Clock::now();
-            CameraModel camera;
-            camera.K = rig.K[c - 1];
-            camera.T_road_cam = T_road_sensor;
-            renderer->Render(scene, snapshot, camera, &pixels);
-            const auto rendered = Clock::now();
-            out.render_s += Seconds(start, rendered);
-            if (!options.write_images) continue;
-            bytes = EncodePalettePng(renderer->Image(), renderer->Width(), renderer->Height(),
-                                     Palette());
-            out.encode_s += Seconds(rendered, Clock::now());
-        }
-        const auto start = Clock::now();
-        WriteFileAtomic((root / filename).string(), bytes);
-        out.write_s += Seconds(start, Clock::now());
-        out.bytes += int64_t(bytes.size());
-    }
+/// One sensor of one sample: when it captured, and where it was.
+struct SensorCapture {
+    size_t channel = 0;      ///< index into Rig::channels; 0 is the LiDAR
+    int64_t timestamp = 0;   ///< [us]
+    double t = 0.0;          ///< scene time [s]
+    Transform T_global_ego;  ///< ego pose at the sensor's time
+    Transform T_road_sensor;
+};
 
-    // Annotations: every object within range of the LiDAR, its returns and its visible share.
+SensorCapture CaptureAt(const SceneSlot& slot, const Rig& rig, size_t c, int64_t timestamp) {
+    SensorCapture capture;
+    capture.channel = c;
+    capture.timestamp = c == 0 ? timestamp : timestamp + NuScenesCameraRigs()[c - 1].offset_us;
+    capture.t = double(capture.timestamp - slot.t0) * 1e-6;
+    const Transform T_road_ego = slot.scene.EgoPose(capture.t);
+    capture.T_global_ego = slot.T_global_road * T_road_ego;
+    capture.T_road_sensor = T_road_ego * rig.T_ego_sensor[c];
+    return capture;
+}
+
+/// The ego pose and sample_data records of one capture; returns the file name it points at.
+std::string AddCaptureRecords(const SceneSlot& slot, const Rig& rig, const SensorCapture& capture,
+                              int k, int n, SampleOut* out) {
+    const std::string& channel = rig.channels[capture.channel];
+    const bool lidar = capture.channel == 0;
+    const std::string token = DataToken(slot.name, channel, k, n);
+    out->ego_pose.push_back({.token = token,
+                             .timestamp = capture.timestamp,
+                             .rotation = Wxyz(capture.T_global_ego.linear()),
+                             .translation = capture.T_global_ego.translation()});
+    const std::string filename = "samples/" + channel + "/" + slot.logfile + "__" + channel + "__" +
+                                 std::to_string(capture.timestamp) + (lidar ? ".pcd.bin" : ".png");
+    out->sample_data.push_back({.token = token,
+                                .sample_token = SampleToken(slot.name, k, n),
+                                .ego_pose_token = token,
+                                .calibrated_sensor_token = NuScenesToken(
+                                    "calibrated_sensor/" + slot.logfile + "/" + channel),
+                                .timestamp = capture.timestamp,
+                                .fileformat = lidar ? "pcd" : "png",
+                                .is_key_frame = true,
+                                .height = lidar ? 0 : kNuScenesImageHeight,
+                                .width = lidar ? 0 : kNuScenesImageWidth,
+                                .filename = filename,
+                                .prev = DataToken(slot.name, channel, k - 1, n),
+                                .next = DataToken(slot.name, channel, k + 1, n)});
+    return filename;
+}
+
+/// The LiDAR sweep of sample k as .pcd.bin bytes; `sweep` keeps which object each return hit.
+std::string CastSweep(const SceneSlot& slot, const SensorCapture& capture, const Snapshot& snapshot,
+                      int k, const SynthOptions& options, LidarSweep* sweep, SampleOut* out) {
+    const Stopwatch watch;
+    const uint64_t seed = SeededRng::Derive(options.seed, uint64_t(slot.t0), uint64_t(k));
+    *sweep = CastLidar(slot.scene, snapshot, capture.T_road_sensor, options.lidar, seed);
+    std::string bytes = PointFileBytes(*sweep);
+    out->lidar_s += watch.Seconds();
+    out->points += sweep->points.cols();
+    return bytes;
+}
+
+/// Renders one camera (adding to each object's pixel counts) and returns the PNG bytes, or
+/// nothing when images are not written.
+std::optional<std::string> RenderCamera(const SceneSlot& slot, const Rig& rig,
+                                        const SensorCapture& capture, const Snapshot& snapshot,
+                                        const SynthOptions& options, Renderer* renderer,
+                                        std::vector<ObjectPixels>* pixels, SampleOut* out) {
+    const Stopwatch render_watch;
+    CameraModel camera;
+    camera.K = rig.K[capture.channel - 1];
+    camera.T_road_cam = capture.T_road_sensor;
+    renderer->Render(slot.scene, snapshot, camera, pixels);
+    out->render_s += render_watch.Seconds();
+    if (!options.write_images) return std::nullopt;
+    const Stopwatch encode_watch;
+    std::string bytes =
+        EncodePalettePng(renderer->Image(), renderer->Width(), renderer->Height(), Palette());
+    out->encode_s += encode_watch.Seconds();
+    return bytes;
+}
+
+void WriteSampleFile(const fs::path& path, const std::string& bytes, SampleOut* out) {
+    const Stopwatch watch;
+    WriteFileAtomic(path.string(), bytes);
+    out->write_s += watch.Seconds();
+    out->bytes += int64_t(bytes.size());
+}
+
+/// Every object within range of the LiDAR at the sample's time, its returns and its visible share.
+std::vector<AnnotationOut> Annotate(const SceneSlot& slot, const Rig& rig, int64_t timestamp,
+                                    const LidarSweep& sweep,
+                                    const std::vector<ObjectPixels>& pixels,
+                                    const SynthOptions& options) {
+    const Scene& scene = slot.scene;
     std::vector<int> returns(scene.objects.size(), 0);
     for (const int32_t owner : sweep.owner) {
         if (owner >= 0) ++returns[size_t(owner)];
     }
     const double t = double(timestamp - slot.t0) * 1e-6;
     const Eigen::Vector3d lidar = (scene.EgoPose(t) * rig.T_ego_sensor[0]).translation();
+    std::vector<AnnotationOut> annotations;
     for (size_t i = 0; i < scene.objects.size(); ++i) {
         const Box3D box = scene.ObjectBox(i, t);
         if ((box.center - lidar).head<2>().norm() > options.annotation_range) continue;
@@ -223,28 +250,61 @@ SampleOut MakeSample(const SceneSlot& slot, const Rig& rig, int k, const fs::pat
         a.box.yaw = WrapAngle(box.yaw + slot.yaw);
         a.points = returns[i];
         a.visibility = VisibilityLevel(pixels[i]);
-        out.annotations.push_back(a);
+        annotations.push_back(a);
     }
+    return annotations;
+}
+
+/// Sample k of a scene: the LiDAR and the six cameras at their own times, their files and
+/// records, and the annotations at the LiDAR time.
+SampleOut MakeSample(const SceneSlot& slot, const Rig& rig, int k, const fs::path& root,
+                     const SynthOptions& options, Renderer* renderer) {
+    SampleOut out;
+    const int64_t timestamp = slot.t0 + int64_t(k) * kSampleInterval;
+    std::vector<ObjectPixels> pixels(slot.scene.objects.size());
+    LidarSweep sweep;
+    for (size_t c = 0; c < rig.channels.size(); ++c) {
+        const SensorCapture capture = CaptureAt(slot, rig, c, timestamp);
+        const std::string filename =
+            AddCaptureRecords(slot, rig, capture, k, options.samples_per_scene, &out);
+        const Snapshot snapshot = SceneAt(slot.scene, capture.t);
+        std::optional<std::string> bytes;
+        if (c == 0) {
+            bytes = CastSweep(slot, capture, snapshot, k, options, &sweep, &out);
+        } else {
+            bytes = RenderCamera(slot, rig, capture, snapshot, options, renderer, &pixels, &out);
+        }
+        if (bytes) WriteSampleFile(root / filename, *bytes, &out);
+    }
+    out.annotations = Annotate(slot, rig, timestamp, sweep, pixels, options);
     return out;
 }
 
-}  // namespace
+/// Renderers for the workers: one image buffer set each, reused across samples (a render's
+/// output does not depend on what the renderer drew before).
+class RendererPool {
+  public:
+    std::unique_ptr<Renderer> Take() {
+        const std::lock_guard<std::mutex> lock(mutex_);
+        if (free_.empty()) {
+            return std::make_unique<Renderer>(kNuScenesImageWidth, kNuScenesImageHeight);
+        }
+        std::unique_ptr<Renderer> renderer = std::move(free_.back());
+        free_.pop_back();
+        return renderer;
+    }
+    void Give(std::unique_ptr<Renderer> renderer) {
+        const std::lock_guard<std::mutex> lock(mutex_);
+        free_.push_back(std::move(renderer));
+    }
 
-std::string SynthSceneName(int index) {
-    char name[32];
-    std::snprintf(name, sizeof(name), "synth-%04d", index);
-    return name;
-}
+  private:
+    std::mutex mutex_;
+    std::vector<std::unique_ptr<Renderer>> free_;
+};
 
-SynthSummary WriteSyntheticNuScenes(const std::string& dataroot, const SynthOptions& options) {
-    Validate(options);
-    const fs::path root(dataroot);
-    const fs::path version_dir = root / options.version;
-    const Rig rig = MakeRig();
-    SynthSummary summary;
-
-    // Scenes first (cheap), then every sample of every scene, in parallel when asked.
-    const auto scene_start = Clock::now();
+/// The scenes (cheap to generate), each from its own random stream.
+std::vector<SceneSlot> MakeSceneSlots(const SynthOptions& options) {
     std::vector<SceneSlot> slots(size_t(options.num_scenes));
     SceneConfig scene_config = options.scene;
     scene_config.duration = 0.5 * (options.samples_per_scene - 1) + 0.1;
@@ -260,184 +320,192 @@ SynthSummary WriteSyntheticNuScenes(const std::string& dataroot, const SynthOpti
             QuaternionFromYaw(slot.yaw));
         slot.t0 = 1533110400000000 + int64_t(s) * 600000000;  // 10 min apart
     }
-    summary.scene_s = Seconds(scene_start, Clock::now());
+    return slots;
+}
 
-    const int total = options.num_scenes * options.samples_per_scene;
-    std::vector<SampleOut> samples(static_cast<size_t>(total));
-    std::atomic<int> next{0};
-    std::exception_ptr failure;
-    std::mutex failure_mutex;
-    auto work = [&] {
-        Renderer renderer(kNuScenesImageWidth, kNuScenesImageHeight);
-        for (int i = next++; i < total; i = next++) {
-            try {
-                samples[size_t(i)] =
-                    MakeSample(slots[size_t(i / options.samples_per_scene)], rig,
-                               i % options.samples_per_scene, root, options, &renderer);
-            } catch (...) {
-                const std::lock_guard<std::mutex> lock(failure_mutex);
-                if (!failure) failure = std::current_exception();
-                next = total;
-            }
-        }
-    };
-    if (options.threads == 1) {
-        work();
-    } else {
-        std::vector<std::thread> workers;
-        for (int i = 0; i < std::min(options.threads, total); ++i) workers.emplace_back(work);
-        for (std::thread& worker : workers) worker.join();
-    }
-    if (failure) std::rethrow_exception(failure);
-
-    // The tables, in scene and sample order.
-    std::vector<Json> sensor, calibrated_sensor, log, scene_table, sample, sample_data, ego_pose,
-        sample_annotation, instance;
-    for (const std::string& channel : rig.channels) {
-        sensor.push_back(Json{{"token", NuScenesToken("sensor/" + channel)},
-                              {"channel", channel},
-                              {"modality", channel == "LIDAR_TOP" ? "lidar" : "camera"}});
-    }
-    std::vector<std::string> log_tokens, scene_names;
+/// Every sample of every scene (index s * samples_per_scene + k), on options.threads workers.
+/// Each sample has its own random stream, so the result does not depend on the thread count.
+std::vector<SampleOut> MakeSamples(const std::vector<SceneSlot>& slots, const Rig& rig,
+                                   const fs::path& root, const SynthOptions& options) {
     const int n = options.samples_per_scene;
-    for (int s = 0; s < options.num_scenes; ++s) {
-        const SceneSlot& slot = slots[size_t(s)];
-        scene_names.push_back(slot.name);
-        const std::string log_token = NuScenesToken("log/" + slot.logfile);
-        log_tokens.push_back(log_token);
-        log.push_back(Json{{"token", log_token},
-                           {"logfile", slot.logfile},
-                           {"vehicle", "synth"},
-                           {"date_captured", "2018-08-01"},
-                           {"location", "synth-city"}});
-        for (size_t c = 0; c < rig.channels.size(); ++c) {
-            const Transform& T = rig.T_ego_sensor[c];
-            Json record{{"token", NuScenesToken("calibrated_sensor/" + slot.logfile + "/" +
-                                                rig.channels[c])},
-                        {"sensor_token", NuScenesToken("sensor/" + rig.channels[c])},
-                        {"translation", Xyz(T.translation())},
-                        {"rotation", Wxyz(Eigen::Quaterniond(T.linear()))},
-                        {"camera_intrinsic", Json::array()}};
-            if (c > 0) {
-                const Eigen::Matrix3d& K = rig.K[c - 1];
-                record["camera_intrinsic"] =
-                    Json::array({Json::array({K(0, 0), K(0, 1), K(0, 2)}),
-                                 Json::array({K(1, 0), K(1, 1), K(1, 2)}),
-                                 Json::array({K(2, 0), K(2, 1), K(2, 2)})});
-            }
-            calibrated_sensor.push_back(std::move(record));
-        }
-        // Which samples annotate each object, for the prev/next chains and the instances.
-        std::vector<std::vector<int>> seen(slot.scene.objects.size());
-        for (int k = 0; k < n; ++k) {
-            for (const AnnotationOut& a : samples[size_t(s * n + k)].annotations) {
-                seen[a.object].push_back(k);
-            }
-        }
-        for (int k = 0; k < n; ++k) {
-            SampleOut& out = samples[size_t(s * n + k)];
-            sample.push_back(Json{{"token", SampleToken(slot.name, k, n)},
-                                  {"timestamp", slot.t0 + int64_t(k) * kSampleInterval},
-                                  {"prev", SampleToken(slot.name, k - 1, n)},
-                                  {"next", SampleToken(slot.name, k + 1, n)},
-                                  {"scene_token", NuScenesToken("scene/" + slot.name)}});
-            for (Json& record : out.sample_data) sample_data.push_back(std::move(record));
-            for (Json& record : out.ego_pose) ego_pose.push_back(std::move(record));
-            for (const AnnotationOut& a : out.annotations) {
-                const SceneObject& object = slot.scene.objects[a.object];
-                const std::vector<int>& chain = seen[a.object];
-                const size_t at = size_t(std::find(chain.begin(), chain.end(), k) - chain.begin());
-                const std::string prev =
-                    at > 0 ? AnnotationToken(slot.name, a.object, chain[at - 1]) : std::string();
-                const std::string next = at + 1 < chain.size()
-                                             ? AnnotationToken(slot.name, a.object, chain[at + 1])
-                                             : std::string();
-                const Eigen::Vector3d c(RoundMm(a.box.center.x()), RoundMm(a.box.center.y()),
-                                        RoundMm(a.box.center.z()));
-                sample_annotation.push_back(Json{
-                    {"token", AnnotationToken(slot.name, a.object, k)},
-                    {"sample_token", SampleToken(slot.name, k, n)},
-                    {"instance_token", InstanceToken(slot.name, a.object)},
-                    {"visibility_token", std::to_string(a.visibility)},
-                    {"attribute_tokens", Json::array({NuScenesAttributeToken(object.attribute)})},
-                    {"translation", Xyz(c)},
-                    {"size", Json::array({RoundMm(a.box.w), RoundMm(a.box.l), RoundMm(a.box.h)})},
-                    {"rotation", Wxyz(QuaternionFromYaw(a.box.yaw))},
-                    {"prev", prev},
-                    {"next", next},
-                    {"num_lidar_pts", a.points},
-                    {"num_radar_pts", 0}});
-            }
-            summary.points += out.points;
-            summary.bytes += out.bytes;
-            summary.lidar_s += out.lidar_s;
-            summary.render_s += out.render_s;
-            summary.encode_s += out.encode_s;
-            summary.write_s += out.write_s;
-            summary.annotations += int(out.annotations.size());
-        }
-        for (size_t o = 0; o < seen.size(); ++o) {
-            if (seen[o].empty()) continue;
-            instance.push_back(
-                Json{{"token", InstanceToken(slot.name, o)},
-                     {"category_token", NuScenesCategoryToken(slot.scene.objects[o].category)},
-                     {"nbr_annotations", int(seen[o].size())},
-                     {"first_annotation_token", AnnotationToken(slot.name, o, seen[o].front())},
-                     {"last_annotation_token", AnnotationToken(slot.name, o, seen[o].back())}});
-        }
-        scene_table.push_back(Json{{"token", NuScenesToken("scene/" + slot.name)},
-                                   {"log_token", log_token},
-                                   {"nbr_samples", n},
-                                   {"first_sample_token", SampleToken(slot.name, 0, n)},
-                                   {"last_sample_token", SampleToken(slot.name, n - 1, n)},
-                                   {"name", slot.name},
-                                   {"description", "Simulated: " + slot.scene.description}});
-    }
-    summary.scenes = options.num_scenes;
-    summary.samples = total;
-    summary.instances = int(instance.size());
+    std::vector<SampleOut> samples(slots.size() * size_t(n));
+    RendererPool renderers;
+    ParallelFor(samples.size(), options.threads, [&](size_t i) {
+        std::unique_ptr<Renderer> renderer = renderers.Take();
+        samples[i] = MakeSample(slots[i / size_t(n)], rig, int(i % size_t(n)), root, options,
+                                renderer.get());
+        renderers.Give(std::move(renderer));
+    });
+    return samples;
+}
 
-    const auto start = Clock::now();
-    const std::vector<Json> map = {Json{{"token", NuScenesToken("map/synth")},
-                                        {"log_tokens", log_tokens},
-                                        {"category", "semantic_prior"},
-                                        {"filename", ""}}};
-    const std::vector<std::pair<const char*, std::vector<Json>*>> tables = {
-        {"calibrated_sensor", &calibrated_sensor},
-        {"ego_pose", &ego_pose},
-        {"instance", &instance},
-        {"log", &log},
-        {"sample", &sample},
-        {"sample_annotation", &sample_annotation},
-        {"sample_data", &sample_data},
-        {"scene", &scene_table},
-        {"sensor", &sensor}};
-    auto write_table = [&](const std::string& name, const std::vector<Json>& records) {
-        std::vector<std::string> lines;
-        lines.reserve(records.size());
-        for (const Json& record : records) lines.push_back(record.dump());
-        WriteFileAtomic((version_dir / (name + ".json")).string(), NuScenesTableText(lines));
-    };
-    for (const auto& [name, records] : tables) write_table(name, *records);
-    write_table("map", map);
-    for (const char* name : {"attribute", "category", "visibility"}) {
-        WriteFileAtomic((version_dir / (std::string(name) + ".json")).string(),
-                        NuScenesFixedTable(name));
+void AddSensors(const Rig& rig, NuScenesTables* tables) {
+    for (const std::string& channel : rig.channels) {
+        tables->sensor.push_back({NuScenesToken("sensor/" + channel), channel,
+                                  channel == "LIDAR_TOP" ? "lidar" : "camera"});
     }
+}
+
+/// The scene's log and its calibration (one per log, as in nuScenes).
+void AddLogAndCalibration(const SceneSlot& slot, const Rig& rig, NuScenesTables* tables) {
+    tables->log.push_back(
+        {NuScenesToken("log/" + slot.logfile), slot.logfile, "synth", "2018-08-01", "synth-city"});
+    for (size_t c = 0; c < rig.channels.size(); ++c) {
+        const Transform& T = rig.T_ego_sensor[c];
+        NuScenesCalibratedSensorRecord record;
+        record.token = NuScenesToken("calibrated_sensor/" + slot.logfile + "/" + rig.channels[c]);
+        record.sensor_token = NuScenesToken("sensor/" + rig.channels[c]);
+        record.translation = T.translation();
+        record.rotation = Wxyz(T.linear());
+        if (c > 0) record.camera_intrinsic = rig.K[c - 1];
+        tables->calibrated_sensor.push_back(std::move(record));
+    }
+}
+
+/// Per object of the scene, the samples that annotate it, for the prev/next chains and the
+/// instances.
+std::vector<std::vector<int>> AnnotatedSamples(const SceneSlot& slot,
+                                               const SampleOut* scene_samples, int n) {
+    std::vector<std::vector<int>> seen(slot.scene.objects.size());
+    for (int k = 0; k < n; ++k) {
+        for (const AnnotationOut& a : scene_samples[k].annotations) seen[a.object].push_back(k);
+    }
+    return seen;
+}
+
+NuScenesAnnotationRecord AnnotationRecord(const SceneSlot& slot, const AnnotationOut& a, int k,
+                                          int n, const std::vector<int>& chain) {
+    const size_t at = size_t(std::find(chain.begin(), chain.end(), k) - chain.begin());
+    NuScenesAnnotationRecord record;
+    record.token = AnnotationToken(slot.name, a.object, k);
+    record.sample_token = SampleToken(slot.name, k, n);
+    record.instance_token = InstanceToken(slot.name, a.object);
+    record.visibility_token = std::to_string(a.visibility);
+    record.attribute_tokens = {NuScenesAttributeToken(slot.scene.objects[a.object].attribute)};
+    record.translation = RoundMm(a.box.center);
+    record.size = {RoundMm(a.box.w), RoundMm(a.box.l), RoundMm(a.box.h)};
+    record.rotation = NuScenesWxyz(QuaternionFromYaw(a.box.yaw));
+    if (at > 0) record.prev = AnnotationToken(slot.name, a.object, chain[at - 1]);
+    if (at + 1 < chain.size()) record.next = AnnotationToken(slot.name, a.object, chain[at + 1]);
+    record.num_lidar_pts = a.points;
+    record.num_radar_pts = 0;
+    return record;
+}
+
+void AddToSummary(const SampleOut& out, SynthSummary* summary) {
+    summary->points += out.points;
+    summary->bytes += out.bytes;
+    summary->lidar_s += out.lidar_s;
+    summary->render_s += out.render_s;
+    summary->encode_s += out.encode_s;
+    summary->write_s += out.write_s;
+    summary->annotations += int(out.annotations.size());
+}
+
+/// Sample k's records: the sample, its sensor data and ego poses, its annotations.
+void AddSampleRecords(const SceneSlot& slot, int k, int n, SampleOut* out,
+                      const std::vector<std::vector<int>>& seen, NuScenesTables* tables) {
+    tables->sample.push_back({SampleToken(slot.name, k, n), slot.t0 + int64_t(k) * kSampleInterval,
+                              SampleToken(slot.name, k - 1, n), SampleToken(slot.name, k + 1, n),
+                              NuScenesToken("scene/" + slot.name)});
+    for (NuScenesSampleDataRecord& record : out->sample_data) {
+        tables->sample_data.push_back(std::move(record));
+    }
+    for (NuScenesEgoPoseRecord& record : out->ego_pose) {
+        tables->ego_pose.push_back(std::move(record));
+    }
+    for (const AnnotationOut& a : out->annotations) {
+        tables->sample_annotation.push_back(AnnotationRecord(slot, a, k, n, seen[a.object]));
+    }
+}
+
+void AddInstances(const SceneSlot& slot, const std::vector<std::vector<int>>& seen,
+                  NuScenesTables* tables) {
+    for (size_t o = 0; o < seen.size(); ++o) {
+        if (seen[o].empty()) continue;
+        tables->instance.push_back(
+            {InstanceToken(slot.name, o), NuScenesCategoryToken(slot.scene.objects[o].category),
+             int(seen[o].size()), AnnotationToken(slot.name, o, seen[o].front()),
+             AnnotationToken(slot.name, o, seen[o].back())});
+    }
+}
+
+void AddScene(const SceneSlot& slot, int n, NuScenesTables* tables) {
+    tables->scene.push_back({NuScenesToken("scene/" + slot.name),
+                             NuScenesToken("log/" + slot.logfile), n, SampleToken(slot.name, 0, n),
+                             SampleToken(slot.name, n - 1, n), slot.name,
+                             "Simulated: " + slot.scene.description});
+}
+
+/// splits.json: the first train_scenes scenes are "train" (-1: 70 %, at least one on each side
+/// when there are two or more), the rest "val".
+std::vector<std::pair<std::string, std::vector<std::string>>> Splits(
+    const std::vector<SceneSlot>& slots, const SynthOptions& options) {
     int train = options.train_scenes;
     if (train < 0) {
         train = options.num_scenes < 2 ? options.num_scenes
                                        : std::clamp(int(std::lround(0.7 * options.num_scenes)), 1,
                                                     options.num_scenes - 1);
     }
-    Json splits = Json::object();
-    splits["train"] = Json::array();
-    splits["val"] = Json::array();
+    std::vector<std::string> train_names, val_names;
     for (int s = 0; s < options.num_scenes; ++s) {
-        splits[s < train ? "train" : "val"].push_back(scene_names[size_t(s)]);
+        (s < train ? train_names : val_names).push_back(slots[size_t(s)].name);
     }
-    WriteFileAtomic((version_dir / "splits.json").string(), splits.dump() + "\n");
-    summary.write_s += Seconds(start, Clock::now());
+    return {{"train", train_names}, {"val", val_names}};
+}
+
+/// The tables, in scene and sample order; also sums the samples into `summary`.
+NuScenesTables MakeTables(const std::vector<SceneSlot>& slots, const Rig& rig,
+                          std::vector<SampleOut>* samples, const SynthOptions& options,
+                          SynthSummary* summary) {
+    NuScenesTables tables;
+    AddSensors(rig, &tables);
+    const int n = options.samples_per_scene;
+    std::vector<std::string> log_tokens;
+    for (size_t s = 0; s < slots.size(); ++s) {
+        const SceneSlot& slot = slots[s];
+        SampleOut* scene_samples = samples->data() + s * size_t(n);
+        log_tokens.push_back(NuScenesToken("log/" + slot.logfile));
+        AddLogAndCalibration(slot, rig, &tables);
+        const std::vector<std::vector<int>> seen = AnnotatedSamples(slot, scene_samples, n);
+        for (int k = 0; k < n; ++k) {
+            AddSampleRecords(slot, k, n, &scene_samples[k], seen, &tables);
+            AddToSummary(scene_samples[k], summary);
+        }
+        AddInstances(slot, seen, &tables);
+        AddScene(slot, n, &tables);
+    }
+    tables.map.push_back({NuScenesToken("map/synth"), log_tokens, "semantic_prior", ""});
+    tables.splits = Splits(slots, options);
+    return tables;
+}
+
+}  // namespace
+
+std::string SynthSceneName(int index) {
+    char name[32];
+    std::snprintf(name, sizeof(name), "synth-%04d", index);
+    return name;
+}
+
+SynthSummary WriteSyntheticNuScenes(const std::string& dataroot, const SynthOptions& options) {
+    Validate(options);
+    const Rig rig = MakeRig();
+    SynthSummary summary;
+
+    const Stopwatch scene_watch;
+    const std::vector<SceneSlot> slots = MakeSceneSlots(options);
+    summary.scene_s = scene_watch.Seconds();
+
+    std::vector<SampleOut> samples = MakeSamples(slots, rig, fs::path(dataroot), options);
+    const NuScenesTables tables = MakeTables(slots, rig, &samples, options, &summary);
+    summary.scenes = options.num_scenes;
+    summary.samples = int(samples.size());
+    summary.instances = int(tables.instance.size());
+
+    const Stopwatch write_watch;
+    WriteNuScenesTables(dataroot, options.version, tables);
+    summary.write_s += write_watch.Seconds();
     return summary;
 }
 
