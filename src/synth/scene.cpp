@@ -317,207 +317,282 @@ SceneObject MakeObject(const std::string& category, uint64_t seed) {
     throw std::invalid_argument("MakeObject: no model for category '" + category + "'");
 }
 
-Scene GenerateScene(uint64_t seed, const SceneConfig& config) {
-    SeededRng rng(seed);
-    Scene scene;
-    scene.config = config;
-    const double T = config.duration;
+namespace {
 
-    Terrain& terrain = scene.terrain;
-    terrain.gx = rng.Uniform(-0.025, 0.025);
-    terrain.gy = rng.Uniform(-0.012, 0.012);
-    for (int i = 0; i < 2; ++i) {
-        const double wavelength = rng.Uniform(12.0, 35.0), direction = rng.Uniform(-kPi, kPi);
-        const double k = 2 * kPi / wavelength;
-        terrain.waves.push_back({k * std::cos(direction), k * std::sin(direction),
-                                 rng.Uniform(-kPi, kPi), rng.Uniform(0.015, 0.04)});
+/// Builds one scene from its random stream. The draws happen in a fixed order (terrain, road, ego,
+/// traffic, parked vehicles, clutter, pedestrians): the same seed gives the same scene.
+class SceneBuilder {
+  public:
+    SceneBuilder(uint64_t seed, const SceneConfig& config)
+        : rng_(seed), T_(config.duration), placer_(config.duration) {
+        scene_.config = config;
     }
 
-    RoadLayout& road = scene.road;
-    road.lanes_each_way = rng.Bernoulli(0.5) ? 1 : 2;
-    road.lane_width = rng.Uniform(3.2, 3.7);
-    const bool angled_right = rng.Bernoulli(0.3), angled_left = rng.Bernoulli(0.3);
-    road.parking_right = rng.Bernoulli(0.85) ? (angled_right ? 5.2 : 2.4) : 0.0;
-    road.parking_left = rng.Bernoulli(0.85) ? (angled_left ? 5.2 : 2.4) : 0.0;
-    road.sidewalk_width = rng.Uniform(2.5, 5.0);
-    road.kerb_height = rng.Uniform(0.1, 0.16);
+    Scene Build() {
+        DrawTerrain();
+        DrawRoad();
+        DrawEgo();
+        AddMovingTraffic();
+        AddParkedVehicles();
+        for (int side : {-1, 1}) {
+            AddKerbsideFurniture(side);
+            AddTrees(side);
+            AddBuildingsAndWalls(side);
+        }
+        for (int side : {-1, 1}) AddPedestrians(side);
+        Describe();
+        return std::move(scene_);
+    }
 
-    scene.ego_speed = rng.Bernoulli(0.15) ? 0.0 : rng.Uniform(3.0, config.max_ego_speed);
-    const int ego_lane = rng.UniformInt(0, road.lanes_each_way - 1);
-    scene.ego_y = -(ego_lane + 0.5) * road.lane_width;
-    const double x_min = -config.margin, x_max = scene.ego_speed * T + config.margin;
+  private:
+    void DrawTerrain() {
+        Terrain& terrain = scene_.terrain;
+        terrain.gx = rng_.Uniform(-0.025, 0.025);
+        terrain.gy = rng_.Uniform(-0.012, 0.012);
+        for (int i = 0; i < 2; ++i) {
+            const double wavelength = rng_.Uniform(12.0, 35.0), direction = rng_.Uniform(-kPi, kPi);
+            const double k = 2 * kPi / wavelength;
+            terrain.waves.push_back({k * std::cos(direction), k * std::sin(direction),
+                                     rng_.Uniform(-kPi, kPi), rng_.Uniform(0.015, 0.04)});
+        }
+    }
 
-    Placer placer(T);
-    // The ego itself (its box centre is ~1.3 m ahead of the rear axle).
-    placer.TryPlace(MakeFootprint(1.3, scene.ego_y, 1.9, 4.8, 0.0, {scene.ego_speed, 0.0}, 0.5, T));
+    void DrawRoad() {
+        RoadLayout& road = scene_.road;
+        road.lanes_each_way = rng_.Bernoulli(0.5) ? 1 : 2;
+        road.lane_width = rng_.Uniform(3.2, 3.7);
+        const bool angled_right = rng_.Bernoulli(0.3), angled_left = rng_.Bernoulli(0.3);
+        road.parking_right = rng_.Bernoulli(0.85) ? (angled_right ? 5.2 : 2.4) : 0.0;
+        road.parking_left = rng_.Bernoulli(0.85) ? (angled_left ? 5.2 : 2.4) : 0.0;
+        road.sidewalk_width = rng_.Uniform(2.5, 5.0);
+        road.kerb_height = rng_.Uniform(0.1, 0.16);
+    }
 
-    auto add_object = [&](SceneObject object, double x, double y, double yaw,
-                          const Eigen::Vector2d& velocity, double base, double clearance) {
-        const Footprint f = MakeFootprint(x, y, object.w, object.l, yaw, velocity, clearance, T);
-        if (!placer.TryPlace(f)) return false;
+    /// The ego's speed and lane, the populated stretch of road, and the ego's own footprint.
+    void DrawEgo() {
+        const SceneConfig& config = scene_.config;
+        scene_.ego_speed = rng_.Bernoulli(0.15) ? 0.0 : rng_.Uniform(3.0, config.max_ego_speed);
+        ego_lane_ = rng_.UniformInt(0, scene_.road.lanes_each_way - 1);
+        scene_.ego_y = -(ego_lane_ + 0.5) * scene_.road.lane_width;
+        x_min_ = -config.margin;
+        x_max_ = scene_.ego_speed * T_ + config.margin;
+        // Its box centre is ~1.3 m ahead of the rear axle.
+        placer_.TryPlace(
+            MakeFootprint(1.3, scene_.ego_y, 1.9, 4.8, 0.0, {scene_.ego_speed, 0.0}, 0.5, T_));
+    }
+
+    /// Adds the object at (x, y) unless its footprint overlaps one already placed.
+    bool AddObject(SceneObject object, double x, double y, double yaw,
+                   const Eigen::Vector2d& velocity, double base, double clearance) {
+        const Footprint f = MakeFootprint(x, y, object.w, object.l, yaw, velocity, clearance, T_);
+        if (!placer_.TryPlace(f)) return false;
         object.start = {x, y};
         object.yaw = WrapAngle(yaw);
         object.velocity = velocity;
         object.base_height = base;
-        scene.objects.push_back(std::move(object));
+        scene_.objects.push_back(std::move(object));
         return true;
-    };
-    auto make_vehicle = [&](double car_share, double truck_share) {
-        const double u = rng.Uniform(0.0, 1.0);
-        if (u < car_share) return MakeCar(&rng);
-        if (u < car_share + truck_share) return MakeTruck(&rng);
-        return MakeBus(&rng);
-    };
+    }
 
-    // Moving traffic: every vehicle in a lane keeps the lane's speed, so a lane never collides.
-    for (int direction : {1, -1}) {
-        for (int lane = 0; lane < road.lanes_each_way; ++lane) {
-            const double y = -direction * (lane + 0.5) * road.lane_width;
-            const bool ego_lane_here = direction == 1 && lane == ego_lane;
-            double speed = ego_lane_here ? scene.ego_speed : rng.Uniform(2.0, 13.0);
-            if (!ego_lane_here && rng.Bernoulli(0.1)) speed = 0.0;  // a queue
-            const double yaw = direction == 1 ? 0.0 : kPi;
-            const char* attribute = speed > 0.3 ? "vehicle.moving" : "vehicle.stopped";
-            for (double x = x_min + rng.Uniform(0.0, 20.0); x < x_max;) {
-                SceneObject vehicle = make_vehicle(0.86, 0.08);
-                vehicle.attribute = attribute;
-                const double cx = x + 0.5 * vehicle.l;
-                const double lateral = rng.Uniform(-0.25, 0.25);
-                add_object(std::move(vehicle), cx, y + lateral, yaw + rng.Uniform(-0.02, 0.02),
-                           {direction * speed, 0.0}, 0.0, 0.4);
-                x = cx + 6.0 +
-                    rng.Uniform(config.traffic_gap_min, config.traffic_gap_max) *
-                        (speed > 0.3 ? 1.0 : 0.25);
+    SceneObject MakeVehicle(double car_share, double truck_share) {
+        const double u = rng_.Uniform(0.0, 1.0);
+        if (u < car_share) return MakeCar(&rng_);
+        if (u < car_share + truck_share) return MakeTruck(&rng_);
+        return MakeBus(&rng_);
+    }
+
+    /// Every vehicle in a lane keeps the lane's speed, so a lane never collides.
+    void AddMovingTraffic() {
+        const RoadLayout& road = scene_.road;
+        for (int direction : {1, -1}) {
+            for (int lane = 0; lane < road.lanes_each_way; ++lane) {
+                const double y = -direction * (lane + 0.5) * road.lane_width;
+                const bool ego_lane_here = direction == 1 && lane == ego_lane_;
+                double speed = ego_lane_here ? scene_.ego_speed : rng_.Uniform(2.0, 13.0);
+                if (!ego_lane_here && rng_.Bernoulli(0.1)) speed = 0.0;  // a queue
+                AddLaneTraffic(direction, y, speed);
             }
         }
     }
 
-    // Parked vehicles: parallel along the kerb, or angled bays.
-    for (int side : {-1, 1}) {
-        const double width = side < 0 ? road.parking_right : road.parking_left;
-        if (width <= 0.0) continue;
-        const bool angled = width > 3.0;
-        const double strip_mid = side * (road.HalfCarriageway() + 0.5 * width);
-        const double bay_yaw = angled ? side * rng.Uniform(0.9, 1.6) : 0.0;
-        for (double x = x_min; x < x_max;) {
-            SceneObject vehicle = make_vehicle(0.93, 0.07);
-            const double slot = angled ? 2.7 : vehicle.l + rng.Uniform(1.0, 3.5);
-            if (rng.Bernoulli(config.parked_occupancy) && (!angled || vehicle.l < 5.5)) {
-                vehicle.attribute = "vehicle.parked";
-                const double flip = rng.Bernoulli(angled ? 0.5 : 0.2) ? kPi : 0.0;
-                const double yaw = bay_yaw + flip + rng.Uniform(-0.08, 0.08);
-                const double y =
-                    angled ? side * (road.HalfCarriageway() + width - 0.5 * vehicle.l - 0.2) +
-                                 rng.Uniform(-0.15, 0.15)
-                           : strip_mid + side * rng.Uniform(-0.1, 0.3);
-                add_object(std::move(vehicle), x + 0.5 * slot, y, yaw, Eigen::Vector2d::Zero(), 0.0,
-                           0.15);
-            }
-            x += slot;
+    void AddLaneTraffic(int direction, double y, double speed) {
+        const SceneConfig& config = scene_.config;
+        const double yaw = direction == 1 ? 0.0 : kPi;
+        const char* attribute = speed > 0.3 ? "vehicle.moving" : "vehicle.stopped";
+        for (double x = x_min_ + rng_.Uniform(0.0, 20.0); x < x_max_;) {
+            SceneObject vehicle = MakeVehicle(0.86, 0.08);
+            vehicle.attribute = attribute;
+            const double cx = x + 0.5 * vehicle.l;
+            const double lateral = rng_.Uniform(-0.25, 0.25);
+            AddObject(std::move(vehicle), cx, y + lateral, yaw + rng_.Uniform(-0.02, 0.02),
+                      {direction * speed, 0.0}, 0.0, 0.4);
+            x = cx + 6.0 +
+                rng_.Uniform(config.traffic_gap_min, config.traffic_gap_max) *
+                    (speed > 0.3 ? 1.0 : 0.25);
         }
     }
 
-    // Clutter on the sidewalks and behind them.
-    auto add_static = [&](double x, double y, double w, double l, double yaw, double base,
-                          const std::vector<Part>& parts) {
-        if (!placer.TryPlace(MakeFootprint(x, y, w, l, yaw, Eigen::Vector2d::Zero(), 0.2, T))) {
+    /// Parallel along the kerb, or angled bays.
+    void AddParkedVehicles() {
+        const RoadLayout& road = scene_.road;
+        for (int side : {-1, 1}) {
+            const double width = side < 0 ? road.parking_right : road.parking_left;
+            if (width <= 0.0) continue;
+            const bool angled = width > 3.0;
+            const double strip_mid = side * (road.HalfCarriageway() + 0.5 * width);
+            const double bay_yaw = angled ? side * rng_.Uniform(0.9, 1.6) : 0.0;
+            for (double x = x_min_; x < x_max_;) {
+                SceneObject vehicle = MakeVehicle(0.93, 0.07);
+                const double slot = angled ? 2.7 : vehicle.l + rng_.Uniform(1.0, 3.5);
+                if (rng_.Bernoulli(scene_.config.parked_occupancy) &&
+                    (!angled || vehicle.l < 5.5)) {
+                    vehicle.attribute = "vehicle.parked";
+                    const double flip = rng_.Bernoulli(angled ? 0.5 : 0.2) ? kPi : 0.0;
+                    const double yaw = bay_yaw + flip + rng_.Uniform(-0.08, 0.08);
+                    const double y =
+                        angled ? side * (road.HalfCarriageway() + width - 0.5 * vehicle.l - 0.2) +
+                                     rng_.Uniform(-0.15, 0.15)
+                               : strip_mid + side * rng_.Uniform(-0.1, 0.3);
+                    AddObject(std::move(vehicle), x + 0.5 * slot, y, yaw, Eigen::Vector2d::Zero(),
+                              0.0, 0.15);
+                }
+                x += slot;
+            }
+        }
+    }
+
+    /// Adds clutter (parts relative to (x, y, ground + base) and yaw) unless it overlaps.
+    void AddStatic(double x, double y, double w, double l, double yaw, double base,
+                   const std::vector<Part>& parts) {
+        if (!placer_.TryPlace(MakeFootprint(x, y, w, l, yaw, Eigen::Vector2d::Zero(), 0.2, T_))) {
             return;
         }
         const double c = std::cos(yaw), s = std::sin(yaw);
-        const double ground = GroundHeight(scene, x, y) + base;
+        const double ground = GroundHeight(scene_, x, y) + base;
         for (Part part : parts) {
             part.center = Eigen::Vector3d(x + c * part.center.x() - s * part.center.y(),
                                           y + s * part.center.x() + c * part.center.y(),
                                           ground + part.center.z());
             part.yaw = yaw + part.yaw;
-            scene.statics.push_back(part);
+            scene_.statics.push_back(part);
         }
-    };
-    for (int side : {-1, 1}) {
-        const double kerb = side < 0 ? road.KerbRight() : road.KerbLeft();
-        const double back = kerb + road.sidewalk_width;
-        // Street lights and signs at the kerb.
-        for (double x = x_min + rng.Uniform(0.0, 20.0); x < x_max; x += rng.Uniform(15.0, 35.0)) {
-            const double height = rng.Uniform(4.5, 9.0);
-            const double y = side * (kerb + rng.Uniform(0.4, 0.7));
+    }
+
+    double Kerb(int side) const {
+        return side < 0 ? scene_.road.KerbRight() : scene_.road.KerbLeft();
+    }
+
+    /// Street lights and signs at the kerb.
+    void AddKerbsideFurniture(int side) {
+        const double kerb = Kerb(side);
+        for (double x = x_min_ + rng_.Uniform(0.0, 20.0); x < x_max_;
+             x += rng_.Uniform(15.0, 35.0)) {
+            const double height = rng_.Uniform(4.5, 9.0);
+            const double y = side * (kerb + rng_.Uniform(0.4, 0.7));
             std::vector<Part> parts = {
                 LocalBox(-0.09, 0.09, -0.09, 0.09, -0.2, height, Material::kMetal, kColourMetal)};
-            if (rng.Bernoulli(0.3)) {  // a sign plate instead of a lamp
+            if (rng_.Bernoulli(0.3)) {  // a sign plate instead of a lamp
                 parts[0] =
                     LocalBox(-0.04, 0.04, -0.04, 0.04, -0.2, 2.6, Material::kMetal, kColourMetal);
                 parts.push_back(
                     LocalBox(-0.03, 0.03, -0.35, 0.35, 1.9, 2.6, Material::kMetal, kColourSign));
             }
-            add_static(x, y, 0.2, 0.2, 0.0, 0.0, parts);
-        }
-        // Trees along some sidewalks.
-        if (rng.Bernoulli(0.5)) {
-            for (double x = x_min + rng.Uniform(0.0, 10.0); x < x_max;
-                 x += rng.Uniform(8.0, 20.0)) {
-                const double crown = rng.Uniform(2.0, 3.5), trunk = rng.Uniform(2.2, 3.2);
-                const double y = side * (kerb + std::min(1.6, 0.5 * road.sidewalk_width));
-                add_static(x, y, 0.35, 0.35, rng.Uniform(-kPi, kPi), 0.0,
-                           {LocalBox(-0.15, 0.15, -0.15, 0.15, -0.2, trunk + 0.3, Material::kBark,
-                                     kColourBark),
-                            LocalBox(-crown / 2, crown / 2, -crown / 2, crown / 2, trunk,
-                                     trunk + crown * rng.Uniform(0.8, 1.2), Material::kFoliage,
-                                     uint8_t(kColourFoliage + rng.UniformInt(0, 1)))});
-            }
-        }
-        // Buildings behind the sidewalk, walls in the gaps.
-        for (double x = x_min - 20.0; x < x_max + 20.0;) {
-            const double length = rng.Uniform(8.0, 35.0);
-            const double setback = rng.Uniform(0.0, 2.0);
-            if (rng.Bernoulli(0.7)) {
-                const double depth = rng.Uniform(8.0, 20.0), height = rng.Uniform(4.0, 25.0);
-                const uint8_t colour = uint8_t(kColourBuilding + rng.UniformInt(0, kBuildings - 1));
-                add_static(x + 0.5 * length, side * (back + setback + 0.5 * depth), depth, length,
-                           0.0, 0.0,
-                           {LocalBox(-length / 2, length / 2, -depth / 2, depth / 2, -0.3, height,
-                                     Material::kBuilding, colour)});
-            } else if (rng.Bernoulli(0.6)) {
-                const double height = rng.Uniform(0.8, 2.5);
-                add_static(x + 0.5 * length, side * (back + 0.3), 0.25, length, 0.0, 0.0,
-                           {LocalBox(-length / 2, length / 2, -0.12, 0.12, -0.3, height,
-                                     Material::kWall, kColourWall)});
-            }
-            x += length + rng.Uniform(0.0, 8.0);
+            AddStatic(x, y, 0.2, 0.2, 0.0, 0.0, parts);
         }
     }
 
-    // Pedestrians on the sidewalks, walking along them or standing.
-    for (int side : {-1, 1}) {
-        const double kerb = side < 0 ? road.KerbRight() : road.KerbLeft();
-        const int count = int((x_max - x_min) / 100.0 * config.pedestrians_per_100m);
-        for (int i = 0; i < count * 3 && i < 400; ++i) {
-            if (int(std::count_if(scene.objects.begin(), scene.objects.end(), [&](const auto& o) {
-                    return o.category == "human.pedestrian.adult" &&
-                           (o.start.y() > 0) == (side > 0);
-                })) >= count) {
-                break;
+    /// Trees along some sidewalks.
+    void AddTrees(int side) {
+        if (!rng_.Bernoulli(0.5)) return;
+        const double kerb = Kerb(side);
+        const RoadLayout& road = scene_.road;
+        for (double x = x_min_ + rng_.Uniform(0.0, 10.0); x < x_max_;
+             x += rng_.Uniform(8.0, 20.0)) {
+            const double crown = rng_.Uniform(2.0, 3.5), trunk = rng_.Uniform(2.2, 3.2);
+            const double y = side * (kerb + std::min(1.6, 0.5 * road.sidewalk_width));
+            AddStatic(x, y, 0.35, 0.35, rng_.Uniform(-kPi, kPi), 0.0,
+                      {LocalBox(-0.15, 0.15, -0.15, 0.15, -0.2, trunk + 0.3, Material::kBark,
+                                kColourBark),
+                       LocalBox(-crown / 2, crown / 2, -crown / 2, crown / 2, trunk,
+                                trunk + crown * rng_.Uniform(0.8, 1.2), Material::kFoliage,
+                                uint8_t(kColourFoliage + rng_.UniformInt(0, 1)))});
+        }
+    }
+
+    /// Buildings behind the sidewalk, walls in the gaps.
+    void AddBuildingsAndWalls(int side) {
+        const double back = Kerb(side) + scene_.road.sidewalk_width;
+        for (double x = x_min_ - 20.0; x < x_max_ + 20.0;) {
+            const double length = rng_.Uniform(8.0, 35.0);
+            const double setback = rng_.Uniform(0.0, 2.0);
+            if (rng_.Bernoulli(0.7)) {
+                const double depth = rng_.Uniform(8.0, 20.0), height = rng_.Uniform(4.0, 25.0);
+                const uint8_t colour =
+                    uint8_t(kColourBuilding + rng_.UniformInt(0, kBuildings - 1));
+                AddStatic(x + 0.5 * length, side * (back + setback + 0.5 * depth), depth, length,
+                          0.0, 0.0,
+                          {LocalBox(-length / 2, length / 2, -depth / 2, depth / 2, -0.3, height,
+                                    Material::kBuilding, colour)});
+            } else if (rng_.Bernoulli(0.6)) {
+                const double height = rng_.Uniform(0.8, 2.5);
+                AddStatic(x + 0.5 * length, side * (back + 0.3), 0.25, length, 0.0, 0.0,
+                          {LocalBox(-length / 2, length / 2, -0.12, 0.12, -0.3, height,
+                                    Material::kWall, kColourWall)});
             }
-            SceneObject person = MakePedestrian(&rng);
-            const double x = rng.Uniform(x_min, x_max);
-            const double y = side * (kerb + rng.Uniform(0.5, road.sidewalk_width - 0.4));
+            x += length + rng_.Uniform(0.0, 8.0);
+        }
+    }
+
+    /// On the sidewalks, walking along them or standing, until the side has its count.
+    void AddPedestrians(int side) {
+        const RoadLayout& road = scene_.road;
+        const double kerb = Kerb(side);
+        const int count = int((x_max_ - x_min_) / 100.0 * scene_.config.pedestrians_per_100m);
+        for (int i = 0; i < count * 3 && i < 400; ++i) {
+            if (PedestriansOnSide(side) >= count) break;
+            SceneObject person = MakePedestrian(&rng_);
+            const double x = rng_.Uniform(x_min_, x_max_);
+            const double y = side * (kerb + rng_.Uniform(0.5, road.sidewalk_width - 0.4));
             Eigen::Vector2d velocity = Eigen::Vector2d::Zero();
-            double yaw = rng.Uniform(-kPi, kPi);
-            if (rng.Bernoulli(0.7)) {
-                const double speed = rng.Uniform(0.8, 1.6) * (rng.Bernoulli(0.5) ? 1.0 : -1.0);
+            double yaw = rng_.Uniform(-kPi, kPi);
+            if (rng_.Bernoulli(0.7)) {
+                const double speed = rng_.Uniform(0.8, 1.6) * (rng_.Bernoulli(0.5) ? 1.0 : -1.0);
                 velocity = {speed, 0.0};
                 yaw = speed > 0 ? 0.0 : kPi;
                 person.attribute = "pedestrian.moving";
             } else {
                 person.attribute = "pedestrian.standing";
             }
-            add_object(std::move(person), x, y, yaw, velocity, 0.0, 0.15);
+            AddObject(std::move(person), x, y, yaw, velocity, 0.0, 0.15);
         }
     }
 
-    scene.description = std::to_string(road.lanes_each_way) + "+" +
-                        std::to_string(road.lanes_each_way) + " lanes, " +
-                        std::to_string(scene.objects.size()) + " objects, ego at " +
-                        std::to_string(int(std::round(scene.ego_speed * 3.6))) + " km/h";
-    return scene;
+    int PedestriansOnSide(int side) const {
+        return int(std::count_if(scene_.objects.begin(), scene_.objects.end(), [&](const auto& o) {
+            return o.category == "human.pedestrian.adult" && (o.start.y() > 0) == (side > 0);
+        }));
+    }
+
+    void Describe() {
+        const RoadLayout& road = scene_.road;
+        scene_.description = std::to_string(road.lanes_each_way) + "+" +
+                             std::to_string(road.lanes_each_way) + " lanes, " +
+                             std::to_string(scene_.objects.size()) + " objects, ego at " +
+                             std::to_string(int(std::round(scene_.ego_speed * 3.6))) + " km/h";
+    }
+
+    SeededRng rng_;
+    Scene scene_;
+    double T_;  ///< scene duration [s]
+    Placer placer_;
+    int ego_lane_ = 0;
+    double x_min_ = 0.0, x_max_ = 0.0;  ///< the populated stretch of road [m]
+};
+
+}  // namespace
+
+Scene GenerateScene(uint64_t seed, const SceneConfig& config) {
+    return SceneBuilder(seed, config).Build();
 }
 
 }  // namespace frustum3d::synth
