@@ -182,40 +182,36 @@ const std::array<Rgb, 256>& Palette() {
     return palette;
 }
 
-Renderer::Renderer(int width, int height)
-    : width_(width),
-      height_(height),
-      image_(size_t(width) * size_t(height)),
-      inverse_depth_(image_.size()),
-      id_(image_.size()) {
-    if (width <= 0 || height <= 0) throw std::invalid_argument("Renderer: image size must be > 0");
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// 1. Sky and ground.
+
+/// The camera's rays against the ground plane tangent to the terrain under the camera.
+struct GroundRays {
+    Eigen::Matrix3d R, Kinv;  ///< road <- camera rotation, inverse intrinsics
+    Eigen::Vector3d o;        ///< camera centre in the road frame
+    Eigen::Vector3d du;       ///< ray direction step per column (road frame)
+    Eigen::Vector3d n;        ///< ground plane normal (not unit)
+    double k = 0.0;           ///< n . (ground point under the camera - o)
+};
+
+GroundRays MakeGroundRays(const Scene& scene, const CameraModel& camera) {
+    GroundRays rays;
+    rays.R = camera.T_road_cam.linear();
+    rays.o = camera.T_road_cam.translation();
+    rays.Kinv = camera.K.inverse();
+    const Eigen::Vector3d& o = rays.o;
+    const Eigen::Vector2d g = scene.terrain.Gradient(o.x(), o.y());
+    rays.n = Eigen::Vector3d(-g.x(), -g.y(), 1.0);
+    rays.k = rays.n.dot(Eigen::Vector3d(o.x(), o.y(), scene.terrain.Height(o.x(), o.y())) - o);
+    rays.du = rays.R * rays.Kinv.col(0);
+    return rays;
 }
 
-void Renderer::Render(const Scene& scene, const Snapshot& snapshot, const CameraModel& camera,
-                      std::vector<ObjectPixels>* pixels) {
-    if (camera.width != width_ || camera.height != height_) {
-        throw std::invalid_argument("Renderer: camera size differs from the renderer's");
-    }
-    const Eigen::Matrix3d R = camera.T_road_cam.linear();
-    const Eigen::Vector3d o = camera.T_road_cam.translation();
-    const Eigen::Matrix3d Kinv = camera.K.inverse();
-    const Transform T_cam_road = camera.T_road_cam.inverse(Eigen::Isometry);
-    // Only the rows the last image's faces wrote to need clearing.
-    if (dirty_first_ <= dirty_last_) {
-        const size_t begin = size_t(dirty_first_) * size_t(width_);
-        const size_t end = size_t(dirty_last_ + 1) * size_t(width_);
-        std::fill(inverse_depth_.begin() + begin, inverse_depth_.begin() + end, 0.0f);
-        std::fill(id_.begin() + begin, id_.begin() + end, uint16_t(0));
-    }
-    dirty_first_ = height_;
-    dirty_last_ = -1;
-
-    // 1. Sky and ground, row by row: along a row the ground point's y is a Moebius function of
-    // the column, so the boundaries between road, lines, sidewalk and terrain are solved for.
-    const RoadLayout& road = scene.road;
-    const Eigen::Vector2d g = scene.terrain.Gradient(o.x(), o.y());
-    const Eigen::Vector3d n(-g.x(), -g.y(), 1.0);
-    const double k = n.dot(Eigen::Vector3d(o.x(), o.y(), scene.terrain.Height(o.x(), o.y())) - o);
+/// The road-frame y of every boundary between ground materials: painted line edges, kerbs and
+/// the backs of the sidewalks.
+std::vector<double> GroundBoundaries(const RoadLayout& road) {
     std::vector<double> bounds;
     const double half = road.HalfCarriageway();
     for (const double y : {0.0, half, -half}) {
@@ -231,150 +227,265 @@ void Renderer::Render(const Scene& scene, const Snapshot& snapshot, const Camera
     bounds.insert(bounds.end(),
                   {-road.KerbRight(), road.KerbLeft(), -road.KerbRight() - road.sidewalk_width,
                    road.KerbLeft() + road.sidewalk_width});
+    return bounds;
+}
+
+/// Fills columns g0..g1 of a row whose rays hit the ground: the row is cut where it crosses a
+/// material boundary, and each span takes the material and distance shade of its middle.
+void FillGroundSpans(const RoadLayout& road, const GroundRays& rays,
+                     const std::vector<double>& bounds, const Eigen::Vector3d& d0, double a,
+                     double b, int g0, int g1, std::vector<double>* cuts, uint8_t* line) {
+    const Eigen::Vector3d& o = rays.o;
+    const Eigen::Vector3d& du = rays.du;
+    const double k = rays.k;
+    cuts->clear();
+    cuts->push_back(g0 - 0.5);
+    for (const double yb : bounds) {
+        const double den = k * du.y() - (yb - o.y()) * b;
+        if (std::abs(den) < 1e-15) continue;
+        const double u = ((yb - o.y()) * a - k * d0.y()) / den;
+        if (u > g0 - 0.5 && u < g1 + 0.5) cuts->push_back(u);
+    }
+    cuts->push_back(g1 + 0.5);
+    std::sort(cuts->begin(), cuts->end());
+    for (size_t i = 0; i + 1 < cuts->size(); ++i) {
+        // Every cut lies in [g0 - 0.5, g1 + 0.5], so these conversions are in range.
+        const int c0 = std::max(g0, int(std::ceil((*cuts)[i]))),
+                  c1 = std::min(g1, int(std::ceil((*cuts)[i + 1])) - 1);
+        if (c0 > c1) continue;
+        // The ground point at the span's middle column.
+        const double u = 0.5 * (c0 + c1);
+        const double dx = d0.x() + u * du.x(), dy = d0.y() + u * du.y(), dz = d0.z() + u * du.z();
+        const double t = k / (a + b * u);
+        const Eigen::Vector3d p(o.x() + t * dx, o.y() + t * dy, o.z() + t * dz);
+        std::memset(line + c0, GroundIndex(GroundMaterial(road, p.x(), p.y()), (p - o).norm()),
+                    size_t(c1 - c0 + 1));
+    }
+}
+
+/// One image row: sky where the rays rise, ground spans where they descend.
+void DrawGroundRow(const RoadLayout& road, const GroundRays& rays,
+                   const std::vector<double>& bounds, int row, int width, std::vector<double>* cuts,
+                   uint8_t* line) {
+    const Eigen::Vector3d& du = rays.du;
+    const Eigen::Vector3d d0 = rays.R * (rays.Kinv * Eigen::Vector3d(0.0, row, 1.0));
+    const double a = rays.n.dot(d0), b = rays.n.dot(du);
+    // Columns whose ray descends towards the ground plane: a + b u < 0.
+    double u_lo = 0.0, u_hi = width - 1.0;
+    if (std::abs(b) < 1e-15) {
+        if (a >= 0.0) u_hi = -1.0;
+    } else if (b > 0) {
+        u_hi = std::min(u_hi, -a / b - 1e-9);
+    } else {
+        u_lo = std::max(u_lo, -a / b + 1e-9);
+    }
+    const double elevation =
+        std::clamp(-(d0.z() + du.z() * 0.5 * width) / (d0 + du * 0.5 * width).norm(), -1.0, 1.0);
+    const uint8_t sky = uint8_t(kSky + std::clamp(int(-elevation * 40.0), 0, kSkyLevels - 1));
+    // u_lo and u_hi are unbounded (-a / b with b near 0): clamp before converting.
+    const int g0 = ClampToInt(std::ceil(u_lo), 0, width),
+              g1 = ClampToInt(std::floor(u_hi), -1, width - 1);
+    if (g0 > g1) {
+        std::memset(line, sky, size_t(width));
+        return;
+    }
+    if (g0 > 0) std::memset(line, sky, size_t(g0));
+    if (g1 < width - 1) std::memset(line + g1 + 1, sky, size_t(width - 1 - g1));
+    FillGroundSpans(road, rays, bounds, d0, a, b, g0, g1, cuts, line);
+}
+
+/// Row by row: along a row the ground point's y is a Moebius function of the column, so the
+/// boundaries between road, lines, sidewalk and terrain are solved for.
+void DrawGroundAndSky(const Scene& scene, const CameraModel& camera, int width, int height,
+                      uint8_t* image) {
+    const GroundRays rays = MakeGroundRays(scene, camera);
+    const std::vector<double> bounds = GroundBoundaries(scene.road);
     std::vector<double> cuts;
-    const Eigen::Vector3d du = R * Kinv.col(0);
-    for (int row = 0; row < height_; ++row) {
-        uint8_t* line = image_.data() + size_t(row) * size_t(width_);
-        const Eigen::Vector3d d0 = R * (Kinv * Eigen::Vector3d(0.0, row, 1.0));
-        const double a = n.dot(d0), b = n.dot(du);
-        // Columns whose ray descends towards the ground plane: a + b u < 0.
-        double u_lo = 0.0, u_hi = width_ - 1.0;
-        if (std::abs(b) < 1e-15) {
-            if (a >= 0.0) u_hi = -1.0;
-        } else if (b > 0) {
-            u_hi = std::min(u_hi, -a / b - 1e-9);
-        } else {
-            u_lo = std::max(u_lo, -a / b + 1e-9);
+    for (int row = 0; row < height; ++row) {
+        DrawGroundRow(scene.road, rays, bounds, row, width, &cuts,
+                      image + size_t(row) * size_t(width));
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// 2. Box faces.
+
+/// The renderer's buffers as the face rasteriser writes them.
+struct DepthTarget {
+    int width, height;
+    std::vector<uint8_t>& image;
+    std::vector<float>& inverse_depth;
+    std::vector<uint16_t>& id;
+    int& dirty_first;  ///< rows written, for the next clear
+    int& dirty_last;
+};
+
+/// A projected face of an object, kept for its visibility.
+struct ObjectPolygon {
+    int32_t owner;
+    ScreenPolygon polygon;
+};
+
+/// A part entirely behind the near plane or clearly left or right of the image.
+bool OutsideView(const Eigen::Vector3d& centre, double radius, int width, double fx) {
+    if (centre.z() + radius < kNear) return true;
+    return std::abs(centre.x()) - radius > (centre.z() + radius) * (0.5 * width + 2) / fx &&
+           centre.z() > radius;
+}
+
+/// Rasterises a face; the nearest surface wins each pixel.
+void FillFace(const ScreenPolygon& polygon, uint8_t index, uint16_t id, DepthTarget* target) {
+    const float wu = float(polygon.w.x());
+    ForEachSpan(polygon, target->width, target->height, [&](int row, int c0, int c1) {
+        target->dirty_first = std::min(target->dirty_first, row);
+        target->dirty_last = std::max(target->dirty_last, row);
+        const size_t base = size_t(row) * size_t(target->width);
+        float w = float(polygon.w.x() * c0 + polygon.w.y() * row + polygon.w.z());
+        for (int col = c0; col <= c1; ++col, w += wu) {
+            if (w > target->inverse_depth[base + col]) {
+                target->inverse_depth[base + col] = w;
+                target->image[base + col] = index;
+                target->id[base + col] = id;
+            }
         }
-        const double elevation = std::clamp(
-            -(d0.z() + du.z() * 0.5 * width_) / (d0 + du * 0.5 * width_).norm(), -1.0, 1.0);
-        const uint8_t sky = uint8_t(kSky + std::clamp(int(-elevation * 40.0), 0, kSkyLevels - 1));
-        // u_lo and u_hi are unbounded (-a / b with b near 0): clamp before converting.
-        const int g0 = ClampToInt(std::ceil(u_lo), 0, width_),
-                  g1 = ClampToInt(std::floor(u_hi), -1, width_ - 1);
-        if (g0 > g1) {
-            std::memset(line, sky, size_t(width_));
-            continue;
-        }
-        if (g0 > 0) std::memset(line, sky, size_t(g0));
-        if (g1 < width_ - 1) std::memset(line + g1 + 1, sky, size_t(width_ - 1 - g1));
-        cuts.clear();
-        cuts.push_back(g0 - 0.5);
-        for (const double yb : bounds) {
-            const double den = k * du.y() - (yb - o.y()) * b;
-            if (std::abs(den) < 1e-15) continue;
-            const double u = ((yb - o.y()) * a - k * d0.y()) / den;
-            if (u > g0 - 0.5 && u < g1 + 0.5) cuts.push_back(u);
-        }
-        cuts.push_back(g1 + 0.5);
-        std::sort(cuts.begin(), cuts.end());
-        for (size_t i = 0; i + 1 < cuts.size(); ++i) {
-            // Every cut lies in [g0 - 0.5, g1 + 0.5], so these conversions are in range.
-            const int c0 = std::max(g0, int(std::ceil(cuts[i]))),
-                      c1 = std::min(g1, int(std::ceil(cuts[i + 1])) - 1);
-            if (c0 > c1) continue;
-            // The ground point at the span's middle column.
-            const double u = 0.5 * (c0 + c1);
-            const double dx = d0.x() + u * du.x(), dy = d0.y() + u * du.y(),
-                         dz = d0.z() + u * du.z();
-            const double t = k / (a + b * u);
-            const Eigen::Vector3d p(o.x() + t * dx, o.y() + t * dy, o.z() + t * dz);
-            std::memset(line + c0, GroundIndex(GroundMaterial(road, p.x(), p.y()), (p - o).norm()),
-                        size_t(c1 - c0 + 1));
+    });
+}
+
+/// The faces of one part that face the camera at `o` (road frame).
+void DrawPartFaces(const Part& part, int32_t owner, const CameraModel& camera,
+                   const Transform& T_cam_road, const Eigen::Vector3d& o, DepthTarget* target,
+                   std::vector<ObjectPolygon>* object_polygons) {
+    const double c = std::cos(part.yaw), s = std::sin(part.yaw);
+    const Eigen::Vector3d axes[3] = {{c, s, 0.0}, {-s, c, 0.0}, {0.0, 0.0, 1.0}};
+    for (int axis = 0; axis < 3; ++axis) {
+        for (const double sign : {-1.0, 1.0}) {
+            const Eigen::Vector3d normal = sign * axes[axis];
+            const Eigen::Vector3d face = part.center + sign * part.half[axis] * axes[axis];
+            if (normal.dot(o - face) <= 0.0) continue;  // back face
+            const int ua = (axis + 1) % 3, va = (axis + 2) % 3;
+            const Eigen::Vector3d eu = part.half[ua] * axes[ua], ev = part.half[va] * axes[va];
+            const std::array<Eigen::Vector3d, 4> corners = {
+                T_cam_road * (face - eu - ev), T_cam_road * (face + eu - ev),
+                T_cam_road * (face + eu + ev), T_cam_road * (face - eu + ev)};
+            ScreenPolygon polygon;
+            if (!ProjectFace(corners, camera.K, &polygon)) continue;
+            const uint16_t id = owner >= 0 ? uint16_t(owner + 1) : uint16_t(0);
+            FillFace(polygon, FaceIndex(part.colour, normal), id, target);
+            if (owner >= 0 && object_polygons != nullptr) {
+                object_polygons->push_back({owner, polygon});
+            }
         }
     }
+}
 
-    // 2. Box faces, nearest wins.
-    struct PolygonRef {
-        int32_t owner;
-        ScreenPolygon polygon;
-    };
-    std::vector<PolygonRef> object_polygons;
+/// Every part of the snapshot; the faces of objects go to `object_polygons` unless it is null.
+void DrawBoxFaces(const Snapshot& snapshot, const CameraModel& camera, DepthTarget* target,
+                  std::vector<ObjectPolygon>* object_polygons) {
+    const Eigen::Vector3d o = camera.T_road_cam.translation();
+    const Transform T_cam_road = camera.T_road_cam.inverse(Eigen::Isometry);
     const double fx = camera.K(0, 0);
     for (size_t i = 0; i < snapshot.parts.size(); ++i) {
         const Part& part = snapshot.parts[i];
-        const int32_t owner = snapshot.owner[i];
         const Eigen::Vector3d centre = T_cam_road * part.center;
-        const double radius = part.half.norm();
-        if (centre.z() + radius < kNear) continue;
-        if (std::abs(centre.x()) - radius > (centre.z() + radius) * (0.5 * width_ + 2) / fx &&
-            centre.z() > radius) {
-            continue;
-        }
-        const double c = std::cos(part.yaw), s = std::sin(part.yaw);
-        const Eigen::Vector3d axes[3] = {{c, s, 0.0}, {-s, c, 0.0}, {0.0, 0.0, 1.0}};
-        for (int axis = 0; axis < 3; ++axis) {
-            for (const double sign : {-1.0, 1.0}) {
-                const Eigen::Vector3d normal = sign * axes[axis];
-                const Eigen::Vector3d face = part.center + sign * part.half[axis] * axes[axis];
-                if (normal.dot(o - face) <= 0.0) continue;  // back face
-                const int ua = (axis + 1) % 3, va = (axis + 2) % 3;
-                const Eigen::Vector3d eu = part.half[ua] * axes[ua], ev = part.half[va] * axes[va];
-                const std::array<Eigen::Vector3d, 4> corners = {
-                    T_cam_road * (face - eu - ev), T_cam_road * (face + eu - ev),
-                    T_cam_road * (face + eu + ev), T_cam_road * (face - eu + ev)};
-                ScreenPolygon polygon;
-                if (!ProjectFace(corners, camera.K, &polygon)) continue;
-                const uint8_t index = FaceIndex(part.colour, normal);
-                const uint16_t id = owner >= 0 ? uint16_t(owner + 1) : uint16_t(0);
-                const float wu = float(polygon.w.x());
-                ForEachSpan(polygon, width_, height_, [&](int row, int c0, int c1) {
-                    dirty_first_ = std::min(dirty_first_, row);
-                    dirty_last_ = std::max(dirty_last_, row);
-                    const size_t base = size_t(row) * size_t(width_);
-                    float w = float(polygon.w.x() * c0 + polygon.w.y() * row + polygon.w.z());
-                    for (int col = c0; col <= c1; ++col, w += wu) {
-                        if (w > inverse_depth_[base + col]) {
-                            inverse_depth_[base + col] = w;
-                            image_[base + col] = index;
-                            id_[base + col] = id;
-                        }
-                    }
-                });
-                if (owner >= 0 && pixels != nullptr) object_polygons.push_back({owner, polygon});
-            }
+        if (OutsideView(centre, part.half.norm(), target->width, fx)) continue;
+        DrawPartFaces(part, snapshot.owner[i], camera, T_cam_road, o, target, object_polygons);
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// 3. Visibility.
+
+/// Pixels of the bounding rectangle of polygons [begin, end), clamped to the image.
+struct PixelRect {
+    int c0, c1, r0, r1;
+};
+
+PixelRect Bounds(const ObjectPolygon* begin, const ObjectPolygon* end, int width, int height) {
+    double x0 = 1e30, y0 = 1e30, x1 = -1e30, y1 = -1e30;
+    for (const ObjectPolygon* it = begin; it != end; ++it) {
+        const ScreenPolygon& p = it->polygon;
+        for (int i = 0; i < p.n; ++i) {
+            x0 = std::min(x0, p.v[i].x()), x1 = std::max(x1, p.v[i].x());
+            y0 = std::min(y0, p.v[i].y()), y1 = std::max(y1, p.v[i].y());
         }
     }
+    return {ClampToInt(std::floor(x0), 0, width), ClampToInt(std::ceil(x1), -1, width - 1),
+            ClampToInt(std::floor(y0), 0, height), ClampToInt(std::ceil(y1), -1, height - 1)};
+}
 
-    // 3. Visibility: per object, the union of its faces' pixels against the pixels it won.
-    if (pixels == nullptr) return;
+/// One object's faces [begin, end): the union of their pixels against the pixels it won.
+void CountObjectPixels(const ObjectPolygon* begin, const ObjectPolygon* end,
+                       const std::vector<uint16_t>& ids, int width, int height,
+                       std::vector<uint8_t>* mask, ObjectPixels* counts) {
+    const PixelRect rect = Bounds(begin, end, width, height);
+    if (rect.c0 > rect.c1 || rect.r0 > rect.r1) return;
+    const int bw = rect.c1 - rect.c0 + 1;
+    mask->assign(size_t(bw) * size_t(rect.r1 - rect.r0 + 1), 0);
+    for (const ObjectPolygon* it = begin; it != end; ++it) {
+        ForEachSpan(it->polygon, width, height, [&](int row, int a, int b) {
+            std::memset(mask->data() + size_t(row - rect.r0) * bw + (a - rect.c0), 1,
+                        size_t(b - a + 1));
+        });
+    }
+    const uint16_t id = uint16_t(begin->owner + 1);
+    for (int row = rect.r0; row <= rect.r1; ++row) {
+        const uint8_t* m = mask->data() + size_t(row - rect.r0) * bw;
+        const uint16_t* row_ids = ids.data() + size_t(row) * size_t(width) + rect.c0;
+        for (int col = 0; col < bw; ++col) {
+            counts->total += m[col];
+            counts->visible += m[col] & (row_ids[col] == id);
+        }
+    }
+}
+
+/// Per object (its faces are consecutive), adds its pixel counts to `pixels`.
+void MeasureVisibility(const std::vector<ObjectPolygon>& object_polygons,
+                       const std::vector<uint16_t>& ids, int width, int height,
+                       std::vector<uint8_t>* mask, std::vector<ObjectPixels>* pixels) {
     for (size_t begin = 0; begin < object_polygons.size();) {
         const int32_t owner = object_polygons[begin].owner;
         size_t end = begin;
-        double x0 = 1e30, y0 = 1e30, x1 = -1e30, y1 = -1e30;
-        for (; end < object_polygons.size() && object_polygons[end].owner == owner; ++end) {
-            const ScreenPolygon& p = object_polygons[end].polygon;
-            for (int i = 0; i < p.n; ++i) {
-                x0 = std::min(x0, p.v[i].x()), x1 = std::max(x1, p.v[i].x());
-                y0 = std::min(y0, p.v[i].y()), y1 = std::max(y1, p.v[i].y());
-            }
-        }
-        const int c0 = ClampToInt(std::floor(x0), 0, width_),
-                  c1 = ClampToInt(std::ceil(x1), -1, width_ - 1);
-        const int r0 = ClampToInt(std::floor(y0), 0, height_),
-                  r1 = ClampToInt(std::ceil(y1), -1, height_ - 1);
-        if (c0 <= c1 && r0 <= r1 && size_t(owner) < pixels->size()) {
-            const int bw = c1 - c0 + 1;
-            mask_.assign(size_t(bw) * size_t(r1 - r0 + 1), 0);
-            for (size_t j = begin; j < end; ++j) {
-                ForEachSpan(object_polygons[j].polygon, width_, height_,
-                            [&](int row, int a, int b) {
-                                std::memset(mask_.data() + size_t(row - r0) * bw + (a - c0), 1,
-                                            size_t(b - a + 1));
-                            });
-            }
-            ObjectPixels& counts = (*pixels)[size_t(owner)];
-            const uint16_t id = uint16_t(owner + 1);
-            for (int row = r0; row <= r1; ++row) {
-                const uint8_t* m = mask_.data() + size_t(row - r0) * bw;
-                const uint16_t* ids = id_.data() + size_t(row) * size_t(width_) + c0;
-                for (int col = 0; col < bw; ++col) {
-                    counts.total += m[col];
-                    counts.visible += m[col] & (ids[col] == id);
-                }
-            }
+        while (end < object_polygons.size() && object_polygons[end].owner == owner) ++end;
+        if (size_t(owner) < pixels->size()) {
+            CountObjectPixels(object_polygons.data() + begin, object_polygons.data() + end, ids,
+                              width, height, mask, &(*pixels)[size_t(owner)]);
         }
         begin = end;
+    }
+}
+
+}  // namespace
+
+Renderer::Renderer(int width, int height)
+    : width_(width),
+      height_(height),
+      image_(size_t(width) * size_t(height)),
+      inverse_depth_(image_.size()),
+      id_(image_.size()) {
+    if (width <= 0 || height <= 0) throw std::invalid_argument("Renderer: image size must be > 0");
+}
+
+void Renderer::Render(const Scene& scene, const Snapshot& snapshot, const CameraModel& camera,
+                      std::vector<ObjectPixels>* pixels) {
+    if (camera.width != width_ || camera.height != height_) {
+        throw std::invalid_argument("Renderer: camera size differs from the renderer's");
+    }
+    // Only the rows the last image's faces wrote to need clearing.
+    if (dirty_first_ <= dirty_last_) {
+        const size_t begin = size_t(dirty_first_) * size_t(width_);
+        const size_t end = size_t(dirty_last_ + 1) * size_t(width_);
+        std::fill(inverse_depth_.begin() + begin, inverse_depth_.begin() + end, 0.0f);
+        std::fill(id_.begin() + begin, id_.begin() + end, uint16_t(0));
+    }
+    dirty_first_ = height_;
+    dirty_last_ = -1;
+
+    DrawGroundAndSky(scene, camera, width_, height_, image_.data());
+    DepthTarget target{width_, height_, image_, inverse_depth_, id_, dirty_first_, dirty_last_};
+    std::vector<ObjectPolygon> object_polygons;
+    DrawBoxFaces(snapshot, camera, &target, pixels != nullptr ? &object_polygons : nullptr);
+    if (pixels != nullptr) {
+        MeasureVisibility(object_polygons, id_, width_, height_, &mask_, pixels);
     }
 }
 
