@@ -71,7 +71,9 @@ SceneObject MakeCar(SeededRng* rng) {
     o.parts.push_back(LocalBox(-L / 2 + trunk + 0.25, L / 2 - hood - 0.25, -W / 2 + inset,
                                W / 2 - inset, H - 0.04, H, Material::kPaint, paint));
     const double d = rng->Uniform(0.6, 0.7);
-    AddWheels(&o, L, W, d, rng->Uniform(0.78, 0.95), rng->Uniform(0.75, 1.0), 1);
+    // One draw per statement (argument order is unspecified); GCC's order of old.
+    const double rear_overhang = rng->Uniform(0.75, 1.0), front_overhang = rng->Uniform(0.78, 0.95);
+    AddWheels(&o, L, W, d, front_overhang, rear_overhang, 1);
     Finish(&o);
     return o;
 }
@@ -91,7 +93,9 @@ SceneObject MakeTruck(SeededRng* rng) {
                                uint8_t(kColourCargo + rng->UniformInt(0, 2))));
     o.parts.push_back(LocalBox(-L / 2 + 0.5, L / 2 - 0.3, -W / 2 + 0.35, W / 2 - 0.35, 0.45, 1.0,
                                Material::kMetal, kColourMetal));
-    AddWheels(&o, L, W, rng->Uniform(0.9, 1.05), 1.2, rng->Uniform(1.2, 1.8), 2);
+    // One draw per statement (argument order is unspecified); GCC's order of old.
+    const double rear_overhang = rng->Uniform(1.2, 1.8), front_overhang = rng->Uniform(0.9, 1.05);
+    AddWheels(&o, L, W, front_overhang, 1.2, rear_overhang, 2);
     Finish(&o);
     return o;
 }
@@ -509,13 +513,17 @@ class SceneBuilder {
         for (double x = x_min_ + rng_.Uniform(0.0, 10.0); x < x_max_;
              x += rng_.Uniform(8.0, 20.0)) {
             const double crown = rng_.Uniform(2.0, 3.5), trunk = rng_.Uniform(2.2, 3.2);
+            // Drawn one per statement: the order of draws inside one call's arguments is
+            // unspecified in C++. This is the order GCC used when they were arguments.
+            const uint8_t colour = uint8_t(kColourFoliage + rng_.UniformInt(0, 1));
+            const double top = trunk + crown * rng_.Uniform(0.8, 1.2);
+            const double yaw = rng_.Uniform(-kPi, kPi);
             const double y = side * (kerb + std::min(1.6, 0.5 * road.sidewalk_width));
-            AddStatic(x, y, 0.35, 0.35, rng_.Uniform(-kPi, kPi), 0.0,
+            AddStatic(x, y, 0.35, 0.35, yaw, 0.0,
                       {LocalBox(-0.15, 0.15, -0.15, 0.15, -0.2, trunk + 0.3, Material::kBark,
                                 kColourBark),
-                       LocalBox(-crown / 2, crown / 2, -crown / 2, crown / 2, trunk,
-                                trunk + crown * rng_.Uniform(0.8, 1.2), Material::kFoliage,
-                                uint8_t(kColourFoliage + rng_.UniformInt(0, 1)))});
+                       LocalBox(-crown / 2, crown / 2, -crown / 2, crown / 2, trunk, top,
+                                Material::kFoliage, colour)});
         }
     }
 
@@ -556,7 +564,9 @@ class SceneBuilder {
             Eigen::Vector2d velocity = Eigen::Vector2d::Zero();
             double yaw = rng_.Uniform(-kPi, kPi);
             if (rng_.Bernoulli(0.7)) {
-                const double speed = rng_.Uniform(0.8, 1.6) * (rng_.Bernoulli(0.5) ? 1.0 : -1.0);
+                // One draw per statement (operand order is unspecified); GCC's order of old.
+                const double pace = rng_.Uniform(0.8, 1.6);
+                const double speed = pace * (rng_.Bernoulli(0.5) ? 1.0 : -1.0);
                 velocity = {speed, 0.0};
                 yaw = speed > 0 ? 0.0 : kPi;
                 person.attribute = "pedestrian.moving";

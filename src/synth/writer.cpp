@@ -315,9 +315,9 @@ std::vector<SceneSlot> MakeSceneSlots(const SynthOptions& options) {
         slot.name = SynthSceneName(s);
         slot.logfile = "synth-" + std::to_string(options.seed) + "-" + slot.name.substr(6);
         slot.yaw = rng.Uniform(-kPi, kPi);
-        slot.T_global_road = MakeTransform(
-            Eigen::Vector3d(rng.Uniform(300.0, 2500.0), rng.Uniform(300.0, 2500.0), 0.0),
-            QuaternionFromYaw(slot.yaw));
+        // One draw per statement (argument order is unspecified); GCC's order of old.
+        const double y = rng.Uniform(300.0, 2500.0), x = rng.Uniform(300.0, 2500.0);
+        slot.T_global_road = MakeTransform(Eigen::Vector3d(x, y, 0.0), QuaternionFromYaw(slot.yaw));
         slot.t0 = 1533110400000000 + int64_t(s) * 600000000;  // 10 min apart
     }
     return slots;
