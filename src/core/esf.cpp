@@ -210,21 +210,14 @@ void ValidateEsfConfig(const EsfConfig& config) {
     }
 }
 
-void ComputeEsf(const Points& cluster, const EsfConfig& config, EsfWorkspace* workspace,
-                Eigen::Ref<Eigen::VectorXf> out) {
-    ValidateEsfConfig(config);
-    if (workspace == nullptr) throw std::invalid_argument("ESF: null workspace");
-    if (out.size() != EsfSize(config)) {
-        throw std::invalid_argument("ESF: output has " + std::to_string(out.size()) +
-                                    " values, expected " + std::to_string(EsfSize(config)));
-    }
-    out.setZero();
-    const size_t n = size_t(cluster.cols());
-    if (n < 3) return;
-    if (!cluster.allFinite()) throw std::invalid_argument("ESF: non-finite point coordinates");
+namespace {
 
-    // Centre and scale in float, in PCL's order of operations, so that points land in the
-    // voxels PCL puts them in.
+// The cloud centred on its centroid and scaled so that the farthest point is at radius grid / 2,
+// in float and in PCL's order of operations, so that points land in the voxels PCL puts them
+// in; then the occupancy grid with each point's 3x3x3 neighbourhood marked. False (nothing
+// done) when every point is at the centroid.
+bool Voxelize(const Points& cluster, int32_t grid, EsfWorkspace* workspace) {
+    const size_t n = size_t(cluster.cols());
     Eigen::Vector3f centroid = Eigen::Vector3f::Zero();
     for (size_t i = 0; i < n; ++i) centroid += cluster.col(Eigen::Index(i));
     centroid /= float(n);
@@ -232,40 +225,43 @@ void ComputeEsf(const Points& cluster, const EsfConfig& config, EsfWorkspace* wo
     for (size_t i = 0; i < n; ++i) {
         radius = std::max(radius, (cluster.col(Eigen::Index(i)) - centroid).norm());
     }
-    if (!(radius >= kEsfMinDiagonal)) return;
-    const int32_t grid = config.grid;
+    if (!(radius >= kEsfMinDiagonal)) return false;
     const int32_t half = grid / 2;
     const float scale = 1.0f / radius * float(half);
-
-    std::vector<float>& scaled = workspace->scaled;
-    std::vector<int32_t>& voxels = workspace->voxels;
-    scaled.resize(3 * n);
-    voxels.resize(3 * n);
+    workspace->scaled.resize(3 * n);
+    workspace->voxels.resize(3 * n);
     for (size_t i = 0; i < n; ++i) {
         for (int axis = 0; axis < 3; ++axis) {
             const float c = (cluster(axis, Eigen::Index(i)) - centroid[axis]) * scale;
-            scaled[3 * i + size_t(axis)] = c;
-            voxels[3 * i + size_t(axis)] = PaddedVoxelOf(c, half, grid);
+            workspace->scaled[3 * i + size_t(axis)] = c;
+            workspace->voxels[3 * i + size_t(axis)] = PaddedVoxelOf(c, half, grid);
         }
     }
-    std::vector<uint8_t>& occupancy = workspace->occupancy;
     const int32_t side = grid + 2;
-    occupancy.resize(size_t(side) * size_t(side) * size_t(side), 0);
-    Dilate(voxels.data(), n, side, 1, occupancy.data());
+    workspace->occupancy.resize(size_t(side) * size_t(side) * size_t(side), 0);
+    Dilate(workspace->voxels.data(), n, side, 1, workspace->occupancy.data());
+    return true;
+}
 
+// What the triplet sampling keeps: the A3 and ratio histograms are filled as it goes; D2 and D3
+// need the largest value first, so their samples are stored.
+struct TripletSamples {
+    size_t accepted = 0;
+    float max_pair = 0.0f;
+    float max_triangle = 0.0f;
+};
+
+// Draws triplets until `samples` are accepted (or the draw budget ends), with PCL's rejection
+// rules, line classes and per-triangle classes.
+TripletSamples SampleTriplets(size_t n, const EsfConfig& config, EsfWorkspace* workspace,
+                              float* hist) {
     const size_t samples = size_t(config.samples);
-    std::vector<float>& pair_distance = workspace->pair_distance;
-    std::vector<float>& triangle_size = workspace->triangle_size;
-    std::vector<uint8_t>& pair_class = workspace->pair_class;
-    std::vector<uint8_t>& triangle_class = workspace->triangle_class;
-    pair_distance.resize(3 * samples);
-    pair_class.resize(3 * samples);
-    triangle_size.resize(samples);
-    triangle_class.resize(samples);
-
+    workspace->pair_distance.resize(3 * samples);
+    workspace->pair_class.resize(3 * samples);
+    workspace->triangle_size.resize(samples);
+    workspace->triangle_class.resize(samples);
     const int bins = config.bins;
     const float top_bin = float(bins - 1);
-    float* hist = out.data();
     float* a3 = hist + int(EsfHistogram::kA3In) * bins;
     float* ratio_hist = hist + int(EsfHistogram::kD2Ratio) * bins;
     std::vector<float>& edges = workspace->angle_edges;
@@ -275,13 +271,15 @@ void ComputeEsf(const Points& cluster, const EsfConfig& config, EsfWorkspace* wo
     }
     const AngleBins angle_bin(bins, edges.data());
     const FastModulo modulo{uint32_t(n)};
+    const int32_t side = config.grid + 2;
+    const float* scaled = workspace->scaled.data();
+    const int32_t* voxels = workspace->voxels.data();
+    const uint8_t* occupancy = workspace->occupancy.data();
 
     SeededRng rng(config.seed);
     const uint64_t max_draws = uint64_t(kMaxDrawsPerSample) * samples;
-    size_t accepted = 0;
-    float max_pair = 0.0f;
-    float max_triangle = 0.0f;
-    for (uint64_t draw = 0; draw < max_draws && accepted < samples; ++draw) {
+    TripletSamples out;
+    for (uint64_t draw = 0; draw < max_draws && out.accepted < samples; ++draw) {
         // Three draws per attempt whatever is rejected, as PCL does, so that the stream maps to
         // the same triplets (tools/pcl_esf_reference relies on it).
         const uint32_t i1 = modulo(uint32_t(rng.Next() >> 33));
@@ -305,31 +303,23 @@ void ComputeEsf(const Points& cluster, const EsfConfig& config, EsfWorkspace* wo
         const float cos3 = std::abs(v23.dot(v31)) / (c * b);
         const float cos2 = std::abs(v23.dot(v21)) / (c * a);
         if (!(cos1 <= 1.0f && cos2 <= 1.0f && cos3 <= 1.0f)) continue;  // PCL: acos is NaN
-        const int th1 = angle_bin(cos1);
-        const int th3 = angle_bin(cos3);
-        const int th2 = angle_bin(cos2);
 
-        const int32_t* w1 = &voxels[3 * i1];
-        const int32_t* w2 = &voxels[3 * i2];
-        const int32_t* w3 = &voxels[3 * i3];
-        const LineCount l12 = WalkLine(w1, w2, occupancy.data(), side);
-        const LineCount l13 = WalkLine(w1, w3, occupancy.data(), side);
-        const LineCount l23 = WalkLine(w2, w3, occupancy.data(), side);
-        const uint8_t c12 = Classify(l12);
-        const uint8_t c13 = Classify(l13);
-        const uint8_t c23 = Classify(l23);
+        const LineCount l12 = WalkLine(&voxels[3 * i1], &voxels[3 * i2], occupancy, side);
+        const LineCount l13 = WalkLine(&voxels[3 * i1], &voxels[3 * i3], occupancy, side);
+        const LineCount l23 = WalkLine(&voxels[3 * i2], &voxels[3 * i3], occupancy, side);
         for (const LineCount* line : {&l12, &l13, &l23}) {
             if (Classify(*line) == kMixed) {
                 ratio_hist[Round(float(line->occupied) / float(line->voxels) * top_bin)] += 1.0f;
             }
         }
-        pair_distance[3 * accepted] = a;
-        pair_distance[3 * accepted + 1] = b;
-        pair_distance[3 * accepted + 2] = c;
-        pair_class[3 * accepted] = c12;
-        pair_class[3 * accepted + 1] = c13;
-        pair_class[3 * accepted + 2] = c23;
-        max_pair = std::max({max_pair, a, b, c});
+        const size_t k = out.accepted;
+        workspace->pair_distance[3 * k] = a;
+        workspace->pair_distance[3 * k + 1] = b;
+        workspace->pair_distance[3 * k + 2] = c;
+        workspace->pair_class[3 * k] = Classify(l12);
+        workspace->pair_class[3 * k + 1] = Classify(l13);
+        workspace->pair_class[3 * k + 2] = Classify(l23);
+        out.max_pair = std::max({out.max_pair, a, b, c});
 
         const int occupied = l12.occupied + l13.occupied + l23.occupied;
         const int total = l12.voxels + l13.voxels + l23.voxels;
@@ -338,35 +328,62 @@ void ComputeEsf(const Points& cluster, const EsfConfig& config, EsfWorkspace* wo
                                                                   : kMixed;
         // Each angle weighs as many voxels as the line opposite it has.
         float* a3_class = a3 + shape * bins;
-        a3_class[th1] += float(l23.voxels);
-        a3_class[th3] += float(l12.voxels);
-        a3_class[th2] += float(l13.voxels);
+        a3_class[angle_bin(cos1)] += float(l23.voxels);
+        a3_class[angle_bin(cos3)] += float(l12.voxels);
+        a3_class[angle_bin(cos2)] += float(l13.voxels);
         const float size = std::sqrt(std::sqrt(heron));
-        triangle_size[accepted] = size;
-        triangle_class[accepted] = shape;
-        max_triangle = std::max(max_triangle, size);
-        ++accepted;
+        workspace->triangle_size[k] = size;
+        workspace->triangle_class[k] = shape;
+        out.max_triangle = std::max(out.max_triangle, size);
+        ++out.accepted;
     }
-    Dilate(voxels.data(), n, side, 0, occupancy.data());
-    if (accepted == 0) return;
+    return out;
+}
 
-    float* d2 = hist + int(EsfHistogram::kD2In) * bins;
-    float* d3 = hist + int(EsfHistogram::kD3In) * bins;
-    const float pair_to_bin = top_bin / max_pair;
-    const float triangle_to_bin = top_bin / max_triangle;
-    for (size_t k = 0; k < 3 * accepted; ++k) {
-        d2[pair_class[k] * bins + Round(pair_distance[k] * pair_to_bin)] += 1.0f;
+// D2 and D3 scaled by their largest sample, binned with round(x * (bins - 1)); then PCL's weights
+// (A3 also divides its voxel counts by grid / 2) and a unit sum.
+void FinishHistograms(const TripletSamples& t, const EsfConfig& config,
+                      const EsfWorkspace& workspace, Eigen::Ref<Eigen::VectorXf> out) {
+    const int bins = config.bins;
+    const float top_bin = float(bins - 1);
+    float* d2 = out.data() + int(EsfHistogram::kD2In) * bins;
+    float* d3 = out.data() + int(EsfHistogram::kD3In) * bins;
+    const float pair_to_bin = top_bin / t.max_pair;
+    const float triangle_to_bin = top_bin / t.max_triangle;
+    for (size_t k = 0; k < 3 * t.accepted; ++k) {
+        d2[workspace.pair_class[k] * bins + Round(workspace.pair_distance[k] * pair_to_bin)] +=
+            1.0f;
     }
-    for (size_t k = 0; k < accepted; ++k) {
-        d3[triangle_class[k] * bins + Round(triangle_size[k] * triangle_to_bin)] += 1.0f;
+    for (size_t k = 0; k < t.accepted; ++k) {
+        d3[workspace.triangle_class[k] * bins +
+           Round(workspace.triangle_size[k] * triangle_to_bin)] += 1.0f;
     }
-
-    // PCL's weights (A3 also divides its voxel counts by grid / 2), then a unit sum.
-    const float a3_weight = 0.5f / float(half);
+    const float a3_weight = 0.5f / float(config.grid / 2);
     const float weights[kEsfHistograms] = {a3_weight, a3_weight, a3_weight, 0.5f, 0.5f,
                                            1.0f,      0.5f,      2.0f,      2.0f, 1.0f};
     for (int h = 0; h < kEsfHistograms; ++h) out.segment(h * bins, bins) *= weights[h];
     out /= out.sum();
+}
+
+}  // namespace
+
+void ComputeEsf(const Points& cluster, const EsfConfig& config, EsfWorkspace* workspace,
+                Eigen::Ref<Eigen::VectorXf> out) {
+    ValidateEsfConfig(config);
+    if (workspace == nullptr) throw std::invalid_argument("ESF: null workspace");
+    if (out.size() != EsfSize(config)) {
+        throw std::invalid_argument("ESF: output has " + std::to_string(out.size()) +
+                                    " values, expected " + std::to_string(EsfSize(config)));
+    }
+    out.setZero();
+    const size_t n = size_t(cluster.cols());
+    if (n < 3) return;
+    if (!cluster.allFinite()) throw std::invalid_argument("ESF: non-finite point coordinates");
+    if (!Voxelize(cluster, config.grid, workspace)) return;
+    const TripletSamples triplets = SampleTriplets(n, config, workspace, out.data());
+    // Clear the grid for the next call (only the cells this cloud marked).
+    Dilate(workspace->voxels.data(), n, config.grid + 2, 0, workspace->occupancy.data());
+    if (triplets.accepted > 0) FinishHistograms(triplets, config, *workspace, out);
 }
 
 Eigen::VectorXf ComputeEsf(const Points& cluster, const EsfConfig& config) {
