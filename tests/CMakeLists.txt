@@ -10,12 +10,33 @@ target_compile_definitions(frustum3d_test_support PUBLIC
     FRUSTUM3D_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
     FRUSTUM3D_BINARY_DIR="${CMAKE_BINARY_DIR}")
 frustum3d_target_options(frustum3d_test_support)
+# Labels: `ctest -L unit` (well under a minute), `real-data` (needs ../shared; skips without it),
+# `slow` (over ~5 s each) and `browser` (headless Chromium). A test is `unit` unless its name
+# matches one of the gtest patterns below; `./build.sh test` runs every label.
+set(FRUSTUM3D_REAL_DATA_TESTS
+    "Cli.*Real*:Cli.DetectWritesKittiResultsForEveryFrame:Dbscan.RealKitti*:YoloDetector.*:\
+DnnProposalSource.*:EsfPclReference.*:Ground.RealKittiScan:GtProposals.*FrustumsHoldTheBoxPoints:\
+KittiDataset.TestingSplitHasNoLabels:KittiReal.*:KittiEvalReports.JsonAndTableCarryEveryNumber:\
+KittiEvalReal.*:NuScenesSample.*:NuScenesPandaset.*:NuScenesDetectionPandaset.*:\
+NuScenesGroundTruth.RealNuScenesKeyframe:Results.Kitti*:Workflows.PaperProtocolOnPandaSet")
+set(FRUSTUM3D_SLOW_TESTS
+    "SynthWriter.EverySeedWritesADataset:SynthTraining.*:Box3D.AgreesWithMonteCarloOnRandomPairs")
+set(FRUSTUM3D_BROWSER_TESTS "Report.RendersInHeadlessChromium")
+
 foreach(source ${FRUSTUM3D_TEST_SOURCES})
     get_filename_component(name ${source} NAME_WE)
     add_executable(${name} ${source})
     target_link_libraries(${name} PRIVATE frustum3d_test_support GTest::gtest_main)
     frustum3d_target_options(${name})
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+        TEST_FILTER "-${FRUSTUM3D_REAL_DATA_TESTS}:${FRUSTUM3D_SLOW_TESTS}:${FRUSTUM3D_BROWSER_TESTS}"
+        PROPERTIES LABELS unit TIMEOUT 60)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${FRUSTUM3D_REAL_DATA_TESTS}"
+        PROPERTIES LABELS real-data TIMEOUT 300)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${FRUSTUM3D_SLOW_TESTS}"
+        PROPERTIES LABELS slow TIMEOUT 600)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${FRUSTUM3D_BROWSER_TESTS}"
+        PROPERTIES LABELS browser TIMEOUT 300)
 endforeach()
 
 # The CLI test runs the real binary.
