@@ -1,27 +1,14 @@
 #include "frustum3d/core/detector.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <stdexcept>
 
+#include "frustum3d/core/median.hpp"
+#include "frustum3d/core/timer.hpp"
+
 namespace frustum3d {
-namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double MillisecondsSince(Clock::time_point start) {
-    return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
-
-double Median(std::vector<double> values, double fallback) {
-    if (values.empty()) return fallback;
-    const size_t mid = values.size() / 2;
-    std::nth_element(values.begin(), values.begin() + mid, values.end());
-    return values[mid];
-}
-
-}  // namespace
+namespace {}  // namespace
 
 DetectorConfig DetectorConfig::Paper() {
     DetectorConfig config;
@@ -73,13 +60,13 @@ std::vector<ObjectObservation> Detector::Observe(const Points& points,
     std::vector<ObjectObservation> observations(proposals.size());
 
     // Step 2 needs the ground plane of the whole frame: fitted once, used by every frustum.
-    auto start = Clock::now();
+    Stopwatch watch;
     const GroundPlane plane = FitGroundPlane(points, config_.ground);
-    local.ground_fit_ms = MillisecondsSince(start);
+    local.ground_fit_ms = watch.Milliseconds();
     local.ground_ms += local.ground_fit_ms;
 
     // Step 1: each camera's projection once, then one crop per proposal.
-    start = Clock::now();
+    watch.Restart();
     std::vector<ProjectedPoints> projected(cameras.size());
     std::vector<bool> needed(cameras.size(), false);
     for (const Proposal2D& proposal : proposals) {
@@ -92,7 +79,7 @@ std::vector<ObjectObservation> Detector::Observe(const Points& points,
     for (size_t c = 0; c < cameras.size(); ++c) {
         if (needed[c]) ProjectPoints(points, cameras[c], &projected[c]);
     }
-    local.projection_ms = MillisecondsSince(start);
+    local.projection_ms = watch.Milliseconds();
     local.frustum_ms += local.projection_ms;
 
     std::vector<int> frustum, object, labels, chosen;
@@ -103,17 +90,17 @@ std::vector<ObjectObservation> Detector::Observe(const Points& points,
         const Proposal2D& proposal = proposals[p];
         ObjectObservation& observation = observations[p];
 
-        start = Clock::now();
+        watch.Restart();
         CropFrustum(projected[proposal.camera], proposal.box, config_.frustum, &frustum);
         observation.frustum_points = int(frustum.size());
-        observation.times.frustum_ms = float(MillisecondsSince(start));
+        observation.times.frustum_ms = float(watch.Milliseconds());
 
-        start = Clock::now();
+        watch.Restart();
         RemoveGround(points, frustum, plane, config_.ground, &object);
         observation.object_points = int(object.size());
-        observation.times.ground_ms = float(MillisecondsSince(start));
+        observation.times.ground_ms = float(watch.Milliseconds());
 
-        start = Clock::now();
+        watch.Restart();
         observation.clusters =
             Dbscan(points, object, config_.dbscan, &labels, &dbscan_workspace, nullptr);
         observation.axis = FrustumAxisOf(cameras[proposal.camera], proposal.box);
@@ -122,13 +109,13 @@ std::vector<ObjectObservation> Detector::Observe(const Points& points,
         observation.cluster_points = choice.size;
         observation.fallback = choice.fallback;
         observation.empty = choice.empty || chosen.empty();
-        observation.times.segmentation_ms = float(MillisecondsSince(start));
+        observation.times.segmentation_ms = float(watch.Milliseconds());
         if (traces != nullptr) {
             (*traces)[p] = ObjectTrace{frustum, object, labels, chosen, choice.label};
         }
 
         if (!observation.empty) {
-            start = Clock::now();
+            watch.Restart();
             cluster.resize(3, Eigen::Index(chosen.size()));
             for (size_t i = 0; i < chosen.size(); ++i)
                 cluster.col(Eigen::Index(i)) = points.col(chosen[i]);
@@ -136,7 +123,7 @@ std::vector<ObjectObservation> Detector::Observe(const Points& points,
             observation.raw_features.resize(features_.RawSize());
             features_.RawFeatures(cluster, &feature_workspace, observation.raw_features,
                                   FeatureContext{observation.axis});
-            observation.times.features_ms = float(MillisecondsSince(start));
+            observation.times.features_ms = float(watch.Milliseconds());
         }
         local.frustum_ms += observation.times.frustum_ms;
         local.ground_ms += observation.times.ground_ms;
@@ -164,10 +151,10 @@ void Detector::Fit(const std::vector<const ObjectObservation*>& observations,
         if (!o.empty) usable.push_back(i);
     }
     if (usable.empty()) throw std::invalid_argument("detector fit: no training object has points");
-    prior_.depth = Median(depths, prior_.depth);
-    prior_.w = Median(ws, prior_.w);
-    prior_.l = Median(ls, prior_.l);
-    prior_.h = Median(hs, prior_.h);
+    prior_.depth = MedianInPlace(depths, prior_.depth);
+    prior_.w = MedianInPlace(ws, prior_.w);
+    prior_.l = MedianInPlace(ls, prior_.l);
+    prior_.h = MedianInPlace(hs, prior_.h);
 
     Eigen::MatrixXd raw(Eigen::Index(usable.size()), features_.RawSize());
     std::vector<Box3D> targets;
@@ -177,14 +164,14 @@ void Detector::Fit(const std::vector<const ObjectObservation*>& observations,
         targets.push_back(boxes[usable[r]]);
         centroids.push_back(observations[usable[r]]->centroid);
     }
-    auto start = Clock::now();
+    Stopwatch watch;
     features_ = FeatureExtractor(config_.features);
     features_.Fit(raw);
     const Eigen::MatrixXd X = features_.Transform(raw);
-    if (features_seconds != nullptr) *features_seconds = MillisecondsSince(start) / 1000.0;
-    start = Clock::now();
+    if (features_seconds != nullptr) *features_seconds = watch.Seconds();
+    watch.Restart();
     regressor_.Fit(X, targets, centroids, config_.regression);
-    if (regression_seconds != nullptr) *regression_seconds = MillisecondsSince(start) / 1000.0;
+    if (regression_seconds != nullptr) *regression_seconds = watch.Seconds();
 }
 
 double DetectionScore(double score_2d, const ObjectObservation& observation) {
@@ -212,14 +199,14 @@ Detection Detector::Regress(const ObjectObservation& observation, double score_2
         detection.score = DetectionScore(score_2d, observation);
         return detection;
     }
-    auto start = Clock::now();
+    Stopwatch watch;
     thread_local Eigen::VectorXd features, targets;
     features.resize(features_.OutputSize());
     features_.Transform(observation.raw_features, features);
-    const double features_ms = MillisecondsSince(start);
-    start = Clock::now();
+    const double features_ms = watch.Milliseconds();
+    watch.Restart();
     detection.box = regressor_.Predict(features, observation.centroid, &targets);
-    const double regression_ms = MillisecondsSince(start);
+    const double regression_ms = watch.Milliseconds();
     detection.score = DetectionScore(score_2d, observation);
     detection.times.features_ms += float(features_ms);
     detection.times.regression_ms = float(regression_ms);

@@ -6,22 +6,10 @@
 #include <stdexcept>
 #include <string>
 
+#include "frustum3d/core/median.hpp"
+
 namespace frustum3d {
-namespace {
-
-// Median of one coordinate; partially sorts `values` (a copy of the coordinate).
-double Median(std::vector<float>& values) {
-    const size_t n = values.size();
-    const auto middle = values.begin() + std::ptrdiff_t(n / 2);
-    std::nth_element(values.begin(), middle, values.end());
-    const double upper = *middle;
-    if (n % 2 == 1) return upper;
-    // After nth_element the lower half holds the smaller values; its maximum is the other middle.
-    const double lower = *std::max_element(values.begin(), middle);
-    return 0.5 * (lower + upper);
-}
-
-}  // namespace
+namespace {}  // namespace
 
 void ComputeStatistics(const Points& cluster, StatisticsWorkspace* workspace,
                        Eigen::Ref<Eigen::VectorXd> out) {
@@ -48,7 +36,7 @@ void ComputeStatistics(const Points& cluster, StatisticsWorkspace* workspace,
     Eigen::Vector3d median;
     for (int axis = 0; axis < 3; ++axis) {
         for (Eigen::Index i = 0; i < n; ++i) values[size_t(i)] = cluster(axis, i);
-        median[axis] = Median(values);
+        median[axis] = MedianInPlace(values);
     }
 
     // Two-pass covariance about the mean: exact zero for identical points, and no cancellation

@@ -1,7 +1,6 @@
 #include "frustum3d/eval/kitti_eval.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -10,6 +9,7 @@
 #include <stdexcept>
 
 #include "frustum3d/core/transform.hpp"
+#include "frustum3d/io/json_values.hpp"
 
 namespace frustum3d {
 namespace {
@@ -374,32 +374,6 @@ void EvaluateClass(const std::vector<std::vector<KittiLabel>>& gt,
     }
 }
 
-std::string FormatNumber(double value) {
-    if (!std::isfinite(value)) return "null";
-    char buffer[64];
-    const auto [ptr, ec] = std::to_chars(buffer, buffer + sizeof(buffer), value);
-    return ec == std::errc() ? std::string(buffer, ptr) : "null";
-}
-
-std::string JsonString(std::string_view text) {
-    std::string out = "\"";
-    for (char c : text) {
-        if (c == '"' || c == '\\') {
-            out += '\\';
-            out += c;
-        } else if (static_cast<unsigned char>(c) < 0x20) {
-            char buffer[8];
-            std::snprintf(buffer, sizeof(buffer), "\\u%04x",
-                          unsigned(static_cast<unsigned char>(c)));
-            out += buffer;
-        } else {
-            out += c;
-        }
-    }
-    out += '"';
-    return out;
-}
-
 std::string FormatAp(double value, int decimals) {
     if (!std::isfinite(value)) return "n/a";
     char buffer[64];
@@ -523,53 +497,34 @@ KittiEvalResult EvaluateKitti(const std::vector<std::vector<KittiLabel>>& gt,
 // ---------------------------------------------------------------------------------- reports
 
 std::string KittiEvalJson(const KittiEvalResult& result) {
-    std::string out = "{\"frames\": ";
-    out += std::to_string(result.num_frames);
-    out += ", \"aos_computed\": ";
-    out += result.aos_computed ? "true" : "false";
-    out += ", \"classes\": {";
-    for (size_t c = 0; c < result.classes.size(); ++c) {
-        const KittiClassResult& cls = result.classes[c];
-        if (c > 0) out += ", ";
-        out += JsonString(cls.spec.name) + ": {\"min_overlap\": {";
-        for (size_t m = 0; m < 3; ++m) {
-            if (m > 0) out += ", ";
-            out += std::string("\"") + kKittiMetricNames[m] + "\": ";
-            out += FormatNumber(cls.spec.min_overlap[m]);
-        }
-        out += "}, \"num_gt\": {";
-        for (size_t d = 0; d < 3; ++d) {
-            if (d > 0) out += ", ";
-            out += std::string("\"") + kKittiDifficultyNames[d] + "\": ";
-            out += std::to_string(cls.num_gt[d]);
-        }
-        out += "}}";
+    using Json = nlohmann::ordered_json;
+    Json classes = Json::object();
+    for (const KittiClassResult& cls : result.classes) {
+        Json overlap = Json::object(), num_gt = Json::object();
+        for (size_t m = 0; m < 3; ++m) overlap[kKittiMetricNames[m]] = cls.spec.min_overlap[m];
+        for (size_t d = 0; d < 3; ++d) num_gt[kKittiDifficultyNames[d]] = cls.num_gt[d];
+        classes[cls.spec.name] = {{"min_overlap", overlap}, {"num_gt", num_gt}};
     }
-    out += "}";
+    Json json = {
+        {"frames", result.num_frames}, {"aos_computed", result.aos_computed}, {"classes", classes}};
     for (const auto interpolation : {KittiInterpolation::kR11, KittiInterpolation::kR40}) {
         const bool r11 = interpolation == KittiInterpolation::kR11;
-        out += r11 ? ", \"R11\": {" : ", \"R40\": {";
-        for (size_t c = 0; c < result.classes.size(); ++c) {
-            const KittiClassResult& cls = result.classes[c];
+        Json section = Json::object();
+        for (const KittiClassResult& cls : result.classes) {
             const auto& table = r11 ? cls.ap_r11 : cls.ap_r40;
-            if (c > 0) out += ", ";
-            out += JsonString(cls.spec.name) + ": {";
+            Json metrics = Json::object();
             for (size_t m = 0; m < size_t(kKittiNumMetrics); ++m) {
-                if (m > 0) out += ", ";
-                out += std::string("\"") + kKittiMetricNames[m] + "\": {";
+                Json difficulties = Json::object();
                 for (size_t d = 0; d < 3; ++d) {
-                    if (d > 0) out += ", ";
-                    out += std::string("\"") + kKittiDifficultyNames[d] + "\": ";
-                    out += FormatNumber(table[m][d]);
+                    difficulties[kKittiDifficultyNames[d]] = JsonNumber(table[m][d]);
                 }
-                out += "}";
+                metrics[kKittiMetricNames[m]] = difficulties;
             }
-            out += "}";
+            section[cls.spec.name] = metrics;
         }
-        out += "}";
+        json[r11 ? "R11" : "R40"] = section;
     }
-    out += "}";
-    return out;
+    return json.dump();
 }
 
 std::string FormatKittiEvalTable(const KittiEvalResult& result) {

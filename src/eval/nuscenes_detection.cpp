@@ -6,7 +6,6 @@
 
 #include <algorithm>
 #include <charconv>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -17,6 +16,8 @@
 #include <unordered_set>
 
 #include "frustum3d/core/detection_classes.hpp"
+#include "frustum3d/core/timer.hpp"
+#include "frustum3d/io/json_values.hpp"
 
 namespace frustum3d {
 namespace {
@@ -471,7 +472,7 @@ NuScenesDetectionResult EvaluateNuScenesDetection(const std::vector<NuScenesEval
     const auto gt = FilterNuScenesBoxes(gt_all, samples, config, &result.gt_filter);
     const auto pred = FilterNuScenesBoxes(submission.results, samples, config, &result.pred_filter);
 
-    const auto start = std::chrono::steady_clock::now();
+    const Stopwatch watch;
     std::vector<double> class_mean_aps;
     for (const auto& [name, range] : config.class_range) {
         NuScenesClassMetrics metrics;
@@ -510,8 +511,7 @@ NuScenesDetectionResult EvaluateNuScenesDetection(const std::vector<NuScenesEval
     }
     result.nd_score = (config.mean_ap_weight * result.mean_ap + NpSum(scores.data(), 5)) /
                       (config.mean_ap_weight + double(kNuScenesTpMetrics.size()));
-    result.eval_time =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    result.eval_time = watch.Seconds();
     return result;
 }
 
@@ -522,8 +522,7 @@ namespace {
 
 using Json = nlohmann::ordered_json;
 
-/// NaN -> null (JSON has no NaN).
-Json Number(double value) { return std::isfinite(value) ? Json(value) : Json(nullptr); }
+Json Number(double value) { return JsonNumber(value); }
 
 Json Numbers(const std::vector<double>& values) {
     Json out = Json::array();

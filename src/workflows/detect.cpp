@@ -1,10 +1,10 @@
 #include "frustum3d/workflows/detect.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <numeric>
 
 #include "frustum3d/core/parallel.hpp"
+#include "frustum3d/core/timer.hpp"
 
 namespace frustum3d {
 
@@ -46,7 +46,7 @@ int MergeDuplicates(const DuplicateConfig& config, std::vector<DetectedObject>* 
 DetectRunResult DetectDataset(const Dataset& dataset, const Detector& detector,
                               const ProposalFunction& propose, const DetectRunConfig& config,
                               const std::function<void(size_t, size_t)>& progress) {
-    const auto start = std::chrono::steady_clock::now();
+    const Stopwatch watch;
     const size_t n = dataset.NumFrames();
     DetectRunResult result;
     result.frames.resize(n);
@@ -90,8 +90,7 @@ DetectRunResult DetectDataset(const Dataset& dataset, const Detector& detector,
         result.merged += result.frames[f].merged;
         result.detections += int(result.frames[f].objects.size());
     }
-    result.seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    result.seconds = watch.Seconds();
     return result;
 }
 

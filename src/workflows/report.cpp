@@ -7,14 +7,14 @@
 #include <stdexcept>
 
 #include "frustum3d/io/config_json.hpp"
+#include "frustum3d/io/json_values.hpp"
 
 namespace frustum3d {
 namespace {
 
 using Json = nlohmann::ordered_json;
 
-// NaN is not JSON: empty sets report null.
-Json Number(double value) { return std::isfinite(value) ? Json(value) : Json(nullptr); }
+Json Number(double value) { return JsonNumber(value); }
 
 std::string Format(const char* format, double value) {
     char buffer[64];

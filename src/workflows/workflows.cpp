@@ -1,7 +1,6 @@
 #include "frustum3d/workflows/workflows.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <mutex>
 #include <numeric>
@@ -11,16 +10,11 @@
 
 #include "frustum3d/core/parallel.hpp"
 #include "frustum3d/core/text.hpp"
+#include "frustum3d/core/timer.hpp"
 #include "frustum3d/datasets/nuscenes.hpp"
 
 namespace frustum3d {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double SecondsSince(Clock::time_point start) {
-    return std::chrono::duration<double>(Clock::now() - start).count();
-}
 
 TimeSummary Summarize(const std::vector<double>& values) {
     TimeSummary s;
@@ -45,7 +39,7 @@ CollectResult CollectObjects(const Dataset& dataset, const Detector& detector,
                              const GtProposalConfig& proposal_config, const InstanceFilter& filter,
                              int threads, const std::function<void(size_t, size_t)>& progress,
                              const ProposalFunction& propose) {
-    const auto start = Clock::now();
+    const Stopwatch watch;
     const size_t frames = dataset.NumFrames();
     std::vector<std::vector<ObjectRecord>> per_frame(frames);
     std::vector<StageTimes> times(frames);
@@ -132,7 +126,7 @@ CollectResult CollectObjects(const Dataset& dataset, const Detector& detector,
         result.dropped_unmatched += unmatched[f];
         for (ObjectRecord& record : per_frame[f]) result.objects.push_back(std::move(record));
     }
-    result.seconds = SecondsSince(start);
+    result.seconds = watch.Seconds();
     return result;
 }
 
@@ -145,9 +139,9 @@ TrainTimes TrainDetector(const std::vector<const ObjectRecord*>& train, Detector
         boxes.push_back(record->gt_box);
     }
     TrainTimes times;
-    const auto start = Clock::now();
+    const Stopwatch watch;
     detector->Fit(observations, boxes, &times.features_fit_s, &times.regression_fit_s);
-    times.total_s = SecondsSince(start);
+    times.total_s = watch.Seconds();
     return times;
 }
 

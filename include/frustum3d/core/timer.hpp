@@ -5,10 +5,12 @@
 
 namespace frustum3d {
 
-/// Starts on construction; Seconds() and Milliseconds() give the time elapsed since then.
+/// Starts on construction (and on Restart); Seconds() and Milliseconds() give the time elapsed
+/// since then.
 class Stopwatch {
   public:
     Stopwatch() : start_(Clock::now()) {}
+    void Restart() { start_ = Clock::now(); }
     double Seconds() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
     double Milliseconds() const { return 1000.0 * Seconds(); }
 
