@@ -158,7 +158,7 @@ TEST(NuScenesFixture, LoadsWithFramesCamerasAndBoxes) {
 
     NuScenesDataset dataset(dir.string(), Version("v1.0-tiny"));
     EXPECT_EQ(dataset.Name(), "nuscenes");
-    EXPECT_EQ(dataset.Version(), "v1.0-tiny");
+    EXPECT_EQ(dataset.version(), "v1.0-tiny");
     EXPECT_EQ(dataset.SceneNames(), (std::vector<std::string>{"scene-tiny-01", "scene-tiny-02"}));
     ASSERT_EQ(dataset.NumFrames(), 6u);
     EXPECT_EQ(dataset.Counts().sample_data, 42u);
@@ -289,7 +289,7 @@ TEST(NuScenesFixture, SplitsScenesAndLookups) {
     DatasetOptions options = Version("v1.0-tiny");
     options.split = "tiny_val";
     NuScenesDataset val(dir.string(), options);
-    EXPECT_EQ(val.Split(), "tiny_val");
+    EXPECT_EQ(val.split(), "tiny_val");
     EXPECT_EQ(val.SceneNames(), std::vector<std::string>{"scene-tiny-02"});
     EXPECT_EQ(val.NumFrames(), 3u);
     const auto splits = val.AvailableSplits();

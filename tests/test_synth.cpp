@@ -157,7 +157,7 @@ TEST(SynthRender, NearlyLevelGroundStaysInsideTheImage) {
                 renderer.Render(scene, snapshot, camera, &pixels);
                 ASSERT_LE(pixels[0].visible, pixels[0].total) << rig.channel << " " << slope;
                 // The top row is sky and the bottom row ground, whatever the tiny slope.
-                const std::vector<uint8_t>& image = renderer.Image();
+                const std::vector<uint8_t>& image = renderer.image();
                 EXPECT_LT(image.front(), 16) << rig.channel << " " << slope;
                 EXPECT_GE(image.back(), 16) << rig.channel << " " << slope;
             }

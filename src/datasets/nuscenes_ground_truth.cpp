@@ -38,7 +38,7 @@ NuScenesEvalSample NuScenesEvalSampleOf(const Frame& frame) {
 }
 
 std::vector<NuScenesEvalSample> NuScenesEvalSamples(const NuScenesDataset& dataset) {
-    const AnnotationFilter& filter = dataset.Filter();
+    const AnnotationFilter& filter = dataset.filter();
     if (!filter.classes.empty() || filter.min_visibility > 0 || filter.min_lidar_points > 0 ||
         filter.max_distance != AnnotationFilter{}.max_distance) {
         throw std::invalid_argument(

@@ -37,23 +37,6 @@ cv::Mat As2D(const cv::Mat& output) {
 
 }  // namespace
 
-YoloLayout ParseYoloLayout(const std::string& name) {
-    if (name == "auto") return YoloLayout::kAuto;
-    if (name == "darknet") return YoloLayout::kDarknet;
-    if (name == "v5") return YoloLayout::kYoloV5;
-    if (name == "v8") return YoloLayout::kYoloV8;
-    throw std::invalid_argument("unknown YOLO output layout '" + name +
-                                "' (expected auto, darknet, v5 or v8)");
-}
-
-YoloResize ParseYoloResize(const std::string& name) {
-    if (name == "auto") return YoloResize::kAuto;
-    if (name == "letterbox") return YoloResize::kLetterbox;
-    if (name == "stretch") return YoloResize::kStretch;
-    throw std::invalid_argument("unknown resize '" + name +
-                                "' (expected auto, letterbox or stretch)");
-}
-
 Box2D InputTransform::ToImage(const Box2D& b) const {
     return {(b.x1 - pad_x) / scale_x, (b.y1 - pad_y) / scale_y, (b.x2 - pad_x) / scale_x,
             (b.y2 - pad_y) / scale_y};

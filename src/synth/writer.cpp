@@ -215,7 +215,7 @@ std::optional<std::string> RenderCamera(const SceneSlot& slot, const Rig& rig,
     if (!options.write_images) return std::nullopt;
     const Stopwatch encode_watch;
     std::string bytes =
-        EncodePalettePng(renderer->Image(), renderer->Width(), renderer->Height(), Palette());
+        EncodePalettePng(renderer->image(), renderer->width(), renderer->height(), Palette());
     out->encode_s += encode_watch.Seconds();
     return bytes;
 }

@@ -77,13 +77,11 @@ class NuScenesDataset : public Dataset {
     Frame LoadFrame(size_t index, bool with_points = true) const override;
 
     /// The version folder name ("v1.0-mini", ...).
-    const std::string& Version() const { return version_; }
-    /// DATAROOT as given.
-    const std::string& Dataroot() const { return dataroot_; }
+    const std::string& version() const { return version_; }
     /// The annotation filter frames are built with.
-    const AnnotationFilter& Filter() const { return filter_; }
+    const AnnotationFilter& filter() const { return filter_; }
     /// The split used for the selection; empty for explicit scenes or all scenes.
-    const std::string& Split() const { return split_; }
+    const std::string& split() const { return split_; }
     /// The sample tokens of the selected frames, in frame order.
     const std::vector<std::string>& SampleTokens() const { return sample_tokens_; }
     /// Index of the selected frame with this sample token, or nullopt when the token is not a

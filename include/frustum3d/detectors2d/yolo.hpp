@@ -25,9 +25,6 @@ enum class YoloLayout {
                ///< against v5, no objectness); score = class score
 };
 
-/// "auto" | "darknet" | "v5" | "v8". Throws std::invalid_argument for another name.
-YoloLayout ParseYoloLayout(const std::string& name);
-
 /// How an image is fitted to the network input.
 enum class YoloResize {
     kAuto,       ///< as the model was trained: Darknet's [net] letterbox option (stretch when
@@ -35,9 +32,6 @@ enum class YoloResize {
     kLetterbox,  ///< keep the aspect ratio, centre, pad with gray 114
     kStretch,    ///< resize to the input size, aspect ratio not kept
 };
-
-/// "auto" | "letterbox" | "stretch". Throws std::invalid_argument for another name.
-YoloResize ParseYoloResize(const std::string& name);
 
 /// The map from image pixels to network-input pixels: input = image * scale + pad.
 struct InputTransform {

@@ -41,9 +41,9 @@ class Renderer {
     void Render(const Scene& scene, const Snapshot& snapshot, const CameraModel& camera,
                 std::vector<ObjectPixels>* pixels);
     /// The last image: width * height palette indices, row-major.
-    const std::vector<uint8_t>& Image() const { return image_; }
-    int Width() const { return width_; }
-    int Height() const { return height_; }
+    const std::vector<uint8_t>& image() const { return image_; }
+    int width() const { return width_; }
+    int height() const { return height_; }
 
   private:
     int width_, height_;
