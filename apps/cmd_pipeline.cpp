@@ -293,15 +293,23 @@ void RegisterExperiment(CLI::App* app) {
     command
         ->add_option("--protocol", *protocol,
                      "paper: random split of instances (as the paper; the same car may be in "
-                     "both sets); scene: split by scene")
-        ->check(CLI::IsMember({"paper", "scene"}))
+                     "both sets); time: in every scene the first --train-fraction of the samples "
+                     "train, --gap samples are dropped, the rest test; scene: split by scene")
+        ->check(CLI::IsMember({"paper", "time", "scene"}))
         ->capture_default_str();
     command->add_option("--seed", *seed, "Seed of the paper protocol's random split")
         ->capture_default_str();
     command
         ->add_option("--train-fraction", *train_fraction,
-                     "Paper protocol: share of instances for training")
+                     "Paper protocol: share of instances for training; time protocol: share of "
+                     "each scene's samples")
         ->check(CLI::Range(0.05, 0.95))
+        ->capture_default_str();
+    auto gap = std::make_shared<int>(5);
+    command
+        ->add_option("--gap", *gap,
+                     "Time protocol: samples dropped between the training and the test part")
+        ->check(CLI::NonNegativeNumber)
         ->capture_default_str();
     command->add_option("--train-scenes", *train_scenes, "Scene protocol: training scenes")
         ->delimiter(',');
@@ -324,6 +332,11 @@ void RegisterExperiment(CLI::App* app) {
             description = "paper (random " + std::to_string(int(*train_fraction * 100 + 0.5)) +
                           "/" + std::to_string(100 - int(*train_fraction * 100 + 0.5)) +
                           " split of instances, seed " + std::to_string(*seed) + ")";
+        } else if (*protocol == "time") {
+            split = SplitByTime(collected.objects, *train_fraction, *gap);
+            description = "time (first " + std::to_string(int(*train_fraction * 100 + 0.5)) +
+                          " % of each scene's samples train, " + std::to_string(*gap) +
+                          " dropped, the rest test)";
         } else {
             const SceneLists lists = ResolveSceneSplit(*dataset, *train_scenes, *test_scenes);
             split = SplitByScene(collected.objects, lists.train, lists.test);

@@ -39,6 +39,31 @@ TEST(Workflows, RandomSplitIsSeededAndDisjoint) {
     EXPECT_EQ(seen.size(), 101u);
 }
 
+TEST(Workflows, TimeSplitKeepsEachScenesLaterSamplesForTest) {
+    // Two scenes of 10 samples, two objects per sample, frames listed out of time order.
+    std::vector<ObjectRecord> objects;
+    for (int scene = 0; scene < 2; ++scene) {
+        for (int k = 9; k >= 0; --k) {
+            for (int copy = 0; copy < 2; ++copy) {
+                ObjectRecord o;
+                o.scene = scene == 0 ? std::string("scene-a") : std::string("scene-b");
+                o.frame_index = size_t(scene * 10 + k);
+                o.timestamp = 1000 * k;
+                objects.push_back(o);
+            }
+        }
+    }
+    const ObjectSplit split = SplitByTime(objects, 0.6, 2);
+    EXPECT_EQ(split.train.size(), 2u * 6u * 2u);  // samples 0-5 of each scene
+    EXPECT_EQ(split.test.size(), 2u * 2u * 2u);   // samples 8-9; 6 and 7 dropped
+    for (const ObjectRecord* o : split.train) EXPECT_LT(o->timestamp, 6000);
+    for (const ObjectRecord* o : split.test) EXPECT_GE(o->timestamp, 8000);
+    EXPECT_EQ(SplitByTime(objects, 0.6, 0).test.size(), 2u * 4u * 2u);
+    EXPECT_THROW(SplitByTime(objects, 0.6, 4), std::invalid_argument);  // nothing left to test
+    EXPECT_THROW(SplitByTime(objects, 1.0, 0), std::invalid_argument);
+    EXPECT_THROW(SplitByTime(objects, 0.5, -1), std::invalid_argument);
+}
+
 TEST(Workflows, SceneSplitKeepsScenesApart) {
     const auto objects = FakeObjects(30);
     const ObjectSplit split = SplitByScene(objects, {"scene-a", "scene-b"}, {"scene-c"});

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <mutex>
 #include <numeric>
 #include <random>
@@ -101,6 +102,7 @@ CollectResult CollectObjects(const Dataset& dataset, const Detector& detector,
                 ObjectRecord record;
                 record.frame_index = f;
                 record.scene = frame.scene;
+                record.timestamp = frame.timestamp;
                 record.sample_token = frame.token;
                 record.camera = p.camera_name;
                 record.annotation_token = a.token;
@@ -217,6 +219,39 @@ ObjectSplit SplitByScene(const std::vector<ObjectRecord>& objects,
         throw std::invalid_argument("scene split: no objects in the train scenes");
     if (split.test.empty())
         throw std::invalid_argument("scene split: no objects in the test scenes");
+    return split;
+}
+
+ObjectSplit SplitByTime(const std::vector<ObjectRecord>& objects, double train_fraction, int gap) {
+    if (!(train_fraction > 0.0 && train_fraction < 1.0)) {
+        throw std::invalid_argument("time split: the train fraction must be in (0, 1)");
+    }
+    if (gap < 0) throw std::invalid_argument("time split: the gap must be >= 0");
+    // Each scene's samples in time order (frame order breaks ties, e.g. KITTI's zero stamps).
+    std::map<std::string, std::set<std::pair<int64_t, size_t>>> samples;
+    for (const ObjectRecord& o : objects) samples[o.scene].insert({o.timestamp, o.frame_index});
+    std::map<std::pair<std::string, size_t>, int> side;  // (scene, frame) -> 0 train, 1 test
+    for (const auto& [scene, frames] : samples) {
+        const int n = int(frames.size());
+        const int train = int(std::floor(train_fraction * n));
+        int k = 0;
+        for (const auto& [time, frame] : frames) {
+            side[{scene, frame}] = k < train ? 0 : (k < train + gap ? -1 : 1);
+            ++k;
+        }
+    }
+    ObjectSplit split;
+    for (const ObjectRecord& o : objects) {
+        const int s = side.at({o.scene, o.frame_index});
+        if (s == 0) split.train.push_back(&o);
+        if (s == 1) split.test.push_back(&o);
+    }
+    if (split.train.empty()) throw std::invalid_argument("time split: no training objects");
+    if (split.test.empty()) {
+        throw std::invalid_argument(
+            "time split: no test objects (fewer samples than the split "
+            "and the gap need)");
+    }
     return split;
 }
 

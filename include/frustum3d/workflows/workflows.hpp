@@ -28,6 +28,7 @@ struct InstanceFilter {
 struct ObjectRecord {
     size_t frame_index = 0;
     std::string scene;
+    int64_t timestamp = 0;  ///< of the frame [us]; KITTI frames: 0 (then frame order counts)
     std::string sample_token;
     std::string camera;
     std::string annotation_token;
@@ -102,6 +103,12 @@ struct ObjectSplit {
 /// The paper's protocol: a seeded random split of instances (the same car may land in both).
 ObjectSplit SplitRandomly(const std::vector<ObjectRecord>& objects, double train_fraction,
                           uint64_t seed);
+
+/// The honest split of one long drive: in every scene, the first `train_fraction` of its samples
+/// (in time) train, the next `gap` samples are dropped, and the rest test, so that no test frame
+/// neighbours a training frame. Throws std::invalid_argument for a fraction outside (0, 1), a
+/// negative gap, or an empty side.
+ObjectSplit SplitByTime(const std::vector<ObjectRecord>& objects, double train_fraction, int gap);
 
 /// Split by scene name. Throws std::invalid_argument when a side is empty.
 ObjectSplit SplitByScene(const std::vector<ObjectRecord>& objects,
