@@ -23,11 +23,12 @@ struct DetectorArgs {
     const DetectorConfig defaults;
     bool paper = false;
     std::string cluster_rule = NameOf(defaults.cluster.rule, kClusterRuleNames);
-    std::string feature_set = "paper";
+    std::string feature_set = Join(defaults.features.blocks, ",");
     std::string ground = NameOf(defaults.ground.method, kGroundMethodNames);
     std::string centre = NameOf(defaults.regression.centre, kCentreNames);
     std::string yaw = NameOf(defaults.regression.yaw, kYawNames);
     std::string learner = defaults.regression.learner.kind;
+    std::string frame = NameOf(defaults.frame, kObjectFrameNames);
     int esf_samples = defaults.features.esf.samples;
     double eps = defaults.dbscan.eps;
     int min_samples = defaults.dbscan.min_samples;
@@ -72,6 +73,11 @@ struct DetectorArgs {
             command
                 ->add_option("--yaw", yaw, "Regress yaw as a raw angle (paper) or as sin and cos")
                 ->check(CLI::IsMember(NamesOf(kYawNames))),
+            command
+                ->add_option("--frame", frame,
+                             "Describe and regress the object in the LiDAR frame (paper) or in "
+                             "its own frame: the frustum's ray along +x, heights from the ground")
+                ->check(CLI::IsMember(NamesOf(kObjectFrameNames))),
             command->add_option("--learner", learner, "Learner of every box target")
                 ->check(CLI::IsMember(LearnerKinds())),
             command->add_option("--C", C, "SVR penalty"),
@@ -104,6 +110,7 @@ struct DetectorArgs {
         if (use("--min-samples")) config.dbscan.min_samples = min_samples;
         if (use("--centre")) config.regression.centre = ValueOf(centre, kCentreNames);
         if (use("--yaw")) config.regression.yaw = ValueOf(yaw, kYawNames);
+        if (use("--frame")) config.frame = ValueOf(frame, kObjectFrameNames);
         LearnerConfig& l = config.regression.learner;
         if (use("--learner")) l.kind = learner;
         if (use("--C")) l.svr.C = C;

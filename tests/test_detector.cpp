@@ -266,3 +266,52 @@ TEST_F(TrainedDetector, ModelFileReproducesTheDetector) {
 
 }  // namespace
 }  // namespace frustum3d
+
+namespace frustum3d {
+namespace {
+
+TEST(ObjectFrame, TheRayIsPlusXAndHeightsCountFromTheGround) {
+    FrustumAxis axis;
+    axis.direction = Eigen::Vector3d(0.0, 1.0, 0.0);  // looking along LiDAR +y
+    GroundPlane plane;
+    plane.valid = true;
+    plane.offset = 1.8;  // the road 1.8 m below the sensor
+    const Transform T = ObjectFrameOf(axis, plane);
+    EXPECT_TRUE((T * Eigen::Vector3d(0.0, 10.0, -1.8)).isApprox(Eigen::Vector3d(10.0, 0.0, 0.0)));
+    EXPECT_TRUE((T.linear() * axis.direction).isApprox(Eigen::Vector3d::UnitX()));
+    // Without a plane, heights stay the sensor's.
+    plane.valid = false;
+    EXPECT_NEAR((ObjectFrameOf(axis, plane) * Eigen::Vector3d(0, 10, -1.8)).z(), -1.8, 1e-12);
+
+    // Boxes turn with the frame (the heading relative to the ray) and come back exactly.
+    Box3D box;
+    box.center = {1.0, 12.0, -1.0};
+    box.w = 1.8, box.l = 4.4, box.h = 1.5;
+    box.yaw = 2.0;
+    const Box3D in_object = TransformBox(T, box);
+    EXPECT_NEAR(in_object.yaw, 2.0 - M_PI / 2, 1e-12);
+    EXPECT_TRUE(in_object.center.isApprox(Eigen::Vector3d(12.0, -1.0, 0.8)));
+    EXPECT_NEAR(Iou3D(TransformBox(T.inverse(Eigen::Isometry), in_object), box), 1.0, 1e-9);
+}
+
+TEST(ObjectFrame, RayBlockIsTheBearingFromTheVehiclesForwardAxis) {
+    FeatureConfig config;
+    config.blocks = {"ray"};
+    FeatureExtractor extractor(config);
+    FeatureWorkspace workspace;
+    FeatureContext context;
+    context.ego_bearing = M_PI / 6;
+    const Eigen::VectorXd raw = extractor.RawFeatures(Points(3, 0), &workspace, context);
+    ASSERT_EQ(raw.size(), 2);
+    EXPECT_NEAR(raw[0], 0.5, 1e-12);
+    EXPECT_NEAR(raw[1], std::sqrt(3.0) / 2, 1e-12);
+    Eigen::MatrixXd train(3, 2);
+    train << 0, 1, 1, 0, 0.5, 0.5;
+    extractor.Fit(train);
+    const FeatureExtractor loaded =
+        FeatureExtractor::FromParameters(config, {extractor.block(0).Save()});
+    EXPECT_EQ(loaded.Transform(train), extractor.Transform(train));
+}
+
+}  // namespace
+}  // namespace frustum3d

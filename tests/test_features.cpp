@@ -259,7 +259,7 @@ TEST(Features, SizesPerSet) {
     EXPECT_EQ(paper.RawOffset(1), 640);
     EXPECT_EQ(paper.OutputSize(), 42);
     // The pipeline default samples fewer triplets than ESF's own; the rest stays ESF's default.
-    EXPECT_EQ(FeatureConfig{}.blocks, FeatureBlocksOf("paper"));
+    EXPECT_EQ(FeatureConfig{}.blocks, FeatureBlocksOf("esf,statistics,ray"));
     EXPECT_EQ(FeatureConfig{}.esf.samples, 2000);
     EXPECT_EQ(FeatureConfig{}.esf.grid, EsfConfig{}.grid);
     EXPECT_EQ(FeatureConfig{}.esf.bins, 64);
@@ -301,7 +301,7 @@ TEST(Features, BlockSpecifications) {
         EXPECT_NE(std::string(e.what()).find("'shape'"), std::string::npos) << e.what();
         EXPECT_NE(std::string(e.what()).find("statistics"), std::string::npos) << e.what();
     }
-    EXPECT_EQ(FeatureBlockNames(), (std::vector<std::string>{"esf", "statistics"}));
+    EXPECT_EQ(FeatureBlockNames(), (std::vector<std::string>{"esf", "statistics", "ray"}));
 }
 
 TEST(Features, RawLayoutIsTheBlocksInOrder) {

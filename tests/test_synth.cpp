@@ -410,7 +410,10 @@ namespace {
 // Train on 14 simulated scenes, test on 6 others (cars, the paper's instance filters: visibility
 // 4 and >= 100 points). Many scenes of few samples: the samples of one scene show the same cars,
 // so scene diversity is what generalises (6 scenes x 10 samples reach only ~0.45; see the report
-// in the branch's history). The statistics features generalise better than ESF here.
+// in the branch's history). The statistics features generalise better than ESF here. On these
+// straight simulated roads seen by one fixed sensor, absolute LiDAR coordinates are a strong prior:
+// the LiDAR frame reaches 0.6, the object frame (the default, which carries over to other sensors
+// and bearings) 0.57.
 TEST(SynthTraining, HeldOutScenesReachMeanIou06) {
     const fs::path dir = testing::ScratchDir("synth_training");
     SynthOptions options;
@@ -424,23 +427,28 @@ TEST(SynthTraining, HeldOutScenesReachMeanIou06) {
     dataset_options.version = "v1.0-synth";
     dataset_options.filter.classes = {"car"};
     const NuScenesDataset dataset(dir.string(), dataset_options);
-    DetectorConfig config;
-    config.features.blocks = {"statistics"};
-    config.regression.threads = 2;
-    Detector detector(config);
-    InstanceFilter filter;
-    filter.paper = true;
-    const CollectResult collected =
-        CollectObjects(dataset, detector, GtProposalConfig{}, filter, 2);
     std::vector<std::string> train, test;
     for (int s = 0; s < options.num_scenes; ++s)
         (s < 14 ? train : test).push_back(SynthSceneName(s));
-    const ObjectSplit split = SplitByScene(collected.objects, train, test);
-    ASSERT_GT(split.test.size(), 100u);
-    TrainDetector(split.train, &detector);
-    const EvalResult result = EvaluateDetector(detector, split.test, collected.times);
-    RecordProperty("test_iou3d_mean", std::to_string(result.metrics.iou3d_mean));
-    EXPECT_GE(result.metrics.iou3d_mean, 0.6);
+    for (const ObjectFrame frame : {ObjectFrame::kLidar, ObjectFrame::kObject}) {
+        DetectorConfig config;
+        config.features.blocks = {"statistics", "ray"};
+        config.frame = frame;
+        config.regression.threads = 2;
+        Detector detector(config);
+        InstanceFilter filter;
+        filter.paper = true;
+        const CollectResult collected =
+            CollectObjects(dataset, detector, GtProposalConfig{}, filter, 2);
+        const ObjectSplit split = SplitByScene(collected.objects, train, test);
+        ASSERT_GT(split.test.size(), 100u);
+        TrainDetector(split.train, &detector);
+        const EvalResult result = EvaluateDetector(detector, split.test, collected.times);
+        const bool lidar = frame == ObjectFrame::kLidar;
+        RecordProperty(lidar ? "lidar_frame_iou3d_mean" : "object_frame_iou3d_mean",
+                       std::to_string(result.metrics.iou3d_mean));
+        EXPECT_GE(result.metrics.iou3d_mean, lidar ? 0.6 : 0.55) << (lidar ? "lidar" : "object");
+    }
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 
 #include "frustum3d/core/median.hpp"
 #include "frustum3d/core/timer.hpp"
+#include "frustum3d/core/transform.hpp"
 
 namespace frustum3d {
 namespace {}  // namespace
@@ -16,7 +17,26 @@ DetectorConfig DetectorConfig::Paper() {
     config.features.blocks = {"esf", "statistics"};
     config.features.esf.samples = 20000;  // the original ESF's
     config.regression = BoxRegressorConfig::Paper();
+    config.frame = ObjectFrame::kLidar;
     return config;
+}
+
+Transform ObjectFrameOf(const FrustumAxis& axis, const GroundPlane& plane) {
+    const double bearing = std::atan2(axis.direction.y(), axis.direction.x());
+    Transform T = Transform::Identity();
+    T.linear() = Eigen::AngleAxisd(-bearing, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    // The plane's height at the sensor, n.0 + d = d along a near-vertical normal: heights then
+    // count from the road, whatever the sensor's mounting height.
+    if (plane.valid && plane.normal.z() > 0.5)
+        T.translation().z() = plane.offset / plane.normal.z();
+    return T;
+}
+
+Box3D TransformBox(const Transform& T, const Box3D& box) {
+    Box3D out = box;
+    out.center = T * box.center;
+    out.yaw = TransformYaw(T.linear(), box.yaw);
+    return out;
 }
 
 void StageTimes::Add(const StageTimes& other) {
@@ -52,7 +72,8 @@ std::vector<ObjectObservation> Detector::Observe(const Points& points,
                                                  const std::vector<PinholeCamera>& cameras,
                                                  const std::vector<Proposal2D>& proposals,
                                                  StageTimes* times,
-                                                 std::vector<ObjectTrace>* traces) const {
+                                                 std::vector<ObjectTrace>* traces,
+                                                 const FrameContext& frame) const {
     StageTimes local;
     if (traces != nullptr) traces->assign(proposals.size(), ObjectTrace{});
     local.frames = 1;
@@ -104,6 +125,9 @@ std::vector<ObjectObservation> Detector::Observe(const Points& points,
         observation.clusters =
             Dbscan(points, object, config_.dbscan, &labels, &dbscan_workspace, nullptr);
         observation.axis = FrustumAxisOf(cameras[proposal.camera], proposal.box);
+        if (config_.frame == ObjectFrame::kObject) {
+            observation.T_object_lidar = ObjectFrameOf(observation.axis, plane);
+        }
         const ClusterChoice choice =
             ChooseCluster(points, object, labels, observation.axis, config_.cluster, &chosen);
         observation.cluster_points = choice.size;
@@ -120,9 +144,22 @@ std::vector<ObjectObservation> Detector::Observe(const Points& points,
             for (size_t i = 0; i < chosen.size(); ++i)
                 cluster.col(Eigen::Index(i)) = points.col(chosen[i]);
             observation.centroid = cluster.cast<double>().rowwise().mean();
+            // Steps 3-4 see the object in its own frame (identity in the LiDAR frame).
+            const Transform& T = observation.T_object_lidar;
+            if (config_.frame == ObjectFrame::kObject) {
+                const Eigen::Matrix3f R = T.linear().cast<float>();
+                const Eigen::Vector3f t = T.translation().cast<float>();
+                for (Eigen::Index i = 0; i < cluster.cols(); ++i) {
+                    cluster.col(i) = R * cluster.col(i) + t;
+                }
+            }
+            FeatureContext context;
+            context.axis.origin = T * observation.axis.origin;
+            context.axis.direction = T.linear() * observation.axis.direction;
+            const Eigen::Vector3d ray_ego = frame.T_ego_lidar.linear() * observation.axis.direction;
+            context.ego_bearing = std::atan2(ray_ego.y(), ray_ego.x());
             observation.raw_features.resize(features_.RawSize());
-            features_.RawFeatures(cluster, &feature_workspace, observation.raw_features,
-                                  FeatureContext{observation.axis});
+            features_.RawFeatures(cluster, &feature_workspace, observation.raw_features, context);
             observation.times.features_ms = float(watch.Milliseconds());
         }
         local.frustum_ms += observation.times.frustum_ms;
@@ -161,8 +198,10 @@ void Detector::Fit(const std::vector<const ObjectObservation*>& observations,
     std::vector<Eigen::Vector3d> centroids;
     for (size_t r = 0; r < usable.size(); ++r) {
         raw.row(Eigen::Index(r)) = observations[usable[r]]->raw_features.transpose();
-        targets.push_back(boxes[usable[r]]);
-        centroids.push_back(observations[usable[r]]->centroid);
+        // Targets in the frame the features describe.
+        const Transform& T = observations[usable[r]]->T_object_lidar;
+        targets.push_back(TransformBox(T, boxes[usable[r]]));
+        centroids.push_back(T * observations[usable[r]]->centroid);
     }
     Stopwatch watch;
     features_ = FeatureExtractor(config_.features);
@@ -205,7 +244,9 @@ Detection Detector::Regress(const ObjectObservation& observation, double score_2
     features_.Transform(observation.raw_features, features);
     const double features_ms = watch.Milliseconds();
     watch.Restart();
-    detection.box = regressor_.Predict(features, observation.centroid, &targets);
+    const Transform& T = observation.T_object_lidar;
+    detection.box = TransformBox(T.inverse(Eigen::Isometry),
+                                 regressor_.Predict(features, T * observation.centroid, &targets));
     const double regression_ms = watch.Milliseconds();
     detection.score = DetectionScore(score_2d, observation);
     detection.times.features_ms += float(features_ms);
@@ -219,9 +260,10 @@ Detection Detector::Regress(const ObjectObservation& observation, double score_2
 
 std::vector<Detection> Detector::Detect(const Points& points,
                                         const std::vector<PinholeCamera>& cameras,
-                                        const std::vector<Proposal2D>& proposals,
-                                        StageTimes* times) const {
-    const std::vector<ObjectObservation> observations = Observe(points, cameras, proposals, times);
+                                        const std::vector<Proposal2D>& proposals, StageTimes* times,
+                                        const FrameContext& frame) const {
+    const std::vector<ObjectObservation> observations =
+        Observe(points, cameras, proposals, times, nullptr, frame);
     std::vector<Detection> detections;
     detections.reserve(observations.size());
     for (size_t i = 0; i < observations.size(); ++i) {

@@ -9,6 +9,7 @@ namespace frustum3d {
 // Defined in each block's own file.
 std::unique_ptr<FeatureBlock> MakeEsfBlock(const FeatureConfig& config);
 std::unique_ptr<FeatureBlock> MakeStatisticsBlock(const FeatureConfig& config);
+std::unique_ptr<FeatureBlock> MakeRayBlock(const FeatureConfig& config);
 
 namespace {
 
@@ -20,6 +21,7 @@ struct BlockEntry {
 constexpr BlockEntry kBlocks[] = {
     {"esf", MakeEsfBlock},
     {"statistics", MakeStatisticsBlock},
+    {"ray", MakeRayBlock},
 };
 
 }  // namespace

@@ -16,4 +16,10 @@ bool PassesFilter(const Annotation& annotation, const AnnotationFilter& filter) 
     return annotation.box.center.head<2>().norm() <= filter.max_distance;
 }
 
+FrameContext DetectorContextOf(const Frame& frame) {
+    FrameContext context;
+    context.T_ego_lidar = frame.T_global_ego.inverse(Eigen::Isometry) * frame.T_global_lidar;
+    return context;
+}
+
 }  // namespace frustum3d

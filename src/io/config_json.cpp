@@ -97,6 +97,7 @@ void VisitConfig(Visitor& v, Config& c) {
     v("features/esf/grid", c.features.esf.grid);
     v("features/esf/bins", c.features.esf.bins);
     v("features/esf/seed", c.features.esf.seed);
+    v.Enum("frame", c.frame, kObjectFrameNames);
     v.Enum("regression/centre", c.regression.centre, kCentreNames);
     v.Enum("regression/yaw", c.regression.yaw, kYawNames);
     v("regression/threads", c.regression.threads);

@@ -351,7 +351,8 @@ std::vector<GalleryEntry> RenderGallery(const Dataset& dataset, const Detector& 
         }
         if (camera < 0) continue;  // cannot happen for records of this dataset
         std::vector<ObjectTrace> traces;
-        detector.Observe(frame.points, cameras, {{camera, object.box2d, 1.0}}, nullptr, &traces);
+        detector.Observe(frame.points, cameras, {{camera, object.box2d, 1.0}}, nullptr, &traces,
+                         DetectorContextOf(frame));
         ViewObject view;
         view.camera = camera;
         view.box2d = object.box2d;
@@ -493,7 +494,8 @@ std::vector<GalleryEntry> RenderDetectionGallery(const Dataset& dataset, const D
             ++per_camera[o.camera_index];
         }
         std::vector<ObjectTrace> traces;
-        detector.Observe(frame.points, cameras, proposals, nullptr, &traces);
+        detector.Observe(frame.points, cameras, proposals, nullptr, &traces,
+                         DetectorContextOf(frame));
         std::vector<ViewObject> views;
         for (size_t i = 0; i < detections.objects.size(); ++i) {
             const DetectedObject& o = detections.objects[i];

@@ -63,7 +63,7 @@ DetectRunResult DetectDataset(const Dataset& dataset, const Detector& detector,
             std::vector<PinholeCamera> cameras;
             for (const CameraView& view : frame.cameras) cameras.push_back(view.camera);
             std::vector<Detection> detections =
-                detector.Detect(frame.points, cameras, inputs, &times[f]);
+                detector.Detect(frame.points, cameras, inputs, &times[f], DetectorContextOf(frame));
             FrameDetections& out = result.frames[f];
             out.frame_index = f;
             out.token = frame.token;

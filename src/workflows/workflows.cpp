@@ -89,8 +89,8 @@ CollectResult CollectObjects(const Dataset& dataset, const Detector& detector,
             }
             std::vector<PinholeCamera> cameras;
             for (const CameraView& view : frame.cameras) cameras.push_back(view.camera);
-            std::vector<ObjectObservation> observations =
-                detector.Observe(frame.points, cameras, inputs, &times[f]);
+            std::vector<ObjectObservation> observations = detector.Observe(
+                frame.points, cameras, inputs, &times[f], nullptr, DetectorContextOf(frame));
             for (size_t i = 0; i < kept.size(); ++i) {
                 if (filter.paper &&
                     observations[i].object_points < filter.paper_min_object_points) {

@@ -10,6 +10,7 @@
 #include "frustum3d/core/box_regressor.hpp"
 #include "frustum3d/core/cluster_choice.hpp"
 #include "frustum3d/core/dbscan.hpp"
+#include "frustum3d/core/detector.hpp"
 #include "frustum3d/core/ground.hpp"
 
 namespace frustum3d {
@@ -30,6 +31,8 @@ inline constexpr EnumName<ClusterChoiceConfig::Rule> kClusterRuleNames[] = {
 inline constexpr EnumName<BoxRegressorConfig::Centre> kCentreNames[] = {
     {BoxRegressorConfig::Centre::kAbsolute, "absolute"},
     {BoxRegressorConfig::Centre::kClusterOffset, "cluster-offset"}};
+inline constexpr EnumName<ObjectFrame> kObjectFrameNames[] = {{ObjectFrame::kLidar, "lidar"},
+                                                              {ObjectFrame::kObject, "object"}};
 inline constexpr EnumName<BoxRegressorConfig::Yaw> kYawNames[] = {
     {BoxRegressorConfig::Yaw::kRaw, "raw"}, {BoxRegressorConfig::Yaw::kSinCos, "sin-cos"}};
 

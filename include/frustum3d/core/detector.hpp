@@ -20,17 +20,33 @@
 
 namespace frustum3d {
 
+/// Where steps 3-4 describe and regress the object.
+enum class ObjectFrame {
+    kLidar,   ///< the LiDAR frame as it is (paper)
+    kObject,  ///< rotated about the LiDAR up axis so that the frustum's central ray is +x, with
+              ///< heights from the frame's ground plane: one car looks the same at every bearing
+              ///< and mounting height, and its heading is regressed relative to the ray
+};
+
 struct DetectorConfig {
-    FrustumConfig frustum;          ///< step 1
-    GroundConfig ground;            ///< step 2: ground removal
-    DbscanConfig dbscan;            ///< step 2: segmentation
-    ClusterChoiceConfig cluster;    ///< step 2: which cluster is the object
-    FeatureConfig features;         ///< step 3
-    BoxRegressorConfig regression;  ///< step 4
+    FrustumConfig frustum;                     ///< step 1
+    GroundConfig ground;                       ///< step 2: ground removal
+    DbscanConfig dbscan;                       ///< step 2: segmentation
+    ClusterChoiceConfig cluster;               ///< step 2: which cluster is the object
+    FeatureConfig features;                    ///< step 3
+    BoxRegressorConfig regression;             ///< step 4
+    ObjectFrame frame = ObjectFrame::kObject;  ///< steps 3-4
 
     /// The paper's method throughout: largest cluster, ESF (20000 samples) + statistics, SVR with
     /// absolute centre and raw yaw.
     static DetectorConfig Paper();
+};
+
+/// What the detector may know of a frame besides its points and cameras.
+struct FrameContext {
+    /// LiDAR -> ego (the vehicle: x forward, y left, z up). Sensors differ in their own axes
+    /// (PandaSet's LiDAR has y forward, KITTI's Velodyne x forward): bearings count from here.
+    Transform T_ego_lidar = Transform::Identity();
 };
 
 /// A 2D box in one camera: the input of step 1.
@@ -58,6 +74,8 @@ struct ObjectObservation {
     bool fallback = false;   ///< no cluster: every non-ground point was used
     bool empty = false;      ///< nothing left: step 4 answers with the prior box on the axis
     FrustumAxis axis;        ///< the frustum's central ray
+    /// LiDAR frame -> the frame steps 3-4 work in (identity for ObjectFrame::kLidar).
+    Transform T_object_lidar = Transform::Identity();
     Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  ///< of the chosen points
     Eigen::VectorXd raw_features;                        ///< FeatureExtractor::RawFeatures
     ObjectTimes times;                                   ///< steps 1-3
@@ -96,6 +114,14 @@ struct Detection {
     ObjectTimes times;      ///< steps 1-3 from the observation plus step 4
 };
 
+/// LiDAR -> object frame for a frustum: a rotation about the LiDAR z axis that turns the axis's
+/// bearing to +x, and a shift along z that puts the ground plane's height at the sensor to 0
+/// (no shift when the plane is invalid).
+Transform ObjectFrameOf(const FrustumAxis& axis, const GroundPlane& plane);
+
+/// A box moved by a transform that rotates about z only (and translates).
+Box3D TransformBox(const Transform& T, const Box3D& box);
+
 /// The score of the 3D box of one observation: the proposal's 2D score times the cluster's quality
 /// n / (n + 10) for n cluster points (saturating towards 1), halved for a fallback cluster; 1 % of
 /// the 2D score for an empty frustum (the prior box). Detector::Regress scores with this.
@@ -124,7 +150,8 @@ class Detector {
                                            const std::vector<PinholeCamera>& cameras,
                                            const std::vector<Proposal2D>& proposals,
                                            StageTimes* times = nullptr,
-                                           std::vector<ObjectTrace>* traces = nullptr) const;
+                                           std::vector<ObjectTrace>* traces = nullptr,
+                                           const FrameContext& frame = {}) const;
 
     /// Step 4, training: fits the feature scalers / PCA and the regressors on the observations of
     /// the training objects and their ground-truth boxes. Observations marked `empty` are left
@@ -141,7 +168,8 @@ class Detector {
     /// All four steps for the proposals of one frame.
     std::vector<Detection> Detect(const Points& points, const std::vector<PinholeCamera>& cameras,
                                   const std::vector<Proposal2D>& proposals,
-                                  StageTimes* times = nullptr) const;
+                                  StageTimes* times = nullptr,
+                                  const FrameContext& frame = {}) const;
 
     const FeatureExtractor& features() const { return features_; }
     const BoxRegressor& regressor() const { return regressor_; }

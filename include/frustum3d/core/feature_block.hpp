@@ -3,7 +3,8 @@
 // values from a cluster once per object, fits its own scaler / reducer on the training objects'
 // raw values, transforms raw values into the values the learners see, and saves its fitted state
 // as Parameters. Blocks register by name in feature_blocks.cpp: "esf" (ESF -> MinMax -> PCA(k))
-// and "statistics" (the paper's 22 statistics -> Standard).
+// "statistics" (the paper's 22 statistics -> Standard) and "ray" (sin and cos of the ray's bearing
+// from the vehicle's forward axis -> Standard: the road-direction prior for heading).
 
 #include <memory>
 #include <string>
@@ -17,8 +18,9 @@
 namespace frustum3d {
 
 struct FeatureConfig {
-    /// Blocks in the order of their values (names of FeatureBlockNames()). The paper's set.
-    std::vector<std::string> blocks = {"esf", "statistics"};
+    /// Blocks in the order of their values (names of FeatureBlockNames()): the paper's two
+    /// ("esf", "statistics"; DetectorConfig::Paper()) and the ray's bearing.
+    std::vector<std::string> blocks = {"esf", "statistics", "ray"};
     /// "esf": its parameters (esf.hpp). 2000 triplets rather than the original 20000: ~0.25 ms
     /// instead of ~2.5-4 ms per object, and the sampling noise stays ~1 % of the variance of the
     /// PCA scores (bench_features).
@@ -28,7 +30,8 @@ struct FeatureConfig {
 
 /// What a block may know of the object besides its points.
 struct FeatureContext {
-    FrustumAxis axis;  ///< the frustum's central ray (LiDAR frame)
+    FrustumAxis axis;          ///< the frustum's central ray, in the frame the cluster is in
+    double ego_bearing = 0.0;  ///< the ray's bearing from the vehicle's forward axis [rad]
 };
 
 /// One thread's buffers of one block (blocks derive their own).

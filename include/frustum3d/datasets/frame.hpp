@@ -9,6 +9,7 @@
 
 #include "frustum3d/core/box3d.hpp"
 #include "frustum3d/core/camera.hpp"
+#include "frustum3d/core/detector.hpp"
 
 namespace frustum3d {
 
@@ -66,6 +67,11 @@ struct Frame {
     std::vector<CameraView> cameras;      ///< every camera of the frame
     std::vector<Annotation> annotations;  ///< ground truth in the LiDAR frame (empty for test sets)
 };
+
+/// What the detector may know of a frame besides its points and cameras: T_ego_lidar from the
+/// frame's poses (nuScenes: the keyframe's ego pose and the LiDAR's; KITTI: identity, its
+/// Velodyne's x axis is the vehicle's forward axis).
+FrameContext DetectorContextOf(const Frame& frame);
 
 /// Which annotations a dataset keeps. The defaults keep everything.
 struct AnnotationFilter {
