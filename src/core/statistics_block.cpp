@@ -3,8 +3,8 @@
 
 #include <stdexcept>
 
-#include "frustum3d/core/feature_block.hpp"
 #include "frustum3d/core/statistics_features.hpp"
+#include "standardized_block.hpp"
 
 namespace frustum3d {
 namespace {
@@ -13,14 +13,13 @@ struct StatisticsScratch final : BlockScratch {
     StatisticsWorkspace statistics;
 };
 
-class StatisticsBlock final : public FeatureBlock {
+class StatisticsBlock final : public detail::StandardizedBlock {
   public:
     std::unique_ptr<FeatureBlock> Clone() const override {
         return std::make_unique<StatisticsBlock>(*this);
     }
     std::string Name() const override { return "statistics"; }
     int RawSize() const override { return kStatisticsSize; }
-    int OutputSize() const override { return kStatisticsSize; }
 
     std::unique_ptr<BlockScratch> MakeScratch() const override {
         return std::make_unique<StatisticsScratch>();
@@ -30,39 +29,6 @@ class StatisticsBlock final : public FeatureBlock {
                  Eigen::Ref<Eigen::VectorXd> raw) const override {
         ComputeStatistics(cluster, &static_cast<StatisticsScratch*>(scratch)->statistics, raw);
     }
-
-    void Fit(const Eigen::MatrixXd& raw) override {
-        StandardScaler scaler;
-        scaler.Fit(raw);
-        scaler_ = std::move(scaler);
-    }
-    bool fitted() const override { return scaler_.fitted(); }
-
-    Eigen::MatrixXd Transform(const Eigen::MatrixXd& raw) const override {
-        return scaler_.Transform(raw);
-    }
-    void Transform(const SampleIn& raw, SampleOut out) const override {
-        scaler_.Transform(raw, out);
-    }
-
-    Parameters Save() const override {
-        Parameters p;
-        p.vectors["mean"] = scaler_.mean();
-        p.vectors["scale"] = scaler_.scale();
-        return p;
-    }
-
-    void Load(const Parameters& p) override {
-        StandardScaler scaler = StandardScaler::FromParameters(p.Vector("mean"), p.Vector("scale"));
-        if (scaler.features() != kStatisticsSize) {
-            throw std::invalid_argument(
-                "features: the statistics scaler does not have 22 features");
-        }
-        scaler_ = std::move(scaler);
-    }
-
-  private:
-    StandardScaler scaler_;
 };
 
 }  // namespace
