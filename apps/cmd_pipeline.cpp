@@ -267,6 +267,7 @@ void RegisterEval(CLI::App* app) {
         const auto objects = AllObjects(collected.objects);
         const EvalResult eval = EvaluateDetector(detector, objects, collected.times);
         std::printf("%s", Table1({{"eval", &eval}}).c_str());
+        std::printf("\n%s", BreakdownTable(eval).c_str());
         std::printf("\n%s", LearnerTable(detector).c_str());
         if (objects.empty()) {
             std::printf("\nno objects, so no time per object\n");
@@ -358,6 +359,7 @@ void RegisterExperiment(CLI::App* app) {
         std::printf("protocol: %s\nfilters: %s\n\n", description.c_str(),
                     args->Filter().Describe().c_str());
         std::printf("%s\n", Table1({{"train", &train_eval}, {"test", &test_eval}}).c_str());
+        std::printf("Test set: %s\n", BreakdownTable(test_eval).c_str());
         std::printf("%s", Table2(split.train, times, test_eval).c_str());
         std::printf("%s", LearnerTable(detector).c_str());
         std::printf("fallbacks on test: %d no cluster, %d no points\n", test_eval.fallbacks,

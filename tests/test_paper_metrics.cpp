@@ -57,6 +57,12 @@ TEST(PaperMetrics, PerfectPredictionsAndKnownErrors) {
     EXPECT_NEAR(m.iou3d[0], Iou3D(truth[0], predicted[0]), 1e-15);
     EXPECT_THROW(ComputeBoxMetrics(truth, {}), std::invalid_argument);
     EXPECT_TRUE(std::isnan(ComputeBoxMetrics({}, {}).iou3d_mean));
+    EXPECT_TRUE(std::isnan(ComputeBoxMetrics({}, {}).ate_median));
+    // The median centre error: centre errors 1, 1 and 7 m give median 1, mean 3.
+    predicted[2].center.x() += 6.0;
+    const BoxMetrics far = ComputeBoxMetrics(truth, predicted);
+    EXPECT_NEAR(far.ate, 3.0, 1e-12);
+    EXPECT_NEAR(far.ate_median, 1.0, 1e-12);
 }
 
 }  // namespace

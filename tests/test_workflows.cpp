@@ -150,6 +150,22 @@ TEST(Workflows, TrainAndEvaluateOnTheFixture) {
         EXPECT_TRUE(json["timing_ms"].contains(key)) << key;
     }
     EXPECT_EQ(json["r2"].size(), 8u);  // seven targets and the mean
+    // Breakdowns: the distance bands and the cameras each partition the objects.
+    ASSERT_EQ(eval.by_distance.size(), 6u);
+    EXPECT_EQ(eval.by_distance.front().name, "0-10");
+    EXPECT_EQ(eval.by_distance.back().name, "80+");
+    int in_bands = 0, in_cameras = 0, near = 0;
+    for (const MetricsGroup& g : eval.by_distance) in_bands += g.metrics.instances;
+    for (const MetricsGroup& g : eval.by_camera) in_cameras += g.metrics.instances;
+    for (const ObjectRecord* o : split.test) near += o->gt_box.center.head<2>().norm() < 50.0;
+    EXPECT_EQ(in_bands, eval.metrics.instances);
+    EXPECT_EQ(in_cameras, eval.metrics.instances);
+    EXPECT_EQ(eval.within_50m.metrics.instances, near);
+    EXPECT_EQ(json["by_distance_m"].size(), 6u);
+    EXPECT_EQ(json["within_50m"]["instances"], near);
+    EXPECT_LE(eval.metrics.ate_median, eval.metrics.ate * 2.0);
+    EXPECT_TRUE(json.contains("ate_median"));
+    EXPECT_NE(BreakdownTable(eval).find("within 50 m"), std::string::npos);
     ASSERT_EQ(json["learners"].size(), 8u);
     EXPECT_EQ(json["learners"][0]["target"], "dx");
     EXPECT_EQ(json["learners"][0]["learner"], "svr");

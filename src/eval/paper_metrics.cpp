@@ -4,6 +4,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "frustum3d/core/median.hpp"
+
 namespace frustum3d {
 namespace {
 
@@ -65,7 +67,7 @@ BoxMetrics ComputeBoxMetrics(const std::vector<Box3D>& truth, const std::vector<
         m.r2.fill(nan);
         m.mae.fill(nan);
         m.r2_mean = m.iou3d_mean = m.iou_bev_mean = m.iou3d_ge_05 = m.iou3d_ge_07 = nan;
-        m.ate = m.ase = m.aoe = m.aoe_mod_pi = nan;
+        m.ate = m.ate_median = m.ase = m.aoe = m.aoe_mod_pi = nan;
         return m;
     }
     std::vector<double> t(n), p(n);
@@ -79,6 +81,7 @@ BoxMetrics ComputeBoxMetrics(const std::vector<Box3D>& truth, const std::vector<
         m.r2_mean += m.r2[target] / 7.0;
     }
     double yaw_error = 0.0;
+    std::vector<double> centre_errors(n);
     m.iou3d.resize(n);
     for (size_t i = 0; i < n; ++i) {
         const Box3D& g = truth[i];
@@ -88,7 +91,8 @@ BoxMetrics ComputeBoxMetrics(const std::vector<Box3D>& truth, const std::vector<
         m.iou_bev_mean += BevIou(g, q);
         m.iou3d_ge_05 += m.iou3d[i] >= 0.5;
         m.iou3d_ge_07 += m.iou3d[i] >= 0.7;
-        m.ate += (g.center.head<2>() - q.center.head<2>()).norm();
+        centre_errors[i] = (g.center.head<2>() - q.center.head<2>()).norm();
+        m.ate += centre_errors[i];
         m.ase += 1.0 - AlignedSizeIou(g, q);
         const double d = HeadingDifference(g.yaw, q.yaw);
         yaw_error += d;
@@ -100,6 +104,7 @@ BoxMetrics ComputeBoxMetrics(const std::vector<Box3D>& truth, const std::vector<
     m.iou3d_ge_05 *= inv;
     m.iou3d_ge_07 *= inv;
     m.ate *= inv;
+    m.ate_median = MedianInPlace(centre_errors);
     m.ase *= inv;
     m.aoe = yaw_error * inv;
     m.aoe_mod_pi *= inv;

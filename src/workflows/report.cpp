@@ -93,6 +93,7 @@ std::string MetricsJson(const RunInfo& info, const EvalResult& eval, const Detec
     j["iou3d_ge_0.5"] = Number(m.iou3d_ge_05);
     j["iou3d_ge_0.7"] = Number(m.iou3d_ge_07);
     j["ate"] = Number(m.ate);
+    j["ate_median"] = Number(m.ate_median);
     j["ase"] = Number(m.ase);
     j["aoe"] = Number(m.aoe);
     j["aoe_mod_pi"] = Number(m.aoe_mod_pi);
@@ -110,6 +111,22 @@ std::string MetricsJson(const RunInfo& info, const EvalResult& eval, const Detec
         {"frustum", eval.frustum.std},           {"ground", eval.ground.std},
         {"segmentation", eval.segmentation.std}, {"features", eval.features.std},
         {"regression", eval.regression.std},     {"total_per_object", eval.total.std}};
+    auto group_json = [](const MetricsGroup& g) {
+        return Json{{"instances", g.metrics.instances},
+                    {"iou3d_mean", Number(g.metrics.iou3d_mean)},
+                    {"iou_bev_mean", Number(g.metrics.iou_bev_mean)},
+                    {"iou3d_ge_0.5", Number(g.metrics.iou3d_ge_05)},
+                    {"ate", Number(g.metrics.ate)},
+                    {"ate_median", Number(g.metrics.ate_median)},
+                    {"aoe", Number(g.metrics.aoe)},
+                    {"fallbacks", g.fallbacks}};
+    };
+    Json by_distance = Json::object(), by_camera = Json::object();
+    for (const MetricsGroup& g : eval.by_distance) by_distance[g.name] = group_json(g);
+    for (const MetricsGroup& g : eval.by_camera) by_camera[g.name] = group_json(g);
+    j["by_distance_m"] = by_distance;
+    j["by_camera"] = by_camera;
+    j["within_50m"] = group_json(eval.within_50m);
     j["config"] = nlohmann::json::parse(DetectorConfigJson(detector.config()));
     Json learners = Json::array();
     const std::vector<std::string> targets = RegressionTargetNames(detector.config().regression);
@@ -121,6 +138,24 @@ std::string MetricsJson(const RunInfo& info, const EvalResult& eval, const Detec
     }
     j["learners"] = learners;
     return j.dump(2) + "\n";
+}
+
+std::string BreakdownTable(const EvalResult& eval) {
+    std::string out =
+        "By distance band [m] and camera: 3D IoU, BEV IoU, centre error (mean, median), AOE\n";
+    out += "group            objects  IoU3D IoUBEV  ATE[m] median  AOE[rad] fallbacks\n";
+    auto row = [&out](const MetricsGroup& g) {
+        char line[160];
+        std::snprintf(line, sizeof line, "%-16s %7d %6.3f %6.3f %7.2f %6.2f %8.3f %9d\n",
+                      g.name.c_str(), g.metrics.instances, g.metrics.iou3d_mean,
+                      g.metrics.iou_bev_mean, g.metrics.ate, g.metrics.ate_median, g.metrics.aoe,
+                      g.fallbacks);
+        out += line;
+    };
+    for (const MetricsGroup& g : eval.by_distance) row(g);
+    row(eval.within_50m);
+    for (const MetricsGroup& g : eval.by_camera) row(g);
+    return out;
 }
 
 std::string LearnerTable(const Detector& detector) {

@@ -147,6 +147,47 @@ TrainTimes TrainDetector(const std::vector<const ObjectRecord*>& train, Detector
     return times;
 }
 
+namespace {
+
+// Metrics by distance band, by camera and within 50 m.
+void AddBreakdowns(const std::vector<const ObjectRecord*>& objects, const std::vector<Box3D>& truth,
+                   const std::vector<Box3D>& predicted, EvalResult* result) {
+    std::map<std::string, std::vector<size_t>> cameras;
+    constexpr size_t kBands = std::size(kDistanceBandEdges);
+    std::vector<std::vector<size_t>> bands(kBands);
+    std::vector<size_t> near;
+    for (size_t i = 0; i < objects.size(); ++i) {
+        cameras[objects[i]->camera].push_back(i);
+        const double distance = truth[i].center.head<2>().norm();
+        size_t band = 0;
+        while (band + 1 < kBands && distance >= kDistanceBandEdges[band + 1]) ++band;
+        bands[band].push_back(i);
+        if (distance < 50.0) near.push_back(i);
+    }
+    auto group = [&](const std::string& name, const std::vector<size_t>& members) {
+        MetricsGroup g;
+        g.name = name;
+        std::vector<Box3D> t, p;
+        for (const size_t i : members) {
+            t.push_back(truth[i]);
+            p.push_back(predicted[i]);
+            g.fallbacks += result->detections[i].fallback;
+        }
+        g.metrics = ComputeBoxMetrics(t, p);
+        return g;
+    };
+    for (size_t b = 0; b < kBands; ++b) {
+        const std::string lo = std::to_string(int(kDistanceBandEdges[b]));
+        const std::string name =
+            b + 1 < kBands ? lo + "-" + std::to_string(int(kDistanceBandEdges[b + 1])) : lo + "+";
+        result->by_distance.push_back(group(name, bands[b]));
+    }
+    for (const auto& [name, members] : cameras) result->by_camera.push_back(group(name, members));
+    result->within_50m = group("within 50 m", near);
+}
+
+}  // namespace
+
 EvalResult EvaluateDetector(const Detector& detector,
                             const std::vector<const ObjectRecord*>& objects,
                             const StageTimes& collect_times) {
@@ -170,6 +211,7 @@ EvalResult EvaluateDetector(const Detector& detector,
         result.detections.push_back(std::move(detection));
     }
     result.metrics = ComputeBoxMetrics(truth, predicted);
+    AddBreakdowns(objects, truth, predicted, &result);
     result.frustum = Summarize(frustum);
     result.ground = Summarize(ground);
     result.segmentation = Summarize(segmentation);

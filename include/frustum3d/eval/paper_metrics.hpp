@@ -30,6 +30,7 @@ struct BoxMetrics {
     double iou3d_ge_05 = 0.0;   ///< share of objects with 3D IoU >= 0.5
     double iou3d_ge_07 = 0.0;   ///< share with 3D IoU >= 0.7
     double ate = 0.0;           ///< mean BEV centre distance [m]
+    double ate_median = 0.0;    ///< median BEV centre distance [m]
     double ase = 0.0;           ///< mean 1 - aligned-size IoU
     double aoe = 0.0;           ///< mean wrapped heading error [rad]
     double aoe_mod_pi = 0.0;    ///< mean heading error modulo pi [rad]

@@ -24,6 +24,10 @@ struct RunInfo {
 /// target, its learner and the settings its fit used ("learners").
 std::string MetricsJson(const RunInfo& info, const EvalResult& eval, const Detector& detector);
 
+/// The metrics by distance band, within 50 m and by camera (objects, IoU, centre error mean and
+/// median, AOE, fallbacks; empty groups show nan).
+std::string BreakdownTable(const EvalResult& eval);
+
 /// One line per target: its learner and the settings its fit used (grid search's choices).
 std::string LearnerTable(const Detector& detector);
 

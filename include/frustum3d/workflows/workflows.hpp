@@ -80,11 +80,24 @@ struct TimeSummary {
     double std = 0.0;
 };
 
+/// The metrics of one part of an evaluated set.
+struct MetricsGroup {
+    std::string name;  ///< "0-10" (distance band [m]), "CAM_FRONT", "within 50 m"
+    BoxMetrics metrics;
+    int fallbacks = 0;  ///< objects of the group without a cluster
+};
+
+/// Distance bands (BEV distance of the true centre from the LiDAR) of EvalResult::by_distance [m].
+inline constexpr double kDistanceBandEdges[] = {0.0, 10.0, 20.0, 30.0, 50.0, 80.0};
+
 struct EvalResult {
     BoxMetrics metrics;
-    std::vector<Detection> detections;  ///< one per object, in input order
-    int fallbacks = 0;                  ///< objects without a cluster
-    int empties = 0;                    ///< objects whose frustum had no point left
+    std::vector<MetricsGroup> by_distance;  ///< 0-10, 10-20, 20-30, 30-50, 50-80, 80+ m
+    std::vector<MetricsGroup> by_camera;    ///< in name order
+    MetricsGroup within_50m;                ///< nuScenes' car range
+    std::vector<Detection> detections;      ///< one per object, in input order
+    int fallbacks = 0;                      ///< objects without a cluster
+    int empties = 0;                        ///< objects whose frustum had no point left
     TimeSummary frustum, ground, segmentation, features, regression, total;  ///< per object
     double ground_fit_per_frame_ms = 0.0;  ///< the per-frame plane fit, for information
     double projection_per_frame_ms = 0.0;  ///< the per-frame projections
