@@ -522,11 +522,9 @@ namespace {
 
 using Json = nlohmann::ordered_json;
 
-Json Number(double value) { return JsonNumber(value); }
-
 Json Numbers(const std::vector<double>& values) {
     Json out = Json::array();
-    for (double v : values) out.push_back(Number(v));
+    for (double v : values) out.push_back(JsonNumber(v));
     return out;
 }
 
@@ -556,31 +554,31 @@ std::string NuScenesSummaryJson(const NuScenesDetectionResult& result) {
     for (const auto& c : result.classes) {
         Json aps = Json::object();
         for (size_t d = 0; d < config.dist_ths.size(); ++d) {
-            aps[PyFloatString(config.dist_ths[d])] = Number(c.ap[d]);
+            aps[PyFloatString(config.dist_ths[d])] = JsonNumber(c.ap[d]);
         }
         label_aps[c.name] = std::move(aps);
-        mean_dist_aps[c.name] = Number(c.mean_ap);
+        mean_dist_aps[c.name] = JsonNumber(c.mean_ap);
         Json errors = Json::object();
         for (size_t m = 0; m < kNuScenesTpMetrics.size(); ++m) {
-            errors[std::string(kNuScenesTpMetrics[m])] = Number(c.tp_errors[m]);
+            errors[std::string(kNuScenesTpMetrics[m])] = JsonNumber(c.tp_errors[m]);
         }
         label_tp_errors[c.name] = std::move(errors);
     }
     Json tp_errors = Json::object(), tp_scores = Json::object();
     for (size_t m = 0; m < kNuScenesTpMetrics.size(); ++m) {
-        tp_errors[std::string(kNuScenesTpMetrics[m])] = Number(result.tp_errors[m]);
-        tp_scores[std::string(kNuScenesTpMetrics[m])] = Number(result.tp_scores[m]);
+        tp_errors[std::string(kNuScenesTpMetrics[m])] = JsonNumber(result.tp_errors[m]);
+        tp_scores[std::string(kNuScenesTpMetrics[m])] = JsonNumber(result.tp_scores[m]);
     }
     Json class_range = Json::object();
     for (const auto& [name, range] : config.class_range) class_range[name] = range;
     Json json;
     json["label_aps"] = std::move(label_aps);
     json["mean_dist_aps"] = std::move(mean_dist_aps);
-    json["mean_ap"] = Number(result.mean_ap);
+    json["mean_ap"] = JsonNumber(result.mean_ap);
     json["label_tp_errors"] = std::move(label_tp_errors);
     json["tp_errors"] = std::move(tp_errors);
     json["tp_scores"] = std::move(tp_scores);
-    json["nd_score"] = Number(result.nd_score);
+    json["nd_score"] = JsonNumber(result.nd_score);
     json["eval_time"] = result.eval_time;
     json["cfg"] = {{"class_range", class_range},
                    {"dist_fcn", "center_distance"},

@@ -14,8 +14,6 @@ namespace {
 
 using Json = nlohmann::ordered_json;
 
-Json Number(double value) { return JsonNumber(value); }
-
 std::string Format(const char* format, double value) {
     char buffer[64];
     std::snprintf(buffer, sizeof buffer, format, value);
@@ -48,8 +46,8 @@ std::string ObjectsJson(const std::vector<const ObjectRecord*>& objects, const E
             {"box2d", {o.box2d.x1, o.box2d.y1, o.box2d.x2, o.box2d.y2}},
             {"truth", BoxJson(o.gt_box)},
             {"predicted", BoxJson(d.box)},
-            {"iou3d", Number(Iou3D(o.gt_box, d.box))},
-            {"iou_bev", Number(BevIou(o.gt_box, d.box))},
+            {"iou3d", JsonNumber(Iou3D(o.gt_box, d.box))},
+            {"iou_bev", JsonNumber(BevIou(o.gt_box, d.box))},
             {"distance", o.gt_box.center.head<2>().norm()},
             {"frustum_points", o.observation.frustum_points},
             {"cluster_points", o.observation.cluster_points},
@@ -82,21 +80,21 @@ std::string MetricsJson(const RunInfo& info, const EvalResult& eval, const Detec
     j["fallbacks"] = {{"no_cluster", eval.fallbacks}, {"no_points", eval.empties}};
     Json r2, mae;
     for (size_t t = 0; t < kBoxTargetNames.size(); ++t) {
-        r2[kBoxTargetNames[t]] = Number(m.r2[t]);
-        mae[kBoxTargetNames[t]] = Number(m.mae[t]);
+        r2[kBoxTargetNames[t]] = JsonNumber(m.r2[t]);
+        mae[kBoxTargetNames[t]] = JsonNumber(m.mae[t]);
     }
-    r2["mean"] = Number(m.r2_mean);
+    r2["mean"] = JsonNumber(m.r2_mean);
     j["r2"] = r2;
     j["mae"] = mae;
-    j["iou3d_mean"] = Number(m.iou3d_mean);
-    j["iou_bev_mean"] = Number(m.iou_bev_mean);
-    j["iou3d_ge_0.5"] = Number(m.iou3d_ge_05);
-    j["iou3d_ge_0.7"] = Number(m.iou3d_ge_07);
-    j["ate"] = Number(m.ate);
-    j["ate_median"] = Number(m.ate_median);
-    j["ase"] = Number(m.ase);
-    j["aoe"] = Number(m.aoe);
-    j["aoe_mod_pi"] = Number(m.aoe_mod_pi);
+    j["iou3d_mean"] = JsonNumber(m.iou3d_mean);
+    j["iou_bev_mean"] = JsonNumber(m.iou_bev_mean);
+    j["iou3d_ge_0.5"] = JsonNumber(m.iou3d_ge_05);
+    j["iou3d_ge_0.7"] = JsonNumber(m.iou3d_ge_07);
+    j["ate"] = JsonNumber(m.ate);
+    j["ate_median"] = JsonNumber(m.ate_median);
+    j["ase"] = JsonNumber(m.ase);
+    j["aoe"] = JsonNumber(m.aoe);
+    j["aoe_mod_pi"] = JsonNumber(m.aoe_mod_pi);
     j["timing_ms"] = {
         {"frustum", eval.frustum.mean},
         {"ground", eval.ground.mean},
@@ -113,12 +111,12 @@ std::string MetricsJson(const RunInfo& info, const EvalResult& eval, const Detec
         {"regression", eval.regression.std},     {"total_per_object", eval.total.std}};
     auto group_json = [](const MetricsGroup& g) {
         return Json{{"instances", g.metrics.instances},
-                    {"iou3d_mean", Number(g.metrics.iou3d_mean)},
-                    {"iou_bev_mean", Number(g.metrics.iou_bev_mean)},
-                    {"iou3d_ge_0.5", Number(g.metrics.iou3d_ge_05)},
-                    {"ate", Number(g.metrics.ate)},
-                    {"ate_median", Number(g.metrics.ate_median)},
-                    {"aoe", Number(g.metrics.aoe)},
+                    {"iou3d_mean", JsonNumber(g.metrics.iou3d_mean)},
+                    {"iou_bev_mean", JsonNumber(g.metrics.iou_bev_mean)},
+                    {"iou3d_ge_0.5", JsonNumber(g.metrics.iou3d_ge_05)},
+                    {"ate", JsonNumber(g.metrics.ate)},
+                    {"ate_median", JsonNumber(g.metrics.ate_median)},
+                    {"aoe", JsonNumber(g.metrics.aoe)},
                     {"fallbacks", g.fallbacks}};
     };
     Json by_distance = Json::object(), by_camera = Json::object();
