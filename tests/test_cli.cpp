@@ -105,6 +105,31 @@ TEST(Cli, InfoOnRealKitti) {
     EXPECT_GT(json["proposals"]["image_2"].get<int>(), 30);
 }
 
+TEST(Cli, TimeProtocolFrameAndLearnerOptions) {
+    const fs::path dir = frustum3d::testing::ScratchDir("cli_time_protocol");
+    ASSERT_EQ(RunCli("fixture --out " + (dir / "data").string()).exit_code, 0);
+    const std::string data =
+        "--dataset nuscenes --dataroot " + (dir / "data").string() + " --version v1.0-tiny ";
+    const fs::path metrics = dir / "metrics.json";
+    Result result = RunCli("experiment " + data +
+                           "--protocol time --train-fraction 0.5 --gap 1 --frame lidar "
+                           "--learner mean --out " +
+                           metrics.string());
+    ASSERT_EQ(result.exit_code, 0) << result.output;
+    EXPECT_NE(result.output.find("protocol: time"), std::string::npos) << result.output;
+    EXPECT_NE(result.output.find("within 50 m"), std::string::npos) << result.output;
+    const nlohmann::json json = ReadJson(metrics);
+    EXPECT_EQ(json["config"]["frame"], "lidar");
+    EXPECT_EQ(json["learners"][0]["learner"], "mean");
+    EXPECT_TRUE(json.contains("by_distance_m"));
+    // A gap that leaves nothing to test is a clear error.
+    result = RunCli("experiment " + data + "--protocol time --gap 100");
+    EXPECT_NE(result.exit_code, 0);
+    EXPECT_NE(result.output.find("no test objects"), std::string::npos) << result.output;
+    result = RunCli("train " + data + "--learner forest --out " + (dir / "m.json").string());
+    EXPECT_NE(result.exit_code, 0);
+}
+
 TEST(Cli, TrainThenEvaluateAnotherScene) {
     const fs::path dir = frustum3d::testing::ScratchDir("cli_train_eval");
     ASSERT_EQ(RunCli("fixture --out " + (dir / "data").string()).exit_code, 0);
