@@ -32,6 +32,8 @@ struct DetectorArgs {
     int esf_samples = defaults.features.esf.samples;
     double eps = defaults.dbscan.eps;
     int min_samples = defaults.dbscan.min_samples;
+    double reference_depth = defaults.dbscan.reference_depth;
+    int min_samples_far = defaults.dbscan.min_samples_far;
     double C = defaults.regression.learner.svr.C;
     double epsilon = defaults.regression.learner.svr.epsilon;
     double gamma = defaults.regression.learner.svr.gamma;
@@ -66,6 +68,15 @@ struct DetectorArgs {
             command->add_option("--eps", eps, "DBSCAN radius [m]"),
             command->add_option("--min-samples", min_samples,
                                 "DBSCAN core point neighbours (self included)"),
+            command
+                ->add_option("--range-adaptive", reference_depth,
+                             "DBSCAN: beyond this depth, min-samples shrinks as 1/depth^2 "
+                             "(point density) [m] (0 = off)")
+                ->check(CLI::NonNegativeNumber),
+            command
+                ->add_option("--min-samples-far", min_samples_far,
+                             "DBSCAN: the floor of the range-adapted min-samples")
+                ->check(CLI::PositiveNumber),
             command
                 ->add_option("--centre", centre,
                              "Regress the centre absolutely (paper) or from the cluster centroid")
@@ -108,6 +119,8 @@ struct DetectorArgs {
         if (use("--ground")) config.ground.method = ValueOf(ground, kGroundMethodNames);
         if (use("--eps")) config.dbscan.eps = eps;
         if (use("--min-samples")) config.dbscan.min_samples = min_samples;
+        if (use("--range-adaptive")) config.dbscan.reference_depth = reference_depth;
+        if (use("--min-samples-far")) config.dbscan.min_samples_far = min_samples_far;
         if (use("--centre")) config.regression.centre = ValueOf(centre, kCentreNames);
         if (use("--yaw")) config.regression.yaw = ValueOf(yaw, kYawNames);
         if (use("--frame")) config.frame = ValueOf(frame, kObjectFrameNames);
@@ -319,6 +332,10 @@ void RegisterExperiment(CLI::App* app) {
                      "Time protocol: samples dropped between the training and the test part")
         ->check(CLI::NonNegativeNumber)
         ->capture_default_str();
+    auto validation = std::make_shared<bool>(false);
+    command->add_flag("--validation", *validation,
+                      "Time protocol, for choosing settings: split the training part again by "
+                      "the same rule and test on its later part (the test part is never read)");
     command->add_option("--train-scenes", *train_scenes, "Scene protocol: training scenes")
         ->delimiter(',');
     command->add_option("--test-scenes", *test_scenes, "Scene protocol: test scenes")
@@ -330,6 +347,9 @@ void RegisterExperiment(CLI::App* app) {
     command->add_option("--report", *report,
                         "Folder for the HTML report of the test set (index.html) and its inputs");
     command->callback([=] {
+        if (*validation && *protocol != "time") {
+            throw std::invalid_argument("--validation needs --protocol time");
+        }
         const auto dataset = args->data.Open();
         Detector detector(detector_args->ToConfig(args->threads));
         const CollectResult collected = Collect(*args, *dataset, detector);
@@ -345,6 +365,11 @@ void RegisterExperiment(CLI::App* app) {
             description = "time (first " + std::to_string(int(*train_fraction * 100 + 0.5)) +
                           " % of each scene's samples train, " + std::to_string(*gap) +
                           " dropped, the rest test)";
+            if (*validation) {
+                split = SplitByTime(split.train, *train_fraction, *gap);
+                description = "time, validation (" + description +
+                              "; its training part split again by the same rule)";
+            }
         } else {
             const SceneLists lists = ResolveSceneSplit(*dataset, *train_scenes, *test_scenes);
             split = SplitByScene(collected.objects, lists.train, lists.test);

@@ -126,6 +126,19 @@ TEST(Cli, TimeProtocolFrameAndLearnerOptions) {
     result = RunCli("experiment " + data + "--protocol time --gap 100");
     EXPECT_NE(result.exit_code, 0);
     EXPECT_NE(result.output.find("no test objects"), std::string::npos) << result.output;
+    // --validation splits the training part again; it needs the time protocol.
+    result = RunCli("experiment " + data +
+                    "--protocol time --train-fraction 0.7 --gap 0 --validation --learner mean "
+                    "--range-adaptive 30 --min-samples-far 3 --out " +
+                    metrics.string());
+    ASSERT_EQ(result.exit_code, 0) << result.output;
+    EXPECT_NE(result.output.find("time, validation"), std::string::npos) << result.output;
+    EXPECT_EQ(ReadJson(metrics)["config"]["dbscan"]["reference_depth"], 30.0);
+    EXPECT_EQ(ReadJson(metrics)["config"]["dbscan"]["min_samples_far"], 3);
+    result = RunCli("experiment " + data + "--validation");
+    EXPECT_NE(result.exit_code, 0);
+    EXPECT_NE(result.output.find("--validation needs --protocol time"), std::string::npos)
+        << result.output;
     result = RunCli("train " + data + "--learner forest --out " + (dir / "m.json").string());
     EXPECT_NE(result.exit_code, 0);
 }

@@ -443,6 +443,25 @@ TEST(Dbscan, RejectsBadConfigurationAndIndices) {
     EXPECT_THROW(Dbscan(p, {0}, DbscanConfig{}, nullptr), std::invalid_argument);
 }
 
+TEST(Dbscan, RangeAdaptationFollowsTheInverseSquareDownToTheFloor) {
+    DbscanConfig config;
+    config.min_samples = 20;
+    config.reference_depth = 20.0;
+    config.min_samples_far = 2;
+    EXPECT_EQ(config.AtDepth(5.0).min_samples, 20);   // nearer than the reference: unchanged
+    EXPECT_EQ(config.AtDepth(20.0).min_samples, 20);  // at the reference
+    EXPECT_EQ(config.AtDepth(40.0).min_samples, 5);   // 20 * (20 / 40)^2
+    EXPECT_EQ(config.AtDepth(60.0).min_samples, 2);   // round(2.22)
+    EXPECT_EQ(config.AtDepth(200.0).min_samples, 2);  // the floor
+    EXPECT_EQ(config.AtDepth(40.0).eps, config.eps);
+    EXPECT_EQ(config.AtDepth(std::nan("")).min_samples, 20);  // no depth: no adaptation
+    config.reference_depth = 0.0;
+    EXPECT_EQ(config.AtDepth(200.0).min_samples, 20);  // off
+    config.reference_depth = 20.0;
+    config.min_samples_far = 0;  // a floor below 1 still leaves a valid min_samples
+    EXPECT_EQ(config.AtDepth(1000.0).min_samples, 1);
+}
+
 // A wedge of a real KITTI scan (above the road, 5-45 m ahead): real geometry, checked exactly.
 TEST(Dbscan, RealKittiWedgeMatchesBruteForce) {
     FRUSTUM3D_REQUIRE_SHARED("data/kitti/training/velodyne/000001.bin");

@@ -119,6 +119,43 @@ TEST(Detector, ObserveIsolatesTheCar) {
     EXPECT_GE(checked, 8);
 }
 
+// A car 90 m ahead seen by a sparse LiDAR (0.8 m between points): no point has 20 neighbours
+// within eps, so a fixed min_samples finds no cluster; the range-adapted one finds the car.
+TEST(Detector, RangeAdaptedSegmentationFindsASparseFarCar) {
+    Box3D car;
+    car.center = {90.0, 1.0, -1.8 + 0.8};
+    car.l = 4.5;
+    car.w = 1.8;
+    car.h = 1.6;
+    std::vector<Eigen::Vector3f> cloud;
+    for (double x = 2.0; x < 110.0; x += 1.0)  // sparse ground, plane-fitted within 30 m
+        for (double y = -6.0; y < 6.0; y += 1.0) cloud.push_back(Eigen::Vector3f(x, y, -1.8f));
+    for (double y = -0.9; y <= 0.9; y += 0.8)  // the rear face and one long side
+        for (double z = -1.7; z <= -0.2; z += 0.8) {
+            cloud.push_back(Eigen::Vector3f(87.75f, float(1.0 + y), float(z)));
+        }
+    for (double x = -2.25; x <= 2.25; x += 0.8)
+        for (double z = -1.7; z <= -0.2; z += 0.8) {
+            cloud.push_back(Eigen::Vector3f(float(90.0 + x), 0.1f, float(z)));
+        }
+    Points points(3, Eigen::Index(cloud.size()));
+    for (size_t i = 0; i < cloud.size(); ++i) points.col(Eigen::Index(i)) = cloud[i];
+    const PinholeCamera camera = ForwardCamera();
+    const auto box2d = ProjectBoxToImage(car, camera);
+    ASSERT_TRUE(box2d.has_value());
+
+    DetectorConfig config = FastConfig();
+    config.dbscan.reference_depth = 0.0;
+    const auto fixed = Detector(config).Observe(points, {camera}, {{0, *box2d, 1.0}});
+    EXPECT_TRUE(fixed[0].fallback);
+    config.dbscan.reference_depth = 20.0;
+    const auto adapted = Detector(config).Observe(points, {camera}, {{0, *box2d, 1.0}});
+    EXPECT_FALSE(adapted[0].fallback);
+    EXPECT_EQ(adapted[0].clusters, 1);
+    EXPECT_GE(adapted[0].cluster_points, 15);
+    EXPECT_LT((adapted[0].centroid - car.center).head<2>().norm(), 1.5);
+}
+
 TEST(Detector, EmptyFrustumAndUntrainedUse) {
     const PinholeCamera camera = ForwardCamera();
     Detector detector(FastConfig());

@@ -62,6 +62,17 @@ TEST(Workflows, TimeSplitKeepsEachScenesLaterSamplesForTest) {
     EXPECT_THROW(SplitByTime(objects, 0.6, 4), std::invalid_argument);  // nothing left to test
     EXPECT_THROW(SplitByTime(objects, 1.0, 0), std::invalid_argument);
     EXPECT_THROW(SplitByTime(objects, 0.5, -1), std::invalid_argument);
+
+    // The validation split (experiment --validation) splits the training side again: samples
+    // 0-2 train, 3 is dropped, 4-5 validate; nothing of the test side is read.
+    const ObjectSplit validation = SplitByTime(split.train, 0.5, 1);
+    EXPECT_EQ(validation.train.size(), 2u * 3u * 2u);
+    EXPECT_EQ(validation.test.size(), 2u * 2u * 2u);
+    for (const ObjectRecord* o : validation.train) EXPECT_LT(o->timestamp, 3000);
+    for (const ObjectRecord* o : validation.test) {
+        EXPECT_GE(o->timestamp, 4000);
+        EXPECT_LT(o->timestamp, 6000);
+    }
 }
 
 TEST(Workflows, SceneSplitKeepsScenesApart) {

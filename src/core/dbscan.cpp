@@ -633,6 +633,15 @@ int Dbscan(const Points& points, const std::vector<int>& indices, const DbscanCo
     return clusters;
 }
 
+DbscanConfig DbscanConfig::AtDepth(double depth) const {
+    DbscanConfig out = *this;
+    if (!(reference_depth > 0.0) || !(depth > reference_depth)) return out;
+    const double ratio = reference_depth / depth;
+    const double scaled = std::round(min_samples * ratio * ratio);
+    out.min_samples = std::min(min_samples, std::max(std::max(1, min_samples_far), int(scaled)));
+    return out;
+}
+
 std::vector<int> Dbscan(const Points& points, const DbscanConfig& config) {
     std::vector<int> indices(points.cols());
     std::iota(indices.begin(), indices.end(), 0);

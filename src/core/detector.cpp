@@ -9,11 +9,25 @@
 #include "frustum3d/core/transform.hpp"
 
 namespace frustum3d {
-namespace {}  // namespace
+namespace {
+
+// The median depth along the axis of the frustum's object points: where its points mostly are,
+// for the range adaptation of DBSCAN. `scratch` is reused.
+double MedianDepth(const Points& points, const std::vector<int>& indices, const FrustumAxis& axis,
+                   std::vector<double>* scratch) {
+    scratch->clear();
+    for (const int i : indices) {
+        scratch->push_back((points.col(i).cast<double>() - axis.origin).dot(axis.direction));
+    }
+    return MedianInPlace(*scratch, 0.0);
+}
+
+}  // namespace
 
 DetectorConfig DetectorConfig::Paper() {
     DetectorConfig config;
     config.cluster.rule = ClusterChoiceConfig::Rule::kLargest;
+    config.dbscan.reference_depth = 0.0;  // one min_samples for every frustum
     config.features.blocks = {"esf", "statistics"};
     config.features.esf.samples = 20000;  // the original ESF's
     config.regression = BoxRegressorConfig::Paper();
@@ -104,6 +118,7 @@ std::vector<ObjectObservation> Detector::Observe(const Points& points,
     local.frustum_ms += local.projection_ms;
 
     std::vector<int> frustum, object, labels, chosen;
+    std::vector<double> depths;
     DbscanWorkspace dbscan_workspace;
     FeatureWorkspace feature_workspace;
     Points cluster;
@@ -122,9 +137,12 @@ std::vector<ObjectObservation> Detector::Observe(const Points& points,
         observation.times.ground_ms = float(watch.Milliseconds());
 
         watch.Restart();
-        observation.clusters =
-            Dbscan(points, object, config_.dbscan, &labels, &dbscan_workspace, nullptr);
         observation.axis = FrustumAxisOf(cameras[proposal.camera], proposal.box);
+        const DbscanConfig dbscan =
+            config_.dbscan.reference_depth > 0.0
+                ? config_.dbscan.AtDepth(MedianDepth(points, object, observation.axis, &depths))
+                : config_.dbscan;
+        observation.clusters = Dbscan(points, object, dbscan, &labels, &dbscan_workspace, nullptr);
         if (config_.frame == ObjectFrame::kObject) {
             observation.T_object_lidar = ObjectFrameOf(observation.axis, plane);
         }

@@ -86,6 +86,8 @@ void VisitConfig(Visitor& v, Config& c) {
     v("ground/seed", c.ground.seed);
     v("dbscan/eps", c.dbscan.eps);
     v("dbscan/min_samples", c.dbscan.min_samples);
+    v("dbscan/reference_depth", c.dbscan.reference_depth);
+    v("dbscan/min_samples_far", c.dbscan.min_samples_far);
     v.Enum("dbscan/algorithm", c.dbscan.algorithm, kDbscanAlgorithmNames);
     v.Enum("cluster/rule", c.cluster.rule, kClusterRuleNames);
     v("cluster/min_cluster_share", c.cluster.min_cluster_share);

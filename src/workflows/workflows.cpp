@@ -265,13 +265,18 @@ ObjectSplit SplitByScene(const std::vector<ObjectRecord>& objects,
 }
 
 ObjectSplit SplitByTime(const std::vector<ObjectRecord>& objects, double train_fraction, int gap) {
+    return SplitByTime(AllObjects(objects), train_fraction, gap);
+}
+
+ObjectSplit SplitByTime(const std::vector<const ObjectRecord*>& objects, double train_fraction,
+                        int gap) {
     if (!(train_fraction > 0.0 && train_fraction < 1.0)) {
         throw std::invalid_argument("time split: the train fraction must be in (0, 1)");
     }
     if (gap < 0) throw std::invalid_argument("time split: the gap must be >= 0");
     // Each scene's samples in time order (frame order breaks ties, e.g. KITTI's zero stamps).
     std::map<std::string, std::set<std::pair<int64_t, size_t>>> samples;
-    for (const ObjectRecord& o : objects) samples[o.scene].insert({o.timestamp, o.frame_index});
+    for (const ObjectRecord* o : objects) samples[o->scene].insert({o->timestamp, o->frame_index});
     std::map<std::pair<std::string, size_t>, int> side;  // (scene, frame) -> 0 train, 1 test
     for (const auto& [scene, frames] : samples) {
         const int n = int(frames.size());
@@ -283,10 +288,10 @@ ObjectSplit SplitByTime(const std::vector<ObjectRecord>& objects, double train_f
         }
     }
     ObjectSplit split;
-    for (const ObjectRecord& o : objects) {
-        const int s = side.at({o.scene, o.frame_index});
-        if (s == 0) split.train.push_back(&o);
-        if (s == 1) split.test.push_back(&o);
+    for (const ObjectRecord* o : objects) {
+        const int s = side.at({o->scene, o->frame_index});
+        if (s == 0) split.train.push_back(o);
+        if (s == 1) split.test.push_back(o);
     }
     if (split.train.empty()) throw std::invalid_argument("time split: no training objects");
     if (split.test.empty()) {

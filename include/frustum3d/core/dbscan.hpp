@@ -35,6 +35,19 @@ struct DbscanConfig {
     double eps = 1.75;     ///< neighbourhood radius [m] (paper); must be finite and > 0
     int min_samples = 20;  ///< neighbours within eps (the point included) for a core point; >= 1
     Algorithm algorithm = Algorithm::kGrid;  ///< neighbour search; does not change the result
+
+    /// Range adaptation (AtDepth): a LiDAR's point density on a surface falls as 1 / depth^2, so
+    /// beyond this depth min_samples shrinks by (reference_depth / depth)^2, down to
+    /// min_samples_far. 0 = off (the paper's fixed min_samples) [m]. Dbscan() itself ignores it;
+    /// the detector applies AtDepth to each frustum. 20 m was chosen on the PandaSet validation
+    /// split (`experiment --protocol time --validation`): against 0 it lifts mean 3D IoU from
+    /// 0.354 to 0.424, and cars beyond 80 m from 0.12 to 0.32.
+    double reference_depth = 20.0;
+    int min_samples_far = 2;  ///< the floor of the range-adapted min_samples (>= 1)
+
+    /// The settings for a frustum whose points lie at `depth` [m] from the sensor (the config
+    /// itself when range adaptation is off or depth is not beyond reference_depth).
+    DbscanConfig AtDepth(double depth) const;
 };
 
 /// Reusable buffers for repeated calls (one per thread): after the first few frustums the hot path

@@ -122,6 +122,10 @@ ObjectSplit SplitRandomly(const std::vector<ObjectRecord>& objects, double train
 /// neighbours a training frame. Throws std::invalid_argument for a fraction outside (0, 1), a
 /// negative gap, or an empty side.
 ObjectSplit SplitByTime(const std::vector<ObjectRecord>& objects, double train_fraction, int gap);
+/// The same over a subset, e.g. the training side of a first split: splitting it again gives a
+/// validation split for choosing settings that never reads the test part.
+ObjectSplit SplitByTime(const std::vector<const ObjectRecord*>& objects, double train_fraction,
+                        int gap);
 
 /// Split by scene name. Throws std::invalid_argument when a side is empty.
 ObjectSplit SplitByScene(const std::vector<ObjectRecord>& objects,
