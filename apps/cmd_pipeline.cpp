@@ -135,6 +135,13 @@ struct DetectorArgs {
     }
 };
 
+void PrintClusterChoice(const char* set, const EvalResult& eval) {
+    std::printf(
+        "cluster choice on %s: the right cluster (most of the true box's points) in %d of the %d "
+        "objects where a candidate holds any\n",
+        set, eval.right_cluster_chosen, eval.right_cluster_possible);
+}
+
 /// Shared by the three commands.
 struct RunArgs {
     DatasetArgs data;
@@ -292,6 +299,7 @@ void RegisterEval(CLI::App* app) {
                 eval.segmentation.mean, eval.features.mean, eval.regression.mean, eval.fallbacks,
                 eval.empties);
         }
+        PrintClusterChoice("eval", eval);
         RunInfo info = args->Info("eval");
         info.model = *model;
         WriteEvalOutputs(*out, *report, info, eval, detector, *dataset, objects);
@@ -387,6 +395,7 @@ void RegisterExperiment(CLI::App* app) {
         std::printf("Test set: %s\n", BreakdownTable(test_eval).c_str());
         std::printf("%s", Table2(split.train, times, test_eval).c_str());
         std::printf("%s", LearnerTable(detector).c_str());
+        PrintClusterChoice("test", test_eval);
         std::printf("fallbacks on test: %d no cluster, %d no points\n", test_eval.fallbacks,
                     test_eval.empties);
         WriteEvalOutputs(*out, *report, args->Info(description), test_eval, detector, *dataset,

@@ -9,28 +9,17 @@
 
 #include "frustum3d/core/cluster_choice.hpp"
 #include "frustum3d/core/transform.hpp"
+#include "testing_support.hpp"
 
 namespace frustum3d {
 namespace {
 
 using Rule = ClusterChoiceConfig::Rule;
 
-// A 1600x900 camera looking along LiDAR +x from `centre` (x right = LiDAR -y, y down = -z),
-// turned by `yaw` about LiDAR z.
+// A 1600x900 camera looking along LiDAR +x from `centre`, turned by `yaw` about LiDAR z.
 PinholeCamera ForwardCamera(const Eigen::Vector3d& centre = Eigen::Vector3d::Zero(),
                             double yaw = 0.0) {
-    PinholeCamera camera;
-    camera.K << 1000, 0, 800, 0, 1000, 450, 0, 0, 1;
-    camera.width = 1600;
-    camera.height = 900;
-    Eigen::Matrix3d R_cam_lidar;
-    R_cam_lidar << 0, -1, 0, 0, 0, -1, 1, 0, 0;
-    R_cam_lidar =
-        R_cam_lidar * Eigen::AngleAxisd(-yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    camera.T_cam_lidar = Transform::Identity();
-    camera.T_cam_lidar.linear() = R_cam_lidar;
-    camera.T_cam_lidar.translation() = -R_cam_lidar * centre;
-    return camera;
+    return testing::ForwardCamera(1000.0, 1600, 900, centre, yaw);
 }
 
 // A cloud of `clusters` blobs: `count` points within `spread` of each centre, labelled in order,
@@ -112,7 +101,8 @@ TEST(ClusterChoice, LargestOffAxisVersusSmallerOnAxis) {
     const Scene s = Blobs({{{20.f, 4.f, 0.f}, 300}, {{15.f, 0.1f, 0.f}, 100}}, {0, 1}, 0.8f, 1);
     std::vector<int> chosen;
     ClusterChoiceConfig config;
-    EXPECT_EQ(config.rule, Rule::kNearestToAxis);  // the default
+    EXPECT_EQ(config.rule, Rule::kLearned);  // the default; ChooseCluster applies kNearestToAxis
+    EXPECT_EQ(Choose(s, config, &chosen).label, 1);
     config.rule = Rule::kLargest;
     ClusterChoice c = Choose(s, config, &chosen);
     EXPECT_EQ(c.label, 0);

@@ -21,18 +21,7 @@ bool Contains(const std::string& text, const std::string& part) {
     return text.find(part) != std::string::npos;
 }
 
-// A camera looking along LiDAR +x: camera x = -lidar y, camera y = -lidar z, camera z = lidar x.
-PinholeCamera ForwardCamera() {
-    PinholeCamera camera;
-    camera.K << 500, 0, 320, 0, 500, 240, 0, 0, 1;
-    Eigen::Matrix3d R;
-    R << 0, -1, 0, 0, 0, -1, 1, 0, 0;
-    camera.T_cam_lidar = Transform::Identity();
-    camera.T_cam_lidar.linear() = R;
-    camera.width = 640;
-    camera.height = 480;
-    return camera;
-}
+PinholeCamera ForwardCamera() { return testing::ForwardCamera(500.0, 640, 480); }
 
 Annotation Car(const std::string& token, double x, double y) {
     Annotation a;

@@ -17,17 +17,7 @@
 namespace frustum3d {
 namespace {
 
-PinholeCamera ForwardCamera() {
-    PinholeCamera camera;
-    camera.K << 1000, 0, 800, 0, 1000, 450, 0, 0, 1;
-    camera.width = 1600;
-    camera.height = 900;
-    Eigen::Matrix3d R;
-    R << 0, -1, 0, 0, 0, -1, 1, 0, 0;  // LiDAR x forward -> camera z
-    camera.T_cam_lidar = Transform::Identity();
-    camera.T_cam_lidar.linear() = R;
-    return camera;
-}
+using testing::ForwardCamera;  // 1600x900, f = 1000, at the origin
 
 struct SyntheticFrame {
     Points points;
@@ -36,7 +26,9 @@ struct SyntheticFrame {
 };
 
 // Ground at z = -1.8 (LiDAR 1.8 m up) and one car whose faces towards the sensor carry points.
-SyntheticFrame MakeFrame(std::mt19937_64* rng, double spacing = 0.08) {
+// With `clutter`, a dense 0.5 m block 6 m behind the car, centred on the frustum axis of the
+// car's 2D box: nearer the axis than the car's visible faces, so the nearest-to-axis rule picks it.
+SyntheticFrame MakeFrame(std::mt19937_64* rng, double spacing = 0.08, bool clutter = false) {
     std::uniform_real_distribution<double> dist(8.0, 25.0), lateral(-4.0, 4.0), yaw(-3.0, 3.0),
         length(3.8, 5.0), width(1.6, 2.0), height(1.4, 1.8);
     std::normal_distribution<double> noise(0.0, 0.01);
@@ -76,6 +68,15 @@ SyntheticFrame MakeFrame(std::mt19937_64* rng, double spacing = 0.08) {
                 }
             }
         }
+    }
+    const auto box2d = ProjectBoxToImage(car, ForwardCamera());
+    if (clutter && box2d) {
+        const FrustumAxis axis = FrustumAxisOf(ForwardCamera(), *box2d);
+        const Eigen::Vector3d centre = axis.origin + (car.center.norm() + 6.0) * axis.direction;
+        for (double dx = -0.25; dx <= 0.25; dx += 0.05)
+            for (double dy = -0.25; dy <= 0.25; dy += 0.05)
+                for (double dz = -0.25; dz <= 0.25; dz += 0.05)
+                    points.push_back((centre + Eigen::Vector3d(dx, dy, dz)).cast<float>());
     }
     frame.points.resize(3, Eigen::Index(points.size()));
     for (size_t i = 0; i < points.size(); ++i) frame.points.col(Eigen::Index(i)) = points[i];
@@ -179,7 +180,8 @@ class TrainedDetector : public ::testing::Test {
                            std::vector<Box3D>* boxes, std::vector<Proposal2D>* proposals,
                            std::vector<Points>* clouds) {
             while (int(boxes->size()) < n) {
-                SyntheticFrame frame = MakeFrame(&rng);
+                // Every other frame has clutter behind the car (the learned choice's case).
+                SyntheticFrame frame = MakeFrame(&rng, 0.08, boxes->size() % 2 == 1);
                 const auto box2d = ProjectBoxToImage(frame.car, camera);
                 if (!box2d) continue;
                 const Proposal2D proposal{0, *box2d, 1.0};
@@ -233,6 +235,28 @@ TEST_F(TrainedDetector, RecoversHeldOutCars) {
                 0.0, 1e-9);
 }
 
+// Where clutter sits behind the car on the axis, the nearest-to-axis rule takes the clutter; the
+// learned choice (trained on the training frames' right clusters) takes the car.
+TEST_F(TrainedDetector, LearnedChoiceTakesTheCarWhereTheAxisRuleTakesTheClutter) {
+    ASSERT_TRUE(detector_->scorer().fitted());
+    int with_choice = 0, rule_right = 0, learned_right = 0;
+    for (size_t i = 0; i < test_.size(); ++i) {
+        const ObjectObservation& o = test_[i];
+        if (o.candidates.size() < 2) continue;
+        EXPECT_TRUE(o.choice_deferred);  // observed before training
+        const int right = RightCandidate(o.candidates, test_boxes_[i]);
+        ASSERT_GE(right, 0);
+        ++with_choice;
+        rule_right += o.chosen_candidate == right;  // the provisional nearest-to-axis pick
+        const Detection d = detector_->Regress(o, 1.0);
+        EXPECT_EQ(d.candidate, detector_->ChosenCandidate(o));
+        learned_right += d.candidate == right;
+    }
+    EXPECT_GE(with_choice, 15);  // the frames with clutter
+    EXPECT_LE(rule_right, with_choice / 2);
+    EXPECT_GE(learned_right, with_choice * 9 / 10);
+}
+
 TEST_F(TrainedDetector, EmptyFrustumGetsThePriorBox) {
     ObjectObservation empty;
     empty.empty = true;
@@ -257,6 +281,7 @@ TEST_F(TrainedDetector, ModelFileReproducesTheDetector) {
     const Detector loaded = LoadModel(path, &loaded_record);
     EXPECT_EQ(loaded_record.dataset, "synthetic");
     EXPECT_EQ(loaded_record.instances, 150);
+    ASSERT_TRUE(loaded.scorer().fitted());  // the learned cluster choice is in the file
     for (size_t i = 0; i < test_.size(); ++i) {
         const Box3D a = detector_->Regress(test_[i], 1.0).box;
         const Box3D b = loaded.Regress(test_[i], 1.0).box;
@@ -281,12 +306,12 @@ TEST_F(TrainedDetector, ModelFileReproducesTheDetector) {
     };
     expect_error(text.substr(0, text.size() / 2), "not valid JSON");
     std::string other_version = text;
-    const size_t at = other_version.find("\"format_version\":2");
+    const size_t at = other_version.find("\"format_version\":3");
     ASSERT_NE(at, std::string::npos);
     other_version.replace(at, 18, "\"format_version\":99");
     expect_error(other_version, "version 99");
-    // A version 1 file (the SVR-only format before learners and feature blocks) asks to retrain.
-    other_version.replace(at, 19, "\"format_version\":1");
+    // An older file (version 2 had no cluster scorer) asks to retrain.
+    other_version.replace(at, 19, "\"format_version\":2");
     expect_error(other_version, "retrain with this build");
     std::string no_eps = text;
     no_eps.replace(no_eps.find("\"eps\":"), 6, "\"ep5\":");

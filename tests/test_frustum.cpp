@@ -8,23 +8,12 @@
 
 #include "frustum3d/core/frustum.hpp"
 #include "frustum3d/core/transform.hpp"
+#include "testing_support.hpp"
 
 namespace frustum3d {
 namespace {
 
-// A 1600x900 camera at the LiDAR origin looking along LiDAR +x (camera z), x right = LiDAR -y,
-// y down = LiDAR -z.
-PinholeCamera ForwardCamera() {
-    PinholeCamera camera;
-    camera.K << 1000, 0, 800, 0, 1000, 450, 0, 0, 1;
-    camera.width = 1600;
-    camera.height = 900;
-    Eigen::Matrix3d R_cam_lidar;
-    R_cam_lidar << 0, -1, 0, 0, 0, -1, 1, 0, 0;
-    camera.T_cam_lidar = Transform::Identity();
-    camera.T_cam_lidar.linear() = R_cam_lidar;
-    return camera;
-}
+using testing::ForwardCamera;  // 1600x900, f = 1000, at the origin
 
 Box3D MakeBox(double x, double y, double z, double w, double l, double h, double yaw) {
     Box3D box;

@@ -23,17 +23,7 @@ namespace {
 namespace fs = std::filesystem;
 
 // 1000 x 600 camera at the LiDAR origin looking along LiDAR +x.
-PinholeCamera ForwardCamera() {
-    PinholeCamera camera;
-    camera.K << 500, 0, 500, 0, 500, 300, 0, 0, 1;
-    camera.width = 1000;
-    camera.height = 600;
-    Eigen::Matrix3d R;
-    R << 0, -1, 0, 0, 0, -1, 1, 0, 0;
-    camera.T_cam_lidar = Transform::Identity();
-    camera.T_cam_lidar.linear() = R;
-    return camera;
-}
+PinholeCamera ForwardCamera() { return testing::ForwardCamera(500.0, 1000, 600); }
 
 Box3D CarAt(double x, double y) {
     Box3D box;

@@ -6,12 +6,20 @@
 #include <filesystem>
 #include <string>
 
+#include "frustum3d/core/camera.hpp"
 #include "frustum3d/io/errors.hpp"
 
 namespace frustum3d::testing {
 
 /// ../shared beside the source tree (FRUSTUM3D_SHARED_DIR overrides it from the environment).
 std::filesystem::path SharedDir();
+
+/// A pinhole camera at `centre` (LiDAR frame) looking along LiDAR +x turned by `yaw` about LiDAR z,
+/// with image x right (= LiDAR -y) and y down (= LiDAR -z), focal length `focal` [px] and the
+/// principal point at the image centre.
+PinholeCamera ForwardCamera(double focal = 1000.0, int width = 1600, int height = 900,
+                            const Eigen::Vector3d& centre = Eigen::Vector3d::Zero(),
+                            double yaw = 0.0);
 
 /// A fresh empty directory under the build tree for one test's files.
 std::filesystem::path ScratchDir(const std::string& name);

@@ -79,7 +79,7 @@ ClusterChoice ChooseCluster(const Points& points, const std::vector<int>& indice
     }
 
     int pick = largest;
-    if (config.rule == ClusterChoiceConfig::Rule::kNearestToAxis) {
+    if (config.rule != ClusterChoiceConfig::Rule::kLargest) {
         const double min_count = config.min_cluster_share * stats[largest].count;
         double best = std::numeric_limits<double>::infinity();
         pick = -1;

@@ -69,17 +69,78 @@ Detector::Detector(DetectorConfig config)
     : config_(std::move(config)), features_(config_.features) {}
 
 Detector::Detector(DetectorConfig config, FeatureExtractor features, BoxRegressor regressor,
-                   PriorBox prior)
+                   PriorBox prior, ClusterScorer scorer)
     : config_(std::move(config)),
       features_(std::move(features)),
       regressor_(std::move(regressor)),
-      prior_(prior) {
+      prior_(prior),
+      scorer_(std::move(scorer)) {
     if (regressor_.fitted() && features_.fitted() &&
         regressor_.NumFeatures() != features_.OutputSize()) {
         throw std::invalid_argument(
             "detector: the regressors expect " + std::to_string(regressor_.NumFeatures()) +
             " features but the feature extractor makes " + std::to_string(features_.OutputSize()));
     }
+}
+
+int Detector::Segment(const Points& points, const std::vector<int>& object,
+                      const std::vector<int>& labels, const CueContext& cue_context,
+                      ObjectObservation* observation, std::vector<int>* chosen) const {
+    CollectCandidates(points, object, labels, observation->clusters, config_.scorer,
+                      &observation->candidates);
+    std::vector<ClusterCandidate>& candidates = observation->candidates;
+    ComputeClusterCues(cue_context, &candidates);
+    const ClusterChoice choice =
+        ChooseCluster(points, object, labels, observation->axis, config_.cluster, chosen);
+    int label = choice.label;
+    observation->chosen_candidate = -1;
+    for (size_t k = 0; k < candidates.size(); ++k) {
+        if (candidates[k].label == label) observation->chosen_candidate = int(k);
+    }
+    if (config_.cluster.rule == ClusterChoiceConfig::Rule::kLearned && candidates.size() > 1) {
+        if (scorer_.fitted()) {
+            const int k = scorer_.Choose(candidates);
+            observation->chosen_candidate = k;
+            label = candidates[size_t(k)].label;
+            *chosen = candidates[size_t(k)].indices;
+        } else {
+            observation->choice_deferred = true;
+        }
+    }
+    observation->cluster_points = int(chosen->size());
+    observation->fallback = choice.fallback;
+    observation->empty = choice.empty || chosen->empty();
+    return label;
+}
+
+FeatureContext Detector::FeatureContextOf(const ObjectObservation& observation,
+                                          const FrameContext& frame) const {
+    const Transform& T = observation.T_object_lidar;
+    FeatureContext context;
+    context.axis.origin = T * observation.axis.origin;
+    context.axis.direction = T.linear() * observation.axis.direction;
+    const Eigen::Vector3d ray_ego = frame.T_ego_lidar.linear() * observation.axis.direction;
+    context.ego_bearing = std::atan2(ray_ego.y(), ray_ego.x());
+    return context;
+}
+
+void Detector::Describe(const Points& points, const std::vector<int>& indices,
+                        const Transform& T_object_lidar, const FeatureContext& context,
+                        FeatureWorkspace* workspace, Points* cluster, Eigen::Vector3d* centroid,
+                        Eigen::VectorXd* raw) const {
+    cluster->resize(3, Eigen::Index(indices.size()));
+    for (size_t i = 0; i < indices.size(); ++i)
+        cluster->col(Eigen::Index(i)) = points.col(indices[i]);
+    *centroid = cluster->cast<double>().rowwise().mean();
+    // Steps 3-4 see the object in its own frame (identity in the LiDAR frame).
+    if (config_.frame == ObjectFrame::kObject) {
+        const Eigen::Matrix3f R = T_object_lidar.linear().cast<float>();
+        const Eigen::Vector3f t = T_object_lidar.translation().cast<float>();
+        for (Eigen::Index i = 0; i < cluster->cols(); ++i)
+            cluster->col(i) = R * cluster->col(i) + t;
+    }
+    raw->resize(features_.RawSize());
+    features_.RawFeatures(*cluster, workspace, *raw, context);
 }
 
 std::vector<ObjectObservation> Detector::Observe(const Points& points,
@@ -146,40 +207,30 @@ std::vector<ObjectObservation> Detector::Observe(const Points& points,
         if (config_.frame == ObjectFrame::kObject) {
             observation.T_object_lidar = ObjectFrameOf(observation.axis, plane);
         }
-        const ClusterChoice choice =
-            ChooseCluster(points, object, labels, observation.axis, config_.cluster, &chosen);
-        observation.cluster_points = choice.size;
-        observation.fallback = choice.fallback;
-        observation.empty = choice.empty || chosen.empty();
+        const int chosen_label =
+            Segment(points, object, labels,
+                    {&cameras[proposal.camera], proposal.box, observation.axis, plane},
+                    &observation, &chosen);
         observation.times.segmentation_ms = float(watch.Milliseconds());
         if (traces != nullptr) {
-            (*traces)[p] = ObjectTrace{frustum, object, labels, chosen, choice.label};
+            (*traces)[p] = ObjectTrace{frustum, object, labels, chosen, chosen_label};
         }
 
         if (!observation.empty) {
             watch.Restart();
-            cluster.resize(3, Eigen::Index(chosen.size()));
-            for (size_t i = 0; i < chosen.size(); ++i)
-                cluster.col(Eigen::Index(i)) = points.col(chosen[i]);
-            observation.centroid = cluster.cast<double>().rowwise().mean();
-            // Steps 3-4 see the object in its own frame (identity in the LiDAR frame).
-            const Transform& T = observation.T_object_lidar;
-            if (config_.frame == ObjectFrame::kObject) {
-                const Eigen::Matrix3f R = T.linear().cast<float>();
-                const Eigen::Vector3f t = T.translation().cast<float>();
-                for (Eigen::Index i = 0; i < cluster.cols(); ++i) {
-                    cluster.col(i) = R * cluster.col(i) + t;
+            const FeatureContext context = FeatureContextOf(observation, frame);
+            Describe(points, chosen, observation.T_object_lidar, context, &feature_workspace,
+                     &cluster, &observation.centroid, &observation.raw_features);
+            if (observation.choice_deferred) {
+                for (ClusterCandidate& c : observation.candidates) {
+                    Eigen::Vector3d centroid;
+                    Describe(points, c.indices, observation.T_object_lidar, context,
+                             &feature_workspace, &cluster, &centroid, &c.raw_features);
                 }
             }
-            FeatureContext context;
-            context.axis.origin = T * observation.axis.origin;
-            context.axis.direction = T.linear() * observation.axis.direction;
-            const Eigen::Vector3d ray_ego = frame.T_ego_lidar.linear() * observation.axis.direction;
-            context.ego_bearing = std::atan2(ray_ego.y(), ray_ego.x());
-            observation.raw_features.resize(features_.RawSize());
-            features_.RawFeatures(cluster, &feature_workspace, observation.raw_features, context);
             observation.times.features_ms = float(watch.Milliseconds());
         }
+        for (ClusterCandidate& c : observation.candidates) c.indices = {};  // of this frame only
         local.frustum_ms += observation.times.frustum_ms;
         local.ground_ms += observation.times.ground_ms;
         local.segmentation_ms += observation.times.segmentation_ms;
@@ -206,6 +257,7 @@ void Detector::Fit(const std::vector<const ObjectObservation*>& observations,
         if (!o.empty) usable.push_back(i);
     }
     if (usable.empty()) throw std::invalid_argument("detector fit: no training object has points");
+    FitScorer(observations, boxes);
     prior_.depth = MedianInPlace(depths, prior_.depth);
     prior_.w = MedianInPlace(ws, prior_.w);
     prior_.l = MedianInPlace(ls, prior_.l);
@@ -215,11 +267,12 @@ void Detector::Fit(const std::vector<const ObjectObservation*>& observations,
     std::vector<Box3D> targets;
     std::vector<Eigen::Vector3d> centroids;
     for (size_t r = 0; r < usable.size(); ++r) {
-        raw.row(Eigen::Index(r)) = observations[usable[r]]->raw_features.transpose();
+        const ObjectObservation& o = *observations[usable[r]];
+        const ChosenCluster c = Chosen(o);
+        raw.row(Eigen::Index(r)) = c.raw_features->transpose();
         // Targets in the frame the features describe.
-        const Transform& T = observations[usable[r]]->T_object_lidar;
-        targets.push_back(TransformBox(T, boxes[usable[r]]));
-        centroids.push_back(T * observations[usable[r]]->centroid);
+        targets.push_back(TransformBox(o.T_object_lidar, boxes[usable[r]]));
+        centroids.push_back(o.T_object_lidar * *c.centroid);
     }
     Stopwatch watch;
     features_ = FeatureExtractor(config_.features);
@@ -231,10 +284,54 @@ void Detector::Fit(const std::vector<const ObjectObservation*>& observations,
     if (regression_seconds != nullptr) *regression_seconds = watch.Seconds();
 }
 
-double DetectionScore(double score_2d, const ObjectObservation& observation) {
+void Detector::FitScorer(const std::vector<const ObjectObservation*>& observations,
+                         const std::vector<Box3D>& boxes) {
+    scorer_ = ClusterScorer();
+    if (config_.cluster.rule != ClusterChoiceConfig::Rule::kLearned) return;
+    std::vector<const ClusterCandidate*> rows;
+    std::vector<double> labels;
+    for (size_t i = 0; i < observations.size(); ++i) {
+        const std::vector<ClusterCandidate>& candidates = observations[i]->candidates;
+        if (candidates.size() < 2) continue;  // nothing to choose
+        const int right = RightCandidate(candidates, boxes[i]);
+        if (right < 0) continue;  // no candidate is the object: nothing to learn
+        for (size_t k = 0; k < candidates.size(); ++k) {
+            rows.push_back(&candidates[k]);
+            labels.push_back(int(k) == right ? 1.0 : 0.0);
+        }
+    }
+    // Too little to learn from (e.g. frustums with one cluster each): the choice stays the
+    // nearest-to-axis rule.
+    if (rows.empty()) return;
+    Eigen::MatrixXd cues(Eigen::Index(rows.size()), kNumClusterCues);
+    for (size_t r = 0; r < rows.size(); ++r) cues.row(Eigen::Index(r)) = rows[r]->cues.transpose();
+    const Eigen::VectorXd y =
+        Eigen::Map<const Eigen::VectorXd>(labels.data(), Eigen::Index(labels.size()));
+    if (y.minCoeff() == y.maxCoeff()) return;
+    scorer_.Fit(cues, y, config_.scorer.learner);
+}
+
+int Detector::ChosenCandidate(const ObjectObservation& observation) const {
+    if (observation.choice_deferred && scorer_.fitted() && !observation.candidates.empty()) {
+        return scorer_.Choose(observation.candidates);
+    }
+    return observation.chosen_candidate;
+}
+
+Detector::ChosenCluster Detector::Chosen(const ObjectObservation& o) const {
+    const int k = ChosenCandidate(o);
+    if (o.choice_deferred && k >= 0 && k != o.chosen_candidate) {
+        const ClusterCandidate& c = o.candidates[size_t(k)];
+        return {k, int(c.points.cols()), &c.centroid, &c.raw_features};
+    }
+    return {k, o.cluster_points, &o.centroid, &o.raw_features};
+}
+
+double DetectionScore(double score_2d, const ObjectObservation& observation, int cluster_points) {
     if (observation.empty) return 0.01 * score_2d;
+    const double n = cluster_points >= 0 ? double(cluster_points) : observation.cluster_points;
     // More points make a more trustworthy box; a fallback cluster is less trustworthy.
-    const double quality = double(observation.cluster_points) / (observation.cluster_points + 10.0);
+    const double quality = n / (n + 10.0);
     return score_2d * quality * (observation.fallback ? 0.5 : 1.0);
 }
 
@@ -257,16 +354,18 @@ Detection Detector::Regress(const ObjectObservation& observation, double score_2
         return detection;
     }
     Stopwatch watch;
+    const ChosenCluster chosen = Chosen(observation);
+    detection.candidate = chosen.candidate;
     thread_local Eigen::VectorXd features, targets;
     features.resize(features_.OutputSize());
-    features_.Transform(observation.raw_features, features);
+    features_.Transform(*chosen.raw_features, features);
     const double features_ms = watch.Milliseconds();
     watch.Restart();
     const Transform& T = observation.T_object_lidar;
     detection.box = TransformBox(T.inverse(Eigen::Isometry),
-                                 regressor_.Predict(features, T * observation.centroid, &targets));
+                                 regressor_.Predict(features, T * *chosen.centroid, &targets));
     const double regression_ms = watch.Milliseconds();
-    detection.score = DetectionScore(score_2d, observation);
+    detection.score = DetectionScore(score_2d, observation, chosen.points);
     detection.times.features_ms += float(features_ms);
     detection.times.regression_ms = float(regression_ms);
     if (times != nullptr) {

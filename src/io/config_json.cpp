@@ -1,6 +1,7 @@
 #include "frustum3d/io/config_json.hpp"
 
 #include <stdexcept>
+#include <string>
 
 #include "config_json_internal.hpp"
 #include "frustum3d/core/config_names.hpp"
@@ -50,22 +51,23 @@ struct Reader {
     }
 };
 
-/// The learner part of the schema.
+/// A learner's part of the schema, under `prefix` ("regression/learner").
 template <typename Visitor, typename Learner>
-void LearnerVisit(Visitor& v, Learner& l) {
-    v("regression/learner/kind", l.kind);
-    v("regression/learner/threads", l.threads);
-    v("regression/learner/svr/C", l.svr.C);
-    v("regression/learner/svr/epsilon", l.svr.epsilon);
-    v("regression/learner/svr/gamma", l.svr.gamma);
-    v("regression/learner/svr/tolerance", l.svr.tolerance);
-    v("regression/learner/svr/cache_mb", l.svr.cache_mb);
-    v("regression/learner/grid_search", l.grid_search);
-    v("regression/learner/grid/C", l.grid.C);
-    v("regression/learner/grid/epsilon", l.grid.epsilon);
-    v("regression/learner/grid/gamma_factor", l.grid.gamma_factor);
-    v("regression/learner/grid/folds", l.grid.folds);
-    v("regression/learner/grid/seed", l.grid.seed);
+void LearnerVisit(Visitor& v, const std::string& prefix, Learner& l) {
+    auto at = [&](const char* name) { return prefix + "/" + name; };
+    v(at("kind").c_str(), l.kind);
+    v(at("threads").c_str(), l.threads);
+    v(at("svr/C").c_str(), l.svr.C);
+    v(at("svr/epsilon").c_str(), l.svr.epsilon);
+    v(at("svr/gamma").c_str(), l.svr.gamma);
+    v(at("svr/tolerance").c_str(), l.svr.tolerance);
+    v(at("svr/cache_mb").c_str(), l.svr.cache_mb);
+    v(at("grid_search").c_str(), l.grid_search);
+    v(at("grid/C").c_str(), l.grid.C);
+    v(at("grid/epsilon").c_str(), l.grid.epsilon);
+    v(at("grid/gamma_factor").c_str(), l.grid.gamma_factor);
+    v(at("grid/folds").c_str(), l.grid.folds);
+    v(at("grid/seed").c_str(), l.grid.seed);
 }
 
 /// The schema: every field once, for both directions.
@@ -93,6 +95,9 @@ void VisitConfig(Visitor& v, Config& c) {
     v("cluster/min_cluster_share", c.cluster.min_cluster_share);
     v("cluster/normalize_by_depth", c.cluster.normalize_by_depth);
     v("cluster/min_fallback_points", c.cluster.min_fallback_points);
+    v("scorer/max_candidates", c.scorer.max_candidates);
+    v("scorer/min_candidate_share", c.scorer.min_candidate_share);
+    LearnerVisit(v, "scorer/learner", c.scorer.learner);
     v("features/blocks", c.features.blocks);
     v("features/pca_components", c.features.pca_components);
     v("features/esf/samples", c.features.esf.samples);
@@ -103,7 +108,7 @@ void VisitConfig(Visitor& v, Config& c) {
     v.Enum("regression/centre", c.regression.centre, kCentreNames);
     v.Enum("regression/yaw", c.regression.yaw, kYawNames);
     v("regression/threads", c.regression.threads);
-    LearnerVisit(v, c.regression.learner);
+    LearnerVisit(v, "regression/learner", c.regression.learner);
 }
 
 }  // namespace

@@ -85,6 +85,15 @@ void SaveModel(const std::string& path, const Detector& detector, const Training
                               {"parameters", ParametersJson(learner.Save())}});
     }
     j["regressors"] = regressors;
+    const ClusterScorer& scorer = detector.scorer();
+    if (scorer.fitted()) {
+        j["cluster_scorer"] = {{"scaler", ParametersJson(scorer.SaveScaler())},
+                               {"learner", scorer.learner()->Kind()},
+                               {"settings", scorer.learner()->UsedSettings()},
+                               {"parameters", ParametersJson(scorer.learner()->Save())}};
+    } else {
+        j["cluster_scorer"] = nullptr;  // not the learned rule, or nothing to learn from
+    }
     WriteFileAtomic(path, j.dump() + "\n");
 }
 
@@ -133,6 +142,13 @@ Detector LoadModel(const std::string& path, TrainingRecord* record) {
                                            ParametersFrom(r.at("parameters"))));
         }
         BoxRegressor regressor(config.regression, std::move(learners));
+        ClusterScorer scorer;
+        if (const Json& saved = j.at("cluster_scorer"); !saved.is_null()) {
+            scorer = ClusterScorer::FromParameters(
+                ParametersFrom(saved.at("scaler")),
+                LoadLearner(saved.at("learner"), saved.at("settings").get<Settings>(),
+                            ParametersFrom(saved.at("parameters"))));
+        }
         if (record != nullptr) {
             const Json& t = j.at("training");
             record->dataset = t.value("dataset", "");
@@ -144,7 +160,8 @@ Detector LoadModel(const std::string& path, TrainingRecord* record) {
             record->instances = t.value("instances", 0);
             record->seconds = t.value("seconds", 0.0);
         }
-        return Detector(config, std::move(features), std::move(regressor), prior);
+        return Detector(config, std::move(features), std::move(regressor), prior,
+                        std::move(scorer));
     } catch (const DatasetError&) {
         throw;
     } catch (const std::exception& e) {

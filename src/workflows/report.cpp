@@ -53,6 +53,8 @@ std::string ObjectsJson(const std::vector<const ObjectRecord*>& objects, const E
             {"cluster_points", o.observation.cluster_points},
             {"fallback", d.fallback},
             {"empty", d.empty},
+            {"right_cluster",
+             eval.right_cluster[i] < 0 ? Json() : Json(eval.right_cluster[i] == 1)},
             {"score", d.score},
             {"times_ms",
              {{"frustum", t.frustum_ms},
@@ -78,6 +80,12 @@ std::string MetricsJson(const RunInfo& info, const EvalResult& eval, const Detec
     if (!info.model.empty()) j["model"] = info.model;
     j["instances"] = m.instances;
     j["fallbacks"] = {{"no_cluster", eval.fallbacks}, {"no_points", eval.empties}};
+    j["cluster_choice"] = {{"right_possible", eval.right_cluster_possible},
+                           {"right_chosen", eval.right_cluster_chosen},
+                           {"right_share", JsonNumber(eval.right_cluster_possible > 0
+                                                          ? double(eval.right_cluster_chosen) /
+                                                                eval.right_cluster_possible
+                                                          : std::nan(""))}};
     Json r2, mae;
     for (size_t t = 0; t < kBoxTargetNames.size(); ++t) {
         r2[kBoxTargetNames[t]] = JsonNumber(m.r2[t]);

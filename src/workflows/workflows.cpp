@@ -200,6 +200,10 @@ EvalResult EvaluateDetector(const Detector& detector,
         predicted.push_back(detection.box);
         result.fallbacks += detection.fallback;
         result.empties += detection.empty;
+        const int right = RightCandidate(record->observation.candidates, record->gt_box);
+        result.right_cluster.push_back(right < 0 ? -1 : int(right == detection.candidate));
+        result.right_cluster_possible += right >= 0;
+        result.right_cluster_chosen += right >= 0 && right == detection.candidate;
         const ObjectTimes& t = detection.times;
         frustum.push_back(t.frustum_ms);
         ground.push_back(t.ground_ms);

@@ -22,11 +22,13 @@ struct ClusterChoiceConfig {
         kLargest,        ///< the cluster with most points (paper); ties: lowest label
         kNearestToAxis,  ///< among clusters of >= min_cluster_share of the largest, the one whose
                          ///< centroid is nearest the frustum axis
+        kLearned,  ///< a trained ClusterScorer picks among the candidates (cluster_scorer.hpp);
+                   ///< ChooseCluster, and an untrained detector, apply kNearestToAxis
     };
 
     /// kNearestToAxis: on PandaSet (paper protocol) it lifts mean 3D IoU from 0.418 (kLargest,
-    /// the paper's rule) to 0.455.
-    Rule rule = Rule::kNearestToAxis;
+    /// the paper's rule) to 0.455. kLearned is measured in docs/ACCURACY.md.
+    Rule rule = Rule::kLearned;
     /// kNearestToAxis: clusters smaller than this fraction of the largest are not candidates
     /// (small clutter near the axis must not beat the object).
     double min_cluster_share = 0.2;

@@ -27,7 +27,8 @@ inline constexpr EnumName<DbscanConfig::Algorithm> kDbscanAlgorithmNames[] = {
     {DbscanConfig::Algorithm::kGrid, "grid"}, {DbscanConfig::Algorithm::kKdTree, "kdtree"}};
 inline constexpr EnumName<ClusterChoiceConfig::Rule> kClusterRuleNames[] = {
     {ClusterChoiceConfig::Rule::kLargest, "largest"},
-    {ClusterChoiceConfig::Rule::kNearestToAxis, "nearest-to-axis"}};
+    {ClusterChoiceConfig::Rule::kNearestToAxis, "nearest-to-axis"},
+    {ClusterChoiceConfig::Rule::kLearned, "learned"}};
 inline constexpr EnumName<BoxRegressorConfig::Centre> kCentreNames[] = {
     {BoxRegressorConfig::Centre::kAbsolute, "absolute"},
     {BoxRegressorConfig::Centre::kClusterOffset, "cluster-offset"}};

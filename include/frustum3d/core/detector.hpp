@@ -13,6 +13,7 @@
 
 #include "frustum3d/core/box_regressor.hpp"
 #include "frustum3d/core/cluster_choice.hpp"
+#include "frustum3d/core/cluster_scorer.hpp"
 #include "frustum3d/core/dbscan.hpp"
 #include "frustum3d/core/features.hpp"
 #include "frustum3d/core/frustum.hpp"
@@ -33,12 +34,13 @@ struct DetectorConfig {
     GroundConfig ground;                       ///< step 2: ground removal
     DbscanConfig dbscan;                       ///< step 2: segmentation
     ClusterChoiceConfig cluster;               ///< step 2: which cluster is the object
+    ClusterScorerConfig scorer;                ///< step 2: the learned choice (rule kLearned)
     FeatureConfig features;                    ///< step 3
     BoxRegressorConfig regression;             ///< step 4
     ObjectFrame frame = ObjectFrame::kObject;  ///< steps 3-4
 
-    /// The paper's method throughout: largest cluster, ESF (20000 samples) + statistics, SVR with
-    /// absolute centre and raw yaw.
+    /// The paper's method throughout: largest cluster, fixed DBSCAN settings, ESF (20000 samples)
+    /// + statistics, SVR with absolute centre and raw yaw, the LiDAR frame.
     static DetectorConfig Paper();
 };
 
@@ -78,7 +80,13 @@ struct ObjectObservation {
     Transform T_object_lidar = Transform::Identity();
     Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  ///< of the chosen points
     Eigen::VectorXd raw_features;                        ///< FeatureExtractor::RawFeatures
-    ObjectTimes times;                                   ///< steps 1-3
+    /// The largest DBSCAN clusters (ClusterScorerConfig::max_candidates), largest first.
+    std::vector<ClusterCandidate> candidates;
+    int chosen_candidate = -1;  ///< the candidate of the fields above (-1: fallback or empty)
+    /// Rule kLearned before the scorer is trained: every candidate carries its raw features and
+    /// Fit / Regress choose (the fields above hold the nearest-to-axis candidate meanwhile).
+    bool choice_deferred = false;
+    ObjectTimes times;  ///< steps 1-3
 };
 
 /// Which points steps 1-2 kept for one proposal, for pictures and debugging (indices into the
@@ -111,6 +119,7 @@ struct Detection {
     double score = 0.0;     ///< 2D score x cluster quality (a fallback scores lower)
     bool fallback = false;  ///< no cluster was found
     bool empty = false;     ///< no points at all: the prior box
+    int candidate = -1;     ///< the observation's candidate the box describes (-1: fallback)
     ObjectTimes times;      ///< steps 1-3 from the observation plus step 4
 };
 
@@ -125,7 +134,9 @@ Box3D TransformBox(const Transform& T, const Box3D& box);
 /// The score of the 3D box of one observation: the proposal's 2D score times the cluster's quality
 /// n / (n + 10) for n cluster points (saturating towards 1), halved for a fallback cluster; 1 % of
 /// the 2D score for an empty frustum (the prior box). Detector::Regress scores with this.
-double DetectionScore(double score_2d, const ObjectObservation& observation);
+/// `cluster_points` >= 0 overrides the observation's count (a deferred choice's pick).
+double DetectionScore(double score_2d, const ObjectObservation& observation,
+                      int cluster_points = -1);
 
 /// The box used when a frustum holds no points, learned from the training set.
 struct PriorBox {
@@ -138,7 +149,7 @@ class Detector {
     explicit Detector(DetectorConfig config = {});
     /// A trained detector from its parts (model files).
     Detector(DetectorConfig config, FeatureExtractor features, BoxRegressor regressor,
-             PriorBox prior);
+             PriorBox prior, ClusterScorer scorer = {});
 
     const DetectorConfig& config() const { return config_; }
     bool fitted() const { return regressor_.fitted() && features_.fitted(); }
@@ -153,9 +164,11 @@ class Detector {
                                            std::vector<ObjectTrace>* traces = nullptr,
                                            const FrameContext& frame = {}) const;
 
-    /// Step 4, training: fits the feature scalers / PCA and the regressors on the observations of
-    /// the training objects and their ground-truth boxes. Observations marked `empty` are left
-    /// out of the regression (they have no features) but count for the prior box.
+    /// Training: under rule kLearned, first fits the cluster scorer on the candidates of the
+    /// training frustums (the right one holds most of the true box's points); then fits the
+    /// feature scalers / PCA and the regressors (step 4) on the chosen clusters of the training
+    /// objects and their ground-truth boxes. Observations marked `empty` are left out of the
+    /// regression (they have no features) but count for the prior box.
     /// `features_seconds` / `regression_seconds`, when given, receive the two fits' wall times.
     void Fit(const std::vector<const ObjectObservation*>& observations,
              const std::vector<Box3D>& boxes, double* features_seconds = nullptr,
@@ -174,12 +187,43 @@ class Detector {
     const FeatureExtractor& features() const { return features_; }
     const BoxRegressor& regressor() const { return regressor_; }
     const PriorBox& prior() const { return prior_; }
+    const ClusterScorer& scorer() const { return scorer_; }
+
+    /// The candidate an observation's box is made from: the scorer's pick for a deferred choice
+    /// (once trained), else the observation's own chosen_candidate.
+    int ChosenCandidate(const ObjectObservation& observation) const;
 
   private:
+    struct ChosenCluster {
+        int candidate = -1;
+        int points = 0;
+        const Eigen::Vector3d* centroid = nullptr;
+        const Eigen::VectorXd* raw_features = nullptr;
+    };
+    // What Fit and Regress describe of an observation: its own fields, or for a deferred choice
+    // the scorer's candidate.
+    ChosenCluster Chosen(const ObjectObservation& observation) const;
+    void FitScorer(const std::vector<const ObjectObservation*>& observations,
+                   const std::vector<Box3D>& boxes);
+    // Step 2's cluster choice for one frustum: fills the observation's candidates and choice
+    // fields and `chosen`; returns the chosen DBSCAN label (-1 for a fallback).
+    int Segment(const Points& points, const std::vector<int>& object,
+                const std::vector<int>& labels, const CueContext& cue_context,
+                ObjectObservation* observation, std::vector<int>* chosen) const;
+    FeatureContext FeatureContextOf(const ObjectObservation& observation,
+                                    const FrameContext& frame) const;
+    // Step 3 for the points `indices`: their centroid (LiDAR frame) and raw features (in the
+    // object frame when configured). `cluster` is scratch.
+    void Describe(const Points& points, const std::vector<int>& indices,
+                  const Transform& T_object_lidar, const FeatureContext& context,
+                  FeatureWorkspace* workspace, Points* cluster, Eigen::Vector3d* centroid,
+                  Eigen::VectorXd* raw) const;
+
     DetectorConfig config_;
     FeatureExtractor features_;
     BoxRegressor regressor_;
     PriorBox prior_;
+    ClusterScorer scorer_;
 };
 
 }  // namespace frustum3d

@@ -2,8 +2,8 @@
 // Model files: one JSON file with a format version holding the detector's configuration
 // (config_json.hpp), each feature block's fitted parameters, each target's learner (its kind, the
 // settings its fit used and its parameters), the prior box, and a record of how it was trained.
-// Version 2: learners and feature blocks by name. Version 1 files (SVR only) are refused with a
-// message to retrain: their ESF differs from this build's.
+// Version 3 adds the learned cluster scorer ("cluster_scorer": its cue scaler and learner, or null)
+// and the range-adaptive DBSCAN settings. Older files are refused with a message to retrain.
 
 #include <string>
 
@@ -12,7 +12,7 @@
 namespace frustum3d {
 
 /// The model format this build writes and reads.
-inline constexpr int kModelFormatVersion = 2;
+inline constexpr int kModelFormatVersion = 3;
 
 /// How a model was trained (written into the file; informational).
 struct TrainingRecord {

@@ -98,6 +98,11 @@ struct EvalResult {
     std::vector<Detection> detections;      ///< one per object, in input order
     int fallbacks = 0;                      ///< objects without a cluster
     int empties = 0;                        ///< objects whose frustum had no point left
+    /// The cluster choice against the ground truth: objects where some candidate cluster holds
+    /// points of the true box, and of them those whose chosen cluster is the one holding most.
+    int right_cluster_possible = 0;
+    int right_cluster_chosen = 0;
+    std::vector<int> right_cluster;  ///< per object: 1 right, 0 wrong, -1 no candidate was right
     TimeSummary frustum, ground, segmentation, features, regression, total;  ///< per object
     double ground_fit_per_frame_ms = 0.0;  ///< the per-frame plane fit, for information
     double projection_per_frame_ms = 0.0;  ///< the per-frame projections
