@@ -104,7 +104,16 @@ int Run(int argc, char** argv) {
     PrintShare("SVR fit (7 targets)", fit.regression_fit_s, total_s, "s");
 
     if (test.empty()) return 0;
-    const EvalResult eval = EvaluateDetector(detector, test, collected.times);
+    // Inference as deployed: the trained detector observes the frames again, so that steps 1-3
+    // (the cluster choice included) run with the trained models.
+    const CollectResult deployed =
+        CollectObjects(*dataset, detector, GtProposalConfig{}, InstanceFilter{}, /*threads=*/1);
+    if (deployed.objects.size() != collected.objects.size()) {
+        throw std::logic_error("bench_pipeline: the second pass found other objects");
+    }
+    test.clear();
+    for (size_t i = n_train; i < deployed.objects.size(); ++i) test.push_back(&deployed.objects[i]);
+    const EvalResult eval = EvaluateDetector(detector, test, deployed.times);
     std::vector<double> total, frustum, ground, seg, feat, svr;
     for (const Detection& d : eval.detections) {
         total.push_back(ObjectMs(d.times));

@@ -124,14 +124,9 @@ FeatureContext Detector::FeatureContextOf(const ObjectObservation& observation,
     return context;
 }
 
-void Detector::Describe(const Points& points, const std::vector<int>& indices,
-                        const Transform& T_object_lidar, const FeatureContext& context,
-                        FeatureWorkspace* workspace, Points* cluster, Eigen::Vector3d* centroid,
+void Detector::Describe(Points* cluster, const Transform& T_object_lidar,
+                        const FeatureContext& context, FeatureWorkspace* workspace,
                         Eigen::VectorXd* raw) const {
-    cluster->resize(3, Eigen::Index(indices.size()));
-    for (size_t i = 0; i < indices.size(); ++i)
-        cluster->col(Eigen::Index(i)) = points.col(indices[i]);
-    *centroid = cluster->cast<double>().rowwise().mean();
     // Steps 3-4 see the object in its own frame (identity in the LiDAR frame).
     if (config_.frame == ObjectFrame::kObject) {
         const Eigen::Matrix3f R = T_object_lidar.linear().cast<float>();
@@ -218,16 +213,13 @@ std::vector<ObjectObservation> Detector::Observe(const Points& points,
 
         if (!observation.empty) {
             watch.Restart();
-            const FeatureContext context = FeatureContextOf(observation, frame);
-            Describe(points, chosen, observation.T_object_lidar, context, &feature_workspace,
-                     &cluster, &observation.centroid, &observation.raw_features);
-            if (observation.choice_deferred) {
-                for (ClusterCandidate& c : observation.candidates) {
-                    Eigen::Vector3d centroid;
-                    Describe(points, c.indices, observation.T_object_lidar, context,
-                             &feature_workspace, &cluster, &centroid, &c.raw_features);
-                }
-            }
+            observation.feature_context = FeatureContextOf(observation, frame);
+            cluster.resize(3, Eigen::Index(chosen.size()));
+            for (size_t i = 0; i < chosen.size(); ++i)
+                cluster.col(Eigen::Index(i)) = points.col(chosen[i]);
+            observation.centroid = cluster.cast<double>().rowwise().mean();
+            Describe(&cluster, observation.T_object_lidar, observation.feature_context,
+                     &feature_workspace, &observation.raw_features);
             observation.times.features_ms = float(watch.Milliseconds());
         }
         for (ClusterCandidate& c : observation.candidates) c.indices = {};  // of this frame only
@@ -321,8 +313,15 @@ int Detector::ChosenCandidate(const ObjectObservation& observation) const {
 Detector::ChosenCluster Detector::Chosen(const ObjectObservation& o) const {
     const int k = ChosenCandidate(o);
     if (o.choice_deferred && k >= 0 && k != o.chosen_candidate) {
+        // The scorer overrules the provisional pick: describe its candidate now (step 3), into
+        // this thread's buffers (valid until the thread's next call).
         const ClusterCandidate& c = o.candidates[size_t(k)];
-        return {k, int(c.points.cols()), &c.centroid, &c.raw_features};
+        thread_local Points cluster;
+        thread_local FeatureWorkspace workspace;
+        thread_local Eigen::VectorXd raw;
+        cluster = c.points;
+        Describe(&cluster, o.T_object_lidar, o.feature_context, &workspace, &raw);
+        return {k, int(c.points.cols()), &c.centroid, &raw};
     }
     return {k, o.cluster_points, &o.centroid, &o.raw_features};
 }

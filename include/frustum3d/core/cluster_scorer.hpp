@@ -38,9 +38,6 @@ struct ClusterCandidate {
     Points points;             ///< its points (LiDAR frame), kept for labels and pictures
     Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  ///< their mean (LiDAR frame)
     Eigen::VectorXd cues;                                ///< kNumClusterCues values
-    /// FeatureExtractor::RawFeatures of the cluster, when the choice waits for a fitted scorer
-    /// (empty otherwise).
-    Eigen::VectorXd raw_features;
 };
 
 struct ClusterScorerConfig {

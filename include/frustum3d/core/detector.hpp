@@ -83,9 +83,11 @@ struct ObjectObservation {
     /// The largest DBSCAN clusters (ClusterScorerConfig::max_candidates), largest first.
     std::vector<ClusterCandidate> candidates;
     int chosen_candidate = -1;  ///< the candidate of the fields above (-1: fallback or empty)
-    /// Rule kLearned before the scorer is trained: every candidate carries its raw features and
-    /// Fit / Regress choose (the fields above hold the nearest-to-axis candidate meanwhile).
+    /// Rule kLearned before the scorer is trained: Fit / Regress choose, and describe the chosen
+    /// candidate from its points when it is not the one above (the fields above hold the
+    /// nearest-to-axis candidate meanwhile).
     bool choice_deferred = false;
+    FeatureContext feature_context;  ///< what step 3 knew besides the points
     ObjectTimes times;  ///< steps 1-3
 };
 
@@ -212,12 +214,10 @@ class Detector {
                 ObjectObservation* observation, std::vector<int>* chosen) const;
     FeatureContext FeatureContextOf(const ObjectObservation& observation,
                                     const FrameContext& frame) const;
-    // Step 3 for the points `indices`: their centroid (LiDAR frame) and raw features (in the
-    // object frame when configured). `cluster` is scratch.
-    void Describe(const Points& points, const std::vector<int>& indices,
-                  const Transform& T_object_lidar, const FeatureContext& context,
-                  FeatureWorkspace* workspace, Points* cluster, Eigen::Vector3d* centroid,
-                  Eigen::VectorXd* raw) const;
+    // Step 3 for a cluster's points (LiDAR frame; moved into the object frame when configured,
+    // in place): its raw features.
+    void Describe(Points* cluster, const Transform& T_object_lidar, const FeatureContext& context,
+                  FeatureWorkspace* workspace, Eigen::VectorXd* raw) const;
 
     DetectorConfig config_;
     FeatureExtractor features_;
