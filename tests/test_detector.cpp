@@ -377,3 +377,42 @@ TEST(ObjectFrame, RayBlockIsTheBearingFromTheVehiclesForwardAxis) {
 
 }  // namespace
 }  // namespace frustum3d
+
+namespace frustum3d {
+namespace {
+
+// The proposal block sees the 2D box as angles and its truncation, as Observe fills them in.
+TEST(ObjectFrame, ProposalBlockIsTheBoxInAnglesAndItsTruncation) {
+    DetectorConfig config = FastConfig();
+    config.features.blocks = {"proposal"};
+    const Detector detector(config);
+    const PinholeCamera camera = ForwardCamera();  // 1600 x 900, f = 1000, centre (800, 450)
+    // A box cut by the image's left border, and one inside the image, each with a block of points
+    // 10 m ahead in its frustum (image x = 800 - 1000 y / x, image y = 450 - 1000 z / x).
+    const Box2D cut{0.0, 400.0, 300.0, 500.0}, inside{700.0, 350.0, 900.0, 550.0};
+    std::vector<Eigen::Vector3f> cloud;
+    for (double y = -0.5; y <= 0.5; y += 0.1)
+        for (double z = -0.4; z <= 0.4; z += 0.1) {
+            cloud.push_back(Eigen::Vector3d(10.0, y, z).cast<float>());
+            cloud.push_back(Eigen::Vector3d(10.0, 6.5 + y, 0.5 * z).cast<float>());
+        }
+    Points points(3, Eigen::Index(cloud.size()));
+    for (size_t i = 0; i < cloud.size(); ++i) points.col(Eigen::Index(i)) = cloud[i];
+    const auto observations = detector.Observe(points, {camera}, {{0, cut, 1.0}, {0, inside, 1.0}});
+    for (const ObjectObservation& o : observations) {
+        ASSERT_FALSE(o.empty);
+        const bool is_cut = &o == &observations[0];
+        const Box2D& box = is_cut ? cut : inside;
+        ASSERT_EQ(o.raw_features.size(), 8);
+        const double left = std::atan((box.x1 - 800.0) / 1000.0);
+        const double right = std::atan((box.x2 - 800.0) / 1000.0);
+        EXPECT_NEAR(o.raw_features[0], right - left, 1e-12);
+        EXPECT_NEAR(o.raw_features[2], 0.5 * (left + right), 1e-12);
+        EXPECT_EQ(o.raw_features[4], is_cut ? 1.0 : 0.0);  // left border
+        EXPECT_EQ(o.raw_features[5], 0.0);
+        EXPECT_EQ(o.raw_features[7], 0.0);
+    }
+}
+
+}  // namespace
+}  // namespace frustum3d

@@ -295,13 +295,14 @@ TEST(Features, BlockSpecifications) {
     EXPECT_THROW(FeatureBlocksOf(""), std::invalid_argument);
     EXPECT_THROW(FeatureBlocksOf("esf,esf"), std::invalid_argument);
     try {
-        FeatureBlocksOf("esf,shape");
+        FeatureBlocksOf("esf,colour");
         ADD_FAILURE() << "no exception";
     } catch (const std::invalid_argument& e) {
-        EXPECT_NE(std::string(e.what()).find("'shape'"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("'colour'"), std::string::npos) << e.what();
         EXPECT_NE(std::string(e.what()).find("statistics"), std::string::npos) << e.what();
     }
-    EXPECT_EQ(FeatureBlockNames(), (std::vector<std::string>{"esf", "statistics", "ray"}));
+    EXPECT_EQ(FeatureBlockNames(),
+              (std::vector<std::string>{"esf", "statistics", "ray", "shape", "proposal"}));
 }
 
 TEST(Features, RawLayoutIsTheBlocksInOrder) {

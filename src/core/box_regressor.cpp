@@ -59,7 +59,7 @@ Box3D DecodeBoxTargets(const Eigen::Ref<const Eigen::VectorXd>& t, const Eigen::
                        const BoxRegressorConfig& config) {
     Box3D box;
     box.center = t.head<3>();
-    if (config.centre == BoxRegressorConfig::Centre::kClusterOffset) box.center += centroid;
+    if (config.centre != BoxRegressorConfig::Centre::kAbsolute) box.center += centroid;
     box.w = std::max(kMinSize, t[3]);
     box.l = std::max(kMinSize, t[4]);
     box.h = std::max(kMinSize, t[5]);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "frustum3d/core/lshape.hpp"
 #include "frustum3d/core/median.hpp"
 #include "frustum3d/core/timer.hpp"
 #include "frustum3d/core/transform.hpp"
@@ -114,19 +115,29 @@ int Detector::Segment(const Points& points, const std::vector<int>& object,
 }
 
 FeatureContext Detector::FeatureContextOf(const ObjectObservation& observation,
-                                          const FrameContext& frame) const {
+                                          const FrameContext& frame, const PinholeCamera& camera,
+                                          const Box2D& box) const {
     const Transform& T = observation.T_object_lidar;
     FeatureContext context;
     context.axis.origin = T * observation.axis.origin;
     context.axis.direction = T.linear() * observation.axis.direction;
     const Eigen::Vector3d ray_ego = frame.T_ego_lidar.linear() * observation.axis.direction;
     context.ego_bearing = std::atan2(ray_ego.y(), ray_ego.x());
+    const double fx = camera.K(0, 0), fy = camera.K(1, 1), cx = camera.K(0, 2), cy = camera.K(1, 2);
+    context.box_angles = {std::atan((box.x1 - cx) / fx), std::atan((box.y1 - cy) / fy),
+                          std::atan((box.x2 - cx) / fx), std::atan((box.y2 - cy) / fy)};
+    constexpr double kBorder = 2.0;  // [px] a box this near the border is cut by it
+    context.truncated_left = box.x1 <= kBorder;
+    context.truncated_top = box.y1 <= kBorder;
+    context.truncated_right = box.x2 >= camera.width - kBorder;
+    context.truncated_bottom = box.y2 >= camera.height - kBorder;
     return context;
 }
 
 void Detector::Describe(Points* cluster, const Transform& T_object_lidar,
                         const FeatureContext& context, FeatureWorkspace* workspace,
-                        Eigen::VectorXd* raw) const {
+                        Eigen::VectorXd* raw, Eigen::Vector3d* anchor) const {
+    const Eigen::Vector3d centroid = cluster->cast<double>().rowwise().mean();
     // Steps 3-4 see the object in its own frame (identity in the LiDAR frame).
     if (config_.frame == ObjectFrame::kObject) {
         const Eigen::Matrix3f R = T_object_lidar.linear().cast<float>();
@@ -136,6 +147,14 @@ void Detector::Describe(Points* cluster, const Transform& T_object_lidar,
     }
     raw->resize(features_.RawSize());
     features_.RawFeatures(*cluster, workspace, *raw, context);
+    *anchor = centroid;
+    if (config_.regression.centre == BoxRegressorConfig::Centre::kAmodalOffset) {
+        const BevRectangle rect = FitLShape(*cluster);
+        Eigen::Vector3d in_frame = T_object_lidar * centroid;
+        in_frame.head<2>() = AmodalCentre(rect, context.axis.origin.head<2>(),
+                                          config_.anchor_length, config_.anchor_width);
+        *anchor = T_object_lidar.inverse(Eigen::Isometry) * in_frame;
+    }
 }
 
 std::vector<ObjectObservation> Detector::Observe(const Points& points,
@@ -213,13 +232,14 @@ std::vector<ObjectObservation> Detector::Observe(const Points& points,
 
         if (!observation.empty) {
             watch.Restart();
-            observation.feature_context = FeatureContextOf(observation, frame);
+            observation.feature_context =
+                FeatureContextOf(observation, frame, cameras[proposal.camera], proposal.box);
             cluster.resize(3, Eigen::Index(chosen.size()));
             for (size_t i = 0; i < chosen.size(); ++i)
                 cluster.col(Eigen::Index(i)) = points.col(chosen[i]);
             observation.centroid = cluster.cast<double>().rowwise().mean();
             Describe(&cluster, observation.T_object_lidar, observation.feature_context,
-                     &feature_workspace, &observation.raw_features);
+                     &feature_workspace, &observation.raw_features, &observation.anchor);
             observation.times.features_ms = float(watch.Milliseconds());
         }
         for (ClusterCandidate& c : observation.candidates) c.indices = {};  // of this frame only
@@ -264,7 +284,7 @@ void Detector::Fit(const std::vector<const ObjectObservation*>& observations,
         raw.row(Eigen::Index(r)) = c.raw_features->transpose();
         // Targets in the frame the features describe.
         targets.push_back(TransformBox(o.T_object_lidar, boxes[usable[r]]));
-        centroids.push_back(o.T_object_lidar * *c.centroid);
+        centroids.push_back(o.T_object_lidar * *c.anchor);
     }
     Stopwatch watch;
     features_ = FeatureExtractor(config_.features);
@@ -319,11 +339,12 @@ Detector::ChosenCluster Detector::Chosen(const ObjectObservation& o) const {
         thread_local Points cluster;
         thread_local FeatureWorkspace workspace;
         thread_local Eigen::VectorXd raw;
+        thread_local Eigen::Vector3d anchor;
         cluster = c.points;
-        Describe(&cluster, o.T_object_lidar, o.feature_context, &workspace, &raw);
-        return {k, int(c.points.cols()), &c.centroid, &raw};
+        Describe(&cluster, o.T_object_lidar, o.feature_context, &workspace, &raw, &anchor);
+        return {k, int(c.points.cols()), &anchor, &raw};
     }
-    return {k, o.cluster_points, &o.centroid, &o.raw_features};
+    return {k, o.cluster_points, &o.anchor, &o.raw_features};
 }
 
 double DetectionScore(double score_2d, const ObjectObservation& observation, int cluster_points) {
@@ -362,7 +383,7 @@ Detection Detector::Regress(const ObjectObservation& observation, double score_2
     watch.Restart();
     const Transform& T = observation.T_object_lidar;
     detection.box = TransformBox(T.inverse(Eigen::Isometry),
-                                 regressor_.Predict(features, T * *chosen.centroid, &targets));
+                                 regressor_.Predict(features, T * *chosen.anchor, &targets));
     const double regression_ms = watch.Milliseconds();
     detection.score = DetectionScore(score_2d, observation, chosen.points);
     detection.times.features_ms += float(features_ms);

@@ -10,6 +10,8 @@ namespace frustum3d {
 std::unique_ptr<FeatureBlock> MakeEsfBlock(const FeatureConfig& config);
 std::unique_ptr<FeatureBlock> MakeStatisticsBlock(const FeatureConfig& config);
 std::unique_ptr<FeatureBlock> MakeRayBlock(const FeatureConfig& config);
+std::unique_ptr<FeatureBlock> MakeShapeBlock(const FeatureConfig& config);
+std::unique_ptr<FeatureBlock> MakeProposalBlock(const FeatureConfig& config);
 
 namespace {
 
@@ -19,9 +21,8 @@ struct BlockEntry {
 };
 
 constexpr BlockEntry kBlocks[] = {
-    {"esf", MakeEsfBlock},
-    {"statistics", MakeStatisticsBlock},
-    {"ray", MakeRayBlock},
+    {"esf", MakeEsfBlock},     {"statistics", MakeStatisticsBlock}, {"ray", MakeRayBlock},
+    {"shape", MakeShapeBlock}, {"proposal", MakeProposalBlock},
 };
 
 }  // namespace

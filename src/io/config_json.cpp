@@ -105,6 +105,8 @@ void VisitConfig(Visitor& v, Config& c) {
     v("features/esf/bins", c.features.esf.bins);
     v("features/esf/seed", c.features.esf.seed);
     v.Enum("frame", c.frame, kObjectFrameNames);
+    v("anchor_length", c.anchor_length);
+    v("anchor_width", c.anchor_width);
     v.Enum("regression/centre", c.regression.centre, kCentreNames);
     v.Enum("regression/yaw", c.regression.yaw, kYawNames);
     v("regression/threads", c.regression.threads);

@@ -16,7 +16,10 @@
 namespace frustum3d {
 
 struct BoxRegressorConfig {
-    enum class Centre { kAbsolute, kClusterOffset };
+    /// kClusterOffset: from the cluster centroid; kAmodalOffset: from the amodal anchor (the
+    /// cluster's L-shape rectangle grown to the prior size away from the sensor, lshape.hpp),
+    /// which the detector passes in place of the centroid.
+    enum class Centre { kAbsolute, kClusterOffset, kAmodalOffset };
     enum class Yaw { kRaw, kSinCos };
     LearnerConfig learner;                   ///< the learner of every target and its settings
     Centre centre = Centre::kClusterOffset;  ///< kAbsolute = paper

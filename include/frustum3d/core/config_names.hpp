@@ -31,7 +31,8 @@ inline constexpr EnumName<ClusterChoiceConfig::Rule> kClusterRuleNames[] = {
     {ClusterChoiceConfig::Rule::kLearned, "learned"}};
 inline constexpr EnumName<BoxRegressorConfig::Centre> kCentreNames[] = {
     {BoxRegressorConfig::Centre::kAbsolute, "absolute"},
-    {BoxRegressorConfig::Centre::kClusterOffset, "cluster-offset"}};
+    {BoxRegressorConfig::Centre::kClusterOffset, "cluster-offset"},
+    {BoxRegressorConfig::Centre::kAmodalOffset, "amodal-offset"}};
 inline constexpr EnumName<ObjectFrame> kObjectFrameNames[] = {{ObjectFrame::kLidar, "lidar"},
                                                               {ObjectFrame::kObject, "object"}};
 inline constexpr EnumName<BoxRegressorConfig::Yaw> kYawNames[] = {

@@ -38,6 +38,10 @@ struct DetectorConfig {
     FeatureConfig features;                    ///< step 3
     BoxRegressorConfig regression;             ///< step 4
     ObjectFrame frame = ObjectFrame::kObject;  ///< steps 3-4
+    /// Regression::Centre::kAmodalOffset: the vehicle size the anchor grows the visible rectangle
+    /// to [m].
+    double anchor_length = 4.5;
+    double anchor_width = 1.9;
 
     /// The paper's method throughout: largest cluster, fixed DBSCAN settings, ESF (20000 samples)
     /// + statistics, SVR with absolute centre and raw yaw, the LiDAR frame.
@@ -79,7 +83,9 @@ struct ObjectObservation {
     /// LiDAR frame -> the frame steps 3-4 work in (identity for ObjectFrame::kLidar).
     Transform T_object_lidar = Transform::Identity();
     Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  ///< of the chosen points
-    Eigen::VectorXd raw_features;                        ///< FeatureExtractor::RawFeatures
+    /// Where step 4 regresses the centre from (LiDAR frame): the centroid, or the amodal anchor.
+    Eigen::Vector3d anchor = Eigen::Vector3d::Zero();
+    Eigen::VectorXd raw_features;  ///< FeatureExtractor::RawFeatures
     /// The largest DBSCAN clusters (ClusterScorerConfig::max_candidates), largest first.
     std::vector<ClusterCandidate> candidates;
     int chosen_candidate = -1;  ///< the candidate of the fields above (-1: fallback or empty)
@@ -88,7 +94,7 @@ struct ObjectObservation {
     /// nearest-to-axis candidate meanwhile).
     bool choice_deferred = false;
     FeatureContext feature_context;  ///< what step 3 knew besides the points
-    ObjectTimes times;  ///< steps 1-3
+    ObjectTimes times;               ///< steps 1-3
 };
 
 /// Which points steps 1-2 kept for one proposal, for pictures and debugging (indices into the
@@ -199,7 +205,7 @@ class Detector {
     struct ChosenCluster {
         int candidate = -1;
         int points = 0;
-        const Eigen::Vector3d* centroid = nullptr;
+        const Eigen::Vector3d* anchor = nullptr;
         const Eigen::VectorXd* raw_features = nullptr;
     };
     // What Fit and Regress describe of an observation: its own fields, or for a deferred choice
@@ -212,12 +218,12 @@ class Detector {
     int Segment(const Points& points, const std::vector<int>& object,
                 const std::vector<int>& labels, const CueContext& cue_context,
                 ObjectObservation* observation, std::vector<int>* chosen) const;
-    FeatureContext FeatureContextOf(const ObjectObservation& observation,
-                                    const FrameContext& frame) const;
+    FeatureContext FeatureContextOf(const ObjectObservation& observation, const FrameContext& frame,
+                                    const PinholeCamera& camera, const Box2D& box) const;
     // Step 3 for a cluster's points (LiDAR frame; moved into the object frame when configured,
-    // in place): its raw features.
+    // in place): its raw features and step 4's anchor (LiDAR frame).
     void Describe(Points* cluster, const Transform& T_object_lidar, const FeatureContext& context,
-                  FeatureWorkspace* workspace, Eigen::VectorXd* raw) const;
+                  FeatureWorkspace* workspace, Eigen::VectorXd* raw, Eigen::Vector3d* anchor) const;
 
     DetectorConfig config_;
     FeatureExtractor features_;

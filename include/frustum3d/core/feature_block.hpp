@@ -32,6 +32,11 @@ struct FeatureConfig {
 struct FeatureContext {
     FrustumAxis axis;          ///< the frustum's central ray, in the frame the cluster is in
     double ego_bearing = 0.0;  ///< the ray's bearing from the vehicle's forward axis [rad]
+    /// The 2D proposal as angles from the camera's optical axis [rad] (x right, y down) and
+    /// whether it touches each image border (a truncated object extends beyond it).
+    Box2D box_angles;
+    bool truncated_left = false, truncated_right = false;
+    bool truncated_top = false, truncated_bottom = false;
 };
 
 /// One thread's buffers of one block (blocks derive their own).
