@@ -175,6 +175,7 @@ void BM_PcaScoreNoise(benchmark::State& state) {
     double fraction = 0.0;
     for (auto _ : state) {
         FeatureConfig config;
+        config.blocks = {"esf", "statistics"};  // the PCA scores' noise comes from the ESF alone
         config.esf.samples = int(state.range(0));
         FeatureExtractor extractor(config);
         FeatureWorkspace workspace;

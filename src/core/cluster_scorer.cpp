@@ -12,19 +12,30 @@ namespace {
 constexpr double kMinDepth = 0.1;     // [m] a cluster's depth along the ray, at least
 constexpr double kTruthMargin = 0.1;  // [m] around the true box when counting its points
 
-// The camera-frame box of a cluster's projection (only points in front of the camera count).
-Box2D ProjectedExtent(const Points& points, const PinholeCamera& camera) {
-    Box2D extent{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
-                 -std::numeric_limits<double>::infinity(),
-                 -std::numeric_limits<double>::infinity()};
-    for (Eigen::Index i = 0; i < points.cols(); ++i) {
-        const Eigen::Vector3d p_cam = camera.T_cam_lidar * points.col(i).cast<double>();
-        if (p_cam.z() <= kMinDepth) continue;
-        const Eigen::Vector2d uv = ProjectCameraPoint(camera.K, p_cam);
-        extent.x1 = std::min(extent.x1, uv.x());
-        extent.y1 = std::min(extent.y1, uv.y());
-        extent.x2 = std::max(extent.x2, uv.x());
-        extent.y2 = std::max(extent.y2, uv.y());
+// The image box of a candidate's projection (only points in front of the camera count).
+Box2D ProjectedExtent(const ClusterCandidate& c, const CueContext& context) {
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    Box2D extent{kInf, kInf, -kInf, -kInf};
+    auto add = [&](double u, double v) {
+        extent.x1 = std::min(extent.x1, u);
+        extent.y1 = std::min(extent.y1, v);
+        extent.x2 = std::max(extent.x2, u);
+        extent.y2 = std::max(extent.y2, v);
+    };
+    const ProjectedPoints* projected = context.projected;
+    if (projected != nullptr && Eigen::Index(c.indices.size()) == c.points.cols()) {
+        for (const int i : c.indices) {
+            if (projected->depth[size_t(i)] > kMinDepth)
+                add(projected->u[size_t(i)], projected->v[size_t(i)]);
+        }
+    } else {
+        for (Eigen::Index i = 0; i < c.points.cols(); ++i) {
+            const Eigen::Vector3d p_cam =
+                context.camera->T_cam_lidar * c.points.col(i).cast<double>();
+            if (p_cam.z() <= kMinDepth) continue;
+            const Eigen::Vector2d uv = ProjectCameraPoint(context.camera->K, p_cam);
+            add(uv.x(), uv.y());
+        }
     }
     if (!(extent.x2 >= extent.x1)) return Box2D{};
     return extent;
@@ -118,8 +129,7 @@ void ComputeClusterCues(const CueContext& context, std::vector<ClusterCandidate>
         cues.resize(kNumClusterCues);
         cues << std::log1p(n), largest > 0.0 ? n / largest : 0.0, offset, std::log(depth),
             depth * context.box.Height() / fy, depth * context.box.Width() / fx,
-            Iou2D(ProjectedExtent(c.points, *context.camera), context.box), top, bottom,
-            (hi - lo).norm(),
+            Iou2D(ProjectedExtent(c, context), context.box), top, bottom, (hi - lo).norm(),
             candidates->size() > 1 ? double(nearer) / double(candidates->size() - 1) : 0.0,
             far - near;
         // A degenerate cluster (no point) must not poison the scorer with infinities.

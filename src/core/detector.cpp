@@ -221,10 +221,10 @@ std::vector<ObjectObservation> Detector::Observe(const Points& points,
         if (config_.frame == ObjectFrame::kObject) {
             observation.T_object_lidar = ObjectFrameOf(observation.axis, plane);
         }
-        const int chosen_label =
-            Segment(points, object, labels,
-                    {&cameras[proposal.camera], proposal.box, observation.axis, plane},
-                    &observation, &chosen);
+        const int chosen_label = Segment(points, object, labels,
+                                         {&cameras[proposal.camera], proposal.box, observation.axis,
+                                          plane, &projected[proposal.camera]},
+                                         &observation, &chosen);
         observation.times.segmentation_ms = float(watch.Milliseconds());
         if (traces != nullptr) {
             (*traces)[p] = ObjectTrace{frustum, object, labels, chosen, chosen_label};

@@ -13,6 +13,7 @@
 #include "frustum3d/core/box3d.hpp"
 #include "frustum3d/core/camera.hpp"
 #include "frustum3d/core/cluster_choice.hpp"
+#include "frustum3d/core/frustum.hpp"
 #include "frustum3d/core/ground.hpp"
 #include "frustum3d/core/learner.hpp"
 #include "frustum3d/core/scaler.hpp"
@@ -29,6 +30,9 @@ struct CueContext {
     Box2D box;                              ///< the proposal [px]
     FrustumAxis axis;                       ///< its central ray (LiDAR frame)
     GroundPlane plane;                      ///< the frame's ground (heights count from it)
+    /// The frame's points already projected into the camera (indexed like the candidates'
+    /// `indices`), to skip projecting again; null: project the candidates' points.
+    const ProjectedPoints* projected = nullptr;
 };
 
 /// One DBSCAN cluster of a frustum that may be the object.
