@@ -124,7 +124,16 @@ fs::path WriteTinyEvaluation(const fs::path& dir) {
         "iou3d_mean": 0.5, "iou_bev_mean": 0.6, "iou3d_ge_0.5": 0.5, "iou3d_ge_0.7": 0.0,
         "ate": 0.4, "ase": 0.1, "aoe": 0.2, "aoe_mod_pi": 0.1,
         "timing_ms": {"frustum": 0.1, "ground": 0.01, "segmentation": 0.05, "features": 0.3,
-                      "regression": 0.2, "total_per_object": 0.66}})";
+                      "regression": 0.2, "total_per_object": 0.66},
+        "cluster_choice": {"right_possible": 2, "right_chosen": 1, "right_share": 0.5},
+        "by_distance_m": {"0-10": {"instances": 1, "iou3d_mean": 1.0, "iou_bev_mean": 1.0,
+                                   "ate": 0.0, "ate_median": 0.0, "aoe": 0.0, "fallbacks": 0},
+                          "30-50": {"instances": 1, "iou3d_mean": 0.0, "iou_bev_mean": 0.0,
+                                    "ate": 0.8, "ate_median": 0.8, "aoe": 0.4, "fallbacks": 1}},
+        "within_50m": {"instances": 2, "iou3d_mean": 0.5, "iou_bev_mean": 0.5, "ate": 0.4,
+                       "ate_median": 0.4, "aoe": 0.2, "fallbacks": 1},
+        "by_camera": {"CAM_FRONT": {"instances": 2, "iou3d_mean": 0.5, "iou_bev_mean": 0.5,
+                                    "ate": 0.4, "ate_median": 0.4, "aoe": 0.2, "fallbacks": 1}}})";
     const std::string box = R"({"x": 10, "y": 1, "z": 0, "w": 2, "l": 4, "h": 1.5, "yaw": 0})";
     std::string objects = R"({"objects": [)";
     for (int i = 0; i < 2; ++i) {
@@ -147,6 +156,12 @@ TEST(Report, HoldsTheTablesAndEmbeddedImages) {
     EXPECT_NE(html.find("Table 1"), std::string::npos);
     EXPECT_NE(html.find("Table 2"), std::string::npos);
     EXPECT_NE(html.find("<td>0.900</td>"), std::string::npos);  // R^2 of x
+    EXPECT_NE(html.find("By distance band"), std::string::npos);
+    EXPECT_NE(html.find("<td>30-50</td><td>1</td><td>0.000</td>"), std::string::npos);
+    EXPECT_NE(html.find("<td>within 50 m</td><td>2</td><td>0.500</td>"), std::string::npos);
+    EXPECT_NE(html.find("<td>CAM_FRONT</td>"), std::string::npos);
+    EXPECT_NE(html.find("right cluster (most of the true box's points) for 1 of the 2"),
+              std::string::npos);
     size_t images = 0;
     for (size_t at = html.find("data:image/png;base64,"); at != std::string::npos;
          at = html.find("data:image/png;base64,", at + 1)) {

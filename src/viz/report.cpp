@@ -151,6 +151,28 @@ void MetricsTables(const Json& m, std::string* html) {
     }
 }
 
+// Metrics by distance band, within 50 m and by camera (absent from older metrics files).
+void BreakdownTable(const Json& m, std::string* html) {
+    if (!m.contains("by_distance_m") || !m.contains("by_camera")) return;
+    *html +=
+        "<h2>By distance band [m] and camera</h2>\n<table><tr><th>group</th><th>objects</th>"
+        "<th>IoU3D</th><th>IoU BEV</th><th>ATE [m]</th><th>median [m]</th><th>AOE [rad]</th>"
+        "<th>fallbacks</th></tr>\n";
+    auto row = [&](const std::string& name, const Json& g) {
+        *html += "<tr><td>" + Escape(name) + "</td><td>" + std::to_string(g.value("instances", 0)) +
+                 "</td><td>" + Fixed(g["iou3d_mean"]) + "</td><td>" + Fixed(g["iou_bev_mean"]) +
+                 "</td><td>" + Fixed(g["ate"], 2) + "</td><td>" + Fixed(g["ate_median"], 2) +
+                 "</td><td>" + Fixed(g["aoe"]) + "</td><td>" +
+                 std::to_string(g.value("fallbacks", 0)) + "</td></tr>\n";
+    };
+    for (auto it = m["by_distance_m"].begin(); it != m["by_distance_m"].end(); ++it)
+        row(it.key(), it.value());
+    if (m.contains("within_50m")) row("within 50 m", m["within_50m"]);
+    for (auto it = m["by_camera"].begin(); it != m["by_camera"].end(); ++it)
+        row(it.key(), it.value());
+    *html += "</table>\n";
+}
+
 void ObjectPlots(const Json& objects, Page* page) {
     std::vector<double> iou, distance;
     std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> scatter;
@@ -422,8 +444,19 @@ void WriteReport(const ReportInputs& inputs, const std::string& out_dir) {
             " without a cluster, " + std::to_string(metrics["fallbacks"].value("no_points", 0)) +
             " without points<br>\n";
     }
+    if (metrics.contains("cluster_choice")) {
+        const Json& c = metrics["cluster_choice"];
+        page.html +=
+            "<b>cluster choice</b>: the right cluster (most of the true box's points) for " +
+            std::to_string(c.value("right_chosen", 0)) + " of the " +
+            std::to_string(c.value("right_possible", 0)) +
+            " objects where a candidate holds any<br>\n";
+    }
     page.html += "</p>\n";
-    if (!inputs.metrics_json.empty()) MetricsTables(metrics, &page.html);
+    if (!inputs.metrics_json.empty()) {
+        MetricsTables(metrics, &page.html);
+        BreakdownTable(metrics, &page.html);
+    }
     if (!inputs.nuscenes_summary_json.empty()) {
         NuScenesTable(ReadJson(inputs.nuscenes_summary_json), &page.html);
     }
