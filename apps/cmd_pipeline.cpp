@@ -23,6 +23,7 @@ struct DetectorArgs {
     const DetectorConfig defaults;
     bool paper = false;
     std::string cluster_rule = NameOf(defaults.cluster.rule, kClusterRuleNames);
+    std::string fit_cluster = defaults.scorer.fit_on_right_cluster ? "right" : "chosen";
     std::string feature_set = Join(defaults.features.blocks, ",");
     std::string ground = NameOf(defaults.ground.method, kGroundMethodNames);
     std::string centre = NameOf(defaults.regression.centre, kCentreNames);
@@ -48,6 +49,12 @@ struct DetectorArgs {
             command
                 ->add_option("--cluster-rule", cluster_rule, "Which DBSCAN cluster is the object")
                 ->check(CLI::IsMember(NamesOf(kClusterRuleNames))),
+            command
+                ->add_option("--fit-cluster", fit_cluster,
+                             "Learned rule, training: fit the box learners on each object's right "
+                             "cluster (the one holding most of its true box's points) or on the "
+                             "chosen one")
+                ->check(CLI::IsMember({"right", "chosen"})),
             command
                 ->add_option("--features", feature_set,
                              "Feature blocks: paper (= esf,statistics) or block names joined by "
@@ -114,6 +121,7 @@ struct DetectorArgs {
         // Without --paper every option applies (its value is the default when not given).
         auto use = [&](const char* name) { return !paper || Given(name); };
         if (use("--cluster-rule")) config.cluster.rule = ValueOf(cluster_rule, kClusterRuleNames);
+        if (use("--fit-cluster")) config.scorer.fit_on_right_cluster = fit_cluster == "right";
         if (use("--features")) config.features.blocks = FeatureBlocksOf(feature_set);
         if (use("--esf-samples")) config.features.esf.samples = esf_samples;
         if (use("--ground")) config.ground.method = ValueOf(ground, kGroundMethodNames);

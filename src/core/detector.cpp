@@ -280,7 +280,13 @@ void Detector::Fit(const std::vector<const ObjectObservation*>& observations,
     std::vector<Eigen::Vector3d> centroids;
     for (size_t r = 0; r < usable.size(); ++r) {
         const ObjectObservation& o = *observations[usable[r]];
-        const ChosenCluster c = Chosen(o);
+        // Steps 3-4 learn from the object's own cluster where a candidate holds the true box's
+        // points (the learned rule's training), else from the cluster the detector chooses.
+        const int right = config_.cluster.rule == ClusterChoiceConfig::Rule::kLearned &&
+                                  config_.scorer.fit_on_right_cluster
+                              ? RightCandidate(o.candidates, boxes[usable[r]])
+                              : -1;
+        const ChosenCluster c = right >= 0 ? Candidate(o, right) : Chosen(o);
         raw.row(Eigen::Index(r)) = c.raw_features->transpose();
         // Targets in the frame the features describe.
         targets.push_back(TransformBox(o.T_object_lidar, boxes[usable[r]]));
@@ -331,10 +337,13 @@ int Detector::ChosenCandidate(const ObjectObservation& observation) const {
 }
 
 Detector::ChosenCluster Detector::Chosen(const ObjectObservation& o) const {
-    const int k = ChosenCandidate(o);
-    if (o.choice_deferred && k >= 0 && k != o.chosen_candidate) {
-        // The scorer overrules the provisional pick: describe its candidate now (step 3), into
-        // this thread's buffers (valid until the thread's next call).
+    return Candidate(o, ChosenCandidate(o));
+}
+
+Detector::ChosenCluster Detector::Candidate(const ObjectObservation& o, int k) const {
+    if (k >= 0 && k != o.chosen_candidate) {
+        // Not the candidate Observe described: describe it now (step 3), into this thread's
+        // buffers (valid until the thread's next call).
         const ClusterCandidate& c = o.candidates[size_t(k)];
         thread_local Points cluster;
         thread_local FeatureWorkspace workspace;

@@ -97,6 +97,7 @@ void VisitConfig(Visitor& v, Config& c) {
     v("cluster/min_fallback_points", c.cluster.min_fallback_points);
     v("scorer/max_candidates", c.scorer.max_candidates);
     v("scorer/min_candidate_share", c.scorer.min_candidate_share);
+    v("scorer/fit_on_right_cluster", c.scorer.fit_on_right_cluster);
     LearnerVisit(v, "scorer/learner", c.scorer.learner);
     v("features/blocks", c.features.blocks);
     v("features/pca_components", c.features.pca_components);

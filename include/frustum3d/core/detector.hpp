@@ -211,6 +211,8 @@ class Detector {
     // What Fit and Regress describe of an observation: its own fields, or for a deferred choice
     // the scorer's candidate.
     ChosenCluster Chosen(const ObjectObservation& observation) const;
+    // Candidate k of an observation (-1 or its own chosen_candidate: the observation's fields).
+    ChosenCluster Candidate(const ObjectObservation& observation, int k) const;
     void FitScorer(const std::vector<const ObjectObservation*>& observations,
                    const std::vector<Box3D>& boxes);
     // Step 2's cluster choice for one frustum: fills the observation's candidates and choice
