@@ -28,7 +28,8 @@ struct SyntheticFrame {
 // Ground at z = -1.8 (LiDAR 1.8 m up) and one car whose faces towards the sensor carry points.
 // With `clutter`, a dense 0.5 m block 6 m behind the car, centred on the frustum axis of the
 // car's 2D box: nearer the axis than the car's visible faces, so the nearest-to-axis rule picks it.
-SyntheticFrame MakeFrame(std::mt19937_64* rng, double spacing = 0.08, bool clutter = false) {
+SyntheticFrame MakeFrame(std::mt19937_64* rng, double spacing = 0.08, bool clutter = false,
+                         double clutter_step = 0.05) {
     std::uniform_real_distribution<double> dist(8.0, 25.0), lateral(-4.0, 4.0), yaw(-3.0, 3.0),
         length(3.8, 5.0), width(1.6, 2.0), height(1.4, 1.8);
     std::normal_distribution<double> noise(0.0, 0.01);
@@ -73,9 +74,9 @@ SyntheticFrame MakeFrame(std::mt19937_64* rng, double spacing = 0.08, bool clutt
     if (clutter && box2d) {
         const FrustumAxis axis = FrustumAxisOf(ForwardCamera(), *box2d);
         const Eigen::Vector3d centre = axis.origin + (car.center.norm() + 6.0) * axis.direction;
-        for (double dx = -0.25; dx <= 0.25; dx += 0.05)
-            for (double dy = -0.25; dy <= 0.25; dy += 0.05)
-                for (double dz = -0.25; dz <= 0.25; dz += 0.05)
+        for (double dx = -0.25; dx <= 0.25; dx += clutter_step)
+            for (double dy = -0.25; dy <= 0.25; dy += clutter_step)
+                for (double dz = -0.25; dz <= 0.25; dz += clutter_step)
                     points.push_back((centre + Eigen::Vector3d(dx, dy, dz)).cast<float>());
     }
     frame.points.resize(3, Eigen::Index(points.size()));
@@ -155,6 +156,51 @@ TEST(Detector, RangeAdaptedSegmentationFindsASparseFarCar) {
     EXPECT_EQ(adapted[0].clusters, 1);
     EXPECT_GE(adapted[0].cluster_points, 15);
     EXPECT_LT((adapted[0].centroid - car.center).head<2>().norm(), 1.5);
+}
+
+// Training under the learned rule fits the box learners on each object's right cluster. With a
+// scorer that cannot tell candidates apart (the "mean" learner: every candidate scores the same,
+// so the largest, the dense clutter, wins), fitting on the chosen cluster learns boxes 6 m in
+// front of the clutter; fitting on the right one learns the car.
+TEST(Detector, LearnedRuleFitsTheBoxLearnersOnTheRightCluster) {
+    std::mt19937_64 rng(11);
+    const PinholeCamera camera = ForwardCamera();
+    DetectorConfig config = FastConfig();
+    config.scorer.learner.kind = "mean";
+    Detector probe(config);
+    std::vector<ObjectObservation> train, test;
+    std::vector<Box3D> train_boxes, test_boxes;
+    while (train.size() < 60 || test.size() < 20) {
+        const bool for_training = train.size() < 60;
+        const SyntheticFrame frame = MakeFrame(&rng, 0.08, for_training, 0.025);
+        const auto box2d = ProjectBoxToImage(frame.car, camera);
+        if (!box2d) continue;
+        ObjectObservation o = probe.Observe(frame.points, {camera}, {{0, *box2d, 1.0}})[0];
+        if (for_training) {
+            // The clutter is the largest candidate, so the scorer's pick is the wrong one.
+            if (o.candidates.size() < 2 || RightCandidate(o.candidates, frame.car) != 1) continue;
+            train.push_back(std::move(o));
+            train_boxes.push_back(frame.car);
+        } else {
+            test.push_back(std::move(o));  // no clutter: one candidate, the car
+            test_boxes.push_back(frame.car);
+        }
+    }
+    std::vector<const ObjectObservation*> pointers;
+    for (const auto& o : train) pointers.push_back(&o);
+    auto mean_centre_error = [&](bool fit_on_right) {
+        DetectorConfig c = config;
+        c.scorer.fit_on_right_cluster = fit_on_right;
+        Detector detector(c);
+        detector.Fit(pointers, train_boxes);
+        double error = 0.0;
+        for (size_t i = 0; i < test.size(); ++i) {
+            error += (detector.Regress(test[i], 1.0).box.center - test_boxes[i].center).norm();
+        }
+        return error / double(test.size());
+    };
+    EXPECT_LT(mean_centre_error(true), 1.0);
+    EXPECT_GT(mean_centre_error(false), 3.0);
 }
 
 TEST(Detector, EmptyFrustumAndUntrainedUse) {
