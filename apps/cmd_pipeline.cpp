@@ -316,7 +316,8 @@ void RegisterEval(CLI::App* app) {
 
 void RegisterExperiment(CLI::App* app) {
     auto* command = app->add_subcommand(
-        "experiment", "Train and test on one dataset by the paper's protocol or split by scene");
+        "experiment",
+        "Train and test on one dataset: the paper's protocol, split by time or by scene");
     auto args = std::make_shared<RunArgs>();
     auto detector_args = std::make_shared<DetectorArgs>();
     auto protocol = std::make_shared<std::string>("paper");

@@ -2,12 +2,14 @@
 // The method of the paper, composed:
 //   1. a 2D box in a camera image defines a frustum: the LiDAR points that project inside it;
 //   2. ground points are removed (a RANSAC plane per frame) and the frustum is segmented with
-//      DBSCAN; the object's cluster is chosen;
+//      DBSCAN (range-adapted: min_samples falls with depth beyond 20 m); the object's cluster is
+//      chosen (the paper: the largest; by default a learned scorer, cluster_scorer.hpp);
 //   3. a global feature vector describes the cluster (feature blocks: ESF + statistics, scaled,
-//      PCA-reduced);
+//      PCA-reduced; by default in the object frame, with the ray's bearing);
 //   4. one learner per target (a support vector regressor) estimates the 3D box.
-// Steps 1-3 ("Observe") need no training; step 4 ("Regress") does. Everything is in the LiDAR
-// frame of the frame being processed.
+// Steps 1-3 ("Observe") need no training, except the learned choice, which an untrained detector
+// defers to Fit / Regress; step 4 ("Regress") does. Inputs and outputs are in the LiDAR frame of
+// the frame being processed.
 
 #include <vector>
 
