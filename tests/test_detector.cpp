@@ -273,6 +273,13 @@ TEST_F(TrainedDetector, RecoversHeldOutCars) {
     }
     EXPECT_GT(iou / test_.size(), 0.5);
     EXPECT_LT(centre_error / test_.size(), 0.6);
+    // A trained detector's observations keep a bounded sample of each candidate's points.
+    for (size_t i = 0; i < 10; ++i) {
+        const auto observed =
+            detector_->Observe(test_clouds_[i], {ForwardCamera()}, {test_proposals_[i]});
+        EXPECT_FALSE(observed[0].choice_deferred);
+        for (const ClusterCandidate& c : observed[0].candidates) EXPECT_LE(c.points.cols(), 512);
+    }
     // Detect = Observe + Regress.
     const auto detections =
         detector_->Detect(test_clouds_[0], {ForwardCamera()}, {test_proposals_[0]});

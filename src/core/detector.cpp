@@ -12,6 +12,9 @@
 namespace frustum3d {
 namespace {
 
+// Points kept per candidate once the cluster choice is made (see Segment).
+constexpr Eigen::Index kKeptCandidatePoints = 512;
+
 // The median depth along the axis of the frustum's object points: where its points mostly are,
 // for the range adaptation of DBSCAN. `scratch` is reused.
 double MedianDepth(const Points& points, const std::vector<int>& indices, const FrustumAxis& axis,
@@ -106,6 +109,18 @@ int Detector::Segment(const Points& points, const std::vector<int>& object,
             *chosen = candidates[size_t(k)].indices;
         } else {
             observation->choice_deferred = true;
+        }
+    }
+    // A made choice needs the candidates' points only for the right-cluster measure: an even
+    // subsample bounds the memory of observing a large dataset.
+    if (!observation->choice_deferred) {
+        for (ClusterCandidate& c : candidates) {
+            const Eigen::Index n = c.points.cols();
+            if (n <= kKeptCandidatePoints) continue;
+            Points kept(3, kKeptCandidatePoints);
+            for (Eigen::Index i = 0; i < kKeptCandidatePoints; ++i)
+                kept.col(i) = c.points.col(i * n / kKeptCandidatePoints);
+            c.points = std::move(kept);
         }
     }
     observation->cluster_points = int(chosen->size());

@@ -88,7 +88,9 @@ struct ObjectObservation {
     /// Where step 4 regresses the centre from (LiDAR frame): the centroid, or the amodal anchor.
     Eigen::Vector3d anchor = Eigen::Vector3d::Zero();
     Eigen::VectorXd raw_features;  ///< FeatureExtractor::RawFeatures
-    /// The largest DBSCAN clusters (ClusterScorerConfig::max_candidates), largest first.
+    /// The largest DBSCAN clusters (ClusterScorerConfig::max_candidates), largest first. Once the
+    /// choice is made (not deferred) each keeps at most 512 of its points, an even subsample: the
+    /// right-cluster measure needs no more. Fit wants the observations of an untrained detector.
     std::vector<ClusterCandidate> candidates;
     int chosen_candidate = -1;  ///< the candidate of the fields above (-1: fallback or empty)
     /// Rule kLearned before the scorer is trained: Fit / Regress choose, and describe the chosen
