@@ -93,7 +93,10 @@ int Detector::Segment(const Points& points, const std::vector<int>& object,
     CollectCandidates(points, object, labels, observation->clusters, config_.scorer,
                       &observation->candidates);
     std::vector<ClusterCandidate>& candidates = observation->candidates;
-    ComputeClusterCues(cue_context, &candidates);
+    // Only the learned rule reads the cues (the fixed rules keep the candidates for the
+    // right-cluster measure alone).
+    const bool learned = config_.cluster.rule == ClusterChoiceConfig::Rule::kLearned;
+    if (learned) ComputeClusterCues(cue_context, &candidates);
     const ClusterChoice choice =
         ChooseCluster(points, object, labels, observation->axis, config_.cluster, chosen);
     int label = choice.label;
@@ -101,7 +104,7 @@ int Detector::Segment(const Points& points, const std::vector<int>& object,
     for (size_t k = 0; k < candidates.size(); ++k) {
         if (candidates[k].label == label) observation->chosen_candidate = int(k);
     }
-    if (config_.cluster.rule == ClusterChoiceConfig::Rule::kLearned && candidates.size() > 1) {
+    if (learned && candidates.size() > 1) {
         if (scorer_.fitted()) {
             const int k = scorer_.Choose(candidates);
             observation->chosen_candidate = k;
@@ -149,10 +152,10 @@ FeatureContext Detector::FeatureContextOf(const ObjectObservation& observation,
     return context;
 }
 
-void Detector::Describe(Points* cluster, const Transform& T_object_lidar,
-                        const FeatureContext& context, FeatureWorkspace* workspace,
-                        Eigen::VectorXd* raw, Eigen::Vector3d* anchor) const {
-    const Eigen::Vector3d centroid = cluster->cast<double>().rowwise().mean();
+void Detector::Describe(Points* cluster, const Eigen::Vector3d& centroid,
+                        const Transform& T_object_lidar, const FeatureContext& context,
+                        FeatureWorkspace* workspace, Eigen::VectorXd* raw,
+                        Eigen::Vector3d* anchor) const {
     // Steps 3-4 see the object in its own frame (identity in the LiDAR frame).
     if (config_.frame == ObjectFrame::kObject) {
         const Eigen::Matrix3f R = T_object_lidar.linear().cast<float>();
@@ -253,8 +256,9 @@ std::vector<ObjectObservation> Detector::Observe(const Points& points,
             for (size_t i = 0; i < chosen.size(); ++i)
                 cluster.col(Eigen::Index(i)) = points.col(chosen[i]);
             observation.centroid = cluster.cast<double>().rowwise().mean();
-            Describe(&cluster, observation.T_object_lidar, observation.feature_context,
-                     &feature_workspace, &observation.raw_features, &observation.anchor);
+            Describe(&cluster, observation.centroid, observation.T_object_lidar,
+                     observation.feature_context, &feature_workspace, &observation.raw_features,
+                     &observation.anchor);
             observation.times.features_ms = float(watch.Milliseconds());
         }
         for (ClusterCandidate& c : observation.candidates) c.indices = {};  // of this frame only
@@ -365,7 +369,8 @@ Detector::ChosenCluster Detector::Candidate(const ObjectObservation& o, int k) c
         thread_local Eigen::VectorXd raw;
         thread_local Eigen::Vector3d anchor;
         cluster = c.points;
-        Describe(&cluster, o.T_object_lidar, o.feature_context, &workspace, &raw, &anchor);
+        Describe(&cluster, c.centroid, o.T_object_lidar, o.feature_context, &workspace, &raw,
+                 &anchor);
         return {k, int(c.points.cols()), &anchor, &raw};
     }
     return {k, o.cluster_points, &o.anchor, &o.raw_features};

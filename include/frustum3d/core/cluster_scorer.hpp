@@ -20,7 +20,7 @@
 
 namespace frustum3d {
 
-/// The cue names, in the order of ClusterCues' output.
+/// The cue names, in the order ComputeClusterCues writes them.
 const std::vector<std::string>& ClusterCueNames();
 constexpr int kNumClusterCues = 12;
 
@@ -79,7 +79,7 @@ int RightCandidate(const std::vector<ClusterCandidate>& candidates, const Box3D&
 class ClusterScorer {
   public:
     ClusterScorer() = default;
-    /// A fitted scorer from Save's parameters and its learner (model files).
+    /// A fitted scorer from SaveScaler's parameters and its learner (model files).
     static ClusterScorer FromParameters(const Parameters& scaler,
                                         std::shared_ptr<const Learner> learner);
 

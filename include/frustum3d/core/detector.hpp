@@ -88,9 +88,10 @@ struct ObjectObservation {
     /// Where step 4 regresses the centre from (LiDAR frame): the centroid, or the amodal anchor.
     Eigen::Vector3d anchor = Eigen::Vector3d::Zero();
     Eigen::VectorXd raw_features;  ///< FeatureExtractor::RawFeatures
-    /// The largest DBSCAN clusters (ClusterScorerConfig::max_candidates), largest first. Once the
-    /// choice is made (not deferred) each keeps at most 512 of its points, an even subsample: the
-    /// right-cluster measure needs no more. Fit wants the observations of an untrained detector.
+    /// The largest DBSCAN clusters (ClusterScorerConfig::max_candidates), largest first, with
+    /// their cues under the learned rule. Once the choice is made (not deferred) each keeps at
+    /// most 512 of its points, an even subsample: the right-cluster measure needs no more. Fit
+    /// wants the observations of an untrained detector.
     std::vector<ClusterCandidate> candidates;
     int chosen_candidate = -1;  ///< the candidate of the fields above (-1: fallback or empty)
     /// Rule kLearned before the scorer is trained: Fit / Regress choose, and describe the chosen
@@ -227,9 +228,11 @@ class Detector {
     FeatureContext FeatureContextOf(const ObjectObservation& observation, const FrameContext& frame,
                                     const PinholeCamera& camera, const Box2D& box) const;
     // Step 3 for a cluster's points (LiDAR frame; moved into the object frame when configured,
-    // in place): its raw features and step 4's anchor (LiDAR frame).
-    void Describe(Points* cluster, const Transform& T_object_lidar, const FeatureContext& context,
-                  FeatureWorkspace* workspace, Eigen::VectorXd* raw, Eigen::Vector3d* anchor) const;
+    // in place) given their centroid (LiDAR frame): its raw features and step 4's anchor (LiDAR
+    // frame).
+    void Describe(Points* cluster, const Eigen::Vector3d& centroid, const Transform& T_object_lidar,
+                  const FeatureContext& context, FeatureWorkspace* workspace, Eigen::VectorXd* raw,
+                  Eigen::Vector3d* anchor) const;
 
     DetectorConfig config_;
     FeatureExtractor features_;
