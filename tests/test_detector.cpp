@@ -376,6 +376,12 @@ TEST_F(TrainedDetector, ModelFileReproducesTheDetector) {
     std::string broken = text;
     broken.replace(broken.find("\"rho\":"), 6, "\"rh0\":");
     expect_error(broken, "damaged");
+    // A cluster scorer whose cue scaler lost its values is damaged too.
+    std::string bad_scorer = text;
+    const size_t scorer_at = bad_scorer.find("\"cluster_scorer\":{");
+    ASSERT_NE(scorer_at, std::string::npos);
+    bad_scorer.replace(bad_scorer.find("\"mean\":", scorer_at), 7, "\"maen\":");
+    expect_error(bad_scorer, "damaged");
     EXPECT_THROW(LoadModel((dir / "missing.json").string()), DatasetError);
 }
 
