@@ -17,6 +17,7 @@ option(FRUSTUM3D_BUILD_BENCH "Build the Google Benchmark programs" ON)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nanoflann REQUIRED)
 find_package(LIBSVM REQUIRED)
+find_package(XGBoostLib MODULE REQUIRED)
 find_package(simdjson REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -25,11 +26,13 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs dnn)
 
 include(Frustum3dWarnings)
 
-# Pure computation core: Eigen + nanoflann + libsvm, no file I/O, no printing.
+# Pure computation core: Eigen + nanoflann + libsvm + XGBoost, no file I/O, no printing. XGBoost
+# fits the boosted trees (its model leaves through an in-memory JSON buffer, hence nlohmann_json).
 file(GLOB FRUSTUM3D_CORE_SOURCES CONFIGURE_DEPENDS src/core/*.cpp)
 add_library(frustum3d_core ${FRUSTUM3D_CORE_SOURCES})
 target_include_directories(frustum3d_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(frustum3d_core PUBLIC Eigen3::Eigen nanoflann::nanoflann PRIVATE LIBSVM::LIBSVM)
+target_link_libraries(frustum3d_core PUBLIC Eigen3::Eigen nanoflann::nanoflann PRIVATE LIBSVM::LIBSVM
+                      XGBoost::XGBoost nlohmann_json::nlohmann_json)
 frustum3d_target_options(frustum3d_core)
 
 # File formats: whole-file helpers, point clouds, model files, nuScenes submissions. Below the

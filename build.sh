@@ -13,7 +13,7 @@ job="${1:-demo}"
 jobs="$(nproc 2>/dev/null || echo 2)"
 
 packages=(cmake g++ make pkg-config libeigen3-dev libnanoflann-dev libsimdjson-dev libcli11-dev
-          nlohmann-json3-dev libsvm-dev libgtest-dev libgmock-dev libbenchmark-dev libdeflate-dev
+          nlohmann-json3-dev libsvm-dev libxgboost-dev libgtest-dev libgmock-dev libbenchmark-dev libdeflate-dev
           libopencv-dev)
 
 # The test job also opens the HTML report in a real browser.

@@ -39,6 +39,9 @@ struct DetectorArgs {
     double epsilon = defaults.regression.learner.svr.epsilon;
     double gamma = defaults.regression.learner.svr.gamma;
     bool grid_search = defaults.regression.learner.grid_search;
+    int gbdt_rounds = defaults.regression.learner.gbdt.max_rounds;
+    int gbdt_depth = defaults.regression.learner.gbdt.max_depth;
+    double gbdt_eta = defaults.regression.learner.gbdt.learning_rate;
     std::vector<CLI::Option*> options;
 
     void Register(CLI::App* command) {
@@ -103,6 +106,15 @@ struct DetectorArgs {
             command->add_option("--gamma", gamma, "RBF gamma (0 = 'scale')"),
             command->add_flag("--grid-search", grid_search,
                               "SVR: choose C, epsilon, gamma per target by 5-fold CV"),
+            command
+                ->add_option("--gbdt-rounds", gbdt_rounds,
+                             "GBDT: boosting rounds at most (early stopping on a 15 % fold "
+                             "chooses fewer)")
+                ->check(CLI::PositiveNumber),
+            command->add_option("--gbdt-depth", gbdt_depth, "GBDT: tree depth")
+                ->check(CLI::PositiveNumber),
+            command->add_option("--gbdt-eta", gbdt_eta, "GBDT: learning rate (shrinkage)")
+                ->check(CLI::PositiveNumber),
         };
         for (CLI::Option* option : options) {
             if (option->get_expected_min() > 0) option->capture_default_str();
@@ -138,6 +150,9 @@ struct DetectorArgs {
         if (use("--epsilon")) l.svr.epsilon = epsilon;
         if (use("--gamma")) l.svr.gamma = gamma;
         if (use("--grid-search")) l.grid_search = grid_search;
+        if (use("--gbdt-rounds")) l.gbdt.max_rounds = gbdt_rounds;
+        if (use("--gbdt-depth")) l.gbdt.max_depth = gbdt_depth;
+        if (use("--gbdt-eta")) l.gbdt.learning_rate = gbdt_eta;
         config.regression.threads = threads;
         return config;
     }

@@ -49,6 +49,11 @@ if(TARGET test_svr)
     target_link_libraries(test_svr PRIVATE LIBSVM::LIBSVM)
 endif()
 
+# The boosted-trees test compares against XGBoost's own booster.
+if(TARGET test_gbdt)
+    target_link_libraries(test_gbdt PRIVATE XGBoost::XGBoost)
+endif()
+
 # The 2D detector tests need OpenCV.
 foreach(name test_dnn_detector)
     if(TARGET ${name})

@@ -359,12 +359,13 @@ TEST_F(TrainedDetector, ModelFileReproducesTheDetector) {
     };
     expect_error(text.substr(0, text.size() / 2), "not valid JSON");
     std::string other_version = text;
-    const size_t at = other_version.find("\"format_version\":3");
+    const size_t at =
+        other_version.find("\"format_version\":" + std::to_string(kModelFormatVersion));
     ASSERT_NE(at, std::string::npos);
     other_version.replace(at, 18, "\"format_version\":99");
     expect_error(other_version, "version 99");
-    // An older file (version 2 had no cluster scorer) asks to retrain.
-    other_version.replace(at, 19, "\"format_version\":2");
+    // An older file (version 3 had no boosted-trees settings) asks to retrain.
+    other_version.replace(at, 19, "\"format_version\":3");
     expect_error(other_version, "retrain with this build");
     std::string no_eps = text;
     no_eps.replace(no_eps.find("\"eps\":"), 6, "\"ep5\":");

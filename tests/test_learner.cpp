@@ -8,20 +8,12 @@
 #include <stdexcept>
 
 #include "frustum3d/core/learner.hpp"
+#include "testing_support.hpp"
 
 namespace frustum3d {
 namespace {
 
-void MakeData(int n, uint64_t seed, Eigen::MatrixXd* X, Eigen::VectorXd* y) {
-    std::mt19937_64 rng(seed);
-    std::uniform_real_distribution<double> u(-2.0, 2.0);
-    X->resize(n, 3);
-    y->resize(n);
-    for (int i = 0; i < n; ++i) {
-        for (int j = 0; j < 3; ++j) (*X)(i, j) = u(rng);
-        (*y)[i] = std::cos((*X)(i, 0)) + 0.3 * (*X)(i, 1) * (*X)(i, 2);
-    }
-}
+using testing::SmoothRegressionData;
 
 TEST(Learner, RegistryKnowsTheSvrAndNamesTheKindsForAnUnknownOne) {
     const std::vector<std::string> kinds = LearnerKinds();
@@ -43,8 +35,8 @@ TEST(Learner, RegistryKnowsTheSvrAndNamesTheKindsForAnUnknownOne) {
 TEST(Learner, SvrLearnerIsTheSvr) {
     Eigen::MatrixXd X, X_test;
     Eigen::VectorXd y, y_test;
-    MakeData(200, 1, &X, &y);
-    MakeData(50, 2, &X_test, &y_test);
+    SmoothRegressionData(200, 1, &X, &y);
+    SmoothRegressionData(50, 2, &X_test, &y_test);
     LearnerConfig config;
     config.svr.C = 5.0;
     std::unique_ptr<Learner> learner = MakeLearner(config);
@@ -85,7 +77,7 @@ TEST(Learner, SvrLearnerIsTheSvr) {
 TEST(Learner, SvrGridSearchRecordsTheChosenSettings) {
     Eigen::MatrixXd X;
     Eigen::VectorXd y;
-    MakeData(120, 3, &X, &y);
+    SmoothRegressionData(120, 3, &X, &y);
     LearnerConfig config;
     config.grid_search = true;
     config.grid.C = {0.1, 100.0};
@@ -102,7 +94,7 @@ TEST(Learner, SvrGridSearchRecordsTheChosenSettings) {
 TEST(Learner, MeanLearnerPredictsTheTrainingMean) {
     Eigen::MatrixXd X;
     Eigen::VectorXd y;
-    MakeData(40, 4, &X, &y);
+    SmoothRegressionData(40, 4, &X, &y);
     LearnerConfig config;
     config.kind = "mean";
     std::unique_ptr<Learner> learner = MakeLearner(config);

@@ -1,6 +1,8 @@
 #include "testing_support.hpp"
 
+#include <cmath>
 #include <cstdlib>
+#include <random>
 
 namespace frustum3d::testing {
 
@@ -9,6 +11,17 @@ std::filesystem::path SharedDir() {
         return env;
     }
     return FRUSTUM3D_SHARED_DIR;
+}
+
+void SmoothRegressionData(int n, uint64_t seed, Eigen::MatrixXd* X, Eigen::VectorXd* y) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> u(-2.0, 2.0);
+    X->resize(n, 3);
+    y->resize(n);
+    for (int i = 0; i < n; ++i) {
+        for (int j = 0; j < 3; ++j) (*X)(i, j) = u(rng);
+        (*y)[i] = std::cos((*X)(i, 0)) + 0.3 * (*X)(i, 1) * (*X)(i, 2);
+    }
 }
 
 PinholeCamera ForwardCamera(double focal, int width, int height, const Eigen::Vector3d& centre,

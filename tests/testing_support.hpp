@@ -21,6 +21,9 @@ PinholeCamera ForwardCamera(double focal = 1000.0, int width = 1600, int height 
                             const Eigen::Vector3d& centre = Eigen::Vector3d::Zero(),
                             double yaw = 0.0);
 
+/// n rows of 3 features uniform in [-2, 2] and the smooth target cos(x0) + 0.3 x1 x2, seeded.
+void SmoothRegressionData(int n, uint64_t seed, Eigen::MatrixXd* X, Eigen::VectorXd* y);
+
 /// A fresh empty directory under the build tree for one test's files.
 std::filesystem::path ScratchDir(const std::string& name);
 

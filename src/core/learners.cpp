@@ -9,6 +9,8 @@ namespace frustum3d {
 // Defined in each learner's own file.
 std::unique_ptr<Learner> MakeSvrLearner(const LearnerConfig& config);
 std::unique_ptr<Learner> LoadSvrLearner(const Settings& settings, const Parameters& parameters);
+std::unique_ptr<Learner> MakeGbdtLearner(const LearnerConfig& config);
+std::unique_ptr<Learner> LoadGbdtLearner(const Settings& settings, const Parameters& parameters);
 std::unique_ptr<Learner> MakeMeanLearner(const LearnerConfig& config);
 std::unique_ptr<Learner> LoadMeanLearner(const Settings& settings, const Parameters& parameters);
 
@@ -22,6 +24,7 @@ struct LearnerEntry {
 
 constexpr LearnerEntry kLearners[] = {
     {"svr", MakeSvrLearner, LoadSvrLearner},
+    {"gbdt", MakeGbdtLearner, LoadGbdtLearner},
     {"mean", MakeMeanLearner, LoadMeanLearner},
 };
 

@@ -68,6 +68,18 @@ void LearnerVisit(Visitor& v, const std::string& prefix, Learner& l) {
     v(at("grid/gamma_factor").c_str(), l.grid.gamma_factor);
     v(at("grid/folds").c_str(), l.grid.folds);
     v(at("grid/seed").c_str(), l.grid.seed);
+    v(at("gbdt/max_rounds").c_str(), l.gbdt.max_rounds);
+    v(at("gbdt/learning_rate").c_str(), l.gbdt.learning_rate);
+    v(at("gbdt/max_depth").c_str(), l.gbdt.max_depth);
+    v(at("gbdt/min_child_weight").c_str(), l.gbdt.min_child_weight);
+    v(at("gbdt/subsample").c_str(), l.gbdt.subsample);
+    v(at("gbdt/colsample_bytree").c_str(), l.gbdt.colsample_bytree);
+    v(at("gbdt/lambda").c_str(), l.gbdt.lambda);
+    v(at("gbdt/max_bin").c_str(), l.gbdt.max_bin);
+    v(at("gbdt/validation_fraction").c_str(), l.gbdt.validation_fraction);
+    v(at("gbdt/early_stopping_rounds").c_str(), l.gbdt.early_stopping_rounds);
+    v(at("gbdt/refit_on_all").c_str(), l.gbdt.refit_on_all);
+    v(at("gbdt/seed").c_str(), l.gbdt.seed);
 }
 
 /// The schema: every field once, for both directions.

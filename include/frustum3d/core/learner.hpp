@@ -2,12 +2,14 @@
 // Step 4's learners: one scalar target learned from feature rows. The box regressor holds one per
 // target and knows them only through this interface; model files store a learner as its kind, its
 // settings and its Parameters. Implementations register by name in learners.cpp: "svr" (libsvm's
-// epsilon-SVR, the paper's) and "mean" (the training targets' mean: a baseline for tests).
+// epsilon-SVR, the paper's), "gbdt" (XGBoost's boosted trees, gbdt.hpp) and "mean" (the training
+// targets' mean: a baseline for tests).
 
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "frustum3d/core/gbdt.hpp"
 #include "frustum3d/core/parameters.hpp"
 #include "frustum3d/core/svr.hpp"
 
@@ -18,6 +20,7 @@ struct LearnerConfig {
     SvrConfig svr;             ///< "svr": C, epsilon, gamma
     bool grid_search = false;  ///< "svr": choose C, epsilon, gamma by k-fold CV per target
     SvrGridSearchConfig grid;  ///< "svr": the grid and folds when grid_search is on
+    GbdtConfig gbdt;           ///< "gbdt": rounds, depth, shrinkage, early stopping
     int threads = 1;           ///< worker threads inside one fit (0 = all cores)
 };
 

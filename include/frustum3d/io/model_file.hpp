@@ -12,7 +12,7 @@
 namespace frustum3d {
 
 /// The model format this build writes and reads.
-inline constexpr int kModelFormatVersion = 3;
+inline constexpr int kModelFormatVersion = 4;
 
 /// How a model was trained (written into the file; informational).
 struct TrainingRecord {

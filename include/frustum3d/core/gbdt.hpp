@@ -1,0 +1,73 @@
+#pragma once
+// Gradient-boosted regression trees: XGBoost (tree_method "hist") fits them, with early stopping on
+// a seeded validation fold; the fitted trees are then copied into flat node arrays, so prediction
+// is a few hundred branch walks with no allocation, no XGBoost call and no XGBoost at load time.
+// SVR training grows about as n^2.5; this grows about as n, which is what 10^5-10^6 objects need.
+
+#include <cstdint>
+#include <vector>
+
+#include "frustum3d/core/parameters.hpp"
+#include "frustum3d/core/types.hpp"
+
+namespace frustum3d {
+
+struct GbdtConfig {
+    int max_rounds = 600;               ///< boosting rounds at most (one tree each)
+    double learning_rate = 0.05;        ///< shrinkage of each tree (XGBoost's eta)
+    int max_depth = 6;                  ///< tree depth
+    double min_child_weight = 2.0;      ///< least hessian sum (samples, for squared error) per leaf
+    double subsample = 0.8;             ///< rows drawn per tree
+    double colsample_bytree = 0.8;      ///< features drawn per tree
+    double lambda = 1.0;                ///< L2 penalty on leaf values
+    int max_bin = 256;                  ///< histogram bins per feature
+    double validation_fraction = 0.15;  ///< rows held out to choose the round count
+    int early_stopping_rounds = 40;     ///< stop after this many rounds without a better fold RMSE
+    bool refit_on_all = true;           ///< refit on every row with the chosen round count
+    uint64_t seed = 0;                  ///< the fold shuffle and XGBoost's row/column sampling
+};
+
+/// A fitted forest: f(x) = base + sum of one leaf value per tree.
+class GbdtForest {
+  public:
+    GbdtForest() = default;
+
+    /// Fits on rows of X (samples x features) and targets y with `threads` XGBoost threads
+    /// (0 = all cores). Throws std::invalid_argument for mismatched sizes, no samples or
+    /// non-finite input, std::runtime_error with XGBoost's message when it fails.
+    static GbdtForest Fit(const Eigen::MatrixXd& X, const Eigen::VectorXd& y,
+                          const GbdtConfig& config, int threads);
+
+    /// Prediction for one feature vector (no allocation).
+    double Predict(const Eigen::Ref<const Eigen::VectorXd>& x) const;
+
+    int NumFeatures() const { return features_; }
+    int NumTrees() const { return int(roots_.size()); }
+    int NumNodes() const { return int(nodes_.size()); }
+    /// Rounds the early stopping chose (the trees kept).
+    int ChosenRounds() const { return NumTrees(); }
+
+    /// The nodes as named vectors, for model files; FromParameters checks and rebuilds them.
+    Parameters Save() const;
+    /// Throws std::invalid_argument for missing, inconsistent or out-of-range nodes.
+    static GbdtForest FromParameters(const Parameters& parameters);
+
+    /// One node; a leaf has feature -1 and its value in `value`.
+    struct Node {
+        int32_t feature = -1;
+        float threshold = 0.0f;  ///< go left when float(x[feature]) < threshold (XGBoost's rule)
+        int32_t left = -1;       ///< absolute node indices
+        int32_t right = -1;
+        float value = 0.0f;
+        bool default_left = true;  ///< where a NaN feature goes
+    };
+    const std::vector<Node>& nodes() const { return nodes_; }
+
+  private:
+    std::vector<Node> nodes_;     // all trees, each tree's nodes contiguous
+    std::vector<int32_t> roots_;  // the root node of each tree
+    double base_ = 0.0;
+    int features_ = 0;
+};
+
+}  // namespace frustum3d

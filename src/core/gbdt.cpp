@@ -1,0 +1,302 @@
+// XGBoost through its C API for the fit; the trees leave XGBoost as its JSON model (parsed in
+// memory, no file) and are evaluated by our own flat walk.
+
+#include "frustum3d/core/gbdt.hpp"
+
+#include <xgboost/c_api.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+
+#include "frustum3d/core/random.hpp"
+
+namespace frustum3d {
+namespace {
+
+void Check(int status, const char* what) {
+    if (status != 0) {
+        throw std::runtime_error(std::string("xgboost: ") + what + ": " + XGBGetLastError());
+    }
+}
+
+/// Owns a DMatrix of selected rows of X (row-major float, as XGBoost wants it).
+class Matrix {
+  public:
+    Matrix(const Eigen::MatrixXd& X, const Eigen::VectorXd& y, const std::vector<int>& rows) {
+        std::vector<float> data(rows.size() * size_t(X.cols()));
+        std::vector<float> labels(rows.size());
+        for (size_t r = 0; r < rows.size(); ++r) {
+            for (Eigen::Index c = 0; c < X.cols(); ++c) {
+                data[r * size_t(X.cols()) + size_t(c)] = float(X(rows[r], c));
+            }
+            labels[r] = float(y(rows[r]));
+        }
+        Check(XGDMatrixCreateFromMat(data.data(), bst_ulong(rows.size()), bst_ulong(X.cols()),
+                                     std::numeric_limits<float>::quiet_NaN(), &handle_),
+              "DMatrix");
+        Check(XGDMatrixSetFloatInfo(handle_, "label", labels.data(), bst_ulong(labels.size())),
+              "labels");
+    }
+    ~Matrix() { XGDMatrixFree(handle_); }
+    Matrix(const Matrix&) = delete;
+    Matrix& operator=(const Matrix&) = delete;
+    DMatrixHandle get() const { return handle_; }
+
+  private:
+    DMatrixHandle handle_ = nullptr;
+};
+
+class Booster {
+  public:
+    Booster(const Matrix& train, const GbdtConfig& config, int threads, double base_score) {
+        DMatrixHandle cache[] = {train.get()};
+        Check(XGBoosterCreate(cache, 1, &handle_), "booster");
+        auto set = [&](const char* name, const std::string& value) {
+            Check(XGBoosterSetParam(handle_, name, value.c_str()), name);
+        };
+        set("verbosity", "0");
+        set("objective", "reg:squarederror");
+        set("tree_method", "hist");
+        set("nthread", std::to_string(std::max(0, threads)));
+        set("eta", std::to_string(config.learning_rate));
+        set("max_depth", std::to_string(config.max_depth));
+        set("min_child_weight", std::to_string(config.min_child_weight));
+        set("subsample", std::to_string(config.subsample));
+        set("colsample_bytree", std::to_string(config.colsample_bytree));
+        set("lambda", std::to_string(config.lambda));
+        set("max_bin", std::to_string(config.max_bin));
+        set("seed", std::to_string(config.seed % 2147483647u));
+        set("base_score", std::to_string(base_score));
+        set("eval_metric", "rmse");
+    }
+    ~Booster() { XGBoosterFree(handle_); }
+    Booster(const Booster&) = delete;
+    Booster& operator=(const Booster&) = delete;
+
+    void Round(int iteration, const Matrix& train) {
+        Check(XGBoosterUpdateOneIter(handle_, iteration, train.get()), "boosting round");
+    }
+    /// The RMSE on `fold` after `iteration`.
+    double Rmse(int iteration, const Matrix& fold) {
+        DMatrixHandle matrices[] = {fold.get()};
+        const char* names[] = {"fold"};
+        const char* text = nullptr;
+        Check(XGBoosterEvalOneIter(handle_, iteration, matrices, names, 1, &text), "evaluation");
+        const std::string result = text;
+        const size_t at = result.find("fold-rmse:");
+        if (at == std::string::npos) throw std::runtime_error("xgboost: no RMSE in " + result);
+        return std::stod(result.substr(at + 10));
+    }
+    nlohmann::json Model() const {
+        bst_ulong length = 0;
+        const char* bytes = nullptr;
+        Check(XGBoosterSaveModelToBuffer(handle_, R"({"format": "json"})", &length, &bytes),
+              "model");
+        return nlohmann::json::parse(bytes, bytes + length);
+    }
+    std::vector<float> PredictRows(const Matrix& rows) const {
+        bst_ulong length = 0;
+        const float* values = nullptr;
+        Check(XGBoosterPredict(handle_, rows.get(), 0, 0, 0, &length, &values), "prediction");
+        return std::vector<float>(values, values + length);
+    }
+
+  private:
+    BoosterHandle handle_ = nullptr;
+};
+
+/// Rounds to boost: the best fold RMSE's round count, with early stopping.
+int ChooseRounds(const Eigen::MatrixXd& X, const Eigen::VectorXd& y, std::vector<int> order,
+                 const GbdtConfig& config, int threads, double base) {
+    const int held_out = int(std::lround(config.validation_fraction * double(order.size())));
+    if (held_out < 10 || int(order.size()) - held_out < 10) return config.max_rounds;
+    const std::vector<int> fold(order.end() - held_out, order.end());
+    order.resize(order.size() - size_t(held_out));
+    const Matrix fit(X, y, order), check(X, y, fold);
+    Booster booster(fit, config, threads, base);
+    double best = std::numeric_limits<double>::infinity();
+    int best_rounds = 1;
+    for (int i = 0; i < config.max_rounds; ++i) {
+        booster.Round(i, fit);
+        const double rmse = booster.Rmse(i, check);
+        if (rmse < best) {
+            best = rmse;
+            best_rounds = i + 1;
+        } else if (i + 1 - best_rounds >= config.early_stopping_rounds) {
+            break;
+        }
+    }
+    return best_rounds;
+}
+
+/// Appends one XGBoost JSON tree to `nodes`; returns its root index.
+int32_t AppendTree(const nlohmann::json& tree, int features, std::vector<GbdtForest::Node>* nodes) {
+    const auto& left = tree.at("left_children");
+    const auto& right = tree.at("right_children");
+    const auto& feature = tree.at("split_indices");
+    const auto& condition = tree.at("split_conditions");
+    const auto& default_left = tree.at("default_left");
+    const size_t count = left.size();
+    const int32_t offset = int32_t(nodes->size());
+    for (size_t i = 0; i < count; ++i) {
+        GbdtForest::Node node;
+        const int child = left.at(i).get<int>();
+        if (child < 0) {
+            node.value = condition.at(i).get<float>();
+        } else {
+            node.feature = feature.at(i).get<int32_t>();
+            node.threshold = condition.at(i).get<float>();
+            node.left = offset + child;
+            node.right = offset + right.at(i).get<int32_t>();
+            node.default_left = default_left.at(i).get<int>() != 0;
+            if (node.feature < 0 || node.feature >= features) {
+                throw std::runtime_error("xgboost: split on feature out of range");
+            }
+        }
+        nodes->push_back(node);
+    }
+    return offset;
+}
+
+void RequireFinite(const Eigen::MatrixXd& X, const Eigen::VectorXd& y) {
+    if (X.rows() == 0 || X.rows() != y.size() || X.cols() == 0) {
+        throw std::invalid_argument("gbdt: no samples or mismatched sizes");
+    }
+    if (!X.allFinite() || !y.allFinite()) throw std::invalid_argument("gbdt: non-finite input");
+}
+
+}  // namespace
+
+GbdtForest GbdtForest::Fit(const Eigen::MatrixXd& X, const Eigen::VectorXd& y,
+                           const GbdtConfig& config, int threads) {
+    RequireFinite(X, y);
+    if (config.max_rounds < 1 || config.max_depth < 1 || config.learning_rate <= 0.0) {
+        throw std::invalid_argument("gbdt: max_rounds, max_depth and learning_rate must be > 0");
+    }
+    std::vector<int> order(size_t(X.rows()));
+    std::iota(order.begin(), order.end(), 0);
+    SeededRng rng(config.seed);
+    for (size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.Next() % i]);
+    const double base = y.mean();
+    int rounds = config.max_rounds;
+    if (config.early_stopping_rounds > 0) rounds = ChooseRounds(X, y, order, config, threads, base);
+
+    std::vector<int> all = order;
+    if (!config.refit_on_all && config.early_stopping_rounds > 0) {
+        const int held_out = int(std::lround(config.validation_fraction * double(order.size())));
+        if (held_out >= 10 && int(order.size()) - held_out >= 10) all.resize(all.size() - held_out);
+    }
+    const Matrix train(X, y, all);
+    Booster booster(train, config, threads, base);
+    for (int i = 0; i < rounds; ++i) booster.Round(i, train);
+
+    GbdtForest forest;
+    forest.base_ = base;
+    forest.features_ = int(X.cols());
+    const nlohmann::json model = booster.Model();
+    for (const auto& tree : model.at("learner").at("gradient_booster").at("model").at("trees")) {
+        forest.roots_.push_back(AppendTree(tree, forest.features_, &forest.nodes_));
+    }
+    // The flat walk must give XGBoost's own predictions: check on the first rows.
+    const std::vector<float> expected = booster.PredictRows(train);
+    for (size_t r = 0; r < std::min<size_t>(expected.size(), 64); ++r) {
+        const double ours = forest.Predict(X.row(all[r]).transpose());
+        if (std::abs(ours - expected[r]) > 1e-3 * (1.0 + std::abs(expected[r]))) {
+            throw std::runtime_error("gbdt: the copied trees disagree with XGBoost's prediction");
+        }
+    }
+    return forest;
+}
+
+double GbdtForest::Predict(const Eigen::Ref<const Eigen::VectorXd>& x) const {
+    double sum = base_;
+    const Node* nodes = nodes_.data();
+    for (const int32_t root : roots_) {
+        const Node* node = nodes + root;
+        while (node->feature >= 0) {
+            const float value = float(x[node->feature]);
+            const bool left = std::isnan(value) ? node->default_left : value < node->threshold;
+            node = nodes + (left ? node->left : node->right);
+        }
+        sum += node->value;
+    }
+    return sum;
+}
+
+Parameters GbdtForest::Save() const {
+    const Eigen::Index n = Eigen::Index(nodes_.size());
+    Eigen::VectorXd feature(n), threshold(n), left(n), right(n), value(n), default_left(n);
+    for (Eigen::Index i = 0; i < n; ++i) {
+        const Node& node = nodes_[size_t(i)];
+        feature[i] = node.feature;
+        threshold[i] = node.threshold;
+        left[i] = node.left;
+        right[i] = node.right;
+        value[i] = node.value;
+        default_left[i] = node.default_left ? 1.0 : 0.0;
+    }
+    Parameters p;
+    p.vectors["node_feature"] = feature;
+    p.vectors["node_threshold"] = threshold;
+    p.vectors["node_left"] = left;
+    p.vectors["node_right"] = right;
+    p.vectors["node_value"] = value;
+    p.vectors["node_default_left"] = default_left;
+    Eigen::VectorXd roots(Eigen::Index(roots_.size()));
+    for (size_t t = 0; t < roots_.size(); ++t) roots[Eigen::Index(t)] = roots_[t];
+    p.vectors["tree_roots"] = roots;
+    p.scalars["base"] = base_;
+    p.scalars["features"] = features_;
+    return p;
+}
+
+GbdtForest GbdtForest::FromParameters(const Parameters& p) {
+    GbdtForest forest;
+    forest.base_ = p.Scalar("base");
+    forest.features_ = int(p.Scalar("features"));
+    const Eigen::VectorXd& feature = p.Vector("node_feature");
+    const Eigen::VectorXd& threshold = p.Vector("node_threshold");
+    const Eigen::VectorXd& left = p.Vector("node_left");
+    const Eigen::VectorXd& right = p.Vector("node_right");
+    const Eigen::VectorXd& value = p.Vector("node_value");
+    const Eigen::VectorXd& default_left = p.Vector("node_default_left");
+    const Eigen::Index n = feature.size();
+    if (threshold.size() != n || left.size() != n || right.size() != n || value.size() != n ||
+        default_left.size() != n || forest.features_ < 1 || !std::isfinite(forest.base_)) {
+        throw std::invalid_argument("gbdt: node arrays of different lengths or no features");
+    }
+    // Children must point forward within the arrays, so every walk ends at a leaf.
+    for (Eigen::Index i = 0; i < n; ++i) {
+        Node node;
+        node.feature = int32_t(feature[i]);
+        if (node.feature >= 0) {
+            node.threshold = float(threshold[i]);
+            node.left = int32_t(left[i]);
+            node.right = int32_t(right[i]);
+            node.default_left = default_left[i] != 0.0;
+            if (node.feature >= forest.features_ || node.left <= i || node.right <= i ||
+                node.left >= n || node.right >= n || !std::isfinite(node.threshold)) {
+                throw std::invalid_argument("gbdt: node " + std::to_string(i) + " is invalid");
+            }
+        } else {
+            node.feature = -1;
+            node.value = float(value[i]);
+            if (!std::isfinite(node.value)) throw std::invalid_argument("gbdt: non-finite leaf");
+        }
+        forest.nodes_.push_back(node);
+    }
+    const Eigen::VectorXd& roots = p.Vector("tree_roots");
+    for (Eigen::Index t = 0; t < roots.size(); ++t) {
+        const int32_t root = int32_t(roots[t]);
+        if (root < 0 || root >= n) throw std::invalid_argument("gbdt: tree root out of range");
+        forest.roots_.push_back(root);
+    }
+    return forest;
+}
+
+}  // namespace frustum3d

@@ -1,0 +1,54 @@
+// The "gbdt" learner: gradient-boosted trees (gbdt.hpp), fitted by XGBoost with early stopping.
+
+#include <stdexcept>
+
+#include "frustum3d/core/gbdt.hpp"
+#include "frustum3d/core/learner.hpp"
+
+namespace frustum3d {
+namespace {
+
+class GbdtLearner final : public Learner {
+  public:
+    explicit GbdtLearner(LearnerConfig config) : config_(std::move(config)) {}
+    GbdtLearner(GbdtForest forest, Settings used) : forest_(std::move(forest)), used_(used) {}
+
+    std::string Kind() const override { return "gbdt"; }
+
+    void Fit(const Eigen::MatrixXd& features, const Eigen::VectorXd& target) override {
+        forest_ = GbdtForest::Fit(features, target, config_.gbdt, config_.threads);
+        const GbdtConfig& g = config_.gbdt;
+        used_ = {{"rounds", forest_.NumTrees()},
+                 {"learning_rate", g.learning_rate},
+                 {"max_depth", g.max_depth},
+                 {"min_child_weight", g.min_child_weight},
+                 {"subsample", g.subsample},
+                 {"colsample_bytree", g.colsample_bytree},
+                 {"lambda", g.lambda}};
+    }
+
+    double Predict(const Eigen::Ref<const Eigen::VectorXd>& features) const override {
+        return forest_.Predict(features);
+    }
+
+    int NumFeatures() const override { return forest_.NumFeatures(); }
+    Settings UsedSettings() const override { return used_; }
+    Parameters Save() const override { return forest_.Save(); }
+
+  private:
+    LearnerConfig config_;
+    GbdtForest forest_;
+    Settings used_;
+};
+
+}  // namespace
+
+std::unique_ptr<Learner> MakeGbdtLearner(const LearnerConfig& config) {
+    return std::make_unique<GbdtLearner>(config);
+}
+
+std::unique_ptr<Learner> LoadGbdtLearner(const Settings& settings, const Parameters& parameters) {
+    return std::make_unique<GbdtLearner>(GbdtForest::FromParameters(parameters), settings);
+}
+
+}  // namespace frustum3d
