@@ -35,6 +35,9 @@ struct DetectorArgs {
     int min_samples = defaults.dbscan.min_samples;
     double reference_depth = defaults.dbscan.reference_depth;
     int min_samples_far = defaults.dbscan.min_samples_far;
+    double heading_snap = defaults.heading_snap.max_difference_deg;
+    double truncated_extension = defaults.frustum.truncated_extension;
+    int heading_snap_points = defaults.heading_snap.min_points;
     double C = defaults.regression.learner.svr.C;
     double epsilon = defaults.regression.learner.svr.epsilon;
     double gamma = defaults.regression.learner.svr.gamma;
@@ -75,6 +78,11 @@ struct DetectorArgs {
                 ->check(CLI::PositiveNumber),
             command->add_option("--ground", ground, "Ground removal")
                 ->check(CLI::IsMember(NamesOf(kGroundMethodNames))),
+            command
+                ->add_option("--truncated-extension", truncated_extension,
+                             "A 2D box side on the image border is cut by it while the LiDAR sees "
+                             "on: crop that far beyond it [box heights] (0 = off)")
+                ->check(CLI::NonNegativeNumber),
             command->add_option("--eps", eps, "DBSCAN radius [m]"),
             command->add_option("--min-samples", min_samples,
                                 "DBSCAN core point neighbours (self included)"),
@@ -91,6 +99,15 @@ struct DetectorArgs {
                 ->add_option("--centre", centre,
                              "Regress the centre absolutely (paper) or from the cluster centroid")
                 ->check(CLI::IsMember(NamesOf(kCentreNames))),
+            command
+                ->add_option("--heading-snap", heading_snap,
+                             "Move the learned heading onto the nearest of the cluster's four "
+                             "L-shape directions when within this angle [deg] (0 = off)")
+                ->check(CLI::Range(0.0, 45.0)),
+            command
+                ->add_option("--heading-snap-points", heading_snap_points,
+                             "Smallest cluster whose L-shape the heading snaps to")
+                ->check(CLI::PositiveNumber),
             command
                 ->add_option("--yaw", yaw, "Regress yaw as a raw angle (paper) or as sin and cos")
                 ->check(CLI::IsMember(NamesOf(kYawNames))),
@@ -137,12 +154,15 @@ struct DetectorArgs {
         if (use("--features")) config.features.blocks = FeatureBlocksOf(feature_set);
         if (use("--esf-samples")) config.features.esf.samples = esf_samples;
         if (use("--ground")) config.ground.method = ValueOf(ground, kGroundMethodNames);
+        if (use("--truncated-extension")) config.frustum.truncated_extension = truncated_extension;
         if (use("--eps")) config.dbscan.eps = eps;
         if (use("--min-samples")) config.dbscan.min_samples = min_samples;
         if (use("--range-adaptive")) config.dbscan.reference_depth = reference_depth;
         if (use("--min-samples-far")) config.dbscan.min_samples_far = min_samples_far;
         if (use("--centre")) config.regression.centre = ValueOf(centre, kCentreNames);
         if (use("--yaw")) config.regression.yaw = ValueOf(yaw, kYawNames);
+        if (use("--heading-snap")) config.heading_snap.max_difference_deg = heading_snap;
+        if (use("--heading-snap-points")) config.heading_snap.min_points = heading_snap_points;
         if (use("--frame")) config.frame = ValueOf(frame, kObjectFrameNames);
         LearnerConfig& l = config.regression.learner;
         if (use("--learner")) l.kind = learner;

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <fstream>
 #include <numbers>
+#include <optional>
 #include <random>
 
 #include "frustum3d/core/detector.hpp"
@@ -28,8 +29,10 @@ struct SyntheticFrame {
 // Ground at z = -1.8 (LiDAR 1.8 m up) and one car whose faces towards the sensor carry points.
 // With `clutter`, a dense 0.5 m block 6 m behind the car, centred on the frustum axis of the
 // car's 2D box: nearer the axis than the car's visible faces, so the nearest-to-axis rule picks it.
+// `centre_xy` places the car instead of drawing its position.
 SyntheticFrame MakeFrame(std::mt19937_64* rng, double spacing = 0.08, bool clutter = false,
-                         double clutter_step = 0.05) {
+                         double clutter_step = 0.05,
+                         std::optional<Eigen::Vector2d> centre_xy = std::nullopt) {
     std::uniform_real_distribution<double> dist(8.0, 25.0), lateral(-4.0, 4.0), yaw(-3.0, 3.0),
         length(3.8, 5.0), width(1.6, 2.0), height(1.4, 1.8);
     std::normal_distribution<double> noise(0.0, 0.01);
@@ -40,6 +43,7 @@ SyntheticFrame MakeFrame(std::mt19937_64* rng, double spacing = 0.08, bool clutt
     car.h = height(*rng);
     car.center = {dist(*rng), lateral(*rng), -1.8 + car.h / 2};
     car.yaw = yaw(*rng);
+    if (centre_xy) car.center.head<2>() = *centre_xy;
     std::vector<Eigen::Vector3f> points;
     for (double x = 2.0; x < 40.0; x += 0.25) {
         for (double y = -15.0; y < 15.0; y += 0.25) {
@@ -119,6 +123,59 @@ TEST(Detector, ObserveIsolatesTheCar) {
         ++checked;
     }
     EXPECT_GE(checked, 8);
+}
+
+// A car at the image's left border: its 2D box is cut there, but the LiDAR sees all of it. The crop
+// beyond the cut side keeps the hidden part: more of the car's points, a centroid nearer its
+// centre.
+TEST(Detector, TruncatedBoxCropsBeyondTheImageBorder) {
+    std::mt19937_64 rng(4);
+    const PinholeCamera camera = ForwardCamera();
+    int checked = 0;
+    for (int i = 0; i < 6; ++i) {
+        // Bearing ~43 deg, beyond the camera's half field of view of ~39 deg.
+        const SyntheticFrame frame = MakeFrame(&rng, 0.08, false, 0.05, Eigen::Vector2d(7.0, 6.5));
+        const auto box2d = ProjectBoxToImage(frame.car, camera);
+        ASSERT_TRUE(box2d.has_value());
+        ASSERT_LE(box2d->x1, kImageBorderMargin);
+        DetectorConfig cut = FastConfig(), extended = FastConfig();
+        cut.frustum.truncated_extension = 0.0;
+        extended.frustum.truncated_extension = 4.0;  // this near, the hidden part is wide
+        const ObjectObservation a =
+            Detector(cut).Observe(frame.points, {camera}, {{0, *box2d, 1.0}}, nullptr)[0];
+        const ObjectObservation b =
+            Detector(extended).Observe(frame.points, {camera}, {{0, *box2d, 1.0}}, nullptr)[0];
+        // The cut frustum misses over 10 % of the car; the extended one holds nearly all of it.
+        const int car = frame.car_points_above_ground_band;
+        EXPECT_LT(a.cluster_points, int(0.9 * car));
+        EXPECT_GE(b.cluster_points, int(0.9 * car));
+        EXPECT_LE(b.cluster_points, int(1.1 * car) + 5);
+        ++checked;
+    }
+    EXPECT_EQ(checked, 6);
+}
+
+// The heading snap: the learned heading moves to the nearest of the L-shape's four directions only
+// within the set difference, and never without a valid rectangle.
+TEST(Detector, HeadingSnapsToTheNearestLShapeDirection) {
+    HeadingSnapConfig config;
+    config.max_difference_deg = 20.0;
+    BoxAnchor anchor;
+    anchor.lshape_heading = 0.3;
+    anchor.lshape_valid = true;
+    const double quarter = 0.5 * std::numbers::pi;
+    EXPECT_NEAR(SnapHeading(0.4, anchor, config), 0.3, 1e-12);
+    EXPECT_NEAR(SnapHeading(0.3 + quarter - 0.2, anchor, config), 0.3 + quarter, 1e-12);
+    EXPECT_NEAR(SnapHeading(0.3 - std::numbers::pi + 0.1, anchor, config), 0.3 - std::numbers::pi,
+                1e-12);
+    // 40 deg from every direction: beyond 20 deg, kept.
+    const double far = 0.3 + 40.0 * std::numbers::pi / 180.0;
+    EXPECT_EQ(SnapHeading(far, anchor, config), far);
+    anchor.lshape_valid = false;
+    EXPECT_EQ(SnapHeading(0.4, anchor, config), 0.4);
+    anchor.lshape_valid = true;
+    config.max_difference_deg = 0.0;
+    EXPECT_EQ(SnapHeading(0.4, anchor, config), 0.4);
 }
 
 // A car 90 m ahead seen by a sparse LiDAR (0.8 m between points): no point has 20 neighbours

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 
 #include "frustum3d/core/lshape.hpp"
@@ -36,6 +37,7 @@ DetectorConfig DetectorConfig::Paper() {
     config.features.esf.samples = 20000;  // the original ESF's
     config.regression = BoxRegressorConfig::Paper();
     config.frame = ObjectFrame::kLidar;
+    config.heading_snap.max_difference_deg = 0.0;
     return config;
 }
 
@@ -144,18 +146,17 @@ FeatureContext Detector::FeatureContextOf(const ObjectObservation& observation,
     const double fx = camera.K(0, 0), fy = camera.K(1, 1), cx = camera.K(0, 2), cy = camera.K(1, 2);
     context.box_angles = {std::atan((box.x1 - cx) / fx), std::atan((box.y1 - cy) / fy),
                           std::atan((box.x2 - cx) / fx), std::atan((box.y2 - cy) / fy)};
-    constexpr double kBorder = 2.0;  // [px] a box this near the border is cut by it
-    context.truncated_left = box.x1 <= kBorder;
-    context.truncated_top = box.y1 <= kBorder;
-    context.truncated_right = box.x2 >= camera.width - kBorder;
-    context.truncated_bottom = box.y2 >= camera.height - kBorder;
+    context.truncated_left = box.x1 <= kImageBorderMargin;
+    context.truncated_top = box.y1 <= kImageBorderMargin;
+    context.truncated_right = box.x2 >= camera.width - kImageBorderMargin;
+    context.truncated_bottom = box.y2 >= camera.height - kImageBorderMargin;
     return context;
 }
 
 void Detector::Describe(Points* cluster, const Eigen::Vector3d& centroid,
                         const Transform& T_object_lidar, const FeatureContext& context,
                         FeatureWorkspace* workspace, Eigen::VectorXd* raw,
-                        Eigen::Vector3d* anchor) const {
+                        BoxAnchor* anchor) const {
     // Steps 3-4 see the object in its own frame (identity in the LiDAR frame).
     if (config_.frame == ObjectFrame::kObject) {
         const Eigen::Matrix3f R = T_object_lidar.linear().cast<float>();
@@ -165,14 +166,32 @@ void Detector::Describe(Points* cluster, const Eigen::Vector3d& centroid,
     }
     raw->resize(features_.RawSize());
     features_.RawFeatures(*cluster, workspace, *raw, context);
-    *anchor = centroid;
-    if (config_.regression.centre == BoxRegressorConfig::Centre::kAmodalOffset) {
-        const BevRectangle rect = FitLShape(*cluster);
+    *anchor = BoxAnchor{};
+    anchor->centre = centroid;
+    const bool amodal = config_.regression.centre == BoxRegressorConfig::Centre::kAmodalOffset;
+    const bool snap = config_.heading_snap.max_difference_deg > 0.0 &&
+                      cluster->cols() >= config_.heading_snap.min_points;
+    if (!amodal && !snap) return;
+    const BevRectangle rect = FitLShape(*cluster);
+    anchor->lshape_valid = snap && rect.valid;
+    anchor->lshape_heading = rect.heading;
+    if (amodal) {
         Eigen::Vector3d in_frame = T_object_lidar * centroid;
         in_frame.head<2>() = AmodalCentre(rect, context.axis.origin.head<2>(),
                                           config_.anchor_length, config_.anchor_width);
-        *anchor = T_object_lidar.inverse(Eigen::Isometry) * in_frame;
+        anchor->centre = T_object_lidar.inverse(Eigen::Isometry) * in_frame;
     }
+}
+
+double SnapHeading(double learned, const BoxAnchor& anchor, const HeadingSnapConfig& config) {
+    if (!anchor.lshape_valid || config.max_difference_deg <= 0.0) return learned;
+    constexpr double kQuarter = 0.5 * std::numbers::pi;
+    // The L-shape direction nearest to the learned heading, among the four a + k pi/2.
+    const double offset = WrapAngle(learned - anchor.lshape_heading);
+    const double nearest = anchor.lshape_heading + kQuarter * std::round(offset / kQuarter);
+    const double difference = std::abs(WrapAngle(learned - nearest));
+    return difference <= config.max_difference_deg * std::numbers::pi / 180.0 ? WrapAngle(nearest)
+                                                                              : learned;
 }
 
 std::vector<ObjectObservation> Detector::Observe(const Points& points,
@@ -220,7 +239,10 @@ std::vector<ObjectObservation> Detector::Observe(const Points& points,
         ObjectObservation& observation = observations[p];
 
         watch.Restart();
-        CropFrustum(projected[proposal.camera], proposal.box, config_.frustum, &frustum);
+        const PinholeCamera& camera = cameras[proposal.camera];
+        CropFrustum(projected[proposal.camera],
+                    CropRegionOf(proposal.box, camera.width, camera.height, config_.frustum),
+                    config_.frustum, &frustum);
         observation.frustum_points = int(frustum.size());
         observation.times.frustum_ms = float(watch.Milliseconds());
 
@@ -309,7 +331,7 @@ void Detector::Fit(const std::vector<const ObjectObservation*>& observations,
         raw.row(Eigen::Index(r)) = c.raw_features->transpose();
         // Targets in the frame the features describe.
         targets.push_back(TransformBox(o.T_object_lidar, boxes[usable[r]]));
-        centroids.push_back(o.T_object_lidar * *c.anchor);
+        centroids.push_back(o.T_object_lidar * c.anchor->centre);
     }
     Stopwatch watch;
     features_ = FeatureExtractor(config_.features);
@@ -367,7 +389,7 @@ Detector::ChosenCluster Detector::Candidate(const ObjectObservation& o, int k) c
         thread_local Points cluster;
         thread_local FeatureWorkspace workspace;
         thread_local Eigen::VectorXd raw;
-        thread_local Eigen::Vector3d anchor;
+        thread_local BoxAnchor anchor;
         cluster = c.points;
         Describe(&cluster, c.centroid, o.T_object_lidar, o.feature_context, &workspace, &raw,
                  &anchor);
@@ -411,8 +433,9 @@ Detection Detector::Regress(const ObjectObservation& observation, double score_2
     const double features_ms = watch.Milliseconds();
     watch.Restart();
     const Transform& T = observation.T_object_lidar;
-    detection.box = TransformBox(T.inverse(Eigen::Isometry),
-                                 regressor_.Predict(features, T * *chosen.anchor, &targets));
+    Box3D in_frame = regressor_.Predict(features, T * chosen.anchor->centre, &targets);
+    in_frame.yaw = SnapHeading(in_frame.yaw, *chosen.anchor, config_.heading_snap);
+    detection.box = TransformBox(T.inverse(Eigen::Isometry), in_frame);
     const double regression_ms = watch.Milliseconds();
     detection.score = DetectionScore(score_2d, observation, chosen.points);
     detection.times.features_ms += float(features_ms);

@@ -76,6 +76,19 @@ std::optional<Box2D> ProjectBoxToImage(const Box3D& box_lidar, const PinholeCame
     return visible;
 }
 
+Box2D CropRegionOf(const Box2D& box, int image_width, int image_height,
+                   const FrustumConfig& config) {
+    Box2D region = box;
+    if (config.truncated_extension <= 0.0) return region;
+    const double sideways = config.truncated_extension * box.Height();
+    const double vertical = 0.5 * sideways;
+    if (box.x1 <= kImageBorderMargin) region.x1 -= sideways;
+    if (box.x2 >= image_width - kImageBorderMargin) region.x2 += sideways;
+    if (box.y1 <= kImageBorderMargin) region.y1 -= vertical;
+    if (box.y2 >= image_height - kImageBorderMargin) region.y2 += vertical;
+    return region;
+}
+
 void CropFrustum(const ProjectedPoints& projected, const Box2D& box, const FrustumConfig& config,
                  std::vector<int>* indices) {
     indices->clear();

@@ -87,6 +87,7 @@ template <typename Visitor, typename Config>
 void VisitConfig(Visitor& v, Config& c) {
     v("frustum/min_depth", c.frustum.min_depth);
     v("frustum/near_plane", c.frustum.near_plane);
+    v("frustum/truncated_extension", c.frustum.truncated_extension);
     v.Enum("ground/method", c.ground.method, kGroundMethodNames);
     v("ground/inlier_distance", c.ground.inlier_distance);
     v("ground/max_normal_angle_deg", c.ground.max_normal_angle_deg);
@@ -120,6 +121,8 @@ void VisitConfig(Visitor& v, Config& c) {
     v.Enum("frame", c.frame, kObjectFrameNames);
     v("anchor_length", c.anchor_length);
     v("anchor_width", c.anchor_width);
+    v("heading_snap/max_difference_deg", c.heading_snap.max_difference_deg);
+    v("heading_snap/min_points", c.heading_snap.min_points);
     v.Enum("regression/centre", c.regression.centre, kCentreNames);
     v.Enum("regression/yaw", c.regression.yaw, kYawNames);
     v("regression/threads", c.regression.threads);

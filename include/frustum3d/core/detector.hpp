@@ -31,6 +31,23 @@ enum class ObjectFrame {
               ///< and mounting height, and its heading is regressed relative to the ray
 };
 
+/// The geometric heading: the cluster's L-shape rectangle (lshape.hpp) gives the heading up to
+/// pi/2; the learners' heading says which of its four directions it is (which edge is the length,
+/// which end the front). The predicted heading moves to the nearest of the four when it is within
+/// `max_difference_deg` of it and the cluster has enough points for the rectangle to be trusted.
+struct HeadingSnapConfig {
+    double max_difference_deg = 0.0;  ///< [deg] 0 = off (the default and the paper)
+    int min_points = 20;              ///< clusters with fewer points keep the learned heading
+};
+
+/// Where step 4 regresses from, beyond the features: the centre's reference point, and the
+/// geometric heading the learned one may snap to.
+struct BoxAnchor {
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();  ///< LiDAR frame: the centroid or amodal
+    double lshape_heading = 0.0;  ///< the L-shape's longer edge, in the object frame [rad]
+    bool lshape_valid = false;    ///< false when the snap is off or the cluster is too small
+};
+
 struct DetectorConfig {
     FrustumConfig frustum;                     ///< step 1
     GroundConfig ground;                       ///< step 2: ground removal
@@ -44,6 +61,7 @@ struct DetectorConfig {
     /// to [m].
     double anchor_length = 4.5;
     double anchor_width = 1.9;
+    HeadingSnapConfig heading_snap;  ///< step 4: the learned heading onto the L-shape's
 
     /// The paper's method throughout: largest cluster, fixed DBSCAN settings, ESF (20000 samples)
     /// + statistics, SVR with absolute centre and raw yaw, the LiDAR frame.
@@ -85,8 +103,8 @@ struct ObjectObservation {
     /// LiDAR frame -> the frame steps 3-4 work in (identity for ObjectFrame::kLidar).
     Transform T_object_lidar = Transform::Identity();
     Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  ///< of the chosen points
-    /// Where step 4 regresses the centre from (LiDAR frame): the centroid, or the amodal anchor.
-    Eigen::Vector3d anchor = Eigen::Vector3d::Zero();
+    /// Where step 4 regresses the centre from, and the geometric heading.
+    BoxAnchor anchor;
     Eigen::VectorXd raw_features;  ///< FeatureExtractor::RawFeatures
     /// The largest DBSCAN clusters (ClusterScorerConfig::max_candidates), largest first, with
     /// their cues under the learned rule. Once the choice is made (not deferred) each keeps at
@@ -143,6 +161,10 @@ Transform ObjectFrameOf(const FrustumAxis& axis, const GroundPlane& plane);
 
 /// A box moved by a transform that rotates about z only (and translates).
 Box3D TransformBox(const Transform& T, const Box3D& box);
+
+/// The learned heading moved onto the nearest of the anchor's four L-shape directions when within
+/// the configured difference (unchanged when the anchor has no valid rectangle or the snap is off).
+double SnapHeading(double learned, const BoxAnchor& anchor, const HeadingSnapConfig& config);
 
 /// The score of the 3D box of one observation: the proposal's 2D score times the cluster's quality
 /// n / (n + 10) for n cluster points (saturating towards 1), halved for a fallback cluster; 1 % of
@@ -210,7 +232,7 @@ class Detector {
     struct ChosenCluster {
         int candidate = -1;
         int points = 0;
-        const Eigen::Vector3d* anchor = nullptr;
+        const BoxAnchor* anchor = nullptr;
         const Eigen::VectorXd* raw_features = nullptr;
     };
     // What Fit and Regress describe of an observation: its own fields, or for a deferred choice
@@ -232,7 +254,7 @@ class Detector {
     // frame).
     void Describe(Points* cluster, const Eigen::Vector3d& centroid, const Transform& T_object_lidar,
                   const FeatureContext& context, FeatureWorkspace* workspace, Eigen::VectorXd* raw,
-                  Eigen::Vector3d* anchor) const;
+                  BoxAnchor* anchor) const;
 
     DetectorConfig config_;
     FeatureExtractor features_;
