@@ -203,18 +203,34 @@ double ClusterScorer::Score(const Eigen::VectorXd& cues) const {
     return learner_->Predict(scaled);
 }
 
-int ClusterScorer::Choose(const std::vector<ClusterCandidate>& candidates) const {
-    if (!fitted()) throw std::logic_error("cluster scorer: not fitted");
+namespace {
+
+// The index of the highest score(k) for k < count (the first on ties; -1 when count is 0).
+template <typename ScoreOf>
+int ArgMaxScore(size_t count, ScoreOf score_of) {
     int best = -1;
     double best_score = -std::numeric_limits<double>::infinity();
-    for (size_t k = 0; k < candidates.size(); ++k) {
-        const double score = Score(candidates[k].cues);
+    for (size_t k = 0; k < count; ++k) {
+        const double score = score_of(k);
         if (best < 0 || score > best_score) {
             best = int(k);
             best_score = score;
         }
     }
     return best;
+}
+
+}  // namespace
+
+int ClusterScorer::Choose(const std::vector<ClusterCandidate>& candidates) const {
+    if (!fitted()) throw std::logic_error("cluster scorer: not fitted");
+    return ArgMaxScore(candidates.size(), [&](size_t k) { return Score(candidates[k].cues); });
+}
+
+int ClusterScorer::ChooseFromCues(const Eigen::MatrixXd& cues) const {
+    if (!fitted()) throw std::logic_error("cluster scorer: not fitted");
+    return ArgMaxScore(size_t(cues.rows()),
+                       [&](size_t k) { return Score(cues.row(Eigen::Index(k)).transpose()); });
 }
 
 Parameters ClusterScorer::SaveScaler() const {

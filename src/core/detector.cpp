@@ -299,39 +299,98 @@ void Detector::Fit(const std::vector<const ObjectObservation*>& observations,
     if (observations.size() != boxes.size()) {
         throw std::invalid_argument("detector fit: observations and boxes differ in count");
     }
+    std::vector<TrainingSample> samples;
+    samples.reserve(observations.size());
+    for (size_t i = 0; i < observations.size(); ++i) {
+        samples.push_back(Sample(*observations[i], boxes[i]));
+    }
+    Fit(samples, features_seconds, regression_seconds);
+}
+
+TrainingSample Detector::Sample(const ObjectObservation& o, const Box3D& truth) const {
+    TrainingSample sample;
+    sample.truth = truth;
+    sample.truth_depth = (truth.center - o.axis.origin).dot(o.axis.direction);
+    sample.empty = o.empty;
+    sample.choice_deferred = o.choice_deferred;
+    sample.chosen_candidate = o.chosen_candidate;
+    sample.T_object_lidar = o.T_object_lidar;
+    if (o.empty) return sample;
+    const bool learned = config_.cluster.rule == ClusterChoiceConfig::Rule::kLearned;
+    sample.right_candidate = RightCandidate(o.candidates, truth);
+    if (learned) {
+        sample.cues.resize(Eigen::Index(o.candidates.size()), kNumClusterCues);
+        for (size_t k = 0; k < o.candidates.size(); ++k) {
+            sample.cues.row(Eigen::Index(k)) = o.candidates[k].cues.transpose();
+        }
+    }
+    if (learned && config_.scorer.fit_on_right_cluster && sample.right_candidate >= 0) {
+        sample.described = {sample.right_candidate};
+    } else if (learned && o.choice_deferred && !o.candidates.empty()) {
+        for (size_t k = 0; k < o.candidates.size(); ++k) sample.described.push_back(int(k));
+    } else {
+        sample.described = {ChosenCandidate(o)};
+    }
+    sample.raw_features.resize(Eigen::Index(sample.described.size()), features_.RawSize());
+    for (size_t d = 0; d < sample.described.size(); ++d) {
+        const ChosenCluster c = Candidate(o, sample.described[d]);
+        sample.raw_features.row(Eigen::Index(d)) = c.raw_features->transpose();
+        sample.anchors.push_back(c.anchor->centre);
+    }
+    return sample;
+}
+
+void Detector::Fit(const std::vector<TrainingSample>& samples, double* features_seconds,
+                   double* regression_seconds) {
     std::vector<size_t> usable;
     std::vector<double> depths, ws, ls, hs;
-    for (size_t i = 0; i < observations.size(); ++i) {
-        const ObjectObservation& o = *observations[i];
-        depths.push_back((boxes[i].center - o.axis.origin).dot(o.axis.direction));
-        ws.push_back(boxes[i].w);
-        ls.push_back(boxes[i].l);
-        hs.push_back(boxes[i].h);
-        if (!o.empty) usable.push_back(i);
+    for (size_t i = 0; i < samples.size(); ++i) {
+        const TrainingSample& s = samples[i];
+        depths.push_back(s.truth_depth);
+        ws.push_back(s.truth.w);
+        ls.push_back(s.truth.l);
+        hs.push_back(s.truth.h);
+        if (s.empty) continue;
+        if (s.raw_features.rows() != Eigen::Index(s.described.size()) ||
+            s.anchors.size() != s.described.size() ||
+            s.raw_features.cols() != features_.RawSize()) {
+            throw std::invalid_argument("detector fit: training sample " + std::to_string(i) +
+                                        " has features of another size or no anchor");
+        }
+        usable.push_back(i);
     }
     if (usable.empty()) throw std::invalid_argument("detector fit: no training object has points");
-    FitScorer(observations, boxes);
+    FitScorer(samples);
     prior_.depth = MedianInPlace(depths, prior_.depth);
     prior_.w = MedianInPlace(ws, prior_.w);
     prior_.l = MedianInPlace(ls, prior_.l);
     prior_.h = MedianInPlace(hs, prior_.h);
 
+    const bool learned = config_.cluster.rule == ClusterChoiceConfig::Rule::kLearned;
     Eigen::MatrixXd raw(Eigen::Index(usable.size()), features_.RawSize());
     std::vector<Box3D> targets;
     std::vector<Eigen::Vector3d> centroids;
     for (size_t r = 0; r < usable.size(); ++r) {
-        const ObjectObservation& o = *observations[usable[r]];
+        const TrainingSample& s = samples[usable[r]];
         // Steps 3-4 learn from the object's own cluster where a candidate holds the true box's
         // points (the learned rule's training), else from the cluster the detector chooses.
-        const int right = config_.cluster.rule == ClusterChoiceConfig::Rule::kLearned &&
-                                  config_.scorer.fit_on_right_cluster
-                              ? RightCandidate(o.candidates, boxes[usable[r]])
-                              : -1;
-        const ChosenCluster c = right >= 0 ? Candidate(o, right) : Chosen(o);
-        raw.row(Eigen::Index(r)) = c.raw_features->transpose();
+        int k = s.chosen_candidate;
+        if (learned && config_.scorer.fit_on_right_cluster && s.right_candidate >= 0) {
+            k = s.right_candidate;
+        } else if (s.choice_deferred && scorer_.fitted() && s.cues.rows() > 0) {
+            k = scorer_.ChooseFromCues(s.cues);
+        }
+        const auto at = std::find(s.described.begin(), s.described.end(), k);
+        if (at == s.described.end()) {
+            throw std::invalid_argument("detector fit: training sample " +
+                                        std::to_string(usable[r]) +
+                                        " does not describe candidate " + std::to_string(k));
+        }
+        const Eigen::Index d = at - s.described.begin();
+        raw.row(Eigen::Index(r)) = s.raw_features.row(d);
         // Targets in the frame the features describe.
-        targets.push_back(TransformBox(o.T_object_lidar, boxes[usable[r]]));
-        centroids.push_back(o.T_object_lidar * c.anchor->centre);
+        targets.push_back(TransformBox(s.T_object_lidar, s.truth));
+        centroids.push_back(s.T_object_lidar * s.anchors[size_t(d)]);
     }
     Stopwatch watch;
     features_ = FeatureExtractor(config_.features);
@@ -343,29 +402,27 @@ void Detector::Fit(const std::vector<const ObjectObservation*>& observations,
     if (regression_seconds != nullptr) *regression_seconds = watch.Seconds();
 }
 
-void Detector::FitScorer(const std::vector<const ObjectObservation*>& observations,
-                         const std::vector<Box3D>& boxes) {
+void Detector::FitScorer(const std::vector<TrainingSample>& samples) {
     scorer_ = ClusterScorer();
     if (config_.cluster.rule != ClusterChoiceConfig::Rule::kLearned) return;
-    std::vector<const ClusterCandidate*> rows;
-    std::vector<double> labels;
-    for (size_t i = 0; i < observations.size(); ++i) {
-        const std::vector<ClusterCandidate>& candidates = observations[i]->candidates;
-        if (candidates.size() < 2) continue;  // nothing to choose
-        const int right = RightCandidate(candidates, boxes[i]);
-        if (right < 0) continue;  // no candidate is the object: nothing to learn
-        for (size_t k = 0; k < candidates.size(); ++k) {
-            rows.push_back(&candidates[k]);
-            labels.push_back(int(k) == right ? 1.0 : 0.0);
-        }
+    Eigen::Index rows = 0;
+    for (const TrainingSample& s : samples) {
+        // Nothing to choose, or no candidate is the object: nothing to learn.
+        if (s.cues.rows() >= 2 && s.right_candidate >= 0) rows += s.cues.rows();
     }
     // Too little to learn from (e.g. frustums with one cluster each): the choice stays the
     // nearest-to-axis rule.
-    if (rows.empty()) return;
-    Eigen::MatrixXd cues(Eigen::Index(rows.size()), kNumClusterCues);
-    for (size_t r = 0; r < rows.size(); ++r) cues.row(Eigen::Index(r)) = rows[r]->cues.transpose();
-    const Eigen::VectorXd y =
-        Eigen::Map<const Eigen::VectorXd>(labels.data(), Eigen::Index(labels.size()));
+    if (rows == 0) return;
+    Eigen::MatrixXd cues(rows, kNumClusterCues);
+    Eigen::VectorXd y(rows);
+    Eigen::Index r = 0;
+    for (const TrainingSample& s : samples) {
+        if (s.cues.rows() < 2 || s.right_candidate < 0) continue;
+        for (Eigen::Index k = 0; k < s.cues.rows(); ++k, ++r) {
+            cues.row(r) = s.cues.row(k);
+            y[r] = k == s.right_candidate ? 1.0 : 0.0;
+        }
+    }
     if (y.minCoeff() == y.maxCoeff()) return;
     scorer_.Fit(cues, y, config_.scorer.learner);
 }

@@ -95,6 +95,8 @@ class ClusterScorer {
     /// The best-scoring candidate (the lower index on ties); -1 for none. Throws std::logic_error
     /// when not fitted.
     int Choose(const std::vector<ClusterCandidate>& candidates) const;
+    /// The same over cue rows (one candidate per row).
+    int ChooseFromCues(const Eigen::MatrixXd& cues) const;
 
     Parameters SaveScaler() const;
     const std::shared_ptr<const Learner>& learner() const { return learner_; }

@@ -120,6 +120,27 @@ struct ObjectObservation {
     ObjectTimes times;               ///< steps 1-3
 };
 
+/// One training object reduced to what Detector::Fit reads: no points, so that 10^5-10^6 of them
+/// fit in memory and in an observation store (io/observation_store.hpp). Made by
+/// Detector::Sample from an observation of an untrained detector and the object's true box.
+struct TrainingSample {
+    Box3D truth;                   ///< LiDAR frame
+    double truth_depth = 0.0;      ///< the true centre's depth along the frustum's ray (prior) [m]
+    bool empty = true;             ///< no point: only the prior box learns from it
+    bool choice_deferred = false;  ///< ObjectObservation::choice_deferred
+    int chosen_candidate = -1;     ///< ObjectObservation::chosen_candidate
+    int right_candidate = -1;      ///< the candidate holding most of the true box's points, or -1
+    /// LiDAR frame -> the frame steps 3-4 work in.
+    Transform T_object_lidar = Transform::Identity();
+    /// Rule kLearned: the cues of every candidate, one row each (kNumClusterCues columns).
+    Eigen::MatrixXd cues;
+    /// The candidates Fit may describe the object with (a candidate index, or -1 for a fallback
+    /// cluster), with one row of raw features and one centre anchor (LiDAR frame) each.
+    std::vector<int> described;
+    Eigen::MatrixXd raw_features;
+    std::vector<Eigen::Vector3d> anchors;
+};
+
 /// Which points steps 1-2 kept for one proposal, for pictures and debugging (indices into the
 /// frame's points).
 struct ObjectTrace {
@@ -209,6 +230,15 @@ class Detector {
              const std::vector<Box3D>& boxes, double* features_seconds = nullptr,
              double* regression_seconds = nullptr);
 
+    /// The same fit from training samples: Fit(observations, boxes) is Fit of their Samples.
+    void Fit(const std::vector<TrainingSample>& samples, double* features_seconds = nullptr,
+             double* regression_seconds = nullptr);
+
+    /// What Fit needs of one observation and its true box: the candidates' cues, and the raw
+    /// features of each candidate the fit may use (the right one when the box learners fit on
+    /// it; every candidate while the choice is deferred; else the chosen one).
+    TrainingSample Sample(const ObjectObservation& observation, const Box3D& truth) const;
+
     /// Step 4, inference for one observation. Throws std::logic_error when untrained.
     Detection Regress(const ObjectObservation& observation, double score_2d,
                       StageTimes* times = nullptr) const;
@@ -240,8 +270,7 @@ class Detector {
     ChosenCluster Chosen(const ObjectObservation& observation) const;
     // Candidate k of an observation (-1 or its own chosen_candidate: the observation's fields).
     ChosenCluster Candidate(const ObjectObservation& observation, int k) const;
-    void FitScorer(const std::vector<const ObjectObservation*>& observations,
-                   const std::vector<Box3D>& boxes);
+    void FitScorer(const std::vector<TrainingSample>& samples);
     // Step 2's cluster choice for one frustum: fills the observation's candidates and choice
     // fields and `chosen`; returns the chosen DBSCAN label (-1 for a fallback).
     int Segment(const Points& points, const std::vector<int>& object,
