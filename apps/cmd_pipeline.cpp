@@ -1,5 +1,6 @@
-// frustum3d train | eval | experiment: the paper's pipeline on a dataset.
+// frustum3d observe | train | eval | experiment: the paper's pipeline on a dataset.
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <map>
@@ -8,9 +9,12 @@
 #include "common.hpp"
 #include "frustum3d/core/config_names.hpp"
 #include "frustum3d/core/text.hpp"
+#include "frustum3d/core/timer.hpp"
 #include "frustum3d/datasets/nuscenes.hpp"
+#include "frustum3d/io/errors.hpp"
 #include "frustum3d/io/files.hpp"
 #include "frustum3d/io/model_file.hpp"
+#include "frustum3d/io/observation_store.hpp"
 #include "frustum3d/viz/report.hpp"
 #include "frustum3d/workflows/report.hpp"
 
@@ -145,6 +149,37 @@ struct DetectorArgs {
         throw std::logic_error("DetectorArgs: no option " + name);
     }
 
+    /// Training from an observation store: steps 1-3 are fixed by the store's configuration;
+    /// only step 4's options (the learner and the yaw encoding) may change it.
+    DetectorConfig OnStoreConfig(DetectorConfig config, int threads) const {
+        const std::vector<std::string> step4 = {"--learner",    "--C",           "--epsilon",
+                                                "--gamma",      "--grid-search", "--gbdt-rounds",
+                                                "--gbdt-depth", "--gbdt-eta",    "--yaw"};
+        for (const CLI::Option* option : options) {
+            const std::string name = "--" + option->get_lnames().front();
+            if (option->count() > 0 && std::find(step4.begin(), step4.end(), name) == step4.end()) {
+                throw CLI::ValidationError(name,
+                                           "is fixed by the observation store (steps 1-3 "
+                                           "ran with it): observe again to change it");
+            }
+        }
+        if (paper) throw CLI::ValidationError("--paper", "is fixed by the observation store");
+        const DetectorConfig mine = ToConfig(threads);
+        LearnerConfig& l = config.regression.learner;
+        auto take = [&](const char* name, auto member) {
+            if (Given(name)) l.*member = mine.regression.learner.*member;
+        };
+        take("--learner", &LearnerConfig::kind);
+        take("--grid-search", &LearnerConfig::grid_search);
+        if (Given("--C") || Given("--epsilon") || Given("--gamma"))
+            l.svr = mine.regression.learner.svr;
+        if (Given("--gbdt-rounds") || Given("--gbdt-depth") || Given("--gbdt-eta"))
+            l.gbdt = mine.regression.learner.gbdt;
+        if (Given("--yaw")) config.regression.yaw = mine.regression.yaw;
+        config.regression.threads = threads;
+        return config;
+    }
+
     DetectorConfig ToConfig(int threads) const {
         DetectorConfig config = paper ? DetectorConfig::Paper() : defaults;
         // Without --paper every option applies (its value is the default when not given).
@@ -222,7 +257,8 @@ struct RunArgs {
     }
 };
 
-CollectResult Collect(const RunArgs& args, const Dataset& dataset, const Detector& detector) {
+CollectResult Collect(const RunArgs& args, const Dataset& dataset, const Detector& detector,
+                      const CollectOptions& collect_options = {}) {
     ProgressBar bar("observing frames");
     ProposalFunction propose;
     std::unique_ptr<ProposalSource> source;
@@ -235,7 +271,7 @@ CollectResult Collect(const RunArgs& args, const Dataset& dataset, const Detecto
     const int threads = FrameThreads(options, args.threads);
     CollectResult result = CollectObjects(
         dataset, detector, args.proposals.config, args.Filter(), threads,
-        [&bar](size_t done, size_t total) { bar.Update(done, total); }, propose);
+        [&bar](size_t done, size_t total) { bar.Update(done, total); }, propose, collect_options);
     std::fprintf(stderr,
                  "%d frames, %d proposals (%s), %zu instances (%d without LiDAR points, %d "
                  "removed by the paper's filters, %d detector boxes matched no annotation) in "
@@ -274,35 +310,148 @@ void WriteEvalOutputs(const std::string& metrics_path, const std::string& report
     }
 }
 
+void TrainFromStores(const std::vector<std::string>& dirs, const DetectorArgs& detector_args,
+                     int threads, const std::string& out) {
+    const Stopwatch watch;
+    std::vector<ObservationStore> stores;
+    for (const std::string& dir : dirs) stores.push_back(ReadObservationStore(dir));
+    ObservationStore store;
+    try {
+        store = MergeObservationStores(std::move(stores));
+    } catch (const std::invalid_argument& e) {
+        throw DatasetError(Join(dirs, ", "), e.what());
+    }
+    const double read_s = watch.Seconds();
+    Detector detector(detector_args.OnStoreConfig(store.config, threads));
+    double features_s = 0.0, regression_s = 0.0;
+    const Stopwatch fit_watch;
+    detector.Fit(store.samples, &features_s, &regression_s);
+    TrainingRecord record = store.source;
+    record.instances = int(store.samples.size());
+    record.seconds = fit_watch.Seconds();
+    SaveModel(out, detector, record);
+    std::printf(
+        "read %zu observed objects from %zu store(s) in %.2f s; trained in %.2f s "
+        "(features %.2f s, %s %.2f s); wrote %s\n",
+        store.samples.size(), dirs.size(), read_s, record.seconds, features_s,
+        detector.config().regression.learner.kind.c_str(), regression_s, out.c_str());
+}
+
+TrainingRecord RecordOf(const RunArgs& args, int instances, double seconds) {
+    TrainingRecord record;
+    record.dataset = args.data.dataset;
+    record.dataroot = args.data.dataroot;
+    record.version = args.data.dataset == "nuscenes" ? args.data.version : "";
+    record.split = args.Info("").split;
+    record.classes = Join(args.data.classes, ",");
+    record.filters = args.Filter().Describe();
+    record.instances = instances;
+    record.seconds = seconds;
+    return record;
+}
+
+/// Shard "K/N" (0 <= K < N) as numbers.
+std::pair<int, int> ParseShard(const std::string& text) {
+    const size_t slash = text.find('/');
+    try {
+        if (slash == std::string::npos) throw std::invalid_argument("no slash");
+        size_t used = 0;
+        const int k = std::stoi(text.substr(0, slash), &used);
+        if (used != slash) throw std::invalid_argument("K");
+        const int n = std::stoi(text.substr(slash + 1), &used);
+        if (used != text.size() - slash - 1 || n < 1 || k < 0 || k >= n)
+            throw std::invalid_argument("range");
+        return {k, n};
+    } catch (const std::exception&) {
+        throw CLI::ValidationError("--shard", "'" + text + "': expected K/N with 0 <= K < N");
+    }
+}
+
+void RegisterObserve(CLI::App* app) {
+    auto* command = app->add_subcommand(
+        "observe",
+        "Run steps 1-3 (frustum, ground, DBSCAN, cluster cues, features) on a dataset's objects "
+        "once and write them as an observation store (.npy arrays + index.json) for train "
+        "--observations; --shard K/N observes scene shard K of N (0-based), for N separate "
+        "processes or machines");
+    auto args = std::make_shared<RunArgs>();
+    auto detector_args = std::make_shared<DetectorArgs>();
+    auto out = std::make_shared<std::string>();
+    auto shard = std::make_shared<std::string>("0/1");
+    args->Register(command);
+    detector_args->Register(command);
+    command
+        ->add_option("--shard", *shard,
+                     "Scene shard K/N: scene i (by sorted name) is in "
+                     "shard i mod N")
+        ->capture_default_str();
+    command->add_option("--out", *out, "Store folder to write (replaced once complete)")
+        ->required();
+    command->callback([args, detector_args, out, shard] {
+        const auto [k, n] = ParseShard(*shard);
+        const auto dataset = args->data.Open();
+        const Detector detector(detector_args->ToConfig(args->threads));
+        CollectOptions options;
+        options.samples_only = true;
+        options.shard = k;
+        options.shards = n;
+        CollectResult collected = Collect(*args, *dataset, detector, options);
+        ObservationStore store;
+        store.config = detector.config();
+        store.source = RecordOf(*args, 0, 0.0);
+        store.shard = k;
+        store.shards = n;
+        for (ObjectRecord& o : collected.objects) {
+            store.objects.push_back({o.scene, o.sample_token, o.annotation_token, o.camera,
+                                     o.detection_class, int64_t(o.frame_index),
+                                     int64_t(o.object_index)});
+            store.samples.push_back(std::move(o.sample));
+        }
+        WriteObservationStore(*out, store);
+        std::printf("observed %zu objects of %d frames (shard %d/%d); wrote %s\n",
+                    store.objects.size(), collected.frames, k, n, out->c_str());
+    });
+}
+
 void RegisterTrain(CLI::App* app) {
     auto* command =
         app->add_subcommand("train",
                             "Train a detector on a dataset's objects (ground-truth proposals, or "
-                            "detector proposals matched to the ground truth)");
+                            "detector proposals matched to the ground truth), or on observation "
+                            "stores");
     auto args = std::make_shared<RunArgs>();
     auto detector_args = std::make_shared<DetectorArgs>();
     auto out = std::make_shared<std::string>();
+    auto stores = std::make_shared<std::vector<std::string>>();
     args->Register(command);
     detector_args->Register(command);
     command->add_option("--out", *out, "Model file to write")->required();
-    command->callback([args, detector_args, out] {
+    auto* from_stores =
+        command
+            ->add_option("--observations", *stores,
+                         "Train on these observation stores (from observe; shards merge) instead "
+                         "of observing a dataset; only the learner options and --yaw apply")
+            ->check(CLI::ExistingDirectory);
+    for (const char* name : {"--dataset", "--dataroot"}) {
+        command->get_option(name)->required(false)->excludes(from_stores);
+    }
+    command->callback([args, detector_args, out, stores] {
+        if (!stores->empty()) {
+            TrainFromStores(*stores, *detector_args, args->threads, *out);
+            return;
+        }
+        if (args->data.dataset.empty() || args->data.dataroot.empty()) {
+            throw CLI::RequiredError("--dataset and --dataroot (or --observations)");
+        }
         const auto dataset = args->data.Open();
         Detector detector(detector_args->ToConfig(args->threads));
         const CollectResult collected = Collect(*args, *dataset, detector);
         const auto train = AllObjects(collected.objects);
         const TrainTimes times = TrainDetector(train, &detector);
-        TrainingRecord record;
-        record.dataset = args->data.dataset;
-        record.dataroot = args->data.dataroot;
-        record.version = args->data.dataset == "nuscenes" ? args->data.version : "";
-        record.split = args->Info("").split;
-        record.classes = Join(args->data.classes, ",");
-        record.filters = args->Filter().Describe();
-        record.instances = int(train.size());
-        record.seconds = times.total_s;
-        SaveModel(*out, detector, record);
-        std::printf("trained on %zu objects in %.2f s (features %.2f s, SVR %.2f s); wrote %s\n",
-                    train.size(), times.total_s, times.features_fit_s, times.regression_fit_s,
+        SaveModel(*out, detector, RecordOf(*args, int(train.size()), times.total_s));
+        std::printf("trained on %zu objects in %.2f s (features %.2f s, %s %.2f s); wrote %s\n",
+                    train.size(), times.total_s, times.features_fit_s,
+                    detector.config().regression.learner.kind.c_str(), times.regression_fit_s,
                     out->c_str());
     });
 }
@@ -450,6 +599,7 @@ void RegisterExperiment(CLI::App* app) {
 }  // namespace
 
 void RegisterPipeline(CLI::App* app) {
+    RegisterObserve(app);
     RegisterTrain(app);
     RegisterEval(app);
     RegisterExperiment(app);

@@ -14,6 +14,7 @@
 #include "frustum3d/datasets/nuscenes_ground_truth.hpp"
 #include "frustum3d/io/model_file.hpp"
 #include "frustum3d/io/nuscenes_submission.hpp"
+#include "frustum3d/io/observation_store.hpp"
 #include "testing_support.hpp"
 
 namespace {
@@ -45,8 +46,8 @@ nlohmann::json ReadJson(const fs::path& path) {
 }
 
 TEST(Cli, HelpOnEveryCommand) {
-    for (const char* command : {"", "info ", "fixture ", "train ", "eval ", "experiment ",
-                                "detect ", "evaluate ", "report "}) {
+    for (const char* command : {"", "info ", "fixture ", "observe ", "train ", "eval ",
+                                "experiment ", "detect ", "evaluate ", "report "}) {
         const Result result = RunCli(std::string(command) + "--help");
         EXPECT_EQ(result.exit_code, 0) << command << result.output;
         EXPECT_NE(result.output.find("Usage"), std::string::npos) << result.output;
@@ -146,6 +147,73 @@ TEST(Cli, TimeProtocolFrameAndLearnerOptions) {
         << result.output;
     result = RunCli("train " + data + "--learner forest --out " + (dir / "m.json").string());
     EXPECT_NE(result.exit_code, 0);
+}
+
+// The documented scale-out: N = 3 shards observed by three concurrent processes merge into what
+// one unsharded observe writes, and train --observations on the shards writes the same model.
+TEST(Cli, ShardedObservationStoresMergeIntoTheUnshardedOne) {
+    const fs::path dir = frustum3d::testing::ScratchDir("cli_shards");
+    const std::string root = (dir / "data").string();
+    ASSERT_EQ(
+        RunCli("synth --out " + root + " --scenes 6 --samples-per-scene 2 --no-images --seed 5")
+            .exit_code,
+        0);
+    const std::string data = "--dataset nuscenes --dataroot " + root + " --version v1.0-synth ";
+    const std::string self = std::string(FRUSTUM3D_BINARY_DIR) + "/frustum3d ";
+    std::string shards = "(";
+    for (int k = 0; k < 3; ++k) {
+        shards += self + "observe " + data + "--threads 1 --shard " + std::to_string(k) +
+                  "/3 --out " + (dir / ("shard" + std::to_string(k))).string() + " & ";
+    }
+    ASSERT_EQ(std::system((shards + "wait) >/dev/null 2>&1").c_str()), 0);
+    Result result = RunCli("observe " + data + "--out " + (dir / "all").string());
+    ASSERT_EQ(result.exit_code, 0) << result.output;
+    EXPECT_NE(result.output.find("shard 0/1"), std::string::npos) << result.output;
+
+    std::vector<frustum3d::ObservationStore> parts;
+    size_t sharded_objects = 0;
+    for (int k = 0; k < 3; ++k) {
+        parts.push_back(
+            frustum3d::ReadObservationStore((dir / ("shard" + std::to_string(k))).string()));
+        EXPECT_EQ(parts.back().shard, k);
+        EXPECT_GT(parts.back().objects.size(), 0u);  // 6 scenes: 2 per shard
+        sharded_objects += parts.back().objects.size();
+    }
+    const frustum3d::ObservationStore merged = frustum3d::MergeObservationStores(parts);
+    const frustum3d::ObservationStore all = frustum3d::ReadObservationStore((dir / "all").string());
+    ASSERT_EQ(merged.objects.size(), all.objects.size());
+    EXPECT_EQ(sharded_objects, all.objects.size());
+    for (size_t i = 0; i < all.objects.size(); ++i) {
+        EXPECT_EQ(merged.objects[i].annotation_token, all.objects[i].annotation_token);
+        EXPECT_EQ(merged.objects[i].camera, all.objects[i].camera);
+        EXPECT_TRUE(merged.samples[i].raw_features == all.samples[i].raw_features) << i;
+        EXPECT_TRUE(merged.samples[i].cues == all.samples[i].cues) << i;
+    }
+
+    const fs::path a = dir / "from_shards.json", b = dir / "from_all.json";
+    result = RunCli("train --observations " + (dir / "shard0").string() + " " +
+                    (dir / "shard1").string() + " " + (dir / "shard2").string() + " --out " +
+                    a.string());
+    ASSERT_EQ(result.exit_code, 0) << result.output;
+    ASSERT_EQ(
+        RunCli("train --observations " + (dir / "all").string() + " --out " + b.string()).exit_code,
+        0);
+    nlohmann::json from_shards = ReadJson(a), from_all = ReadJson(b);
+    from_shards.erase("training");
+    from_all.erase("training");
+    EXPECT_EQ(from_shards, from_all);
+    // The learner may change; steps 1-3 may not.
+    result = RunCli("train --observations " + (dir / "all").string() +
+                    " --learner gbdt --gbdt-rounds 20 --out " + (dir / "gbdt.json").string());
+    EXPECT_EQ(result.exit_code, 0) << result.output;
+    EXPECT_EQ(ReadJson(dir / "gbdt.json")["regressors"][0]["learner"], "gbdt");
+    result = RunCli("train --observations " + (dir / "all").string() + " --eps 3 --out " +
+                    (dir / "x.json").string());
+    EXPECT_NE(result.exit_code, 0);
+    EXPECT_NE(result.output.find("fixed by the observation store"), std::string::npos);
+    result = RunCli("observe " + data + "--shard 3/3 --out " + (dir / "x").string());
+    EXPECT_NE(result.exit_code, 0);
+    EXPECT_NE(result.output.find("0 <= K < N"), std::string::npos) << result.output;
 }
 
 TEST(Cli, TrainThenEvaluateAnotherScene) {

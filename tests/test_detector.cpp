@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <numbers>
 #include <optional>
@@ -13,6 +14,7 @@
 #include "frustum3d/core/detector.hpp"
 #include "frustum3d/io/errors.hpp"
 #include "frustum3d/io/model_file.hpp"
+#include "frustum3d/io/observation_store.hpp"
 #include "testing_support.hpp"
 
 namespace frustum3d {
@@ -294,25 +296,27 @@ class TrainedDetector : public ::testing::Test {
                 clouds->push_back(std::move(frame.points));
             }
         };
-        std::vector<ObjectObservation> train;
-        std::vector<Box3D> train_boxes;
         std::vector<Proposal2D> train_proposals;
         std::vector<Points> train_clouds;
-        observe(150, &train, &train_boxes, &train_proposals, &train_clouds);
+        observe(150, &train_, &train_boxes_, &train_proposals, &train_clouds);
         observe(40, &test_, &test_boxes_, &test_proposals_, &test_clouds_);
         std::vector<const ObjectObservation*> pointers;
-        for (const auto& o : train) pointers.push_back(&o);
-        detector_->Fit(pointers, train_boxes);
+        for (const auto& o : train_) pointers.push_back(&o);
+        detector_->Fit(pointers, train_boxes_);
     }
     static void TearDownTestSuite() { delete detector_; }
 
     static Detector* detector_;
+    static std::vector<ObjectObservation> train_;  // observed by the untrained detector
+    static std::vector<Box3D> train_boxes_;
     static std::vector<ObjectObservation> test_;
     static std::vector<Box3D> test_boxes_;
     static std::vector<Proposal2D> test_proposals_;
     static std::vector<Points> test_clouds_;
 };
 Detector* TrainedDetector::detector_ = nullptr;
+std::vector<ObjectObservation> TrainedDetector::train_;
+std::vector<Box3D> TrainedDetector::train_boxes_;
 std::vector<ObjectObservation> TrainedDetector::test_;
 std::vector<Box3D> TrainedDetector::test_boxes_;
 std::vector<Proposal2D> TrainedDetector::test_proposals_;
@@ -365,6 +369,45 @@ TEST_F(TrainedDetector, LearnedChoiceTakesTheCarWhereTheAxisRuleTakesTheClutter)
     EXPECT_GE(with_choice, 15);  // the frames with clutter
     EXPECT_LE(rule_right, with_choice / 2);
     EXPECT_GE(learned_right, with_choice * 9 / 10);
+}
+
+// Training from an observation store: the samples of the training observations, written and read
+// back, fit a detector that predicts exactly what the one fitted on the observations does; also
+// with the box learners fit on the chosen cluster (every candidate described, chosen at Fit).
+TEST_F(TrainedDetector, FitFromAStoreReadBackIsTheSameDetector) {
+    const std::filesystem::path dir = testing::ScratchDir("detector_store");
+    for (const bool on_right : {true, false}) {
+        DetectorConfig config = FastConfig();
+        config.scorer.fit_on_right_cluster = on_right;
+        Detector direct(config);
+        std::vector<const ObjectObservation*> pointers;
+        for (const auto& o : train_) pointers.push_back(&o);
+        direct.Fit(pointers, train_boxes_);
+
+        const Detector untrained(config);
+        ObservationStore store;
+        store.config = config;
+        for (size_t i = 0; i < train_.size(); ++i) {
+            store.objects.push_back(
+                {"scene", "sample", std::to_string(i), "CAM", "car", int64_t(i), 0});
+            store.samples.push_back(untrained.Sample(train_[i], train_boxes_[i]));
+            if (!on_right && !train_[i].candidates.empty()) {
+                EXPECT_EQ(store.samples.back().described.size(), train_[i].candidates.size());
+            }
+        }
+        const std::string path = (dir / (on_right ? "right" : "chosen")).string();
+        WriteObservationStore(path, store);
+        const ObservationStore read = ReadObservationStore(path);
+        Detector from_store(read.config);
+        from_store.Fit(read.samples);
+        for (size_t i = 0; i < test_.size(); ++i) {
+            const Box3D a = direct.Regress(test_[i], 1.0).box;
+            const Box3D b = from_store.Regress(test_[i], 1.0).box;
+            EXPECT_EQ(a.center, b.center) << i;
+            EXPECT_EQ(a.yaw, b.yaw) << i;
+            EXPECT_EQ(a.l, b.l) << i;
+        }
+    }
 }
 
 TEST_F(TrainedDetector, EmptyFrustumGetsThePriorBox) {

@@ -36,14 +36,30 @@ std::string InstanceFilter::Describe() const {
            " frustum points after ground removal)";
 }
 
+std::set<std::string> ScenesOfShard(std::vector<std::string> scenes, int shard, int shards) {
+    if (shards < 1 || shard < 0 || shard >= shards) {
+        throw std::invalid_argument("shard " + std::to_string(shard) + "/" +
+                                    std::to_string(shards) + ": expected 0 <= K < N");
+    }
+    std::sort(scenes.begin(), scenes.end());
+    std::set<std::string> kept;
+    for (size_t i = 0; i < scenes.size(); ++i) {
+        if (int(i % size_t(shards)) == shard) kept.insert(scenes[i]);
+    }
+    return kept;
+}
+
 CollectResult CollectObjects(const Dataset& dataset, const Detector& detector,
                              const GtProposalConfig& proposal_config, const InstanceFilter& filter,
                              int threads, const std::function<void(size_t, size_t)>& progress,
-                             const ProposalFunction& propose) {
+                             const ProposalFunction& propose, const CollectOptions& options) {
     const Stopwatch watch;
+    const std::set<std::string> shard_scenes =
+        ScenesOfShard(dataset.SceneNames(), options.shard, options.shards);
     const size_t frames = dataset.NumFrames();
     std::vector<std::vector<ObjectRecord>> per_frame(frames);
     std::vector<StageTimes> times(frames);
+    std::vector<char> visited(frames, 0);
     std::vector<int> proposals_formed(frames, 0), no_points(frames, 0), paper_dropped(frames, 0),
         unmatched(frames, 0);
     GtProposalConfig config = proposal_config;
@@ -52,6 +68,10 @@ CollectResult CollectObjects(const Dataset& dataset, const Detector& detector,
     ParallelFor(
         frames, threads,
         [&](size_t f) {
+            if (options.shards > 1 && !shard_scenes.count(dataset.LoadFrame(f, false).scene)) {
+                return;
+            }
+            visited[f] = 1;
             const Frame frame = dataset.LoadFrame(f, true);
             std::vector<Proposal> proposals =
                 propose ? propose(frame) : GenerateGtProposals(frame, config);
@@ -112,14 +132,19 @@ CollectResult CollectObjects(const Dataset& dataset, const Detector& detector,
                 record.gt_box = a.box;
                 record.num_lidar_pts = a.num_lidar_pts;
                 record.visibility = a.visibility;
-                record.observation = std::move(observations[i]);
+                record.object_index = per_frame[f].size();
+                if (options.samples_only) {
+                    record.sample = detector.Sample(observations[i], a.box);
+                } else {
+                    record.observation = std::move(observations[i]);
+                }
                 per_frame[f].push_back(std::move(record));
             }
         },
         progress);
 
     CollectResult result;
-    result.frames = int(frames);
+    result.frames = int(std::count(visited.begin(), visited.end(), 1));
     for (size_t f = 0; f < frames; ++f) {
         result.times.Add(times[f]);
         result.proposals += proposals_formed[f];

@@ -4,6 +4,7 @@
 // protocol (random instances) or by scene.
 
 #include <functional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -38,7 +39,25 @@ struct ObjectRecord {
     Box3D gt_box;  ///< LiDAR frame
     int num_lidar_pts = -1;
     int visibility = 0;
+    size_t object_index = 0;  ///< among its frame's objects
     ObjectObservation observation;
+    /// CollectOptions::samples_only: the observation reduced to what training needs (the
+    /// observation itself is then left empty).
+    TrainingSample sample;
+};
+
+/// The scenes of shard `shard` of `shards` (0-based): over the scene names sorted, scene i goes to
+/// shard i mod shards, whatever order the dataset lists them in. Throws std::invalid_argument
+/// unless 0 <= shard < shards.
+std::set<std::string> ScenesOfShard(std::vector<std::string> scenes, int shard, int shards);
+
+/// What CollectObjects keeps and which frames it visits.
+struct CollectOptions {
+    /// Keep TrainingSamples (Detector::Sample) instead of whole observations: no points are kept,
+    /// so 10^5-10^6 objects fit in memory.
+    bool samples_only = false;
+    int shard = 0;   ///< observe only the scenes of shard `shard` of `shards` (SceneInShard)
+    int shards = 1;  ///< 1 = every scene
 };
 
 struct CollectResult {
@@ -63,7 +82,8 @@ using ProposalFunction = std::function<std::vector<Proposal>(const Frame&)>;
 CollectResult CollectObjects(const Dataset& dataset, const Detector& detector,
                              const GtProposalConfig& proposals, const InstanceFilter& filter,
                              int threads, const std::function<void(size_t, size_t)>& progress = {},
-                             const ProposalFunction& propose = {});
+                             const ProposalFunction& propose = {},
+                             const CollectOptions& options = {});
 
 struct TrainTimes {
     double features_fit_s = 0.0;    ///< scalers + PCA
