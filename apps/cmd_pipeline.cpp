@@ -170,6 +170,7 @@ struct DetectorArgs {
             if (Given(name)) l.*member = mine.regression.learner.*member;
         };
         take("--learner", &LearnerConfig::kind);
+        if (Given("--learner")) config.scorer.learner.kind = mine.scorer.learner.kind;
         take("--grid-search", &LearnerConfig::grid_search);
         if (Given("--C") || Given("--epsilon") || Given("--gamma"))
             l.svr = mine.regression.learner.svr;
@@ -201,6 +202,8 @@ struct DetectorArgs {
         if (use("--frame")) config.frame = ValueOf(frame, kObjectFrameNames);
         LearnerConfig& l = config.regression.learner;
         if (use("--learner")) l.kind = learner;
+        // Boosted trees for scale: the cluster scorer (trained on every candidate) follows.
+        if (Given("--learner") && learner == "gbdt") config.scorer.learner.kind = "gbdt";
         if (use("--C")) l.svr.C = C;
         if (use("--epsilon")) l.svr.epsilon = epsilon;
         if (use("--gamma")) l.svr.gamma = gamma;
@@ -445,14 +448,23 @@ void RegisterTrain(CLI::App* app) {
         }
         const auto dataset = args->data.Open();
         Detector detector(detector_args->ToConfig(args->threads));
-        const CollectResult collected = Collect(*args, *dataset, detector);
-        const auto train = AllObjects(collected.objects);
-        const TrainTimes times = TrainDetector(train, &detector);
-        SaveModel(*out, detector, RecordOf(*args, int(train.size()), times.total_s));
+        // Only what the fit reads is kept of each object (no points): 10^5+ objects fit.
+        CollectOptions options;
+        options.samples_only = true;
+        CollectResult collected = Collect(*args, *dataset, detector, options);
+        std::vector<TrainingSample> samples;
+        samples.reserve(collected.objects.size());
+        for (ObjectRecord& o : collected.objects) samples.push_back(std::move(o.sample));
+        collected.objects.clear();
+        if (samples.empty()) throw std::invalid_argument("training: no training objects");
+        double features_s = 0.0, regression_s = 0.0;
+        const Stopwatch watch;
+        detector.Fit(samples, &features_s, &regression_s);
+        const double seconds = watch.Seconds();
+        SaveModel(*out, detector, RecordOf(*args, int(samples.size()), seconds));
         std::printf("trained on %zu objects in %.2f s (features %.2f s, %s %.2f s); wrote %s\n",
-                    train.size(), times.total_s, times.features_fit_s,
-                    detector.config().regression.learner.kind.c_str(), times.regression_fit_s,
-                    out->c_str());
+                    samples.size(), seconds, features_s,
+                    detector.config().regression.learner.kind.c_str(), regression_s, out->c_str());
     });
 }
 

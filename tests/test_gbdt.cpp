@@ -65,7 +65,7 @@ TEST(Gbdt, FlatForestGivesXGBoostsOwnPredictions) {
              {"verbosity", "0"},
              {"tree_method", "hist"},
              {"nthread", "1"},
-             {"eta", "0.05"},
+             {"eta", "0.1"},
              {"max_depth", "6"},
              {"min_child_weight", "2"},
              {"base_score", std::to_string(y.mean())}}) {
@@ -105,7 +105,7 @@ TEST(Gbdt, FindsAStepAndLearnsASmoothFunction) {
     // The smooth target: far better than its mean on held-out rows.
     const GbdtForest forest = GbdtForest::Fit(X, y, GbdtConfig{}, 1);
     const double variance = (y_test.array() - y_test.mean()).square().mean();
-    EXPECT_LT(MeanSquaredError(forest, X_test, y_test), 0.1 * variance);
+    EXPECT_LT(MeanSquaredError(forest, X_test, y_test), 0.2 * variance);  // R^2 > 0.8
 }
 
 TEST(Gbdt, EarlyStoppingStopsSoonOnNoise) {

@@ -48,7 +48,18 @@ class EsfBlock final : public FeatureBlock {
         MinMaxScaler scaler;
         scaler.Fit(raw);
         Pca pca;
-        pca.Fit(scaler.Transform(raw), components_);
+        // Beyond 20000 rows an even subsample fits the PCA: its 640 x 640 covariance is then as
+        // good as settled, and 10^5-10^6 objects cost seconds, not minutes.
+        constexpr Eigen::Index kPcaMaxRows = 20000;
+        if (raw.rows() > kPcaMaxRows) {
+            const Eigen::Index stride = (raw.rows() + kPcaMaxRows - 1) / kPcaMaxRows;
+            Eigen::MatrixXd subsample((raw.rows() + stride - 1) / stride, raw.cols());
+            for (Eigen::Index r = 0; r < subsample.rows(); ++r)
+                subsample.row(r) = raw.row(r * stride);
+            pca.Fit(scaler.Transform(subsample), components_);
+        } else {
+            pca.Fit(scaler.Transform(raw), components_);
+        }
         scaler_ = std::move(scaler);
         pca_ = std::move(pca);
     }

@@ -99,40 +99,18 @@ class Booster {
               "model");
         return nlohmann::json::parse(bytes, bytes + length);
     }
-    std::vector<float> PredictRows(const Matrix& rows) const {
+    /// Predictions of the first `trees` trees.
+    std::vector<float> PredictRows(const Matrix& rows, int trees) const {
         bst_ulong length = 0;
         const float* values = nullptr;
-        Check(XGBoosterPredict(handle_, rows.get(), 0, 0, 0, &length, &values), "prediction");
+        Check(XGBoosterPredict(handle_, rows.get(), 0, unsigned(trees), 0, &length, &values),
+              "prediction");
         return std::vector<float>(values, values + length);
     }
 
   private:
     BoosterHandle handle_ = nullptr;
 };
-
-/// Rounds to boost: the best fold RMSE's round count, with early stopping.
-int ChooseRounds(const Eigen::MatrixXd& X, const Eigen::VectorXd& y, std::vector<int> order,
-                 const GbdtConfig& config, int threads, double base) {
-    const int held_out = int(std::lround(config.validation_fraction * double(order.size())));
-    if (held_out < 10 || int(order.size()) - held_out < 10) return config.max_rounds;
-    const std::vector<int> fold(order.end() - held_out, order.end());
-    order.resize(order.size() - size_t(held_out));
-    const Matrix fit(X, y, order), check(X, y, fold);
-    Booster booster(fit, config, threads, base);
-    double best = std::numeric_limits<double>::infinity();
-    int best_rounds = 1;
-    for (int i = 0; i < config.max_rounds; ++i) {
-        booster.Round(i, fit);
-        const double rmse = booster.Rmse(i, check);
-        if (rmse < best) {
-            best = rmse;
-            best_rounds = i + 1;
-        } else if (i + 1 - best_rounds >= config.early_stopping_rounds) {
-            break;
-        }
-    }
-    return best_rounds;
-}
 
 /// Appends one XGBoost JSON tree to `nodes`; returns its root index.
 int32_t AppendTree(const nlohmann::json& tree, int features, std::vector<GbdtForest::Node>* nodes) {
@@ -163,6 +141,30 @@ int32_t AppendTree(const nlohmann::json& tree, int features, std::vector<GbdtFor
     return offset;
 }
 
+/// The first `trees` trees of a booster as a forest, checked against XGBoost's own predictions
+/// of `matrix` (rows `rows` of X).
+GbdtForest ForestOf(const Booster& booster, const Matrix& matrix, const Eigen::MatrixXd& X,
+                    const std::vector<int>& rows, int trees, double base) {
+    std::vector<GbdtForest::Node> nodes;
+    std::vector<int32_t> roots;
+    const nlohmann::json model = booster.Model();
+    const auto& all_trees = model.at("learner").at("gradient_booster").at("model").at("trees");
+    for (size_t t = 0; t < all_trees.size() && int(t) < trees; ++t) {
+        roots.push_back(AppendTree(all_trees[t], int(X.cols()), &nodes));
+    }
+    const GbdtForest forest =
+        GbdtForest::FromNodes(std::move(nodes), std::move(roots), base, int(X.cols()));
+    // The flat walk must give XGBoost's own predictions: check on the first rows.
+    const std::vector<float> expected = booster.PredictRows(matrix, trees);
+    for (size_t r = 0; r < std::min<size_t>(expected.size(), 64); ++r) {
+        const double ours = forest.Predict(X.row(rows[r]).transpose());
+        if (std::abs(ours - expected[r]) > 1e-3 * (1.0 + std::abs(expected[r]))) {
+            throw std::runtime_error("gbdt: the copied trees disagree with XGBoost's prediction");
+        }
+    }
+    return forest;
+}
+
 void RequireFinite(const Eigen::MatrixXd& X, const Eigen::VectorXd& y) {
     if (X.rows() == 0 || X.rows() != y.size() || X.cols() == 0) {
         throw std::invalid_argument("gbdt: no samples or mismatched sizes");
@@ -183,34 +185,36 @@ GbdtForest GbdtForest::Fit(const Eigen::MatrixXd& X, const Eigen::VectorXd& y,
     SeededRng rng(config.seed);
     for (size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.Next() % i]);
     const double base = y.mean();
-    int rounds = config.max_rounds;
-    if (config.early_stopping_rounds > 0) rounds = ChooseRounds(X, y, order, config, threads, base);
 
-    std::vector<int> all = order;
-    if (!config.refit_on_all && config.early_stopping_rounds > 0) {
-        const int held_out = int(std::lround(config.validation_fraction * double(order.size())));
-        if (held_out >= 10 && int(order.size()) - held_out >= 10) all.resize(all.size() - held_out);
-    }
-    const Matrix train(X, y, all);
-    Booster booster(train, config, threads, base);
-    for (int i = 0; i < rounds; ++i) booster.Round(i, train);
-
-    GbdtForest forest;
-    forest.base_ = base;
-    forest.features_ = int(X.cols());
-    const nlohmann::json model = booster.Model();
-    for (const auto& tree : model.at("learner").at("gradient_booster").at("model").at("trees")) {
-        forest.roots_.push_back(AppendTree(tree, forest.features_, &forest.nodes_));
-    }
-    // The flat walk must give XGBoost's own predictions: check on the first rows.
-    const std::vector<float> expected = booster.PredictRows(train);
-    for (size_t r = 0; r < std::min<size_t>(expected.size(), 64); ++r) {
-        const double ours = forest.Predict(X.row(all[r]).transpose());
-        if (std::abs(ours - expected[r]) > 1e-3 * (1.0 + std::abs(expected[r]))) {
-            throw std::runtime_error("gbdt: the copied trees disagree with XGBoost's prediction");
+    // Early stopping: boost on all but a held-out fold while its RMSE improves.
+    const int held_out = int(std::lround(config.validation_fraction * double(order.size())));
+    if (config.early_stopping_rounds > 0 && held_out >= 10 && int(order.size()) - held_out >= 10) {
+        const std::vector<int> fold(order.end() - held_out, order.end());
+        const std::vector<int> fit_rows(order.begin(), order.end() - held_out);
+        const Matrix fit(X, y, fit_rows), check(X, y, fold);
+        Booster booster(fit, config, threads, base);
+        double best = std::numeric_limits<double>::infinity();
+        int best_rounds = 1;
+        for (int i = 0; i < config.max_rounds; ++i) {
+            booster.Round(i, fit);
+            const double rmse = booster.Rmse(i, check);
+            if (rmse < best) {
+                best = rmse;
+                best_rounds = i + 1;
+            } else if (i + 1 - best_rounds >= config.early_stopping_rounds) {
+                break;
+            }
         }
+        if (!config.refit_on_all) return ForestOf(booster, fit, X, fit_rows, best_rounds, base);
+        const Matrix all(X, y, order);
+        Booster refit(all, config, threads, base);
+        for (int i = 0; i < best_rounds; ++i) refit.Round(i, all);
+        return ForestOf(refit, all, X, order, best_rounds, base);
     }
-    return forest;
+    const Matrix all(X, y, order);
+    Booster booster(all, config, threads, base);
+    for (int i = 0; i < config.max_rounds; ++i) booster.Round(i, all);
+    return ForestOf(booster, all, X, order, config.max_rounds, base);
 }
 
 double GbdtForest::Predict(const Eigen::Ref<const Eigen::VectorXd>& x) const {
@@ -256,9 +260,6 @@ Parameters GbdtForest::Save() const {
 }
 
 GbdtForest GbdtForest::FromParameters(const Parameters& p) {
-    GbdtForest forest;
-    forest.base_ = p.Scalar("base");
-    forest.features_ = int(p.Scalar("features"));
     const Eigen::VectorXd& feature = p.Vector("node_feature");
     const Eigen::VectorXd& threshold = p.Vector("node_threshold");
     const Eigen::VectorXd& left = p.Vector("node_left");
@@ -267,35 +268,54 @@ GbdtForest GbdtForest::FromParameters(const Parameters& p) {
     const Eigen::VectorXd& default_left = p.Vector("node_default_left");
     const Eigen::Index n = feature.size();
     if (threshold.size() != n || left.size() != n || right.size() != n || value.size() != n ||
-        default_left.size() != n || forest.features_ < 1 || !std::isfinite(forest.base_)) {
-        throw std::invalid_argument("gbdt: node arrays of different lengths or no features");
+        default_left.size() != n) {
+        throw std::invalid_argument("gbdt: node arrays of different lengths");
     }
-    // Children must point forward within the arrays, so every walk ends at a leaf.
+    std::vector<Node> nodes(static_cast<size_t>(n));
     for (Eigen::Index i = 0; i < n; ++i) {
-        Node node;
-        node.feature = int32_t(feature[i]);
-        if (node.feature >= 0) {
-            node.threshold = float(threshold[i]);
-            node.left = int32_t(left[i]);
-            node.right = int32_t(right[i]);
-            node.default_left = default_left[i] != 0.0;
-            if (node.feature >= forest.features_ || node.left <= i || node.right <= i ||
-                node.left >= n || node.right >= n || !std::isfinite(node.threshold)) {
-                throw std::invalid_argument("gbdt: node " + std::to_string(i) + " is invalid");
-            }
-        } else {
-            node.feature = -1;
-            node.value = float(value[i]);
-            if (!std::isfinite(node.value)) throw std::invalid_argument("gbdt: non-finite leaf");
-        }
-        forest.nodes_.push_back(node);
+        Node& node = nodes[size_t(i)];
+        node.feature = feature[i] >= 0.0 ? int32_t(feature[i]) : -1;
+        node.threshold = float(threshold[i]);
+        node.left = int32_t(left[i]);
+        node.right = int32_t(right[i]);
+        node.value = float(value[i]);
+        node.default_left = default_left[i] != 0.0;
     }
     const Eigen::VectorXd& roots = p.Vector("tree_roots");
-    for (Eigen::Index t = 0; t < roots.size(); ++t) {
-        const int32_t root = int32_t(roots[t]);
-        if (root < 0 || root >= n) throw std::invalid_argument("gbdt: tree root out of range");
-        forest.roots_.push_back(root);
+    std::vector<int32_t> tree_roots;
+    for (Eigen::Index t = 0; t < roots.size(); ++t) tree_roots.push_back(int32_t(roots[t]));
+    return FromNodes(std::move(nodes), std::move(tree_roots), p.Scalar("base"),
+                     int(p.Scalar("features")));
+}
+
+GbdtForest GbdtForest::FromNodes(std::vector<Node> nodes, std::vector<int32_t> roots, double base,
+                                 int features) {
+    const auto n = int32_t(nodes.size());
+    if (features < 1 || !std::isfinite(base)) {
+        throw std::invalid_argument("gbdt: no features or a non-finite base value");
     }
+    // Children must point forward within the arrays, so every walk ends at a leaf.
+    for (int32_t i = 0; i < n; ++i) {
+        Node& node = nodes[size_t(i)];
+        if (node.feature >= 0) {
+            if (node.feature >= features || node.left <= i || node.right <= i || node.left >= n ||
+                node.right >= n || !std::isfinite(node.threshold)) {
+                throw std::invalid_argument("gbdt: node " + std::to_string(i) + " is invalid");
+            }
+            node.value = 0.0f;
+        } else {
+            node = Node{-1, 0.0f, -1, -1, node.value, true};
+            if (!std::isfinite(node.value)) throw std::invalid_argument("gbdt: non-finite leaf");
+        }
+    }
+    for (const int32_t root : roots) {
+        if (root < 0 || root >= n) throw std::invalid_argument("gbdt: tree root out of range");
+    }
+    GbdtForest forest;
+    forest.nodes_ = std::move(nodes);
+    forest.roots_ = std::move(roots);
+    forest.base_ = base;
+    forest.features_ = features;
     return forest;
 }
 

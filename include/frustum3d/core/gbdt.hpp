@@ -13,8 +13,8 @@
 namespace frustum3d {
 
 struct GbdtConfig {
-    int max_rounds = 600;               ///< boosting rounds at most (one tree each)
-    double learning_rate = 0.05;        ///< shrinkage of each tree (XGBoost's eta)
+    int max_rounds = 400;               ///< boosting rounds at most (one tree each)
+    double learning_rate = 0.1;         ///< shrinkage of each tree (XGBoost's eta)
     int max_depth = 6;                  ///< tree depth
     double min_child_weight = 2.0;      ///< least hessian sum (samples, for squared error) per leaf
     double subsample = 0.8;             ///< rows drawn per tree
@@ -22,9 +22,9 @@ struct GbdtConfig {
     double lambda = 1.0;                ///< L2 penalty on leaf values
     int max_bin = 256;                  ///< histogram bins per feature
     double validation_fraction = 0.15;  ///< rows held out to choose the round count
-    int early_stopping_rounds = 40;     ///< stop after this many rounds without a better fold RMSE
-    bool refit_on_all = true;           ///< refit on every row with the chosen round count
-    uint64_t seed = 0;                  ///< the fold shuffle and XGBoost's row/column sampling
+    int early_stopping_rounds = 20;     ///< stop after this many rounds without a better fold RMSE
+    bool refit_on_all = false;  ///< refit on every row with the chosen round count (2x the time)
+    uint64_t seed = 0;          ///< the fold shuffle and XGBoost's row/column sampling
 };
 
 /// A fitted forest: f(x) = base + sum of one leaf value per tree.
@@ -51,6 +51,12 @@ class GbdtForest {
     Parameters Save() const;
     /// Throws std::invalid_argument for missing, inconsistent or out-of-range nodes.
     static GbdtForest FromParameters(const Parameters& parameters);
+
+    struct Node;
+    /// A forest from its nodes (all trees, each tree's nodes contiguous, children after their
+    /// parent) and each tree's root. Throws std::invalid_argument for out-of-range nodes.
+    static GbdtForest FromNodes(std::vector<Node> nodes, std::vector<int32_t> roots, double base,
+                                int features);
 
     /// One node; a leaf has feature -1 and its value in `value`.
     struct Node {
