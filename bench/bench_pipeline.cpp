@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_support.hpp"
 #include "frustum3d/datasets/dataset.hpp"
 #include "frustum3d/datasets/fixture.hpp"
 #include "frustum3d/workflows/workflows.hpp"
@@ -148,10 +149,5 @@ int Run(int argc, char** argv) {
 }  // namespace frustum3d
 
 int main(int argc, char** argv) {
-    try {
-        return frustum3d::Run(argc, argv);
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "bench_pipeline: %s\n", e.what());
-        return 1;
-    }
+    return frustum3d::GuardedMain("bench_pipeline", frustum3d::Run, argc, argv);
 }
