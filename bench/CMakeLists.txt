@@ -10,6 +10,11 @@ foreach(source ${FRUSTUM3D_BENCH_SOURCES})
     frustum3d_target_options(${name})
 endforeach()
 
+# The cost curve draws its plot with the viz library.
+if(TARGET bench_learners)
+    target_link_libraries(bench_learners PRIVATE frustum3d_viz)
+endif()
+
 # The 2D detector benchmark needs OpenCV.
 if(TARGET bench_detector2d)
     target_link_libraries(bench_detector2d PRIVATE frustum3d_detectors2d)

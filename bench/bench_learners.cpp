@@ -2,13 +2,14 @@
 // the boosted trees against the number of training objects, on synthetic scenes.
 //
 //   build/bench/bench_learners [--sizes 1000,10000,100000] [--svr-max N] [--json FILE]
-//                              [--dataroot DIR]
+//                              [--png FILE] [--dataroot DIR]
 //
 // The scenes come from the simulator (`frustum3d synth --no-images`; written to a temporary folder
 // unless --dataroot names one with version v1.0-synth), observed once with the default detector
 // (steps 1-3, two threads). Each fit then runs in its own child process on the first n objects
 // (one thread per target, two targets at a time), so that its peak resident memory (ru_maxrss)
-// is its own; it includes the observing process's pages (printed first). The SVR grows as about
+// is its own; it includes the observing process's pages (printed first). --png draws the log-log
+// plot of training time against n (docs/cost_curve.png). The SVR grows as about
 // n^2.5: sizes above --svr-max (default 10000) are skipped for it, and said so.
 
 #include <sys/resource.h>
@@ -16,9 +17,12 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -26,6 +30,7 @@
 #include "frustum3d/core/timer.hpp"
 #include "frustum3d/datasets/dataset.hpp"
 #include "frustum3d/synth/writer.hpp"
+#include "frustum3d/viz/plots.hpp"
 #include "frustum3d/workflows/workflows.hpp"
 
 namespace frustum3d {
@@ -93,6 +98,28 @@ Point Measure(const std::vector<TrainingSample>& samples, size_t n, const std::s
     return point;
 }
 
+// Training time against objects, both on log10 axes, one curve per learner.
+void WritePlot(const std::vector<Point>& points, const std::string& path) {
+    std::vector<Curve> curves;
+    for (const char* learner : {"svr", "gbdt"}) {
+        Curve curve{learner, {}, {}};
+        for (const Point& p : points) {
+            if (p.learner != learner || p.train_s <= 0.0) continue;
+            curve.x.push_back(std::log10(double(p.n)));
+            curve.y.push_back(std::log10(p.train_s));
+        }
+        if (!curve.x.empty()) curves.push_back(curve);
+    }
+    PlotConfig config;
+    config.title = "training time against training objects (2 cores)";
+    config.x_label = "log10 objects";
+    config.y_label = "log10 seconds";
+    if (!cv::imwrite(path, PlotCurves(curves, config))) {
+        throw std::runtime_error("cannot write " + path);
+    }
+    std::printf("wrote %s\n", path.c_str());
+}
+
 std::vector<size_t> ParseSizes(const std::string& text) {
     std::vector<size_t> sizes;
     size_t start = 0;
@@ -107,12 +134,13 @@ std::vector<size_t> ParseSizes(const std::string& text) {
 int Run(int argc, char** argv) {
     std::vector<size_t> sizes = {1000, 10000, 100000};
     size_t svr_max = 10000;
-    std::string json_path, dataroot;
+    std::string json_path, png_path, dataroot;
     for (int i = 1; i + 1 < argc; i += 2) {
         const std::string flag = argv[i];
         if (flag == "--sizes") sizes = ParseSizes(argv[i + 1]);
         if (flag == "--svr-max") svr_max = std::stoul(argv[i + 1]);
         if (flag == "--json") json_path = argv[i + 1];
+        if (flag == "--png") png_path = argv[i + 1];
         if (flag == "--dataroot") dataroot = argv[i + 1];
     }
     const size_t largest = *std::max_element(sizes.begin(), sizes.end());
@@ -173,6 +201,7 @@ int Run(int argc, char** argv) {
             points.push_back(point);
         }
     }
+    if (!png_path.empty()) WritePlot(points, png_path);
     if (!json_path.empty()) {
         FILE* out = std::fopen(json_path.c_str(), "w");
         if (out == nullptr) {
