@@ -46,6 +46,7 @@ struct DetectorArgs {
     double epsilon = defaults.regression.learner.svr.epsilon;
     double gamma = defaults.regression.learner.svr.gamma;
     bool grid_search = defaults.regression.learner.grid_search;
+    std::string scorer_learner = defaults.scorer.learner.kind;
     int gbdt_rounds = defaults.regression.learner.gbdt.max_rounds;
     int gbdt_depth = defaults.regression.learner.gbdt.max_depth;
     double gbdt_eta = defaults.regression.learner.gbdt.learning_rate;
@@ -122,6 +123,8 @@ struct DetectorArgs {
                 ->check(CLI::IsMember(NamesOf(kObjectFrameNames))),
             command->add_option("--learner", learner, "Learner of every box target")
                 ->check(CLI::IsMember(LearnerKinds())),
+            command->add_option("--scorer-learner", scorer_learner, "Learner of the cluster scorer")
+                ->check(CLI::IsMember(LearnerKinds())),
             command->add_option("--C", C, "SVR penalty"),
             command->add_option("--epsilon", epsilon, "SVR tube half-width"),
             command->add_option("--gamma", gamma, "RBF gamma (0 = 'scale')"),
@@ -170,7 +173,8 @@ struct DetectorArgs {
             if (Given(name)) l.*member = mine.regression.learner.*member;
         };
         take("--learner", &LearnerConfig::kind);
-        if (Given("--learner")) config.scorer.learner.kind = mine.scorer.learner.kind;
+        if (Given("--learner") || Given("--scorer-learner"))
+            config.scorer.learner.kind = mine.scorer.learner.kind;
         take("--grid-search", &LearnerConfig::grid_search);
         if (Given("--C") || Given("--epsilon") || Given("--gamma"))
             l.svr = mine.regression.learner.svr;
@@ -204,6 +208,7 @@ struct DetectorArgs {
         if (use("--learner")) l.kind = learner;
         // Boosted trees for scale: the cluster scorer (trained on every candidate) follows.
         if (Given("--learner") && learner == "gbdt") config.scorer.learner.kind = "gbdt";
+        if (Given("--scorer-learner")) config.scorer.learner.kind = scorer_learner;
         if (use("--C")) l.svr.C = C;
         if (use("--epsilon")) l.svr.epsilon = epsilon;
         if (use("--gamma")) l.svr.gamma = gamma;

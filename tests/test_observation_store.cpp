@@ -228,5 +228,21 @@ TEST(ObservationStore, DamagedStoresNameTheFile) {
     EXPECT_NE(error_of(dir / "missing").find("index.json"), std::string::npos);
 }
 
+// A store whose features another configuration made (5 columns where the default describes an
+// object with hundreds) is refused at the fit, not learnt from.
+TEST(ObservationStore, FeaturesOfAnotherConfigurationAreRefusedAtTheFit) {
+    const fs::path dir = testing::ScratchDir("store_other_features");
+    WriteObservationStore((dir / "s").string(), RandomStore(20, 5));
+    const ObservationStore read = ReadObservationStore((dir / "s").string());
+    Detector detector(read.config);
+    try {
+        detector.Fit(read.samples);
+        ADD_FAILURE() << "no error";
+    } catch (const std::invalid_argument& e) {
+        EXPECT_NE(std::string(e.what()).find("features of another size"), std::string::npos)
+            << e.what();
+    }
+}
+
 }  // namespace
 }  // namespace frustum3d

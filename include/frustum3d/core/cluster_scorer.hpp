@@ -45,7 +45,8 @@ struct ClusterCandidate {
 };
 
 struct ClusterScorerConfig {
-    /// The scoring learner (an RBF SVR regressing 1 for the right cluster and 0 for the others).
+    /// The scoring learner, regressing 1 for the right cluster and 0 for the others: boosted trees
+    /// (an RBF SVR with C = 1, epsilon = 0.1 under --scorer-learner svr).
     LearnerConfig learner = DefaultLearner();
     /// Candidates per frustum: the largest clusters, up to this many (>= 1).
     int max_candidates = 5;
