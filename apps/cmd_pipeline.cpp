@@ -173,8 +173,7 @@ struct DetectorArgs {
             if (Given(name)) l.*member = mine.regression.learner.*member;
         };
         take("--learner", &LearnerConfig::kind);
-        if (Given("--learner") || Given("--scorer-learner"))
-            config.scorer.learner.kind = mine.scorer.learner.kind;
+        if (Given("--scorer-learner")) config.scorer.learner.kind = mine.scorer.learner.kind;
         take("--grid-search", &LearnerConfig::grid_search);
         if (Given("--C") || Given("--epsilon") || Given("--gamma"))
             l.svr = mine.regression.learner.svr;
@@ -206,8 +205,6 @@ struct DetectorArgs {
         if (use("--frame")) config.frame = ValueOf(frame, kObjectFrameNames);
         LearnerConfig& l = config.regression.learner;
         if (use("--learner")) l.kind = learner;
-        // Boosted trees for scale: the cluster scorer (trained on every candidate) follows.
-        if (Given("--learner") && learner == "gbdt") config.scorer.learner.kind = "gbdt";
         if (Given("--scorer-learner")) config.scorer.learner.kind = scorer_learner;
         if (use("--C")) l.svr.C = C;
         if (use("--epsilon")) l.svr.epsilon = epsilon;

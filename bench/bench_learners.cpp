@@ -50,7 +50,6 @@ void FitInChild(const std::vector<TrainingSample>& samples, size_t n, const std:
                 int pipe_fd) {
     DetectorConfig config;
     config.regression.learner.kind = learner;
-    if (learner == "gbdt") config.scorer.learner.kind = "gbdt";
     config.regression.threads = 2;
     Detector detector(config);
     const std::vector<TrainingSample> train(samples.begin(), samples.begin() + long(n));

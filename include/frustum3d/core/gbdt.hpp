@@ -44,8 +44,6 @@ class GbdtForest {
     int NumFeatures() const { return features_; }
     int NumTrees() const { return int(roots_.size()); }
     int NumNodes() const { return int(nodes_.size()); }
-    /// Rounds the early stopping chose (the trees kept).
-    int ChosenRounds() const { return NumTrees(); }
 
     /// The nodes as named vectors, for model files; FromParameters checks and rebuilds them.
     Parameters Save() const;
