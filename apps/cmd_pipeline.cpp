@@ -155,9 +155,9 @@ struct DetectorArgs {
     /// Training from an observation store: steps 1-3 are fixed by the store's configuration;
     /// only step 4's options (the learner and the yaw encoding) may change it.
     DetectorConfig OnStoreConfig(DetectorConfig config, int threads) const {
-        const std::vector<std::string> step4 = {"--learner",    "--C",           "--epsilon",
-                                                "--gamma",      "--grid-search", "--gbdt-rounds",
-                                                "--gbdt-depth", "--gbdt-eta",    "--yaw"};
+        const std::vector<std::string> step4 = {
+            "--learner",     "--scorer-learner", "--C",          "--epsilon",  "--gamma",
+            "--grid-search", "--gbdt-rounds",    "--gbdt-depth", "--gbdt-eta", "--yaw"};
         for (const CLI::Option* option : options) {
             const std::string name = "--" + option->get_lnames().front();
             if (option->count() > 0 && std::find(step4.begin(), step4.end(), name) == step4.end()) {

@@ -130,18 +130,39 @@ std::vector<size_t> ParseSizes(const std::string& text) {
     return sizes;
 }
 
+const char* const kUsage =
+    "usage: bench_learners [--sizes 1000,10000,100000] [--svr-max N] [--json FILE] [--png FILE]\n"
+    "                      [--dataroot DIR]\n"
+    "Training time, peak memory and prediction time of each learner against the number of\n"
+    "training objects, on simulated scenes (or the v1.0-synth dataset in --dataroot).\n";
+
 int Run(int argc, char** argv) {
     std::vector<size_t> sizes = {1000, 10000, 100000};
     size_t svr_max = 10000;
     std::string json_path, png_path, dataroot;
-    for (int i = 1; i + 1 < argc; i += 2) {
+    for (int i = 1; i < argc; i += 2) {
         const std::string flag = argv[i];
-        if (flag == "--sizes") sizes = ParseSizes(argv[i + 1]);
-        if (flag == "--svr-max") svr_max = std::stoul(argv[i + 1]);
-        if (flag == "--json") json_path = argv[i + 1];
-        if (flag == "--png") png_path = argv[i + 1];
-        if (flag == "--dataroot") dataroot = argv[i + 1];
+        if (flag == "--help" || flag == "-h") {
+            std::printf("%s", kUsage);
+            return 0;
+        }
+        if (i + 1 >= argc) throw std::invalid_argument(flag + " needs a value (see --help)");
+        const std::string value = argv[i + 1];
+        if (flag == "--sizes") {
+            sizes = ParseSizes(value);
+        } else if (flag == "--svr-max") {
+            svr_max = std::stoul(value);
+        } else if (flag == "--json") {
+            json_path = value;
+        } else if (flag == "--png") {
+            png_path = value;
+        } else if (flag == "--dataroot") {
+            dataroot = value;
+        } else {
+            throw std::invalid_argument("unknown option " + flag + " (see --help)");
+        }
     }
+    if (sizes.empty()) throw std::invalid_argument("--sizes names no size");
     const size_t largest = *std::max_element(sizes.begin(), sizes.end());
     if (dataroot.empty()) {
         // About 28 cars with LiDAR points per sample; 20 % to spare for the prediction rows.

@@ -207,6 +207,16 @@ TEST(Cli, ShardedObservationStoresMergeIntoTheUnshardedOne) {
                     " --learner gbdt --gbdt-rounds 20 --out " + (dir / "gbdt.json").string());
     EXPECT_EQ(result.exit_code, 0) << result.output;
     EXPECT_EQ(ReadJson(dir / "gbdt.json")["regressors"][0]["learner"], "gbdt");
+    EXPECT_EQ(ReadJson(dir / "gbdt.json")["cluster_scorer"]["learner"], "gbdt");  // the store's
+    result = RunCli("train --observations " + (dir / "all").string() +
+                    " --scorer-learner svr --out " + (dir / "svr_scorer.json").string());
+    EXPECT_EQ(result.exit_code, 0) << result.output;
+    EXPECT_EQ(ReadJson(dir / "svr_scorer.json")["cluster_scorer"]["learner"], "svr");
+    EXPECT_EQ(ReadJson(dir / "svr_scorer.json")["regressors"][0]["learner"], "svr");
+    result = RunCli("train --observations " + (dir / "all").string() +
+                    " --scorer-learner forest --out " + (dir / "x.json").string());
+    EXPECT_NE(result.exit_code, 0);
+    EXPECT_FALSE(fs::exists(dir / "x.json"));
     result = RunCli("train --observations " + (dir / "all").string() + " --eps 3 --out " +
                     (dir / "x.json").string());
     EXPECT_NE(result.exit_code, 0);

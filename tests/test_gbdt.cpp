@@ -171,6 +171,66 @@ TEST(Gbdt, RefusesBadInputAndDamagedParameters) {
     EXPECT_THROW(GbdtForest::FromParameters(broken), std::invalid_argument);
 }
 
+// The reference: walk each tree's nodes as XGBoost does, NaN its default way.
+double WalkNodes(const GbdtForest& forest, const std::vector<int32_t>& roots, double base,
+                 const Eigen::VectorXd& x) {
+    double sum = base;
+    for (const int32_t root : roots) {
+        const GbdtForest::Node* node = &forest.nodes()[size_t(root)];
+        while (node->feature >= 0) {
+            const float value = float(x[node->feature]);
+            const bool left = std::isnan(value) ? node->default_left : value < node->threshold;
+            node = &forest.nodes()[size_t(left ? node->left : node->right)];
+        }
+        sum += node->value;
+    }
+    return sum;
+}
+
+// Appends a random tree: each node splits with probability `split` until `depth` runs out.
+void AppendRandomTree(std::mt19937* random, int depth, double split, int features,
+                      std::vector<GbdtForest::Node>* nodes) {
+    const size_t at = nodes->size();
+    nodes->emplace_back();
+    if (depth == 0 || std::uniform_real_distribution<double>(0, 1)(*random) > split) {
+        (*nodes)[at].value = float(std::normal_distribution<double>(0, 1)(*random));
+        return;
+    }
+    GbdtForest::Node node;
+    node.feature = int32_t(std::uniform_int_distribution<int>(0, features - 1)(*random));
+    node.threshold = float(std::normal_distribution<double>(0, 1)(*random));
+    node.default_left = (*random)() % 2 == 0;
+    node.left = int32_t(nodes->size());
+    AppendRandomTree(random, depth - 1, split, features, nodes);
+    node.right = int32_t(nodes->size());
+    AppendRandomTree(random, depth - 1, split, features, nodes);
+    (*nodes)[at] = node;
+}
+
+TEST(Gbdt, PerfectLayoutGivesTheNodeWalksSumOnUnevenTrees) {
+    constexpr int kFeatures = 5;
+    for (const int depth : {0, 3, 6, 12}) {  // 12 is past the perfect layout: nodes are walked
+        std::mt19937 random(uint32_t(depth) + 1);
+        std::vector<GbdtForest::Node> nodes;
+        std::vector<int32_t> roots;
+        for (int t = 0; t < 19; ++t) {  // two full groups of eight trees and a remainder
+            roots.push_back(int32_t(nodes.size()));
+            AppendRandomTree(&random, depth, t == 0 ? 1.0 : 0.8, kFeatures, &nodes);
+        }
+        const GbdtForest forest = GbdtForest::FromNodes(nodes, roots, 0.5, kFeatures);
+        EXPECT_EQ(forest.Depth(), depth);  // the first tree is full
+        std::normal_distribution<double> normal(0, 1);
+        for (int trial = 0; trial < 200; ++trial) {
+            Eigen::VectorXd x(kFeatures);
+            for (int f = 0; f < kFeatures; ++f) x[f] = normal(random);
+            if (trial % 10 == 0) x[trial % kFeatures] = NAN;         // NaN follows default_left
+            if (trial % 10 == 1) x[0] = double(nodes[0].threshold);  // equal goes right
+            EXPECT_DOUBLE_EQ(forest.Predict(x), WalkNodes(forest, roots, 0.5, x))
+                << "depth " << depth << ", trial " << trial;
+        }
+    }
+}
+
 TEST(Gbdt, LearnerRegistryServesIt) {
     Eigen::MatrixXd X;
     Eigen::VectorXd y;

@@ -218,6 +218,16 @@ GbdtForest GbdtForest::Fit(const Eigen::MatrixXd& X, const Eigen::VectorXd& y,
 }
 
 double GbdtForest::Predict(const Eigen::Ref<const Eigen::VectorXd>& x) const {
+    const double* values = x.data();
+    if (depth_ > kMaxPerfectDepth) return PredictByNodes(values);
+    // The branch-free walk sends NaN right; XGBoost sends it its learned default way.
+    for (int f = 0; f < features_; ++f) {
+        if (std::isnan(values[f])) return PredictByNodes(values);
+    }
+    return PredictPerfect(values);
+}
+
+double GbdtForest::PredictByNodes(const double* x) const {
     double sum = base_;
     const Node* nodes = nodes_.data();
     for (const int32_t root : roots_) {
@@ -230,6 +240,89 @@ double GbdtForest::Predict(const Eigen::Ref<const Eigen::VectorXd>& x) const {
         sum += node->value;
     }
     return sum;
+}
+
+double GbdtForest::PredictPerfect(const double* x) const {
+    const size_t splits = (size_t(1) << depth_) - 1;
+    const size_t leaves = splits + 1;
+    const size_t trees = roots_.size();
+    const int32_t* feature = split_feature_.data();
+    const float* threshold = split_threshold_.data();
+    const float* leaf = leaf_value_.data();
+    double sum = base_;
+    size_t t = 0;
+    // Eight independent walks per step let the loads of one tree wait while others go on. The
+    // leaves are added in tree order, as the node walk does, so both give the same sum.
+    constexpr size_t kLanes = 8;
+    for (; t + kLanes <= trees; t += kLanes) {
+        size_t index[kLanes] = {};
+        for (int level = 0; level < depth_; ++level) {
+            for (size_t k = 0; k < kLanes; ++k) {
+                const size_t split = (t + k) * splits + index[k];
+                const bool right = !(float(x[feature[split]]) < threshold[split]);
+                index[k] = 2 * index[k] + 1 + size_t(right);
+            }
+        }
+        for (size_t k = 0; k < kLanes; ++k) sum += leaf[(t + k) * leaves + index[k] - splits];
+    }
+    for (; t < trees; ++t) {
+        size_t index = 0;
+        for (int level = 0; level < depth_; ++level) {
+            const size_t split = t * splits + index;
+            index = 2 * index + 1 + size_t(!(float(x[feature[split]]) < threshold[split]));
+        }
+        sum += leaf[t * leaves + index - splits];
+    }
+    return sum;
+}
+
+void GbdtForest::BuildPerfectLayout() {
+    // Depth of each tree; children come after their parent, so one backward pass finds it.
+    std::vector<int> height(nodes_.size(), 0);
+    for (size_t i = nodes_.size(); i-- > 0;) {
+        const Node& node = nodes_[i];
+        if (node.feature >= 0) {
+            height[i] = 1 + std::max(height[size_t(node.left)], height[size_t(node.right)]);
+        }
+    }
+    depth_ = 0;
+    for (const int32_t root : roots_) depth_ = std::max(depth_, height[size_t(root)]);
+    split_feature_.clear();
+    split_threshold_.clear();
+    leaf_value_.clear();
+    if (depth_ > kMaxPerfectDepth) return;
+    const size_t splits = (size_t(1) << depth_) - 1;
+    const size_t leaves = splits + 1;
+    split_feature_.assign(roots_.size() * splits, 0);
+    split_threshold_.assign(roots_.size() * splits, 0.0f);
+    leaf_value_.assign(roots_.size() * leaves, 0.0f);
+    struct Visit {
+        int32_t node;
+        size_t position;  // breadth-first index in the perfect tree
+        int level;
+    };
+    std::vector<Visit> stack;
+    for (size_t t = 0; t < roots_.size(); ++t) {
+        stack.push_back({roots_[t], 0, 0});
+        while (!stack.empty()) {
+            const Visit visit = stack.back();
+            stack.pop_back();
+            const Node& node = nodes_[size_t(visit.node)];
+            if (node.feature >= 0) {
+                split_feature_[t * splits + visit.position] = node.feature;
+                split_threshold_[t * splits + visit.position] = node.threshold;
+                stack.push_back({node.left, 2 * visit.position + 1, visit.level + 1});
+                stack.push_back({node.right, 2 * visit.position + 2, visit.level + 1});
+                continue;
+            }
+            // A leaf above the last level fills every leaf below its position; the splits in
+            // between keep feature 0, threshold 0 and lead to the same value either way.
+            const int below = depth_ - visit.level;
+            const size_t first_leaf = ((visit.position + 1) << below) - 1 - splits;
+            std::fill_n(leaf_value_.begin() + std::ptrdiff_t(t * leaves + first_leaf),
+                        size_t(1) << below, node.value);
+        }
+    }
 }
 
 Parameters GbdtForest::Save() const {
@@ -316,6 +409,7 @@ GbdtForest GbdtForest::FromNodes(std::vector<Node> nodes, std::vector<int32_t> r
     forest.roots_ = std::move(roots);
     forest.base_ = base;
     forest.features_ = features;
+    forest.BuildPerfectLayout();
     return forest;
 }
 

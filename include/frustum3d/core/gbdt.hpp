@@ -2,6 +2,9 @@
 // Gradient-boosted regression trees: XGBoost (tree_method "hist") fits them, with early stopping on
 // a seeded validation fold; the fitted trees are then copied into flat node arrays, so prediction
 // is a few hundred branch walks with no allocation, no XGBoost call and no XGBoost at load time.
+// For prediction the trees are also laid out as perfect binary trees (shallower leaves repeated),
+// so each tree is `depth` branch-free steps, and eight trees are walked side by side to overlap
+// their memory loads.
 // SVR training grows about as n^2.5; this grows about as n, which is what 10^5-10^6 objects need.
 
 #include <cstdint>
@@ -44,6 +47,8 @@ class GbdtForest {
     int NumFeatures() const { return features_; }
     int NumTrees() const { return int(roots_.size()); }
     int NumNodes() const { return int(nodes_.size()); }
+    /// Depth of the deepest tree (0 when every tree is a single leaf).
+    int Depth() const { return depth_; }
 
     /// The nodes as named vectors, for model files; FromParameters checks and rebuilds them.
     Parameters Save() const;
@@ -68,10 +73,22 @@ class GbdtForest {
     const std::vector<Node>& nodes() const { return nodes_; }
 
   private:
+    /// Deepest trees that get the perfect layout (2^depth leaves each); deeper forests walk nodes.
+    static constexpr int kMaxPerfectDepth = 10;
+    double PredictByNodes(const double* x) const;
+    double PredictPerfect(const double* x) const;
+    void BuildPerfectLayout();
+
     std::vector<Node> nodes_;     // all trees, each tree's nodes contiguous
     std::vector<int32_t> roots_;  // the root node of each tree
     double base_ = 0.0;
     int features_ = 0;
+    int depth_ = 0;
+    // The perfect layout: per tree 2^depth_ - 1 splits (breadth-first) and 2^depth_ leaves; empty
+    // when depth_ > kMaxPerfectDepth.
+    std::vector<int32_t> split_feature_;
+    std::vector<float> split_threshold_;
+    std::vector<float> leaf_value_;
 };
 
 }  // namespace frustum3d
