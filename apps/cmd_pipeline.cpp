@@ -114,7 +114,9 @@ struct DetectorArgs {
                              "Smallest cluster whose L-shape the heading snaps to")
                 ->check(CLI::PositiveNumber),
             command
-                ->add_option("--yaw", yaw, "Regress yaw as a raw angle (paper) or as sin and cos")
+                ->add_option("--yaw", yaw,
+                             "Regress yaw as a raw angle (paper), as sin and cos, or as the axis "
+                             "(sin and cos of twice the angle) with its direction from sin and cos")
                 ->check(CLI::IsMember(NamesOf(kYawNames))),
             command
                 ->add_option("--frame", frame,

@@ -41,7 +41,7 @@ double ObjectMs(const ObjectTimes& t) {
 }
 
 void PrintShare(const char* name, double value, double total, const char* unit) {
-    std::printf("  %-22s %9.3f %s  %5.1f %%\n", name, value, unit,
+    std::printf("  %-26s %9.3f %s  %5.1f %%\n", name, value, unit,
                 total > 0 ? 100.0 * value / total : 0.0);
 }
 
@@ -102,7 +102,12 @@ int Run(int argc, char** argv) {
     PrintShare("dbscan + choice", seg_ms / 1000.0, total_s, "s");
     PrintShare("raw features (ESF+22)", feat_ms / 1000.0, total_s, "s");
     PrintShare("scalers + PCA fit", fit.features_fit_s, total_s, "s");
-    PrintShare("SVR fit (7 targets)", fit.regression_fit_s, total_s, "s");
+    const std::string learners =
+        "box learners (" + std::to_string(detector.regressor().NumTargets()) + ")";
+    PrintShare((learners + " fit").c_str(), fit.regression_fit_s, total_s, "s");
+    PrintShare("cluster scorer fit, rest",
+               std::max(0.0, fit.total_s - fit.features_fit_s - fit.regression_fit_s), total_s,
+               "s");
 
     if (test.empty()) return 0;
     // Inference as deployed: the trained detector observes the frames again, so that steps 1-3
@@ -137,7 +142,7 @@ int Run(int argc, char** argv) {
     PrintShare("ground removal", Median(ground), sum_of_medians, "ms");
     PrintShare("dbscan + choice", Median(seg), sum_of_medians, "ms");
     PrintShare("features", Median(feat), sum_of_medians, "ms");
-    PrintShare("SVR (7 targets)", Median(svr), sum_of_medians, "ms");
+    PrintShare(learners.c_str(), Median(svr), sum_of_medians, "ms");
     std::printf("  per frame (not per object): projections %.3f ms, ground plane fit %.3f ms\n",
                 eval.projection_per_frame_ms, eval.ground_fit_per_frame_ms);
     std::printf("held-out mean 3D IoU %.3f (a sanity check, not a result)\n",

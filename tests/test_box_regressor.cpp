@@ -26,7 +26,9 @@ Box3D RandomBox(std::mt19937_64* rng) {
 TEST(BoxRegressor, EncodingsRoundTrip) {
     std::mt19937_64 rng(1);
     const Eigen::Vector3d centroid(3, -2, 0.5);
-    for (const auto& config : {BoxRegressorConfig{}, BoxRegressorConfig::Paper()}) {
+    BoxRegressorConfig sin_cos;
+    sin_cos.yaw = BoxRegressorConfig::Yaw::kSinCos;
+    for (const auto& config : {BoxRegressorConfig{}, BoxRegressorConfig::Paper(), sin_cos}) {
         for (int i = 0; i < 50; ++i) {
             const Box3D box = RandomBox(&rng);
             const Box3D back =
@@ -38,13 +40,42 @@ TEST(BoxRegressor, EncodingsRoundTrip) {
     }
     EXPECT_EQ(RegressionTargetNames(BoxRegressorConfig::Paper()),
               (std::vector<std::string>{"x", "y", "z", "w", "l", "h", "yaw"}));
-    EXPECT_EQ(RegressionTargetNames(BoxRegressorConfig{}).size(), 8u);
+    EXPECT_EQ(RegressionTargetNames(BoxRegressorConfig{}),
+              (std::vector<std::string>{"dx", "dy", "dz", "w", "l", "h", "yaw_sin", "yaw_cos",
+                                        "axis_sin", "axis_cos"}));
+    EXPECT_EQ(RegressionTargetNames(sin_cos).size(), 8u);
     // Negative regressed sizes are clamped.
     Eigen::VectorXd t = Eigen::VectorXd::Zero(7);
     t[3] = -1.0;
     const Box3D clamped = DecodeBoxTargets(t, centroid, BoxRegressorConfig::Paper());
     EXPECT_GT(clamped.w, 0.0);
     EXPECT_TRUE(IsValidBox(clamped));
+}
+
+// Front and back alike: the (sin, cos) learners average 170 deg and -10 deg readings toward a
+// heading across the car; the axis learners agree on the axis, and (sin, cos) only picks its end.
+TEST(BoxRegressor, AxisEncodingKeepsTheAxisWhereSinCosAverages) {
+    const double truth = 170.0 * std::numbers::pi / 180.0;
+    const double flipped = truth - std::numbers::pi;
+    Eigen::VectorXd t = Eigen::VectorXd::Zero(10);
+    t.segment<3>(3) << 1.8, 4.5, 1.6;
+    // The mean of the two readings' (sin, cos): a short vector at 80 deg, across the car.
+    t[6] = 0.5 * (std::sin(truth) + std::sin(flipped)) + 0.02;
+    t[7] = 0.5 * (std::cos(truth) + std::cos(flipped)) + 0.01;
+    t[8] = std::sin(2.0 * truth);  // both readings give the same axis
+    t[9] = std::cos(2.0 * truth);
+    const Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    BoxRegressorConfig sin_cos;
+    sin_cos.yaw = BoxRegressorConfig::Yaw::kSinCos;
+    const double across = DecodeBoxTargets(t.head(8), centroid, sin_cos).yaw;
+    EXPECT_GT(std::abs(HeadingDifference(across, truth)), 1.2);  // about 90 deg off
+    const Box3D box = DecodeBoxTargets(t, centroid, BoxRegressorConfig{});
+    // (0.02, 0.01) points nearer -10 deg than 170 deg: that end of the axis.
+    EXPECT_NEAR(HeadingDifference(box.yaw, flipped), 0.0, 1e-9);
+    t[6] = -t[6];
+    t[7] = -t[7];
+    EXPECT_NEAR(HeadingDifference(DecodeBoxTargets(t, centroid, BoxRegressorConfig{}).yaw, truth),
+                0.0, 1e-9);
 }
 
 TEST(BoxRegressor, RecoversBoxesFromInformativeFeatures) {
@@ -71,7 +102,7 @@ TEST(BoxRegressor, RecoversBoxesFromInformativeFeatures) {
     make(100, &test_boxes, &test_centroids, &test_X);
     BoxRegressor regressor;
     regressor.Fit(train_X, train_boxes, train_centroids, BoxRegressorConfig{});
-    ASSERT_EQ(regressor.NumTargets(), 8);
+    ASSERT_EQ(regressor.NumTargets(), 10);
     Eigen::VectorXd scratch;
     double iou = 0.0;
     for (int i = 0; i < test_X.rows(); ++i) {

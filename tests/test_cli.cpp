@@ -237,7 +237,7 @@ TEST(Cli, TrainThenEvaluateAnotherScene) {
     const nlohmann::json model_json = ReadJson(model);
     EXPECT_EQ(model_json["format_version"].get<int>(), frustum3d::kModelFormatVersion);
     // The learner of every target and the settings its fit used.
-    ASSERT_EQ(model_json["regressors"].size(), 8u);
+    ASSERT_EQ(model_json["regressors"].size(), 10u);  // dx..h, yaw sin/cos, axis sin/cos
     EXPECT_EQ(model_json["regressors"][0]["learner"], "svr");
     EXPECT_GT(model_json["regressors"][0]["settings"]["gamma"].get<double>(), 0.0);
     result = RunCli("eval " + data + "--scenes scene-tiny-02 --model " + model.string() +

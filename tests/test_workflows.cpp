@@ -177,7 +177,7 @@ TEST(Workflows, TrainAndEvaluateOnTheFixture) {
     EXPECT_LE(eval.metrics.ate_median, eval.metrics.ate * 2.0);
     EXPECT_TRUE(json.contains("ate_median"));
     EXPECT_NE(BreakdownTable(eval).find("within 50 m"), std::string::npos);
-    ASSERT_EQ(json["learners"].size(), 8u);
+    ASSERT_EQ(json["learners"].size(), 10u);
     EXPECT_EQ(json["learners"][0]["target"], "dx");
     EXPECT_EQ(json["learners"][0]["learner"], "svr");
     EXPECT_EQ(json["config"]["regression"]["learner"]["kind"], "svr");

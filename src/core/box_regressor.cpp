@@ -1,6 +1,7 @@
 #include "frustum3d/core/box_regressor.hpp"
 
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 
 #include "frustum3d/core/parallel.hpp"
@@ -33,24 +34,31 @@ std::vector<std::string> RegressionTargetNames(const BoxRegressorConfig& config)
     } else {
         names.insert(names.end(), {"yaw_sin", "yaw_cos"});
     }
+    if (config.yaw == BoxRegressorConfig::Yaw::kAxis) {
+        names.insert(names.end(), {"axis_sin", "axis_cos"});
+    }
     return names;
 }
 
 Eigen::VectorXd EncodeBoxTargets(const Box3D& box, const Eigen::Vector3d& centroid,
                                  const BoxRegressorConfig& config) {
-    const bool sincos = config.yaw == BoxRegressorConfig::Yaw::kSinCos;
-    Eigen::VectorXd t(sincos ? 8 : 7);
+    using Yaw = BoxRegressorConfig::Yaw;
+    Eigen::VectorXd t(config.yaw == Yaw::kRaw ? 7 : config.yaw == Yaw::kSinCos ? 8 : 10);
     const Eigen::Vector3d centre =
         config.centre == BoxRegressorConfig::Centre::kAbsolute ? box.center : box.center - centroid;
     t.head<3>() = centre;
     t[3] = box.w;
     t[4] = box.l;
     t[5] = box.h;
-    if (sincos) {
+    if (config.yaw == Yaw::kRaw) {
+        t[6] = box.yaw;
+    } else {
         t[6] = std::sin(box.yaw);
         t[7] = std::cos(box.yaw);
-    } else {
-        t[6] = box.yaw;
+    }
+    if (config.yaw == Yaw::kAxis) {
+        t[8] = std::sin(2.0 * box.yaw);
+        t[9] = std::cos(2.0 * box.yaw);
     }
     return t;
 }
@@ -63,8 +71,21 @@ Box3D DecodeBoxTargets(const Eigen::Ref<const Eigen::VectorXd>& t, const Eigen::
     box.w = std::max(kMinSize, t[3]);
     box.l = std::max(kMinSize, t[4]);
     box.h = std::max(kMinSize, t[5]);
-    box.yaw =
-        config.yaw == BoxRegressorConfig::Yaw::kSinCos ? std::atan2(t[6], t[7]) : WrapAngle(t[6]);
+    switch (config.yaw) {
+        case BoxRegressorConfig::Yaw::kRaw:
+            box.yaw = WrapAngle(t[6]);
+            break;
+        case BoxRegressorConfig::Yaw::kSinCos:
+            box.yaw = std::atan2(t[6], t[7]);
+            break;
+        case BoxRegressorConfig::Yaw::kAxis: {
+            // Of the axis' two directions, the one nearer the (sin, cos) reading.
+            const double axis = 0.5 * std::atan2(t[8], t[9]);
+            const bool forward = std::cos(axis) * t[7] + std::sin(axis) * t[6] >= 0.0;
+            box.yaw = WrapAngle(forward ? axis : axis + std::numbers::pi);
+            break;
+        }
+    }
     return box;
 }
 

@@ -4,7 +4,10 @@
 // The paper regresses x, y, z, w, l, h and a raw yaw in the LiDAR frame. Two documented options fix
 // its weak spots: the centre can be regressed as an offset from the cluster centroid (the features
 // describe the cluster, so an absolute position is a function the RBF kernel extrapolates badly),
-// and the heading as (sin, cos) so that the +-pi jump of a raw angle disappears.
+// and the heading as (sin, cos) so that the +-pi jump of a raw angle disappears. Where the front
+// and the back of a car look alike, (sin, cos) regresses toward the mean of the two readings, a
+// heading across the car; kAxis regresses the axis as (sin 2yaw, cos 2yaw), which both readings
+// share, and takes only the direction along it from (sin, cos).
 
 #include <memory>
 #include <string>
@@ -20,10 +23,10 @@ struct BoxRegressorConfig {
     /// cluster's L-shape rectangle grown to the prior size away from the sensor, lshape.hpp),
     /// which the detector passes in place of the centroid.
     enum class Centre { kAbsolute, kClusterOffset, kAmodalOffset };
-    enum class Yaw { kRaw, kSinCos };
+    enum class Yaw { kRaw, kSinCos, kAxis };
     LearnerConfig learner;                   ///< the learner of every target and its settings
     Centre centre = Centre::kClusterOffset;  ///< kAbsolute = paper
-    Yaw yaw = Yaw::kSinCos;                  ///< kRaw = paper
+    Yaw yaw = Yaw::kAxis;                    ///< kRaw = paper
     int threads = 0;                         ///< targets trained in parallel (0 = all cores)
 
     /// The paper's settings: SVR, absolute centre, raw yaw, C = 10, epsilon = 0.01, gamma 'scale'.
@@ -31,7 +34,7 @@ struct BoxRegressorConfig {
 };
 
 /// The regression targets of a configuration, in model order: x, y, z (or dx, dy, dz), w, l, h,
-/// then yaw or yaw_sin, yaw_cos.
+/// then yaw (kRaw), yaw_sin, yaw_cos (kSinCos) or yaw_sin, yaw_cos, axis_sin, axis_cos (kAxis).
 std::vector<std::string> RegressionTargetNames(const BoxRegressorConfig& config);
 
 /// Target values of a box for a configuration; `centroid` is the cluster's mean point.

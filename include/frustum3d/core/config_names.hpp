@@ -36,7 +36,9 @@ inline constexpr EnumName<BoxRegressorConfig::Centre> kCentreNames[] = {
 inline constexpr EnumName<ObjectFrame> kObjectFrameNames[] = {{ObjectFrame::kLidar, "lidar"},
                                                               {ObjectFrame::kObject, "object"}};
 inline constexpr EnumName<BoxRegressorConfig::Yaw> kYawNames[] = {
-    {BoxRegressorConfig::Yaw::kRaw, "raw"}, {BoxRegressorConfig::Yaw::kSinCos, "sin-cos"}};
+    {BoxRegressorConfig::Yaw::kRaw, "raw"},
+    {BoxRegressorConfig::Yaw::kSinCos, "sin-cos"},
+    {BoxRegressorConfig::Yaw::kAxis, "axis"}};
 
 /// The name of an enum value in its table.
 template <typename Enum, size_t N>
