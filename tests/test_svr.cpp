@@ -3,9 +3,12 @@
 #include <gtest/gtest.h>
 #include <svm.h>
 
+#include <algorithm>
 #include <cmath>
+#include <memory>
 #include <random>
 #include <stdexcept>
+#include <vector>
 
 #include "frustum3d/core/svr.hpp"
 
@@ -48,6 +51,48 @@ TEST(Svr, FitsASmoothFunction) {
     EXPECT_EQ(svr.NumFeatures(), 2);
 }
 
+// libsvm's own epsilon-SVR on the same rows, for predictions to compare with.
+class LibsvmModel {
+  public:
+    LibsvmModel(const Eigen::MatrixXd& X, const Eigen::VectorXd& y, const SvrConfig& config)
+        : nodes_(size_t(X.rows()) * 3),
+          rows_(size_t(X.rows())),
+          targets_(y.data(), y.data() + y.size()) {
+        for (int i = 0; i < X.rows(); ++i) {
+            nodes_[size_t(i) * 3 + 0] = {1, X(i, 0)};
+            nodes_[size_t(i) * 3 + 1] = {2, X(i, 1)};
+            nodes_[size_t(i) * 3 + 2] = {-1, 0.0};
+            rows_[size_t(i)] = &nodes_[size_t(i) * 3];
+        }
+        problem_ = svm_problem{int(X.rows()), targets_.data(), rows_.data()};
+        param_.svm_type = EPSILON_SVR;
+        param_.kernel_type = RBF;
+        param_.gamma = config.gamma;
+        param_.C = config.C;
+        param_.p = config.epsilon;
+        param_.eps = config.tolerance;
+        param_.cache_size = 100;
+        param_.shrinking = 1;
+        model_ = svm_train(&problem_, &param_);
+    }
+    ~LibsvmModel() { svm_free_and_destroy_model(&model_); }
+    LibsvmModel(const LibsvmModel&) = delete;
+    LibsvmModel& operator=(const LibsvmModel&) = delete;
+
+    double Predict(const Eigen::Vector2d& x) const {
+        const svm_node query[3] = {{1, x[0]}, {2, x[1]}, {-1, 0.0}};
+        return svm_predict(model_, query);
+    }
+
+  private:
+    std::vector<svm_node> nodes_;
+    std::vector<svm_node*> rows_;
+    std::vector<double> targets_;
+    svm_problem problem_{};
+    svm_parameter param_{};
+    svm_model* model_ = nullptr;
+};
+
 TEST(Svr, DensePredictionEqualsLibsvm) {
     Eigen::MatrixXd X;
     Eigen::VectorXd y;
@@ -55,35 +100,59 @@ TEST(Svr, DensePredictionEqualsLibsvm) {
     SvrConfig config;
     config.gamma = 0.7;
     const Svr svr = Svr::Fit(X, y, config);
-    // The same problem trained by libsvm directly, then predicted by libsvm.
-    std::vector<svm_node> nodes(size_t(X.rows()) * 3);
-    std::vector<svm_node*> rows(X.rows());
-    std::vector<double> targets(y.data(), y.data() + y.size());
-    for (int i = 0; i < X.rows(); ++i) {
-        nodes[i * 3 + 0] = {1, X(i, 0)};
-        nodes[i * 3 + 1] = {2, X(i, 1)};
-        nodes[i * 3 + 2] = {-1, 0.0};
-        rows[i] = &nodes[i * 3];
-    }
-    svm_problem problem{int(X.rows()), targets.data(), rows.data()};
-    svm_parameter param{};
-    param.svm_type = EPSILON_SVR;
-    param.kernel_type = RBF;
-    param.gamma = 0.7;
-    param.C = config.C;
-    param.p = config.epsilon;
-    param.eps = config.tolerance;
-    param.cache_size = 100;
-    param.shrinking = 1;
-    svm_model* model = svm_train(&problem, &param);
+    const LibsvmModel libsvm(X, y, config);
     std::mt19937_64 rng(9);
     std::uniform_real_distribution<double> u(-4.0, 4.0);
     for (int i = 0; i < 100; ++i) {
         const Eigen::Vector2d x(u(rng), u(rng));
-        const svm_node query[3] = {{1, x[0]}, {2, x[1]}, {-1, 0.0}};
-        EXPECT_NEAR(svr.Predict(x), svm_predict(model, query), 1e-9);
+        EXPECT_NEAR(svr.Predict(x), libsvm.Predict(x), 1e-9);
     }
-    svm_free_and_destroy_model(&model);
+}
+
+// Three targets on the same rows with one gamma: one kernel over the union of their support
+// vectors gives each target's libsvm prediction.
+TEST(Svr, SharedKernelGivesEachModelsLibsvmPrediction) {
+    Eigen::MatrixXd X;
+    Eigen::VectorXd y;
+    MakeSineData(200, 5, &X, &y);
+    SvrConfig config;
+    config.gamma = 0.4;
+    const Eigen::VectorXd targets[3] = {y, X.col(0).array().square().matrix(),
+                                        (X.col(0).array() * X.col(1).array()).matrix()};
+    std::vector<Svr> models;
+    std::vector<std::unique_ptr<LibsvmModel>> references;
+    for (const Eigen::VectorXd& target : targets) {
+        models.push_back(Svr::Fit(X, target, config));
+        references.push_back(std::make_unique<LibsvmModel>(X, target, config));
+    }
+    const auto shared = SharedRbfKernel::Of({&models[0], &models[1], &models[2]});
+    ASSERT_NE(shared, nullptr);
+    EXPECT_EQ(shared->NumModels(), 3);
+    long total = 0;
+    for (const Svr& model : models) total += model.SupportVectors().cols();
+    EXPECT_LT(shared->NumSupportVectors(), total);  // rows shared by several targets count once
+    EXPECT_LE(shared->NumSupportVectors(), X.rows());
+    Eigen::VectorXd scratch, out(3);
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> u(-4.0, 4.0);
+    for (int i = 0; i < 200; ++i) {
+        // Half the queries are training rows: a kernel value of 1, where rounding is largest.
+        const Eigen::Vector2d x =
+            i % 2 == 0 ? Eigen::Vector2d(X.row(i).transpose()) : Eigen::Vector2d(u(rng), u(rng));
+        shared->Predict(x, &scratch, out);
+        for (int m = 0; m < 3; ++m) {
+            const double expected = references[size_t(m)]->Predict(x);
+            EXPECT_NEAR(out[m], expected, 1e-9 * std::max(1.0, std::abs(expected)))
+                << "model " << m << ", query " << i;
+        }
+    }
+    // Another gamma or an empty model: no shared kernel.
+    SvrConfig other = config;
+    other.gamma = 0.5;
+    const Svr different = Svr::Fit(X, y, other);
+    EXPECT_EQ(SharedRbfKernel::Of({&models[0], &different}), nullptr);
+    EXPECT_EQ(SharedRbfKernel::Of({}), nullptr);
+    EXPECT_THROW(shared->Predict(Eigen::Vector3d(1, 2, 3), &scratch, out), std::invalid_argument);
 }
 
 TEST(Svr, RoundTripsThroughParameters) {

@@ -102,6 +102,13 @@ BoxRegressor::BoxRegressor(BoxRegressorConfig config,
             throw std::invalid_argument("box regressor: learners disagree on the feature count");
         }
     }
+    ShareKernel();
+}
+
+void BoxRegressor::ShareKernel() {
+    std::vector<const Svr*> models;
+    for (const auto& learner : learners_) models.push_back(learner->RbfExpansion());
+    shared_kernel_ = SharedRbfKernel::Of(models);
 }
 
 void BoxRegressor::Fit(const Eigen::MatrixXd& features, const std::vector<Box3D>& boxes,
@@ -130,12 +137,18 @@ void BoxRegressor::Fit(const Eigen::MatrixXd& features, const std::vector<Box3D>
     // Replaced only once every target fitted: a failure leaves the regressor as it was.
     config_ = config;
     learners_ = std::move(learners);
+    ShareKernel();
 }
 
 Box3D BoxRegressor::Predict(const Eigen::Ref<const Eigen::VectorXd>& features,
                             const Eigen::Vector3d& centroid, Eigen::VectorXd* targets) const {
     if (targets->size() != NumTargets()) targets->resize(NumTargets());
-    for (int t = 0; t < NumTargets(); ++t) (*targets)[t] = learners_[t]->Predict(features);
+    if (shared_kernel_ != nullptr) {
+        thread_local Eigen::VectorXd kernel;  // sized once per thread
+        shared_kernel_->Predict(features, &kernel, *targets);
+    } else {
+        for (int t = 0; t < NumTargets(); ++t) (*targets)[t] = learners_[t]->Predict(features);
+    }
     return DecodeBoxTargets(*targets, centroid, config_);
 }
 

@@ -10,6 +10,7 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <unordered_map>
 
 #include "frustum3d/core/parallel.hpp"
 
@@ -124,6 +125,68 @@ double Svr::Predict(const Eigen::Ref<const Eigen::VectorXd>& x) const {
         sum += coefficients_[s] * std::exp(-gamma_ * (support_vectors_.col(s) - x).squaredNorm());
     }
     return sum - rho_;
+}
+
+std::unique_ptr<SharedRbfKernel> SharedRbfKernel::Of(const std::vector<const Svr*>& models) {
+    if (models.empty()) return nullptr;
+    for (const Svr* model : models) {
+        if (model == nullptr || model->Gamma() != models.front()->Gamma() ||
+            model->NumFeatures() != models.front()->NumFeatures() ||
+            model->SupportVectors().cols() == 0) {
+            return nullptr;
+        }
+    }
+    const Eigen::Index features = models.front()->NumFeatures();
+    // The union: a support vector is identified by its exact bytes.
+    std::unordered_map<std::string, Eigen::Index> column_of;
+    std::vector<const double*> columns;
+    std::vector<std::vector<std::pair<Eigen::Index, double>>> uses(models.size());
+    for (size_t m = 0; m < models.size(); ++m) {
+        const Eigen::MatrixXd& sv = models[m]->SupportVectors();
+        for (Eigen::Index s = 0; s < sv.cols(); ++s) {
+            const double* column = sv.col(s).data();
+            const std::string key(reinterpret_cast<const char*>(column),
+                                  size_t(features) * sizeof(double));
+            const auto [at, added] = column_of.emplace(key, Eigen::Index(columns.size()));
+            if (added) columns.push_back(column);
+            uses[m].emplace_back(at->second, models[m]->Coefficients()[s]);
+        }
+    }
+    auto kernel = std::make_unique<SharedRbfKernel>();
+    const Eigen::Index n = Eigen::Index(columns.size());
+    kernel->support_vectors_.resize(features, n);
+    for (Eigen::Index c = 0; c < n; ++c) {
+        kernel->support_vectors_.col(c) =
+            Eigen::Map<const Eigen::VectorXd>(columns[size_t(c)], features);
+    }
+    kernel->squared_norms_ = kernel->support_vectors_.colwise().squaredNorm().transpose();
+    kernel->coefficients_ = Eigen::MatrixXd::Zero(n, Eigen::Index(models.size()));
+    kernel->rho_.resize(Eigen::Index(models.size()));
+    for (size_t m = 0; m < models.size(); ++m) {
+        for (const auto& [column, coefficient] : uses[m]) {
+            kernel->coefficients_(column, Eigen::Index(m)) += coefficient;
+        }
+        kernel->rho_[Eigen::Index(m)] = models[m]->Rho();
+    }
+    kernel->gamma_ = models.front()->Gamma();
+    return kernel;
+}
+
+void SharedRbfKernel::Predict(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::VectorXd* kernel,
+                              Eigen::Ref<Eigen::VectorXd> out) const {
+    if (x.size() != support_vectors_.rows() || out.size() != rho_.size()) {
+        throw std::invalid_argument("shared RBF kernel: " + std::to_string(x.size()) +
+                                    " features for " + std::to_string(support_vectors_.rows()));
+    }
+    if (kernel->size() != support_vectors_.cols()) kernel->resize(support_vectors_.cols());
+    // |sv - x|^2 = |sv|^2 + |x|^2 - 2 sv.x (as libsvm computes it), clamped at 0 against rounding.
+    kernel->noalias() = support_vectors_.transpose() * x;
+    const double x_norm = x.squaredNorm();
+    *kernel = (-gamma_ * ((squared_norms_.array() + x_norm - 2.0 * kernel->array()).max(0.0)))
+                  .exp()
+                  .matrix();
+    out.noalias() = coefficients_.transpose() * *kernel;
+    out -= rho_;
 }
 
 SvrGridSearchResult GridSearchSvr(const Eigen::MatrixXd& X, const Eigen::VectorXd& y,

@@ -30,6 +30,7 @@ class SvrLearner final : public Learner {
     }
 
     int NumFeatures() const override { return model_.NumFeatures(); }
+    const Svr* RbfExpansion() const override { return &model_; }
 
     Settings UsedSettings() const override {
         return {{"C", used_.C}, {"epsilon", used_.epsilon}, {"gamma", used_.gamma}};

@@ -72,8 +72,12 @@ class BoxRegressor {
     const std::vector<std::shared_ptr<const Learner>>& learners() const { return learners_; }
 
   private:
+    void ShareKernel();
+
     BoxRegressorConfig config_;
     std::vector<std::shared_ptr<const Learner>> learners_;
+    // When every target is an SVR with one gamma: all of them at once (null otherwise).
+    std::shared_ptr<const SharedRbfKernel> shared_kernel_;
 };
 
 }  // namespace frustum3d

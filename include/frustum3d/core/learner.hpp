@@ -40,6 +40,9 @@ class Learner {
     virtual Settings UsedSettings() const = 0;
     /// The fitted state, for model files (LoadLearner rebuilds the learner from it).
     virtual Parameters Save() const = 0;
+    /// The fitted RBF expansion when the learner is one ("svr"), else null: learners that share a
+    /// kernel can then be evaluated together (SharedRbfKernel).
+    virtual const Svr* RbfExpansion() const { return nullptr; }
 };
 
 /// The registered learner kinds.

@@ -2,6 +2,7 @@
 // Epsilon support vector regression with an RBF kernel, trained by libsvm and kept as dense support
 // vectors so that prediction needs no allocation and no libsvm structures.
 
+#include <memory>
 #include <vector>
 
 #include "frustum3d/core/types.hpp"
@@ -44,6 +45,32 @@ class Svr {
     Eigen::MatrixXd support_vectors_;  // one support vector per column (contiguous)
     Eigen::VectorXd coefficients_;
     double rho_ = 0.0;
+    double gamma_ = 1.0;
+};
+
+/// Several RBF SVRs with one gamma over the same features (the box targets), evaluated together:
+/// the kernel values over the union of their support vectors come from one matrix-vector product,
+/// and each target is then one dot product. The box regressor's targets draw their support
+/// vectors from the same training rows: on PandaSet, 21 156 of them are 3264 distinct rows.
+class SharedRbfKernel {
+  public:
+    SharedRbfKernel() = default;
+    /// Null when the models are empty, differ in gamma or feature count.
+    static std::unique_ptr<SharedRbfKernel> Of(const std::vector<const Svr*>& models);
+
+    /// Writes one prediction per model into `out` (size NumModels()); `kernel` is the caller's
+    /// scratch (resized to NumSupportVectors() the first time).
+    void Predict(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::VectorXd* kernel,
+                 Eigen::Ref<Eigen::VectorXd> out) const;
+
+    int NumModels() const { return int(rho_.size()); }
+    int NumSupportVectors() const { return int(support_vectors_.cols()); }
+
+  private:
+    Eigen::MatrixXd support_vectors_;  // features x union, one per column
+    Eigen::VectorXd squared_norms_;    // |sv|^2 per column
+    Eigen::MatrixXd coefficients_;     // union x models (0 where a model lacks the vector)
+    Eigen::VectorXd rho_;
     double gamma_ = 1.0;
 };
 
