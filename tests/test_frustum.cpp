@@ -136,6 +136,51 @@ TEST(Frustum, CropMatchesBruteForce) {
     EXPECT_NEAR(double(indices.size()), double(expected.size()), 2.0);
 }
 
+// The column index against a scan of every projected point: the same indices, in the same order,
+// for boxes inside, across and beyond the image, down to boxes of one pixel column.
+TEST(Frustum, IndexedCropEqualsAScanOfEveryPoint) {
+    const PinholeCamera camera = ForwardCamera();
+    std::mt19937_64 rng(8);
+    std::uniform_real_distribution<float> coord(-40.0f, 40.0f);
+    Points points(3, 30000);
+    for (Eigen::Index i = 0; i < points.cols(); ++i) {
+        points.col(i) << coord(rng), coord(rng), coord(rng) / 8.0f;
+    }
+    const double margin = 100.0;
+    ProjectedPoints projected;
+    ProjectPoints(points, camera, &projected, margin);
+    EXPECT_EQ(projected.column_start.back(), int(projected.by_column.size()));
+    FrustumConfig config;
+    config.min_depth = 0.5;
+    std::uniform_real_distribution<double> x(-margin, camera.width + margin);
+    std::uniform_real_distribution<double> y(-margin, camera.height + margin);
+    std::uniform_real_distribution<double> size(0.0, 500.0);
+    std::vector<int> indices;
+    size_t nonempty = 0;
+    for (int trial = 0; trial < 300; ++trial) {
+        const double x1 = x(rng), y1 = y(rng);
+        Box2D box{x1, y1, x1 + size(rng), y1 + size(rng)};
+        if (trial % 50 == 0) box.x2 = box.x1;  // one column
+        if (trial % 50 == 1)
+            box = Box2D{-margin, -margin, camera.width + margin,
+                        camera.height + margin};  // the whole window
+        // Boxes reaching past the window only see the window's part.
+        const Box2D seen = Intersect(box, projected.window);
+        std::vector<int> expected;
+        for (size_t i = 0; i < projected.depth.size(); ++i) {
+            const float u = projected.u[i], v = projected.v[i];
+            if (projected.depth[i] >= float(config.min_depth) && u >= float(seen.x1) &&
+                u <= float(seen.x2) && v >= float(seen.y1) && v <= float(seen.y2)) {
+                expected.push_back(int(i));
+            }
+        }
+        CropFrustum(projected, box, config, &indices);
+        ASSERT_EQ(indices, expected) << "trial " << trial;
+        nonempty += !expected.empty();
+    }
+    EXPECT_GT(nonempty, 100u);
+}
+
 TEST(Frustum, CropRegionGrowsOnlyTheSidesOnTheImageBorder) {
     FrustumConfig config;
     config.truncated_extension = 2.0;

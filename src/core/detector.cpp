@@ -224,7 +224,10 @@ std::vector<ObjectObservation> Detector::Observe(const Points& points,
         needed[proposal.camera] = true;
     }
     for (size_t c = 0; c < cameras.size(); ++c) {
-        if (needed[c]) ProjectPoints(points, cameras[c], &projected[c]);
+        if (needed[c]) {
+            ProjectPoints(points, cameras[c], &projected[c],
+                          CropWindowMargin(cameras[c], config_.frustum));
+        }
     }
     local.projection_ms = watch.Milliseconds();
     local.frustum_ms += local.projection_ms;

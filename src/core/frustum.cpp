@@ -1,5 +1,7 @@
 #include "frustum3d/core/frustum.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
 
 namespace frustum3d {
@@ -10,25 +12,73 @@ constexpr int kBoxEdges[12][2] = {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {4, 5}, {5, 6}
 
 }  // namespace
 
-void ProjectPoints(const Points& points_lidar, const PinholeCamera& camera, ProjectedPoints* out) {
-    const Eigen::Index n = points_lidar.cols();
+double CropWindowMargin(const PinholeCamera& camera, const FrustumConfig& config) {
+    return kCropWindowMargin + std::max(0.0, config.truncated_extension) * double(camera.height);
+}
+
+void ProjectPoints(const Points& points_lidar, const PinholeCamera& camera, ProjectedPoints* out,
+                   double margin) {
+    const size_t n = size_t(points_lidar.cols());
     out->u.resize(n);
     out->v.resize(n);
     out->depth.resize(n);
     // One 3x4 matrix K [R | t] in single precision; the camera-frame depth is row 2 of [R | t].
     const Eigen::Matrix<double, 3, 4> rt = camera.T_cam_lidar.matrix().topRows<3>();
-    const Eigen::Matrix<float, 3, 4> projection = (camera.K * rt).cast<float>();
-    const Eigen::Matrix<float, 1, 4> depth_row = rt.row(2).cast<float>();
-    for (Eigen::Index i = 0; i < n; ++i) {
-        const Eigen::Vector4f p(points_lidar(0, i), points_lidar(1, i), points_lidar(2, i), 1.0f);
-        const Eigen::Vector3f uvw = projection * p;
-        const float depth = depth_row.dot(p);
-        out->depth[i] = depth;
-        // Points behind the camera keep a finite placeholder; CropFrustum rejects them by depth.
-        const float inv_w = uvw.z() != 0.0f ? 1.0f / uvw.z() : 0.0f;
-        out->u[i] = uvw.x() * inv_w;
-        out->v[i] = uvw.y() * inv_w;
+    const Eigen::Matrix<float, 3, 4> P = (camera.K * rt).cast<float>();
+    const Eigen::Matrix<float, 1, 4> D = rt.row(2).cast<float>();
+    // The crop window, cut into columns of kIndexColumnWidth pixels.
+    margin = std::max(0.0, margin);
+    out->window =
+        Box2D{-margin, -margin, double(camera.width) + margin, double(camera.height) + margin};
+    const float wx1 = float(out->window.x1), wy1 = float(out->window.y1);
+    const float wx2 = float(out->window.x2), wy2 = float(out->window.y2);
+    const float per_column = 1.0f / kIndexColumnWidth;  // a power of two: exact
+    const int columns = int(std::ceil((out->window.x2 - out->window.x1) * per_column)) + 1;
+    out->column.resize(n);
+    const float* __restrict xyz = points_lidar.data();
+    float* __restrict u = out->u.data();
+    float* __restrict v = out->v.data();
+    float* __restrict depth = out->depth.data();
+    int* __restrict column = out->column.data();
+    const float p00 = P(0, 0), p01 = P(0, 1), p02 = P(0, 2), p03 = P(0, 3);
+    const float p10 = P(1, 0), p11 = P(1, 1), p12 = P(1, 2), p13 = P(1, 3);
+    const float p20 = P(2, 0), p21 = P(2, 1), p22 = P(2, 2), p23 = P(2, 3);
+    const float d0 = D(0), d1 = D(1), d2 = D(2), d3 = D(3);
+    // Branch-free loops (random points would defeat the branch predictor); points behind the
+    // camera keep a finite placeholder and are not indexed.
+    for (size_t i = 0; i < n; ++i) {
+        const float x = xyz[3 * i], y = xyz[3 * i + 1], z = xyz[3 * i + 2];
+        const float pw = p20 * x + p21 * y + p22 * z + p23;
+        const float reciprocal = 1.0f / pw;  // always computed: a select, not a branch
+        const float inv_w = pw != 0.0f ? reciprocal : 0.0f;
+        u[i] = (p00 * x + p01 * y + p02 * z + p03) * inv_w;
+        v[i] = (p10 * x + p11 * y + p12 * z + p13) * inv_w;
+        depth[i] = d0 * x + d1 * y + d2 * z + d3;
     }
+    // The points inside the window with their columns, compacted without a branch (the store
+    // always happens; only an inside point advances the count).
+    const float last_column = float(columns - 1);
+    out->next.resize(n);
+    int* __restrict inside_points = out->next.data();
+    size_t inside_count = 0;
+    for (size_t i = 0; i < n; ++i) {
+        const bool inside =
+            (depth[i] > 0.0f) & (u[i] >= wx1) & (u[i] <= wx2) & (v[i] >= wy1) & (v[i] <= wy2);
+        inside_points[inside_count] = int(i);
+        column[inside_count] =
+            int(std::min(last_column, std::max(0.0f, (u[i] - wx1) * per_column)));
+        inside_count += size_t(inside);
+    }
+    // The column index: a counting sort (stable, so point order holds within a column).
+    std::vector<int>& start = out->column_start;
+    start.assign(size_t(columns) + 1, 0);
+    for (size_t k = 0; k < inside_count; ++k) ++start[size_t(column[k]) + 1];
+    for (int c = 0; c < columns; ++c) start[size_t(c) + 1] += start[size_t(c)];
+    out->by_column.resize(inside_count);
+    out->fill.assign(start.begin(), start.end() - 1);
+    int* __restrict fill = out->fill.data();
+    int* __restrict by_column = out->by_column.data();
+    for (size_t k = 0; k < inside_count; ++k) by_column[fill[column[k]]++] = inside_points[k];
 }
 
 std::optional<Box2D> ProjectBoxUnclipped(const Box3D& box_lidar, const PinholeCamera& camera,
@@ -92,16 +142,28 @@ Box2D CropRegionOf(const Box2D& box, int image_width, int image_height,
 void CropFrustum(const ProjectedPoints& projected, const Box2D& box, const FrustumConfig& config,
                  std::vector<int>* indices) {
     indices->clear();
+    if (projected.column_start.size() < 2) return;
     const float min_depth = float(config.min_depth);
     const float x1 = float(box.x1), y1 = float(box.y1), x2 = float(box.x2), y2 = float(box.y2);
-    const size_t n = projected.depth.size();
-    for (size_t i = 0; i < n; ++i) {
+    if (!(x2 >= x1 && y2 >= y1)) return;
+    // The columns the box covers: the same float rule as the index, so none is missed.
+    const float left = float(projected.window.x1);
+    const float per_column = 1.0f / kIndexColumnWidth;
+    const int last = int(projected.column_start.size()) - 2;
+    const int c1 = x1 <= left ? 0 : std::min(last, int((x1 - left) * per_column));
+    const int c2 = x2 < left ? -1 : std::min(last, int((x2 - left) * per_column));
+    if (c2 < c1) return;
+    const int* entries = projected.by_column.data();
+    for (int e = projected.column_start[size_t(c1)]; e < projected.column_start[size_t(c2) + 1];
+         ++e) {
+        const size_t i = size_t(entries[e]);
         const float u = projected.u[i];
         const float v = projected.v[i];
         if (projected.depth[i] >= min_depth && u >= x1 && u <= x2 && v >= y1 && v <= y2) {
             indices->push_back(int(i));
         }
     }
+    std::sort(indices->begin(), indices->end());
 }
 
 }  // namespace frustum3d

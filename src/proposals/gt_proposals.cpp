@@ -11,7 +11,10 @@ std::vector<Proposal> GenerateGtProposals(const Frame& frame, const GtProposalCo
     for (size_t c = 0; c < frame.cameras.size(); ++c) {
         const PinholeCamera& camera = frame.cameras[c].camera;
         ValidateCamera(camera, (frame.token + " " + frame.cameras[c].name).c_str());
-        if (config.crop_frustums) ProjectPoints(frame.points, camera, &projected[c]);
+        if (config.crop_frustums) {
+            ProjectPoints(frame.points, camera, &projected[c],
+                          CropWindowMargin(camera, config.frustum));
+        }
     }
     for (size_t a = 0; a < frame.annotations.size(); ++a) {
         const Annotation& annotation = frame.annotations[a];
@@ -59,7 +62,8 @@ void CropFrustums(const Frame& frame, int camera_index, const FrustumConfig& con
         throw std::out_of_range("camera index " + std::to_string(camera_index) + " out of range");
     }
     ProjectedPoints projected;
-    ProjectPoints(frame.points, frame.cameras[camera_index].camera, &projected);
+    const PinholeCamera& camera = frame.cameras[camera_index].camera;
+    ProjectPoints(frame.points, camera, &projected, CropWindowMargin(camera, config));
     for (Proposal& proposal : *proposals) {
         if (proposal.camera_index == camera_index) {
             CropFrustum(projected, proposal.box2d, config, &proposal.frustum_indices);

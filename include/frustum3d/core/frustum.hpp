@@ -30,16 +30,37 @@ inline constexpr double kImageBorderMargin = 2.0;
 Box2D CropRegionOf(const Box2D& box, int image_width, int image_height,
                    const FrustumConfig& config);
 
+/// How far beyond the image a crop may reach [px]: a proposal a little outside the image, plus
+/// the truncated-box extension (FrustumConfig::truncated_extension image heights at most).
+inline constexpr double kCropWindowMargin = 64.0;
+double CropWindowMargin(const PinholeCamera& camera, const FrustumConfig& config);
+
+/// Width of a column of the crop index [px] (a power of two; 256 or so columns keep the counting
+/// sort's counters in L1 cache).
+inline constexpr float kIndexColumnWidth = 8.0f;
+
 /// The LiDAR points of a frame in one camera: pixel coordinates and depth, computed once per camera
-/// and frame so that many proposals can crop from it cheaply.
+/// and frame so that many proposals can crop from it cheaply, and an index of the points in front
+/// of the camera by image column, so that a crop reads only the columns of its box.
 struct ProjectedPoints {
-    std::vector<float> u;      ///< column [px]
+    std::vector<float> u;      ///< column [px], per point of the cloud
     std::vector<float> v;      ///< row [px]
     std::vector<float> depth;  ///< z in the camera frame [m]; <= 0 behind the camera
+    /// The crop index: points with depth > 0 projecting into `window`, grouped by column (column
+    /// c holds u in [window.x1 + c w, window.x1 + (c + 1) w), w = kIndexColumnWidth), in point
+    /// order within a column.
+    Box2D window;
+    std::vector<int> by_column;
+    std::vector<int> column_start;  ///< column c is by_column[column_start[c], column_start[c+1])
+    std::vector<int> column;        ///< scratch: the column of each indexed point
+    std::vector<int> next;          ///< scratch: the indexed points before sorting
+    std::vector<int> fill;          ///< scratch: the counting sort's write positions
 };
 
-/// Projects every point into the camera (points behind the camera get depth <= 0).
-void ProjectPoints(const Points& points_lidar, const PinholeCamera& camera, ProjectedPoints* out);
+/// Projects every point into the camera (points behind the camera get depth <= 0) and indexes
+/// those in front whose projection falls in the image grown by `margin` pixels.
+void ProjectPoints(const Points& points_lidar, const PinholeCamera& camera, ProjectedPoints* out,
+                   double margin = kCropWindowMargin);
 
 /// The ground-truth 2D box of a 3D box (LiDAR frame): the bounding rectangle of the box after
 /// clipping it to the near plane, intersected with the image. Empty optional when nothing is
@@ -52,8 +73,9 @@ std::optional<Box2D> ProjectBoxToImage(const Box3D& box_lidar, const PinholeCame
 std::optional<Box2D> ProjectBoxUnclipped(const Box3D& box_lidar, const PinholeCamera& camera,
                                          const FrustumConfig& config = {});
 
-/// Indices of the points whose depth is at least `min_depth` and whose projection falls inside
-/// `box`. `indices` is cleared first; its capacity is reused.
+/// Indices (ascending) of the points whose depth is at least `min_depth` (and > 0) and whose
+/// projection falls inside `box`; the part of `box` beyond the projection's window holds none.
+/// `indices` is cleared first; its capacity is reused.
 void CropFrustum(const ProjectedPoints& projected, const Box2D& box, const FrustumConfig& config,
                  std::vector<int>* indices);
 
