@@ -106,14 +106,20 @@ TEST(Frustum, ClippedBoxMatchesBruteForceOverItsVisiblePart) {
     }
 }
 
+// Uniform points in [-extent, extent]^2 x [-extent / 10, extent / 10].
+Points RandomCloud(Eigen::Index n, float extent, std::mt19937_64* rng) {
+    std::uniform_real_distribution<float> coord(-extent, extent);
+    Points points(3, n);
+    for (Eigen::Index i = 0; i < n; ++i) {
+        points.col(i) << coord(*rng), coord(*rng), coord(*rng) / 10.0f;
+    }
+    return points;
+}
+
 TEST(Frustum, CropMatchesBruteForce) {
     const PinholeCamera camera = ForwardCamera();
     std::mt19937_64 rng(5);
-    std::uniform_real_distribution<float> coord(-30.0f, 30.0f);
-    Points points(3, 20000);
-    for (Eigen::Index i = 0; i < points.cols(); ++i) {
-        points.col(i) << coord(rng), coord(rng), coord(rng) / 10.0f;
-    }
+    const Points points = RandomCloud(20000, 30.0f, &rng);
     ProjectedPoints projected;
     ProjectPoints(points, camera, &projected);
     const Box2D box{600, 300, 1000, 600};
@@ -141,11 +147,7 @@ TEST(Frustum, CropMatchesBruteForce) {
 TEST(Frustum, IndexedCropEqualsAScanOfEveryPoint) {
     const PinholeCamera camera = ForwardCamera();
     std::mt19937_64 rng(8);
-    std::uniform_real_distribution<float> coord(-40.0f, 40.0f);
-    Points points(3, 30000);
-    for (Eigen::Index i = 0; i < points.cols(); ++i) {
-        points.col(i) << coord(rng), coord(rng), coord(rng) / 8.0f;
-    }
+    const Points points = RandomCloud(30000, 40.0f, &rng);
     const double margin = 100.0;
     ProjectedPoints projected;
     ProjectPoints(points, camera, &projected, margin);
