@@ -1,23 +1,29 @@
 // The pipeline's speed on real objects, one core: per-object inference (frustum -> box) and the
 // training of the default detector on 1000 objects, each with its stages' shares.
 //
-//   build/bench/bench_pipeline [DATAROOT VERSION]
+//   build/bench/bench_pipeline [DATAROOT VERSION] [--json FILE]
 //
 // Default data: ../shared/data/nuscenes-pandaset (v1.0-pandaset), class car. Without it the
 // benchmark says so and runs on the tiny generated fixture (too few objects to mean much).
 // Training = observing the training objects (steps 1-3) + fitting scalers/PCA + fitting the SVRs.
+// --json FILE also writes the numbers: {"inference_ms_per_object": {"median", "p90", "mean"},
+// "per_frame_ms": {"projections", "ground_fit", "total"}, "train_1000_s", "stages_ms": {...},
+// "train_stages_s": {...}, "objects": {"train", "held_out"}, "dataroot", "version"}.
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <numeric>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "bench_support.hpp"
 #include "frustum3d/datasets/dataset.hpp"
 #include "frustum3d/datasets/fixture.hpp"
+#include "frustum3d/io/files.hpp"
 #include "frustum3d/workflows/workflows.hpp"
 
 namespace frustum3d {
@@ -45,12 +51,36 @@ void PrintShare(const char* name, double value, double total, const char* unit) 
                 total > 0 ? 100.0 * value / total : 0.0);
 }
 
+const char* const kUsage =
+    "usage: bench_pipeline [DATAROOT VERSION] [--json FILE]\n"
+    "Per-object inference and training times of the default detector on one core, by stage\n"
+    "(default data: ../shared/data/nuscenes-pandaset v1.0-pandaset, class car).\n";
+
 int Run(int argc, char** argv) {
     std::string dataroot = std::string(FRUSTUM3D_SHARED_DIR) + "/data/nuscenes-pandaset";
     std::string version = "v1.0-pandaset";
-    if (argc == 3) {
-        dataroot = argv[1];
-        version = argv[2];
+    std::string json_path;
+    std::vector<std::string> positional;
+    for (int i = 1; i < argc; ++i) {
+        const std::string arg = argv[i];
+        if (arg == "--help" || arg == "-h") {
+            std::printf("%s", kUsage);
+            return 0;
+        }
+        if (arg == "--json") {
+            if (i + 1 >= argc) throw std::invalid_argument("--json needs a file (see --help)");
+            json_path = argv[++i];
+        } else if (arg.rfind("--", 0) == 0) {
+            throw std::invalid_argument("unknown option " + arg + " (see --help)");
+        } else {
+            positional.push_back(arg);
+        }
+    }
+    if (positional.size() == 2) {
+        dataroot = positional[0];
+        version = positional[1];
+    } else if (!positional.empty()) {
+        throw std::invalid_argument("give both DATAROOT and VERSION, or neither (see --help)");
     } else if (!std::filesystem::exists(dataroot)) {
         std::printf("bench_pipeline: %s is absent; using the tiny generated fixture instead\n",
                     dataroot.c_str());
@@ -58,6 +88,7 @@ int Run(int argc, char** argv) {
         version = "v1.0-tiny";
         WriteTinyNuScenesFixture(dataroot);
     }
+    nlohmann::json report = {{"dataroot", dataroot}, {"version", version}};
     DatasetOptions options;
     options.version = version;
     options.filter.classes = {"car"};
@@ -105,11 +136,28 @@ int Run(int argc, char** argv) {
     const std::string learners =
         "box learners (" + std::to_string(detector.regressor().NumTargets()) + ")";
     PrintShare((learners + " fit").c_str(), fit.regression_fit_s, total_s, "s");
-    PrintShare("cluster scorer fit, rest",
-               std::max(0.0, fit.total_s - fit.features_fit_s - fit.regression_fit_s), total_s,
-               "s");
+    const double scorer_s = std::max(0.0, fit.total_s - fit.features_fit_s - fit.regression_fit_s);
+    PrintShare("cluster scorer fit, rest", scorer_s, total_s, "s");
+    report["train_1000_s"] = total_s;
+    report["objects"] = {{"train", train.size()}, {"held_out", test.size()}};
+    report["train_stages_s"] = {{"per_frame", per_frame_ms / 1000.0},
+                                {"frustum", frustum_ms / 1000.0},
+                                {"ground", ground_ms / 1000.0},
+                                {"dbscan_choice", seg_ms / 1000.0},
+                                {"raw_features", feat_ms / 1000.0},
+                                {"scalers_pca_fit", fit.features_fit_s},
+                                {"box_learners_fit", fit.regression_fit_s},
+                                {"cluster_scorer_fit_rest", scorer_s}};
+    auto write_report = [&] {
+        if (json_path.empty()) return;
+        WriteFileAtomic(json_path, report.dump(2) + "\n");
+        std::printf("wrote %s\n", json_path.c_str());
+    };
 
-    if (test.empty()) return 0;
+    if (test.empty()) {
+        write_report();
+        return 0;
+    }
     // Inference as deployed: the trained detector observes the frames again, so that steps 1-3
     // (the cluster choice included) run with the trained models.
     const CollectResult deployed =
@@ -147,6 +195,21 @@ int Run(int argc, char** argv) {
                 eval.projection_per_frame_ms, eval.ground_fit_per_frame_ms);
     std::printf("held-out mean 3D IoU %.3f (a sanity check, not a result)\n",
                 eval.metrics.iou3d_mean);
+    report["inference_ms_per_object"] = {
+        {"median", median},
+        {"p90", Percentile(total, 0.9)},
+        {"mean", std::accumulate(total.begin(), total.end(), 0.0) / double(total.size())}};
+    report["per_frame_ms"] = {
+        {"projections", eval.projection_per_frame_ms},
+        {"ground_fit", eval.ground_fit_per_frame_ms},
+        {"total", eval.projection_per_frame_ms + eval.ground_fit_per_frame_ms}};
+    report["stages_ms"] = {{"frustum", Median(frustum)},
+                           {"ground", Median(ground)},
+                           {"dbscan_choice", Median(seg)},
+                           {"features", Median(feat)},
+                           {"box_learners", Median(svr)}};
+    report["held_out_iou3d_mean"] = eval.metrics.iou3d_mean;
+    write_report();
     return 0;
 }
 
