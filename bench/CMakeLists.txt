@@ -19,3 +19,8 @@ endif()
 if(TARGET bench_detector2d)
     target_link_libraries(bench_detector2d PRIVATE frustum3d_detectors2d)
 endif()
+
+# The CLI test runs bench_pipeline --json on the tiny fixture.
+if(TARGET test_cli AND TARGET bench_pipeline)
+    add_dependencies(test_cli bench_pipeline)
+endif()

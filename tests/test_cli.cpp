@@ -226,6 +226,29 @@ TEST(Cli, ShardedObservationStoresMergeIntoTheUnshardedOne) {
     EXPECT_NE(result.output.find("0 <= K < N"), std::string::npos) << result.output;
 }
 
+// The tracked speed numbers: bench_pipeline --json writes every documented field.
+TEST(Cli, BenchPipelineWritesTheTrackedNumbers) {
+    const fs::path bench = fs::path(FRUSTUM3D_BINARY_DIR) / "bench" / "bench_pipeline";
+    if (!fs::exists(bench)) GTEST_SKIP() << bench << " is not built (FRUSTUM3D_BUILD_BENCH off)";
+    const fs::path dir = frustum3d::testing::ScratchDir("cli_bench_pipeline");
+    ASSERT_EQ(RunCli("fixture --out " + (dir / "data").string()).exit_code, 0);
+    const fs::path json_path = dir / "bench.json";
+    const std::string command = bench.string() + " " + (dir / "data").string() +
+                                " v1.0-tiny --json " + json_path.string() + " >/dev/null 2>&1";
+    ASSERT_EQ(std::system(command.c_str()), 0);
+    const nlohmann::json json = ReadJson(json_path);
+    for (const char* key : {"median", "p90", "mean"}) {
+        EXPECT_GT(json["inference_ms_per_object"][key].get<double>(), 0.0) << key;
+    }
+    EXPECT_GT(json["per_frame_ms"]["total"].get<double>(), 0.0);
+    EXPECT_GT(json["train_1000_s"].get<double>(), 0.0);
+    for (const char* key : {"frustum", "ground", "dbscan_choice", "features", "box_learners"}) {
+        EXPECT_TRUE(json["stages_ms"].contains(key)) << key;
+    }
+    EXPECT_GT(json["objects"]["held_out"].get<int>(), 0);
+    EXPECT_NE(std::system((bench.string() + " --bogus >/dev/null 2>&1").c_str()), 0);
+}
+
 TEST(Cli, TrainThenEvaluateAnotherScene) {
     const fs::path dir = frustum3d::testing::ScratchDir("cli_train_eval");
     ASSERT_EQ(RunCli("fixture --out " + (dir / "data").string()).exit_code, 0);
