@@ -60,14 +60,28 @@ int CountInliers(const Eigen::Matrix3Xd& pts, const Eigen::Vector3d& n, double d
 // RANSAC score of a hypothesis: its inliers minus the points clearly below it. The ground is the
 // lowest large surface, so a plane through car roofs, bonnets or a raised platform, which has the
 // road beneath it, loses even where it collects more inliers than a sparse or curved road.
+//
+// Each remaining point adds at most 1, so once the score so far plus the points left cannot pass
+// `to_beat`, the hypothesis cannot win and scoring stops (the bound is exact: the chosen plane is
+// the one full scoring would choose). The returned value is then <= to_beat.
 int ScorePlane(const Eigen::Matrix3Xd& pts, const Eigen::Vector3d& n, double d, double band,
-               double below_margin) {
+               double below_margin, int to_beat) {
+    constexpr Eigen::Index kBlock = 256;
     const double* p = pts.data();
     const Eigen::Index m = pts.cols();
+    const double nx = n.x(), ny = n.y(), nz = n.z();
     int score = 0;
-    for (Eigen::Index i = 0; i < m; ++i) {
-        const double dist = n.x() * p[3 * i] + n.y() * p[3 * i + 1] + n.z() * p[3 * i + 2] + d;
-        score += std::abs(dist) <= band ? 1 : (dist < -below_margin ? -1 : 0);
+    for (Eigen::Index start = 0; start < m; start += kBlock) {
+        const Eigen::Index end = std::min(m, start + kBlock);
+        for (Eigen::Index i = start; i < end; ++i) {
+            const double dist = nx * p[3 * i] + ny * p[3 * i + 1] + nz * p[3 * i + 2] + d;
+            // Branch-free: inliers and outliers alternate at random, a branch would mispredict.
+            const int inlier = int(std::abs(dist) <= band);
+            const int below = int(dist < -below_margin) & (1 - inlier);
+            score += inlier - below;
+        }
+        const long long best_possible = (long long)score + (m - end);
+        if (best_possible <= (long long)to_beat) return int(best_possible);
     }
     return score;
 }
@@ -167,7 +181,7 @@ GroundPlane FitGroundPlane(const Points& frame_points, const GroundConfig& confi
         if (n.z() < min_cos) continue;
         ++accepted;
         const double d = -n.dot(a);
-        const int score = ScorePlane(subset, n, d, band, config.below_margin);
+        const int score = ScorePlane(subset, n, d, band, config.below_margin, best_score);
         if (score > best_score) {
             best_score = score;
             best_n = n;
