@@ -49,8 +49,9 @@ void ProjectPoints(const Points& points_lidar, const PinholeCamera& camera, Proj
     for (size_t i = 0; i < n; ++i) {
         const float x = xyz[3 * i], y = xyz[3 * i + 1], z = xyz[3 * i + 2];
         const float pw = p20 * x + p21 * y + p22 * z + p23;
-        const float reciprocal = 1.0f / pw;  // always computed: a select, not a branch
-        const float inv_w = pw != 0.0f ? reciprocal : 0.0f;
+        // A point on the camera plane gets an infinite or NaN placeholder (depth 0: never
+        // indexed); no test here keeps the loop free of control flow, so it vectorizes.
+        const float inv_w = 1.0f / pw;
         u[i] = (p00 * x + p01 * y + p02 * z + p03) * inv_w;
         v[i] = (p10 * x + p11 * y + p12 * z + p13) * inv_w;
         depth[i] = d0 * x + d1 * y + d2 * z + d3;

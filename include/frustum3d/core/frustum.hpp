@@ -43,7 +43,7 @@ inline constexpr float kIndexColumnWidth = 8.0f;
 /// and frame so that many proposals can crop from it cheaply, and an index of the points in front
 /// of the camera by image column, so that a crop reads only the columns of its box.
 struct ProjectedPoints {
-    std::vector<float> u;      ///< column [px], per point of the cloud
+    std::vector<float> u;      ///< column [px], per point of the cloud (meaningful where depth > 0)
     std::vector<float> v;      ///< row [px]
     std::vector<float> depth;  ///< z in the camera frame [m]; <= 0 behind the camera
     /// The crop index: points with depth > 0 projecting into `window`, grouped by column (column
@@ -57,7 +57,8 @@ struct ProjectedPoints {
     std::vector<int> fill;          ///< scratch: the counting sort's write positions
 };
 
-/// Projects every point into the camera (points behind the camera get depth <= 0) and indexes
+/// Projects every point into the camera (points behind the camera get depth <= 0 and placeholder
+/// pixels, non-finite on the camera plane itself) and indexes
 /// those in front whose projection falls in the image grown by `margin` pixels.
 void ProjectPoints(const Points& points_lidar, const PinholeCamera& camera, ProjectedPoints* out,
                    double margin = kCropWindowMargin);
