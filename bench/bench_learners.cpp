@@ -21,6 +21,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <stdexcept>
 #include <string>
@@ -29,6 +30,7 @@
 #include "bench_support.hpp"
 #include "frustum3d/core/timer.hpp"
 #include "frustum3d/datasets/dataset.hpp"
+#include "frustum3d/io/files.hpp"
 #include "frustum3d/synth/writer.hpp"
 #include "frustum3d/viz/plots.hpp"
 #include "frustum3d/workflows/workflows.hpp"
@@ -223,23 +225,16 @@ int Run(int argc, char** argv) {
     }
     if (!png_path.empty()) WritePlot(points, png_path);
     if (!json_path.empty()) {
-        FILE* out = std::fopen(json_path.c_str(), "w");
-        if (out == nullptr) {
-            std::fprintf(stderr, "bench_learners: cannot write %s\n", json_path.c_str());
-            return 1;
+        nlohmann::json rows = nlohmann::json::array();
+        for (const Point& p : points) {
+            rows.push_back(
+                {{"learner", p.learner},
+                 {"objects", p.n},
+                 {"train_s", p.train_s < 0 ? nlohmann::json() : nlohmann::json(p.train_s)},
+                 {"peak_mib", p.peak_mib},
+                 {"predict_ms_per_object", p.predict_ms}});
         }
-        std::fprintf(out, "{\"points\": [");
-        for (size_t i = 0; i < points.size(); ++i) {
-            const Point& p = points[i];
-            std::fprintf(out,
-                         "%s\n  {\"learner\": \"%s\", \"objects\": %zu, \"train_s\": %s, "
-                         "\"peak_mib\": %.1f, \"predict_ms_per_object\": %.5f}",
-                         i ? "," : "", p.learner.c_str(), p.n,
-                         p.train_s < 0 ? "null" : std::to_string(p.train_s).c_str(), p.peak_mib,
-                         p.predict_ms);
-        }
-        std::fprintf(out, "\n]}\n");
-        std::fclose(out);
+        WriteFileAtomic(json_path, nlohmann::json{{"points", rows}}.dump(2) + "\n");
         std::printf("wrote %s\n", json_path.c_str());
     }
     return 0;

@@ -34,12 +34,14 @@ void ProjectPoints(const Points& points_lidar, const PinholeCamera& camera, Proj
     const float wx2 = float(out->window.x2), wy2 = float(out->window.y2);
     const float per_column = 1.0f / kIndexColumnWidth;  // a power of two: exact
     const int columns = int(std::ceil((out->window.x2 - out->window.x1) * per_column)) + 1;
-    out->column.resize(n);
+    // Scratch of the counting sort, reused by every call on this thread.
+    thread_local std::vector<int> column_scratch, inside_scratch, fill_scratch;
+    column_scratch.resize(n);
     const float* __restrict xyz = points_lidar.data();
     float* __restrict u = out->u.data();
     float* __restrict v = out->v.data();
     float* __restrict depth = out->depth.data();
-    int* __restrict column = out->column.data();
+    int* __restrict column = column_scratch.data();
     const float p00 = P(0, 0), p01 = P(0, 1), p02 = P(0, 2), p03 = P(0, 3);
     const float p10 = P(1, 0), p11 = P(1, 1), p12 = P(1, 2), p13 = P(1, 3);
     const float p20 = P(2, 0), p21 = P(2, 1), p22 = P(2, 2), p23 = P(2, 3);
@@ -59,8 +61,8 @@ void ProjectPoints(const Points& points_lidar, const PinholeCamera& camera, Proj
     // The points inside the window with their columns, compacted without a branch (the store
     // always happens; only an inside point advances the count).
     const float last_column = float(columns - 1);
-    out->next.resize(n);
-    int* __restrict inside_points = out->next.data();
+    inside_scratch.resize(n);
+    int* __restrict inside_points = inside_scratch.data();
     size_t inside_count = 0;
     for (size_t i = 0; i < n; ++i) {
         const bool inside =
@@ -76,8 +78,8 @@ void ProjectPoints(const Points& points_lidar, const PinholeCamera& camera, Proj
     for (size_t k = 0; k < inside_count; ++k) ++start[size_t(column[k]) + 1];
     for (int c = 0; c < columns; ++c) start[size_t(c) + 1] += start[size_t(c)];
     out->by_column.resize(inside_count);
-    out->fill.assign(start.begin(), start.end() - 1);
-    int* __restrict fill = out->fill.data();
+    fill_scratch.assign(start.begin(), start.end() - 1);
+    int* __restrict fill = fill_scratch.data();
     int* __restrict by_column = out->by_column.data();
     for (size_t k = 0; k < inside_count; ++k) by_column[fill[column[k]]++] = inside_points[k];
 }

@@ -52,9 +52,6 @@ struct ProjectedPoints {
     Box2D window;
     std::vector<int> by_column;
     std::vector<int> column_start;  ///< column c is by_column[column_start[c], column_start[c+1])
-    std::vector<int> column;        ///< scratch: the column of each indexed point
-    std::vector<int> next;          ///< scratch: the indexed points before sorting
-    std::vector<int> fill;          ///< scratch: the counting sort's write positions
 };
 
 /// Projects every point into the camera (points behind the camera get depth <= 0 and placeholder
