@@ -64,7 +64,7 @@ void RegisterDetect(CLI::App* app) {
         proposal_source->CheckDataset(*dataset);
         const ProposalFunction propose = ProposalsOfClasses(*proposal_source, args.classes);
         DetectRunConfig config;
-        config.threads = FrameThreads(options, *threads);
+        config.threads = *threads;
         config.duplicates.enabled = !*no_merge;
         ProgressBar bar("detecting");
         const DetectRunResult run =
@@ -77,6 +77,8 @@ void RegisterDetect(CLI::App* app) {
         }
         std::printf("%s; wrote %s\n", DescribeDetectRun(run, sources->source).c_str(),
                     out->c_str());
+        const std::string source_times = proposal_source->TimesSummary();
+        if (!source_times.empty()) std::printf("%s\n", source_times.c_str());
         if (!report->empty()) {
             ReportInputs inputs;
             DatasetArgs unfiltered = args;  // the official evaluation needs every annotation

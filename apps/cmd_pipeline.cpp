@@ -35,6 +35,8 @@ struct DetectorArgs {
     std::string learner = defaults.regression.learner.kind;
     std::string frame = NameOf(defaults.frame, kObjectFrameNames);
     int esf_samples = defaults.features.esf.samples;
+    int esf_grid = defaults.features.esf.grid;
+    int esf_bins = defaults.features.esf.bins;
     double eps = defaults.dbscan.eps;
     int min_samples = defaults.dbscan.min_samples;
     double reference_depth = defaults.dbscan.reference_depth;
@@ -81,6 +83,12 @@ struct DetectorArgs {
                 }),
             command->add_option("--esf-samples", esf_samples, "ESF point triplets per object")
                 ->check(CLI::PositiveNumber),
+            command
+                ->add_option("--esf-grid", esf_grid,
+                             "ESF occupancy grid: voxels along each side of the object's cube")
+                ->check(CLI::Range(2, 256)),
+            command->add_option("--esf-bins", esf_bins, "ESF bins per histogram (10 histograms)")
+                ->check(CLI::Range(1, 1024)),
             command->add_option("--ground", ground, "Ground removal")
                 ->check(CLI::IsMember(NamesOf(kGroundMethodNames))),
             command
@@ -194,6 +202,8 @@ struct DetectorArgs {
         if (use("--fit-cluster")) config.scorer.fit_on_right_cluster = fit_cluster == "right";
         if (use("--features")) config.features.blocks = FeatureBlocksOf(feature_set);
         if (use("--esf-samples")) config.features.esf.samples = esf_samples;
+        if (use("--esf-grid")) config.features.esf.grid = esf_grid;
+        if (use("--esf-bins")) config.features.esf.bins = esf_bins;
         if (use("--ground")) config.ground.method = ValueOf(ground, kGroundMethodNames);
         if (use("--truncated-extension")) config.frustum.truncated_extension = truncated_extension;
         if (use("--eps")) config.dbscan.eps = eps;
@@ -275,9 +285,8 @@ CollectResult Collect(const RunArgs& args, const Dataset& dataset, const Detecto
         source->CheckDataset(dataset);
         propose = ProposalsOfClasses(*source, args.data.classes);
     }
-    const int threads = FrameThreads(options, args.threads);
     CollectResult result = CollectObjects(
-        dataset, detector, args.proposals.config, args.Filter(), threads,
+        dataset, detector, args.proposals.config, args.Filter(), args.threads,
         [&bar](size_t done, size_t total) { bar.Update(done, total); }, propose, collect_options);
     std::fprintf(stderr,
                  "%d frames, %d proposals (%s), %zu instances (%d without LiDAR points, %d "
@@ -286,6 +295,9 @@ CollectResult Collect(const RunArgs& args, const Dataset& dataset, const Detecto
                  result.frames, result.proposals, args.sources.source.c_str(),
                  result.objects.size(), result.dropped_no_points, result.dropped_paper_filter,
                  result.dropped_unmatched, result.seconds);
+    if (source && !source->TimesSummary().empty()) {
+        std::fprintf(stderr, "%s\n", source->TimesSummary().c_str());
+    }
     return result;
 }
 

@@ -467,6 +467,68 @@ TEST(DnnProposalSource, SixCameraBatchEqualsOneByOne) {
     EXPECT_GT(matched, 0);
 }
 
+TEST(DecodeReduction, LargestFactorThatKeepsTheNetworkInput) {
+    Detector2DConfig config;
+    config.input_width = 320;
+    config.input_height = 320;
+    EXPECT_EQ(DecodeReduction({1600, 900}, config), 2);  // nuScenes: 800 x 450 >= 320
+    EXPECT_EQ(DecodeReduction({960, 540}, config), 1);   // 270 rows would be < 320
+    EXPECT_EQ(DecodeReduction({1242, 375}, config), 1);  // KITTI
+    EXPECT_EQ(DecodeReduction({5120, 2880}, config), 8);
+    EXPECT_EQ(DecodeReduction({10240, 5760}, config), 8);  // libjpeg scales by 1/8 at most
+    config.input_width = 640;
+    config.fit_aspect = true;  // the height follows the image: 360 rows for 16:9
+    EXPECT_EQ(DecodeReduction({1600, 900}, config), 2);
+    EXPECT_EQ(DecodeReduction({1280, 720}, config), 2);
+    EXPECT_EQ(DecodeReduction({1279, 720}, config), 1);
+    config.reduced_decode = false;
+    EXPECT_EQ(DecodeReduction({5120, 2880}, config), 1);
+}
+
+TEST(DnnProposalSource, ReducedDecodeFindsTheFullDecodesBoxesInFullResolutionPixels) {
+    FRUSTUM3D_REQUIRE_SHARED("models/yolo-fastest-1.1");
+    FRUSTUM3D_REQUIRE_SHARED("data/nuscenes-sample");
+    DatasetOptions dataset_options;
+    dataset_options.version = "v1.0-sample";
+    const auto dataset = OpenDataset(
+        "nuscenes", (testing::SharedDir() / "data/nuscenes-sample").string(), dataset_options);
+    const Frame frame = dataset->LoadFrame(0, true);
+    Detector2DConfig full = YoloFastest();
+    full.reduced_decode = false;
+    const DnnProposalSource reduced_source(YoloFastest(), ClassMap::Defaults());
+    const DnnProposalSource full_source(full, ClassMap::Defaults());
+    const auto reduced = reduced_source.DetectFrame(frame);  // 1600 x 900 read at 800 x 450
+    const auto reference = full_source.DetectFrame(frame);
+    ASSERT_EQ(reduced.size(), 6u);
+    int total = 0, found = 0;
+    for (size_t c = 0; c < reduced.size(); ++c) {
+        for (const Detection2D& d : reduced[c]) {
+            ++total;
+            EXPECT_GE(d.box.x1, 0.0);
+            EXPECT_LE(d.box.x2, frame.cameras[c].camera.width);
+            EXPECT_LE(d.box.y2, frame.cameras[c].camera.height);
+            double best = 0.0;
+            for (const Detection2D& r : reference[c]) {
+                if (r.label == d.label) best = std::max(best, Iou2D(d.box, r.box));
+            }
+            found += best >= 0.8;
+        }
+    }
+    // The network sees nearly the same 320 x 320 input either way: the boxes are the same up to
+    // the resampling, and scaled back to full-resolution pixels (a missing scale would give IoU
+    // ~0.25).
+    ASSERT_GT(total, 0);
+    EXPECT_GE(found, 0.8 * total) << found << " of " << total;
+    const Detector2DTimes times = reduced_source.Times();
+    EXPECT_EQ(times.frames, 1);
+    EXPECT_EQ(times.images, 6);
+    EXPECT_GT(times.network, 0.0);
+    EXPECT_GT(times.decode, 0.0);
+    EXPECT_NE(reduced_source.TimesSummary().find("network"), std::string::npos);
+    std::cout << "reduced: " << reduced_source.TimesSummary()
+              << "\nfull:    " << full_source.TimesSummary() << "\n";
+}
+
 TEST(MakeProposalSource, EveryKind) {
     EXPECT_EQ(ParseProposalKind("gt"), ProposalKind::kGroundTruth);
     EXPECT_EQ(ParseProposalKind("file"), ProposalKind::kFile);

@@ -26,8 +26,4 @@ std::unique_ptr<ProposalSource> MakeProposalSource(const ProposalSourceOptions& 
     throw std::invalid_argument("unknown proposal source kind");
 }
 
-int FrameThreads(const ProposalSourceOptions& options, int requested) {
-    return options.kind == ProposalKind::kDnn ? 1 : requested;
-}
-
 }  // namespace frustum3d

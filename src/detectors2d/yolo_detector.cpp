@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
@@ -12,6 +13,7 @@
 #include <stdexcept>
 
 #include "frustum3d/core/text.hpp"
+#include "frustum3d/core/timer.hpp"
 #include "frustum3d/detectors2d/yolo.hpp"
 #include "frustum3d/io/errors.hpp"
 
@@ -83,16 +85,35 @@ struct YoloDetector::Impl {
     cv::dnn::Net net;
     std::vector<std::string> output_names;
     bool batching = true;
+    Detector2DTimes times;
 
     std::vector<cv::Mat> Forward(const std::vector<cv::Mat>& inputs) {
+        Stopwatch watch;
         const cv::Mat blob = cv::dnn::blobFromImages(inputs, 1.0 / 255.0, inputs.front().size(),
                                                      cv::Scalar(), true, false, CV_32F);
         net.setInput(blob);
+        times.preprocess += watch.Seconds();
+        watch.Restart();
         std::vector<cv::Mat> outputs;
         net.forward(outputs, output_names);
+        times.network += watch.Seconds();
         return outputs;
     }
 };
+
+int DecodeReduction(cv::Size image_size, const Detector2DConfig& config) {
+    if (!config.reduced_decode || config.input_width <= 0) return 1;
+    const double width = config.input_width;
+    const double height = config.fit_aspect
+                              ? width * image_size.height / std::max(1, image_size.width)
+                              : double(config.input_height);
+    int factor = 1;
+    while (factor < 8 && image_size.width / (2.0 * factor) >= width &&
+           image_size.height / (2.0 * factor) >= height) {
+        factor *= 2;
+    }
+    return factor;
+}
 
 YoloDetector::YoloDetector(Detector2DConfig config) : impl_(std::make_unique<Impl>()) {
     Impl& impl = *impl_;
@@ -164,11 +185,15 @@ YoloDetector& YoloDetector::operator=(YoloDetector&&) noexcept = default;
 const std::vector<std::string>& YoloDetector::ClassNames() const { return impl_->class_names; }
 const Detector2DConfig& YoloDetector::config() const { return impl_->config; }
 bool YoloDetector::Batching() const { return impl_->batching; }
+const Detector2DTimes& YoloDetector::Times() const { return impl_->times; }
 
 std::vector<std::vector<Detection2D>> YoloDetector::Detect(const std::vector<cv::Mat>& images) {
     Impl& impl = *impl_;
     const Detector2DConfig& config = impl.config;
     if (images.empty()) return {};
+    ++impl.times.frames;
+    impl.times.images += int(images.size());
+    Stopwatch watch;
     cv::Size input_size(config.input_width, config.input_height);
     if (config.fit_aspect && !images.front().empty()) {
         const double height =
@@ -184,14 +209,17 @@ std::vector<std::vector<Detection2D>> YoloDetector::Detect(const std::vector<cv:
         }
         inputs[i] = FitImageToInput(images[i], input_size, config.resize, &transforms[i]);
     }
+    impl.times.preprocess += watch.Seconds();
     std::vector<std::vector<Detection2D>> results(images.size());
     auto postprocess = [&](const std::vector<cv::Mat>& outputs, size_t image, int index,
                            int batch) {
+        const Stopwatch post;
         std::vector<cv::Mat> own;
         for (const cv::Mat& output : outputs) own.push_back(OutputOfImage(output, index, batch));
         results[image] = PostprocessYolo(
             own, config.layout, impl.class_names, config.confidence_threshold, config.nms_iou,
             input_size, transforms[image], images[image].size(), config.max_detections);
+        impl.times.postprocess += post.Seconds();
     };
     if (impl.batching && images.size() > 1) {
         try {
@@ -215,6 +243,7 @@ std::vector<std::vector<Detection2D>> YoloDetector::Detect(const std::vector<cv:
 struct DnnProposalSource::State {
     std::mutex mutex;
     YoloDetector detector;
+    double decode_seconds = 0.0;
     explicit State(Detector2DConfig config) : detector(std::move(config)) {}
 };
 
@@ -226,27 +255,86 @@ DnnProposalSource::DnnProposalSource(Detector2DConfig detector, ClassMap classes
 
 DnnProposalSource::~DnnProposalSource() = default;
 
+namespace {
+
+int ReducedReadFlag(int factor) {
+    switch (factor) {
+        case 2:
+            return cv::IMREAD_REDUCED_COLOR_2;
+        case 4:
+            return cv::IMREAD_REDUCED_COLOR_4;
+        case 8:
+            return cv::IMREAD_REDUCED_COLOR_8;
+        default:
+            return cv::IMREAD_COLOR;
+    }
+}
+
+// An image read at 1/factor of the camera's size: libjpeg rounds its scaled size up, other
+// formats are resized (rounding down), so one pixel either way is the reduced size.
+bool HasReducedSize(const cv::Mat& image, const PinholeCamera& camera, int factor) {
+    return std::abs(image.cols * factor - camera.width) < factor &&
+           std::abs(image.rows * factor - camera.height) < factor;
+}
+
+}  // namespace
+
 std::vector<std::vector<Detection2D>> DnnProposalSource::DetectFrame(const Frame& frame) const {
+    const Stopwatch watch;
+    const Detector2DConfig& config = state_->detector.config();
     std::vector<cv::Mat> images;
+    std::vector<Eigen::Vector2d> to_full;  // full-resolution px per decoded px (x, y)
     for (const CameraView& view : frame.cameras) {
         std::error_code ec;
         if (!fs::is_regular_file(view.image_path, ec)) {
             throw DatasetError(view.image_path, "image is missing");
         }
-        cv::Mat image = cv::imread(view.image_path, cv::IMREAD_COLOR);
+        const int factor = DecodeReduction(cv::Size(view.camera.width, view.camera.height), config);
+        cv::Mat image = cv::imread(view.image_path, ReducedReadFlag(factor));
         if (image.empty()) throw DatasetError(view.image_path, "image cannot be decoded");
-        if (image.cols != view.camera.width || image.rows != view.camera.height) {
-            throw DatasetError(view.image_path, "image is " + std::to_string(image.cols) + "x" +
-                                                    std::to_string(image.rows) +
+        if (!HasReducedSize(image, view.camera, factor)) {
+            throw DatasetError(view.image_path, "image is " + std::to_string(image.cols * factor) +
+                                                    "x" + std::to_string(image.rows * factor) +
                                                     " but the calibration says " +
                                                     std::to_string(view.camera.width) + "x" +
                                                     std::to_string(view.camera.height));
         }
+        to_full.emplace_back(double(view.camera.width) / image.cols,
+                             double(view.camera.height) / image.rows);
         images.push_back(std::move(image));
     }
     if (images.empty()) return {};
+    const double decode_seconds = watch.Seconds();
     const std::lock_guard<std::mutex> lock(state_->mutex);
-    return state_->detector.Detect(images);
+    state_->decode_seconds += decode_seconds;
+    std::vector<std::vector<Detection2D>> detections = state_->detector.Detect(images);
+    for (size_t i = 0; i < detections.size(); ++i) {
+        for (Detection2D& d : detections[i]) {
+            d.box = {d.box.x1 * to_full[i].x(), d.box.y1 * to_full[i].y(),
+                     d.box.x2 * to_full[i].x(), d.box.y2 * to_full[i].y()};
+        }
+    }
+    return detections;
+}
+
+Detector2DTimes DnnProposalSource::Times() const {
+    const std::lock_guard<std::mutex> lock(state_->mutex);
+    Detector2DTimes times = state_->detector.Times();
+    times.decode = state_->decode_seconds;
+    return times;
+}
+
+std::string DnnProposalSource::TimesSummary() const {
+    const Detector2DTimes t = Times();
+    if (t.frames == 0) return {};
+    const double per_frame = 1000.0 / t.frames;
+    char line[256];
+    std::snprintf(line, sizeof(line),
+                  "2D detector per frame (%.1f images): decode %.1f ms, preprocess %.1f, network "
+                  "%.1f, postprocess and NMS %.1f",
+                  double(t.images) / t.frames, t.decode * per_frame, t.preprocess * per_frame,
+                  t.network * per_frame, t.postprocess * per_frame);
+    return line;
 }
 
 std::vector<Proposal> DnnProposalSource::Propose(const Frame& frame) const {

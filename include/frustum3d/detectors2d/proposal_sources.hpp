@@ -28,11 +28,6 @@ struct ProposalSourceOptions {
     DetectionProposalConfig detections;  ///< kFile, kDnn: score floor, crop, ground-truth match
 };
 
-/// Frames to process in parallel with this source: one for a 2D network, whose own threads do
-/// the work (OpenCV's are process-wide, and two networks at once would compete for the cores);
-/// otherwise `requested` (0 = all cores).
-int FrameThreads(const ProposalSourceOptions& options, int requested);
-
 /// The configured source. Throws DatasetError for a missing or damaged file or model and
 /// std::invalid_argument for a bad class map or configuration.
 std::unique_ptr<ProposalSource> MakeProposalSource(const ProposalSourceOptions& options);

@@ -93,9 +93,28 @@ struct Detector2DConfig {
                                             ///< [yolo] layers already zero scores <= 0.2)
     double nms_iou = 0.45;                  ///< class-wise NMS IoU threshold [0, 1]
     int max_detections = 300;               ///< per image, highest scores first
-    int threads = 1;    ///< OpenCV threads (cv::setNumThreads, process-wide); 0 leaves OpenCV's
+    int threads = 1;  ///< OpenCV threads (cv::setNumThreads, process-wide); 0 leaves OpenCV's
+    /// Decode JPEG images at 1/2, 1/4 or 1/8 of their size (libjpeg's DCT scaling, far cheaper
+    /// than a full decode) when the reduced image is still at least the network input; boxes are
+    /// mapped back to full-resolution pixels (DecodeReduction).
+    bool reduced_decode = true;
     bool batch = true;  ///< run the images of one call as one batch where the model allows
 };
+
+/// Where a 2D detector's time goes, summed over the calls [s].
+struct Detector2DTimes {
+    double decode = 0.0;       ///< reading and decoding the images
+    double preprocess = 0.0;   ///< fitting them to the input and building the blob
+    double network = 0.0;      ///< the forward pass
+    double postprocess = 0.0;  ///< decoding the outputs, NMS, mapping boxes to the image
+    int frames = 0;            ///< calls (frames)
+    int images = 0;            ///< images in them
+};
+
+/// The factor (1, 2, 4 or 8) by which an image of `image_size` can be decoded smaller and still
+/// be at least the network input of `config` in both directions (1 when config.reduced_decode is
+/// off).
+int DecodeReduction(cv::Size image_size, const Detector2DConfig& config);
 
 /// A YOLO detector. Not thread-safe (one forward pass at a time).
 class YoloDetector {
@@ -115,6 +134,8 @@ class YoloDetector {
     const Detector2DConfig& config() const;
     /// False once the model refused a batch (then images run one by one).
     bool Batching() const;
+    /// Preprocessing, network and postprocessing times of every Detect call so far.
+    const Detector2DTimes& Times() const;
 
   private:
     struct Impl;
@@ -132,8 +153,12 @@ class DnnProposalSource : public ProposalSource {
     /// Throws DatasetError naming the image for a missing or undecodable image, or one whose size
     /// differs from the camera's calibration.
     std::vector<Proposal> Propose(const Frame& frame) const override;
-    /// The raw detections of each camera of a frame (before class mapping).
+    /// The raw detections of each camera of a frame (before class mapping), in full-resolution
+    /// pixels (images are decoded at DecodeReduction of their size).
     std::vector<std::vector<Detection2D>> DetectFrame(const Frame& frame) const;
+    /// Where the time went, over every frame so far.
+    Detector2DTimes Times() const;
+    std::string TimesSummary() const override;
 
   private:
     struct State;

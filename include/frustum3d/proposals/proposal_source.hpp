@@ -33,6 +33,8 @@ class ProposalSource {
     /// Checks the source against the dataset it will be used with before a run (a detection file
     /// whose images are not in the dataset is an error). The default checks nothing.
     virtual void CheckDataset(const Dataset& dataset) const { (void)dataset; }
+    /// One line on where the source's own time went (a 2D detector's stages), or empty.
+    virtual std::string TimesSummary() const { return {}; }
 };
 
 /// Ground-truth matching of detector proposals.
