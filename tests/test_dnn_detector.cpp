@@ -389,6 +389,15 @@ TEST(YoloDetector, FindsTheLargeCarsAtTheModelsOwnInput) {
     }
 }
 
+// The real nuScenes keyframe of ../shared (six 1600 x 900 cameras), points loaded.
+Frame NuScenesKeyframe() {
+    DatasetOptions options;
+    options.version = "v1.0-sample";
+    const auto dataset =
+        OpenDataset("nuscenes", (testing::SharedDir() / "data/nuscenes-sample").string(), options);
+    return dataset->LoadFrame(0, true);
+}
+
 TEST(DnnProposalSource, RealKittiFrameGivesMatchedCroppedProposals) {
     FRUSTUM3D_REQUIRE_SHARED("models/yolo-fastest-1.1");
     FRUSTUM3D_REQUIRE_SHARED("data/kitti/training");
@@ -432,11 +441,7 @@ TEST(DnnProposalSource, RealKittiFrameGivesMatchedCroppedProposals) {
 TEST(DnnProposalSource, SixCameraBatchEqualsOneByOne) {
     FRUSTUM3D_REQUIRE_SHARED("models/yolo-fastest-1.1");
     FRUSTUM3D_REQUIRE_SHARED("data/nuscenes-sample");
-    DatasetOptions dataset_options;
-    dataset_options.version = "v1.0-sample";
-    const auto dataset = OpenDataset(
-        "nuscenes", (testing::SharedDir() / "data/nuscenes-sample").string(), dataset_options);
-    const Frame frame = dataset->LoadFrame(0, true);
+    const Frame frame = NuScenesKeyframe();
     ASSERT_EQ(frame.cameras.size(), 6u);
 
     Detector2DConfig batched = YoloFastest();
@@ -488,11 +493,7 @@ TEST(DecodeReduction, LargestFactorThatKeepsTheNetworkInput) {
 TEST(DnnProposalSource, ReducedDecodeFindsTheFullDecodesBoxesInFullResolutionPixels) {
     FRUSTUM3D_REQUIRE_SHARED("models/yolo-fastest-1.1");
     FRUSTUM3D_REQUIRE_SHARED("data/nuscenes-sample");
-    DatasetOptions dataset_options;
-    dataset_options.version = "v1.0-sample";
-    const auto dataset = OpenDataset(
-        "nuscenes", (testing::SharedDir() / "data/nuscenes-sample").string(), dataset_options);
-    const Frame frame = dataset->LoadFrame(0, true);
+    const Frame frame = NuScenesKeyframe();
     Detector2DConfig full = YoloFastest();
     full.reduced_decode = false;
     const DnnProposalSource reduced_source(YoloFastest(), ClassMap::Defaults());
