@@ -3,7 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "frustum3d/core/frustum.hpp"
@@ -142,16 +144,37 @@ TEST(Frustum, CropMatchesBruteForce) {
     EXPECT_NEAR(double(indices.size()), double(expected.size()), 2.0);
 }
 
-// The column index against a scan of every projected point: the same indices, in the same order,
-// for boxes inside, across and beyond the image, down to boxes of one pixel column.
-TEST(Frustum, IndexedCropEqualsAScanOfEveryPoint) {
-    const PinholeCamera camera = ForwardCamera();
-    std::mt19937_64 rng(8);
-    const Points points = RandomCloud(30000, 40.0f, &rng);
-    const double margin = 100.0;
+// Every point projected with ProjectPoints' own float arithmetic (K [R | t] in single
+// precision), with no block skipped: the reference of the crop index.
+struct Scan {
+    std::vector<float> u, v, depth;
+};
+Scan ScanEveryPoint(const Points& points, const PinholeCamera& camera) {
+    const Eigen::Matrix<double, 3, 4> rt = camera.T_cam_lidar.matrix().topRows<3>();
+    const Eigen::Matrix<float, 3, 4> P = (camera.K * rt).cast<float>();
+    const Eigen::Matrix<float, 1, 4> D = rt.row(2).cast<float>();
+    Scan scan;
+    for (Eigen::Index i = 0; i < points.cols(); ++i) {
+        const float x = points(0, i), y = points(1, i), z = points(2, i);
+        const float inv_w = 1.0f / (P(2, 0) * x + P(2, 1) * y + P(2, 2) * z + P(2, 3));
+        scan.u.push_back((P(0, 0) * x + P(0, 1) * y + P(0, 2) * z + P(0, 3)) * inv_w);
+        scan.v.push_back((P(1, 0) * x + P(1, 1) * y + P(1, 2) * z + P(1, 3)) * inv_w);
+        scan.depth.push_back(D(0) * x + D(1) * y + D(2) * z + D(3));
+    }
+    return scan;
+}
+
+// The crop of random boxes inside, across and beyond the image, down to boxes of one pixel
+// column, against a scan of every point: the same indices in the same order. Returns the number
+// of boxes that held points.
+size_t ExpectCropsEqualTheScan(const Points& points, const PinholeCamera& camera, double margin,
+                               std::mt19937_64* rng) {
     ProjectedPoints projected;
-    ProjectPoints(points, camera, &projected, margin);
+    PointBlocks blocks;
+    ComputePointBlocks(points, &blocks);
+    ProjectPoints(points, camera, &projected, margin, &blocks);
     EXPECT_EQ(projected.column_start.back(), int(projected.by_column.size()));
+    const Scan scan = ScanEveryPoint(points, camera);
     FrustumConfig config;
     config.min_depth = 0.5;
     std::uniform_real_distribution<double> x(-margin, camera.width + margin);
@@ -160,8 +183,8 @@ TEST(Frustum, IndexedCropEqualsAScanOfEveryPoint) {
     std::vector<int> indices;
     size_t nonempty = 0;
     for (int trial = 0; trial < 300; ++trial) {
-        const double x1 = x(rng), y1 = y(rng);
-        Box2D box{x1, y1, x1 + size(rng), y1 + size(rng)};
+        const double x1 = x(*rng), y1 = y(*rng);
+        Box2D box{x1, y1, x1 + size(*rng), y1 + size(*rng)};
         if (trial % 50 == 0) box.x2 = box.x1;  // one column
         if (trial % 50 == 1)
             box = Box2D{-margin, -margin, camera.width + margin,
@@ -169,18 +192,72 @@ TEST(Frustum, IndexedCropEqualsAScanOfEveryPoint) {
         // Boxes reaching past the window only see the window's part.
         const Box2D seen = Intersect(box, projected.window);
         std::vector<int> expected;
-        for (size_t i = 0; i < projected.depth.size(); ++i) {
-            const float u = projected.u[i], v = projected.v[i];
-            if (projected.depth[i] >= float(config.min_depth) && u >= float(seen.x1) &&
+        for (size_t i = 0; i < scan.depth.size(); ++i) {
+            const float u = scan.u[i], v = scan.v[i];
+            if (scan.depth[i] >= float(config.min_depth) && u >= float(seen.x1) &&
                 u <= float(seen.x2) && v >= float(seen.y1) && v <= float(seen.y2)) {
                 expected.push_back(int(i));
             }
         }
         CropFrustum(projected, box, config, &indices);
-        ASSERT_EQ(indices, expected) << "trial " << trial;
+        EXPECT_EQ(indices, expected) << "trial " << trial;
+        if (indices != expected) break;
         nonempty += !expected.empty();
     }
-    EXPECT_GT(nonempty, 100u);
+    return nonempty;
+}
+
+TEST(Frustum, IndexedCropEqualsAScanOfEveryPoint) {
+    const PinholeCamera camera = ForwardCamera();
+    std::mt19937_64 rng(8);
+    // Random order: no block can be skipped.
+    const Points points = RandomCloud(30000, 40.0f, &rng);
+    EXPECT_GT(ExpectCropsEqualTheScan(points, camera, 100.0, &rng), 100u);
+}
+
+// In firing order (sorted by azimuth, as a spinning LiDAR stores a sweep) most blocks are
+// skipped: the index must not lose a point, also on the window's edges.
+TEST(Frustum, SkippedBlocksLoseNoPointOfTheScan) {
+    const PinholeCamera camera = ForwardCamera();
+    std::mt19937_64 rng(9);
+    const Points random = RandomCloud(30000, 40.0f, &rng);
+    std::vector<Eigen::Index> order(size_t(random.cols()));
+    for (size_t i = 0; i < order.size(); ++i) order[i] = Eigen::Index(i);
+    std::sort(order.begin(), order.end(), [&](Eigen::Index a, Eigen::Index b) {
+        return std::atan2(random(1, a), random(0, a)) < std::atan2(random(1, b), random(0, b));
+    });
+    Points sweep(3, random.cols());
+    for (size_t i = 0; i < order.size(); ++i) sweep.col(Eigen::Index(i)) = random.col(order[i]);
+    for (const double margin : {0.0, 64.0, 400.0}) {
+        EXPECT_GT(ExpectCropsEqualTheScan(sweep, camera, margin, &rng), 100u);
+    }
+    // Points exactly on the window's border and on the camera plane.
+    Points edge(3, 4 * kPointBlockSize);
+    for (Eigen::Index i = 0; i < edge.cols(); ++i) {
+        const double depth = i % 2 == 0 ? 10.0 : 0.0;
+        // The camera looks along +x (ForwardCamera): u = 800 - 1000 y / x, v = 450 - 1000 z / x.
+        edge.col(i) << float(depth), float(-(1600.0 - 800.0) * depth / 1000.0),
+            float(i % 3 == 0 ? 0.0 : -450.0 * depth / 1000.0);
+    }
+    EXPECT_GE(ExpectCropsEqualTheScan(edge, camera, 0.0, &rng), 0u);
+}
+
+TEST(Frustum, PointBlocksOfAnotherCloudAreAnError) {
+    const PinholeCamera camera = ForwardCamera();
+    std::mt19937_64 rng(10);
+    const Points points = RandomCloud(100, 10.0f, &rng);
+    PointBlocks blocks;
+    ComputePointBlocks(RandomCloud(99, 10.0f, &rng), &blocks);
+    ProjectedPoints projected;
+    EXPECT_THROW(ProjectPoints(points, camera, &projected, 64.0, &blocks), std::invalid_argument);
+    // Non-finite points neither widen nor break the bounds.
+    Points nan_points = points;
+    nan_points(0, 3) = std::nanf("");
+    nan_points(2, 40) = std::numeric_limits<float>::infinity();
+    ComputePointBlocks(nan_points, &blocks);
+    ASSERT_EQ(blocks.bounds.size(), 6u * 4u);
+    EXPECT_TRUE(std::isfinite(blocks.bounds[0]));
+    EXPECT_TRUE(std::isinf(blocks.bounds[6 + 5]));
 }
 
 TEST(Frustum, CropRegionGrowsOnlyTheSidesOnTheImageBorder) {

@@ -23,10 +23,12 @@ Box2D ProjectedExtent(const ClusterCandidate& c, const CueContext& context) {
         extent.y2 = std::max(extent.y2, v);
     };
     const ProjectedPoints* projected = context.projected;
-    if (projected != nullptr && Eigen::Index(c.indices.size()) == c.points.cols()) {
-        for (const int i : c.indices) {
-            if (projected->depth[size_t(i)] > kMinDepth)
-                add(projected->u[size_t(i)], projected->v[size_t(i)]);
+    if (projected != nullptr) {
+        // The index's own single-precision projection, so the extent agrees with the crop.
+        for (Eigen::Index i = 0; i < c.points.cols(); ++i) {
+            float u, v, depth;
+            projected->Project(c.points.col(i).data(), &u, &v, &depth);
+            if (depth > kMinDepth) add(u, v);
         }
     } else {
         for (Eigen::Index i = 0; i < c.points.cols(); ++i) {

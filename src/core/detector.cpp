@@ -214,7 +214,9 @@ std::vector<ObjectObservation> Detector::Observe(const Points& points,
 
     // Step 1: each camera's projection once, then one crop per proposal.
     watch.Restart();
-    std::vector<ProjectedPoints> projected(cameras.size());
+    // Per thread, so that the index buffers keep their capacity from frame to frame.
+    thread_local std::vector<ProjectedPoints> projected;
+    if (projected.size() < cameras.size()) projected.resize(cameras.size());
     std::vector<bool> needed(cameras.size(), false);
     for (const Proposal2D& proposal : proposals) {
         if (proposal.camera < 0 || size_t(proposal.camera) >= cameras.size()) {
@@ -223,10 +225,12 @@ std::vector<ObjectObservation> Detector::Observe(const Points& points,
         }
         needed[proposal.camera] = true;
     }
+    PointBlocks blocks;
+    ComputePointBlocks(points, &blocks);
     for (size_t c = 0; c < cameras.size(); ++c) {
         if (needed[c]) {
             ProjectPoints(points, cameras[c], &projected[c],
-                          CropWindowMargin(cameras[c], config_.frustum));
+                          CropWindowMargin(cameras[c], config_.frustum), &blocks);
         }
     }
     local.projection_ms = watch.Milliseconds();

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
 
 namespace frustum3d {
 namespace {
@@ -16,72 +18,169 @@ double CropWindowMargin(const PinholeCamera& camera, const FrustumConfig& config
     return kCropWindowMargin + std::max(0.0, config.truncated_extension) * double(camera.height);
 }
 
+void ComputePointBlocks(const Points& points, PointBlocks* blocks) {
+    const size_t n = size_t(points.cols());
+    const size_t count = (n + kPointBlockSize - 1) / kPointBlockSize;
+    blocks->points = n;
+    blocks->bounds.resize(6 * count);
+    const float* xyz = points.data();
+    constexpr float kInf = std::numeric_limits<float>::infinity();
+    for (size_t b = 0; b < count; ++b) {
+        float lo[3] = {kInf, kInf, kInf};
+        float hi[3] = {-kInf, -kInf, -kInf};
+        const size_t end = std::min(n, (b + 1) * kPointBlockSize);
+        for (size_t i = b * kPointBlockSize; i < end; ++i) {
+            for (int a = 0; a < 3; ++a) {
+                const float c = xyz[3 * i + size_t(a)];
+                // A NaN compares false and changes neither bound; an infinity widens them, which
+                // keeps the block (the point itself is then not indexed, as without blocks).
+                lo[a] = c < lo[a] ? c : lo[a];
+                hi[a] = c > hi[a] ? c : hi[a];
+            }
+        }
+        float* out = &blocks->bounds[6 * b];
+        for (int a = 0; a < 3; ++a) {
+            out[a] = lo[a];
+            out[3 + a] = hi[a];
+        }
+    }
+}
+
+namespace {
+
+// The five half-spaces (in the LiDAR frame, homogeneous [x, y, z, 1]) that hold every point in
+// front of the camera projecting into a window: a point is in front and inside exactly when each
+// plane gives >= 0. Built for the window grown by 2 px and 1 mm behind the camera, so that
+// a point the float projection puts inside is inside these too.
+struct WindowPlanes {
+    Eigen::Matrix<double, 5, 4> planes;
+
+    WindowPlanes(const Eigen::Matrix<double, 3, 4>& P, const Eigen::Matrix<double, 1, 4>& D,
+                 const Box2D& window) {
+        constexpr double kSparePixels = 2.0, kSpareDepth = 1e-3;
+        const double x1 = window.x1 - kSparePixels, x2 = window.x2 + kSparePixels;
+        const double y1 = window.y1 - kSparePixels, y2 = window.y2 + kSparePixels;
+        planes.row(0) = P.row(0) - x1 * P.row(2);  // u >= x1 (w > 0)
+        planes.row(1) = x2 * P.row(2) - P.row(0);  // u <= x2
+        planes.row(2) = P.row(1) - y1 * P.row(2);  // v >= y1
+        planes.row(3) = y2 * P.row(2) - P.row(1);  // v <= y2
+        planes.row(4) = D;
+        planes(4, 3) += kSpareDepth;  // depth > -1 mm
+    }
+
+    // False when no point of the box [lo, hi] can be in front and inside: some plane is negative
+    // at the box corner where it is largest. NaN bounds keep the block.
+    bool MayHold(const float* lo, const float* hi) const {
+        for (int k = 0; k < 5; ++k) {
+            double best = planes(k, 3);
+            for (int a = 0; a < 3; ++a) {
+                const double w = planes(k, a);
+                best += w * double(w > 0.0 ? hi[a] : lo[a]);
+            }
+            if (best < 0.0) return false;
+        }
+        return true;
+    }
+};
+
+}  // namespace
+
 void ProjectPoints(const Points& points_lidar, const PinholeCamera& camera, ProjectedPoints* out,
-                   double margin) {
+                   double margin, const PointBlocks* blocks) {
     const size_t n = size_t(points_lidar.cols());
-    out->u.resize(n);
-    out->v.resize(n);
-    out->depth.resize(n);
+    thread_local PointBlocks own_blocks;
+    if (blocks == nullptr) {
+        ComputePointBlocks(points_lidar, &own_blocks);
+        blocks = &own_blocks;
+    } else if (blocks->points != n) {
+        throw std::invalid_argument("ProjectPoints: point blocks of " +
+                                    std::to_string(blocks->points) + " points for a cloud of " +
+                                    std::to_string(n));
+    }
     // One 3x4 matrix K [R | t] in single precision; the camera-frame depth is row 2 of [R | t].
     const Eigen::Matrix<double, 3, 4> rt = camera.T_cam_lidar.matrix().topRows<3>();
-    const Eigen::Matrix<float, 3, 4> P = (camera.K * rt).cast<float>();
-    const Eigen::Matrix<float, 1, 4> D = rt.row(2).cast<float>();
+    const Eigen::Matrix<double, 3, 4> P_double = camera.K * rt;
+    out->P = P_double.cast<float>();
+    out->D = rt.row(2).cast<float>();
+    const Eigen::Matrix<float, 3, 4>& P = out->P;
+    const Eigen::Matrix<float, 1, 4>& D = out->D;
     // The crop window, cut into columns of kIndexColumnWidth pixels.
     margin = std::max(0.0, margin);
     out->window =
         Box2D{-margin, -margin, double(camera.width) + margin, double(camera.height) + margin};
+    const WindowPlanes planes(P_double, rt.row(2), out->window);
     const float wx1 = float(out->window.x1), wy1 = float(out->window.y1);
     const float wx2 = float(out->window.x2), wy2 = float(out->window.y2);
     const float per_column = 1.0f / kIndexColumnWidth;  // a power of two: exact
     const int columns = int(std::ceil((out->window.x2 - out->window.x1) * per_column)) + 1;
-    // Scratch of the counting sort, reused by every call on this thread.
-    thread_local std::vector<int> column_scratch, inside_scratch, fill_scratch;
-    column_scratch.resize(n);
+    const float last_column = float(columns - 1);
+    // Scratch of the counting sort, reused by every call on this thread: the inside points'
+    // indices, columns and projections in point order.
+    thread_local std::vector<int> point_scratch, column_scratch, fill_scratch;
+    thread_local std::vector<float> u_scratch, v_scratch, depth_scratch;
+    for (auto* scratch : {&point_scratch, &column_scratch}) scratch->resize(n);
+    for (auto* scratch : {&u_scratch, &v_scratch, &depth_scratch}) scratch->resize(n);
     const float* __restrict xyz = points_lidar.data();
-    float* __restrict u = out->u.data();
-    float* __restrict v = out->v.data();
-    float* __restrict depth = out->depth.data();
-    int* __restrict column = column_scratch.data();
+    int* __restrict inside_point = point_scratch.data();
+    int* __restrict inside_column = column_scratch.data();
+    float* __restrict inside_u = u_scratch.data();
+    float* __restrict inside_v = v_scratch.data();
+    float* __restrict inside_depth = depth_scratch.data();
     const float p00 = P(0, 0), p01 = P(0, 1), p02 = P(0, 2), p03 = P(0, 3);
     const float p10 = P(1, 0), p11 = P(1, 1), p12 = P(1, 2), p13 = P(1, 3);
     const float p20 = P(2, 0), p21 = P(2, 1), p22 = P(2, 2), p23 = P(2, 3);
     const float d0 = D(0), d1 = D(1), d2 = D(2), d3 = D(3);
-    // Branch-free loops (random points would defeat the branch predictor); points behind the
-    // camera keep a finite placeholder and are not indexed.
-    for (size_t i = 0; i < n; ++i) {
-        const float x = xyz[3 * i], y = xyz[3 * i + 1], z = xyz[3 * i + 2];
-        const float pw = p20 * x + p21 * y + p22 * z + p23;
-        // A point on the camera plane gets an infinite or NaN placeholder (depth 0: never
-        // indexed); no test here keeps the loop free of control flow, so it vectorizes.
-        const float inv_w = 1.0f / pw;
-        u[i] = (p00 * x + p01 * y + p02 * z + p03) * inv_w;
-        v[i] = (p10 * x + p11 * y + p12 * z + p13) * inv_w;
-        depth[i] = d0 * x + d1 * y + d2 * z + d3;
-    }
-    // The points inside the window with their columns, compacted without a branch (the store
-    // always happens; only an inside point advances the count).
-    const float last_column = float(columns - 1);
-    inside_scratch.resize(n);
-    int* __restrict inside_points = inside_scratch.data();
-    size_t inside_count = 0;
-    for (size_t i = 0; i < n; ++i) {
-        const bool inside =
-            (depth[i] > 0.0f) & (u[i] >= wx1) & (u[i] <= wx2) & (v[i] >= wy1) & (v[i] <= wy2);
-        inside_points[inside_count] = int(i);
-        column[inside_count] =
-            int(std::min(last_column, std::max(0.0f, (u[i] - wx1) * per_column)));
-        inside_count += size_t(inside);
+    size_t count = 0;
+    const size_t block_count = blocks->bounds.size() / 6;
+    for (size_t b = 0; b < block_count; ++b) {
+        const float* bounds = &blocks->bounds[6 * b];
+        if (!planes.MayHold(bounds, bounds + 3)) continue;
+        const size_t begin = b * kPointBlockSize;
+        const size_t size = std::min(n - begin, size_t(kPointBlockSize));
+        // Branch-free loops (random points would defeat the branch predictor). A point on the
+        // camera plane gets an infinite or NaN placeholder (depth 0: never indexed); no test
+        // here keeps the loop free of control flow, so it vectorizes.
+        float u[kPointBlockSize], v[kPointBlockSize], depth[kPointBlockSize];
+        const float* block = xyz + 3 * begin;
+        for (size_t i = 0; i < size; ++i) {
+            const float x = block[3 * i], y = block[3 * i + 1], z = block[3 * i + 2];
+            const float inv_w = 1.0f / (p20 * x + p21 * y + p22 * z + p23);
+            u[i] = (p00 * x + p01 * y + p02 * z + p03) * inv_w;
+            v[i] = (p10 * x + p11 * y + p12 * z + p13) * inv_w;
+            depth[i] = d0 * x + d1 * y + d2 * z + d3;
+        }
+        // The points inside the window, compacted without a branch (the stores always happen;
+        // only an inside point advances the count).
+        for (size_t i = 0; i < size; ++i) {
+            const bool inside =
+                (depth[i] > 0.0f) & (u[i] >= wx1) & (u[i] <= wx2) & (v[i] >= wy1) & (v[i] <= wy2);
+            inside_point[count] = int(begin + i);
+            inside_column[count] =
+                int(std::min(last_column, std::max(0.0f, (u[i] - wx1) * per_column)));
+            inside_u[count] = u[i];
+            inside_v[count] = v[i];
+            inside_depth[count] = depth[i];
+            count += size_t(inside);
+        }
     }
     // The column index: a counting sort (stable, so point order holds within a column).
     std::vector<int>& start = out->column_start;
     start.assign(size_t(columns) + 1, 0);
-    for (size_t k = 0; k < inside_count; ++k) ++start[size_t(column[k]) + 1];
+    for (size_t k = 0; k < count; ++k) ++start[size_t(inside_column[k]) + 1];
     for (int c = 0; c < columns; ++c) start[size_t(c) + 1] += start[size_t(c)];
-    out->by_column.resize(inside_count);
+    out->by_column.resize(count);
+    out->u.resize(count);
+    out->v.resize(count);
+    out->depth.resize(count);
     fill_scratch.assign(start.begin(), start.end() - 1);
     int* __restrict fill = fill_scratch.data();
-    int* __restrict by_column = out->by_column.data();
-    for (size_t k = 0; k < inside_count; ++k) by_column[fill[column[k]]++] = inside_points[k];
+    for (size_t k = 0; k < count; ++k) {
+        const int slot = fill[inside_column[k]]++;
+        out->by_column[size_t(slot)] = inside_point[k];
+        out->u[size_t(slot)] = inside_u[k];
+        out->v[size_t(slot)] = inside_v[k];
+        out->depth[size_t(slot)] = inside_depth[k];
+    }
 }
 
 std::optional<Box2D> ProjectBoxUnclipped(const Box3D& box_lidar, const PinholeCamera& camera,
@@ -156,14 +255,12 @@ void CropFrustum(const ProjectedPoints& projected, const Box2D& box, const Frust
     const int c1 = x1 <= left ? 0 : std::min(last, int((x1 - left) * per_column));
     const int c2 = x2 < left ? -1 : std::min(last, int((x2 - left) * per_column));
     if (c2 < c1) return;
-    const int* entries = projected.by_column.data();
-    for (int e = projected.column_start[size_t(c1)]; e < projected.column_start[size_t(c2) + 1];
-         ++e) {
-        const size_t i = size_t(entries[e]);
-        const float u = projected.u[i];
-        const float v = projected.v[i];
-        if (projected.depth[i] >= min_depth && u >= x1 && u <= x2 && v >= y1 && v <= y2) {
-            indices->push_back(int(i));
+    for (size_t e = size_t(projected.column_start[size_t(c1)]);
+         e < size_t(projected.column_start[size_t(c2) + 1]); ++e) {
+        const float u = projected.u[e];
+        const float v = projected.v[e];
+        if (projected.depth[e] >= min_depth && u >= x1 && u <= x2 && v >= y1 && v <= y2) {
+            indices->push_back(projected.by_column[e]);
         }
     }
     std::sort(indices->begin(), indices->end());

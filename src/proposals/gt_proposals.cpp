@@ -8,12 +8,14 @@ namespace frustum3d {
 std::vector<Proposal> GenerateGtProposals(const Frame& frame, const GtProposalConfig& config) {
     std::vector<Proposal> proposals;
     std::vector<ProjectedPoints> projected(frame.cameras.size());
+    PointBlocks blocks;
+    if (config.crop_frustums) ComputePointBlocks(frame.points, &blocks);
     for (size_t c = 0; c < frame.cameras.size(); ++c) {
         const PinholeCamera& camera = frame.cameras[c].camera;
         ValidateCamera(camera, (frame.token + " " + frame.cameras[c].name).c_str());
         if (config.crop_frustums) {
             ProjectPoints(frame.points, camera, &projected[c],
-                          CropWindowMargin(camera, config.frustum));
+                          CropWindowMargin(camera, config.frustum), &blocks);
         }
     }
     for (size_t a = 0; a < frame.annotations.size(); ++a) {

@@ -39,26 +39,54 @@ double CropWindowMargin(const PinholeCamera& camera, const FrustumConfig& config
 /// sort's counters in L1 cache).
 inline constexpr float kIndexColumnWidth = 8.0f;
 
-/// The LiDAR points of a frame in one camera: pixel coordinates and depth, computed once per camera
-/// and frame so that many proposals can crop from it cheaply, and an index of the points in front
-/// of the camera by image column, so that a crop reads only the columns of its box.
+/// Consecutive points per block of PointBlocks. A spinning LiDAR's sweep is stored in firing
+/// order, so 32 consecutive points span about 5 degrees of azimuth (KITTI, PandaSet).
+inline constexpr int kPointBlockSize = 32;
+
+/// The axis-aligned bounds of each run of kPointBlockSize consecutive points (the last run may be
+/// shorter), computed once per frame so that each camera's projection skips the runs that cannot
+/// reach its image. Non-finite coordinates are left out of the bounds.
+struct PointBlocks {
+    std::vector<float> bounds;  ///< 6 per block: min x, y, z, max x, y, z [m]
+    size_t points = 0;          ///< the cloud's point count they were computed for
+};
+void ComputePointBlocks(const Points& points, PointBlocks* blocks);
+
+/// The LiDAR points of a frame in one camera, indexed by image column so that a crop reads only
+/// the columns of its box: computed once per camera and frame, shared by its proposals.
 struct ProjectedPoints {
-    std::vector<float> u;      ///< column [px], per point of the cloud (meaningful where depth > 0)
-    std::vector<float> v;      ///< row [px]
-    std::vector<float> depth;  ///< z in the camera frame [m]; <= 0 behind the camera
+    /// The projection in single precision, as the index computes it: [u w, v w, w] = P [x; 1]
+    /// (P = K [R | t]) and depth = D [x; 1] (D = row 2 of [R | t]).
+    Eigen::Matrix<float, 3, 4> P = Eigen::Matrix<float, 3, 4>::Zero();
+    Eigen::Matrix<float, 1, 4> D = Eigen::Matrix<float, 1, 4>::Zero();
     /// The crop index: points with depth > 0 projecting into `window`, grouped by column (column
     /// c holds u in [window.x1 + c w, window.x1 + (c + 1) w), w = kIndexColumnWidth), in point
     /// order within a column.
     Box2D window;
-    std::vector<int> by_column;
+    std::vector<int> by_column;     ///< point indices into the cloud
     std::vector<int> column_start;  ///< column c is by_column[column_start[c], column_start[c+1])
+    std::vector<float> u;           ///< column [px] of each by_column entry
+    std::vector<float> v;           ///< row [px] of each entry
+    std::vector<float> depth;       ///< camera-frame z [m] of each entry
+
+    /// Pixel coordinates and depth of any point (LiDAR frame), with the index's arithmetic.
+    void Project(const float* xyz, float* u_out, float* v_out, float* depth_out) const {
+        const float inv_w =
+            1.0f / (P(2, 0) * xyz[0] + P(2, 1) * xyz[1] + P(2, 2) * xyz[2] + P(2, 3));
+        *u_out = (P(0, 0) * xyz[0] + P(0, 1) * xyz[1] + P(0, 2) * xyz[2] + P(0, 3)) * inv_w;
+        *v_out = (P(1, 0) * xyz[0] + P(1, 1) * xyz[1] + P(1, 2) * xyz[2] + P(1, 3)) * inv_w;
+        *depth_out = D(0) * xyz[0] + D(1) * xyz[1] + D(2) * xyz[2] + D(3);
+    }
 };
 
-/// Projects every point into the camera (points behind the camera get depth <= 0 and placeholder
-/// pixels, non-finite on the camera plane itself) and indexes
-/// those in front whose projection falls in the image grown by `margin` pixels.
+/// Projects the points into the camera and indexes those in front (depth > 0) whose projection
+/// falls in the image grown by `margin` pixels. `blocks` (ComputePointBlocks of the same cloud)
+/// lets it skip runs of points that cannot project into that window (a conservative test with
+/// 2 px and 1 mm to spare, so the index is that of projecting every point); without it, every
+/// point is projected. A point behind the camera gets a placeholder, non-finite on the camera
+/// plane itself. Throws std::invalid_argument for blocks of another cloud size.
 void ProjectPoints(const Points& points_lidar, const PinholeCamera& camera, ProjectedPoints* out,
-                   double margin = kCropWindowMargin);
+                   double margin = kCropWindowMargin, const PointBlocks* blocks = nullptr);
 
 /// The ground-truth 2D box of a 3D box (LiDAR frame): the bounding rectangle of the box after
 /// clipping it to the near plane, intersected with the image. Empty optional when nothing is
