@@ -28,6 +28,12 @@ void DatasetArgs::Register(CLI::App* command, bool with_filters) {
     command->add_option("--scenes", scenes, "Explicit nuScenes scene names (comma separated)")
         ->delimiter(',')
         ->excludes(split_option);
+    command
+        ->add_option("--time-part", time_part,
+                     "nuScenes: only this part of each scene in time, by experiment --protocol "
+                     "time's rule (the first 80 % of the samples train, 5 dropped, the rest test; "
+                     "val-train / val-test split the train part again)")
+        ->check(CLI::IsMember(TimePartNames()));
     if (!with_filters) return;
     command
         ->add_option("--classes", classes,
@@ -54,6 +60,7 @@ DatasetOptions DatasetArgs::ToOptions() const {
     options.version = version;
     options.split = split;
     options.scenes = scenes;
+    options.time.part = time_part;
     options.filter.classes = classes;
     options.filter.min_visibility = min_visibility;
     options.filter.min_lidar_points = min_lidar_points;

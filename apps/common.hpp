@@ -20,6 +20,7 @@ struct DatasetArgs {
     std::string version = "v1.0-mini";
     std::string split;
     std::vector<std::string> scenes;
+    std::string time_part;
     std::vector<std::string> classes;
     int min_visibility = 0;
     int min_lidar_points = 0;

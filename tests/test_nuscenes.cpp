@@ -318,6 +318,52 @@ TEST(NuScenesFixture, SplitsScenesAndLookups) {
     EXPECT_EQ(opened->NumFrames(), 6u);
 }
 
+TEST(TimePart, RangesFollowTheTimeProtocolsRule) {
+    using frustum3d::TimePart;
+    using frustum3d::TimePartRange;
+    using Range = std::pair<size_t, size_t>;
+    EXPECT_EQ(TimePartRange(50, TimePart{}), Range(0, 50));
+    EXPECT_EQ(TimePartRange(50, TimePart{"train"}), Range(0, 40));
+    EXPECT_EQ(TimePartRange(50, TimePart{"test"}), Range(45, 50));
+    EXPECT_EQ(TimePartRange(50, TimePart{"val-train"}), Range(0, 32));
+    EXPECT_EQ(TimePartRange(50, TimePart{"val-test"}), Range(37, 40));
+    EXPECT_EQ(TimePartRange(3, TimePart{"test"}), Range(3, 3));  // the gap takes the rest
+    EXPECT_EQ(TimePartRange(3, TimePart{"test", 0.8, 0}), Range(2, 3));
+    EXPECT_EQ(TimePartRange(0, TimePart{"train"}), Range(0, 0));
+    EXPECT_THROW(TimePartRange(10, TimePart{"later"}), std::invalid_argument);
+    EXPECT_THROW(TimePartRange(10, TimePart{"train", 1.0}), std::invalid_argument);
+    EXPECT_THROW(TimePartRange(10, TimePart{"train", 0.8, -1}), std::invalid_argument);
+}
+
+TEST(NuScenesFixture, TimePartKeepsEachScenesSamplesInTimeOrder) {
+    const fs::path dir = FixtureCopy("fixture_time_part");
+    DatasetOptions options = Version("v1.0-tiny");
+    const NuScenesDataset all(dir.string(), options);
+    options.time = {"train", 0.8, 0};
+    const NuScenesDataset train(dir.string(), options);
+    options.time.part = "test";
+    const NuScenesDataset test(dir.string(), options);
+    // Two scenes of three samples: two train and one test each, the latest.
+    ASSERT_EQ(train.NumFrames(), 4u);
+    ASSERT_EQ(test.NumFrames(), 2u);
+    for (size_t i = 0; i < test.NumFrames(); ++i) {
+        const frustum3d::Frame last = test.LoadFrame(i, false);
+        for (size_t j = 0; j < train.NumFrames(); ++j) {
+            const frustum3d::Frame earlier = train.LoadFrame(j, false);
+            EXPECT_NE(earlier.token, last.token);
+            if (earlier.scene == last.scene) {
+                EXPECT_LT(earlier.timestamp, last.timestamp);
+            }
+        }
+    }
+    EXPECT_EQ(all.NumFrames(), 6u);
+    options.time.part = "sometime";
+    EXPECT_THROW(NuScenesDataset(dir.string(), options), std::invalid_argument);
+    DatasetOptions kitti;
+    kitti.time.part = "train";
+    EXPECT_THROW(frustum3d::OpenDataset("kitti", dir.string(), kitti), std::invalid_argument);
+}
+
 TEST(NuScenesFixture, FilterKeepsOnlyRequestedClasses) {
     const fs::path dir = FixtureCopy("fixture_filter");
     DatasetOptions options = Version("v1.0-tiny");

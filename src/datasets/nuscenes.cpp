@@ -174,7 +174,10 @@ NuScenesDataset::NuScenesDataset(std::string dataroot, const DatasetOptions& opt
     frame_of_sample_.assign(t.samples.size(), -1);
     for (const uint32_t scene : selected) {
         scene_names_.push_back(t.scenes[scene].name);
-        for (const uint32_t sample : t.scene_samples[scene]) {
+        const std::vector<uint32_t>& samples = t.scene_samples[scene];  // in time order
+        const auto [begin, end] = TimePartRange(samples.size(), options.time);
+        for (size_t k = begin; k < end; ++k) {
+            const uint32_t sample = samples[k];
             frame_of_sample_[sample] = int32_t(frame_samples_.size());
             frame_samples_.push_back(sample);
             sample_tokens_.push_back(t.sample_tokens.Get(sample));

@@ -3,16 +3,35 @@
 
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "frustum3d/datasets/frame.hpp"
 
 namespace frustum3d {
 
+/// A part of every scene in time, the time protocol's rule (SplitByTime of experiment --protocol
+/// time): of a scene's n samples in time order the first floor(train_fraction n) are "train", the
+/// next `gap` are dropped and the rest are "test"; "val-train" and "val-test" split the train part
+/// again by the same rule (the validation split). Empty: every sample.
+struct TimePart {
+    std::string part;  ///< "", "train", "test", "val-train" or "val-test"
+    double train_fraction = 0.8;
+    int gap = 5;
+};
+
+/// The names TimePart::part accepts ("" excluded).
+const std::vector<std::string>& TimePartNames();
+
+/// The samples [begin, end) of a scene of `samples` samples (in time order) that `time` keeps.
+/// Throws std::invalid_argument for an unknown part or a fraction outside (0, 1), gap < 0.
+std::pair<size_t, size_t> TimePartRange(size_t samples, const TimePart& time);
+
 struct DatasetOptions {
     std::string version = "v1.0-mini";  ///< nuScenes version folder; ignored for KITTI
     std::string split;                  ///< official or splits.json split; KITTI: training|testing
     std::vector<std::string> scenes;    ///< explicit scene names (nuScenes); overrides split
+    TimePart time;                      ///< nuScenes: a time part of each scene (KITTI: refused)
     AnnotationFilter filter;            ///< which annotations frames carry
 };
 
