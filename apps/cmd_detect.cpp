@@ -4,12 +4,15 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <set>
 #include <sstream>
 
 #include "common.hpp"
 #include "frustum3d/core/text.hpp"
+#include "frustum3d/datasets/nuscenes.hpp"
 #include "frustum3d/detectors2d/proposal_sources.hpp"
 #include "frustum3d/io/model_file.hpp"
+#include "frustum3d/io/nuscenes_submission.hpp"
 #include "frustum3d/viz/report.hpp"
 #include "frustum3d/workflows/detect.hpp"
 #include "frustum3d/workflows/results.hpp"
@@ -29,6 +32,9 @@ void RegisterDetect(CLI::App* app) {
     auto report = std::make_shared<std::string>();
     auto threads = std::make_shared<int>(0);
     auto no_merge = std::make_shared<bool>(false);
+    auto no_track = std::make_shared<bool>(false);
+    auto no_history = std::make_shared<bool>(false);
+    auto tracks = std::make_shared<std::string>();
     data->Register(command);
     proposals->Register(command);
     command->add_option("--model", *model, "Model file from train")->required();
@@ -44,6 +50,14 @@ void RegisterDetect(CLI::App* app) {
                         "pictures of the frames to this folder");
     command->add_option("--threads", *threads, "Frames in parallel (0 = all cores)")
         ->check(CLI::NonNegativeNumber);
+    command->add_option("--tracks", *tracks,
+                        "nuScenes: also write the tracks as a nuScenes tracking submission");
+    command->add_flag("--no-track", *no_track,
+                      "Do not associate boxes through each scene's samples (velocities stay 0, "
+                      "attributes the class's usual ones)");
+    command->add_flag("--no-history", *no_history,
+                      "With --time-part: track within the part only (default: the scene's earlier "
+                      "samples run first as the tracker's history, and only the part is written)");
     command->add_flag("--no-merge", *no_merge,
                       "Keep every proposal's box (default: one box per object where several "
                       "cameras saw it)");
@@ -66,17 +80,37 @@ void RegisterDetect(CLI::App* app) {
         DetectRunConfig config;
         config.threads = *threads;
         config.duplicates.enabled = !*no_merge;
+        config.track = !*no_track;
+        if (!tracks->empty() && (*no_track || results_format != "nuscenes")) {
+            throw std::invalid_argument(
+                "--tracks needs nuScenes results and tracking (no --no-track)");
+        }
         ProgressBar bar("detecting");
-        const DetectRunResult run =
-            DetectDataset(*dataset, detector, propose, config,
+        // A time part's tracks start with the scene: the samples before the part run as the
+        // tracker's history (online, as on a vehicle), and only the part's are written.
+        const bool with_history = config.track && !args.time_part.empty() && !*no_history;
+        DatasetArgs history_args = args;
+        history_args.time_part.clear();
+        const auto history = with_history ? history_args.Open() : nullptr;
+        DetectRunResult run =
+            DetectDataset(with_history ? *history : *dataset, detector, propose, config,
                           [&bar](size_t done, size_t total) { bar.Update(done, total); });
+        if (with_history) {
+            const auto& part = dynamic_cast<const NuScenesDataset&>(*dataset).SampleTokens();
+            KeepFrames(std::set<std::string>(part.begin(), part.end()), &run);
+        }
         if (results_format == "kitti") {
             WriteKittiResults(dynamic_cast<const KittiDataset&>(*dataset), run, *out);
         } else {
             WriteNuScenesResults(run, *out);
+            if (!tracks->empty()) WriteNuScenesTracks(run, *tracks);
         }
         std::printf("%s; wrote %s\n", DescribeDetectRun(run, sources->source).c_str(),
                     out->c_str());
+        if (config.track) {
+            std::printf("%s%s\n", DescribeTracks(run).c_str(),
+                        tracks->empty() ? "" : ("; wrote " + *tracks).c_str());
+        }
         const std::string source_times = proposal_source->TimesSummary();
         if (!source_times.empty()) std::printf("%s\n", source_times.c_str());
         if (!report->empty()) {

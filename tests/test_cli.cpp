@@ -3,10 +3,12 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 #include <string>
 
@@ -363,19 +365,46 @@ TEST(Cli, DetectWritesANuScenesSubmissionThatEvaluates) {
     const fs::path model = dir / "model.json", results = dir / "results.json";
     Result result = RunCli("train " + data + "--out " + model.string());
     ASSERT_EQ(result.exit_code, 0) << result.output;
+    const fs::path tracks = dir / "tracks.json";
     result = RunCli("detect " + data + "--model " + model.string() + " --out " + results.string() +
-                    " --report " + (dir / "report").string());
+                    " --tracks " + tracks.string() + " --report " + (dir / "report").string());
     ASSERT_EQ(result.exit_code, 0) << result.output;
+    EXPECT_NE(result.output.find("tracks: "), std::string::npos) << result.output;
     const nlohmann::json submission = ReadJson(results);
     EXPECT_EQ(submission["results"].size(), 6u);  // every sample, boxes or not
+    size_t with_velocity = 0;
     for (const auto& [token, boxes] : submission["results"].items()) {
         for (const auto& box : boxes) {
             EXPECT_EQ(box["sample_token"].get<std::string>(), token);
             EXPECT_EQ(box["detection_name"].get<std::string>(), "car");
-            EXPECT_EQ(box["attribute_name"].get<std::string>(), "vehicle.parked");
+            // The attribute follows the tracked speed (zero until a track spans 0.3 s).
+            const double speed =
+                std::hypot(box["velocity"][0].get<double>(), box["velocity"][1].get<double>());
+            with_velocity += speed > 0.0;
+            EXPECT_EQ(box["attribute_name"].get<std::string>(),
+                      speed > 1.0 ? "vehicle.moving" : "vehicle.parked");
             EXPECT_EQ(box["rotation"].size(), 4u);
         }
     }
+    EXPECT_GT(with_velocity, 0u);
+    // The tracking submission: the same samples, each box with a track id of its scene.
+    const nlohmann::json tracking = ReadJson(tracks);
+    EXPECT_EQ(tracking["results"].size(), 6u);
+    std::set<std::string> ids;
+    for (const auto& [token, boxes] : tracking["results"].items()) {
+        for (const auto& box : boxes) {
+            EXPECT_EQ(box["sample_token"].get<std::string>(), token);
+            EXPECT_EQ(box["tracking_name"].get<std::string>(), "car");
+            EXPECT_GE(box["tracking_score"].get<double>(), 0.0);
+            EXPECT_EQ(box["translation"].size(), 3u);
+            ids.insert(box["tracking_id"].get<std::string>());
+        }
+    }
+    EXPECT_FALSE(ids.empty());
+    EXPECT_NE(RunCli("detect " + data + "--model " + model.string() + " --out " + results.string() +
+                     " --tracks " + tracks.string() + " --no-track")
+                  .exit_code,
+              0);
     // The report evaluated it: the well-separated fixture cars are found (trained on them).
     const nlohmann::json summary = ReadJson(dir / "report/nuscenes_summary.json");
     EXPECT_GT(summary["label_aps"]["car"]["2.0"].get<double>(), 0.5);

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <map>
+#include <set>
+#include <string>
 
 #include "frustum3d/datasets/fixture.hpp"
 #include "frustum3d/workflows/detect.hpp"
@@ -116,6 +118,69 @@ TEST(DetectDataset, AnswersEveryFrameWithOneBoxPerObject) {
     }
     EXPECT_EQ(every.detections, best.detections);
     EXPECT_EQ(every.merged, every.proposals - best.proposals);
+}
+
+}  // namespace
+}  // namespace frustum3d
+
+namespace frustum3d {
+namespace {
+
+// A scene of `frames` samples at 10 Hz with one car driving 8 m/s along global x, seen from a
+// LiDAR that is itself moved 5 m along y (so the global frame matters), and a parked car.
+DetectRunResult DrivingScene(const std::string& scene, int frames, int64_t t0_us) {
+    DetectRunResult run;
+    for (int k = 0; k < frames; ++k) {
+        FrameDetections frame;
+        frame.token = scene + "-" + std::to_string(k);
+        frame.scene = scene;
+        frame.timestamp = t0_us + 100000 * k;
+        frame.T_global_lidar = Transform::Identity();
+        frame.T_global_lidar.translation() = Eigen::Vector3d(0.0, 5.0, 0.0);
+        frame.objects = {Object("car", 0.8 * k, 0.0, 0.9), Object("car", 20.0, -6.0, 0.8)};
+        run.frames.push_back(frame);
+    }
+    return run;
+}
+
+TEST(TrackObjects, VelocitiesAndIdsThroughEachScene) {
+    DetectRunResult run = DrivingScene("a", 6, 1000000);
+    const DetectRunResult other = DrivingScene("b", 6, 5000000);
+    run.frames.insert(run.frames.begin(), other.frames.rbegin(), other.frames.rend());  // shuffled
+    EXPECT_EQ(TrackObjects(TrackerConfig{}, &run), 2);
+    std::set<int> ids;
+    for (const FrameDetections& frame : run.frames) {
+        const int k = std::stoi(frame.token.substr(2));
+        const DetectedObject& moving = frame.objects[0];
+        const DetectedObject& parked = frame.objects[1];
+        ids.insert(moving.track_id);
+        ids.insert(parked.track_id);
+        // A velocity once the track spans min_velocity_span (0.3 s): from the fourth sample.
+        EXPECT_EQ(moving.velocity_known, k >= 3) << frame.token;
+        if (k >= 3) {
+            EXPECT_NEAR(moving.velocity_global.x(), 8.0, 1e-6);
+            EXPECT_NEAR(moving.velocity_global.y(), 0.0, 1e-6);
+            EXPECT_NEAR(parked.velocity_global.norm(), 0.0, 1e-6);
+        }
+    }
+    EXPECT_EQ(ids.size(), 4u);  // two tracks per scene, ids unique across scenes
+
+    // KITTI-like frames, all stamped 0: unrelated images, not tracked.
+    DetectRunResult kitti = DrivingScene("training", 3, 0);
+    for (FrameDetections& frame : kitti.frames) frame.timestamp = 0;
+    EXPECT_EQ(TrackObjects(TrackerConfig{}, &kitti), 0);
+    EXPECT_EQ(kitti.frames[2].objects[0].track_id, -1);
+    EXPECT_FALSE(kitti.frames[2].objects[0].velocity_known);
+}
+
+TEST(KeepFrames, KeepsTheTokensAndRecounts) {
+    DetectRunResult run = DrivingScene("a", 5, 0);
+    for (FrameDetections& frame : run.frames) frame.proposals = 3;
+    KeepFrames({"a-3", "a-4", "a-9"}, &run);
+    ASSERT_EQ(run.frames.size(), 2u);
+    EXPECT_EQ(run.frames[0].token, "a-3");
+    EXPECT_EQ(run.proposals, 6);
+    EXPECT_EQ(run.detections, 4);
 }
 
 }  // namespace

@@ -283,6 +283,27 @@ TEST(NuScenesSubmission, AttributesPerClass) {
     EXPECT_THROW(frustum3d::DefaultAttribute("van"), std::invalid_argument);
 }
 
+TEST(NuScenesSubmission, AttributeFromSpeedThresholds) {
+    using frustum3d::AttributeFromSpeed;
+    EXPECT_EQ(AttributeFromSpeed("car", 8.0, true), "vehicle.moving");
+    EXPECT_EQ(AttributeFromSpeed("car", 0.4, true), "vehicle.parked");
+    EXPECT_EQ(AttributeFromSpeed("bus", 0.4, true), "vehicle.stopped");
+    EXPECT_EQ(AttributeFromSpeed("truck", 1.01, true), "vehicle.moving");
+    EXPECT_EQ(AttributeFromSpeed("car", 8.0, false), "vehicle.parked");  // unknown: the default
+    EXPECT_EQ(AttributeFromSpeed("pedestrian", 1.2, true), "pedestrian.moving");
+    EXPECT_EQ(AttributeFromSpeed("pedestrian", 0.2, true), "pedestrian.standing");
+    EXPECT_EQ(AttributeFromSpeed("bicycle", 4.0, true), "cycle.with_rider");
+    EXPECT_EQ(AttributeFromSpeed("motorcycle", 0.0, true), "cycle.without_rider");
+    EXPECT_EQ(AttributeFromSpeed("traffic_cone", 3.0, true), "");
+    EXPECT_EQ(AttributeFromSpeed("car", std::nan(""), true), "vehicle.parked");
+    EXPECT_THROW(AttributeFromSpeed("van", 1.0, true), std::invalid_argument);
+    for (const char* cls : {"car", "bus", "pedestrian", "bicycle", "barrier"}) {
+        for (const double speed : {0.0, 0.7, 5.0}) {
+            EXPECT_TRUE(frustum3d::IsValidAttributeFor(cls, AttributeFromSpeed(cls, speed, true)));
+        }
+    }
+}
+
 TEST(NuScenesSubmission, LidarBoxToGlobalThroughATiltedLidar) {
     // A LiDAR yawed by 30 degrees and tilted by 2 degrees about its x axis.
     const Eigen::Quaterniond rotation =

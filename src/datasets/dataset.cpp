@@ -17,7 +17,8 @@ const std::vector<std::string>& TimePartNames() {
 std::pair<size_t, size_t> TimePartRange(size_t samples, const TimePart& time) {
     if (time.part.empty()) return {0, samples};
     if (!(time.train_fraction > 0.0 && time.train_fraction < 1.0) || time.gap < 0) {
-        throw std::invalid_argument("time part: the train fraction must be in (0, 1), the gap >= 0");
+        throw std::invalid_argument(
+            "time part: the train fraction must be in (0, 1), the gap >= 0");
     }
     auto split = [&](size_t begin, size_t end, bool train) -> std::pair<size_t, size_t> {
         const size_t n = end - begin;

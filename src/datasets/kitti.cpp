@@ -414,7 +414,8 @@ std::pair<int, int> ReadPngSize(const std::string& path) {
 KittiDataset::KittiDataset(std::string dataroot, const DatasetOptions& options)
     : split_(options.split.empty() ? "training" : options.split), filter_(options.filter) {
     if (!options.time.part.empty()) {
-        throw std::invalid_argument("KITTI frames have no scenes in time: --time-part needs nuScenes");
+        throw std::invalid_argument(
+            "KITTI frames have no scenes in time: --time-part needs nuScenes");
     }
     root_ = (fs::path(std::move(dataroot)) / split_).string();
     std::error_code ec;

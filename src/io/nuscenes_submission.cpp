@@ -279,6 +279,21 @@ std::string DefaultAttribute(std::string_view detection_class) {
     return "";
 }
 
+std::string AttributeFromSpeed(std::string_view detection_class, double speed, bool known) {
+    if (!known || !std::isfinite(speed)) return DefaultAttribute(detection_class);
+    if (IsVehicle(detection_class)) {
+        if (speed > kVehicleMovingSpeed) return "vehicle.moving";
+        return detection_class == "bus" ? "vehicle.stopped" : "vehicle.parked";
+    }
+    if (detection_class == "pedestrian") {
+        return speed > kPedestrianMovingSpeed ? "pedestrian.moving" : "pedestrian.standing";
+    }
+    if (detection_class == "bicycle" || detection_class == "motorcycle") {
+        return speed > kCycleRiddenSpeed ? "cycle.with_rider" : "cycle.without_rider";
+    }
+    return DefaultAttribute(detection_class);
+}
+
 bool IsValidAttributeFor(std::string_view detection_class, std::string_view attribute) {
     if (attribute.empty()) return true;
     if (!IsNuScenesAttribute(attribute)) return false;

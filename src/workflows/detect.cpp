@@ -1,6 +1,7 @@
 #include "frustum3d/workflows/detect.hpp"
 
 #include <algorithm>
+#include <map>
 #include <numeric>
 
 #include "frustum3d/core/parallel.hpp"
@@ -68,6 +69,7 @@ DetectRunResult DetectDataset(const Dataset& dataset, const Detector& detector,
             out.frame_index = f;
             out.token = frame.token;
             out.scene = frame.scene;
+            out.timestamp = frame.timestamp;
             out.T_global_lidar = frame.T_global_lidar;
             out.proposals = int(proposals.size());
             for (size_t i = 0; i < proposals.size(); ++i) {
@@ -90,8 +92,60 @@ DetectRunResult DetectDataset(const Dataset& dataset, const Detector& detector,
         result.merged += result.frames[f].merged;
         result.detections += int(result.frames[f].objects.size());
     }
+    if (config.track) TrackObjects(config.tracker, &result);
     result.seconds = watch.Seconds();
     return result;
+}
+
+void KeepFrames(const std::set<std::string>& tokens, DetectRunResult* run) {
+    std::vector<FrameDetections> kept;
+    run->proposals = run->detections = run->merged = 0;
+    for (FrameDetections& frame : run->frames) {
+        if (!tokens.count(frame.token)) continue;
+        run->proposals += frame.proposals;
+        run->detections += int(frame.objects.size());
+        run->merged += frame.merged;
+        kept.push_back(std::move(frame));
+    }
+    run->frames = std::move(kept);
+}
+
+int TrackObjects(const TrackerConfig& config, DetectRunResult* run) {
+    std::map<std::string, std::vector<FrameDetections*>> scenes;
+    for (FrameDetections& frame : run->frames) scenes[frame.scene].push_back(&frame);
+    int tracked = 0, next_id = 0;
+    for (auto& [scene, frames] : scenes) {
+        std::stable_sort(frames.begin(), frames.end(),
+                         [](const FrameDetections* a, const FrameDetections* b) {
+                             return a->timestamp < b->timestamp;
+                         });
+        bool increasing = true;
+        for (size_t k = 1; k < frames.size(); ++k) {
+            increasing = increasing && frames[k]->timestamp > frames[k - 1]->timestamp;
+        }
+        if (!increasing) continue;
+        ++tracked;
+        Tracker tracker(config);
+        int scene_ids = 0;
+        for (FrameDetections* frame : frames) {
+            std::vector<TrackInput> inputs;
+            for (const DetectedObject& o : frame->objects) {
+                const Eigen::Vector3d centre = frame->T_global_lidar * o.detection.box.center;
+                inputs.push_back({centre.head<2>(), o.detection_class, o.detection.score});
+            }
+            const std::vector<TrackOutput> tracks =
+                tracker.Update(1e-6 * double(frame->timestamp), inputs);
+            for (size_t i = 0; i < tracks.size(); ++i) {
+                DetectedObject& o = frame->objects[i];
+                o.track_id = tracks[i].track_id < 0 ? -1 : next_id + tracks[i].track_id;
+                o.velocity_global = tracks[i].velocity;
+                o.velocity_known = tracks[i].velocity_known;
+                scene_ids = std::max(scene_ids, tracks[i].track_id + 1);
+            }
+        }
+        next_id += scene_ids;
+    }
+    return tracked;
 }
 
 }  // namespace frustum3d

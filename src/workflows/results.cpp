@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <nlohmann/json.hpp>
+#include <set>
 #include <stdexcept>
 
 #include "frustum3d/core/detection_classes.hpp"
@@ -12,6 +14,7 @@
 #include "frustum3d/datasets/nuscenes_ground_truth.hpp"
 #include "frustum3d/eval/kitti_eval.hpp"
 #include "frustum3d/eval/nuscenes_detection.hpp"
+#include "frustum3d/io/files.hpp"
 #include "frustum3d/io/nuscenes_submission.hpp"
 
 namespace frustum3d {
@@ -52,13 +55,76 @@ void WriteNuScenesResults(const DetectRunResult& run, const std::string& path) {
         sample.sample_token = frame.token;
         for (const DetectedObject& object : frame.objects) {
             if (!IsDetectionClass(object.detection_class)) continue;
-            sample.boxes.push_back(
-                SubmissionBoxFromLidar(object.detection.box, frame.T_global_lidar, frame.token,
-                                       object.detection_class, object.detection.score));
+            sample.boxes.push_back(SubmissionBoxFromLidar(
+                object.detection.box, frame.T_global_lidar, frame.token, object.detection_class,
+                object.detection.score, object.velocity_global,
+                AttributeFromSpeed(object.detection_class, object.velocity_global.norm(),
+                                   object.velocity_known)));
         }
         submission.results.push_back(std::move(sample));
     }
     WriteNuScenesSubmission(path, submission);
+}
+
+const std::vector<std::string>& NuScenesTrackingClasses() {
+    static const std::vector<std::string> names = {"bicycle",    "bus",     "car",  "motorcycle",
+                                                   "pedestrian", "trailer", "truck"};
+    return names;
+}
+
+void WriteNuScenesTracks(const DetectRunResult& run, const std::string& path) {
+    const std::vector<std::string>& classes = NuScenesTrackingClasses();
+    nlohmann::ordered_json results = nlohmann::ordered_json::object();
+    for (const FrameDetections& frame : run.frames) {
+        nlohmann::ordered_json boxes = nlohmann::ordered_json::array();
+        for (const DetectedObject& object : frame.objects) {
+            if (object.track_id < 0 || std::find(classes.begin(), classes.end(),
+                                                 object.detection_class) == classes.end()) {
+                continue;
+            }
+            const NuScenesBox box = SubmissionBoxFromLidar(
+                object.detection.box, frame.T_global_lidar, frame.token, object.detection_class,
+                object.detection.score, object.velocity_global);
+            const auto& t = box.translation;
+            const auto& s = box.size;
+            const auto& r = box.rotation;
+            boxes.push_back({{"sample_token", frame.token},
+                             {"translation", {t.x(), t.y(), t.z()}},
+                             {"size", {s.x(), s.y(), s.z()}},
+                             {"rotation", {r[0], r[1], r[2], r[3]}},
+                             {"velocity", {box.velocity.x(), box.velocity.y()}},
+                             {"tracking_id", std::to_string(object.track_id)},
+                             {"tracking_name", object.detection_class},
+                             {"tracking_score", box.detection_score}});
+        }
+        results[frame.token] = std::move(boxes);
+    }
+    nlohmann::ordered_json json;
+    json["meta"] = {{"use_camera", true},
+                    {"use_lidar", true},
+                    {"use_radar", false},
+                    {"use_map", false},
+                    {"use_external", false}};
+    json["results"] = std::move(results);
+    WriteFileAtomic(path, json.dump());
+}
+
+std::string DescribeTracks(const DetectRunResult& run) {
+    std::set<int> ids;
+    int moving = 0, known = 0;
+    for (const FrameDetections& frame : run.frames) {
+        for (const DetectedObject& o : frame.objects) {
+            if (o.track_id >= 0) ids.insert(o.track_id);
+            known += o.velocity_known;
+            moving += o.velocity_known && o.velocity_global.norm() > kVehicleMovingSpeed;
+        }
+    }
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  "tracks: %zu through the scenes' samples; %d boxes with a velocity, %d of them "
+                  "faster than %.1f m/s",
+                  ids.size(), known, moving, kVehicleMovingSpeed);
+    return line;
 }
 
 std::string DescribeDetectRun(const DetectRunResult& run, const std::string& source) {

@@ -76,6 +76,20 @@ std::vector<std::string> NuScenesClassAttributes(std::string_view detection_clas
 /// std::invalid_argument for an unknown class.
 std::string DefaultAttribute(std::string_view detection_class);
 
+/// Speeds above which an object counts as moving [m/s]: well above the ~0.3 m/s that a tracked
+/// parked car's centre noise gives (Tracker), below a walking pedestrian.
+inline constexpr double kVehicleMovingSpeed = 1.0;
+inline constexpr double kCycleRiddenSpeed = 1.0;
+inline constexpr double kPedestrianMovingSpeed = 0.5;
+
+/// The attribute of a detection from its class and estimated global speed: vehicles
+/// vehicle.moving above kVehicleMovingSpeed, else vehicle.parked (bus: vehicle.stopped); bicycle,
+/// motorcycle cycle.with_rider above kCycleRiddenSpeed, else cycle.without_rider; pedestrian
+/// pedestrian.moving above kPedestrianMovingSpeed, else pedestrian.standing; barrier,
+/// traffic_cone "". DefaultAttribute when the speed is not known. Throws std::invalid_argument
+/// for an unknown class.
+std::string AttributeFromSpeed(std::string_view detection_class, double speed, bool known);
+
 /// Whether a submitted attribute is acceptable for the class: "" always (the devkit then counts
 /// it as wrong wherever the ground truth has one); else a nuScenes attribute that the class can
 /// have, or any nuScenes attribute for barrier and traffic_cone (ignored there).

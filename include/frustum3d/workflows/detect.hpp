@@ -3,10 +3,12 @@
 // (frames in parallel), and one box per object where several cameras (or proposals) saw it.
 
 #include <functional>
+#include <set>
 #include <string>
 #include <vector>
 
 #include "frustum3d/core/detector.hpp"
+#include "frustum3d/core/tracker.hpp"
 #include "frustum3d/datasets/dataset.hpp"
 #include "frustum3d/proposals/proposal.hpp"
 #include "frustum3d/workflows/workflows.hpp"
@@ -22,6 +24,10 @@ struct DetectedObject {
     double score_2d = 1.0;      ///< the proposal's score
     int annotation_index = -1;  ///< matched ground truth, -1 when none
     Detection detection;        ///< box in the LiDAR frame, score, fallback flags, times
+    /// Step 5 (TrackObjects): the track through the scene's samples, -1 when not tracked.
+    int track_id = -1;
+    Eigen::Vector2d velocity_global = Eigen::Vector2d::Zero();  ///< [m/s], zero when unknown
+    bool velocity_known = false;
 };
 
 /// The detections of one frame.
@@ -29,6 +35,7 @@ struct FrameDetections {
     size_t frame_index = 0;
     std::string token;  ///< nuScenes sample token; KITTI frame id
     std::string scene;
+    int64_t timestamp = 0;  ///< [us]
     Transform T_global_lidar = Transform::Identity();
     std::vector<DetectedObject> objects;
     int proposals = 0;  ///< proposals formed
@@ -47,6 +54,8 @@ struct DuplicateConfig {
 struct DetectRunConfig {
     int threads = 0;  ///< frames in parallel (0 = all cores)
     DuplicateConfig duplicates;
+    bool track = true;      ///< TrackObjects after detection (velocities, attributes, track ids)
+    TrackerConfig tracker;  ///< its settings
 };
 
 struct DetectRunResult {
@@ -62,6 +71,17 @@ struct DetectRunResult {
 /// score; ties keep the earlier object). Only boxes from different cameras can be duplicates:
 /// one camera's proposals are distinct objects. Returns the number dropped.
 int MergeDuplicates(const DuplicateConfig& config, std::vector<DetectedObject>* objects);
+
+/// Step 5: runs a Tracker through each scene's frames in time order on the boxes' global BEV
+/// centres, filling track_id, velocity_global and velocity_known; a track id is unique in the
+/// run. Online: a box's velocity uses only its own and earlier samples. Scenes whose timestamps
+/// do not increase strictly (KITTI's unrelated frames, all stamped 0) are left untracked. Returns
+/// the number of scenes tracked.
+int TrackObjects(const TrackerConfig& config, DetectRunResult* run);
+
+/// Keeps the frames whose token is in `tokens` (in order) and recounts proposals, detections and
+/// merged duplicates over them; times and seconds stay those of the whole run.
+void KeepFrames(const std::set<std::string>& tokens, DetectRunResult* run);
 
 /// Runs `detector` on every frame of `dataset` with the proposals of `propose`.
 DetectRunResult DetectDataset(const Dataset& dataset, const Detector& detector,

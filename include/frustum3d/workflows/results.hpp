@@ -3,6 +3,7 @@
 // `detect` writes and `evaluate` scores.
 
 #include <string>
+#include <vector>
 
 #include "frustum3d/datasets/dataset.hpp"
 #include "frustum3d/datasets/kitti.hpp"
@@ -19,13 +20,27 @@ void WriteKittiResults(const KittiDataset& dataset, const DetectRunResult& run,
                        const std::string& out_dir);
 
 /// One nuScenes detection submission for the whole run, in the global frame: a yaw-only
-/// rotation, velocity 0 (one frame gives none), the class's usual attribute and the box's
-/// score. Written atomically.
+/// rotation, the tracked velocity (0 when unknown), the attribute its speed implies
+/// (AttributeFromSpeed; the class's usual one when unknown) and the box's score. Written
+/// atomically.
 void WriteNuScenesResults(const DetectRunResult& run, const std::string& path);
+
+/// The classes of the nuScenes tracking benchmark (devkit eval/tracking: TRACKING_NAMES).
+const std::vector<std::string>& NuScenesTrackingClasses();
+
+/// The run's tracks as a nuScenes tracking submission (devkit eval/tracking README, "Results
+/// format"): per sample the tracked boxes of the tracking classes with translation, size,
+/// rotation, velocity, tracking_id (the track id as a string), tracking_name and tracking_score
+/// (the box's score). Untracked boxes are left out. Written atomically.
+void WriteNuScenesTracks(const DetectRunResult& run, const std::string& path);
 
 /// One line on a detection run: frames, proposals (from `source`), boxes, merged duplicates, wall
 /// time per frame and, when there were proposals, the time per object by stage.
 std::string DescribeDetectRun(const DetectRunResult& run, const std::string& source);
+
+/// One line on a run's tracks: how many, how many boxes have a velocity and how many of those are
+/// moving (faster than kVehicleMovingSpeed).
+std::string DescribeTracks(const DetectRunResult& run);
 
 /// The official evaluation of a results file.
 struct ResultsEvaluation {

@@ -1,0 +1,95 @@
+#pragma once
+// Step 5 (beyond the paper): the same object across consecutive samples of a scene. Detections
+// are associated with tracks greedily by BEV centre distance to each track's constant-velocity
+// prediction, within a class-wise gate, and each track's velocity is the least-squares slope of
+// its recent centres over time. Online: an update uses only the current and earlier samples, so
+// `detect` stays causal. The association also gives track ids (the nuScenes tracking format).
+
+#include <deque>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "frustum3d/core/types.hpp"
+
+namespace frustum3d {
+
+/// How far a class's objects move: the association gate of a track is
+/// centre_noise + (velocity known ? velocity_error : max_speed) x dt.
+struct ClassMotion {
+    double centre_noise = 2.0;    ///< box centre error between two samples [m]
+    double max_speed = 30.0;      ///< fastest plausible object of the class [m/s]
+    double velocity_error = 3.0;  ///< speed change or velocity error a known track allows [m/s]
+};
+
+/// The motion of a detection class: vehicles 2 m / 30 m/s; motorcycle, bicycle 1.5 m / 15 m/s;
+/// pedestrian 1 m / 3 m/s (1.5 m/s of error); barrier, traffic_cone 1 m / 0 m/s (static); other
+/// names the vehicle values.
+ClassMotion DefaultClassMotion(const std::string& detection_class);
+
+struct TrackerConfig {
+    /// A track unmatched for longer than this ends [s] (an occluded object keeps its id across
+    /// gaps up to it).
+    double max_gap = 1.5;
+    /// The velocity is the slope over the track's centres of this recent span [s].
+    double velocity_window = 1.5;
+    /// Observations must span at least this long before a velocity is reported [s]; a shorter
+    /// track reports zero velocity, marked unknown.
+    double min_velocity_span = 0.3;
+    /// Per-class motion; a class not listed gets DefaultClassMotion.
+    std::vector<std::pair<std::string, ClassMotion>> motion;
+};
+
+/// A detection of one sample: its BEV centre in a fixed (global) frame.
+struct TrackInput {
+    Eigen::Vector2d position = Eigen::Vector2d::Zero();  ///< [m]
+    std::string detection_class;
+    double score = 1.0;  ///< higher scores are associated first among equal distances
+};
+
+/// What the tracker says about one detection.
+struct TrackOutput {
+    int track_id = -1;  ///< -1 for a detection with a non-finite position
+    Eigen::Vector2d velocity = Eigen::Vector2d::Zero();  ///< [m/s], zero while unknown
+    bool velocity_known = false;
+    int observations = 0;  ///< samples the track has been seen in, this one included
+};
+
+/// Tracks of one scene. Not thread-safe; one per scene.
+class Tracker {
+  public:
+    /// Throws std::invalid_argument for a non-positive gap, window or a negative motion value.
+    explicit Tracker(TrackerConfig config = {});
+
+    /// Associates the detections of the sample at `time` [s] with the tracks and returns one
+    /// output per detection (same order). Throws std::invalid_argument unless time is finite and
+    /// greater than the previous update's.
+    std::vector<TrackOutput> Update(double time, const std::vector<TrackInput>& detections);
+
+    /// Tracks alive after the last update.
+    size_t NumTracks() const { return tracks_.size(); }
+
+  private:
+    struct Observation {
+        double time;
+        Eigen::Vector2d position;
+    };
+    struct Track {
+        int id;
+        std::string detection_class;
+        std::deque<Observation> history;  ///< within velocity_window of the last observation
+        Eigen::Vector2d velocity = Eigen::Vector2d::Zero();
+        bool velocity_known = false;
+        int observations = 0;
+    };
+    ClassMotion MotionOf(const std::string& detection_class) const;
+    void Observe(Track* track, double time, const Eigen::Vector2d& position) const;
+
+    TrackerConfig config_;
+    std::vector<Track> tracks_;
+    double last_time_ = 0.0;
+    bool started_ = false;
+    int next_id_ = 0;
+};
+
+}  // namespace frustum3d

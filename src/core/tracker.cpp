@@ -1,0 +1,137 @@
+#include "frustum3d/core/tracker.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <tuple>
+
+namespace frustum3d {
+
+ClassMotion DefaultClassMotion(const std::string& detection_class) {
+    if (detection_class == "pedestrian") return {1.0, 3.0, 1.5};
+    if (detection_class == "motorcycle" || detection_class == "bicycle") return {1.5, 15.0, 3.0};
+    if (detection_class == "barrier" || detection_class == "traffic_cone") return {1.0, 0.0, 0.0};
+    return {};  // vehicles
+}
+
+Tracker::Tracker(TrackerConfig config) : config_(std::move(config)) {
+    if (!(config_.max_gap > 0.0) || !(config_.velocity_window > 0.0) ||
+        !(config_.min_velocity_span >= 0.0)) {
+        throw std::invalid_argument(
+            "tracker: max_gap and velocity_window must be > 0, min_velocity_span >= 0");
+    }
+    for (const auto& [name, motion] : config_.motion) {
+        if (!(motion.centre_noise >= 0.0 && motion.max_speed >= 0.0 &&
+              motion.velocity_error >= 0.0)) {
+            throw std::invalid_argument("tracker: the motion of '" + name +
+                                        "' has a negative or non-finite value");
+        }
+    }
+}
+
+ClassMotion Tracker::MotionOf(const std::string& detection_class) const {
+    for (const auto& [name, motion] : config_.motion) {
+        if (name == detection_class) return motion;
+    }
+    return DefaultClassMotion(detection_class);
+}
+
+// Adds an observation and refits the velocity: the least-squares slope of x(t) and y(t) over the
+// observations within velocity_window of this one (time centred, so the fit is well conditioned).
+void Tracker::Observe(Track* track, double time, const Eigen::Vector2d& position) const {
+    // Sample times come from microsecond stamps: a tolerance keeps 0.3 s from reading as 0.2999.
+    constexpr double kTimeTolerance = 1e-9;
+    track->history.push_back({time, position});
+    while (track->history.front().time < time - config_.velocity_window - kTimeTolerance) {
+        track->history.pop_front();
+    }
+    ++track->observations;
+    const auto& h = track->history;
+    const double span = h.back().time - h.front().time;
+    track->velocity_known =
+        h.size() >= 2 && span + kTimeTolerance >= config_.min_velocity_span && span > 0.0;
+    if (!track->velocity_known) {
+        track->velocity.setZero();
+        return;
+    }
+    double mean_t = 0.0;
+    Eigen::Vector2d mean_p = Eigen::Vector2d::Zero();
+    for (const Observation& o : h) {
+        mean_t += o.time;
+        mean_p += o.position;
+    }
+    mean_t /= double(h.size());
+    mean_p /= double(h.size());
+    double stt = 0.0;
+    Eigen::Vector2d stp = Eigen::Vector2d::Zero();
+    for (const Observation& o : h) {
+        const double dt = o.time - mean_t;
+        stt += dt * dt;
+        stp += dt * (o.position - mean_p);
+    }
+    track->velocity = stp / stt;
+}
+
+std::vector<TrackOutput> Tracker::Update(double time, const std::vector<TrackInput>& detections) {
+    if (!std::isfinite(time) || (started_ && !(time > last_time_))) {
+        throw std::invalid_argument("tracker: sample time " + std::to_string(time) +
+                                    " s does not follow the previous " +
+                                    std::to_string(last_time_) + " s");
+    }
+    started_ = true;
+    last_time_ = time;
+
+    // Every (track, detection) pair of one class within the track's gate, nearest first (higher
+    // scores first among equal distances, then input order: deterministic).
+    std::vector<std::tuple<double, double, size_t, size_t>> pairs;
+    for (size_t t = 0; t < tracks_.size(); ++t) {
+        const Track& track = tracks_[t];
+        const ClassMotion motion = MotionOf(track.detection_class);
+        const double since = time - track.history.back().time;
+        const Eigen::Vector2d predicted = track.history.back().position + track.velocity * since;
+        const double gate =
+            motion.centre_noise +
+            (track.velocity_known ? motion.velocity_error : motion.max_speed) * since;
+        for (size_t d = 0; d < detections.size(); ++d) {
+            const TrackInput& input = detections[d];
+            if (input.detection_class != track.detection_class || !input.position.allFinite()) {
+                continue;
+            }
+            const double distance = (input.position - predicted).norm();
+            if (distance <= gate) pairs.emplace_back(distance, -input.score, t, d);
+        }
+    }
+    std::sort(pairs.begin(), pairs.end());
+    std::vector<TrackOutput> out(detections.size());
+    std::vector<bool> track_taken(tracks_.size(), false), detection_taken(detections.size(), false);
+    auto report = [&](const Track& track, size_t d) {
+        out[d] = {track.id, track.velocity, track.velocity_known, track.observations};
+    };
+    for (const auto& [distance, negative_score, t, d] : pairs) {
+        if (track_taken[t] || detection_taken[d]) continue;
+        track_taken[t] = detection_taken[d] = true;
+        Observe(&tracks_[t], time, detections[d].position);
+        report(tracks_[t], d);
+    }
+    // Tracks not seen for longer than max_gap end; unmatched detections start tracks.
+    std::vector<Track> alive;
+    for (size_t t = 0; t < tracks_.size(); ++t) {
+        if (track_taken[t] || time - tracks_[t].history.back().time <= config_.max_gap) {
+            alive.push_back(std::move(tracks_[t]));
+        }
+    }
+    tracks_ = std::move(alive);
+    for (size_t d = 0; d < detections.size(); ++d) {
+        if (detection_taken[d] || !detections[d].position.allFinite()) continue;
+        Track track;
+        track.id = next_id_++;
+        track.detection_class = detections[d].detection_class;
+        Observe(&track, time, detections[d].position);
+        report(track, d);
+        tracks_.push_back(std::move(track));
+    }
+    return out;
+}
+
+}  // namespace frustum3d

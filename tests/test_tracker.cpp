@@ -1,0 +1,151 @@
+// The tracker: association and velocity on hand-built tracks with known speeds, noise, occlusion
+// gaps, crossing objects and class gating.
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "frustum3d/core/tracker.hpp"
+
+namespace frustum3d {
+namespace {
+
+TrackInput Car(double x, double y, double score = 1.0) { return {{x, y}, "car", score}; }
+
+TEST(Tracker, ConstantSpeedsGiveExactVelocitiesAndStableIds) {
+    TrackerConfig config;
+    config.min_velocity_span = 0.05;  // a velocity from the second sample on
+    Tracker tracker(config);
+    int moving_id = -1, parked_id = -1;
+    for (int k = 0; k < 20; ++k) {
+        const double t = 0.1 * k;
+        // 10 m/s along x from (0, 0), 1.5 m/s along -y from (0, 20), a parked car at (5, -8).
+        const auto out =
+            tracker.Update(t, {Car(10.0 * t, 0.0), Car(0.0, 20.0 - 1.5 * t), Car(5.0, -8.0)});
+        ASSERT_EQ(out.size(), 3u);
+        if (k == 0) {
+            EXPECT_FALSE(out[0].velocity_known);  // one observation: no velocity yet
+            EXPECT_EQ(out[0].velocity, Eigen::Vector2d::Zero());
+            moving_id = out[0].track_id;
+            parked_id = out[2].track_id;
+            continue;
+        }
+        EXPECT_EQ(out[0].track_id, moving_id);
+        EXPECT_EQ(out[2].track_id, parked_id);
+        EXPECT_TRUE(out[0].velocity_known);
+        EXPECT_NEAR(out[0].velocity.x(), 10.0, 1e-9);
+        EXPECT_NEAR(out[0].velocity.y(), 0.0, 1e-9);
+        EXPECT_NEAR(out[1].velocity.y(), -1.5, 1e-9);
+        EXPECT_NEAR(out[2].velocity.norm(), 0.0, 1e-9);
+        EXPECT_EQ(out[0].observations, k + 1);
+    }
+    EXPECT_NE(moving_id, parked_id);
+    EXPECT_EQ(tracker.NumTracks(), 3u);
+}
+
+TEST(Tracker, VelocityWaitsForMinVelocitySpan) {
+    Tracker tracker;  // 0.3 s by default: four samples at 10 Hz
+    for (int k = 0; k < 5; ++k) {
+        const auto out = tracker.Update(1.0 + 0.1 * k, {Car(1.0 * k, 0.0)});
+        EXPECT_EQ(out[0].velocity_known, k >= 3) << "sample " << k;
+    }
+}
+
+TEST(Tracker, NoisyCentresAverageOutOverTheWindow) {
+    std::mt19937_64 rng(3);
+    std::normal_distribution<double> noise(0.0, 0.3);  // our box centres' typical error [m]
+    Tracker tracker;
+    Eigen::Vector2d last = Eigen::Vector2d::Zero();
+    int id = -1;
+    for (int k = 0; k < 30; ++k) {
+        const double t = 0.1 * k;
+        const auto out = tracker.Update(t, {Car(8.0 * t + noise(rng), 3.0 - 4.0 * t + noise(rng))});
+        if (k == 0) id = out[0].track_id;
+        EXPECT_EQ(out[0].track_id, id) << "sample " << k;
+        last = out[0].velocity;
+    }
+    // Differencing two samples 0.1 s apart would be off by ~4 m/s; a 1.5 s fit by ~0.3.
+    EXPECT_NEAR(last.x(), 8.0, 0.6);
+    EXPECT_NEAR(last.y(), -4.0, 0.6);
+}
+
+TEST(Tracker, OcclusionGapsKeepTheIdUpToMaxGap) {
+    TrackerConfig config;
+    config.max_gap = 1.0;
+    Tracker tracker(config);
+    int id = -1;
+    double t = 0.0;
+    for (int k = 0; k < 5; ++k, t += 0.5) {  // 2 Hz, 12 m/s
+        const auto out = tracker.Update(t, {Car(12.0 * t, 0.0)});
+        if (k == 0) id = out[0].track_id;
+        EXPECT_EQ(out[0].track_id, id);
+    }
+    // Hidden for two samples (1.0 s, within max_gap): predicted at constant velocity, same id.
+    tracker.Update(t, {});
+    tracker.Update(t + 0.5, {});
+    t += 1.0;
+    auto out = tracker.Update(t, {Car(12.0 * t, 0.0)});
+    EXPECT_EQ(out[0].track_id, id);
+    EXPECT_NEAR(out[0].velocity.x(), 12.0, 1e-9);
+    // Hidden for longer than max_gap: the track has ended, the car starts a new one.
+    tracker.Update(t + 0.5, {});
+    tracker.Update(t + 1.0, {});
+    tracker.Update(t + 1.5, {});
+    t += 2.0;
+    out = tracker.Update(t, {Car(12.0 * t, 0.0)});
+    EXPECT_NE(out[0].track_id, id);
+    EXPECT_FALSE(out[0].velocity_known);
+}
+
+TEST(Tracker, CrossingObjectsKeepTheirIdsThroughTheCrossing) {
+    Tracker tracker;
+    // One car eastbound, one northbound, both through (0, 0) at t = 1 s, 10 m/s, 10 Hz: at the
+    // crossing they are one point; the predictions tell them apart afterwards.
+    int east = -1, north = -1;
+    for (int k = 0; k <= 20; ++k) {
+        const double t = 0.1 * k;
+        const auto out =
+            tracker.Update(t, {Car(10.0 * (t - 1.0), 0.0), Car(0.0, 10.0 * (t - 1.0))});
+        if (k == 0) {
+            east = out[0].track_id;
+            north = out[1].track_id;
+            continue;
+        }
+        if (k == 10) continue;  // the crossing itself is ambiguous
+        EXPECT_EQ(out[0].track_id, east) << "sample " << k;
+        EXPECT_EQ(out[1].track_id, north) << "sample " << k;
+    }
+}
+
+TEST(Tracker, ClassesDoNotShareTracks) {
+    Tracker tracker;
+    const auto first = tracker.Update(0.0, {Car(0.0, 0.0), {{0.5, 0.0}, "pedestrian", 0.9}});
+    // Swapped positions: a class-blind nearest match would swap the ids.
+    const auto second = tracker.Update(0.5, {{{0.0, 0.0}, "pedestrian", 0.9}, Car(0.5, 0.0)});
+    EXPECT_EQ(second[0].track_id, first[1].track_id);
+    EXPECT_EQ(second[1].track_id, first[0].track_id);
+    // A pedestrian 3 m away after 0.5 s (6 m/s) is beyond its class's gate: a new track.
+    const auto third = tracker.Update(1.0, {{{3.0, 0.0}, "pedestrian", 0.9}});
+    EXPECT_NE(third[0].track_id, first[1].track_id);
+}
+
+TEST(Tracker, BadInputIsRefusedOrSkipped) {
+    Tracker tracker;
+    tracker.Update(1.0, {Car(0.0, 0.0)});
+    EXPECT_THROW(tracker.Update(1.0, {}), std::invalid_argument);  // time must increase
+    EXPECT_THROW(tracker.Update(0.5, {}), std::invalid_argument);
+    EXPECT_THROW(tracker.Update(std::nan(""), {}), std::invalid_argument);
+    const auto out = tracker.Update(2.0, {Car(std::nan(""), 0.0)});
+    EXPECT_EQ(out[0].track_id, -1);
+    EXPECT_EQ(out[0].velocity, Eigen::Vector2d::Zero());
+    TrackerConfig bad;
+    bad.max_gap = 0.0;
+    EXPECT_THROW(Tracker{bad}, std::invalid_argument);
+    TrackerConfig negative;
+    negative.motion = {{"car", ClassMotion{-1.0, 30.0, 3.0}}};
+    EXPECT_THROW(Tracker{negative}, std::invalid_argument);
+    EXPECT_EQ(Tracker().Update(0.0, {}).size(), 0u);
+}
+
+}  // namespace
+}  // namespace frustum3d
