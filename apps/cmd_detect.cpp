@@ -18,6 +18,28 @@
 #include "frustum3d/workflows/results.hpp"
 
 namespace frustum3d::cli {
+namespace {
+
+// A time part's tracks start with the scene: with `history`, the samples before the part run as
+// the tracker's history (online, as on a vehicle), and only the part's are kept.
+DetectRunResult RunDetection(const DatasetArgs& args, const Dataset& dataset,
+                             const Detector& detector, const ProposalFunction& propose,
+                             const DetectRunConfig& config, bool history, int* history_frames) {
+    ProgressBar bar("detecting");
+    const auto progress = [&bar](size_t done, size_t total) { bar.Update(done, total); };
+    *history_frames = 0;
+    if (!history) return DetectDataset(dataset, detector, propose, config, progress);
+    DatasetOptions options = args.ToOptions();
+    options.time.from_scene_start = true;
+    const auto with_earlier = OpenDataset(args.dataset, args.dataroot, options);
+    DetectRunResult run = DetectDataset(*with_earlier, detector, propose, config, progress);
+    const auto& part = dynamic_cast<const NuScenesDataset&>(dataset).SampleTokens();
+    *history_frames = KeepFrames(std::set<std::string>(part.begin(), part.end()), &run);
+    return run;
+}
+
+}  // namespace
+
 void RegisterDetect(CLI::App* app) {
     auto* command = app->add_subcommand(
         "detect",
@@ -85,20 +107,10 @@ void RegisterDetect(CLI::App* app) {
             throw std::invalid_argument(
                 "--tracks needs nuScenes results and tracking (no --no-track)");
         }
-        ProgressBar bar("detecting");
-        // A time part's tracks start with the scene: the samples before the part run as the
-        // tracker's history (online, as on a vehicle), and only the part's are written.
         const bool with_history = config.track && !args.time_part.empty() && !*no_history;
-        DatasetArgs history_args = args;
-        history_args.time_part.clear();
-        const auto history = with_history ? history_args.Open() : nullptr;
-        DetectRunResult run =
-            DetectDataset(with_history ? *history : *dataset, detector, propose, config,
-                          [&bar](size_t done, size_t total) { bar.Update(done, total); });
-        if (with_history) {
-            const auto& part = dynamic_cast<const NuScenesDataset&>(*dataset).SampleTokens();
-            KeepFrames(std::set<std::string>(part.begin(), part.end()), &run);
-        }
+        int history_frames = 0;
+        const DetectRunResult run =
+            RunDetection(args, *dataset, detector, propose, config, with_history, &history_frames);
         if (results_format == "kitti") {
             WriteKittiResults(dynamic_cast<const KittiDataset&>(*dataset), run, *out);
         } else {
@@ -107,6 +119,12 @@ void RegisterDetect(CLI::App* app) {
         }
         std::printf("%s; wrote %s\n", DescribeDetectRun(run, sources->source).c_str(),
                     out->c_str());
+        if (history_frames > 0) {
+            std::printf(
+                "%d earlier samples ran first as the tracker's history (not written; the "
+                "wall time above includes them, the per-object times do not)\n",
+                history_frames);
+        }
         if (config.track) {
             std::printf("%s%s\n", DescribeTracks(run).c_str(),
                         tracks->empty() ? "" : ("; wrote " + *tracks).c_str());

@@ -291,6 +291,68 @@ TEST(Cli, TrainThenEvaluateAnotherScene) {
     EXPECT_NE(result.output.find("damaged.json"), std::string::npos) << result.output;
 }
 
+TEST(Cli, EsfOptionsAndTimePartReachTheModelAndTheResults) {
+    const fs::path dir = frustum3d::testing::ScratchDir("cli_esf_time_part");
+    ASSERT_EQ(RunCli("fixture --out " + (dir / "data").string()).exit_code, 0);
+    const std::string data =
+        "--dataset nuscenes --dataroot " + (dir / "data").string() + " --version v1.0-tiny ";
+    const fs::path model = dir / "model.json", results = dir / "results.json";
+    Result result = RunCli("train " + data +
+                           "--time-part train --esf-samples 300 --esf-grid 32 --esf-bins 16 "
+                           "--out " +
+                           model.string());
+    ASSERT_EQ(result.exit_code, 0) << result.output;
+    const nlohmann::json esf = ReadJson(model)["config"]["features"]["esf"];
+    EXPECT_EQ(esf["samples"].get<int>(), 300);
+    EXPECT_EQ(esf["grid"].get<int>(), 32);
+    EXPECT_EQ(esf["bins"].get<int>(), 16);
+    // Two scenes of three samples: the train part holds the first two of each (4 of 6).
+    EXPECT_NE(result.output.find("4 frames"), std::string::npos) << result.output;
+    result = RunCli("detect " + data + "--time-part train --model " + model.string() + " --out " +
+                    results.string());
+    ASSERT_EQ(result.exit_code, 0) << result.output;
+    EXPECT_EQ(ReadJson(results)["results"].size(), 4u);  // the part only
+    // The train part starts with its scenes: there is no earlier sample to run as history.
+    EXPECT_EQ(result.output.find("earlier samples"), std::string::npos) << result.output;
+    // A scene of 30 samples: train 24, 5 dropped, test 1, whose tracks start 29 samples earlier.
+    const fs::path synth = dir / "synth";
+    ASSERT_EQ(RunCli("synth --scenes 1 --samples-per-scene 30 --no-images --out " + synth.string())
+                  .exit_code,
+              0);
+    const std::string synth_data =
+        "--dataset nuscenes --dataroot " + synth.string() + " --version v1.0-synth ";
+    const fs::path synth_model = dir / "synth_model.json";
+    result = RunCli("train " + synth_data + "--time-part train --esf-samples 300 --out " +
+                    synth_model.string());
+    ASSERT_EQ(result.exit_code, 0) << result.output;
+    for (const bool history : {true, false}) {
+        result =
+            RunCli("detect " + synth_data + "--time-part test --model " + synth_model.string() +
+                   " --out " + results.string() + (history ? "" : " --no-history"));
+        ASSERT_EQ(result.exit_code, 0) << result.output;
+        const nlohmann::json written = ReadJson(results);
+        EXPECT_EQ(written["results"].size(), 1u);
+        EXPECT_EQ(result.output.find("29 earlier samples") != std::string::npos, history)
+            << result.output;
+        // With history the test sample's moving cars have velocities; alone, none can.
+        size_t moving = 0;
+        for (const auto& [token, boxes] : written["results"].items()) {
+            for (const auto& box : boxes) {
+                moving += box["attribute_name"].get<std::string>() == "vehicle.moving";
+            }
+        }
+        EXPECT_EQ(moving > 0, history) << result.output;
+    }
+
+    // Bad values are refused before anything runs, and nothing is written.
+    for (const std::string bad : {"--esf-grid 1", "--esf-bins 0", "--time-part later"}) {
+        const fs::path none = dir / "none.json";
+        result = RunCli("train " + data + bad + " --out " + none.string());
+        EXPECT_NE(result.exit_code, 0) << bad;
+        EXPECT_FALSE(fs::exists(none)) << bad;
+    }
+}
+
 TEST(Cli, ExperimentOnRealKitti) {
     FRUSTUM3D_REQUIRE_SHARED("data/kitti");
     const fs::path dir = frustum3d::testing::ScratchDir("cli_kitti_experiment");

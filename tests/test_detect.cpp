@@ -175,12 +175,16 @@ TEST(TrackObjects, VelocitiesAndIdsThroughEachScene) {
 
 TEST(KeepFrames, KeepsTheTokensAndRecounts) {
     DetectRunResult run = DrivingScene("a", 5, 0);
-    for (FrameDetections& frame : run.frames) frame.proposals = 3;
-    KeepFrames({"a-3", "a-4", "a-9"}, &run);
+    for (FrameDetections& frame : run.frames) {
+        frame.proposals = 3;
+        frame.times.objects = 3;
+    }
+    EXPECT_EQ(KeepFrames({"a-3", "a-4", "a-9"}, &run), 3);
     ASSERT_EQ(run.frames.size(), 2u);
     EXPECT_EQ(run.frames[0].token, "a-3");
     EXPECT_EQ(run.proposals, 6);
     EXPECT_EQ(run.detections, 4);
+    EXPECT_EQ(run.times.objects, 6);  // the kept frames' times only
 }
 
 }  // namespace

@@ -330,6 +330,9 @@ TEST(TimePart, RangesFollowTheTimeProtocolsRule) {
     EXPECT_EQ(TimePartRange(3, TimePart{"test"}), Range(3, 3));  // the gap takes the rest
     EXPECT_EQ(TimePartRange(3, TimePart{"test", 0.8, 0}), Range(2, 3));
     EXPECT_EQ(TimePartRange(0, TimePart{"train"}), Range(0, 0));
+    EXPECT_EQ(TimePartRange(50, TimePart{"test", 0.8, 5, true}), Range(0, 50));
+    EXPECT_EQ(TimePartRange(50, TimePart{"val-test", 0.8, 5, true}), Range(0, 40));
+    EXPECT_EQ(TimePartRange(50, TimePart{"train", 0.8, 5, true}), Range(0, 40));
     EXPECT_THROW(TimePartRange(10, TimePart{"later"}), std::invalid_argument);
     EXPECT_THROW(TimePartRange(10, TimePart{"train", 1.0}), std::invalid_argument);
     EXPECT_THROW(TimePartRange(10, TimePart{"train", 0.8, -1}), std::invalid_argument);

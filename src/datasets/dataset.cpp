@@ -16,6 +16,11 @@ const std::vector<std::string>& TimePartNames() {
 
 std::pair<size_t, size_t> TimePartRange(size_t samples, const TimePart& time) {
     if (time.part.empty()) return {0, samples};
+    if (time.from_scene_start) {
+        TimePart part = time;
+        part.from_scene_start = false;
+        return {0, TimePartRange(samples, part).second};
+    }
     if (!(time.train_fraction > 0.0 && time.train_fraction < 1.0) || time.gap < 0) {
         throw std::invalid_argument(
             "time part: the train fraction must be in (0, 1), the gap >= 0");

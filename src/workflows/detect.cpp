@@ -51,7 +51,6 @@ DetectRunResult DetectDataset(const Dataset& dataset, const Detector& detector,
     const size_t n = dataset.NumFrames();
     DetectRunResult result;
     result.frames.resize(n);
-    std::vector<StageTimes> times(n);
     ParallelFor(
         n, config.threads,
         [&](size_t f) {
@@ -63,8 +62,8 @@ DetectRunResult DetectDataset(const Dataset& dataset, const Detector& detector,
                 inputs.push_back({p.camera_index, p.box2d, p.score});
             std::vector<PinholeCamera> cameras;
             for (const CameraView& view : frame.cameras) cameras.push_back(view.camera);
-            std::vector<Detection> detections =
-                detector.Detect(frame.points, cameras, inputs, &times[f], DetectorContextOf(frame));
+            std::vector<Detection> detections = detector.Detect(
+                frame.points, cameras, inputs, &result.frames[f].times, DetectorContextOf(frame));
             FrameDetections& out = result.frames[f];
             out.frame_index = f;
             out.token = frame.token;
@@ -87,7 +86,7 @@ DetectRunResult DetectDataset(const Dataset& dataset, const Detector& detector,
         },
         progress);
     for (size_t f = 0; f < n; ++f) {
-        result.times.Add(times[f]);
+        result.times.Add(result.frames[f].times);
         result.proposals += result.frames[f].proposals;
         result.merged += result.frames[f].merged;
         result.detections += int(result.frames[f].objects.size());
@@ -97,17 +96,21 @@ DetectRunResult DetectDataset(const Dataset& dataset, const Detector& detector,
     return result;
 }
 
-void KeepFrames(const std::set<std::string>& tokens, DetectRunResult* run) {
+int KeepFrames(const std::set<std::string>& tokens, DetectRunResult* run) {
+    const size_t before = run->frames.size();
     std::vector<FrameDetections> kept;
     run->proposals = run->detections = run->merged = 0;
+    run->times = StageTimes{};
     for (FrameDetections& frame : run->frames) {
         if (!tokens.count(frame.token)) continue;
+        run->times.Add(frame.times);
         run->proposals += frame.proposals;
         run->detections += int(frame.objects.size());
         run->merged += frame.merged;
         kept.push_back(std::move(frame));
     }
     run->frames = std::move(kept);
+    return int(before - run->frames.size());
 }
 
 int TrackObjects(const TrackerConfig& config, DetectRunResult* run) {

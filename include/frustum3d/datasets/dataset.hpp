@@ -18,6 +18,9 @@ struct TimePart {
     std::string part;  ///< "", "train", "test", "val-train" or "val-test"
     double train_fraction = 0.8;
     int gap = 5;
+    /// Also keep the samples before the part (from the scene's start), e.g. as a tracker's
+    /// history.
+    bool from_scene_start = false;
 };
 
 /// The names TimePart::part accepts ("" excluded).

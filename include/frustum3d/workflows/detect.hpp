@@ -40,6 +40,7 @@ struct FrameDetections {
     std::vector<DetectedObject> objects;
     int proposals = 0;  ///< proposals formed
     int merged = 0;     ///< boxes dropped as duplicates of a better-scored box
+    StageTimes times;   ///< this frame's stage times
 };
 
 struct DuplicateConfig {
@@ -79,9 +80,10 @@ int MergeDuplicates(const DuplicateConfig& config, std::vector<DetectedObject>* 
 /// the number of scenes tracked.
 int TrackObjects(const TrackerConfig& config, DetectRunResult* run);
 
-/// Keeps the frames whose token is in `tokens` (in order) and recounts proposals, detections and
-/// merged duplicates over them; times and seconds stay those of the whole run.
-void KeepFrames(const std::set<std::string>& tokens, DetectRunResult* run);
+/// Keeps the frames whose token is in `tokens` (in order) and recounts proposals, detections,
+/// merged duplicates and stage times over them; `seconds` stays the whole run's wall time. Returns
+/// the number of frames dropped.
+int KeepFrames(const std::set<std::string>& tokens, DetectRunResult* run);
 
 /// Runs `detector` on every frame of `dataset` with the proposals of `propose`.
 DetectRunResult DetectDataset(const Dataset& dataset, const Detector& detector,
