@@ -571,5 +571,34 @@ TEST(DnnProposalSource, MissingImageIsAnError) {
     }
 }
 
+// An image of another size than its calibration, read in full and read reduced.
+TEST(DnnProposalSource, ImageOfTheWrongSizeIsAnError) {
+    FRUSTUM3D_REQUIRE_SHARED("models/yolo-fastest-1.1");
+    const auto dir = testing::ScratchDir("dnn_wrong_size");
+    const std::string path = (dir / "image.jpg").string();
+    ASSERT_TRUE(cv::imwrite(path, cv::Mat(700, 1300, CV_8UC3, cv::Scalar(90, 90, 90))));
+    for (const int width : {1300, 1400}) {  // 1300 x 600 read whole; 1400 x 800 read at 1/2
+        Frame frame;
+        frame.token = "f";
+        CameraView view;
+        view.name = "CAM_FRONT";
+        view.image_path = path;
+        view.camera.width = width;
+        view.camera.height = width == 1300 ? 600 : 800;
+        frame.cameras.push_back(view);
+        const DnnProposalSource source(YoloFastest(), ClassMap::Defaults());
+        try {
+            source.Propose(frame);
+            FAIL() << "no error for an image of the wrong size";
+        } catch (const DatasetError& error) {
+            const std::string what = error.what();
+            EXPECT_NE(what.find(path), std::string::npos) << what;
+            EXPECT_NE(what.find("calibration says " + std::to_string(width)), std::string::npos)
+                << what;
+            EXPECT_EQ(what.find("1/2") != std::string::npos, width == 1400) << what;
+        }
+    }
+}
+
 }  // namespace
 }  // namespace frustum3d

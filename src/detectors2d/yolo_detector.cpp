@@ -293,11 +293,14 @@ std::vector<std::vector<Detection2D>> DnnProposalSource::DetectFrame(const Frame
         cv::Mat image = cv::imread(view.image_path, ReducedReadFlag(factor));
         if (image.empty()) throw DatasetError(view.image_path, "image cannot be decoded");
         if (!HasReducedSize(image, view.camera, factor)) {
-            throw DatasetError(view.image_path, "image is " + std::to_string(image.cols * factor) +
-                                                    "x" + std::to_string(image.rows * factor) +
-                                                    " but the calibration says " +
-                                                    std::to_string(view.camera.width) + "x" +
-                                                    std::to_string(view.camera.height));
+            const std::string size = std::to_string(image.cols) + "x" + std::to_string(image.rows);
+            throw DatasetError(
+                view.image_path,
+                (factor == 1
+                     ? "image is " + size
+                     : "image decodes at 1/" + std::to_string(factor) + " of its size as " + size) +
+                    " but the calibration says " + std::to_string(view.camera.width) + "x" +
+                    std::to_string(view.camera.height));
         }
         to_full.emplace_back(double(view.camera.width) / image.cols,
                              double(view.camera.height) / image.rows);
