@@ -52,6 +52,9 @@ struct DetectorArgs {
     int gbdt_rounds = defaults.regression.learner.gbdt.max_rounds;
     int gbdt_depth = defaults.regression.learner.gbdt.max_depth;
     double gbdt_eta = defaults.regression.learner.gbdt.learning_rate;
+    bool shared_model = false;
+    bool class_settings = defaults.class_settings;
+    int min_class_objects = defaults.min_class_objects;
     std::vector<CLI::Option*> options;
 
     void Register(CLI::App* command) {
@@ -149,6 +152,18 @@ struct DetectorArgs {
                 ->check(CLI::PositiveNumber),
             command->add_option("--gbdt-eta", gbdt_eta, "GBDT: learning rate (shrinkage)")
                 ->check(CLI::PositiveNumber),
+            command->add_flag("--shared-model", shared_model,
+                              "One model for every class of --classes (the paper) instead of one "
+                              "model per class"),
+            command->add_flag("!--no-class-settings", class_settings,
+                              "Per-class models: every class with the options' segmentation "
+                              "settings (default: pedestrians, cycles, cones and barriers get "
+                              "their own)"),
+            command
+                ->add_option("--min-class-objects", min_class_objects,
+                             "Per-class models: a class with fewer training objects is skipped "
+                             "(and reported)")
+                ->check(CLI::PositiveNumber),
         };
         for (CLI::Option* option : options) {
             if (option->get_expected_min() > 0) option->capture_default_str();
@@ -166,8 +181,9 @@ struct DetectorArgs {
     /// only step 4's options (the learner and the yaw encoding) may change it.
     DetectorConfig OnStoreConfig(DetectorConfig config, int threads) const {
         const std::vector<std::string> step4 = {
-            "--learner",     "--scorer-learner", "--C",          "--epsilon",  "--gamma",
-            "--grid-search", "--gbdt-rounds",    "--gbdt-depth", "--gbdt-eta", "--yaw"};
+            "--learner",          "--scorer-learner", "--C",          "--epsilon",  "--gamma",
+            "--grid-search",      "--gbdt-rounds",    "--gbdt-depth", "--gbdt-eta", "--yaw",
+            "--min-class-objects"};
         for (const CLI::Option* option : options) {
             const std::string name = "--" + option->get_lnames().front();
             if (option->count() > 0 && std::find(step4.begin(), step4.end(), name) == step4.end()) {
@@ -190,7 +206,17 @@ struct DetectorArgs {
         if (Given("--gbdt-rounds") || Given("--gbdt-depth") || Given("--gbdt-eta"))
             l.gbdt = mine.regression.learner.gbdt;
         if (Given("--yaw")) config.regression.yaw = mine.regression.yaw;
+        if (Given("--min-class-objects")) config.min_class_objects = min_class_objects;
         config.regression.threads = threads;
+        return config;
+    }
+
+    /// The configuration for `classes` (one model per class unless --shared-model).
+    DetectorConfig ToConfig(int threads, const std::vector<std::string>& classes) const {
+        DetectorConfig config = ToConfig(threads);
+        if (!shared_model) config.classes = classes;
+        config.class_settings = class_settings;
+        config.min_class_objects = min_class_objects;
         return config;
     }
 
@@ -229,6 +255,16 @@ struct DetectorArgs {
         return config;
     }
 };
+
+/// Says which classes training skipped (per-class models).
+void PrintSkipped(const Detector& detector) {
+    for (const SkippedClass& c : detector.skipped()) {
+        std::printf(
+            "skipped class %s: %d training objects with points (fewer than "
+            "--min-class-objects %d); its proposals get no box\n",
+            c.detection_class.c_str(), c.objects, detector.config().min_class_objects);
+    }
+}
 
 void PrintClusterChoice(const char* set, const EvalResult& eval) {
     std::printf(
@@ -290,11 +326,11 @@ CollectResult Collect(const RunArgs& args, const Dataset& dataset, const Detecto
         [&bar](size_t done, size_t total) { bar.Update(done, total); }, propose, collect_options);
     std::fprintf(stderr,
                  "%d frames, %d proposals (%s), %zu instances (%d without LiDAR points, %d "
-                 "removed by the paper's filters, %d detector boxes matched no annotation) in "
-                 "%.2f s\n",
+                 "removed by the paper's filters, %d detector boxes matched no annotation, %d of "
+                 "classes without a trained model) in %.2f s\n",
                  result.frames, result.proposals, args.sources.source.c_str(),
                  result.objects.size(), result.dropped_no_points, result.dropped_paper_filter,
-                 result.dropped_unmatched, result.seconds);
+                 result.dropped_unmatched, result.dropped_no_model, result.seconds);
     if (source && !source->TimesSummary().empty()) {
         std::fprintf(stderr, "%s\n", source->TimesSummary().c_str());
     }
@@ -345,6 +381,7 @@ void TrainFromStores(const std::vector<std::string>& dirs, const DetectorArgs& d
     double features_s = 0.0, regression_s = 0.0;
     const Stopwatch fit_watch;
     detector.Fit(store.samples, &features_s, &regression_s);
+    PrintSkipped(detector);
     TrainingRecord record = store.source;
     record.instances = int(store.samples.size());
     record.seconds = fit_watch.Seconds();
@@ -409,7 +446,7 @@ void RegisterObserve(CLI::App* app) {
     command->callback([args, detector_args, out, shard] {
         const auto [k, n] = ParseShard(*shard);
         const auto dataset = args->data.Open();
-        const Detector detector(detector_args->ToConfig(args->threads));
+        const Detector detector(detector_args->ToConfig(args->threads, args->data.classes));
         CollectOptions options;
         options.samples_only = true;
         options.shard = k;
@@ -463,7 +500,7 @@ void RegisterTrain(CLI::App* app) {
             throw CLI::RequiredError("--dataset and --dataroot (or --observations)");
         }
         const auto dataset = args->data.Open();
-        Detector detector(detector_args->ToConfig(args->threads));
+        Detector detector(detector_args->ToConfig(args->threads, args->data.classes));
         // Only what the fit reads is kept of each object (no points): 10^5+ objects fit.
         CollectOptions options;
         options.samples_only = true;
@@ -477,6 +514,7 @@ void RegisterTrain(CLI::App* app) {
         const Stopwatch watch;
         detector.Fit(samples, &features_s, &regression_s);
         const double seconds = watch.Seconds();
+        PrintSkipped(detector);
         SaveModel(*out, detector, RecordOf(*args, int(samples.size()), seconds));
         std::printf("trained on %zu objects in %.2f s (features %.2f s, %s %.2f s); wrote %s\n",
                     samples.size(), seconds, features_s,
@@ -580,7 +618,7 @@ void RegisterExperiment(CLI::App* app) {
             throw std::invalid_argument("--validation needs --protocol time");
         }
         const auto dataset = args->data.Open();
-        Detector detector(detector_args->ToConfig(args->threads));
+        Detector detector(detector_args->ToConfig(args->threads, args->data.classes));
         const CollectResult collected = Collect(*args, *dataset, detector);
         ObjectSplit split;
         std::string description;
@@ -608,6 +646,14 @@ void RegisterExperiment(CLI::App* app) {
         std::fprintf(stderr, "protocol %s: %zu train, %zu test objects\n", description.c_str(),
                      split.train.size(), split.test.size());
         const TrainTimes times = TrainDetector(split.train, &detector);
+        PrintSkipped(detector);
+        std::map<std::string, int> unserved;
+        split.train = ServedObjects(detector, split.train);
+        split.test = ServedObjects(detector, split.test, &unserved);
+        for (const auto& [name, count] : unserved) {
+            std::printf("left out of the test set: %d objects of class %s (no trained model)\n",
+                        count, name.c_str());
+        }
         const EvalResult train_eval = EvaluateDetector(detector, split.train, collected.times);
         const EvalResult test_eval = EvaluateDetector(detector, split.test, collected.times);
         std::printf("protocol: %s\nfilters: %s\n\n", description.c_str(),

@@ -208,13 +208,16 @@ TEST(Cli, ShardedObservationStoresMergeIntoTheUnshardedOne) {
     result = RunCli("train --observations " + (dir / "all").string() +
                     " --learner gbdt --gbdt-rounds 20 --out " + (dir / "gbdt.json").string());
     EXPECT_EQ(result.exit_code, 0) << result.output;
-    EXPECT_EQ(ReadJson(dir / "gbdt.json")["regressors"][0]["learner"], "gbdt");
-    EXPECT_EQ(ReadJson(dir / "gbdt.json")["cluster_scorer"]["learner"], "gbdt");  // the store's
+    EXPECT_EQ(ReadJson(dir / "gbdt.json")["class_models"][0]["regressors"][0]["learner"], "gbdt");
+    EXPECT_EQ(ReadJson(dir / "gbdt.json")["class_models"][0]["cluster_scorer"]["learner"],
+              "gbdt");  // the store's
     result = RunCli("train --observations " + (dir / "all").string() +
                     " --scorer-learner svr --out " + (dir / "svr_scorer.json").string());
     EXPECT_EQ(result.exit_code, 0) << result.output;
-    EXPECT_EQ(ReadJson(dir / "svr_scorer.json")["cluster_scorer"]["learner"], "svr");
-    EXPECT_EQ(ReadJson(dir / "svr_scorer.json")["regressors"][0]["learner"], "svr");
+    EXPECT_EQ(ReadJson(dir / "svr_scorer.json")["class_models"][0]["cluster_scorer"]["learner"],
+              "svr");
+    EXPECT_EQ(ReadJson(dir / "svr_scorer.json")["class_models"][0]["regressors"][0]["learner"],
+              "svr");
     result = RunCli("train --observations " + (dir / "all").string() +
                     " --scorer-learner forest --out " + (dir / "x.json").string());
     EXPECT_NE(result.exit_code, 0);
@@ -261,10 +264,35 @@ TEST(Cli, TrainThenEvaluateAnotherScene) {
     ASSERT_EQ(result.exit_code, 0) << result.output;
     const nlohmann::json model_json = ReadJson(model);
     EXPECT_EQ(model_json["format_version"].get<int>(), frustum3d::kModelFormatVersion);
-    // The learner of every target and the settings its fit used.
-    ASSERT_EQ(model_json["regressors"].size(), 10u);  // dx..h, yaw sin/cos, axis sin/cos
-    EXPECT_EQ(model_json["regressors"][0]["learner"], "svr");
-    EXPECT_GT(model_json["regressors"][0]["settings"]["gamma"].get<double>(), 0.0);
+    // One model per class (here: car), with the learner of every target and the settings its
+    // fit used.
+    ASSERT_EQ(model_json["class_models"].size(), 1u);
+    const nlohmann::json& car = model_json["class_models"][0];
+    EXPECT_EQ(car["class"], "car");
+    EXPECT_TRUE(car["trained"].get<bool>());
+    ASSERT_EQ(car["regressors"].size(), 10u);  // dx..h, yaw sin/cos, axis sin/cos
+    EXPECT_EQ(car["regressors"][0]["learner"], "svr");
+    EXPECT_GT(car["regressors"][0]["settings"]["gamma"].get<double>(), 0.0);
+    // A class with too few training objects (9 pedestrians) is skipped and said so;
+    // --shared-model keeps one model for both.
+    const fs::path two = dir / "two_classes.json", shared = dir / "shared.json";
+    result =
+        RunCli("train " + data +
+               "--scenes scene-tiny-01 --classes car,pedestrian --min-class-objects 10 --out " +
+               two.string());
+    ASSERT_EQ(result.exit_code, 0) << result.output;
+    EXPECT_NE(result.output.find("skipped class pedestrian: 9 training objects"), std::string::npos)
+        << result.output;
+    const nlohmann::json two_json = ReadJson(two);
+    ASSERT_EQ(two_json["class_models"].size(), 2u);
+    EXPECT_FALSE(two_json["class_models"][1]["trained"].get<bool>());
+    EXPECT_EQ(two_json["class_models"][1]["objects"].get<int>(), 9);
+    EXPECT_LT(two_json["class_models"][1]["config"]["dbscan"]["eps"].get<double>(), 1.0);
+    result = RunCli("train " + data + "--scenes scene-tiny-01 --classes car,pedestrian " +
+                    "--shared-model --out " + shared.string());
+    ASSERT_EQ(result.exit_code, 0) << result.output;
+    EXPECT_FALSE(ReadJson(shared).contains("class_models"));
+    EXPECT_EQ(ReadJson(shared)["regressors"].size(), 10u);
     result = RunCli("eval " + data + "--scenes scene-tiny-02 --model " + model.string() +
                     " --out " + metrics.string());
     ASSERT_EQ(result.exit_code, 0) << result.output;

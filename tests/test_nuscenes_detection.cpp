@@ -816,3 +816,296 @@ TEST(NuScenesDetectionPandaset, GroundTruthAsSubmissionScoresPerfectly) {
     }
     EXPECT_NEAR(result.mean_ap, double(present.size()) / 10.0, kExact);
 }
+
+// ---------------------------------------------------------------------------------------------
+// Velocity (AVE, vel_err) and attribute (AAE, attr_err) against the devkit's rules:
+// common/utils.py velocity_l2 (np.linalg.norm of pred.velocity - gt.velocity, both (vx, vy)),
+// attr_acc (NaN when the GT attribute_name is '', else float(names equal)), cummean (running
+// mean ignoring NaN, 0 before the first number, ones when all NaN); detection/algo.py accumulate
+// (match errors as cummean in descending score order, interpolated onto the 101 recall points
+// through the confidence) and calc_tp (mean over indices round(100 * min_recall) + 1 up to
+// max_recall_ind inclusive, 1 when that range is empty); evaluate.py (traffic_cone: attr, vel,
+// orient NaN; barrier: attr, vel NaN); data_classes.py DetectionMetrics (np.nanmean over
+// classes, score max(0, 1 - error), NDS = (5 mAP + sum of scores) / 10).
+//
+// A pattern used below: two GT cars, both matched exactly, the first with score 0.9 and error
+// a, the second with score 0.6 and error b. The cumulative means are a and (a + b) / 2 at recall
+// 0.5 and 1; confidence is linear in recall between them and the error linear in confidence, so
+// the error curve is a up to recall 0.5 and the line from a to (a + b) / 2 over (0.5, 1]. The
+// mean over r = 0.11 .. 1 (90 points: 40 at or below 0.5, 50 above) is
+//   (40 a + sum_{j=1..50} [a + (j / 50) ((a + b) / 2 - a)]) / 90
+//   = (90 a + 25.5 ((a + b) / 2 - a)) / 90.
+
+namespace {
+
+/// One TP metric of one class at the TP threshold (2 m) through accumulate and calc_tp.
+double TpErr(const BoxesBySample& gt, const BoxesBySample& pred, frustum3d::NuScenesTpMetric m,
+             const std::string& name = "car") {
+    const NuScenesMetricData md =
+        frustum3d::NuScenesAccumulate(ToSamples(gt), ToSamples(pred), name, 2.0);
+    return frustum3d::NuScenesCalcTp(md, 0.1, m);
+}
+
+NuScenesBox WithVelocity(NuScenesBox box, double vx, double vy) {
+    box.velocity = {vx, vy};
+    return box;
+}
+
+NuScenesBox WithAttribute(NuScenesBox box, const std::string& attribute) {
+    box.attribute_name = attribute;
+    return box;
+}
+
+/// The two-match pattern's calc_tp value for errors a (score 0.9) then b (score 0.6).
+double TwoMatchTp(double a, double b) { return (90.0 * a + 25.5 * ((a + b) / 2.0 - a)) / 90.0; }
+
+}  // namespace
+
+TEST(NuScenesVelocityAttribute, VelocityErrorIsTheL2NormOfTheXyVelocityDifference) {
+    // One exact match, so every recall point holds that match's error.
+    auto ave = [](double gvx, double gvy, double pvx, double pvy) {
+        const BoxesBySample gt = {{"s", {WithVelocity(Box("s", 4, 4), gvx, gvy)}}};
+        const BoxesBySample pred = {{"s", {WithVelocity(Box("s", 4, 4, 0.8), pvx, pvy)}}};
+        return TpErr(gt, pred, frustum3d::kVelErr);
+    };
+    // Same speed 5 m/s, other direction: |(4 - 3, 3 - 4)| = sqrt(2), not the speed difference 0.
+    EXPECT_NEAR(ave(3, 4, 4, 3), std::sqrt(2.0), 1e-12);
+    // Reversed: |(-3 - 3, 0)| = 6, not 0.
+    EXPECT_NEAR(ave(3, 0, -3, 0), 6.0, 1e-12);
+    // Both components: |(-1 - 2, 5 - 1)| = |(-3, 4)| = 5.
+    EXPECT_NEAR(ave(2, 1, -1, 5), 5.0, 1e-12);
+    // Static GT, prediction 0.3 m/s: 0.3. (Class errors above 1, as 6 and 5 here, are kept:
+    // only the score of the mean over classes is clipped.)
+    EXPECT_NEAR(ave(0, 0, 0, 0.3), 0.3, 1e-12);
+
+    // The same through the whole evaluation, for a pedestrian: only AVE changes.
+    const BoxesBySample gt = {{"s", {WithVelocity(Box("s", 6, -2, -1, "pedestrian"), 1.0, 0.5)}}};
+    const BoxesBySample pred = {
+        {"s", {WithVelocity(Box("s", 6, -2, 0.7, "pedestrian"), -0.5, 2.5)}}};  // |(-1.5, 2)|
+    const auto ped = ClassOf(Evaluate(gt, pred), "pedestrian");
+    EXPECT_NEAR(ped.tp_errors[frustum3d::kVelErr], 2.5, 1e-12);
+    EXPECT_EQ(ped.tp_errors[frustum3d::kTransErr], 0.0);
+    EXPECT_EQ(ped.tp_errors[frustum3d::kAttrErr], 0.0);  // pedestrian.moving on both
+}
+
+TEST(NuScenesVelocityAttribute, TwoSpeedErrorsAreCumulativeMeansInScoreOrder) {
+    // Speed errors 1 (GT (0, 0), pred (1, 0)) and 3 (GT (2, 0), pred (2, 3)).
+    const NuScenesBox g1 = Box("s", 0, 0), g2 = WithVelocity(Box("s", 10, 0), 2, 0);
+    const BoxesBySample gt = {{"s", {g1, g2}}};
+    // Error 1 scored 0.9, error 3 scored 0.6: cummean 1, 2; curve 1 up to recall 0.5, then 2r.
+    //   (40 * 1 + sum_{r=0.51..1} 2r) / 90 = (40 + 75.5) / 90 = 115.5 / 90.
+    const BoxesBySample first_small = {
+        {"s", {WithVelocity(Box("s", 0, 0, 0.9), 1, 0), WithVelocity(Box("s", 10, 0, 0.6), 2, 3)}}};
+    EXPECT_NEAR(TpErr(gt, first_small, frustum3d::kVelErr), 115.5 / 90.0, 1e-9);
+    EXPECT_NEAR(TwoMatchTp(1, 3), 115.5 / 90.0, 1e-12);
+    // The scores swapped: cummean 3, 2; curve 3 up to 0.5, then 4 - 2r.
+    //   (40 * 3 + sum_{r=0.51..1} (4 - 2r)) / 90 = (120 + 124.5) / 90 = 244.5 / 90.
+    const BoxesBySample first_large = {
+        {"s", {WithVelocity(Box("s", 0, 0, 0.6), 1, 0), WithVelocity(Box("s", 10, 0, 0.9), 2, 3)}}};
+    EXPECT_NEAR(TpErr(gt, first_large, frustum3d::kVelErr), 244.5 / 90.0, 1e-9);
+    // The plain mean of the two errors (2) is neither.
+    // The listing order of the predictions does not matter, only their scores.
+    const BoxesBySample reordered = {{"s", {first_small[0].second[1], first_small[0].second[0]}}};
+    EXPECT_NEAR(TpErr(gt, reordered, frustum3d::kVelErr), 115.5 / 90.0, 1e-9);
+}
+
+TEST(NuScenesVelocityAttribute, AttributeMismatchOnOneOfTwoMatches) {
+    const NuScenesBox g1 = Box("s", 0, 0), g2 = Box("s", 10, 0);  // both vehicle.parked
+    const BoxesBySample gt = {{"s", {g1, g2}}};
+    // Right attribute at 0.9, wrong (vehicle.moving) at 0.6: attr_err 0 then 1, cummean 0, 0.5;
+    // curve 0 up to 0.5, then r - 0.5: sum_{j=1..50} 0.01 j = 12.75, so 12.75 / 90.
+    const BoxesBySample wrong_last = {
+        {"s", {Box("s", 0, 0, 0.9), WithAttribute(Box("s", 10, 0, 0.6), "vehicle.moving")}}};
+    EXPECT_NEAR(TpErr(gt, wrong_last, frustum3d::kAttrErr), 12.75 / 90.0, 1e-9);
+    EXPECT_NEAR(TwoMatchTp(0, 1), 12.75 / 90.0, 1e-12);
+    // Wrong first: cummean 1, 0.5; curve 1 up to 0.5, then 1.5 - r: (90 - 12.75) / 90.
+    const BoxesBySample wrong_first = {
+        {"s", {WithAttribute(Box("s", 0, 0, 0.9), "vehicle.moving"), Box("s", 10, 0, 0.6)}}};
+    EXPECT_NEAR(TpErr(gt, wrong_first, frustum3d::kAttrErr), 77.25 / 90.0, 1e-9);
+    // An empty predicted attribute is a mismatch where the GT has one (names differ).
+    const BoxesBySample empty_last = {
+        {"s", {Box("s", 0, 0, 0.9), WithAttribute(Box("s", 10, 0, 0.6), "")}}};
+    EXPECT_NEAR(TpErr(gt, empty_last, frustum3d::kAttrErr), 12.75 / 90.0, 1e-9);
+    // The attribute does not touch the other errors.
+    EXPECT_EQ(TpErr(gt, wrong_first, frustum3d::kVelErr), 0.0);
+    EXPECT_EQ(TpErr(gt, wrong_first, frustum3d::kTransErr), 0.0);
+    // Through the evaluation: car AAE 77.25 / 90; mAAE = (77.25 / 90 + 7 * 1) / 8 (cones and
+    // barriers NaN, the 7 other classes absent: 1).
+    const auto result = Evaluate(gt, wrong_first);
+    EXPECT_NEAR(ClassOf(result, "car").tp_errors[frustum3d::kAttrErr], 77.25 / 90.0, 1e-9);
+    EXPECT_NEAR(result.tp_errors[frustum3d::kAttrErr], (77.25 / 90.0 + 7.0) / 8.0, 1e-9);
+}
+
+TEST(NuScenesVelocityAttribute, GtWithoutAttributeOrVelocityIsLeftOutOfTheCumulativeMean) {
+    // attr_acc is NaN when the GT has no attribute name (about 0.4 % of nuScenes annotations);
+    // velocity_l2 is NaN when the GT velocity is unknown. cummean skips NaN and is 0 until the
+    // first number.
+    const NuScenesBox plain = Box("s", 10, 0);
+    const BoxesBySample no_attr_first = {{"s", {WithAttribute(Box("s", 0, 0), ""), plain}}};
+    const BoxesBySample wrong = {
+        {"s", {Box("s", 0, 0, 0.9), WithAttribute(Box("s", 10, 0, 0.6), "vehicle.moving")}}};
+    // attr_err NaN then 1: cummean 0, 1; curve 0 up to 0.5 then 2 (r - 0.5): 25.5 / 90.
+    EXPECT_NEAR(TpErr(no_attr_first, wrong, frustum3d::kAttrErr), 25.5 / 90.0, 1e-9);
+    // attr_err 1 then NaN: cummean 1, 1 -> 1 (NaN counted as correct would give 77.25 / 90).
+    const BoxesBySample no_attr_last = {{"s", {Box("s", 0, 0), WithAttribute(plain, "")}}};
+    const BoxesBySample wrong_first = {
+        {"s", {WithAttribute(Box("s", 0, 0, 0.9), "vehicle.moving"), Box("s", 10, 0, 0.6)}}};
+    EXPECT_NEAR(TpErr(no_attr_last, wrong_first, frustum3d::kAttrErr), 1.0, 1e-12);
+
+    // Velocity: GT velocity unknown on the first match, error 2 on the second: cummean 0, 2;
+    // curve 0 up to 0.5 then 4 (r - 0.5): 51 / 90.
+    const double nan = std::nan("");
+    const BoxesBySample no_vel_first = {
+        {"s", {WithVelocity(Box("s", 0, 0), nan, nan), WithVelocity(plain, 0, 2)}}};
+    const BoxesBySample still = {{"s", {Box("s", 0, 0, 0.9), Box("s", 10, 0, 0.6)}}};
+    EXPECT_NEAR(TpErr(no_vel_first, still, frustum3d::kVelErr), 51.0 / 90.0, 1e-9);
+    // Unknown on the second: cummean 2, 2 -> 2.
+    const BoxesBySample no_vel_last = {
+        {"s", {WithVelocity(Box("s", 0, 0), 0, 2), WithVelocity(plain, nan, nan)}}};
+    EXPECT_NEAR(TpErr(no_vel_last, still, frustum3d::kVelErr), 2.0, 1e-12);
+}
+
+TEST(NuScenesVelocityAttribute, TopMatchBelowMinRecallStillCountsThroughTheCumulativeMean) {
+    // 10 cars all matched exactly, scores 1, 0.95, ..., 0.55; only the top one has a speed error,
+    // 10 m/s. cummean after k matches: 10 / k at recall k / 10. The point at recall 0.1 (value
+    // 10) is excluded, but the cumulative means beyond it still carry the top match: between
+    // recall k / 10 and (k + 1) / 10 the curve is linear from 10 / k to 10 / (k + 1), so
+    //   sum_{i=11..100} = sum_{k=1..9} sum_{j=1..10} [10 / k + (j / 10) (10 / (k + 1) - 10 / k)]
+    //                   = sum_{k=1..9} [45 / k + 55 / (k + 1)] = 45 H9 + 55 (H10 - 1),
+    // divided by 90 (about 2.5933). A mean of the raw errors of the matches beyond 10 % recall
+    // would be 0; including the point at 0.1 would give (10 + that sum) / 91.
+    BoxesBySample gt = {{"s", {}}}, pred = {{"s", {}}};
+    for (int k = 0; k < 10; ++k) {
+        gt[0].second.push_back(Box("s", 5.0 * k, 0));
+        NuScenesBox p = Box("s", 5.0 * k, 0, 1.0 - 0.05 * k);
+        if (k == 0) p.velocity = {10.0, 0.0};
+        pred[0].second.push_back(p);
+    }
+    double h9 = 0.0;
+    for (int k = 1; k <= 9; ++k) h9 += 1.0 / k;
+    const double h10 = h9 + 0.1;
+    const double expected = (45.0 * h9 + 55.0 * (h10 - 1.0)) / 90.0;
+    EXPECT_NEAR(TpErr(gt, pred, frustum3d::kVelErr), expected, 1e-9);
+    EXPECT_NEAR(expected, 2.5932980599647, 1e-12);
+    // The same for attributes: the top match wrong, 1 / k instead of 10 / k.
+    pred[0].second[0].velocity = {0.0, 0.0};
+    pred[0].second[0].attribute_name = "vehicle.stopped";
+    EXPECT_NEAR(TpErr(gt, pred, frustum3d::kAttrErr), expected / 10.0, 1e-9);
+    EXPECT_EQ(TpErr(gt, pred, frustum3d::kVelErr), 0.0);
+}
+
+TEST(NuScenesVelocityAttribute, ErrorsAreTakenAtTheTwoMetreThreshold) {
+    // Speed error 0.5 and the wrong attribute on one car. 1.5 m off: matched at 2 m, so AVE 0.5,
+    // AAE 1, ATE 1.5. Exactly 2 m off: matched at 4 m only (match needs distance < 2), so the
+    // 2 m curve has no match and every TP error is 1 (no_predictions), not 0.5.
+    const BoxesBySample gt = {{"s", {Box("s", 10, 10)}}};
+    NuScenesBox p = WithAttribute(WithVelocity(Box("s", 11.5, 10, 0.8), 0.5, 0), "vehicle.moving");
+    const auto near = ClassOf(Evaluate(gt, {{"s", {p}}}), "car");
+    EXPECT_NEAR(near.tp_errors[frustum3d::kVelErr], 0.5, 1e-12);
+    EXPECT_EQ(near.tp_errors[frustum3d::kAttrErr], 1.0);
+    EXPECT_NEAR(near.tp_errors[frustum3d::kTransErr], 1.5, 1e-12);
+    EXPECT_EQ(near.ap[0], 0.0);
+    EXPECT_EQ(near.ap[1], 0.0);
+    ExpectPerfectAp({near.ap[2], near.ap[3]}, "car");
+
+    p.translation.x() = 12.0;
+    const auto far = ClassOf(Evaluate(gt, {{"s", {p}}}), "car");
+    for (double e : far.tp_errors) EXPECT_EQ(e, 1.0);
+    EXPECT_EQ(far.ap[2], 0.0);
+    ExpectPerfectAp({far.ap[3]}, "car");
+    // The 4 m curve did measure them: its error curves hold 0.5 (velocity) and 1 (attribute).
+    EXPECT_NEAR(far.curves[3].errors[frustum3d::kVelErr][50], 0.5, 1e-12);
+    EXPECT_NEAR(frustum3d::NuScenesCalcTp(far.curves[3], 0.1, frustum3d::kVelErr), 0.5, 1e-12);
+}
+
+TEST(NuScenesVelocityAttribute, ConeAndBarrierVelocityAndAttributeAreNaNAndLeftOutOfTheMeans) {
+    // A car (speed error 0.5, right attribute), a cone 0.3 m off with speed error 10 and yaw
+    // error 1, a barrier reversed (+pi + 0.2) with speed error 8. All three detected at every
+    // threshold (AP 1).
+    const NuScenesBox car = WithAttribute(WithVelocity(Box("s", 5, 5), 1, 0), "vehicle.moving");
+    const NuScenesBox cone = Box("s", 2, 2, -1, "traffic_cone");
+    const NuScenesBox barrier = WithYaw(Box("s", -3, 4, -1, "barrier"), 0.5);
+    NuScenesBox p_car = WithVelocity(car, 1.5, 0);
+    p_car.detection_score = 0.9;
+    NuScenesBox p_cone = WithYaw(WithVelocity(Box("s", 2.3, 2, 0.8, "traffic_cone"), 10, 0), 1.0);
+    NuScenesBox p_barrier =
+        WithVelocity(WithYaw(Box("s", -3, 4, 0.7, "barrier"), 0.5 + std::numbers::pi + 0.2), 0, 8);
+    const auto result =
+        Evaluate({{"s", {car, cone, barrier}}}, {{"s", {p_car, p_cone, p_barrier}}});
+
+    const auto& c = ClassOf(result, "car");
+    EXPECT_NEAR(c.tp_errors[frustum3d::kVelErr], 0.5, 1e-12);
+    EXPECT_EQ(c.tp_errors[frustum3d::kAttrErr], 0.0);
+    const auto& tc = ClassOf(result, "traffic_cone");
+    EXPECT_NEAR(tc.tp_errors[frustum3d::kTransErr], 0.3, 1e-12);
+    EXPECT_NEAR(tc.tp_errors[frustum3d::kScaleErr], 0.0, 1e-12);
+    EXPECT_TRUE(std::isnan(tc.tp_errors[frustum3d::kOrientErr]));
+    EXPECT_TRUE(std::isnan(tc.tp_errors[frustum3d::kVelErr]));
+    EXPECT_TRUE(std::isnan(tc.tp_errors[frustum3d::kAttrErr]));
+    // The cone's curve measured the speed error (10); the class rule, not the data, makes it NaN.
+    EXPECT_NEAR(tc.curves[2].errors[frustum3d::kVelErr][50], 10.0, 1e-12);
+    const auto& b = ClassOf(result, "barrier");
+    EXPECT_NEAR(b.tp_errors[frustum3d::kOrientErr], 0.2, 1e-9);  // period pi
+    EXPECT_TRUE(std::isnan(b.tp_errors[frustum3d::kVelErr]));
+    EXPECT_TRUE(std::isnan(b.tp_errors[frustum3d::kAttrErr]));
+    // Barrier GT has no attribute: the curve alone would say 1 (cummean of all NaN), which would
+    // enter mAAE; the class rule makes it NaN instead.
+    EXPECT_EQ(b.curves[2].errors[frustum3d::kAttrErr][50], 1.0);
+    // Absent classes: 1 each (7 with all five metrics).
+    EXPECT_NEAR(result.mean_ap, 0.3, 1e-12);
+    // mATE (0 + 0.3 + 0 + 7) / 10; mASE 7 / 10; mAOE (0 + 0.2 + 7) / 9 (cone NaN);
+    // mAVE (0.5 + 7) / 8 and mAAE (0 + 7) / 8 (cone and barrier NaN).
+    EXPECT_NEAR(result.tp_errors[frustum3d::kTransErr], 0.73, 1e-9);
+    EXPECT_NEAR(result.tp_errors[frustum3d::kScaleErr], 0.7, 1e-9);
+    EXPECT_NEAR(result.tp_errors[frustum3d::kOrientErr], 0.8, 1e-9);
+    EXPECT_NEAR(result.tp_errors[frustum3d::kVelErr], 0.9375, 1e-12);
+    EXPECT_NEAR(result.tp_errors[frustum3d::kAttrErr], 0.875, 1e-12);
+    // NDS = (5 * 0.3 + 0.27 + 0.3 + 0.2 + 0.0625 + 0.125) / 10 = 0.24575.
+    EXPECT_NEAR(result.nd_score, 0.24575, 1e-9);
+    // The summary JSON writes the NaN as null.
+    const auto json = nlohmann::json::parse(frustum3d::NuScenesSummaryJson(result));
+    EXPECT_TRUE(json["label_tp_errors"]["barrier"]["vel_err"].is_null());
+    EXPECT_TRUE(json["label_tp_errors"]["traffic_cone"]["attr_err"].is_null());
+    EXPECT_NEAR(json["tp_errors"]["vel_err"].get<double>(), 0.9375, 1e-12);
+}
+
+TEST(NuScenesVelocityAttribute, NdsByHandWithVelocityAttributesAndAFalsePositive) {
+    // Two cars, matched exactly: score 0.9 with speed error 1 and the right attribute, score 0.6
+    // with speed error 3 and the wrong attribute; a false positive far away at 0.3.
+    const BoxesBySample gt = {
+        {"s1",
+         {Box("s1", 0, 0), WithAttribute(WithVelocity(Box("s1", 10, 0), 2, 0), "vehicle.moving")}}};
+    const BoxesBySample pred = {{"s1",
+                                 {WithVelocity(Box("s1", 0, 0, 0.9), 1, 0),
+                                  WithVelocity(Box("s1", 10, 0, 0.6), 2, 3),  // vehicle.parked
+                                  Box("s1", 30, 0, 0.3)}}};
+    const NuScenesDetectionResult result = Evaluate(gt, pred);
+    const auto& car = ClassOf(result, "car");
+    // AP (all thresholds): precision 1 below recall 1 and 2/3 at recall 1 (the last of the
+    // points at recall 1): (89 * 0.9 + (2/3 - 0.1)) / 90 / 0.9.
+    const double ap = (89 * 0.9 + (2.0 / 3.0 - 0.1)) / 90.0 / 0.9;
+    for (double a : car.ap) EXPECT_NEAR(a, ap, 1e-9);
+    // The false positive only moves the confidence at recall 1 to 0.3, below the last match's
+    // 0.6: the error there is the last cumulative mean, as without it.
+    const double ave = 115.5 / 90.0, aae = 12.75 / 90.0;  // the two-match pattern
+    EXPECT_NEAR(car.tp_errors[frustum3d::kVelErr], ave, 1e-9);
+    EXPECT_NEAR(car.tp_errors[frustum3d::kAttrErr], aae, 1e-9);
+    EXPECT_EQ(car.tp_errors[frustum3d::kTransErr], 0.0);
+    EXPECT_EQ(car.tp_errors[frustum3d::kScaleErr], 0.0);
+    EXPECT_EQ(car.tp_errors[frustum3d::kOrientErr], 0.0);
+
+    const double map = ap / 10.0;
+    const double mate = 0.9, mase = 0.9, maoe = 8.0 / 9.0;
+    const double mave = (ave + 7.0) / 8.0;  // about 1.035 > 1: score max(0, 1 - 1.035) = 0
+    const double maae = (aae + 7.0) / 8.0;
+    EXPECT_NEAR(result.mean_ap, map, 1e-9);
+    EXPECT_NEAR(result.tp_errors[frustum3d::kVelErr], mave, 1e-9);
+    EXPECT_GT(result.tp_errors[frustum3d::kVelErr], 1.0);
+    EXPECT_EQ(result.tp_scores[frustum3d::kVelErr], 0.0);
+    EXPECT_NEAR(result.tp_errors[frustum3d::kAttrErr], maae, 1e-9);
+    EXPECT_NEAR(result.tp_scores[frustum3d::kAttrErr], 1.0 - maae, 1e-9);
+    const double nds = (5.0 * map + (1 - mate) + (1 - mase) + (1 - maoe) + 0.0 + (1 - maae)) / 10.0;
+    EXPECT_NEAR(result.nd_score, nds, 1e-9);
+    // Without the clip the velocity term would pull NDS down by (mave - 1) / 10.
+    EXPECT_GT(result.nd_score, nds - (mave - 1.0) / 10.0 + 1e-4);
+}

@@ -5,6 +5,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "frustum3d/core/class_settings.hpp"
 #include "frustum3d/core/lshape.hpp"
 #include "frustum3d/core/median.hpp"
 #include "frustum3d/core/timer.hpp"
@@ -72,7 +73,17 @@ void StageTimes::Add(const StageTimes& other) {
 }
 
 Detector::Detector(DetectorConfig config)
-    : config_(std::move(config)), features_(config_.features) {}
+    : config_(std::move(config)), features_(config_.features) {
+    for (size_t k = 0; k < config_.classes.size(); ++k) {
+        const std::string& name = config_.classes[k];
+        if (name.empty() || std::find(config_.classes.begin(), config_.classes.begin() + long(k),
+                                      name) != config_.classes.begin() + long(k)) {
+            throw std::invalid_argument("detector: class list has an empty or repeated class '" +
+                                        name + "'");
+        }
+        class_models_.emplace_back(ClassConfig(config_, name));
+    }
+}
 
 Detector::Detector(DetectorConfig config, FeatureExtractor features, BoxRegressor regressor,
                    PriorBox prior, ClusterScorer scorer)
@@ -194,6 +205,14 @@ double SnapHeading(double learned, const BoxAnchor& anchor, const HeadingSnapCon
                                                                               : learned;
 }
 
+struct Detector::ObserveBuffers {
+    std::vector<int> frustum, object, labels, chosen;
+    std::vector<double> depths;
+    DbscanWorkspace dbscan;
+    FeatureWorkspace features;
+    Points cluster;
+};
+
 std::vector<ObjectObservation> Detector::Observe(const Points& points,
                                                  const std::vector<PinholeCamera>& cameras,
                                                  const std::vector<Proposal2D>& proposals,
@@ -205,8 +224,14 @@ std::vector<ObjectObservation> Detector::Observe(const Points& points,
     local.frames = 1;
     local.objects = int(proposals.size());
     std::vector<ObjectObservation> observations(proposals.size());
+    // Each proposal's model, before any work: a class without one is an error of the caller.
+    std::vector<int> models(proposals.size(), -1);
+    for (size_t p = 0; p < proposals.size(); ++p) {
+        if (per_class()) models[p] = ClassModelIndex(proposals[p].detection_class);
+    }
 
-    // Step 2 needs the ground plane of the whole frame: fitted once, used by every frustum.
+    // Step 2 needs the ground plane of the whole frame: fitted once, used by every frustum (the
+    // class models share the frame-level settings).
     Stopwatch watch;
     const GroundPlane plane = FitGroundPlane(points, config_.ground);
     local.ground_fit_ms = watch.Milliseconds();
@@ -236,61 +261,15 @@ std::vector<ObjectObservation> Detector::Observe(const Points& points,
     local.projection_ms = watch.Milliseconds();
     local.frustum_ms += local.projection_ms;
 
-    std::vector<int> frustum, object, labels, chosen;
-    std::vector<double> depths;
-    DbscanWorkspace dbscan_workspace;
-    FeatureWorkspace feature_workspace;
-    Points cluster;
+    ObserveBuffers buffers;
     for (size_t p = 0; p < proposals.size(); ++p) {
         const Proposal2D& proposal = proposals[p];
         ObjectObservation& observation = observations[p];
-
-        watch.Restart();
-        const PinholeCamera& camera = cameras[proposal.camera];
-        CropFrustum(projected[proposal.camera],
-                    CropRegionOf(proposal.box, camera.width, camera.height, config_.frustum),
-                    config_.frustum, &frustum);
-        observation.frustum_points = int(frustum.size());
-        observation.times.frustum_ms = float(watch.Milliseconds());
-
-        watch.Restart();
-        RemoveGround(points, frustum, plane, config_.ground, &object);
-        observation.object_points = int(object.size());
-        observation.times.ground_ms = float(watch.Milliseconds());
-
-        watch.Restart();
-        observation.axis = FrustumAxisOf(cameras[proposal.camera], proposal.box);
-        const DbscanConfig dbscan =
-            config_.dbscan.reference_depth > 0.0
-                ? config_.dbscan.AtDepth(MedianDepth(points, object, observation.axis, &depths))
-                : config_.dbscan;
-        observation.clusters = Dbscan(points, object, dbscan, &labels, &dbscan_workspace, nullptr);
-        if (config_.frame == ObjectFrame::kObject) {
-            observation.T_object_lidar = ObjectFrameOf(observation.axis, plane);
-        }
-        const int chosen_label = Segment(points, object, labels,
-                                         {&cameras[proposal.camera], proposal.box, observation.axis,
-                                          plane, &projected[proposal.camera]},
-                                         &observation, &chosen);
-        observation.times.segmentation_ms = float(watch.Milliseconds());
-        if (traces != nullptr) {
-            (*traces)[p] = ObjectTrace{frustum, object, labels, chosen, chosen_label};
-        }
-
-        if (!observation.empty) {
-            watch.Restart();
-            observation.feature_context =
-                FeatureContextOf(observation, frame, cameras[proposal.camera], proposal.box);
-            cluster.resize(3, Eigen::Index(chosen.size()));
-            for (size_t i = 0; i < chosen.size(); ++i)
-                cluster.col(Eigen::Index(i)) = points.col(chosen[i]);
-            observation.centroid = cluster.cast<double>().rowwise().mean();
-            Describe(&cluster, observation.centroid, observation.T_object_lidar,
-                     observation.feature_context, &feature_workspace, &observation.raw_features,
-                     &observation.anchor);
-            observation.times.features_ms = float(watch.Milliseconds());
-        }
-        for (ClusterCandidate& c : observation.candidates) c.indices = {};  // of this frame only
+        const Detector& model = models[p] >= 0 ? class_models_[size_t(models[p])] : *this;
+        model.ObserveProposal(points, cameras[proposal.camera], projected[proposal.camera], plane,
+                              proposal, frame, &buffers, &observation,
+                              traces != nullptr ? &(*traces)[p] : nullptr);
+        observation.class_model = models[p];
         local.frustum_ms += observation.times.frustum_ms;
         local.ground_ms += observation.times.ground_ms;
         local.segmentation_ms += observation.times.segmentation_ms;
@@ -298,6 +277,56 @@ std::vector<ObjectObservation> Detector::Observe(const Points& points,
     }
     if (times != nullptr) times->Add(local);
     return observations;
+}
+
+void Detector::ObserveProposal(const Points& points, const PinholeCamera& camera,
+                               const ProjectedPoints& projected, const GroundPlane& plane,
+                               const Proposal2D& proposal, const FrameContext& frame,
+                               ObserveBuffers* buffers, ObjectObservation* observation_out,
+                               ObjectTrace* trace) const {
+    ObjectObservation& observation = *observation_out;
+    ObserveBuffers& b = *buffers;
+    Stopwatch watch;
+    CropFrustum(projected, CropRegionOf(proposal.box, camera.width, camera.height, config_.frustum),
+                config_.frustum, &b.frustum);
+    observation.frustum_points = int(b.frustum.size());
+    observation.times.frustum_ms = float(watch.Milliseconds());
+
+    watch.Restart();
+    RemoveGround(points, b.frustum, plane, config_.ground, &b.object);
+    observation.object_points = int(b.object.size());
+    observation.times.ground_ms = float(watch.Milliseconds());
+
+    watch.Restart();
+    observation.axis = FrustumAxisOf(camera, proposal.box);
+    const DbscanConfig dbscan =
+        config_.dbscan.reference_depth > 0.0
+            ? config_.dbscan.AtDepth(MedianDepth(points, b.object, observation.axis, &b.depths))
+            : config_.dbscan;
+    observation.clusters = Dbscan(points, b.object, dbscan, &b.labels, &b.dbscan, nullptr);
+    if (config_.frame == ObjectFrame::kObject) {
+        observation.T_object_lidar = ObjectFrameOf(observation.axis, plane);
+    }
+    const int chosen_label = Segment(points, b.object, b.labels,
+                                     {&camera, proposal.box, observation.axis, plane, &projected},
+                                     &observation, &b.chosen);
+    observation.times.segmentation_ms = float(watch.Milliseconds());
+    if (trace != nullptr)
+        *trace = ObjectTrace{b.frustum, b.object, b.labels, b.chosen, chosen_label};
+
+    if (!observation.empty) {
+        watch.Restart();
+        observation.feature_context = FeatureContextOf(observation, frame, camera, proposal.box);
+        b.cluster.resize(3, Eigen::Index(b.chosen.size()));
+        for (size_t i = 0; i < b.chosen.size(); ++i)
+            b.cluster.col(Eigen::Index(i)) = points.col(b.chosen[i]);
+        observation.centroid = b.cluster.cast<double>().rowwise().mean();
+        Describe(&b.cluster, observation.centroid, observation.T_object_lidar,
+                 observation.feature_context, &b.features, &observation.raw_features,
+                 &observation.anchor);
+        observation.times.features_ms = float(watch.Milliseconds());
+    }
+    for (ClusterCandidate& c : observation.candidates) c.indices = {};  // of this frame only
 }
 
 void Detector::Fit(const std::vector<const ObjectObservation*>& observations,
@@ -315,6 +344,11 @@ void Detector::Fit(const std::vector<const ObjectObservation*>& observations,
 }
 
 TrainingSample Detector::Sample(const ObjectObservation& o, const Box3D& truth) const {
+    if (per_class()) {
+        TrainingSample sample = ModelOf(o).Sample(o, truth);
+        sample.detection_class = config_.classes[size_t(o.class_model)];
+        return sample;
+    }
     TrainingSample sample;
     sample.truth = truth;
     sample.truth_depth = (truth.center - o.axis.origin).dot(o.axis.direction);
@@ -349,6 +383,10 @@ TrainingSample Detector::Sample(const ObjectObservation& o, const Box3D& truth) 
 
 void Detector::Fit(const std::vector<TrainingSample>& samples, double* features_seconds,
                    double* regression_seconds) {
+    if (per_class()) {
+        FitClassModels(samples, features_seconds, regression_seconds);
+        return;
+    }
     std::vector<size_t> usable;
     std::vector<double> depths, ws, ls, hs;
     for (size_t i = 0; i < samples.size(); ++i) {
@@ -435,6 +473,7 @@ void Detector::FitScorer(const std::vector<TrainingSample>& samples) {
 }
 
 int Detector::ChosenCandidate(const ObjectObservation& observation) const {
+    if (per_class()) return ModelOf(observation).ChosenCandidate(observation);
     if (observation.choice_deferred && scorer_.fitted() && !observation.candidates.empty()) {
         return scorer_.Choose(observation.candidates);
     }
@@ -472,6 +511,7 @@ double DetectionScore(double score_2d, const ObjectObservation& observation, int
 
 Detection Detector::Regress(const ObjectObservation& observation, double score_2d,
                             StageTimes* times) const {
+    if (per_class()) return ModelOf(observation).Regress(observation, score_2d, times);
     if (!fitted()) throw std::logic_error("detector: Regress called before Fit or loading a model");
     Detection detection;
     detection.times = observation.times;

@@ -123,6 +123,9 @@ void VisitConfig(Visitor& v, Config& c) {
     v("anchor_width", c.anchor_width);
     v("heading_snap/max_difference_deg", c.heading_snap.max_difference_deg);
     v("heading_snap/min_points", c.heading_snap.min_points);
+    v("classes", c.classes);
+    v("class_settings", c.class_settings);
+    v("min_class_objects", c.min_class_objects);
     v.Enum("regression/centre", c.regression.centre, kCentreNames);
     v.Enum("regression/yaw", c.regression.yaw, kYawNames);
     v("regression/threads", c.regression.threads);

@@ -54,18 +54,10 @@ Parameters ParametersFrom(const Json& j) {
     return p;
 }
 
-}  // namespace
-
-void SaveModel(const std::string& path, const Detector& detector, const TrainingRecord& record) {
-    if (!detector.fitted()) throw std::logic_error("SaveModel: the detector is not trained");
+// One model's fitted parts: the prior box, the feature blocks, the box learners and the cluster
+// scorer (a per-class detector writes these once per class).
+Json ModelPartsJson(const Detector& detector) {
     Json j;
-    j["format"] = "frustum3d-model";
-    j["format_version"] = kModelFormatVersion;
-    j["training"] = {{"dataset", record.dataset},     {"dataroot", record.dataroot},
-                     {"version", record.version},     {"split", record.split},
-                     {"classes", record.classes},     {"filters", record.filters},
-                     {"instances", record.instances}, {"seconds", record.seconds}};
-    j["config"] = detail::ConfigToJson(detector.config());
     const PriorBox& prior = detector.prior();
     j["prior"] = {{"depth", prior.depth}, {"w", prior.w}, {"l", prior.l}, {"h", prior.h}};
     Json blocks = Json::array();
@@ -94,6 +86,99 @@ void SaveModel(const std::string& path, const Detector& detector, const Training
     } else {
         j["cluster_scorer"] = nullptr;  // not the learned rule, or nothing to learn from
     }
+    return j;
+}
+
+Detector ModelPartsFrom(const DetectorConfig& config, const Json& j) {
+    PriorBox prior;
+    prior.depth = j.at("prior").at("depth");
+    prior.w = j.at("prior").at("w");
+    prior.l = j.at("prior").at("l");
+    prior.h = j.at("prior").at("h");
+    std::vector<Parameters> blocks;
+    const Json& saved_blocks = j.at("features");
+    if (saved_blocks.size() != config.features.blocks.size()) {
+        throw std::invalid_argument("the feature blocks do not match the configuration");
+    }
+    for (size_t b = 0; b < saved_blocks.size(); ++b) {
+        if (saved_blocks[b].at("block") != config.features.blocks[b]) {
+            throw std::invalid_argument("feature block " + std::to_string(b) +
+                                        " is not the configuration's '" +
+                                        config.features.blocks[b] + "'");
+        }
+        blocks.push_back(ParametersFrom(saved_blocks[b].at("parameters")));
+    }
+    FeatureExtractor features = FeatureExtractor::FromParameters(config.features, blocks);
+    std::vector<std::shared_ptr<const Learner>> learners;
+    for (const Json& r : j.at("regressors")) {
+        learners.push_back(LoadLearner(r.at("learner"), r.at("settings").get<Settings>(),
+                                       ParametersFrom(r.at("parameters"))));
+    }
+    BoxRegressor regressor(config.regression, std::move(learners));
+    ClusterScorer scorer;
+    if (const Json& saved = j.at("cluster_scorer"); !saved.is_null()) {
+        scorer = ClusterScorer::FromParameters(
+            ParametersFrom(saved.at("scaler")),
+            LoadLearner(saved.at("learner"), saved.at("settings").get<Settings>(),
+                        ParametersFrom(saved.at("parameters"))));
+    }
+    return Detector(config, std::move(features), std::move(regressor), prior, std::move(scorer));
+}
+
+// A per-class detector's models: {"class", "config", "trained", parts...} each; a skipped class
+// has no parts but its count of training objects ("objects").
+Json ClassModelsJson(const Detector& detector) {
+    Json models = Json::array();
+    for (size_t k = 0; k < detector.class_models().size(); ++k) {
+        const Detector& model = detector.class_models()[k];
+        Json m = model.fitted() ? ModelPartsJson(model) : Json::object();
+        m["class"] = detector.config().classes[k];
+        m["config"] = detail::ConfigToJson(model.config());
+        m["trained"] = model.fitted();
+        for (const SkippedClass& c : detector.skipped()) {
+            if (c.detection_class == detector.config().classes[k]) m["objects"] = c.objects;
+        }
+        models.push_back(m);
+    }
+    return models;
+}
+
+Detector ClassModelsFrom(const DetectorConfig& config, const Json& models) {
+    if (!models.is_array() || models.size() != config.classes.size()) {
+        throw std::invalid_argument("\"class_models\" does not hold one model per class");
+    }
+    std::vector<Detector> detectors;
+    std::vector<SkippedClass> skipped;
+    for (size_t k = 0; k < models.size(); ++k) {
+        const Json& m = models[k];
+        if (m.at("class") != config.classes[k]) {
+            throw std::invalid_argument("class model " + std::to_string(k) + " is not of class '" +
+                                        config.classes[k] + "'");
+        }
+        const DetectorConfig model_config = detail::ConfigFromJson(m.at("config"));
+        if (m.at("trained").get<bool>()) {
+            detectors.push_back(ModelPartsFrom(model_config, m));
+        } else {
+            detectors.emplace_back(model_config);
+            skipped.push_back({config.classes[k], m.at("objects").get<int>()});
+        }
+    }
+    return Detector(config, std::move(detectors), std::move(skipped));
+}
+
+}  // namespace
+
+void SaveModel(const std::string& path, const Detector& detector, const TrainingRecord& record) {
+    if (!detector.fitted()) throw std::logic_error("SaveModel: the detector is not trained");
+    Json j = detector.per_class() ? Json::object() : ModelPartsJson(detector);
+    j["format"] = "frustum3d-model";
+    j["format_version"] = kModelFormatVersion;
+    j["training"] = {{"dataset", record.dataset},     {"dataroot", record.dataroot},
+                     {"version", record.version},     {"split", record.split},
+                     {"classes", record.classes},     {"filters", record.filters},
+                     {"instances", record.instances}, {"seconds", record.seconds}};
+    j["config"] = detail::ConfigToJson(detector.config());
+    if (detector.per_class()) j["class_models"] = ClassModelsJson(detector);
     WriteFileAtomic(path, j.dump() + "\n");
 }
 
@@ -117,38 +202,6 @@ Detector LoadModel(const std::string& path, TrainingRecord* record) {
                                          "; retrain with this build");
         }
         const DetectorConfig config = detail::ConfigFromJson(j.at("config"));
-        PriorBox prior;
-        prior.depth = j.at("prior").at("depth");
-        prior.w = j.at("prior").at("w");
-        prior.l = j.at("prior").at("l");
-        prior.h = j.at("prior").at("h");
-        std::vector<Parameters> blocks;
-        const Json& saved_blocks = j.at("features");
-        if (saved_blocks.size() != config.features.blocks.size()) {
-            throw std::invalid_argument("the feature blocks do not match the configuration");
-        }
-        for (size_t b = 0; b < saved_blocks.size(); ++b) {
-            if (saved_blocks[b].at("block") != config.features.blocks[b]) {
-                throw std::invalid_argument("feature block " + std::to_string(b) +
-                                            " is not the configuration's '" +
-                                            config.features.blocks[b] + "'");
-            }
-            blocks.push_back(ParametersFrom(saved_blocks[b].at("parameters")));
-        }
-        FeatureExtractor features = FeatureExtractor::FromParameters(config.features, blocks);
-        std::vector<std::shared_ptr<const Learner>> learners;
-        for (const Json& r : j.at("regressors")) {
-            learners.push_back(LoadLearner(r.at("learner"), r.at("settings").get<Settings>(),
-                                           ParametersFrom(r.at("parameters"))));
-        }
-        BoxRegressor regressor(config.regression, std::move(learners));
-        ClusterScorer scorer;
-        if (const Json& saved = j.at("cluster_scorer"); !saved.is_null()) {
-            scorer = ClusterScorer::FromParameters(
-                ParametersFrom(saved.at("scaler")),
-                LoadLearner(saved.at("learner"), saved.at("settings").get<Settings>(),
-                            ParametersFrom(saved.at("parameters"))));
-        }
         if (record != nullptr) {
             const Json& t = j.at("training");
             record->dataset = t.value("dataset", "");
@@ -160,8 +213,8 @@ Detector LoadModel(const std::string& path, TrainingRecord* record) {
             record->instances = t.value("instances", 0);
             record->seconds = t.value("seconds", 0.0);
         }
-        return Detector(config, std::move(features), std::move(regressor), prior,
-                        std::move(scorer));
+        if (!config.classes.empty()) return ClassModelsFrom(config, j.at("class_models"));
+        return ModelPartsFrom(config, j);
     } catch (const DatasetError&) {
         throw;
     } catch (const std::exception& e) {

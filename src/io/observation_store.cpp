@@ -267,6 +267,7 @@ ObservationStore ReadObservationStore(const std::string& dir) {
         s.truth.h = b[5];
         s.truth.yaw = b[6];
         s.truth_depth = depth.f8[size_t(i)];
+        s.detection_class = store.objects[size_t(i)].detection_class;
         const int64_t* f = flags.ints.data() + 4 * i;
         s.empty = f[0] != 0;
         s.choice_deferred = f[1] != 0;

@@ -373,7 +373,8 @@ std::vector<GalleryEntry> RenderGallery(const Dataset& dataset, const Detector& 
         }
         if (camera < 0) continue;  // cannot happen for records of this dataset
         std::vector<ObjectTrace> traces;
-        detector.Observe(frame.points, cameras, {{camera, object.box2d, 1.0}}, nullptr, &traces,
+        detector.Observe(frame.points, cameras,
+                         {{camera, object.box2d, 1.0, object.detection_class}}, nullptr, &traces,
                          DetectorContextOf(frame));
         ViewObject view;
         view.camera = camera;
@@ -523,7 +524,7 @@ std::vector<GalleryEntry> RenderDetectionGallery(const Dataset& dataset, const D
         std::vector<Proposal2D> proposals;
         std::map<int, int> per_camera;
         for (const DetectedObject& o : detections.objects) {
-            proposals.push_back({o.camera_index, o.box2d, o.score_2d});
+            proposals.push_back({o.camera_index, o.box2d, o.score_2d, o.detection_class});
             ++per_camera[o.camera_index];
         }
         std::vector<ObjectTrace> traces;

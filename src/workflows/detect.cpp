@@ -55,16 +55,22 @@ DetectRunResult DetectDataset(const Dataset& dataset, const Detector& detector,
         n, config.threads,
         [&](size_t f) {
             const Frame frame = dataset.LoadFrame(f, true);
-            const std::vector<Proposal> proposals = propose(frame);
+            std::vector<Proposal> proposals = propose(frame);
+            FrameDetections& out = result.frames[f];
+            // A per-class detector answers only for the classes it has a model of.
+            const auto served = std::stable_partition(
+                proposals.begin(), proposals.end(),
+                [&](const Proposal& p) { return detector.Serves(p.detection_class); });
+            for (auto p = served; p != proposals.end(); ++p) ++out.unserved[p->detection_class];
+            proposals.erase(served, proposals.end());
             std::vector<Proposal2D> inputs;
             inputs.reserve(proposals.size());
             for (const Proposal& p : proposals)
-                inputs.push_back({p.camera_index, p.box2d, p.score});
+                inputs.push_back({p.camera_index, p.box2d, p.score, p.detection_class});
             std::vector<PinholeCamera> cameras;
             for (const CameraView& view : frame.cameras) cameras.push_back(view.camera);
             std::vector<Detection> detections = detector.Detect(
-                frame.points, cameras, inputs, &result.frames[f].times, DetectorContextOf(frame));
-            FrameDetections& out = result.frames[f];
+                frame.points, cameras, inputs, &out.times, DetectorContextOf(frame));
             out.frame_index = f;
             out.token = frame.token;
             out.scene = frame.scene;
@@ -90,6 +96,7 @@ DetectRunResult DetectDataset(const Dataset& dataset, const Detector& detector,
         result.proposals += result.frames[f].proposals;
         result.merged += result.frames[f].merged;
         result.detections += int(result.frames[f].objects.size());
+        for (const auto& [name, count] : result.frames[f].unserved) result.unserved[name] += count;
     }
     if (config.track) TrackObjects(config.tracker, &result);
     result.seconds = watch.Seconds();
@@ -101,12 +108,14 @@ int KeepFrames(const std::set<std::string>& tokens, DetectRunResult* run) {
     std::vector<FrameDetections> kept;
     run->proposals = run->detections = run->merged = 0;
     run->times = StageTimes{};
+    run->unserved.clear();
     for (FrameDetections& frame : run->frames) {
         if (!tokens.count(frame.token)) continue;
         run->times.Add(frame.times);
         run->proposals += frame.proposals;
         run->detections += int(frame.objects.size());
         run->merged += frame.merged;
+        for (const auto& [name, count] : frame.unserved) run->unserved[name] += count;
         kept.push_back(std::move(frame));
     }
     run->frames = std::move(kept);

@@ -135,14 +135,21 @@ std::string MetricsJson(const RunInfo& info, const EvalResult& eval, const Detec
     j["within_50m"] = group_json(eval.within_50m);
     j["config"] = nlohmann::json::parse(DetectorConfigJson(detector.config()));
     Json learners = Json::array();
-    const std::vector<std::string> targets = RegressionTargetNames(detector.config().regression);
-    for (size_t t = 0; t < detector.regressor().learners().size(); ++t) {
-        const Learner& learner = *detector.regressor().learners()[t];
-        learners.push_back({{"target", targets[t]},
-                            {"learner", learner.Kind()},
-                            {"settings", learner.UsedSettings()}});
+    for (const auto& [name, model] : TrainedModels(detector)) {
+        const std::vector<std::string> targets = RegressionTargetNames(model->config().regression);
+        for (size_t t = 0; t < model->regressor().learners().size(); ++t) {
+            const Learner& learner = *model->regressor().learners()[t];
+            Json entry = {{"target", targets[t]},
+                          {"learner", learner.Kind()},
+                          {"settings", learner.UsedSettings()}};
+            if (!name.empty()) entry["class"] = name;
+            learners.push_back(entry);
+        }
     }
     j["learners"] = learners;
+    Json skipped = Json::object();
+    for (const SkippedClass& c : detector.skipped()) skipped[c.detection_class] = c.objects;
+    j["skipped_classes"] = skipped;
     return j.dump(2) + "\n";
 }
 
@@ -166,15 +173,23 @@ std::string BreakdownTable(const EvalResult& eval) {
 
 std::string LearnerTable(const Detector& detector) {
     std::string out = "Learners (settings each target's fit used)\n";
-    const std::vector<std::string> targets = RegressionTargetNames(detector.config().regression);
-    for (size_t t = 0; t < detector.regressor().learners().size(); ++t) {
-        const Learner& learner = *detector.regressor().learners()[t];
-        out += "  " + targets[t] + std::string(9 - std::min<size_t>(8, targets[t].size()), ' ') +
-               learner.Kind();
-        for (const auto& [name, value] : learner.UsedSettings()) {
-            out += " " + name + Format("=%.4g", value);
+    for (const auto& [class_name, model] : TrainedModels(detector)) {
+        if (!class_name.empty()) out += "class " + class_name + ":\n";
+        const std::vector<std::string> targets = RegressionTargetNames(model->config().regression);
+        for (size_t t = 0; t < model->regressor().learners().size(); ++t) {
+            const Learner& learner = *model->regressor().learners()[t];
+            out += "  " + targets[t] +
+                   std::string(9 - std::min<size_t>(8, targets[t].size()), ' ') + learner.Kind();
+            for (const auto& [name, value] : learner.UsedSettings()) {
+                out += " " + name + Format("=%.4g", value);
+            }
+            out += "\n";
         }
-        out += "\n";
+    }
+    for (const SkippedClass& c : detector.skipped()) {
+        out += "class " + c.detection_class + ": skipped, " + std::to_string(c.objects) +
+               " training objects (< " + std::to_string(detector.config().min_class_objects) +
+               ")\n";
     }
     return out;
 }

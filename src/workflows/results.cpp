@@ -136,6 +136,10 @@ std::string DescribeDetectRun(const DetectRunResult& run, const std::string& sou
                   run.seconds,
                   1000.0 * run.seconds / double(std::max<size_t>(1, run.frames.size())));
     std::string out = line;
+    for (const auto& [name, count] : run.unserved) {
+        out += "; " + std::to_string(count) + " proposals of class " + name +
+               " skipped (the model has no trained " + name + " model)";
+    }
     if (run.proposals == 0) return out + "; no proposals, so no stage times";
     const StageTimes& t = run.times;
     const double n = run.proposals;

@@ -61,7 +61,7 @@ CollectResult CollectObjects(const Dataset& dataset, const Detector& detector,
     std::vector<StageTimes> times(frames);
     std::vector<char> visited(frames, 0);
     std::vector<int> proposals_formed(frames, 0), no_points(frames, 0), paper_dropped(frames, 0),
-        unmatched(frames, 0);
+        unmatched(frames, 0), no_model(frames, 0);
     GtProposalConfig config = proposal_config;
     config.crop_frustums = false;  // the detector crops (and times) the frustums itself
 
@@ -89,6 +89,10 @@ CollectResult CollectObjects(const Dataset& dataset, const Detector& detector,
             std::vector<const Proposal*> kept;
             for (const Proposal& proposal : proposals) {
                 const Annotation& a = frame.annotations[proposal.annotation_index];
+                if (!detector.Serves(a.detection_class)) {
+                    ++no_model[f];
+                    continue;
+                }
                 const int points =
                     a.num_lidar_pts >= 0 ? a.num_lidar_pts : CountPointsInBox(frame.points, a.box);
                 if (points < 1) {
@@ -104,7 +108,8 @@ CollectResult CollectObjects(const Dataset& dataset, const Detector& detector,
                         continue;
                     }
                 }
-                inputs.push_back({proposal.camera_index, proposal.box2d, proposal.score});
+                inputs.push_back(
+                    {proposal.camera_index, proposal.box2d, proposal.score, a.detection_class});
                 kept.push_back(&proposal);
             }
             std::vector<PinholeCamera> cameras;
@@ -135,6 +140,7 @@ CollectResult CollectObjects(const Dataset& dataset, const Detector& detector,
                 record.object_index = per_frame[f].size();
                 if (options.samples_only) {
                     record.sample = detector.Sample(observations[i], a.box);
+                    record.sample.detection_class = a.detection_class;
                 } else {
                     record.observation = std::move(observations[i]);
                 }
@@ -151,6 +157,7 @@ CollectResult CollectObjects(const Dataset& dataset, const Detector& detector,
         result.dropped_no_points += no_points[f];
         result.dropped_paper_filter += paper_dropped[f];
         result.dropped_unmatched += unmatched[f];
+        result.dropped_no_model += no_model[f];
         for (ObjectRecord& record : per_frame[f]) result.objects.push_back(std::move(record));
     }
     result.seconds = watch.Seconds();
@@ -364,6 +371,20 @@ std::vector<const ObjectRecord*> AllObjects(const std::vector<ObjectRecord>& obj
     std::vector<const ObjectRecord*> all;
     for (const ObjectRecord& object : objects) all.push_back(&object);
     return all;
+}
+
+std::vector<const ObjectRecord*> ServedObjects(const Detector& detector,
+                                               const std::vector<const ObjectRecord*>& objects,
+                                               std::map<std::string, int>* unserved) {
+    std::vector<const ObjectRecord*> served;
+    for (const ObjectRecord* o : objects) {
+        if (detector.Serves(o->detection_class)) {
+            served.push_back(o);
+        } else if (unserved != nullptr) {
+            ++(*unserved)[o->detection_class];
+        }
+    }
+    return served;
 }
 
 }  // namespace frustum3d

@@ -11,6 +11,9 @@
 // defers to Fit / Regress; step 4 ("Regress") does. Inputs and outputs are in the LiDAR frame of
 // the frame being processed.
 
+#include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "frustum3d/core/box_regressor.hpp"
@@ -63,6 +66,17 @@ struct DetectorConfig {
     double anchor_width = 1.9;
     HeadingSnapConfig heading_snap;  ///< step 4: the learned heading onto the L-shape's
 
+    /// Per-class models: one model per detection class here, each with its own learners, cluster
+    /// scorer and prior box, and (class_settings) its class's segmentation and size anchor
+    /// (class_settings.hpp); a proposal goes to its class's model. Empty: one model for every
+    /// class (the paper).
+    std::vector<std::string> classes;
+    bool class_settings = true;  ///< per-class models: ClassConfig's class-aware settings
+    /// Per-class models: a class with fewer training objects with points is skipped by Fit (and
+    /// listed in Detector::skipped()); its proposals get no box. A detector of one class trains
+    /// it on any number (>= 1).
+    int min_class_objects = 30;
+
     /// The paper's method throughout: largest cluster, fixed DBSCAN settings, ESF (20000 samples)
     /// + statistics, SVR with absolute centre and raw yaw, the LiDAR frame.
     static DetectorConfig Paper();
@@ -77,9 +91,19 @@ struct FrameContext {
 
 /// A 2D box in one camera: the input of step 1.
 struct Proposal2D {
+    Proposal2D() = default;
+    Proposal2D(int camera_index, const Box2D& box_px, double score_2d = 1.0,
+               std::string detection_class_name = {})
+        : camera(camera_index),
+          box(box_px),
+          score(score_2d),
+          detection_class(std::move(detection_class_name)) {}
+
     int camera = 0;      ///< index into the frame's cameras
     Box2D box;           ///< [px]
     double score = 1.0;  ///< 2D confidence
+    /// A per-class detector sends the proposal to this class's model (empty: its only model).
+    std::string detection_class;
 };
 
 /// Wall time of one object's stages [ms].
@@ -118,12 +142,15 @@ struct ObjectObservation {
     bool choice_deferred = false;
     FeatureContext feature_context;  ///< what step 3 knew besides the points
     ObjectTimes times;               ///< steps 1-3
+    /// A per-class detector: the class model that observed it (Detector::classes() index).
+    int class_model = -1;
 };
 
 /// One training object reduced to what Detector::Fit reads: no points, so that 10^5-10^6 of them
 /// fit in memory and in an observation store (io/observation_store.hpp). Made by
 /// Detector::Sample from an observation of an untrained detector and the object's true box.
 struct TrainingSample {
+    std::string detection_class;   ///< a per-class detector fits each class's model on its own
     Box3D truth;                   ///< LiDAR frame
     double truth_depth = 0.0;      ///< the true centre's depth along the frustum's ray (prior) [m]
     bool empty = true;             ///< no point: only the prior box learns from it
@@ -200,15 +227,35 @@ struct PriorBox {
     double w = 1.9, l = 4.5, h = 1.7;  ///< size [m]
 };
 
+/// A class that a per-class detector did not train: too few training objects.
+struct SkippedClass {
+    std::string detection_class;
+    int objects = 0;  ///< its training objects with points
+};
+
 class Detector {
   public:
+    /// Untrained; with config.classes, one untrained model per class (ClassConfig settings).
     explicit Detector(DetectorConfig config = {});
     /// A trained detector from its parts (model files).
     Detector(DetectorConfig config, FeatureExtractor features, BoxRegressor regressor,
              PriorBox prior, ClusterScorer scorer = {});
+    /// A trained per-class detector from its class models, one per config.classes entry (those of
+    /// skipped classes untrained). Throws std::invalid_argument when they do not match.
+    Detector(DetectorConfig config, std::vector<Detector> class_models,
+             std::vector<SkippedClass> skipped);
 
     const DetectorConfig& config() const { return config_; }
-    bool fitted() const { return regressor_.fitted() && features_.fitted(); }
+    /// Trained: its learners, or for a per-class detector those of at least one class.
+    bool fitted() const;
+    bool per_class() const { return !config_.classes.empty(); }
+    /// A per-class detector's models, in config().classes order (empty otherwise).
+    const std::vector<Detector>& class_models() const { return class_models_; }
+    /// The classes Fit skipped for too few training objects (per-class detectors).
+    const std::vector<SkippedClass>& skipped() const { return skipped_; }
+    /// Whether proposals of this class get a box: always from one model for every class; from a
+    /// per-class detector when it has the class's model and, once trained, that model is trained.
+    bool Serves(std::string_view detection_class) const;
 
     /// Steps 1-3 for every proposal of one frame. The ground plane is fitted once per frame.
     /// Thread-safe (const): frames may be observed in parallel. `traces`, when given, receives
@@ -220,7 +267,9 @@ class Detector {
                                            std::vector<ObjectTrace>* traces = nullptr,
                                            const FrameContext& frame = {}) const;
 
-    /// Training: under rule kLearned, first fits the cluster scorer on the candidates of the
+    /// Training: a per-class detector fits each class's model on the samples of that class
+    /// (skipping classes with fewer than min_class_objects objects with points). Each model,
+    /// under rule kLearned, first fits the cluster scorer on the candidates of the
     /// training frustums (the right one holds most of the true box's points); then fits the
     /// feature scalers / PCA and the regressors (step 4) on the chosen clusters of the training
     /// objects and their ground-truth boxes. Observations marked `empty` are left out of the
@@ -239,7 +288,8 @@ class Detector {
     /// it; every candidate while the choice is deferred; else the chosen one).
     TrainingSample Sample(const ObjectObservation& observation, const Box3D& truth) const;
 
-    /// Step 4, inference for one observation. Throws std::logic_error when untrained.
+    /// Step 4, inference for one observation. Throws std::logic_error when untrained (or its
+    /// class's model is).
     Detection Regress(const ObjectObservation& observation, double score_2d,
                       StageTimes* times = nullptr) const;
 
@@ -249,6 +299,7 @@ class Detector {
                                   StageTimes* times = nullptr,
                                   const FrameContext& frame = {}) const;
 
+    /// One model's parts (a per-class detector's own are empty: see class_models()).
     const FeatureExtractor& features() const { return features_; }
     const BoxRegressor& regressor() const { return regressor_; }
     const PriorBox& prior() const { return prior_; }
@@ -259,6 +310,20 @@ class Detector {
     int ChosenCandidate(const ObjectObservation& observation) const;
 
   private:
+    struct ObserveBuffers;  // per-call scratch of ObserveProposal
+    // Steps 1-3 for one proposal, given its camera's projection and the frame's ground plane.
+    void ObserveProposal(const Points& points, const PinholeCamera& camera,
+                         const ProjectedPoints& projected, const GroundPlane& plane,
+                         const Proposal2D& proposal, const FrameContext& frame,
+                         ObserveBuffers* buffers, ObjectObservation* observation,
+                         ObjectTrace* trace) const;
+    // A per-class detector's model index for a class; throws std::invalid_argument without one
+    // (an empty class goes to the only model, when there is one).
+    int ClassModelIndex(std::string_view detection_class) const;
+    // The model that observed an observation (a class model, or this one).
+    const Detector& ModelOf(const ObjectObservation& observation) const;
+    void FitClassModels(const std::vector<TrainingSample>& samples, double* features_seconds,
+                        double* regression_seconds);
     struct ChosenCluster {
         int candidate = -1;
         int points = 0;
@@ -290,6 +355,12 @@ class Detector {
     BoxRegressor regressor_;
     PriorBox prior_;
     ClusterScorer scorer_;
+    std::vector<Detector> class_models_;  // per-class detectors, config_.classes order
+    std::vector<SkippedClass> skipped_;
 };
+
+/// A detector's trained models with their class: {"", the detector} for one model of every class,
+/// {class, its model} for each trained class model of a per-class detector.
+std::vector<std::pair<std::string, const Detector*>> TrainedModels(const Detector& detector);
 
 }  // namespace frustum3d

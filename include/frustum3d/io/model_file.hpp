@@ -3,7 +3,9 @@
 // (config_json.hpp), each feature block's fitted parameters, each target's learner (its kind, the
 // settings its fit used and its parameters), the prior box, and a record of how it was trained.
 // Version 3 adds the learned cluster scorer ("cluster_scorer": its cue scaler and learner, or null)
-// and the range-adaptive DBSCAN settings. Older files are refused with a message to retrain.
+// and the range-adaptive DBSCAN settings. Version 5 adds per-class detectors: "class_models", one
+// entry per class with its own configuration and these parts (or "trained": false and its count of
+// training objects for a skipped class). Older files are refused with a message to retrain.
 
 #include <string>
 
@@ -12,7 +14,7 @@
 namespace frustum3d {
 
 /// The model format this build writes and reads.
-inline constexpr int kModelFormatVersion = 4;
+inline constexpr int kModelFormatVersion = 5;
 
 /// How a model was trained (written into the file; informational).
 struct TrainingRecord {

@@ -27,7 +27,8 @@
 
 namespace frustum3d {
 
-inline constexpr int kObservationStoreVersion = 1;
+/// Version 2: the configuration holds the per-class settings (DetectorConfig::classes).
+inline constexpr int kObservationStoreVersion = 2;
 
 /// Who an observed object is.
 struct ObservedObject {

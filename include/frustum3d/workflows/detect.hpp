@@ -3,6 +3,7 @@
 // (frames in parallel), and one box per object where several cameras (or proposals) saw it.
 
 #include <functional>
+#include <map>
 #include <set>
 #include <string>
 #include <vector>
@@ -41,6 +42,9 @@ struct FrameDetections {
     int proposals = 0;  ///< proposals formed
     int merged = 0;     ///< boxes dropped as duplicates of a better-scored box
     StageTimes times;   ///< this frame's stage times
+    /// Proposals of classes the (per-class) detector has no trained model of, per class: not
+    /// counted in `proposals`.
+    std::map<std::string, int> unserved;
 };
 
 struct DuplicateConfig {
@@ -65,7 +69,8 @@ struct DetectRunResult {
     int proposals = 0;
     int detections = 0;  ///< after merging
     int merged = 0;
-    double seconds = 0.0;  ///< wall time including loading
+    std::map<std::string, int> unserved;  ///< summed over frames (FrameDetections::unserved)
+    double seconds = 0.0;                 ///< wall time including loading
 };
 
 /// Keeps, per class, the best-scored box of every group of duplicates (greedy, in descending

@@ -4,6 +4,7 @@
 // protocol (random instances) or by scene.
 
 #include <functional>
+#include <map>
 #include <set>
 #include <string>
 #include <vector>
@@ -68,6 +69,7 @@ struct CollectResult {
     int dropped_no_points = 0;     ///< objects without a LiDAR point
     int dropped_paper_filter = 0;  ///< objects the paper's filters removed
     int dropped_unmatched = 0;     ///< detector proposals matched to no annotation
+    int dropped_no_model = 0;      ///< objects of a class the (per-class) detector has no model of
     double seconds = 0.0;          ///< wall time including loading
 };
 
@@ -167,6 +169,12 @@ struct SceneLists {
 /// given scene is not in the dataset or, with no lists given, when it lacks either official side.
 SceneLists ResolveSceneSplit(const Dataset& dataset, const std::vector<std::string>& train,
                              const std::vector<std::string>& test);
+
+/// The objects whose class `detector` serves (Detector::Serves); the others are counted per class
+/// in `unserved` when given.
+std::vector<const ObjectRecord*> ServedObjects(const Detector& detector,
+                                               const std::vector<const ObjectRecord*>& objects,
+                                               std::map<std::string, int>* unserved = nullptr);
 
 /// Every object, as pointers.
 std::vector<const ObjectRecord*> AllObjects(const std::vector<ObjectRecord>& objects);
