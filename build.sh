@@ -67,8 +67,9 @@ case "$job" in
     demo)
         configure_and_build build frustum3d  # the CLI only: the demo needs no tests
         # The main job on the embedded default: a synthetic nuScenes-schema dataset (10 scenes),
-        # train on its 7 "train" scenes, evaluate on the 3 "val" scenes (paper tables, report),
-        # detect on them and score the submission with the official nuScenes metrics.
+        # train on its 7 "train" scenes, evaluate the cars of the 3 "val" scenes (paper tables,
+        # report), detect every class on them and score the submission with the official
+        # nuScenes metrics.
         out="out/demo"
         rm -rf "$out"
         mkdir -p "$out"
@@ -77,12 +78,14 @@ case "$job" in
         echo
         build/frustum3d info "${data[@]}" --json "$out/info.json" | head -12
         echo
-        build/frustum3d train "${data[@]}" --split train --out "$out/model.json"
+        # One model per class of the simulator's; the paper's tables are for its cars.
+        classes=(--classes car,truck,bus,pedestrian)
+        build/frustum3d train "${data[@]}" "${classes[@]}" --split train --out "$out/model.json"
         echo
-        build/frustum3d eval "${data[@]}" --split val --model "$out/model.json" \
+        build/frustum3d eval "${data[@]}" --classes car --split val --model "$out/model.json" \
             --report "$out/report"
         echo
-        build/frustum3d detect "${data[@]}" --split val --model "$out/model.json" \
+        build/frustum3d detect "${data[@]}" "${classes[@]}" --split val --model "$out/model.json" \
             --out "$out/submission.json" --report "$out/detect_report"
         echo
         echo "demo outputs are in $(pwd)/$out:"
