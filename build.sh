@@ -79,7 +79,7 @@ case "$job" in
         build/frustum3d info "${data[@]}" --json "$out/info.json" | head -12
         echo
         # One model per class of the simulator's; the paper's tables are for its cars.
-        classes=(--classes car,truck,bus,pedestrian)
+        classes=(--classes car,truck,bus,pedestrian,bicycle,traffic_cone,barrier)
         build/frustum3d train "${data[@]}" "${classes[@]}" --split train --out "$out/model.json"
         echo
         build/frustum3d eval "${data[@]}" --classes car --split val --model "$out/model.json" \

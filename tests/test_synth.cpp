@@ -63,6 +63,60 @@ double DistanceToParts(const Snapshot& snapshot, const Eigen::Vector3d& p) {
     return best;
 }
 
+TEST(SynthScene, EveryObjectModelLiesInsideItsBoxAndHasItsClassShape) {
+    for (const char* category :
+         {"vehicle.car", "vehicle.truck", "vehicle.bus.rigid", "human.pedestrian.adult",
+          "vehicle.bicycle", "movable_object.trafficcone", "movable_object.barrier"}) {
+        for (uint64_t seed = 1; seed <= 5; ++seed) {
+            const SceneObject o = MakeObject(category, seed);
+            ASSERT_FALSE(o.parts.empty()) << category;
+            for (const Part& part : o.parts) {
+                // Parts are upright boxes at yaw 0 in the object's frame: inside the annotation
+                // box (bottom on the ground, the margin elsewhere).
+                EXPECT_LE(std::abs(part.center.x()) + part.half.x(), o.l / 2 + 1e-9) << category;
+                EXPECT_LE(std::abs(part.center.y()) + part.half.y(), o.w / 2 + 1e-9) << category;
+                EXPECT_GE(part.center.z() - part.half.z(), -o.h / 2 - 1e-9) << category;
+                EXPECT_LE(part.center.z() + part.half.z(), o.h / 2 + 1e-9) << category;
+            }
+        }
+    }
+    EXPECT_GT(MakeObject("movable_object.barrier", 1).w, MakeObject("movable_object.barrier", 1).l);
+    EXPECT_GT(MakeObject("vehicle.bicycle", 1).h, 1.5);  // with its rider
+    EXPECT_LT(MakeObject("movable_object.trafficcone", 1).l, 0.6);
+    EXPECT_THROW(MakeObject("vehicle.tram", 1), std::invalid_argument);
+}
+
+TEST(SynthScene, CyclistsRideAndRoadWorksStandWithoutAttributes) {
+    int riding = 0, parked = 0, cones = 0, barriers = 0;
+    for (uint64_t seed = 1; seed <= 6; ++seed) {
+        const Scene scene = GenerateScene(seed);
+        for (const SceneObject& o : scene.objects) {
+            const double speed = o.velocity.norm();
+            if (o.category == "vehicle.bicycle") {
+                const bool rider = o.attribute == "cycle.with_rider";
+                EXPECT_TRUE(rider || o.attribute == "cycle.without_rider") << o.attribute;
+                // A rider moves along the heading; a parked bicycle stands.
+                if (rider) {
+                    EXPECT_GT(speed, 2.0);
+                    EXPECT_GT(o.velocity.dot(Eigen::Vector2d(std::cos(o.yaw), std::sin(o.yaw))),
+                              0.99 * speed);
+                } else {
+                    EXPECT_EQ(speed, 0.0);
+                }
+                (rider ? riding : parked) += 1;
+            } else if (o.category.rfind("movable_object.", 0) == 0) {
+                EXPECT_TRUE(o.attribute.empty()) << o.attribute;  // nuScenes gives them none
+                EXPECT_EQ(speed, 0.0);
+                (o.category == "movable_object.barrier" ? barriers : cones) += 1;
+            }
+        }
+    }
+    EXPECT_GT(riding, 10);
+    EXPECT_GT(parked, 10);
+    EXPECT_GT(cones, 10);
+    EXPECT_GT(barriers, 10);
+}
+
 TEST(SynthLidar, RaysHitTheCarWhereItsSurfacesAre) {
     const Scene scene = IsolatedCar(0.0, 3);
     const Snapshot snapshot = SceneAt(scene, 0.0);
@@ -269,11 +323,14 @@ TEST_F(SynthDataset, TheLoaderReadsItAndEveryTokenResolves) {
         for (const Annotation& a : frame.annotations) {
             categories.insert(a.category);
             EXPECT_GE(a.visibility, 1);
-            EXPECT_EQ(a.attributes.size(), 1u);
+            // nuScenes gives cones and barriers no attribute, every other object one.
+            const bool movable = a.category.rfind("movable_object.", 0) == 0;
+            EXPECT_EQ(a.attributes.size(), movable ? 0u : 1u) << a.category;
         }
     }
     EXPECT_TRUE(categories.count("vehicle.car"));
     EXPECT_TRUE(categories.count("human.pedestrian.adult"));
+    EXPECT_TRUE(categories.count("vehicle.bicycle"));
     // The train / val split of splits.json.
     DatasetOptions train = options;
     train.split = "train";

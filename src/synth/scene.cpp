@@ -135,6 +135,82 @@ SceneObject MakePedestrian(SeededRng* rng) {
     return o;
 }
 
+/// A bicycle along +x: two thin wheels, a frame and handlebar, and with a rider a person on the
+/// saddle (legs, torso leaning forward, head), as nuScenes boxes a cyclist with the bicycle.
+SceneObject MakeBicycle(SeededRng* rng, bool with_rider) {
+    SceneObject o;
+    o.category = "vehicle.bicycle";
+    o.attribute = with_rider ? "cycle.with_rider" : "cycle.without_rider";
+    const double wheel = rng->Uniform(0.6, 0.7), base = rng->Uniform(1.0, 1.12);
+    o.l = base + wheel + 2 * kBoxMargin;
+    o.w = with_rider ? rng->Uniform(0.55, 0.7) : rng->Uniform(0.45, 0.6);
+    o.h = with_rider ? rng->Uniform(1.6, 1.85) : rng->Uniform(1.0, 1.15);
+    const double H = o.h - kBoxMargin, W = o.w - 2 * kBoxMargin;
+    const double rear = -base / 2, front = base / 2, r = wheel / 2;
+    for (const double x : {rear, front}) {
+        o.parts.push_back(
+            LocalBox(x - r, x + r, -0.025, 0.025, 0.0, wheel, Material::kTyre, kColourTyre));
+    }
+    const double frame_top = std::min(H, wheel + 0.25);
+    o.parts.push_back(
+        LocalBox(rear, front, -0.03, 0.03, r, frame_top, Material::kMetal, kColourMetal));
+    o.parts.push_back(LocalBox(front - 0.08, front, -W / 2, W / 2, frame_top, frame_top + 0.06,
+                               Material::kMetal, kColourMetal));  // handlebar
+    if (with_rider) {
+        const uint8_t cloth = uint8_t(kColourCloth + rng->UniformInt(0, kCloths - 1));
+        const double saddle = frame_top, shoulders = H - 0.28;
+        o.parts.push_back(LocalBox(rear + 0.15, rear + 0.45, -0.16, 0.16, r, saddle,
+                                   Material::kCloth, cloth));  // legs
+        o.parts.push_back(LocalBox(rear + 0.2, front - 0.25, -0.2, 0.2, saddle, shoulders,
+                                   Material::kCloth, cloth));  // torso, leaning on the bar
+        o.parts.push_back(LocalBox(front - 0.45, front - 0.25, -0.09, 0.09, shoulders, H,
+                                   Material::kSkin,
+                                   uint8_t(kColourSkin + rng->UniformInt(0, kSkins - 1))));
+    }
+    Finish(&o);
+    return o;
+}
+
+/// A traffic cone: a square foot and a body narrowing in three steps.
+SceneObject MakeTrafficCone(SeededRng* rng) {
+    SceneObject o;
+    o.category = "movable_object.trafficcone";
+    const double foot = rng->Uniform(0.3, 0.42);
+    o.w = o.l = foot + 2 * kBoxMargin;
+    o.h = rng->Uniform(0.5, 1.0);
+    const double H = o.h - kBoxMargin;
+    o.parts.push_back(LocalBox(-foot / 2, foot / 2, -foot / 2, foot / 2, 0.0, 0.04,
+                               Material::kPaint, kColourSign));
+    for (int step = 0; step < 3; ++step) {
+        const double half = foot * (0.36 - 0.09 * step), z0 = 0.04 + (H - 0.04) * step / 3.0;
+        o.parts.push_back(LocalBox(-half, half, -half, half, z0,
+                                   0.04 + (H - 0.04) * (step + 1) / 3.0, Material::kPaint,
+                                   kColourSign));
+    }
+    Finish(&o);
+    return o;
+}
+
+/// A road barrier: a plank across two feet. As nuScenes boxes barriers, the heading is across the
+/// plank, so the box is wide (w) and short (l).
+SceneObject MakeBarrier(SeededRng* rng) {
+    SceneObject o;
+    o.category = "movable_object.barrier";
+    const double span = rng->Uniform(1.8, 2.6), depth = rng->Uniform(0.35, 0.55);
+    o.w = span + 2 * kBoxMargin;
+    o.l = depth + 2 * kBoxMargin;
+    o.h = rng->Uniform(0.85, 1.1);
+    const double H = o.h - kBoxMargin;
+    for (const double y : {-span / 2 + 0.1, span / 2 - 0.1}) {
+        o.parts.push_back(LocalBox(-depth / 2, depth / 2, y - 0.06, y + 0.06, 0.0, H - 0.3,
+                                   Material::kConcrete, kColourWall));
+    }
+    o.parts.push_back(
+        LocalBox(-0.04, 0.04, -span / 2, span / 2, H - 0.35, H, Material::kPaint, kColourSign));
+    Finish(&o);
+    return o;
+}
+
 /// A footprint for the overlap test: the BEV box at t = 0, its velocity and a clearance.
 struct Footprint {
     Box3D box;
@@ -318,6 +394,9 @@ SceneObject MakeObject(const std::string& category, uint64_t seed) {
     if (category == "vehicle.truck") return MakeTruck(&rng);
     if (category == "vehicle.bus.rigid") return MakeBus(&rng);
     if (category == "human.pedestrian.adult") return MakePedestrian(&rng);
+    if (category == "vehicle.bicycle") return MakeBicycle(&rng, true);
+    if (category == "movable_object.trafficcone") return MakeTrafficCone(&rng);
+    if (category == "movable_object.barrier") return MakeBarrier(&rng);
     throw std::invalid_argument("MakeObject: no model for category '" + category + "'");
 }
 
@@ -328,7 +407,10 @@ namespace {
 class SceneBuilder {
   public:
     SceneBuilder(uint64_t seed, const SceneConfig& config)
-        : rng_(seed), T_(config.duration), placer_(config.duration) {
+        : rng_(seed),
+          extras_(SeededRng::Derive(seed, 0xC7C1E5)),
+          T_(config.duration),
+          placer_(config.duration) {
         scene_.config = config;
     }
 
@@ -337,13 +419,16 @@ class SceneBuilder {
         DrawRoad();
         DrawEgo();
         AddMovingTraffic();
+        AddRoadworks();  // before the parked vehicles: a closed strip has none
         AddParkedVehicles();
+        for (int side : {-1, 1}) AddCyclists(side);  // before the clutter that would block them
         for (int side : {-1, 1}) {
             AddKerbsideFurniture(side);
             AddTrees(side);
             AddBuildingsAndWalls(side);
         }
         for (int side : {-1, 1}) AddPedestrians(side);
+        for (int side : {-1, 1}) AddParkedBicycles(side);
         Describe();
         return std::move(scene_);
     }
@@ -577,6 +662,62 @@ class SceneBuilder {
         }
     }
 
+    /// Cyclists riding along the sidewalk, a metre from the kerb, both ways.
+    void AddCyclists(int side) {
+        const double kerb = Kerb(side);
+        const int riders = int((x_max_ - x_min_) / 100.0 * scene_.config.cyclists_per_100m);
+        for (int i = 0; i < riders; ++i) {
+            SceneObject bicycle = MakeBicycle(&extras_, true);
+            const double speed = extras_.Uniform(2.5, 6.0) * (extras_.Bernoulli(0.5) ? 1.0 : -1.0);
+            const double x = extras_.Uniform(x_min_, x_max_), y = side * (kerb + 1.0);
+            AddObject(std::move(bicycle), x, y, speed > 0 ? 0.0 : kPi, {speed, 0.0}, 0.0, 0.05);
+        }
+    }
+
+    /// Bicycles parked at the back of the sidewalk, across it.
+    void AddParkedBicycles(int side) {
+        const RoadLayout& road = scene_.road;
+        const double kerb = Kerb(side);
+        const int bicycles = int((x_max_ - x_min_) / 100.0 * scene_.config.cyclists_per_100m);
+        for (int i = 0; i < bicycles; ++i) {
+            SceneObject bicycle = MakeBicycle(&extras_, false);
+            const double x = extras_.Uniform(x_min_, x_max_);
+            const double y = side * (kerb + road.sidewalk_width - 0.5);
+            const double yaw = side * 0.5 * kPi + extras_.Uniform(-0.2, 0.2);
+            AddObject(std::move(bicycle), x, y, yaw, Eigen::Vector2d::Zero(), 0.0, 0.1);
+        }
+    }
+
+    /// Some scenes have road works at a kerb: a row of barriers along a stretch of the parking
+    /// strip (or, on a side without one, of the sidewalk's road edge) with cones every few
+    /// metres on its road side.
+    void AddRoadworks() {
+        if (!extras_.Bernoulli(scene_.config.roadworks_share)) return;
+        const RoadLayout& road = scene_.road;
+        int side = extras_.Bernoulli(0.5) ? 1 : -1;
+        if ((side < 0 ? road.parking_right : road.parking_left) <= 0.0) side = -side;
+        const double strip = side < 0 ? road.parking_right : road.parking_left;
+        const double kerb = Kerb(side);
+        // In the strip: barriers near the kerb, cones at the lane edge; else on the sidewalk.
+        const double barrier_y = strip > 0.0 ? kerb - 0.5 : kerb + 0.8;
+        const double cone_y = strip > 0.0 ? kerb - std::min(strip, 2.4) + 0.3 : kerb + 0.25;
+        const double length = extras_.Uniform(20.0, 45.0);
+        // Along the ego's way, so that the sensor passes them.
+        const double start = extras_.Uniform(-length, scene_.ego_speed * T_ + 10.0);
+        for (double x = start; x < start + length;) {
+            SceneObject barrier = MakeBarrier(&extras_);
+            const double step = barrier.w + 0.1;
+            // The plank runs along the road: the heading (across the plank) points across it.
+            AddObject(std::move(barrier), x + 0.5 * step, side * barrier_y, side * 0.5 * kPi,
+                      Eigen::Vector2d::Zero(), 0.0, 0.02);
+            x += step;
+        }
+        for (double x = start; x < start + length; x += extras_.Uniform(2.5, 4.5)) {
+            AddObject(MakeTrafficCone(&extras_), x, side * cone_y, extras_.Uniform(-kPi, kPi),
+                      Eigen::Vector2d::Zero(), 0.0, 0.1);
+        }
+    }
+
     int PedestriansOnSide(int side) const {
         return int(std::count_if(scene_.objects.begin(), scene_.objects.end(), [&](const auto& o) {
             return o.category == "human.pedestrian.adult" && (o.start.y() > 0) == (side > 0);
@@ -592,6 +733,10 @@ class SceneBuilder {
     }
 
     SeededRng rng_;
+    // The cycles and road works draw from their own stream, so that everything else is drawn as
+    // before they existed (where they stand, clutter, parked cars or pedestrians that would
+    // overlap them are left out).
+    SeededRng extras_;
     Scene scene_;
     double T_;  ///< scene duration [s]
     Placer placer_;

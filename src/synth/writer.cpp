@@ -381,7 +381,8 @@ NuScenesAnnotationRecord AnnotationRecord(const SceneSlot& slot, const Annotatio
     record.sample_token = SampleToken(slot.name, k, n);
     record.instance_token = InstanceToken(slot.name, a.object);
     record.visibility_token = std::to_string(a.visibility);
-    record.attribute_tokens = {NuScenesAttributeToken(slot.scene.objects[a.object].attribute)};
+    const std::string& attribute = slot.scene.objects[a.object].attribute;
+    if (!attribute.empty()) record.attribute_tokens = {NuScenesAttributeToken(attribute)};
     record.translation = RoundMm(a.box.center);
     record.size = {RoundMm(a.box.w), RoundMm(a.box.l), RoundMm(a.box.h)};
     record.rotation = NuScenesWxyz(QuaternionFromYaw(a.box.yaw));

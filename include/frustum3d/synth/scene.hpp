@@ -48,10 +48,13 @@ struct Part {
     uint8_t colour = 0;  ///< index into the renderer's base colours (see render.hpp)
 };
 
-/// An annotated object (vehicle or pedestrian): its box, its parts and its straight-line motion.
+/// An annotated object (vehicle, cycle, pedestrian, cone or barrier): its box, its parts and its
+/// straight-line motion.
 struct SceneObject {
-    std::string category;   ///< nuScenes category ("vehicle.car", ...)
-    std::string attribute;  ///< nuScenes attribute ("vehicle.parked", "pedestrian.moving", ...)
+    std::string category;  ///< nuScenes category ("vehicle.car", ...)
+    /// nuScenes attribute ("vehicle.parked", "pedestrian.moving", ...; empty for cones and
+    /// barriers, which nuScenes gives none)
+    std::string attribute;
     double w = 0.0, l = 0.0, h = 0.0;  ///< annotation box [m]: the parts' bounds + kBoxMargin
     double yaw = 0.0;                  ///< heading in the road frame [rad]
     Eigen::Vector2d start = Eigen::Vector2d::Zero();     ///< box centre (x, y) at t = 0 [m]
@@ -96,6 +99,8 @@ struct SceneConfig {
     double traffic_gap_min = 10.0;      ///< gap between moving vehicles in a lane [m]
     double traffic_gap_max = 45.0;      ///< [m]
     double pedestrians_per_100m = 8.0;  ///< per sidewalk
+    double cyclists_per_100m = 2.0;     ///< riding, per sidewalk (as many parked bicycles)
+    double roadworks_share = 0.7;       ///< share of scenes with barriers and cones at a kerb
 };
 
 /// One scene, fully determined by its seed.
@@ -117,7 +122,8 @@ struct Scene {
 };
 
 /// One object of a category ("vehicle.car", "vehicle.truck", "vehicle.bus.rigid",
-/// "human.pedestrian.adult") with sizes and proportions drawn from `seed`, at the origin with yaw
+/// "human.pedestrian.adult", "vehicle.bicycle" (with its rider), "movable_object.trafficcone",
+/// "movable_object.barrier") with sizes and proportions drawn from `seed`, at the origin with yaw
 /// 0 and no motion. Throws std::invalid_argument for another category.
 SceneObject MakeObject(const std::string& category, uint64_t seed);
 
