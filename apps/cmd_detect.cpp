@@ -129,6 +129,9 @@ void RegisterDetect(CLI::App* app) {
             std::printf("%s%s\n", DescribeTracks(run).c_str(),
                         tracks->empty() ? "" : ("; wrote " + *tracks).c_str());
         }
+        for (const std::string& line : proposal_source->SkippedSummary()) {
+            std::fprintf(stderr, "%s\n", line.c_str());
+        }
         const std::string source_times = proposal_source->TimesSummary();
         if (!source_times.empty()) std::printf("%s\n", source_times.c_str());
         if (!report->empty()) {

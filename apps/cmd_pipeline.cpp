@@ -331,6 +331,11 @@ CollectResult Collect(const RunArgs& args, const Dataset& dataset, const Detecto
                  result.frames, result.proposals, args.sources.source.c_str(),
                  result.objects.size(), result.dropped_no_points, result.dropped_paper_filter,
                  result.dropped_unmatched, result.dropped_no_model, result.seconds);
+    if (source) {
+        for (const std::string& line : source->SkippedSummary()) {
+            std::fprintf(stderr, "%s\n", line.c_str());
+        }
+    }
     if (source && !source->TimesSummary().empty()) {
         std::fprintf(stderr, "%s\n", source->TimesSummary().c_str());
     }

@@ -323,6 +323,7 @@ TEST(KittiLabels, WriterRoundTrip) {
     labels[0].bbox = {100.5, 150.25, 200.75, 190.125};
     labels[1] = MakeLabel(3.0, {-4.0, 1.6, 8.0});
     labels[1].type = "Pedestrian";
+    labels[1].bbox = {300.0, 160.0, 340.0, 250.0};  // a reader refuses an empty one
     labels[1].score = 0.8765;
     const std::string path = (dir / "out" / "000001.txt").string();
     WriteKittiLabels(path, labels);

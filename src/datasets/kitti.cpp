@@ -116,6 +116,40 @@ PinholeCamera KittiCalib::Camera2(int width, int height) const {
     return camera;
 }
 
+namespace {
+
+// A rotation within the files' printed precision (6 digits): R^T R = I and det R = 1 to 1e-3.
+bool IsRotation(const Eigen::Matrix3d& R) {
+    return (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() <= 1e-3 &&
+           std::abs(R.determinant() - 1.0) <= 1e-3;
+}
+
+// Catch degenerate matrices here, with the file name and the matrix, rather than as NaN boxes
+// later. Projection reads fx, fy, cx, cy of P2 only (a skew or a lower triangle would be ignored).
+void CheckCalib(const std::string& path, const KittiCalib& calib) {
+    const Eigen::Matrix3d K = calib.P2.leftCols<3>();
+    if (!Eigen::FullPivLU<Eigen::Matrix3d>(K).isInvertible()) {
+        throw DatasetError(path, "P2[:, :3] (the intrinsics) is singular");
+    }
+    if (!(K(0, 0) > 0.0 && K(1, 1) > 0.0 && K(0, 1) == 0.0 && K(1, 0) == 0.0 && K(2, 0) == 0.0 &&
+          K(2, 1) == 0.0 && std::abs(K(2, 2) - 1.0) < 1e-9)) {
+        throw DatasetError(path,
+                           "P2[:, :3] is not a pinhole matrix [[fx,0,cx],[0,fy,cy],[0,0,1]] with "
+                           "fx, fy > 0");
+    }
+    if (!Eigen::FullPivLU<Eigen::Matrix3d>(calib.R0_rect).isInvertible()) {
+        throw DatasetError(path, "R0_rect is singular");
+    }
+    if (!IsRotation(calib.R0_rect)) throw DatasetError(path, "R0_rect is not a rotation matrix");
+    const Eigen::Matrix3d tr = calib.Tr_velo_to_cam.leftCols<3>();
+    if (!Eigen::FullPivLU<Eigen::Matrix3d>(tr).isInvertible()) {
+        throw DatasetError(path, "Tr_velo_to_cam[:, :3] is singular");
+    }
+    if (!IsRotation(tr)) throw DatasetError(path, "Tr_velo_to_cam[:, :3] is not a rotation matrix");
+}
+
+}  // namespace
+
 KittiCalib ReadKittiCalib(const std::string& path) {
     const std::string text = ReadTextFile(path, "calib file");
     std::array<CalibEntry, 3> entries = {
@@ -176,24 +210,40 @@ KittiCalib ReadKittiCalib(const std::string& path) {
         }
         for (int c = 0; c < 3; ++c) calib.R0_rect(r, c) = entries[1].values[size_t(r * 3 + c)];
     }
-    // Catch degenerate matrices here, with the file name, rather than as NaN boxes later.
-    const Eigen::Matrix3d K = calib.P2.leftCols<3>();
-    if (!Eigen::FullPivLU<Eigen::Matrix3d>(K).isInvertible()) {
-        throw DatasetError(path, "P2[:, :3] (the intrinsics) is singular");
-    }
-    if (!Eigen::FullPivLU<Eigen::Matrix3d>(calib.R0_rect).isInvertible()) {
-        throw DatasetError(path, "R0_rect is singular");
-    }
-    const Eigen::Matrix3d tr = calib.Tr_velo_to_cam.leftCols<3>();
-    if (!Eigen::FullPivLU<Eigen::Matrix3d>(tr).isInvertible()) {
-        throw DatasetError(path, "Tr_velo_to_cam[:, :3] is singular");
-    }
+    CheckCalib(path, calib);
     return calib;
 }
 
 // ------------------------------------------------------------------------------------ labels
 
-std::vector<KittiLabel> ReadKittiLabels(const std::string& path) {
+namespace {
+
+// What a label line's numbers mean; a value against it is an error naming the line and field.
+// DontCare lines and 2D detection files use -1 for an unknown truncation, occlusion or size.
+std::string LabelValueProblem(const double v[16]) {
+    if (!((v[1] >= 0.0 && v[1] <= 1.0) || v[1] == -1.0)) {
+        return "truncation must be in [0, 1] (or -1)";
+    }
+    if (v[2] < -1.0 || v[2] > 3.0) return "occlusion must be 0, 1, 2 or 3 (or -1)";
+    const bool unknown_size = v[8] == -1.0 && v[9] == -1.0 && v[10] == -1.0;
+    if (!unknown_size && !(v[8] > 0.0 && v[9] > 0.0 && v[10] > 0.0)) {
+        return "height, width and length must be positive (or -1 -1 -1 for no 3D box)";
+    }
+    return {};
+}
+
+// The 2D box and score, which a 2D detection file may get wrong line by line (skipped there).
+std::string LabelBoxProblem(const double v[16], bool has_score) {
+    if (!(v[6] > v[4])) return "x2 <= x1 (bbox right <= bbox left)";
+    if (!(v[7] > v[5])) return "y2 <= y1 (bbox bottom <= bbox top)";
+    if (has_score && !(v[15] >= 0.0 && v[15] <= 1.0)) return "score not in [0, 1]";
+    return {};
+}
+
+// ReadKittiLabels; with `skipped`, a line whose box or score is impossible is left out and its
+// problem appended there instead of thrown.
+std::vector<KittiLabel> ParseKittiLabels(const std::string& path,
+                                         std::vector<std::string>* skipped) {
     static constexpr const char* kFieldNames[16] = {
         "type",       "truncation",  "occlusion",  "alpha", "bbox left", "bbox top",
         "bbox right", "bbox bottom", "height",     "width", "length",    "location x",
@@ -221,6 +271,14 @@ std::vector<KittiLabel> ReadKittiLabels(const std::string& path) {
             throw DatasetError(path, LineError(number, "occlusion '" + std::string(fields[2]) +
                                                            "' is not an integer"));
         }
+        if (const std::string problem = LabelValueProblem(v); !problem.empty()) {
+            throw DatasetError(path, LineError(number, problem));
+        }
+        if (const std::string problem = LabelBoxProblem(v, fields.size() == 16); !problem.empty()) {
+            if (skipped == nullptr) throw DatasetError(path, LineError(number, problem));
+            skipped->push_back(problem);
+            return;
+        }
         KittiLabel label;
         label.type = std::string(fields[0]);
         label.truncation = v[1];
@@ -236,6 +294,18 @@ std::vector<KittiLabel> ReadKittiLabels(const std::string& path) {
         labels.push_back(std::move(label));
     });
     return labels;
+}
+
+}  // namespace
+
+std::vector<KittiLabel> ReadKittiLabels(const std::string& path) {
+    return ParseKittiLabels(path, nullptr);
+}
+
+std::vector<KittiLabel> ReadKittiLabels(const std::string& path,
+                                        std::vector<std::string>* skipped) {
+    if (skipped == nullptr) throw std::invalid_argument("ReadKittiLabels: null skipped");
+    return ParseKittiLabels(path, skipped);
 }
 
 namespace {

@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <numeric>
 #include <stdexcept>
@@ -117,13 +118,27 @@ namespace {
 // ---------------------------------------------------------------------------------------------
 // Reading one table.
 
-/// A problem with one record; ForEachRecord adds the file, table and record number.
+/// A problem with one record; ForEachRecord adds the file, table, record number and the token when
+/// the record's fields are read (checks of values run then, so their messages name it).
 class RecordError : public std::runtime_error {
   public:
     using std::runtime_error::runtime_error;
+    RecordError(std::string_view token, const std::string& problem)
+        : std::runtime_error(problem), token_(token) {}
+    const std::string& token() const { return token_; }
+
+  private:
+    std::string token_;
 };
 
-std::string Quoted(std::string_view text) { return "'" + std::string(text) + "'"; }
+std::string Quoted(std::string_view text) {
+    std::string quoted;  // appended, not "'" + text + "'": GCC 12 -O3 warns (-Wrestrict) on that
+    quoted.reserve(text.size() + 2);
+    quoted += '\'';
+    quoted += text;
+    quoted += '\'';
+    return quoted;
+}
 
 /// A table file mapped read-only with simdjson's padding after it. Mapping instead of reading
 /// skips a copy and the page faults of a fresh buffer: sample_annotation.json of v1.0-trainval is
@@ -169,6 +184,21 @@ class MappedFile {
     size_t mapped_ = 0;
 };
 
+/// The key of the field being read, for the messages of simdjson's type errors (which name no
+/// field); a view into the table's document, set by Key and cleared per record.
+thread_local std::string_view t_field;
+
+/// A record's field key; remembers it as the field being read.
+template <class Field>
+od::raw_json_string Key(Field& field) {
+    const od::raw_json_string key = field.key();
+    const char* raw = key.raw();
+    size_t n = 0;  // the document is padded and the key is quoted: the scan stops in it
+    while (n < 64 && raw[n] != '"' && raw[n] != '\\' && raw[n] != '\0') ++n;
+    t_field = std::string_view(raw, n);
+    return key;
+}
+
 /// Parses DATAROOT/VERSION/<table>.json and calls `fn(object)` for every record.
 template <class Fn>
 size_t ForEachRecord(od::parser& parser, const std::string& version_dir, const std::string& table,
@@ -190,14 +220,17 @@ size_t ForEachRecord(od::parser& parser, const std::string& version_dir, const s
     const simdjson::padded_string_view json =
         mapped.ok() ? mapped.view() : simdjson::padded_string_view(copy);
     size_t record = 0;
+    t_field = {};
     try {
         od::document doc = parser.iterate(json);
         od::array records = doc.get_array();
         for (auto element : records) {
+            t_field = {};
             od::object object = element.get_object();
             fn(object);
             ++record;
         }
+        t_field = {};
         // Anything after the closing bracket is an error; at the end there is no location.
         const char* rest = nullptr;
         if (doc.current_location().get(rest) == simdjson::SUCCESS) {
@@ -207,11 +240,14 @@ size_t ForEachRecord(od::parser& parser, const std::string& version_dir, const s
         if (e.error() == simdjson::CAPACITY) {
             throw DatasetError(path, "table " + Quoted(table) + " is larger than simdjson's 4 GiB");
         }
+        const std::string field = t_field.empty() ? "" : ", field " + Quoted(t_field);
+        t_field = {};
         throw DatasetError(path, "malformed JSON in table " + Quoted(table) + " (record " +
-                                     std::to_string(record) + "): " + e.what());
+                                     std::to_string(record) + field + "): " + e.what());
     } catch (const RecordError& e) {
-        throw DatasetError(
-            path, "table " + Quoted(table) + " record " + std::to_string(record) + ": " + e.what());
+        const std::string token = e.token().empty() ? "" : " (token " + Quoted(e.token()) + ")";
+        throw DatasetError(path, "table " + Quoted(table) + " record " + std::to_string(record) +
+                                     token + ": " + e.what());
     }
     return record;
 }
@@ -256,12 +292,25 @@ std::array<double, N> ReadDoubles(od::value value, const char* field) {
         if (n == N)
             throw RecordError(std::string(field) + " has more than " + std::to_string(N) +
                               " numbers");
-        out[n++] = element.get_double();
+        out[n] = element.get_double();
+        if (!std::isfinite(out[n])) throw RecordError(std::string(field) + " is not finite");
+        ++n;
     }
     if (n != N)
         throw RecordError(std::string(field) + " must have " + std::to_string(N) +
                           " numbers, not " + std::to_string(n));
     return out;
+}
+
+template <size_t N>
+std::string FormatList(const std::array<double, N>& values) {
+    std::string text = "[";
+    for (size_t i = 0; i < N; ++i) {
+        char buffer[32];
+        std::snprintf(buffer, sizeof buffer, "%.9g", values[i]);
+        text += (i ? ", " : "") + std::string(buffer);
+    }
+    return text + "]";
 }
 
 /// camera_intrinsic: [] for non-cameras, else a 3x3 row-major matrix.
@@ -277,13 +326,34 @@ bool ReadIntrinsic(od::value value, Eigen::Matrix3d* K) {
     return rows == 3;
 }
 
-Eigen::Quaterniond ReadQuaternion(od::value value, const char* field) {
-    const auto wxyz = ReadDoubles<4>(value, field);
-    try {
-        return QuaternionFromWxyz(wxyz);
-    } catch (const std::invalid_argument& e) {
-        throw RecordError(std::string(field) + ": " + e.what());
+/// Projection reads fx, fy, cx, cy only (and divides by the focal lengths): anything else of a
+/// pinhole matrix [[fx, 0, cx], [0, fy, cy], [0, 0, 1]] would be ignored silently.
+void CheckPinhole(const Eigen::Matrix3d& K, std::string_view token) {
+    const bool pinhole = K(0, 0) > 0.0 && K(1, 1) > 0.0 && K(0, 1) == 0.0 && K(1, 0) == 0.0 &&
+                         K(2, 0) == 0.0 && K(2, 1) == 0.0 && std::abs(K(2, 2) - 1.0) < 1e-9;
+    if (!pinhole) {
+        throw RecordError(token,
+                          "camera_intrinsic is not a pinhole matrix [[fx,0,cx],[0,fy,cy],"
+                          "[0,0,1]] with fx, fy > 0");
     }
+}
+
+/// |norm - 1| a rotation quaternion may have: files print 6 to 17 digits, a quaternion of
+/// another norm is a damaged record rather than rounding.
+constexpr double kUnitNormTolerance = 1e-3;
+
+Eigen::Quaterniond UnitQuaternion(const std::array<double, 4>& wxyz, const char* field,
+                                  std::string_view token) {
+    const double norm =
+        std::sqrt(wxyz[0] * wxyz[0] + wxyz[1] * wxyz[1] + wxyz[2] * wxyz[2] + wxyz[3] * wxyz[3]);
+    if (!(std::abs(norm - 1.0) <= kUnitNormTolerance)) {
+        char buffer[32];
+        std::snprintf(buffer, sizeof buffer, "%.6g", norm);
+        throw RecordError(token, std::string(field) + " (w, x, y, z) " + FormatList(wxyz) +
+                                     " has norm " + buffer +
+                                     ", not 1 (a rotation quaternion is of unit norm within 1e-3)");
+    }
+    return QuaternionFromWxyz(wxyz);
 }
 
 Eigen::Vector3d ReadVector3(od::value value, const char* field) {
@@ -362,7 +432,7 @@ void ReadSensors(od::parser& parser, Tables* t) {
         SensorRecord record;
         std::string_view token;
         for (auto field : object) {
-            const od::raw_json_string key = field.key();
+            const od::raw_json_string key = Key(field);
             if (key == "token") {
                 token = Str(field.value());
                 seen.Set(0);
@@ -389,9 +459,9 @@ void ReadCalibratedSensors(od::parser& parser, Tables* t) {
             CalibratedSensorRecord record;
             std::string_view token;
             Eigen::Vector3d translation;
-            Eigen::Quaterniond rotation;
+            std::array<double, 4> rotation{};
             for (auto field : object) {
-                const od::raw_json_string key = field.key();
+                const od::raw_json_string key = Key(field);
                 if (key == "token") {
                     token = Str(field.value());
                     seen.Set(0);
@@ -403,22 +473,17 @@ void ReadCalibratedSensors(od::parser& parser, Tables* t) {
                     translation = ReadVector3(field.value(), "translation");
                     seen.Set(2);
                 } else if (key == "rotation") {
-                    rotation = ReadQuaternion(field.value(), "rotation");
+                    rotation = ReadDoubles<4>(field.value(), "rotation");
                     seen.Set(3);
                 } else if (key == "camera_intrinsic") {
                     record.has_intrinsic = ReadIntrinsic(field.value(), &record.K);
                 }
             }
             seen.Require(kRequired);
-            // Projection divides by the focal lengths; catch a zeroed matrix here, not later.
-            if (record.has_intrinsic && !(record.K(0, 0) > 0.0 && record.K(1, 1) > 0.0 &&
-                                          std::abs(record.K(2, 2) - 1.0) < 1e-9)) {
-                throw RecordError(
-                    "camera_intrinsic is not a pinhole matrix [[fx,0,cx],[0,fy,cy],"
-                    "[0,0,1]] with fx, fy > 0");
-            }
+            if (record.has_intrinsic) CheckPinhole(record.K, token);
             InsertToken(&t->calibrated_sensor_tokens, token);
-            record.T_ego_sensor = MakeTransform(translation, rotation);
+            record.T_ego_sensor =
+                MakeTransform(translation, UnitQuaternion(rotation, "rotation", token));
             t->calibrated_sensors.push_back(record);
         });
 }
@@ -430,7 +495,7 @@ void ReadLogs(od::parser& parser, Tables* t) {
         LogRecord record;
         std::string_view token;
         for (auto field : object) {
-            const od::raw_json_string key = field.key();
+            const od::raw_json_string key = Key(field);
             if (key == "token") {
                 token = Str(field.value());
                 seen.Set(0);
@@ -453,7 +518,7 @@ void ReadScenes(od::parser& parser, Tables* t) {
         SceneRecord record;
         std::string_view token;
         for (auto field : object) {
-            const od::raw_json_string key = field.key();
+            const od::raw_json_string key = Key(field);
             if (key == "token") {
                 token = Str(field.value());
                 seen.Set(0);
@@ -481,7 +546,42 @@ void ReadScenes(od::parser& parser, Tables* t) {
     }
 }
 
+/// A scene's samples chain by prev/next in increasing timestamps, each in the scene of its
+/// neighbours, and each naming its neighbour back. `links[s]` = {prev, next} tokens of sample s.
+void CheckSampleChains(const Tables& t, const std::vector<std::array<std::string, 2>>& links) {
+    const std::string path = (fs::path(t.version_dir) / "sample.json").string();
+    for (uint32_t s = 0; s < links.size(); ++s) {
+        for (int side = 0; side < 2; ++side) {
+            const std::string& link = links[s][size_t(side)];
+            if (link.empty()) continue;
+            const char* field = side == 0 ? "prev" : "next";
+            const std::string where =
+                "sample " + Quoted(t.sample_tokens.Get(s)) + ": " + field + " " + Quoted(link);
+            const uint32_t other = t.sample_tokens.Find(link);
+            if (other == kNone) throw DatasetError(path, where + " is not in sample.json");
+            if (t.samples[other].scene != t.samples[s].scene) {
+                throw DatasetError(path, where + " is a sample of another scene_token");
+            }
+            const int64_t before = t.samples[side == 0 ? other : s].timestamp;
+            const int64_t after = t.samples[side == 0 ? s : other].timestamp;
+            if (!(after > before)) {
+                throw DatasetError(path, where + ": timestamps do not increase along prev/next (" +
+                                             std::to_string(before) + " then " +
+                                             std::to_string(after) + ")");
+            }
+            const std::string& back = links[other][size_t(1 - side)];
+            if (back != t.sample_tokens.Get(s)) {
+                throw DatasetError(path, where + " does not name this sample as its " +
+                                             (side == 0 ? "next" : "prev"));
+            }
+        }
+    }
+}
+
 void ReadSamples(od::parser& parser, Tables* t) {
+    // The prev/next tokens (copies: the table's file is unmapped after it is read), checked once
+    // every sample is known.
+    std::vector<std::array<std::string, 2>> links;
     t->counts.sample = ForEachRecord(parser, t->version_dir, "sample", [&](od::object& object) {
         static constexpr std::array<const char*, 3> kRequired = {"token", "timestamp",
                                                                  "scene_token"};
@@ -489,8 +589,9 @@ void ReadSamples(od::parser& parser, Tables* t) {
         SampleRecord record;
         record.keyframes.fill(kNone);
         std::string_view token;
+        std::array<std::string, 2> link;
         for (auto field : object) {
-            const od::raw_json_string key = field.key();
+            const od::raw_json_string key = Key(field);
             if (key == "token") {
                 token = Str(field.value());
                 seen.Set(0);
@@ -500,12 +601,16 @@ void ReadSamples(od::parser& parser, Tables* t) {
             } else if (key == "scene_token") {
                 record.scene = Resolve(t->scene_tokens, Str(field.value()), "scene_token", "scene");
                 seen.Set(2);
+            } else if (key == "prev" || key == "next") {
+                link[key == "prev" ? 0 : 1] = std::string(Str(field.value()));
             }
         }
         seen.Require(kRequired);
         InsertToken(&t->sample_tokens, token);
         t->samples.push_back(record);
+        links.push_back(std::move(link));
     });
+    CheckSampleChains(*t, links);
 }
 
 void ReadCategories(od::parser& parser, Tables* t) {
@@ -515,7 +620,7 @@ void ReadCategories(od::parser& parser, Tables* t) {
         CategoryRecord record;
         std::string_view token;
         for (auto field : object) {
-            const od::raw_json_string key = field.key();
+            const od::raw_json_string key = Key(field);
             if (key == "token") {
                 token = Str(field.value());
                 seen.Set(0);
@@ -539,7 +644,7 @@ void ReadAttributes(od::parser& parser, Tables* t) {
             std::string_view token;
             std::string name;
             for (auto field : object) {
-                const od::raw_json_string key = field.key();
+                const od::raw_json_string key = Key(field);
                 if (key == "token") {
                     token = Str(field.value());
                     seen.Set(0);
@@ -563,7 +668,7 @@ void ReadVisibilities(od::parser& parser, Tables* t) {
             std::string_view token;
             std::string_view level;
             for (auto field : object) {
-                const od::raw_json_string key = field.key();
+                const od::raw_json_string key = Key(field);
                 if (key == "token") {
                     token = Str(field.value());
                     seen.Set(0);
@@ -584,7 +689,7 @@ void ReadInstances(od::parser& parser, Tables* t) {
         std::string_view token;
         uint32_t category = kNone;
         for (auto field : object) {
-            const od::raw_json_string key = field.key();
+            const od::raw_json_string key = Key(field);
             if (key == "token") {
                 token = Str(field.value());
                 seen.Set(0);
@@ -617,7 +722,7 @@ void ReadSampleData(od::parser& parser, Tables* t, TokenTable* ego_pose_slots,
             int64_t timestamp = 0, width = 0, height = 0;
             bool key_frame = false;
             for (auto field : object) {
-                const od::raw_json_string key = field.key();
+                const od::raw_json_string key = Key(field);
                 if (key == "token") {
                     token = Str(field.value());
                     seen.Set(0);
@@ -694,9 +799,9 @@ void ReadEgoPoses(od::parser& parser, Tables* t, const TokenTable& ego_pose_slot
         FieldSet seen;
         std::string_view token;
         Eigen::Vector3d translation;
-        Eigen::Quaterniond rotation;
+        std::array<double, 4> rotation{};
         for (auto field : object) {
-            const od::raw_json_string key = field.key();
+            const od::raw_json_string key = Key(field);
             if (key == "token") {
                 token = Str(field.value());
                 seen.Set(0);
@@ -704,16 +809,17 @@ void ReadEgoPoses(od::parser& parser, Tables* t, const TokenTable& ego_pose_slot
                 translation = ReadVector3(field.value(), "translation");
                 seen.Set(1);
             } else if (key == "rotation") {
-                rotation = ReadQuaternion(field.value(), "rotation");
+                rotation = ReadDoubles<4>(field.value(), "rotation");
                 seen.Set(2);
             }
         }
         seen.Require(kRequired);
+        const Eigen::Quaterniond unit = UnitQuaternion(rotation, "rotation", token);
         const uint32_t slot = ego_pose_slots.Find(token);
         if (slot == kNone) return;  // a sweep's pose
         if (found[slot]) throw RecordError("duplicate token " + Quoted(token));
         found[slot] = true;
-        t->ego_poses[slot] = MakeTransform(translation, rotation);
+        t->ego_poses[slot] = MakeTransform(translation, unit);
     });
     for (size_t slot = 0; slot < found.size(); ++slot) {
         if (!found[slot]) {
@@ -722,6 +828,57 @@ void ReadEgoPoses(od::parser& parser, Tables* t, const TokenTable& ego_pose_slot
                 (fs::path(t->version_dir) / "sample_data.json").string(),
                 "sample_data " + Quoted(t->keyframe_tokens.Get(keyframe)) + ": ego_pose_token " +
                     Quoted(ego_pose_slots.Get(uint32_t(slot))) + " is not in ego_pose.json");
+        }
+    }
+}
+
+/// A box's size must be positive (IoU and the devkit's scale error divide by it), its rotation a
+/// unit quaternion, its point counts not negative. Fills the record's yaw.
+void CheckAnnotationValues(std::string_view token, const std::array<double, 4>& rotation,
+                           AnnotationRecord* record) {
+    if (!(record->size[0] > 0.0 && record->size[1] > 0.0 && record->size[2] > 0.0)) {
+        throw RecordError(token, "size (w, l, h) " + FormatList(record->size) +
+                                     " must be positive in every dimension");
+    }
+    record->yaw = YawOfRotation(UnitQuaternion(rotation, "rotation", token).toRotationMatrix());
+    if (record->num_lidar_pts < -1 || record->num_radar_pts < -1) {
+        throw RecordError(
+            token, std::string(record->num_lidar_pts < -1 ? "num_lidar_pts" : "num_radar_pts") +
+                       " is negative");
+    }
+}
+
+/// Along an instance's prev/next chain the boxes are of that instance in samples of increasing
+/// timestamps, and each box's next names it as prev.
+void CheckAnnotationChains(const Tables& t) {
+    const std::string path = (fs::path(t.version_dir) / "sample_annotation.json").string();
+    for (size_t a = 0; a < t.annotations.size(); ++a) {
+        const AnnotationRecord& record = t.annotations[a];
+        if (record.next == kNone) continue;
+        const AnnotationRecord& next = t.annotations[record.next];
+        const std::string where = "sample_annotation " +
+                                  Quoted(t.annotation_tokens.Get(uint32_t(a))) + ": next " +
+                                  Quoted(t.annotation_tokens.Get(record.next));
+        if (next.instance != record.instance) {
+            throw DatasetError(path, where + " is a box of another instance_token");
+        }
+        if (!(t.samples[next.sample].timestamp > t.samples[record.sample].timestamp)) {
+            throw DatasetError(path, where + " is in a sample whose timestamp " +
+                                         std::to_string(t.samples[next.sample].timestamp) +
+                                         " is not after this box's sample's " +
+                                         std::to_string(t.samples[record.sample].timestamp));
+        }
+        if (next.prev != uint32_t(a)) {
+            throw DatasetError(path, where + " does not name this box as its prev");
+        }
+    }
+    for (size_t a = 0; a < t.annotations.size(); ++a) {
+        const uint32_t prev = t.annotations[a].prev;
+        if (prev != kNone && t.annotations[prev].next != uint32_t(a)) {
+            throw DatasetError(path, "sample_annotation " +
+                                         Quoted(t.annotation_tokens.Get(uint32_t(a))) + ": prev " +
+                                         Quoted(t.annotation_tokens.Get(prev)) +
+                                         " does not name this box as its next");
         }
     }
 }
@@ -743,9 +900,10 @@ void ReadAnnotations(od::parser& parser, Tables* t) {
             FieldSet seen;
             AnnotationRecord record;
             std::string_view token;
+            std::array<double, 4> rotation{};
             attributes.clear();
             for (auto field : object) {
-                const od::raw_json_string key = field.key();
+                const od::raw_json_string key = Key(field);
                 if (key == "token") {
                     token = Str(field.value());
                     seen.Set(0);
@@ -763,8 +921,7 @@ void ReadAnnotations(od::parser& parser, Tables* t) {
                     record.size = ReadDoubles<3>(field.value(), "size");
                     seen.Set(4);
                 } else if (key == "rotation") {
-                    const Eigen::Quaterniond q = ReadQuaternion(field.value(), "rotation");
-                    record.yaw = YawOfRotation(q.toRotationMatrix());
+                    rotation = ReadDoubles<4>(field.value(), "rotation");
                     seen.Set(5);
                 } else if (key == "visibility_token") {
                     const std::string_view visibility = Str(field.value());
@@ -789,6 +946,7 @@ void ReadAnnotations(od::parser& parser, Tables* t) {
             }
             seen.Require(kRequired);
             if (token.empty()) throw RecordError("empty token");
+            CheckAnnotationValues(token, rotation, &record);
             if (index.Insert(token) == kNone) throw RecordError("duplicate token " + Quoted(token));
             if (attributes.size() > 0xFF) throw RecordError("too many attribute_tokens");
             record.attribute_begin = uint32_t(t->attribute_pool.size());
@@ -811,6 +969,7 @@ void ReadAnnotations(od::parser& parser, Tables* t) {
             }
         }
     }
+    CheckAnnotationChains(*t);
 }
 
 /// Groups annotations by sample (stable counting sort) and samples by scene and timestamp.

@@ -51,6 +51,9 @@ std::string BoxPlace(std::string_view sample, size_t box) {
 
 namespace dom = simdjson::dom;
 
+/// |norm - 1| a submitted rotation quaternion may have (the devkit reads it as a rotation).
+constexpr double kUnitNormTolerance = 1e-3;
+
 double Number(dom::element value, const std::string& place) {
     double number = 0.0;
     if (value.get_double().get(number) != simdjson::SUCCESS) {
@@ -116,6 +119,13 @@ NuScenesBox ParseBox(dom::element value, std::string_view sample, size_t index) 
         box.rotation[3] == 0.0) {
         throw FormatError(place + ".rotation is the zero quaternion");
     }
+    const auto& q = box.rotation;
+    const double norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+    if (!(std::abs(norm - 1.0) <= kUnitNormTolerance)) {
+        throw FormatError(place + ".rotation has norm " + std::to_string(norm) +
+                          ", not 1 (a rotation quaternion (w, x, y, z) is of unit norm within " +
+                          "1e-3)");
+    }
     const auto v = Numbers<2>(field("velocity"), where("velocity"));
     box.velocity = {v[0], v[1]};
     box.detection_name = String(field("detection_name"), where("detection_name"));
@@ -123,6 +133,12 @@ NuScenesBox ParseBox(dom::element value, std::string_view sample, size_t index) 
         throw FormatError(place + ": unknown detection_name " + Quoted(box.detection_name));
     }
     box.detection_score = Number(field("detection_score"), where("detection_score"));
+    // -1 marks a ground-truth box, as the devkit's boxes do.
+    if (!(box.detection_score >= 0.0 && box.detection_score <= 1.0) &&
+        box.detection_score != -1.0) {
+        throw FormatError(place + ".detection_score " + std::to_string(box.detection_score) +
+                          " is not in [0, 1] (or -1 for ground truth)");
+    }
     box.attribute_name = String(field("attribute_name"), where("attribute_name"));
     if (!IsValidAttributeFor(box.detection_name, box.attribute_name)) {
         throw FormatError(place + ": attribute_name " + Quoted(box.attribute_name) +

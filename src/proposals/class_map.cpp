@@ -1,6 +1,7 @@
 #include "frustum3d/proposals/class_map.hpp"
 
 #include <array>
+#include <set>
 #include <stdexcept>
 #include <utility>
 
@@ -100,6 +101,7 @@ ClassMap ClassMap::FromSpec(std::string_view spec) {
 }
 
 void ClassMap::Apply(std::string_view spec) {
+    std::set<std::string, std::less<>> names;  // of this spec: a second mapping is a typo
     while (!Trim(spec).empty()) {
         const size_t comma = spec.find(',');
         const std::string_view entry = Trim(spec.substr(0, comma));
@@ -115,6 +117,10 @@ void ClassMap::Apply(std::string_view spec) {
         if (name.empty()) {
             throw std::invalid_argument("class map entry '" + std::string(entry) +
                                         "' has an empty name");
+        }
+        if (!names.emplace(name).second) {
+            throw std::invalid_argument("class map entry '" + std::string(entry) + "': '" +
+                                        std::string(name) + "' is mapped twice");
         }
         try {
             Set(name, detection_class);

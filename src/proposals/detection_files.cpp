@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
@@ -57,7 +58,7 @@ std::vector<std::string> CameraKeys(const CameraView& view) {
 }
 
 Detection2D ParseCocoEntry(const std::string& path, const Json& entry, size_t index,
-                           std::string* key) {
+                           std::string* key, std::string* skip) {
     if (!entry.is_object()) throw DatasetError(path, EntryError(index, "is not an object"));
     bool has_key = false;
     for (const char* field : {"file_name", "sample_data_token", "image_id"}) {
@@ -106,6 +107,8 @@ Detection2D ParseCocoEntry(const std::string& path, const Json& entry, size_t in
     if (v[2] < 0.0 || v[3] < 0.0) {
         throw DatasetError(path, EntryError(index, "bbox width or height is negative"));
     }
+    if (v[2] == 0.0) *skip = "bbox width 0";
+    if (v[3] == 0.0) *skip = "bbox height 0";
     detection.box = Box2D{v[0], v[1], v[0] + v[2], v[1] + v[3]};
     const auto score = entry.find("score");
     if (score == entry.end() || !score->is_number()) {
@@ -134,9 +137,11 @@ std::string NormalizeImageKey(const std::string& key) {
     return first == std::string::npos ? "0" : key.substr(first);
 }
 
-std::vector<Detection2D> ReadKittiDetections(const std::string& path) {
+std::vector<Detection2D> ReadKittiDetections(const std::string& path,
+                                             std::vector<std::string>* skipped) {
     std::vector<Detection2D> detections;
-    for (const KittiLabel& label : ReadKittiLabels(path)) {
+    for (const KittiLabel& label :
+         skipped != nullptr ? ReadKittiLabels(path, skipped) : ReadKittiLabels(path)) {
         if (label.type == "DontCare") continue;
         Detection2D detection;
         detection.box = label.bbox;
@@ -180,8 +185,12 @@ CocoDetections ReadCocoDetections(const std::string& path) {
     CocoDetections result;
     result.path = path;
     for (size_t i = 0; i < json.size(); ++i) {
-        std::string key;
-        Detection2D detection = ParseCocoEntry(path, json[i], i, &key);
+        std::string key, skip;
+        Detection2D detection = ParseCocoEntry(path, json[i], i, &key, &skip);
+        if (!skip.empty()) {
+            result.skipped.push_back(std::move(skip));
+            continue;
+        }
         result.by_image[NormalizeImageKey(key)].push_back(std::move(detection));
     }
     return result;
@@ -230,6 +239,7 @@ FileProposalSource::FileProposalSource(DetectionFileOptions options, ClassMap cl
     if (options_.format == DetectionFileFormat::kCocoJson) {
         if (directory) throw DatasetError(options_.path, "COCO detections must be a JSON file");
         coco_ = ReadCocoDetections(options_.path);
+        NoteSkipped(options_.path, "", coco_.skipped);
     }
 }
 
@@ -254,15 +264,17 @@ std::vector<std::vector<Detection2D>> FileProposalSource::ReadFrame(const Frame&
     std::vector<std::vector<Detection2D>> per_camera(frame.cameras.size());
     for (size_t c = 0; c < frame.cameras.size(); ++c) {
         const CameraView& view = frame.cameras[c];
+        std::vector<std::string> skipped;
+        std::string file = options_.path;
         if (options_.format == DetectionFileFormat::kKitti) {
             bool exists = false;
-            const std::string path = KittiPath(view, &exists);
+            file = KittiPath(view, &exists);
             if (!exists && options_.missing_is_empty) continue;
             if (!exists) {
-                throw DatasetError(path,
+                throw DatasetError(file,
                                    "detection file for image " + view.image_path + " is missing");
             }
-            per_camera[c] = ReadKittiDetections(path);
+            per_camera[c] = ReadKittiDetections(file, &skipped);
         } else {
             for (const std::string& key : CameraKeys(view)) {
                 const auto it = coco_.by_image.find(key);
@@ -270,8 +282,56 @@ std::vector<std::vector<Detection2D>> FileProposalSource::ReadFrame(const Frame&
                 per_camera[c].insert(per_camera[c].end(), it->second.begin(), it->second.end());
             }
         }
+        // A box wholly outside its image is no detection of it: dropped, and said so.
+        const Box2D image = view.camera.ImageBox();
+        std::erase_if(per_camera[c], [&](const Detection2D& detection) {
+            const bool outside = Intersect(detection.box, image).Empty();
+            if (outside) skipped.push_back("entirely outside the image");
+            return outside;
+        });
+        NoteSkipped(file, frame.token + "/" + view.name, skipped);
     }
     return per_camera;
+}
+
+void FileProposalSource::NoteSkipped(const std::string& file, const std::string& unit,
+                                     const std::vector<std::string>& problems) const {
+    std::map<std::string, int> counts;
+    for (const std::string& problem : problems) ++counts[problem];
+    const std::lock_guard<std::mutex> lock(skipped_mutex_);
+    // Set, not added: a frame read again (a report's gallery, a tracker's history) counts once.
+    if (counts.empty()) {
+        if (const auto it = skipped_.find(file); it != skipped_.end()) it->second.erase(unit);
+        return;
+    }
+    skipped_[file][unit] = std::move(counts);
+}
+
+std::vector<std::string> FileProposalSource::SkippedSummary() const {
+    const std::lock_guard<std::mutex> lock(skipped_mutex_);
+    std::vector<std::string> lines;
+    for (const auto& [file, units] : skipped_) {
+        std::map<std::string, int> counts;
+        int total = 0;
+        for (const auto& [unit, unit_counts] : units) {
+            for (const auto& [problem, count] : unit_counts) {
+                counts[problem] += count;
+                total += count;
+            }
+        }
+        if (total == 0) continue;
+        std::string line = "dropped " + std::to_string(total) +
+                           (total == 1 ? " detection of " : " detections of ") + file + ":";
+        const char* separator = " ";
+        for (const auto& [problem, count] : counts) {
+            line += separator;
+            if (counts.size() > 1) line += std::to_string(count) + " ";
+            line += problem;
+            separator = ", ";
+        }
+        lines.push_back(std::move(line));
+    }
+    return lines;
 }
 
 std::vector<Proposal> FileProposalSource::Propose(const Frame& frame) const {

@@ -37,12 +37,20 @@ struct KittiLabel {
 };
 
 /// Reads a calib file. Throws DatasetError naming the file for a missing file or a missing or
-/// malformed P2, R0_rect or Tr_velo_to_cam.
+/// malformed P2, R0_rect or Tr_velo_to_cam: P2[:, :3] must be a pinhole matrix [[fx, 0, cx],
+/// [0, fy, cy], [0, 0, 1]] with fx, fy > 0, R0_rect and Tr_velo_to_cam[:, :3] rotations (to 1e-3).
 KittiCalib ReadKittiCalib(const std::string& path);
 
 /// Reads a label file (15 values per line, or 16 with a score). Throws DatasetError naming the file
-/// and line for a malformed line.
+/// and line for a malformed line or a value against its meaning: a non-finite number, truncation
+/// outside [0, 1] (-1: unknown), occlusion outside 0..3 (-1: unknown), a height, width or length
+/// not positive (-1 -1 -1: no 3D box), x2 <= x1 or y2 <= y1, a score outside [0, 1].
 std::vector<KittiLabel> ReadKittiLabels(const std::string& path);
+
+/// As ReadKittiLabels, but a line whose 2D box or score is impossible (x2 <= x1, y2 <= y1, a score
+/// outside [0, 1]) is skipped, by design for 2D detection files: its problem ("x2 <= x1 ...") is
+/// appended to `skipped`, one entry per line. Other problems still throw.
+std::vector<KittiLabel> ReadKittiLabels(const std::string& path, std::vector<std::string>* skipped);
 
 /// Label (rectified camera, bottom centre) -> Box3D in the velodyne frame.
 Box3D KittiLabelToLidarBox(const KittiLabel& label, const KittiCalib& calib);

@@ -111,11 +111,12 @@ NuScenesBox SubmissionBoxFromLidar(const Box3D& box_lidar, const Transform& T_gl
 /// Reads a submission file with simdjson and validates it: an object with "meta" (an object;
 /// its use_* fields must be booleans where present) and "results" (an object of sample token ->
 /// list of boxes); every box has sample_token (equal to its key), translation [3], size [3] > 0,
-/// rotation [4] (non-zero), velocity [2], all finite numbers, a known detection_name, a finite
-/// detection_score, and an attribute_name valid for the class (IsValidAttributeFor); num_pts is
-/// optional (an integer); other fields are ignored. No sample appears twice, no sample has more
-/// than `check.max_boxes_per_sample` boxes, and the samples are exactly `check.sample_tokens`
-/// (when given). Throws DatasetError naming the file, the sample and box, and the problem.
+/// rotation [4] (a quaternion w, x, y, z of unit norm within 1e-3), velocity [2], all finite
+/// numbers, a known detection_name, a detection_score in [0, 1] (-1: ground truth), and an
+/// attribute_name valid for the class (IsValidAttributeFor); num_pts is optional (an integer);
+/// other fields are ignored. No sample appears twice, no sample has more than
+/// `check.max_boxes_per_sample` boxes, and the samples are exactly `check.sample_tokens` (when
+/// given). Throws DatasetError naming the file, the sample and box, and the problem.
 NuScenesSubmission ReadNuScenesSubmission(const std::string& path,
                                           const NuScenesSubmissionCheck& check = {});
 

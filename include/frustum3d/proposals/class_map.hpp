@@ -36,7 +36,8 @@ class ClassMap {
 
     /// Applies "name=class,name=class,...": each entry sets (or replaces) one name's class;
     /// "name=" drops that name. Spaces around names are ignored. Throws std::invalid_argument
-    /// naming the entry for a missing '=', an empty name or a class that is not a detection class.
+    /// naming the entry for a missing '=', an empty name, a name mapped twice in `spec` or a class
+    /// that is not a detection class.
     void Apply(std::string_view spec);
 
     /// Sets one name's class; an empty class drops the name. Throws std::invalid_argument when

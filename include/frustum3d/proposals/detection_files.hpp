@@ -13,6 +13,7 @@
 // (image_id 8 is KITTI frame "000008"). category_id is a COCO category id (1..90).
 
 #include <map>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -30,8 +31,11 @@ enum class DetectionFileFormat {
 DetectionFileFormat ParseDetectionFileFormat(const std::string& name);
 
 /// The detections of one KITTI 2D detection file. Throws DatasetError naming the file (and line)
-/// for a missing file or a malformed line.
-std::vector<Detection2D> ReadKittiDetections(const std::string& path);
+/// for a missing file or a malformed line (ReadKittiLabels). With `skipped`, a line with an
+/// impossible box or score (x2 <= x1, y2 <= y1, score outside [0, 1]) is left out and its problem
+/// appended there; without, it is an error too.
+std::vector<Detection2D> ReadKittiDetections(const std::string& path,
+                                             std::vector<std::string>* skipped = nullptr);
 
 /// Writes detections as a KITTI 2D detection file (unused fields -1 / -1000 / -10) atomically.
 /// Throws std::invalid_argument for a label with spaces or a non-finite value.
@@ -43,11 +47,14 @@ struct CocoDetections {
     /// image key (file name, token, or the number of a numeric key without leading zeros) ->
     /// detections
     std::map<std::string, std::vector<Detection2D>> by_image;
+    /// the problem of each entry left out (a box of width or height 0), one per entry
+    std::vector<std::string> skipped;
 };
 
 /// Reads a COCO results JSON. Throws DatasetError naming the file for a missing file, malformed
 /// JSON, or an entry (by index) without an image, a class or a valid bbox [x, y, w, h] with
 /// w, h >= 0, or with a score outside [0, 1]. A category_id with no COCO category is an error.
+/// An entry whose box has width or height 0 is left out and counted in `skipped`.
 CocoDetections ReadCocoDetections(const std::string& path);
 
 /// One image's entries for WriteCocoDetections.
@@ -72,7 +79,9 @@ struct DetectionFileOptions {
                                     ///< an error naming the file it looked for)
 };
 
-/// Proposals read from a detection file or directory. Thread-safe.
+/// Proposals read from a detection file or directory. Thread-safe. Detections skipped by design
+/// (an impossible box or score in a KITTI file, a box of size 0 in a COCO file, a box wholly
+/// outside its image) are counted per file for SkippedSummary.
 class FileProposalSource : public ProposalSource {
   public:
     /// Reads a COCO JSON at once (a KITTI directory is read per frame). Throws DatasetError for a
@@ -86,16 +95,28 @@ class FileProposalSource : public ProposalSource {
     /// of the dataset must have its file unless missing_is_empty.
     void CheckDataset(const Dataset& dataset) const override;
 
-    /// The raw detections of each camera of a frame (before class mapping).
+    /// One line per file whose detections were skipped in the frames read so far: "dropped 3
+    /// detections of DIR/000004.txt: 2 x2 <= x1 (bbox right <= bbox left), 1 entirely outside
+    /// the image". A frame read twice counts once.
+    std::vector<std::string> SkippedSummary() const override;
+
+    /// The raw detections of each camera of a frame (before class mapping), without the skipped
+    /// ones.
     std::vector<std::vector<Detection2D>> ReadFrame(const Frame& frame) const;
 
   private:
     std::string KittiPath(const CameraView& view, bool* exists) const;
+    /// Records the problems of the detections of `file` skipped in `unit` (a frame's camera).
+    void NoteSkipped(const std::string& file, const std::string& unit,
+                     const std::vector<std::string>& problems) const;
 
     DetectionFileOptions options_;
     ClassMap classes_;
     DetectionProposalConfig config_;
     CocoDetections coco_;
+    mutable std::mutex skipped_mutex_;
+    /// file -> unit -> problem -> count
+    mutable std::map<std::string, std::map<std::string, std::map<std::string, int>>> skipped_;
 };
 
 }  // namespace frustum3d

@@ -35,6 +35,9 @@ class ProposalSource {
     virtual void CheckDataset(const Dataset& dataset) const { (void)dataset; }
     /// One line on where the source's own time went (a 2D detector's stages), or empty.
     virtual std::string TimesSummary() const { return {}; }
+    /// One line per input file of which records were skipped by design (invalid detections of a
+    /// detection file), counted and named, for the CLI to print; empty when none were.
+    virtual std::vector<std::string> SkippedSummary() const { return {}; }
 };
 
 /// Ground-truth matching of detector proposals.
