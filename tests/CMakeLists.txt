@@ -39,10 +39,12 @@ foreach(source ${FRUSTUM3D_TEST_SOURCES})
         PROPERTIES LABELS browser TIMEOUT 300)
 endforeach()
 
-# The CLI test runs the real binary.
-if(TARGET test_cli)
-    add_dependencies(test_cli frustum3d)
-endif()
+# The CLI tests run the real binary.
+foreach(name test_cli test_bad_input)
+    if(TARGET ${name})
+        add_dependencies(${name} frustum3d)
+    endif()
+endforeach()
 
 # The SVR test compares against libsvm's own prediction.
 if(TARGET test_svr)
