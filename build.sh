@@ -14,10 +14,10 @@ jobs="$(nproc 2>/dev/null || echo 2)"
 
 packages=(cmake g++ make pkg-config libeigen3-dev libnanoflann-dev libsimdjson-dev libcli11-dev
           nlohmann-json3-dev libsvm-dev libxgboost-dev libgtest-dev libgmock-dev libbenchmark-dev libdeflate-dev
-          libopencv-dev)
+          libopencv-dev pybind11-dev python3-dev python3-numpy)
 
-# The test job also opens the HTML report in a real browser.
-test_packages=(chromium)
+# The test job also opens the HTML report in a real browser and runs the Python module's tests.
+test_packages=(chromium python3-pytest)
 
 install_missing_packages() {
     local missing=()

@@ -1,0 +1,80 @@
+#pragma once
+// Shared by the sources of the frustum3d Python module: the Python-side types and the conversions
+// between numpy / Python values and the library's types. The binding only converts; every
+// computation is the library's.
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "frustum3d/core/detector.hpp"
+#include "frustum3d/datasets/dataset.hpp"
+#include "frustum3d/io/model_file.hpp"
+
+namespace frustum3d::python {
+
+namespace py = pybind11;
+
+/// A dataset as opened, with what opened it: training re-opens it with its classes' filter, as the
+/// CLI's --classes filters the dataset it trains on.
+struct PyDataset {
+    std::string name;
+    std::string root;
+    DatasetOptions options;
+    std::shared_ptr<const Dataset> dataset;
+};
+
+/// A detector, how it was trained (written again by save()) and its model file, if any.
+struct PyDetector {
+    Detector detector;
+    TrainingRecord record;
+    std::string path;  ///< loaded from or last saved to
+};
+
+void BindErrors(py::module_& m);
+void BindDatasets(py::module_& m);
+void BindDetector(py::module_& m);
+void BindEvaluation(py::module_& m);
+
+// ------------------------------------------------------------------------------ conversions
+
+/// A path argument (str or os.PathLike) as a string.
+std::string PathOf(py::handle path);
+/// JSON text as Python values (json.loads), and back (json.dumps).
+py::object FromJson(const std::string& text);
+std::string ToJson(py::handle value);
+
+/// The x, y, z columns of an (N, >=3) float32 array as the library's 3 x N points. A frame's own
+/// points (Frame.points) are used in place; any other array is copied once, since the detector
+/// takes the Points matrix by reference. Throws TypeError / ValueError naming `what` for another
+/// dtype, shape or a non-finite coordinate.
+const Points& PointsOf(py::handle array, Points* storage, const char* what = "points");
+
+/// A rows x cols matrix of finite real numbers (any real dtype, or nested lists).
+Eigen::MatrixXd MatrixOf(py::handle value, int rows, int cols, const char* what);
+/// A length-n vector of finite real numbers, and of non-negative integers (integer dtypes only).
+Eigen::VectorXd VectorOf(py::handle value, py::ssize_t n, const char* what);
+std::vector<int> IndicesOf(py::handle value, py::ssize_t n, const char* what);
+/// A 4 x 4 rigid or affine transform (last row 0, 0, 0, 1).
+Transform TransformOf(py::handle value, const char* what);
+
+/// Cameras given as Camera objects or dicts {K, T_cam_lidar, width, height | image_size}, one or a
+/// list.
+std::vector<PinholeCamera> CamerasOf(py::handle cameras);
+
+/// numpy copies of the library's small matrices and vectors.
+py::array_t<double> ToNumpy(const Eigen::MatrixXd& matrix);
+py::array_t<double> ToNumpy(const std::vector<double>& values);
+py::array_t<double> ToNumpy(const Transform& transform);
+
+/// An int vector as a numpy array that owns it (moved, not copied).
+py::array_t<int> ToNumpy(std::vector<int>&& values);
+
+/// Boxes as an (M, 7) array [x, y, z, dx, dy, dz, yaw] (OpenPCDet's layout: dx = l along the
+/// heading, dy = w across it, dz = h).
+py::array_t<double> BoxesToNumpy(const std::vector<Box3D>& boxes);
+
+}  // namespace frustum3d::python
