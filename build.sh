@@ -4,7 +4,8 @@
 #   ./build.sh demo       build, then run the main job on the embedded default dataset
 #   ./build.sh test       build, then run the whole test suite
 #   ./build.sh build      build only
-#   ./build.sh sanitize   build with ASan + UBSan in build-sanitize/ and run the tests there
+#   ./build.sh sanitize [LABEL]  build with ASan + UBSan in build-sanitize/ and run the tests
+#                         there (only those of ctest label LABEL when given, e.g. unit)
 #   ./build.sh bench      build, then run the benchmarks
 set -euo pipefail
 
@@ -55,8 +56,13 @@ case "$job" in
         ctest --test-dir build --output-on-failure -j "$jobs"
         ;;
     sanitize)
-        configure_and_build build-sanitize all -DFRUSTUM3D_SANITIZE=ON -DFRUSTUM3D_BUILD_BENCH=OFF
-        ctest --test-dir build-sanitize --output-on-failure -j "$jobs"
+        # The Python module is left out: loading it would need libasan preloaded into python3.
+        configure_and_build build-sanitize all -DFRUSTUM3D_SANITIZE=ON -DFRUSTUM3D_BUILD_BENCH=OFF \
+            -DFRUSTUM3D_BUILD_PYTHON=OFF
+        label=()
+        [ -n "${2:-}" ] && label=(-L "$2")
+        ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1 \
+            ctest --test-dir build-sanitize --output-on-failure -j "$jobs" "${label[@]}"
         ;;
     bench)
         configure_and_build build
@@ -94,7 +100,7 @@ case "$job" in
         echo "  (official nuScenes metrics, precision-recall, frames)"
         ;;
     *)
-        echo "usage: $0 [demo|test|build|sanitize|bench]" >&2
+        echo "usage: $0 [demo|test|build|sanitize [LABEL]|bench]" >&2
         exit 2
         ;;
 esac

@@ -13,6 +13,7 @@
 #include "frustum3d/detectors2d/proposal_sources.hpp"
 #include "frustum3d/io/model_file.hpp"
 #include "frustum3d/io/nuscenes_submission.hpp"
+#include "frustum3d/io/staged_output.hpp"
 #include "frustum3d/viz/report.hpp"
 #include "frustum3d/workflows/detect.hpp"
 #include "frustum3d/workflows/results.hpp"
@@ -36,6 +37,35 @@ DetectRunResult RunDetection(const DatasetArgs& args, const Dataset& dataset,
     const auto& part = dynamic_cast<const NuScenesDataset&>(dataset).SampleTokens();
     *history_frames = KeepFrames(std::set<std::string>(part.begin(), part.end()), &run);
     return run;
+}
+
+// The official evaluation of the results just written, and an HTML report with pictures of the
+// frames, in `report_dir` (which appears whole or not at all).
+void WriteDetectReport(const DatasetArgs& args, const Dataset& dataset, const Detector& detector,
+                       const DetectRunResult& run, const std::string& results,
+                       const std::string& results_format, const std::string& report_dir) {
+    StagedFolder staged(report_dir);
+    const std::string dir = staged.path();
+    ReportInputs inputs;
+    DatasetArgs unfiltered = args;  // the official evaluation needs every annotation
+    unfiltered.classes.clear();
+    unfiltered.min_visibility = unfiltered.min_lidar_points = 0;
+    unfiltered.max_distance = 0.0;
+    if (results_format == "nuscenes") {
+        inputs.nuscenes_summary_json = dir + "/nuscenes_summary.json";
+        inputs.nuscenes_details_json = dir + "/nuscenes_details.json";
+    }
+    const std::string summary =
+        results_format == "nuscenes" ? inputs.nuscenes_summary_json : dir + "/kitti_summary.json";
+    inputs.evaluation_text = EvaluateResults(unfiltered, results, results_format, summary,
+                                             inputs.nuscenes_details_json, false);
+    if (results_format == "nuscenes") inputs.evaluation_text.clear();  // tables instead
+    inputs.gallery_dir = dir + "/frames.gallery";
+    RenderDetectionGallery(dataset, detector, run, inputs.gallery_dir);
+    WriteReport(inputs, dir);
+    staged.Commit();
+    std::printf("wrote the report %s/index.html (with the evaluation's summary JSON)\n",
+                report_dir.c_str());
 }
 
 }  // namespace
@@ -66,10 +96,14 @@ void RegisterDetect(CLI::App* app) {
                      "Results format: nuscenes (one submission JSON) or kitti (a folder of label "
                      "files); default: the dataset's")
         ->check(CLI::IsMember({"nuscenes", "kitti"}));
-    command->add_option("--out", *out, "Results file (nuscenes) or folder (kitti)")->required();
-    command->add_option("--report", *report,
-                        "Also evaluate the results officially and write an HTML report with "
-                        "pictures of the frames to this folder");
+    command
+        ->add_option("--out", *out,
+                     "Results file (nuscenes) or folder (kitti; replaced as a whole once complete)")
+        ->required();
+    command->add_option(
+        "--report", *report,
+        "Also evaluate the results officially and write an HTML report with "
+        "pictures of the frames to this folder (replaced as a whole once complete)");
     command->add_option("--threads", *threads, "Frames in parallel (0 = all cores)")
         ->check(CLI::NonNegativeNumber);
     command->add_option("--tracks", *tracks,
@@ -135,25 +169,7 @@ void RegisterDetect(CLI::App* app) {
         const std::string source_times = proposal_source->TimesSummary();
         if (!source_times.empty()) std::printf("%s\n", source_times.c_str());
         if (!report->empty()) {
-            ReportInputs inputs;
-            DatasetArgs unfiltered = args;  // the official evaluation needs every annotation
-            unfiltered.classes.clear();
-            unfiltered.min_visibility = unfiltered.min_lidar_points = 0;
-            unfiltered.max_distance = 0.0;
-            if (results_format == "nuscenes") {
-                inputs.nuscenes_summary_json = *report + "/nuscenes_summary.json";
-                inputs.nuscenes_details_json = *report + "/nuscenes_details.json";
-            }
-            const std::string summary = results_format == "nuscenes"
-                                            ? inputs.nuscenes_summary_json
-                                            : *report + "/kitti_summary.json";
-            inputs.evaluation_text = EvaluateResults(unfiltered, *out, results_format, summary,
-                                                     inputs.nuscenes_details_json);
-            if (results_format == "nuscenes") inputs.evaluation_text.clear();  // tables instead
-            inputs.gallery_dir = *report + "/frames.gallery";
-            RenderDetectionGallery(*dataset, detector, run, inputs.gallery_dir);
-            WriteReport(inputs, *report);
-            std::printf("wrote the report %s/index.html\n", report->c_str());
+            WriteDetectReport(args, *dataset, detector, run, *out, results_format, *report);
         }
     });
 }

@@ -13,7 +13,7 @@ namespace frustum3d::cli {
 
 std::string EvaluateResults(const DatasetArgs& data, const std::string& results,
                             const std::string& format, const std::string& out,
-                            const std::string& details) {
+                            const std::string& details, bool announce) {
     const ResultsEvaluation evaluation =
         EvaluateResultsFile(*data.Open(), results, format.empty() ? data.dataset : format);
     if (!evaluation.filter_note.empty())
@@ -21,11 +21,11 @@ std::string EvaluateResults(const DatasetArgs& data, const std::string& results,
     std::printf("%s", evaluation.table.c_str());
     if (!out.empty()) {
         WriteFileAtomic(out, evaluation.summary_json);
-        std::printf("wrote %s\n", out.c_str());
+        if (announce) std::printf("wrote %s\n", out.c_str());
     }
     if (!details.empty() && !evaluation.details_json.empty()) {
         WriteFileAtomic(details, evaluation.details_json);
-        std::printf("wrote %s\n", details.c_str());
+        if (announce) std::printf("wrote %s\n", details.c_str());
     }
     return evaluation.table;
 }

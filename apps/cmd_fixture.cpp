@@ -13,7 +13,8 @@ void RegisterFixture(CLI::App* app) {
         "Write the tiny embedded nuScenes-schema dataset (version v1.0-tiny) to a folder");
     auto out = std::make_shared<std::string>();
     auto options = std::make_shared<TinyFixtureOptions>();
-    command->add_option("--out", *out, "Dataset root to write")->required();
+    command->add_option("--out", *out, "Dataset root to write (replaced as a whole once complete)")
+        ->required();
     command->add_option("--seed", options->seed, "Random seed")->capture_default_str();
     command->callback([out, options] {
         WriteTinyNuScenesFixture(*out, *options);

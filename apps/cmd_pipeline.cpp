@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <map>
+#include <optional>
 #include <set>
 
 #include "common.hpp"
@@ -15,6 +16,7 @@
 #include "frustum3d/io/files.hpp"
 #include "frustum3d/io/model_file.hpp"
 #include "frustum3d/io/observation_store.hpp"
+#include "frustum3d/io/staged_output.hpp"
 #include "frustum3d/viz/report.hpp"
 #include "frustum3d/workflows/report.hpp"
 
@@ -344,13 +346,15 @@ CollectResult Collect(const RunArgs& args, const Dataset& dataset, const Detecto
 
 /// The metrics JSON and, beside it, what a report needs: the per-object records and a gallery
 /// of the best, median and worst objects. With `report_dir`, the metrics go there and the HTML
-/// report is written too.
+/// report is written too; the report folder appears whole (StagedFolder) or not at all.
 void WriteEvalOutputs(const std::string& metrics_path, const std::string& report_dir,
                       const RunInfo& info, const EvalResult& eval, const Detector& detector,
                       const Dataset& dataset, const std::vector<const ObjectRecord*>& objects) {
+    std::optional<StagedFolder> report;
+    if (!report_dir.empty()) report.emplace(report_dir);
     std::vector<std::string> metrics_files;
     if (!metrics_path.empty()) metrics_files.push_back(metrics_path);
-    if (!report_dir.empty()) metrics_files.push_back(report_dir + "/metrics.json");
+    if (report) metrics_files.push_back(report->path() + "/metrics.json");
     if (metrics_files.empty()) return;
     // The gallery re-runs steps 1-2 on its frames: rendered once, beside the first metrics file.
     const std::string gallery = GalleryPathFor(metrics_files.front());
@@ -358,15 +362,22 @@ void WriteEvalOutputs(const std::string& metrics_path, const std::string& report
     for (const std::string& path : metrics_files) {
         WriteFileAtomic(path, MetricsJson(info, eval, detector));
         WriteFileAtomic(ObjectsPathFor(path), ObjectsJson(objects, eval));
-        std::printf("wrote %s (and %s)\n", path.c_str(), ObjectsPathFor(path).c_str());
     }
-    std::printf("wrote the gallery %s\n", gallery.c_str());
-    if (!report_dir.empty()) {
+    if (report) {
         ReportInputs inputs;
-        inputs.metrics_json = report_dir + "/metrics.json";
+        inputs.metrics_json = report->path() + "/metrics.json";
         inputs.gallery_dir = gallery;
-        WriteReport(inputs, report_dir);
-        std::printf("wrote the report %s/index.html\n", report_dir.c_str());
+        WriteReport(inputs, report->path());
+        report->Commit();
+    }
+    if (!metrics_path.empty()) {
+        std::printf("wrote %s (and %s)\n", metrics_path.c_str(),
+                    ObjectsPathFor(metrics_path).c_str());
+        std::printf("wrote the gallery %s\n", gallery.c_str());
+    }
+    if (report) {
+        std::printf("wrote the report %s/index.html (with metrics.json, its objects and gallery)\n",
+                    report_dir.c_str());
     }
 }
 
@@ -540,8 +551,10 @@ void RegisterEval(CLI::App* app) {
     command->add_option("--out", *out,
                         "Metrics JSON to write (with METRICS.objects.json and METRICS.gallery/ "
                         "beside it, for `report`)");
-    command->add_option("--report", *report,
-                        "Folder for the HTML report (index.html) and its inputs");
+    command->add_option(
+        "--report", *report,
+        "Folder for the HTML report (index.html) and its inputs (replaced as a whole "
+        "once complete)");
     command->callback([args, model, out, report] {
         TrainingRecord record;
         const Detector detector = LoadModel(*model, &record);
@@ -617,7 +630,8 @@ void RegisterExperiment(CLI::App* app) {
                         "Metrics JSON of the test set to write (with METRICS.objects.json and "
                         "METRICS.gallery/ beside it, for `report`)");
     command->add_option("--report", *report,
-                        "Folder for the HTML report of the test set (index.html) and its inputs");
+                        "Folder for the HTML report of the test set (index.html) and its inputs "
+                        "(replaced as a whole once complete)");
     command->callback([=] {
         if (*validation && *protocol != "time") {
             throw std::invalid_argument("--validation needs --protocol time");

@@ -15,7 +15,8 @@ void RegisterSynth(CLI::App* app) {
     auto out = std::make_shared<std::string>();
     auto options = std::make_shared<synth::SynthOptions>();
     auto no_images = std::make_shared<bool>(false);
-    command->add_option("--out", *out, "Dataset root to write")->required();
+    command->add_option("--out", *out, "Dataset root to write (replaced as a whole once complete)")
+        ->required();
     command->add_option("--scenes", options->num_scenes, "Scenes (synth-0000, ...)")
         ->check(CLI::Range(1, 9999))
         ->capture_default_str();

@@ -75,10 +75,10 @@ class ProgressBar {
 
 /// `evaluate`: scores a results file (nuScenes submission or KITTI label folder; `format` empty
 /// = the dataset's) against `data`'s ground truth, prints the official table and writes the
-/// summary (`out`) and curves (`details`). Returns the table.
+/// summary (`out`) and curves (`details`), saying so unless `announce` is false. Returns the table.
 std::string EvaluateResults(const DatasetArgs& data, const std::string& results,
                             const std::string& format, const std::string& out,
-                            const std::string& details);
+                            const std::string& details, bool announce = true);
 
 void RegisterInfo(CLI::App* app);
 void RegisterFixture(CLI::App* app);

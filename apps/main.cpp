@@ -5,8 +5,11 @@
 #include <exception>
 
 #include "common.hpp"
+#include "frustum3d/io/staged_output.hpp"
 
 int main(int argc, char** argv) {
+    // An interrupted run removes what it was still writing; finished outputs stay.
+    frustum3d::InstallInterruptCleanup();
     CLI::App app{
         "frustum3d: 3D boxes from 2D proposals and LiDAR frustums (camera-LiDAR fusion on a CPU)"};
     app.require_subcommand(1);

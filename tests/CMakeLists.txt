@@ -20,7 +20,8 @@ KittiDataset.TestingSplitHasNoLabels:KittiReal.*:KittiEvalReports.JsonAndTableCa
 KittiEvalReal.*:NuScenesSample.*:NuScenesPandaset.*:NuScenesDetectionPandaset.*:\
 NuScenesGroundTruth.RealNuScenesKeyframe:Results.Kitti*:Workflows.PaperProtocolOnPandaSet")
 set(FRUSTUM3D_SLOW_TESTS
-    "SynthWriter.EverySeedWritesADataset:SynthTraining.*:Box3D.AgreesWithMonteCarloOnRandomPairs")
+    "SynthWriter.EverySeedWritesADataset:SynthTraining.*:Box3D.AgreesWithMonteCarloOnRandomPairs:\
+KillMidRun.*")
 set(FRUSTUM3D_BROWSER_TESTS "Report.RendersInHeadlessChromium")
 
 foreach(source ${FRUSTUM3D_TEST_SOURCES})

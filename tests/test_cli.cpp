@@ -17,30 +17,15 @@
 #include "frustum3d/io/model_file.hpp"
 #include "frustum3d/io/nuscenes_submission.hpp"
 #include "frustum3d/io/observation_store.hpp"
+#include "frustum3d/io/staged_output.hpp"
 #include "testing_support.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-    int exit_code = -1;
-    std::string output;  // stdout and stderr
-};
-
-Result RunCli(const std::string& arguments) {
-    const std::string command =
-        std::string(FRUSTUM3D_BINARY_DIR) + "/frustum3d " + arguments + " 2>&1";
-    Result result;
-    FILE* pipe = popen(command.c_str(), "r");
-    if (pipe == nullptr) return result;
-    char buffer[4096];
-    size_t n;
-    while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) result.output.append(buffer, n);
-    const int status = pclose(pipe);
-    result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return result;
-}
+using Result = frustum3d::testing::CliRun;
+using frustum3d::testing::RunCli;
 
 nlohmann::json ReadJson(const fs::path& path) {
     std::ifstream in(path);
@@ -406,7 +391,9 @@ TEST(Cli, DetectWritesKittiResultsForEveryFrame) {
     result = RunCli("detect " + data + " --model " + model.string() + " --out " + results.string());
     ASSERT_EQ(result.exit_code, 0) << result.output;
     int files = 0, cars = 0;
+    EXPECT_TRUE(fs::exists(results / frustum3d::StagedFolder::kOutputMarker));
     for (const auto& entry : fs::directory_iterator(results)) {
+        if (entry.path().filename() == frustum3d::StagedFolder::kOutputMarker) continue;
         ++files;
         std::ifstream in(entry.path());
         std::string type;

@@ -576,10 +576,7 @@ TEST(KittiEvalGeometry, MatchesTheDevkitPolygonsAndTheProjectsLidarBoxes) {
 
 // -------------------------------------------------------------------------- files, reports
 
-void WriteText(const fs::path& path, const std::string& text) {
-    std::ofstream out(path, std::ios::binary | std::ios::trunc);
-    out << text;
-}
+using testing::WriteText;
 
 using testing::DatasetErrorOf;
 

@@ -425,7 +425,8 @@ TEST(SynthWriter, TheSameSeedGivesTheSameBytes) {
     options.seed = 6;
     WriteSyntheticNuScenes(c.string(), options);
     const auto files_a = ReadTree(a), files_b = ReadTree(b), files_c = ReadTree(c);
-    EXPECT_EQ(files_a.size(), 1u * 2u * 7u + 14u);  // sample files, 13 tables and splits.json
+    // Sample files, 13 tables, splits.json and StagedFolder's marker.
+    EXPECT_EQ(files_a.size(), 1u * 2u * 7u + 15u);
     EXPECT_TRUE(files_a == files_b);
     int differ = 0;
     for (const auto& [name, bytes] : files_a)

@@ -27,6 +27,21 @@ void SmoothRegressionData(int n, uint64_t seed, Eigen::MatrixXd* X, Eigen::Vecto
 /// A fresh empty directory under the build tree for one test's files.
 std::filesystem::path ScratchDir(const std::string& name);
 
+/// Writes `text` to `path` (binary, truncating).
+void WriteText(const std::filesystem::path& path, const std::string& text);
+
+/// The whole content of `path` (empty when it cannot be read).
+std::string ReadText(const std::filesystem::path& path);
+
+/// The exit status and the merged stdout + stderr of one run of the CLI.
+struct CliRun {
+    int exit_code = -1;  ///< -1 when the process did not exit normally
+    std::string output;
+};
+
+/// Runs this build tree's `frustum3d ARGUMENTS` through the shell (arguments are not quoted).
+CliRun RunCli(const std::string& arguments);
+
 /// The message of the DatasetError `fn` throws (empty when it throws none).
 template <typename Fn>
 std::string DatasetErrorOf(Fn&& fn) {

@@ -70,27 +70,30 @@ const Detector& Detector::ModelOf(const ObjectObservation& observation) const {
 
 void Detector::FitClassModels(const std::vector<TrainingSample>& samples, double* features_seconds,
                               double* regression_seconds) {
-    std::vector<std::vector<TrainingSample>> per_class(config_.classes.size());
-    for (size_t i = 0; i < samples.size(); ++i) {
-        const int k = ClassModelIndex(samples[i].detection_class);
-        per_class[size_t(k)].push_back(samples[i]);
+    // A one-class detector fits on `samples` as they are; several classes need their own lists.
+    const bool one_class = config_.classes.size() == 1;
+    std::vector<std::vector<TrainingSample>> per_class(one_class ? 0 : config_.classes.size());
+    for (const TrainingSample& sample : samples) {
+        const int k = ClassModelIndex(sample.detection_class);  // throws for a class without model
+        if (!one_class) per_class[size_t(k)].push_back(sample);
     }
     std::vector<Detector> models;
     std::vector<SkippedClass> skipped;
     std::vector<std::string> trained;
     double features_s = 0.0, regression_s = 0.0;
-    for (size_t k = 0; k < per_class.size(); ++k) {
+    for (size_t k = 0; k < config_.classes.size(); ++k) {
+        const std::vector<TrainingSample>& class_samples = one_class ? samples : per_class[k];
         const int with_points =
-            int(std::count_if(per_class[k].begin(), per_class[k].end(),
+            int(std::count_if(class_samples.begin(), class_samples.end(),
                               [](const TrainingSample& s) { return !s.empty; }));
         Detector model(class_models_[k].config());
         // The only class trains on what it has: skipping it would leave nothing.
-        const int needed = per_class.size() == 1 ? 1 : std::max(1, config_.min_class_objects);
+        const int needed = one_class ? 1 : std::max(1, config_.min_class_objects);
         if (with_points < needed) {
             skipped.push_back({config_.classes[k], with_points});
         } else {
             double f = 0.0, r = 0.0;
-            model.Fit(per_class[k], &f, &r);
+            model.Fit(class_samples, &f, &r);
             features_s += f;
             regression_s += r;
             trained.push_back(config_.classes[k]);

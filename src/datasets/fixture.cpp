@@ -21,6 +21,7 @@
 #include "frustum3d/io/errors.hpp"
 #include "frustum3d/io/files.hpp"
 #include "frustum3d/io/point_cloud.hpp"
+#include "frustum3d/io/staged_output.hpp"
 
 namespace frustum3d {
 namespace {
@@ -394,7 +395,8 @@ void AddInstancesAndScene(const TinyScene& scene, NuScenesTables* tables) {
 
 void WriteTinyNuScenesFixture(const std::string& dataroot, const TinyFixtureOptions& options) {
     Validate(options);
-    const fs::path root(dataroot);
+    StagedFolder staged(dataroot);  // the dataset appears whole or not at all
+    const fs::path root(staged.path());
     Rng rng(options.seed);
     const std::vector<std::string> channels = Channels();
     NuScenesTables tables;
@@ -416,7 +418,8 @@ void WriteTinyNuScenesFixture(const std::string& dataroot, const TinyFixtureOpti
     tables.splits = {
         {"tiny_train", {scene_names.front()}},
         {"tiny_val", std::vector<std::string>(scene_names.begin() + 1, scene_names.end())}};
-    WriteNuScenesTables(dataroot, options.version, tables);
+    WriteNuScenesTables(staged.path(), options.version, tables);
+    staged.Commit();
 }
 
 }  // namespace frustum3d

@@ -11,6 +11,7 @@
 #include <system_error>
 
 #include "frustum3d/io/errors.hpp"
+#include "frustum3d/io/staged_output.hpp"
 
 namespace frustum3d {
 
@@ -24,8 +25,14 @@ void WriteFileAtomic(const std::string& path, const std::string& content) {
     }
     // A per-process, per-call name keeps concurrent writers from clobbering each other's temp.
     static std::atomic<unsigned> counter{0};
+    // Hidden, so a listing of the folder never shows it; removed on SIGINT / SIGTERM / SIGHUP.
     const fs::path temp =
-        target.string() + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
+        target.parent_path() / detail::HiddenName(target, ".tmp-" + std::to_string(::getpid()) +
+                                                              "-" + std::to_string(counter++));
+    struct Registration {
+        int slot;
+        ~Registration() { detail::UnregisterTemporary(slot); }
+    } registration{detail::RegisterTemporary(temp.string())};
     {
         std::ofstream out(temp, std::ios::binary | std::ios::trunc);
         if (!out) throw DatasetError(path, std::string("cannot write: ") + std::strerror(errno));

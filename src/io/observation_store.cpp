@@ -1,7 +1,5 @@
 #include "frustum3d/io/observation_store.hpp"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
@@ -15,6 +13,7 @@
 #include "frustum3d/io/errors.hpp"
 #include "frustum3d/io/files.hpp"
 #include "frustum3d/io/npy.hpp"
+#include "frustum3d/io/staged_output.hpp"
 
 namespace frustum3d {
 namespace {
@@ -116,22 +115,6 @@ Json IndexJson(const ObservationStore& store, int64_t features) {
     return j;
 }
 
-// Replaces `target` by the finished folder `temp`: the old store goes only once the new is there.
-void MoveIntoPlace(const fs::path& temp, const fs::path& target) {
-    std::error_code ec;
-    const fs::path old = target.string() + ".old." + std::to_string(::getpid());
-    const bool had = fs::exists(target);
-    if (had) fs::rename(target, old, ec);
-    if (!ec) fs::rename(temp, target, ec);
-    if (ec) {
-        if (had) fs::rename(old, target);
-        fs::remove_all(temp);
-        throw DatasetError(target.string(),
-                           "cannot move the finished store into place: " + ec.message());
-    }
-    if (had) fs::remove_all(old, ec);
-}
-
 // ---- reading --------------------------------------------------------------------------------
 
 NpyArray ReadArray(const fs::path& dir, const char* name, const std::string& descr,
@@ -174,30 +157,21 @@ void WriteObservationStore(const std::string& dir, const ObservationStore& store
     const Columns c = ColumnsOf(store, features);
     const auto n = int64_t(store.samples.size());
     const auto described = int64_t(c.described.size());
-    const fs::path target(dir);
-    const fs::path temp = target.string() + ".tmp." + std::to_string(::getpid());
-    std::error_code ec;
-    fs::remove_all(temp, ec);
-    fs::create_directories(temp, ec);
-    if (ec) throw DatasetError(dir, "cannot create the store folder: " + ec.message());
-    try {
-        WriteF8(temp / "boxes.npy", c.boxes, {n, 7});
-        WriteF8(temp / "truth_depth.npy", c.depth, {n});
-        WriteInts(temp / "flags.npy", c.flags, {n, 4}, "<i4");
-        WriteInts(temp / "order.npy", c.order, {n, 2}, "<i8");
-        WriteF8(temp / "T_object_lidar.npy", c.transforms, {n, 3, 4});
-        WriteInts(temp / "cue_offsets.npy", c.cue_offsets, {n + 1}, "<i8");
-        WriteF8(temp / "cues.npy", c.cues, {c.cue_offsets.back(), kNumClusterCues});
-        WriteInts(temp / "described_offsets.npy", c.described_offsets, {n + 1}, "<i8");
-        WriteInts(temp / "described.npy", c.described, {described}, "<i4");
-        WriteF8(temp / "raw_features.npy", c.raw, {described, features});
-        WriteF8(temp / "anchors.npy", c.anchors, {described, 3});
-        WriteFileAtomic((temp / "index.json").string(), IndexJson(store, features).dump(1));
-    } catch (...) {
-        fs::remove_all(temp, ec);
-        throw;
-    }
-    MoveIntoPlace(temp, target);
+    StagedFolder staged(dir);  // replaces `dir` only once the new store is complete
+    const fs::path temp(staged.path());
+    WriteF8(temp / "boxes.npy", c.boxes, {n, 7});
+    WriteF8(temp / "truth_depth.npy", c.depth, {n});
+    WriteInts(temp / "flags.npy", c.flags, {n, 4}, "<i4");
+    WriteInts(temp / "order.npy", c.order, {n, 2}, "<i8");
+    WriteF8(temp / "T_object_lidar.npy", c.transforms, {n, 3, 4});
+    WriteInts(temp / "cue_offsets.npy", c.cue_offsets, {n + 1}, "<i8");
+    WriteF8(temp / "cues.npy", c.cues, {c.cue_offsets.back(), kNumClusterCues});
+    WriteInts(temp / "described_offsets.npy", c.described_offsets, {n + 1}, "<i8");
+    WriteInts(temp / "described.npy", c.described, {described}, "<i4");
+    WriteF8(temp / "raw_features.npy", c.raw, {described, features});
+    WriteF8(temp / "anchors.npy", c.anchors, {described, 3});
+    WriteFileAtomic((temp / "index.json").string(), IndexJson(store, features).dump(1));
+    staged.Commit();
 }
 
 ObservationStore ReadObservationStore(const std::string& dir) {

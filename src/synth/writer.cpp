@@ -22,6 +22,7 @@
 #include "frustum3d/datasets/nuscenes_schema.hpp"
 #include "frustum3d/datasets/nuscenes_writer.hpp"
 #include "frustum3d/io/files.hpp"
+#include "frustum3d/io/staged_output.hpp"
 #include "frustum3d/synth/render.hpp"
 
 namespace frustum3d::synth {
@@ -498,14 +499,16 @@ SynthSummary WriteSyntheticNuScenes(const std::string& dataroot, const SynthOpti
     const std::vector<SceneSlot> slots = MakeSceneSlots(options);
     summary.scene_s = scene_watch.Seconds();
 
-    std::vector<SampleOut> samples = MakeSamples(slots, rig, fs::path(dataroot), options);
+    StagedFolder staged(dataroot);  // the dataset appears whole or not at all
+    std::vector<SampleOut> samples = MakeSamples(slots, rig, fs::path(staged.path()), options);
     const NuScenesTables tables = MakeTables(slots, rig, &samples, options, &summary);
     summary.scenes = options.num_scenes;
     summary.samples = int(samples.size());
     summary.instances = int(tables.instance.size());
 
     const Stopwatch write_watch;
-    WriteNuScenesTables(dataroot, options.version, tables);
+    WriteNuScenesTables(staged.path(), options.version, tables);
+    staged.Commit();
     summary.write_s += write_watch.Seconds();
     return summary;
 }

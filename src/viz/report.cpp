@@ -11,6 +11,7 @@
 
 #include "frustum3d/io/errors.hpp"
 #include "frustum3d/io/files.hpp"
+#include "frustum3d/io/staged_output.hpp"
 #include "frustum3d/viz/plots.hpp"
 #include "frustum3d/viz/views.hpp"
 
@@ -358,7 +359,7 @@ std::vector<GalleryEntry> RenderGallery(const Dataset& dataset, const Detector& 
     take("median", n > k ? (n - k) / 2 : 0);
     take("worst", n > k ? n - k : 0);
 
-    fs::create_directories(dir);
+    StagedFolder staged(dir);  // the gallery appears whole or not at all
     std::vector<GalleryEntry> entries;
     for (size_t e = 0; e < chosen.size(); ++e) {
         const auto& [title, index] = chosen[e];
@@ -409,10 +410,11 @@ std::vector<GalleryEntry> RenderGallery(const Dataset& dataset, const Detector& 
                       title.c_str(), object.sample_token.substr(0, 8).c_str(),
                       object.camera.c_str(), iou[index], object.gt_box.center.head<2>().norm(),
                       object.observation.cluster_points, detection.fallback ? " (fallback)" : "");
-        entries.push_back(
-            SaveGalleryEntry(dir, "object_" + std::to_string(e), text, camera_view, bev_view));
+        entries.push_back(SaveGalleryEntry(staged.path(), "object_" + std::to_string(e), text,
+                                           camera_view, bev_view));
     }
-    WriteGalleryListing(dir, entries);
+    WriteGalleryListing(staged.path(), entries);
+    staged.Commit();
     return entries;
 }
 
@@ -513,7 +515,7 @@ std::vector<GalleryEntry> RenderDetectionGallery(const Dataset& dataset, const D
         return run.frames[a].objects.size() > run.frames[b].objects.size();
     });
     order.resize(std::min(order.size(), size_t(std::max(0, frames))));
-    fs::create_directories(dir);
+    StagedFolder staged(dir);  // the gallery appears whole or not at all
     std::vector<GalleryEntry> entries;
     for (size_t e = 0; e < order.size(); ++e) {
         const FrameDetections& detections = run.frames[order[e]];
@@ -561,10 +563,11 @@ std::vector<GalleryEntry> RenderDetectionGallery(const Dataset& dataset, const D
         const std::string title = "frame " + frame.token + ": " +
                                   std::to_string(detections.objects.size()) + " boxes; camera " +
                                   frame.cameras[camera].name;
-        entries.push_back(
-            SaveGalleryEntry(dir, "frame_" + std::to_string(e), title, camera_view, bev_view));
+        entries.push_back(SaveGalleryEntry(staged.path(), "frame_" + std::to_string(e), title,
+                                           camera_view, bev_view));
     }
-    WriteGalleryListing(dir, entries);
+    WriteGalleryListing(staged.path(), entries);
+    staged.Commit();
     return entries;
 }
 

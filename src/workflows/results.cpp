@@ -16,12 +16,13 @@
 #include "frustum3d/eval/nuscenes_detection.hpp"
 #include "frustum3d/io/files.hpp"
 #include "frustum3d/io/nuscenes_submission.hpp"
+#include "frustum3d/io/staged_output.hpp"
 
 namespace frustum3d {
 
 void WriteKittiResults(const KittiDataset& dataset, const DetectRunResult& run,
                        const std::string& out_dir) {
-    std::filesystem::create_directories(out_dir);
+    StagedFolder staged(out_dir);  // no stale result file of an earlier run survives
     for (const FrameDetections& frame : run.frames) {
         const KittiCalib calib = ReadKittiCalib(dataset.CalibPath(frame.token));
         const Eigen::Vector3d lidar_in_rect = calib.T_rect_velo().translation();
@@ -42,8 +43,9 @@ void WriteKittiResults(const KittiDataset& dataset, const DetectRunResult& run,
             label.score = object.detection.score;
             labels.push_back(label);
         }
-        WriteKittiLabels(out_dir + "/" + frame.token + ".txt", labels);
+        WriteKittiLabels(staged.path() + "/" + frame.token + ".txt", labels);
     }
+    staged.Commit();
 }
 
 void WriteNuScenesResults(const DetectRunResult& run, const std::string& path) {

@@ -1,0 +1,63 @@
+#pragma once
+// Outputs that appear whole or not at all: a folder is built under a hidden temporary name beside
+// its target and swapped into place once complete; an interrupted run leaves the previous output.
+
+#include <filesystem>
+#include <string>
+
+namespace frustum3d {
+
+/// A folder output built under a hidden temporary name, `.NAME.partial-PID`, in the target's
+/// parent folder (so the final rename never crosses file systems).
+///
+/// - Commit() replaces `target` with the finished folder; a previous `target` is removed only
+///   once the new one is in place.
+/// - Destroyed without Commit() (an exception), the temporary folder is removed and `target` is
+///   left as it was.
+/// - Interrupted by SIGINT, SIGTERM or SIGHUP in a program that called
+///   InstallInterruptCleanup(), the temporary folder is removed before the program dies.
+/// - After a SIGKILL the hidden folder stays; the next StagedFolder for the same target removes
+///   it (and any other whose process is gone).
+///
+/// Throws DatasetError naming `target` when it is a file, a non-empty folder that frustum3d did not
+/// write (it holds no kOutputMarker), or when a folder cannot be made.
+class StagedFolder {
+  public:
+    /// The file a staged folder holds so that a later run knows it may replace the folder: an
+    /// existing non-empty target without it is refused.
+    static constexpr const char* kOutputMarker = ".frustum3d-output";
+
+    explicit StagedFolder(std::string target);
+    ~StagedFolder();
+    StagedFolder(const StagedFolder&) = delete;
+    StagedFolder& operator=(const StagedFolder&) = delete;
+
+    /// Where the output is written until Commit().
+    const std::string& path() const { return temp_; }
+    const std::string& target() const { return target_; }
+
+    /// Moves the finished folder into place. Throws DatasetError when it cannot.
+    void Commit();
+
+  private:
+    std::string target_;
+    std::string temp_;
+    int slot_ = -1;  // the interrupt-cleanup registration
+    bool committed_ = false;
+};
+
+/// Installs handlers for SIGINT, SIGTERM and SIGHUP that remove every temporary file and folder
+/// still being written (WriteFileAtomic's and StagedFolder's), then let the signal end the program
+/// as it would have. The removal uses only async-signal-safe system calls.
+void InstallInterruptCleanup();
+
+namespace detail {
+/// "." + target's file name + suffix: the hidden sibling names of temporaries.
+std::string HiddenName(const std::filesystem::path& target, const std::string& suffix);
+/// Registers `path` for removal by the interrupt handler; returns a slot for Unregister (or -1
+/// when every slot is in use: the path is then simply not cleaned on interrupt).
+int RegisterTemporary(const std::string& path);
+void UnregisterTemporary(int slot);
+}  // namespace detail
+
+}  // namespace frustum3d
