@@ -97,6 +97,9 @@ file(GLOB FRUSTUM3D_VIZ_SOURCES CONFIGURE_DEPENDS src/viz/*.cpp)
 add_library(frustum3d_viz ${FRUSTUM3D_VIZ_SOURCES})
 target_link_libraries(frustum3d_viz PUBLIC frustum3d_workflows opencv_core PRIVATE opencv_imgproc
                       opencv_imgcodecs nlohmann_json::nlohmann_json)
+# The 3D viewer's script (viewer/, three.js bundled by esbuild), embedded in frustum3d_viz.
+include(Frustum3dViewer)
+target_sources(frustum3d_viz PRIVATE ${FRUSTUM3D_VIEWER_BUNDLE_CPP})
 frustum3d_target_options(frustum3d_viz)
 
 # Command-line tool.

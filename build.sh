@@ -15,6 +15,9 @@ jobs="$(nproc 2>/dev/null || echo 2)"
 packages=(cmake g++ make pkg-config libeigen3-dev libnanoflann-dev libsimdjson-dev libcli11-dev
           nlohmann-json3-dev libsvm-dev libxgboost-dev libgtest-dev libgmock-dev libbenchmark-dev libdeflate-dev
           libopencv-dev pybind11-dev python3-dev python3-numpy)
+# The 3D viewer's page is bundled at build time with npm (three.js, esbuild; viewer/). Debian's npm
+# brings node; a node from elsewhere (nodesource) already has npm and conflicts with it.
+command -v npm >/dev/null 2>&1 || packages+=(npm)
 
 # The test job also opens the HTML report in a real browser and runs the Python module's tests.
 test_packages=(chromium python3-pytest)

@@ -86,6 +86,7 @@ void RegisterSynth(CLI::App* app);
 void RegisterPipeline(CLI::App* app);
 void RegisterDetect(CLI::App* app);
 void RegisterReport(CLI::App* app);
+void RegisterView(CLI::App* app);
 void RegisterEvaluate(CLI::App* app);
 
 }  // namespace frustum3d::cli

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
     frustum3d::cli::RegisterPipeline(&app);
     frustum3d::cli::RegisterDetect(&app);
     frustum3d::cli::RegisterReport(&app);
+    frustum3d::cli::RegisterView(&app);
     frustum3d::cli::RegisterEvaluate(&app);
     try {
         app.parse(argc, argv);

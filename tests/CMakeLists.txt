@@ -18,10 +18,11 @@ set(FRUSTUM3D_REAL_DATA_TESTS
 DnnProposalSource.*:EsfPclReference.*:Ground.RealKittiScan:GtProposals.*FrustumsHoldTheBoxPoints:\
 KittiDataset.TestingSplitHasNoLabels:KittiReal.*:KittiEvalReports.JsonAndTableCarryEveryNumber:\
 KittiEvalReal.*:NuScenesSample.*:NuScenesPandaset.*:NuScenesDetectionPandaset.*:\
-NuScenesGroundTruth.RealNuScenesKeyframe:Results.Kitti*:Workflows.PaperProtocolOnPandaSet")
+NuScenesGroundTruth.RealNuScenesKeyframe:Results.Kitti*:Workflows.PaperProtocolOnPandaSet:\
+Viewer.ViewOnRealPandaSet")
 set(FRUSTUM3D_SLOW_TESTS
     "SynthWriter.EverySeedWritesADataset:SynthTraining.*:Box3D.AgreesWithMonteCarloOnRandomPairs")
-set(FRUSTUM3D_BROWSER_TESTS "Report.RendersInHeadlessChromium")
+set(FRUSTUM3D_BROWSER_TESTS "Report.RendersInHeadlessChromium:Viewer.RendersInHeadlessChromium")
 
 foreach(source ${FRUSTUM3D_TEST_SOURCES})
     get_filename_component(name ${source} NAME_WE)
@@ -40,7 +41,7 @@ foreach(source ${FRUSTUM3D_TEST_SOURCES})
 endforeach()
 
 # The CLI tests run the real binary.
-foreach(name test_cli test_bad_input)
+foreach(name test_cli test_bad_input test_viewer)
     if(TARGET ${name})
         add_dependencies(${name} frustum3d)
     endif()

@@ -26,24 +26,8 @@ namespace {
 namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
 
-struct CliRun {
-    int exit_code = -1;
-    std::string output;  // stdout and stderr
-};
-
-// The binary of this build tree, as tests/test_cli.cpp runs it.
-CliRun RunCli(const std::string& arguments) {
-    const std::string command =
-        std::string(FRUSTUM3D_BINARY_DIR) + "/frustum3d " + arguments + " 2>&1";
-    CliRun run;
-    FILE* pipe = popen(command.c_str(), "r");
-    if (pipe == nullptr) return run;
-    char buffer[4096];
-    for (size_t n; (n = fread(buffer, 1, sizeof buffer, pipe)) > 0;) run.output.append(buffer, n);
-    const int status = pclose(pipe);
-    run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return run;
-}
+using frustum3d::testing::CliRun;
+using frustum3d::testing::RunCli;
 
 Json ReadJson(const fs::path& path) {
     std::ifstream in(path);

@@ -23,24 +23,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-    int exit_code = -1;
-    std::string output;  // stdout and stderr
-};
-
-Result RunCli(const std::string& arguments) {
-    const std::string command =
-        std::string(FRUSTUM3D_BINARY_DIR) + "/frustum3d " + arguments + " 2>&1";
-    Result result;
-    FILE* pipe = popen(command.c_str(), "r");
-    if (pipe == nullptr) return result;
-    char buffer[4096];
-    size_t n;
-    while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) result.output.append(buffer, n);
-    const int status = pclose(pipe);
-    result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return result;
-}
+using Result = frustum3d::testing::CliRun;
+using frustum3d::testing::RunCli;
 
 nlohmann::json ReadJson(const fs::path& path) {
     std::ifstream in(path);
@@ -48,7 +32,7 @@ nlohmann::json ReadJson(const fs::path& path) {
 }
 
 TEST(Cli, HelpOnEveryCommand) {
-    for (const char* command : {"", "info ", "fixture ", "observe ", "train ", "eval ",
+    for (const char* command : {"", "info ", "fixture ", "observe ", "train ", "eval ", "view ",
                                 "experiment ", "detect ", "evaluate ", "report "}) {
         const Result result = RunCli(std::string(command) + "--help");
         EXPECT_EQ(result.exit_code, 0) << command << result.output;

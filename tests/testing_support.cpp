@@ -1,6 +1,9 @@
 #include "testing_support.hpp"
 
+#include <sys/wait.h>
+
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <random>
 
@@ -38,6 +41,19 @@ PinholeCamera ForwardCamera(double focal, int width, int height, const Eigen::Ve
     camera.T_cam_lidar.linear() = R_cam_lidar;
     camera.T_cam_lidar.translation() = -R_cam_lidar * centre;
     return camera;
+}
+
+CliRun RunCli(const std::string& arguments) {
+    const std::string command =
+        std::string(FRUSTUM3D_BINARY_DIR) + "/frustum3d " + arguments + " 2>&1";
+    CliRun run;
+    FILE* pipe = popen(command.c_str(), "r");
+    if (pipe == nullptr) return run;
+    char buffer[4096];
+    for (size_t n; (n = fread(buffer, 1, sizeof buffer, pipe)) > 0;) run.output.append(buffer, n);
+    const int status = pclose(pipe);
+    run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return run;
 }
 
 std::filesystem::path ScratchDir(const std::string& name) {

@@ -24,6 +24,15 @@ PinholeCamera ForwardCamera(double focal = 1000.0, int width = 1600, int height 
 /// n rows of 3 features uniform in [-2, 2] and the smooth target cos(x0) + 0.3 x1 x2, seeded.
 void SmoothRegressionData(int n, uint64_t seed, Eigen::MatrixXd* X, Eigen::VectorXd* y);
 
+/// What a run of the frustum3d binary of this build tree gave.
+struct CliRun {
+    int exit_code = -1;
+    std::string output;  ///< stdout and stderr
+};
+
+/// Runs `frustum3d ARGUMENTS` (the binary of this build tree) through the shell.
+CliRun RunCli(const std::string& arguments);
+
 /// A fresh empty directory under the build tree for one test's files.
 std::filesystem::path ScratchDir(const std::string& name);
 

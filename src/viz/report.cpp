@@ -9,9 +9,11 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "encoding.hpp"
 #include "frustum3d/io/errors.hpp"
 #include "frustum3d/io/files.hpp"
 #include "frustum3d/viz/plots.hpp"
+#include "frustum3d/viz/viewer.hpp"
 #include "frustum3d/viz/views.hpp"
 
 namespace frustum3d {
@@ -21,59 +23,14 @@ namespace fs = std::filesystem;
 using Json = nlohmann::json;
 
 std::string EncodePng(const cv::Mat& image, const std::string& what) {
-    std::vector<uchar> bytes;
-    if (!cv::imencode(".png", image, bytes)) throw DatasetError(what, "PNG encoding failed");
-    return std::string(bytes.begin(), bytes.end());
+    return EncodeImage(image, what, ".png");
 }
 
 void WritePng(const std::string& path, const cv::Mat& image) {
     WriteFileAtomic(path, EncodePng(image, path));
 }
 
-std::string Base64(const std::string& bytes) {
-    static const char* alphabet =
-        "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    std::string out;
-    out.reserve((bytes.size() + 2) / 3 * 4);
-    size_t i = 0;
-    for (; i + 2 < bytes.size(); i += 3) {
-        const unsigned v = (unsigned char)bytes[i] << 16 | (unsigned char)bytes[i + 1] << 8 |
-                           (unsigned char)bytes[i + 2];
-        for (const int shift : {18, 12, 6, 0}) out += alphabet[(v >> shift) & 63];
-    }
-    if (i < bytes.size()) {
-        unsigned v = (unsigned char)bytes[i] << 16;
-        if (i + 1 < bytes.size()) v |= (unsigned char)bytes[i + 1] << 8;
-        out += alphabet[(v >> 18) & 63];
-        out += alphabet[(v >> 12) & 63];
-        out += i + 1 < bytes.size() ? alphabet[(v >> 6) & 63] : '=';
-        out += '=';
-    }
-    return out;
-}
-
-std::string Escape(const std::string& text) {
-    std::string out;
-    for (const char c : text) {
-        switch (c) {
-            case '<':
-                out += "&lt;";
-                break;
-            case '>':
-                out += "&gt;";
-                break;
-            case '&':
-                out += "&amp;";
-                break;
-            case '"':
-                out += "&quot;";
-                break;
-            default:
-                out += c;
-        }
-    }
-    return out;
-}
+std::string Escape(const std::string& text) { return EscapeHtml(text); }
 
 std::string Fixed(const Json& value, int digits = 3) {
     if (!value.is_number()) return "–";
@@ -316,6 +273,66 @@ void WriteGalleryListing(const std::string& dir, const std::vector<GalleryEntry>
     WriteFileAtomic(dir + "/gallery.json", listing.dump(1));
 }
 
+// The report's 3D view of one frame: `dir/scene3d.json`, when this build has the viewer.
+void WriteGalleryScene(const std::string& dir, const Frame& frame,
+                       const std::vector<ViewerObject>& objects, const std::string& title) {
+    if (ViewerAvailable())
+        WriteFileAtomic(dir + "/scene3d.json", ViewerSceneJson(frame, objects, title));
+}
+
+// The frame with the most evaluated objects, with their predicted boxes, in 3D.
+void RenderEvaluationScene(const Dataset& dataset, const Detector& detector,
+                           const std::vector<const ObjectRecord*>& objects, const EvalResult& eval,
+                           const std::string& dir) {
+    if (objects.empty() || !ViewerAvailable()) return;
+    std::map<size_t, std::vector<size_t>> by_frame;
+    for (size_t i = 0; i < objects.size(); ++i) by_frame[objects[i]->frame_index].push_back(i);
+    const auto most = std::max_element(
+        by_frame.begin(), by_frame.end(),
+        [](const auto& a, const auto& b) { return a.second.size() < b.second.size(); });
+    const Frame frame = dataset.LoadFrame(most->first, true);
+    std::vector<Proposal> proposals;
+    std::vector<size_t> members;
+    for (const size_t i : most->second) {
+        Proposal p;
+        for (size_t c = 0; c < frame.cameras.size(); ++c)
+            if (frame.cameras[c].name == objects[i]->camera) p.camera_index = int(c);
+        for (size_t a = 0; a < frame.annotations.size(); ++a)
+            if (frame.annotations[a].token == objects[i]->annotation_token)
+                p.annotation_index = int(a);
+        if (p.camera_index < 0) continue;
+        p.box2d = objects[i]->box2d;
+        p.detection_class = objects[i]->detection_class;
+        proposals.push_back(p);
+        members.push_back(i);
+    }
+    std::vector<ViewerObject> views = ViewerObjectsOf(frame, detector, proposals);
+    for (size_t k = 0; k < views.size(); ++k) {
+        const Detection& d = eval.detections[members[k]];
+        views[k].truth = objects[members[k]]->gt_box;
+        views[k].predicted = d.box;
+        views[k].score = d.score;
+        views[k].fallback = d.fallback;
+        views[k].empty = d.empty;
+    }
+    WriteGalleryScene(dir, frame, views,
+                      "frame " + frame.token + ": the " + std::to_string(views.size()) +
+                          " evaluated objects of the frame with the most");
+}
+
+// The 3D view of the gallery's scene3d.json, or a note when this build has no viewer.
+std::string ReportViewerSection(const std::string& gallery) {
+    if (!ViewerAvailable()) {
+        return "<h2>3D view</h2>\n<p>Not in this build: " + Escape(ViewerUnavailableMessage()) +
+               ".</p>\n";
+    }
+    const std::string scene = gallery + "/scene3d.json";
+    if (gallery.empty() || !fs::exists(scene)) return "";
+    return "<h2>3D view</h2>\n<p>Drag to orbit, right-drag to pan, scroll to zoom; click a box "
+           "for its numbers.</p>\n" +
+           ViewerSection(ReadFile(scene));
+}
+
 }  // namespace
 
 std::string ObjectsPathFor(const std::string& metrics_json) {
@@ -413,6 +430,7 @@ std::vector<GalleryEntry> RenderGallery(const Dataset& dataset, const Detector& 
             SaveGalleryEntry(dir, "object_" + std::to_string(e), text, camera_view, bev_view));
     }
     WriteGalleryListing(dir, entries);
+    RenderEvaluationScene(dataset, detector, objects, eval, dir);
     return entries;
 }
 
@@ -500,6 +518,7 @@ void WriteReport(const ReportInputs& inputs, const std::string& out_dir) {
         }
         page.html += "</div>\n";
     }
+    if (!gallery.empty()) page.html += ReportViewerSection(gallery);
     page.html += "</body></html>\n";
     WriteFileAtomic(out_dir + "/index.html", page.html);
 }
@@ -563,6 +582,8 @@ std::vector<GalleryEntry> RenderDetectionGallery(const Dataset& dataset, const D
                                   frame.cameras[camera].name;
         entries.push_back(
             SaveGalleryEntry(dir, "frame_" + std::to_string(e), title, camera_view, bev_view));
+        if (e == 0)
+            WriteGalleryScene(dir, frame, ViewerObjectsOf(frame, detector, detections), title);
     }
     WriteGalleryListing(dir, entries);
     return entries;

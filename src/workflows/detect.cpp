@@ -44,6 +44,54 @@ int MergeDuplicates(const DuplicateConfig& config, std::vector<DetectedObject>* 
     return dropped;
 }
 
+std::vector<Proposal2D> DetectorInputs(const std::vector<Proposal>& proposals) {
+    std::vector<Proposal2D> inputs;
+    inputs.reserve(proposals.size());
+    for (const Proposal& p : proposals)
+        inputs.push_back({p.camera_index, p.box2d, p.score, p.detection_class});
+    return inputs;
+}
+
+std::vector<PinholeCamera> CamerasOf(const Frame& frame) {
+    std::vector<PinholeCamera> cameras;
+    for (const CameraView& view : frame.cameras) cameras.push_back(view.camera);
+    return cameras;
+}
+
+FrameDetections DetectFrame(const Frame& frame, size_t frame_index, const Detector& detector,
+                            const ProposalFunction& propose, const DuplicateConfig& duplicates) {
+    std::vector<Proposal> proposals = propose(frame);
+    FrameDetections out;
+    // A per-class detector answers only for the classes it has a model of.
+    const auto served = std::stable_partition(
+        proposals.begin(), proposals.end(),
+        [&](const Proposal& p) { return detector.Serves(p.detection_class); });
+    for (auto p = served; p != proposals.end(); ++p) ++out.unserved[p->detection_class];
+    proposals.erase(served, proposals.end());
+    std::vector<Detection> detections =
+        detector.Detect(frame.points, CamerasOf(frame), DetectorInputs(proposals), &out.times,
+                        DetectorContextOf(frame));
+    out.frame_index = frame_index;
+    out.token = frame.token;
+    out.scene = frame.scene;
+    out.timestamp = frame.timestamp;
+    out.T_global_lidar = frame.T_global_lidar;
+    out.proposals = int(proposals.size());
+    for (size_t i = 0; i < proposals.size(); ++i) {
+        DetectedObject object;
+        object.detection_class = proposals[i].detection_class;
+        object.camera_index = proposals[i].camera_index;
+        object.camera_name = proposals[i].camera_name;
+        object.box2d = proposals[i].box2d;
+        object.score_2d = proposals[i].score;
+        object.annotation_index = proposals[i].annotation_index;
+        object.detection = std::move(detections[i]);
+        out.objects.push_back(std::move(object));
+    }
+    out.merged = MergeDuplicates(duplicates, &out.objects);
+    return out;
+}
+
 DetectRunResult DetectDataset(const Dataset& dataset, const Detector& detector,
                               const ProposalFunction& propose, const DetectRunConfig& config,
                               const std::function<void(size_t, size_t)>& progress) {
@@ -54,41 +102,8 @@ DetectRunResult DetectDataset(const Dataset& dataset, const Detector& detector,
     ParallelFor(
         n, config.threads,
         [&](size_t f) {
-            const Frame frame = dataset.LoadFrame(f, true);
-            std::vector<Proposal> proposals = propose(frame);
-            FrameDetections& out = result.frames[f];
-            // A per-class detector answers only for the classes it has a model of.
-            const auto served = std::stable_partition(
-                proposals.begin(), proposals.end(),
-                [&](const Proposal& p) { return detector.Serves(p.detection_class); });
-            for (auto p = served; p != proposals.end(); ++p) ++out.unserved[p->detection_class];
-            proposals.erase(served, proposals.end());
-            std::vector<Proposal2D> inputs;
-            inputs.reserve(proposals.size());
-            for (const Proposal& p : proposals)
-                inputs.push_back({p.camera_index, p.box2d, p.score, p.detection_class});
-            std::vector<PinholeCamera> cameras;
-            for (const CameraView& view : frame.cameras) cameras.push_back(view.camera);
-            std::vector<Detection> detections = detector.Detect(
-                frame.points, cameras, inputs, &out.times, DetectorContextOf(frame));
-            out.frame_index = f;
-            out.token = frame.token;
-            out.scene = frame.scene;
-            out.timestamp = frame.timestamp;
-            out.T_global_lidar = frame.T_global_lidar;
-            out.proposals = int(proposals.size());
-            for (size_t i = 0; i < proposals.size(); ++i) {
-                DetectedObject object;
-                object.detection_class = proposals[i].detection_class;
-                object.camera_index = proposals[i].camera_index;
-                object.camera_name = proposals[i].camera_name;
-                object.box2d = proposals[i].box2d;
-                object.score_2d = proposals[i].score;
-                object.annotation_index = proposals[i].annotation_index;
-                object.detection = std::move(detections[i]);
-                out.objects.push_back(std::move(object));
-            }
-            out.merged = MergeDuplicates(config.duplicates, &out.objects);
+            result.frames[f] =
+                DetectFrame(dataset.LoadFrame(f, true), f, detector, propose, config.duplicates);
         },
         progress);
     for (size_t f = 0; f < n; ++f) {

@@ -90,6 +90,18 @@ int TrackObjects(const TrackerConfig& config, DetectRunResult* run);
 /// the number of frames dropped.
 int KeepFrames(const std::set<std::string>& tokens, DetectRunResult* run);
 
+/// The detector's inputs of proposals (camera, 2D box, score, class), in order.
+std::vector<Proposal2D> DetectorInputs(const std::vector<Proposal>& proposals);
+
+/// The frame's cameras as the detector takes them.
+std::vector<PinholeCamera> CamerasOf(const Frame& frame);
+
+/// All four steps on one loaded frame (`frame_index` in its dataset) with the proposals of
+/// `propose` that the detector serves, then MergeDuplicates; no tracking. DetectDataset runs it on
+/// every frame.
+FrameDetections DetectFrame(const Frame& frame, size_t frame_index, const Detector& detector,
+                            const ProposalFunction& propose, const DuplicateConfig& duplicates);
+
 /// Runs `detector` on every frame of `dataset` with the proposals of `propose`.
 DetectRunResult DetectDataset(const Dataset& dataset, const Detector& detector,
                               const ProposalFunction& propose, const DetectRunConfig& config,
