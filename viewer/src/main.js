@@ -111,6 +111,10 @@ class Viewer {
         this.panel = buildPanel(root, data, {
             onToggle: (name, on) => this.toggle(name, on),
             onSelect: (index) => this.select(index),
+            onReset: () => {
+                this.homePose();
+                this.render();
+            },
         });
         this.homePose();
         this.installPicking();

@@ -70,6 +70,9 @@ export function buildPanel(root, data, callbacks) {
         toggles.appendChild(l);
     }
     panel.appendChild(toggles);
+    const reset = element('button', '', 'reset view');
+    reset.addEventListener('click', () => callbacks.onReset());
+    panel.appendChild(reset);
     panel.appendChild(element('div', '', 'drag: orbit, right-drag: pan, wheel: zoom; click a box'));
     panel.appendChild(element('h3', '', 'Selected box'));
     const info = element('div', 'f3d-info', 'click a box');

@@ -10,7 +10,7 @@ export const STYLE = `
 .f3d-legend div,.f3d-toggles label{display:block;margin:2px 0}
 .f3d-info{white-space:pre-wrap;background:#101014;padding:6px;min-height:3em;font-family:monospace}
 .f3d-objects{width:100%;border-collapse:collapse}
-.f3d-objects td{padding:1px 4px;border-bottom:1px solid #2a2a33;cursor:pointer}
+.f3d-objects td{white-space:nowrap;padding:1px 4px;border-bottom:1px solid #2a2a33;cursor:pointer}
 .f3d-objects tr:hover td{background:#2a2a36}
 .f3d-camera{margin:4px 0}.f3d-camera img{width:100%;display:block;border:1px solid #333}
 .f3d-test .f3d-view{flex:0 0 auto}
