@@ -20,6 +20,7 @@
 #include "frustum3d/io/files.hpp"
 #include "frustum3d/io/model_file.hpp"
 #include "frustum3d/proposals/proposal.hpp"
+#include "frustum3d/viz/report.hpp"
 #include "frustum3d/viz/viewer.hpp"
 #include "frustum3d/workflows/detect.hpp"
 #include "testing_support.hpp"
@@ -282,6 +283,48 @@ TEST(Viewer, ViewCommandOnASyntheticFrame) {
     EXPECT_TRUE(scene["objects"][0]["predicted"].is_null());
     EXPECT_TRUE(scene["objects"][0]["truth"].is_object());
     EXPECT_GT(scene["objects"][0]["frustum_points"].get<int>(), 0);
+}
+
+// The report shows a gallery's scene3d.json (what eval / detect --report write) in 3D.
+TEST(Viewer, ReportShowsTheGallerySceneIn3D) {
+    if (!ViewerAvailable()) GTEST_SKIP() << ViewerUnavailableMessage();
+    const fs::path dir = testing::ScratchDir("viewer_report");
+    const TinyScene s = MakeTinyScene();
+    fs::create_directories(dir / "gallery");
+    WriteFileAtomic((dir / "gallery/gallery.json").string(), "[]");
+    WriteFileAtomic((dir / "gallery/scene3d.json").string(),
+                    ViewerSceneJson(s.frame, s.objects, "tiny"));
+    ReportInputs inputs;
+    inputs.gallery_dir = (dir / "gallery").string();
+    WriteReport(inputs, (dir / "report").string());
+    const std::string report = ReadFile((dir / "report/index.html").string());
+    EXPECT_NE(report.find("<h2>3D view</h2>"), std::string::npos);
+    const Json scene = SceneOfPage(report);
+    ASSERT_TRUE(scene.is_object());
+    EXPECT_EQ(scene["objects"].size(), 1u);
+    EXPECT_NE(report.find(std::string(ViewerSection("{}")).substr(200, 400)), std::string::npos);
+}
+
+// A build without the viewer (FRUSTUM3D_BUILD_VIEWER=OFF): `view` says how to enable it and
+// writes nothing; the report's 3D section is a note.
+TEST(Viewer, WithoutTheViewerViewSaysHowToEnableIt) {
+    if (ViewerAvailable()) GTEST_SKIP() << "the viewer is in this build";
+    const fs::path dir = testing::ScratchDir("viewer_absent");
+    ASSERT_EQ(RunCli("fixture --out " + (dir / "data").string()).exit_code, 0);
+    const fs::path page = dir / "frame.html";
+    const Result r = RunCli("view --dataset nuscenes --dataroot " + (dir / "data").string() +
+                            " --version v1.0-tiny --out " + page.string());
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_NE(r.output.find("-DFRUSTUM3D_BUILD_VIEWER=ON"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(page));
+    fs::create_directories(dir / "gallery");
+    WriteFileAtomic((dir / "gallery/gallery.json").string(), "[]");
+    ReportInputs inputs;
+    inputs.gallery_dir = (dir / "gallery").string();
+    WriteReport(inputs, (dir / "report").string());
+    const std::string report = ReadFile((dir / "report/index.html").string());
+    EXPECT_NE(report.find("3D view</h2>\n<p>Not in this build"), std::string::npos);
+    EXPECT_EQ(report.find("frustum3d-scene"), std::string::npos);
 }
 
 TEST(Viewer, ViewOnRealPandaSet) {

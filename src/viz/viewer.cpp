@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -159,8 +160,11 @@ Json CamerasJson(const Frame& frame, const std::vector<ViewerObject>& objects,
     if (!config.images) return cameras;
     const std::vector<PinholeCamera> pinholes = CamerasOf(frame);
     for (size_t c = 0; c < frame.cameras.size(); ++c) {
-        const cv::Mat image = cv::imread(frame.cameras[c].image_path, cv::IMREAD_COLOR);
-        if (image.empty()) continue;  // a frame without its images still shows its points
+        const std::string& path = frame.cameras[c].image_path;
+        // A frame without its images (synth --no-images) still shows its points.
+        if (path.empty() || !std::filesystem::exists(path)) continue;
+        const cv::Mat image = cv::imread(path, cv::IMREAD_COLOR);
+        if (image.empty()) continue;
         std::vector<ViewObject> views;
         for (const ViewerObject& o : objects) {
             if (size_t(o.camera) != c) continue;
