@@ -20,7 +20,8 @@ void RegisterReport(CLI::App* app) {
     command->add_option("--objects", inputs->objects_json,
                         "Per-object records (default: METRICS.objects.json)");
     command->add_option("--gallery", inputs->gallery_dir,
-                        "Gallery folder (default: METRICS.gallery, when present)");
+                        "Gallery folder (default: METRICS.gallery, when present); its scene3d.json "
+                        "becomes the report's 3D view");
     command
         ->add_option("--nuscenes-summary", inputs->nuscenes_summary_json,
                      "Summary JSON of `evaluate --format nuscenes --out`: adds its tables")

@@ -156,6 +156,9 @@ TEST(Viewer, SceneJsonHoldsThePointsAndTheBoxes) {
     ASSERT_EQ(o["wedge"].size(), 5u);
     EXPECT_NEAR(o["wedge"][0][0].get<double>(), 0.0, 1e-9);
     EXPECT_NEAR(o["wedge"][1][0].get<double>(), 60.0, 1e-9);
+    // The vehicle drives along LiDAR +x here (identity poses): the page starts behind it.
+    EXPECT_NEAR(scene["forward"][0].get<double>(), 1.0, 1e-12);
+    EXPECT_NEAR(scene["forward"][1].get<double>(), 0.0, 1e-12);
     // The unproposed annotation is ground truth on its own.
     ASSERT_EQ(scene["ground_truth"].size(), 1u);
     EXPECT_DOUBLE_EQ(scene["ground_truth"][0]["box"]["x"].get<double>(), -12.0);

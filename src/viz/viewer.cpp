@@ -261,7 +261,14 @@ std::string ViewerSceneJson(const Frame& frame, const std::vector<ViewerObject>&
                             const std::string& title, const ViewerConfig& config) {
     std::vector<int> chosen;
     const std::vector<int> code = ClusterCodes(size_t(frame.points.cols()), objects, &chosen);
+    // The vehicle's forward axis in the LiDAR frame (KITTI: +x; nuScenes' LIDAR_TOP: about +y),
+    // for the page's starting view from behind the vehicle.
+    Eigen::Vector2d forward =
+        (DetectorContextOf(frame).T_ego_lidar.linear().transpose() * Eigen::Vector3d::UnitX())
+            .head<2>();
+    forward = forward.norm() > 1e-6 ? forward.normalized() : Eigen::Vector2d::UnitX();
     Json scene = {{"format", 1},
+                  {"forward", {forward.x(), forward.y()}},
                   {"title", title},
                   {"dataset", frame.dataset},
                   {"scene", frame.scene},

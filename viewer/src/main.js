@@ -176,11 +176,12 @@ class Viewer {
         this.render();
     }
 
-    // Behind and above the LiDAR, looking forward: the usual driving view.
+    // Behind and above the LiDAR, looking the way the vehicle drives (the scene's "forward").
     homePose() {
+        const [fx, fy] = this.data.forward || [1, 0];
         this.camera.up.set(0, 0, 1);
-        this.camera.position.set(-18, 0, 14);
-        this.controls.target.set(12, 0, 0);
+        this.camera.position.set(-18 * fx, -18 * fy, 14);
+        this.controls.target.set(12 * fx, 12 * fy, 0);
         this.controls.update();
     }
 
