@@ -91,10 +91,14 @@ case "$job" in
         build/frustum3d detect "${data[@]}" "${classes[@]}" --split val --model "$out/model.json" \
             --out "$out/submission.json" --report "$out/detect_report"
         echo
+        # One val frame in 3D (a build without the viewer says how to enable it; the demo goes on).
+        build/frustum3d view "${data[@]}" "${classes[@]}" --split val --model "$out/model.json" \
+            --frame 0 --out "$out/frame3d.html" || true
+        echo
         echo "demo outputs are in $(pwd)/$out:"
         echo "  data/ (synthetic dataset), info.json, model.json, submission.json (nuScenes results),"
         echo "  report/index.html (paper metrics, plots, gallery), detect_report/index.html"
-        echo "  (official nuScenes metrics, precision-recall, frames)"
+        echo "  (official nuScenes metrics, precision-recall, frames), frame3d.html (one frame in 3D)"
         ;;
     *)
         echo "usage: $0 [demo|test|build|sanitize|bench]" >&2

@@ -97,11 +97,13 @@ void RegisterView(CLI::App* app) {
         source->CheckDataset(*dataset);
         const ProposalFunction propose = ProposalsOfClasses(*source, dataset_args.classes);
         const Frame frame = dataset->LoadFrame(index, true);
+        FrameDetections detections;
+        if (!args->model.empty()) {
+            detections = DetectFrame(frame, index, detector, propose, DuplicateConfig{});
+        }
         const std::vector<ViewerObject> objects =
-            args->model.empty()
-                ? ViewerObjectsOf(frame, detector, propose(frame))
-                : ViewerObjectsOf(frame, detector,
-                                  DetectFrame(frame, index, detector, propose, DuplicateConfig{}));
+            args->model.empty() ? ViewerObjectsOf(frame, detector, propose(frame))
+                                : ViewerObjectsOf(frame, detector, detections);
         ViewerConfig config = args->viewer;
         config.images = !args->no_images;
         const std::string title = dataset->Name() + " " + frame.scene + " frame " +
@@ -110,6 +112,13 @@ void RegisterView(CLI::App* app) {
         WriteFileAtomic(args->out, page);
         std::printf("wrote %s: frame %zu (%s), %zu objects, %.1f MB\n", args->out.c_str(), index,
                     frame.token.c_str(), objects.size(), double(page.size()) / 1e6);
+        if (detections.merged > 0) {
+            std::printf("%d duplicate boxes merged (as detect does)\n", detections.merged);
+        }
+        for (const auto& [name, count] : detections.unserved) {
+            std::printf("%s: %d proposal(s) left out (the model has no trained %s model)\n",
+                        name.c_str(), count, name.c_str());
+        }
     });
 }
 
