@@ -19,7 +19,7 @@ DnnProposalSource.*:EsfPclReference.*:Ground.RealKittiScan:GtProposals.*Frustums
 KittiDataset.TestingSplitHasNoLabels:KittiReal.*:KittiEvalReports.JsonAndTableCarryEveryNumber:\
 KittiEvalReal.*:NuScenesSample.*:NuScenesPandaset.*:NuScenesDetectionPandaset.*:\
 NuScenesGroundTruth.RealNuScenesKeyframe:Results.Kitti*:Workflows.PaperProtocolOnPandaSet:\
-Viewer.ViewOnRealPandaSet")
+Viewer.ViewOnReal*")
 set(FRUSTUM3D_SLOW_TESTS
     "SynthWriter.EverySeedWritesADataset:SynthTraining.*:Box3D.AgreesWithMonteCarloOnRandomPairs")
 set(FRUSTUM3D_BROWSER_TESTS "Report.RendersInHeadlessChromium:Viewer.RendersInHeadlessChromium")

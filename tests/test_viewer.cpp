@@ -348,6 +348,23 @@ TEST(Viewer, ViewOnRealPandaSet) {
     EXPECT_LT(fs::file_size(page), 8u << 20);
 }
 
+TEST(Viewer, ViewOnRealKitti) {
+    FRUSTUM3D_REQUIRE_SHARED("data/kitti");
+    if (!ViewerAvailable()) GTEST_SKIP() << ViewerUnavailableMessage();
+    const fs::path dir = testing::ScratchDir("viewer_kitti");
+    const fs::path page = dir / "frame.html";
+    const std::string root = (testing::SharedDir() / "data/kitti").string();
+    const Result result = RunCli("view --dataset kitti --dataroot " + root + " --sample 000134 " +
+                                 "--max-points 10000 --out " + page.string());
+    ASSERT_EQ(result.exit_code, 0) << result.output;
+    const Json scene = SceneOfPage(ReadFile(page.string()));
+    EXPECT_EQ(scene["token"], "000134");
+    ASSERT_EQ(scene["cameras"].size(), 1u);
+    EXPECT_EQ(scene["cameras"][0]["name"], "image_2");
+    EXPECT_EQ(scene["points"]["count"].get<size_t>(), 10000u);  // a cropped cloud of 19 097
+    EXPECT_GT(scene["objects"].size(), 3u);
+}
+
 std::string FindChromium() {
     for (const char* name : {"chromium", "chromium-browser", "google-chrome"}) {
         const std::string command = std::string("command -v ") + name + " >/dev/null 2>&1";
