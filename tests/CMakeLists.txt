@@ -21,7 +21,8 @@ KittiEvalReal.*:NuScenesSample.*:NuScenesPandaset.*:NuScenesDetectionPandaset.*:
 NuScenesGroundTruth.RealNuScenesKeyframe:Results.Kitti*:Workflows.PaperProtocolOnPandaSet:\
 Viewer.ViewOnReal*")
 set(FRUSTUM3D_SLOW_TESTS
-    "SynthWriter.EverySeedWritesADataset:SynthTraining.*:Box3D.AgreesWithMonteCarloOnRandomPairs")
+    "SynthWriter.EverySeedWritesADataset:SynthTraining.*:Box3D.AgreesWithMonteCarloOnRandomPairs:\
+Viewer.ViewCommandOnASyntheticFrame")
 set(FRUSTUM3D_BROWSER_TESTS "Report.RendersInHeadlessChromium:Viewer.RendersInHeadlessChromium")
 
 foreach(source ${FRUSTUM3D_TEST_SOURCES})

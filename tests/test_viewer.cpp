@@ -265,6 +265,22 @@ TEST(Viewer, ViewCommandOnASyntheticFrame) {
     EXPECT_EQ(scene["points"]["count"].get<size_t>(),
               std::min<size_t>(size_t(frame.points.cols()), 100000));
 
+    // The reports of eval and detect hold one frame in 3D, with the predicted boxes.
+    for (const std::string& command :
+         {"eval " + data + "--classes car --model " + model.string() + " --out " +
+              (dir / "m.json").string() + " --report " + (dir / "eval_report").string(),
+          "detect " + data + "--model " + model.string() + " --out " + (dir / "sub.json").string() +
+              " --report " + (dir / "detect_report").string()}) {
+        const Result report = RunCli(command);
+        ASSERT_EQ(report.exit_code, 0) << command << report.output;
+    }
+    for (const char* report : {"eval_report", "detect_report"}) {
+        const Json in_report = SceneOfPage(ReadFile((dir / report / "index.html").string()));
+        ASSERT_TRUE(in_report.is_object()) << report;
+        ASSERT_GT(in_report["objects"].size(), 0u) << report;
+        EXPECT_TRUE(in_report["objects"][0]["predicted"].is_object()) << report;
+    }
+
     // Refusals: nothing written, not even a temporary file.
     const fs::path refused = dir / "refused";
     fs::create_directories(refused);

@@ -376,6 +376,7 @@ std::vector<GalleryEntry> RenderGallery(const Dataset& dataset, const Detector& 
     take("worst", n > k ? n - k : 0);
 
     fs::create_directories(dir);
+    fs::remove(dir + "/scene3d.json");  // an earlier run's
     std::vector<GalleryEntry> entries;
     for (size_t e = 0; e < chosen.size(); ++e) {
         const auto& [title, index] = chosen[e];
@@ -533,6 +534,7 @@ std::vector<GalleryEntry> RenderDetectionGallery(const Dataset& dataset, const D
     });
     order.resize(std::min(order.size(), size_t(std::max(0, frames))));
     fs::create_directories(dir);
+    fs::remove(dir + "/scene3d.json");  // an earlier run's
     std::vector<GalleryEntry> entries;
     for (size_t e = 0; e < order.size(); ++e) {
         const FrameDetections& detections = run.frames[order[e]];

@@ -20,7 +20,8 @@ struct GalleryEntry {
 
 /// Renders a camera view and a bird's-eye view of the `per_group` best, median and worst
 /// objects by 3D IoU into `dir` (created), re-running steps 1-2 on their frames for the point
-/// sets, and lists them in `dir/gallery.json`. `objects` and `eval.detections` are parallel.
+/// sets, and lists them in `dir/gallery.json`. `objects` and `eval.detections` are parallel. With
+/// the 3D viewer in the build, `dir/scene3d.json` holds the frame with the most objects in 3D.
 std::vector<GalleryEntry> RenderGallery(const Dataset& dataset, const Detector& detector,
                                         const std::vector<const ObjectRecord*>& objects,
                                         const EvalResult& eval, const std::string& dir,
@@ -28,7 +29,8 @@ std::vector<GalleryEntry> RenderGallery(const Dataset& dataset, const Detector& 
 
 /// Pictures of whole frames from a detection run: the camera with the most boxes and the
 /// bird's-eye view, with every box of the frame (ground truth where a proposal matched one), for
-/// the `frames` frames with the most boxes. Writes `dir/gallery.json` like RenderGallery.
+/// the `frames` frames with the most boxes. Writes `dir/gallery.json` like RenderGallery, and
+/// `dir/scene3d.json` (the first of those frames in 3D) when the build has the viewer.
 std::vector<GalleryEntry> RenderDetectionGallery(const Dataset& dataset, const Detector& detector,
                                                  const DetectRunResult& run, const std::string& dir,
                                                  int frames = 4);
@@ -46,8 +48,9 @@ struct ReportInputs {
 std::string ObjectsPathFor(const std::string& metrics_json);
 std::string GalleryPathFor(const std::string& metrics_json);
 
-/// Writes `out_dir/index.html` and the plots as PNG files in `out_dir`. Throws DatasetError
-/// naming the file for a missing or malformed input.
+/// Writes `out_dir/index.html` and the plots as PNG files in `out_dir`; the gallery's
+/// scene3d.json becomes a 3D view (a note instead when the build has no viewer). Throws
+/// DatasetError naming the file for a missing or malformed input.
 void WriteReport(const ReportInputs& inputs, const std::string& out_dir);
 
 }  // namespace frustum3d
