@@ -23,7 +23,7 @@ Viewer.ViewOnReal*")
 set(FRUSTUM3D_SLOW_TESTS
     "SynthWriter.EverySeedWritesADataset:SynthTraining.*:Box3D.AgreesWithMonteCarloOnRandomPairs:\
 Viewer.ViewCommandOnASyntheticFrame")
-set(FRUSTUM3D_BROWSER_TESTS "Report.RendersInHeadlessChromium:Viewer.RendersInHeadlessChromium")
+set(FRUSTUM3D_BROWSER_TESTS "Report.RendersInHeadlessChromium:Viewer.*InHeadlessChromium")
 
 foreach(source ${FRUSTUM3D_TEST_SOURCES})
     get_filename_component(name ${source} NAME_WE)
@@ -47,6 +47,12 @@ foreach(name test_cli test_bad_input test_viewer)
         add_dependencies(${name} frustum3d)
     endif()
 endforeach()
+
+# The viewer's browser test clicks through the DevTools protocol with Node (found with npm).
+if(TARGET test_viewer)
+    target_compile_definitions(test_viewer PRIVATE FRUSTUM3D_NODE="${FRUSTUM3D_NODE}"
+        FRUSTUM3D_CLICK_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/browser/click.js")
+endif()
 
 # The SVR test compares against libsvm's own prediction.
 if(TARGET test_svr)

@@ -494,5 +494,56 @@ TEST(Viewer, RendersInHeadlessChromium) {
     }
 }
 
+// Node with a WebSocket client (20.10+ with the flag, 22+ without), or "" when there is none.
+std::string NodeWithWebSocket() {
+    const std::string node = FRUSTUM3D_NODE;
+    if (node.empty() || node.find("NOTFOUND") != std::string::npos) return "";
+    for (const std::string flags : {" --experimental-websocket", ""}) {
+        const std::string probe = node + flags +
+                                  " -e \"process.exit(typeof WebSocket === 'function' ? 0 : 1)\""
+                                  " >/dev/null 2>&1";
+        if (std::system(probe.c_str()) == 0) return node + flags;
+    }
+    return "";
+}
+
+// A real mouse click (DevTools Input.dispatchMouseEvent: press and release, through the orbit
+// controls) where this test projects the predicted box's top centre shows the box's numbers.
+TEST(Viewer, ClickInHeadlessChromium) {
+    const std::string chromium = FindChromium();
+    if (chromium.empty()) GTEST_SKIP() << "Chromium is not installed: the browser test is skipped";
+    if (!ViewerAvailable()) GTEST_SKIP() << ViewerUnavailableMessage();
+    const std::string node = NodeWithWebSocket();
+    if (node.empty()) {
+        GTEST_SKIP() << "no Node with a WebSocket client (20.10 or later): the DevTools click is "
+                        "skipped (Viewer.RendersInHeadlessChromium still clicks through the page)";
+    }
+    const fs::path dir = testing::ScratchDir("viewer_click");
+    const TinyScene s = MakeTinyScene();
+    const fs::path page = dir / "page.html";
+    WriteFileAtomic(page.string(), ViewerPage(ViewerSceneJson(s.frame, s.objects, "tiny"), "tiny"));
+    Eigen::Vector3d top = s.objects[0].predicted->center;
+    top.z() += 0.5 * s.objects[0].predicted->h;
+    const cv::Point2d at = TestPosePixel(top);
+    const std::string command = node + " " + FRUSTUM3D_CLICK_SCRIPT + " " + chromium + " " +
+                                (dir / "profile").string() + " \"file://" +
+                                fs::absolute(page).string() + "#frustum3d-pose=0,0,60,800,600\" " +
+                                std::to_string(at.x) + " " + std::to_string(at.y) + " 2>&1";
+    std::string output;
+    FILE* pipe = popen(command.c_str(), "r");
+    ASSERT_NE(pipe, nullptr);
+    char buffer[4096];
+    for (size_t n; (n = fread(buffer, 1, sizeof buffer, pipe)) > 0;) output.append(buffer, n);
+    ASSERT_EQ(pclose(pipe), 0) << output;
+    const Json result = Json::parse(output.substr(output.rfind("{\"info\"")));
+    const std::string info = result["info"].get<std::string>();
+    char iou[32];
+    std::snprintf(iou, sizeof iou, "3D IoU: %.3f",
+                  Iou3D(*s.objects[0].truth, *s.objects[0].predicted));
+    EXPECT_NE(info.find(iou), std::string::npos) << info;
+    EXPECT_NE(info.find("class: car"), std::string::npos) << info;
+    EXPECT_NE(info.find("centre error: 0.45 m"), std::string::npos) << info;
+}
+
 }  // namespace
 }  // namespace frustum3d

@@ -272,7 +272,7 @@ function installTestHook(viewer) {
             viewer.root.classList.add('f3d-test');
             viewer.view.style.width = width + 'px';
             viewer.view.style.height = heightPx + 'px';
-            viewer.controls.enabled = false;
+            viewer.controls.target.set(cx, cy, 0);  // the controls stay on: a real click meets them
             viewer.camera.fov = 60;
             viewer.camera.up.set(1, 0, 0);
             viewer.camera.position.set(cx, cy, height);
