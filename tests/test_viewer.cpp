@@ -419,6 +419,19 @@ std::vector<Eigen::Vector3d> TopEdgeMidpoints(const Box3D& box) {
     return mids;
 }
 
+// The panel's text after a click on the tiny scene's object: its class, IoU, centre error and
+// cluster points.
+void ExpectTheNumbersOf(const ViewerObject& o, const std::string& info) {
+    char iou[32];
+    std::snprintf(iou, sizeof iou, "3D IoU: %.3f", Iou3D(*o.truth, *o.predicted));
+    EXPECT_NE(info.find(iou), std::string::npos) << info;
+    EXPECT_NE(info.find("class: car"), std::string::npos) << info;
+    EXPECT_NE(info.find("centre error: 0.45 m"), std::string::npos) << info;
+    const std::string points =
+        "points: " + std::to_string(o.trace.chosen.size()) + " in the cluster";
+    EXPECT_NE(info.find(points), std::string::npos) << info;
+}
+
 TEST(Viewer, RendersInHeadlessChromium) {
     const std::string chromium = FindChromium();
     if (chromium.empty()) GTEST_SKIP() << "Chromium is not installed: the browser test is skipped";
@@ -462,16 +475,7 @@ TEST(Viewer, RendersInHeadlessChromium) {
     EXPECT_EQ(verdict["pixels"]["width"], 800);
     EXPECT_EQ(verdict["pixels"]["height"], 600);
     EXPECT_GT(verdict["pixels"]["nonBackground"].get<int>(), 5000) << "a blank canvas";
-    const std::string info = verdict["click"]["info"].get<std::string>();
-    char iou[32];
-    std::snprintf(iou, sizeof iou, "3D IoU: %.3f",
-                  Iou3D(*s.objects[0].truth, *s.objects[0].predicted));
-    EXPECT_NE(info.find(iou), std::string::npos) << info;
-    EXPECT_NE(info.find("class: car"), std::string::npos) << info;
-    EXPECT_NE(info.find("centre error: 0.45 m"), std::string::npos) << info;
-    const std::string points =
-        "points: " + std::to_string(s.objects[0].trace.chosen.size()) + " in the cluster";
-    EXPECT_NE(info.find(points), std::string::npos) << info;
+    ExpectTheNumbersOf(s.objects[0], verdict["click"]["info"].get<std::string>());
     for (const Json& name : verdict["resources"]) {
         EXPECT_EQ(name.get<std::string>().rfind("data:", 0), 0u) << "fetched " << name;
     }
@@ -536,13 +540,7 @@ TEST(Viewer, ClickInHeadlessChromium) {
     for (size_t n; (n = fread(buffer, 1, sizeof buffer, pipe)) > 0;) output.append(buffer, n);
     ASSERT_EQ(pclose(pipe), 0) << output;
     const Json result = Json::parse(output.substr(output.rfind("{\"info\"")));
-    const std::string info = result["info"].get<std::string>();
-    char iou[32];
-    std::snprintf(iou, sizeof iou, "3D IoU: %.3f",
-                  Iou3D(*s.objects[0].truth, *s.objects[0].predicted));
-    EXPECT_NE(info.find(iou), std::string::npos) << info;
-    EXPECT_NE(info.find("class: car"), std::string::npos) << info;
-    EXPECT_NE(info.find("centre error: 0.45 m"), std::string::npos) << info;
+    ExpectTheNumbersOf(s.objects[0], result["info"].get<std::string>());
 }
 
 }  // namespace
