@@ -277,12 +277,8 @@ function installTestHook(viewer) {
             viewer.camera.up.set(1, 0, 0);
             viewer.camera.position.set(cx, cy, height);
             viewer.camera.lookAt(cx, cy, 0);
-            viewer.resize();
-            viewer.camera.up.set(1, 0, 0);
-            viewer.camera.position.set(cx, cy, height);
-            viewer.camera.lookAt(cx, cy, 0);
             viewer.camera.updateMatrixWorld();
-            viewer.render();
+            viewer.resize();  // the canvas size and aspect, then a render
         },
         // Pixels that differ from the background colour, from the drawing buffer.
         nonBackgroundPixels() {
