@@ -16,6 +16,9 @@ jobs="$(nproc 2>/dev/null || echo 2)"
 packages=(cmake g++ make pkg-config libeigen3-dev libnanoflann-dev libsimdjson-dev libcli11-dev
           nlohmann-json3-dev libsvm-dev libxgboost-dev libgtest-dev libgmock-dev libbenchmark-dev libdeflate-dev
           libopencv-dev pybind11-dev python3-dev python3-numpy)
+# The 3D viewer's page is bundled at build time with npm (three.js, esbuild; viewer/). Debian's npm
+# brings node; a node from elsewhere (nodesource) already has npm and conflicts with it.
+command -v npm >/dev/null 2>&1 || packages+=(npm)
 
 # The test job also opens the HTML report in a real browser and runs the Python module's tests.
 test_packages=(chromium python3-pytest)
@@ -94,10 +97,14 @@ case "$job" in
         build/frustum3d detect "${data[@]}" "${classes[@]}" --split val --model "$out/model.json" \
             --out "$out/submission.json" --report "$out/detect_report"
         echo
+        # One val frame in 3D (a build without the viewer says how to enable it; the demo goes on).
+        build/frustum3d view "${data[@]}" "${classes[@]}" --split val --model "$out/model.json" \
+            --frame 0 --out "$out/frame3d.html" || true
+        echo
         echo "demo outputs are in $(pwd)/$out:"
         echo "  data/ (synthetic dataset), info.json, model.json, submission.json (nuScenes results),"
         echo "  report/index.html (paper metrics, plots, gallery), detect_report/index.html"
-        echo "  (official nuScenes metrics, precision-recall, frames)"
+        echo "  (official nuScenes metrics, precision-recall, frames), frame3d.html (one frame in 3D)"
         ;;
     *)
         echo "usage: $0 [demo|test|build|sanitize [LABEL]|bench]" >&2

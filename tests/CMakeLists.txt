@@ -18,11 +18,12 @@ set(FRUSTUM3D_REAL_DATA_TESTS
 DnnProposalSource.*:EsfPclReference.*:Ground.RealKittiScan:GtProposals.*FrustumsHoldTheBoxPoints:\
 KittiDataset.TestingSplitHasNoLabels:KittiReal.*:KittiEvalReports.JsonAndTableCarryEveryNumber:\
 KittiEvalReal.*:NuScenesSample.*:NuScenesPandaset.*:NuScenesDetectionPandaset.*:\
-NuScenesGroundTruth.RealNuScenesKeyframe:Results.Kitti*:Workflows.PaperProtocolOnPandaSet")
+NuScenesGroundTruth.RealNuScenesKeyframe:Results.Kitti*:Workflows.PaperProtocolOnPandaSet:\
+Viewer.ViewOnReal*")
 set(FRUSTUM3D_SLOW_TESTS
     "SynthWriter.EverySeedWritesADataset:SynthTraining.*:Box3D.AgreesWithMonteCarloOnRandomPairs:\
-KillMidRun.*")
-set(FRUSTUM3D_BROWSER_TESTS "Report.RendersInHeadlessChromium")
+Viewer.ViewCommandOnASyntheticFrame:KillMidRun.*")
+set(FRUSTUM3D_BROWSER_TESTS "Report.RendersInHeadlessChromium:Viewer.*InHeadlessChromium")
 
 foreach(source ${FRUSTUM3D_TEST_SOURCES})
     get_filename_component(name ${source} NAME_WE)
@@ -41,11 +42,17 @@ foreach(source ${FRUSTUM3D_TEST_SOURCES})
 endforeach()
 
 # The CLI tests run the real binary.
-foreach(name test_cli test_bad_input)
+foreach(name test_cli test_bad_input test_viewer)
     if(TARGET ${name})
         add_dependencies(${name} frustum3d)
     endif()
 endforeach()
+
+# The viewer's browser test clicks through the DevTools protocol with Node (found with npm).
+if(TARGET test_viewer)
+    target_compile_definitions(test_viewer PRIVATE FRUSTUM3D_NODE="${FRUSTUM3D_NODE}"
+        FRUSTUM3D_CLICK_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/browser/click.js")
+endif()
 
 # The SVR test compares against libsvm's own prediction.
 if(TARGET test_svr)

@@ -33,7 +33,7 @@ nlohmann::json ReadJson(const fs::path& path) {
 }
 
 TEST(Cli, HelpOnEveryCommand) {
-    for (const char* command : {"", "info ", "fixture ", "observe ", "train ", "eval ",
+    for (const char* command : {"", "info ", "fixture ", "observe ", "train ", "eval ", "view ",
                                 "experiment ", "detect ", "evaluate ", "report "}) {
         const Result result = RunCli(std::string(command) + "--help");
         EXPECT_EQ(result.exit_code, 0) << command << result.output;

@@ -24,6 +24,15 @@ PinholeCamera ForwardCamera(double focal = 1000.0, int width = 1600, int height 
 /// n rows of 3 features uniform in [-2, 2] and the smooth target cos(x0) + 0.3 x1 x2, seeded.
 void SmoothRegressionData(int n, uint64_t seed, Eigen::MatrixXd* X, Eigen::VectorXd* y);
 
+/// What a run of the frustum3d binary of this build tree gave.
+struct CliRun {
+    int exit_code = -1;
+    std::string output;  ///< stdout and stderr
+};
+
+/// Runs `frustum3d ARGUMENTS` (the binary of this build tree) through the shell.
+CliRun RunCli(const std::string& arguments);
+
 /// A fresh empty directory under the build tree for one test's files.
 std::filesystem::path ScratchDir(const std::string& name);
 
@@ -32,15 +41,6 @@ void WriteText(const std::filesystem::path& path, const std::string& text);
 
 /// The whole content of `path` (empty when it cannot be read).
 std::string ReadText(const std::filesystem::path& path);
-
-/// The exit status and the merged stdout + stderr of one run of the CLI.
-struct CliRun {
-    int exit_code = -1;  ///< -1 when the process did not exit normally
-    std::string output;
-};
-
-/// Runs this build tree's `frustum3d ARGUMENTS` through the shell (arguments are not quoted).
-CliRun RunCli(const std::string& arguments);
 
 /// The message of the DatasetError `fn` throws (empty when it throws none).
 template <typename Fn>
