@@ -6,6 +6,8 @@
 #   ./build.sh build      build only
 #   ./build.sh sanitize   build with ASan + UBSan in build-sanitize/ and run the tests there
 #   ./build.sh bench      build, then run the benchmarks
+#   ./build.sh fuzz [S]   build the libFuzzer harnesses (Clang) in build-fuzz/ and run each for S
+#                         seconds (default 60); exits non-zero on a crash (build-fuzz/crashes/)
 set -euo pipefail
 
 cd "$(dirname "${BASH_SOURCE[0]}")"
@@ -15,6 +17,9 @@ jobs="$(nproc 2>/dev/null || echo 2)"
 packages=(cmake g++ make pkg-config libeigen3-dev libnanoflann-dev libsimdjson-dev libcli11-dev
           nlohmann-json3-dev libsvm-dev libxgboost-dev libgtest-dev libgmock-dev libbenchmark-dev libdeflate-dev
           libopencv-dev pybind11-dev python3-dev python3-numpy)
+
+# The fuzz job builds with Clang and its libFuzzer runtime.
+fuzz_packages=(clang-14 libfuzzer-14-dev)
 
 # The test job also opens the HTML report in a real browser and runs the Python module's tests.
 test_packages=(chromium python3-pytest)
@@ -44,6 +49,7 @@ configure_and_build() {
 
 case "$job" in
     test | sanitize) install_missing_packages "${packages[@]}" "${test_packages[@]}" ;;
+    fuzz) install_missing_packages "${packages[@]}" "${fuzz_packages[@]}" ;;
     *) install_missing_packages "${packages[@]}" ;;
 esac
 case "$job" in
@@ -63,6 +69,15 @@ case "$job" in
         for program in build/bench/bench_*; do
             [ -x "$program" ] && "$program"
         done
+        ;;
+    fuzz)
+        # -O1 with line tables: the sanitizers' and libFuzzer's usual build, and far quicker to
+        # compile than -O3 with instrumentation. Only the harnesses and the libraries they need.
+        CC=clang-14 CXX=clang++-14 configure_and_build build-fuzz fuzz -DFRUSTUM3D_BUILD_FUZZ=ON \
+            -DFRUSTUM3D_BUILD_TESTS=OFF -DFRUSTUM3D_BUILD_BENCH=OFF -DFRUSTUM3D_BUILD_PYTHON=OFF \
+            -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+            "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -gline-tables-only -DNDEBUG"
+        tests/fuzz/run_fuzzers.sh build-fuzz "${2:-60}" "${@:3}"
         ;;
     demo)
         configure_and_build build frustum3d  # the CLI only: the demo needs no tests
@@ -94,7 +109,7 @@ case "$job" in
         echo "  (official nuScenes metrics, precision-recall, frames)"
         ;;
     *)
-        echo "usage: $0 [demo|test|build|sanitize|bench]" >&2
+        echo "usage: $0 [demo|test|build|sanitize|bench|fuzz [SECONDS [TARGET...]]]" >&2
         exit 2
         ;;
 esac

@@ -56,9 +56,16 @@ if(TARGET test_gbdt)
     target_link_libraries(test_gbdt PRIVATE XGBoost::XGBoost)
 endif()
 
-# The 2D detector tests need OpenCV.
-foreach(name test_dnn_detector)
+# The 2D detector tests need OpenCV (and the Darknet cfg's limits and fuzz targets).
+foreach(name test_dnn_detector test_input_limits test_fuzz_regressions)
     if(TARGET ${name})
         target_link_libraries(${name} PRIVATE frustum3d_detectors2d)
     endif()
 endforeach()
+
+# The fuzzers' reproducers run through the harnesses' targets (tests/fuzz/fuzz_targets.hpp).
+if(TARGET test_fuzz_regressions)
+    target_include_directories(test_fuzz_regressions PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/fuzz)
+    target_compile_definitions(test_fuzz_regressions PRIVATE
+        FRUSTUM3D_FUZZ_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz")
+endif()

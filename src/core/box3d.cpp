@@ -65,8 +65,8 @@ int CountPointsInBox(const Points& points, const Box3D& box) {
         const float dz = points(2, i) - cz;
         const float along = c * dx + s * dy;
         const float across = -s * dx + c * dy;
-        count +=
-            (std::abs(along) <= half_l) & (std::abs(across) <= half_w) & (std::abs(dz) <= half_h);
+        count += int(std::abs(along) <= half_l) & int(std::abs(across) <= half_w) &
+                 int(std::abs(dz) <= half_h);
     }
     return count;
 }

@@ -13,6 +13,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "checked_cast.hpp"
 #include "frustum3d/core/random.hpp"
 
 namespace frustum3d {
@@ -367,18 +368,21 @@ GbdtForest GbdtForest::FromParameters(const Parameters& p) {
     std::vector<Node> nodes(static_cast<size_t>(n));
     for (Eigen::Index i = 0; i < n; ++i) {
         Node& node = nodes[size_t(i)];
-        node.feature = feature[i] >= 0.0 ? int32_t(feature[i]) : -1;
+        node.feature =
+            feature[i] >= 0.0 ? detail::CheckedInteger<int32_t>(feature[i], "gbdt feature") : -1;
         node.threshold = float(threshold[i]);
-        node.left = int32_t(left[i]);
-        node.right = int32_t(right[i]);
+        node.left = detail::CheckedInteger<int32_t>(left[i], "gbdt node_left");
+        node.right = detail::CheckedInteger<int32_t>(right[i], "gbdt node_right");
         node.value = float(value[i]);
         node.default_left = default_left[i] != 0.0;
     }
     const Eigen::VectorXd& roots = p.Vector("tree_roots");
     std::vector<int32_t> tree_roots;
-    for (Eigen::Index t = 0; t < roots.size(); ++t) tree_roots.push_back(int32_t(roots[t]));
+    for (Eigen::Index t = 0; t < roots.size(); ++t) {
+        tree_roots.push_back(detail::CheckedInteger<int32_t>(roots[t], "gbdt tree_roots"));
+    }
     return FromNodes(std::move(nodes), std::move(tree_roots), p.Scalar("base"),
-                     int(p.Scalar("features")));
+                     detail::CheckedInteger<int>(p.Scalar("features"), "gbdt features"));
 }
 
 GbdtForest GbdtForest::FromNodes(std::vector<Node> nodes, std::vector<int32_t> roots, double base,

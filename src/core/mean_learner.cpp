@@ -4,6 +4,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "checked_cast.hpp"
 #include "frustum3d/core/learner.hpp"
 
 namespace frustum3d {
@@ -46,8 +47,9 @@ std::unique_ptr<Learner> MakeMeanLearner(const LearnerConfig&) {
 }
 
 std::unique_ptr<Learner> LoadMeanLearner(const Settings&, const Parameters& parameters) {
-    return std::make_unique<MeanLearner>(parameters.Scalar("mean"),
-                                         int(parameters.Scalar("features")));
+    return std::make_unique<MeanLearner>(
+        parameters.Scalar("mean"),
+        detail::CheckedInteger<int>(parameters.Scalar("features"), "mean features"));
 }
 
 }  // namespace frustum3d

@@ -26,11 +26,14 @@ namespace fs = std::filesystem;
 
 std::string ReadTextFile(const std::string& path, const char* what) {
     std::ifstream in(path, std::ios::binary);
+    std::error_code ec;
     if (!in) {
-        std::error_code ec;
         const bool exists = fs::exists(path, ec);
         throw DatasetError(path,
                            std::string(what) + (exists ? " cannot be opened" : " is missing"));
+    }
+    if (const auto bytes = fs::file_size(path, ec); !ec) {
+        CheckFileSize(path, size_t(bytes), kMaxKittiTextBytes, what, "kMaxKittiTextBytes");
     }
     std::ostringstream text;
     text << in.rdbuf();
@@ -151,7 +154,10 @@ void CheckCalib(const std::string& path, const KittiCalib& calib) {
 }  // namespace
 
 KittiCalib ReadKittiCalib(const std::string& path) {
-    const std::string text = ReadTextFile(path, "calib file");
+    return ParseKittiCalib(ReadTextFile(path, "calib file"), path);
+}
+
+KittiCalib ParseKittiCalib(const std::string& text, const std::string& path) {
     std::array<CalibEntry, 3> entries = {
         {{"P2", {"P2", "P2"}, 12, {}},
          {"R0_rect", {"R0_rect", "R_rect"}, 9, {}},
@@ -240,15 +246,14 @@ std::string LabelBoxProblem(const double v[16], bool has_score) {
     return {};
 }
 
-// ReadKittiLabels; with `skipped`, a line whose box or score is impossible is left out and its
-// problem appended there instead of thrown.
-std::vector<KittiLabel> ParseKittiLabels(const std::string& path,
+}  // namespace
+
+std::vector<KittiLabel> ParseKittiLabels(const std::string& text, const std::string& path,
                                          std::vector<std::string>* skipped) {
     static constexpr const char* kFieldNames[16] = {
         "type",       "truncation",  "occlusion",  "alpha", "bbox left", "bbox top",
         "bbox right", "bbox bottom", "height",     "width", "length",    "location x",
         "location y", "location z",  "rotation_y", "score"};
-    const std::string text = ReadTextFile(path, "label file");
     std::vector<KittiLabel> labels;
     ForEachLine(text, [&](int number, std::string_view line) {
         const auto fields = SplitFields(line);
@@ -296,16 +301,14 @@ std::vector<KittiLabel> ParseKittiLabels(const std::string& path,
     return labels;
 }
 
-}  // namespace
-
 std::vector<KittiLabel> ReadKittiLabels(const std::string& path) {
-    return ParseKittiLabels(path, nullptr);
+    return ParseKittiLabels(ReadTextFile(path, "label file"), path, nullptr);
 }
 
 std::vector<KittiLabel> ReadKittiLabels(const std::string& path,
                                         std::vector<std::string>* skipped) {
     if (skipped == nullptr) throw std::invalid_argument("ReadKittiLabels: null skipped");
-    return ParseKittiLabels(path, skipped);
+    return ParseKittiLabels(ReadTextFile(path, "label file"), path, skipped);
 }
 
 namespace {

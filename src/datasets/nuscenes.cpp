@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -16,6 +15,7 @@
 #include "frustum3d/core/text.hpp"
 #include "frustum3d/core/transform.hpp"
 #include "frustum3d/io/errors.hpp"
+#include "frustum3d/io/files.hpp"
 #include "frustum3d/io/point_cloud.hpp"
 #include "nuscenes_tables.hpp"
 
@@ -43,11 +43,10 @@ std::map<std::string, std::vector<std::string>> ReadSplitsFile(const fs::path& p
     std::map<std::string, std::vector<std::string>> splits;
     std::error_code ec;
     if (!fs::exists(path, ec)) return splits;
-    std::ifstream in(path);
-    if (!in) throw DatasetError(path.string(), "cannot open splits file");
+    const std::string text = ReadFile(path.string(), kMaxSplitsBytes, "kMaxSplitsBytes");
     nlohmann::json json;
     try {
-        json = nlohmann::json::parse(in);
+        json = nlohmann::json::parse(text);
     } catch (const nlohmann::json::exception& e) {
         throw DatasetError(path.string(), std::string("malformed JSON: ") + e.what());
     }

@@ -23,6 +23,7 @@
 #include "frustum3d/core/detection_classes.hpp"
 #include "frustum3d/core/transform.hpp"
 #include "frustum3d/io/errors.hpp"
+#include "frustum3d/io/files.hpp"
 
 namespace frustum3d::nuscenes_internal {
 namespace {
@@ -207,6 +208,10 @@ size_t ForEachRecord(od::parser& parser, const std::string& version_dir, const s
     std::error_code ec;
     if (!fs::is_regular_file(path, ec)) {
         throw DatasetError(path, "missing nuScenes table " + Quoted(table));
+    }
+    if (const auto bytes = fs::file_size(path, ec); !ec) {
+        CheckFileSize(path, size_t(bytes), kMaxNuScenesTableBytes, "table",
+                      "kMaxNuScenesTableBytes");
     }
     // Empty files and file systems without mmap take the plain read.
     const MappedFile mapped(path);

@@ -27,16 +27,38 @@ void RequireFile(const std::string& path, const char* what) {
     if (!fs::is_regular_file(path, ec)) throw DatasetError(path, std::string(what) + " is missing");
 }
 
-// The [net] section of a Darknet cfg: width, height and letterbox.
-struct DarknetNet {
-    int width = 0;
-    int height = 0;
-    bool letterbox = false;  // Darknet's default
-};
-
-DarknetNet ReadDarknetNet(const std::string& path) {
+std::vector<std::string> ReadClassNames(const std::string& path) {
     std::ifstream in(path);
-    if (!in) throw DatasetError(path, "Darknet cfg cannot be opened");
+    if (!in) throw DatasetError(path, "class names file is missing or cannot be opened");
+    std::vector<std::string> names;
+    std::string line;
+    while (std::getline(in, line)) {
+        line = std::string(Trim(line));
+        if (!line.empty()) names.push_back(line);
+    }
+    if (names.empty()) throw DatasetError(path, "class names file has no names");
+    return names;
+}
+
+// A [net] size: positive and at most kMaxDarknetInputSize (the blob is 12 bytes a pixel).
+int NetSize(const std::string& path, const std::string& key, const std::string& value) {
+    int size = 0;
+    try {
+        size = std::stoi(value);
+    } catch (const std::exception&) {
+        throw DatasetError(path, "[net] " + key + " '" + value + "' is not an integer");
+    }
+    if (size <= 0 || size > kMaxDarknetInputSize) {
+        throw DatasetError(path, "[net] " + key + " " + value + " is not in 1.." +
+                                     std::to_string(kMaxDarknetInputSize) + " px");
+    }
+    return size;
+}
+
+}  // namespace
+
+DarknetNet ParseDarknetNet(const std::string& text, const std::string& path) {
+    std::istringstream in(text);
     DarknetNet net;
     std::string line;
     bool in_net = false;
@@ -53,31 +75,18 @@ DarknetNet ReadDarknetNet(const std::string& path) {
         if (equals == std::string::npos) continue;
         const std::string key(Trim(line.substr(0, equals)));
         const std::string value(Trim(line.substr(equals + 1)));
-        try {
-            if (key == "width") net.width = std::stoi(value);
-            if (key == "height") net.height = std::stoi(value);
-            if (key == "letterbox") net.letterbox = std::stoi(value) != 0;
-        } catch (const std::exception&) {
-            throw DatasetError(path, "[net] " + key + " '" + value + "' is not an integer");
+        if (key == "width") net.width = NetSize(path, key, value);
+        if (key == "height") net.height = NetSize(path, key, value);
+        if (key == "letterbox") {
+            try {
+                net.letterbox = std::stoi(value) != 0;
+            } catch (const std::exception&) {
+                throw DatasetError(path, "[net] letterbox '" + value + "' is not an integer");
+            }
         }
     }
     return net;
 }
-
-std::vector<std::string> ReadClassNames(const std::string& path) {
-    std::ifstream in(path);
-    if (!in) throw DatasetError(path, "class names file is missing or cannot be opened");
-    std::vector<std::string> names;
-    std::string line;
-    while (std::getline(in, line)) {
-        line = std::string(Trim(line));
-        if (!line.empty()) names.push_back(line);
-    }
-    if (names.empty()) throw DatasetError(path, "class names file has no names");
-    return names;
-}
-
-}  // namespace
 
 struct YoloDetector::Impl {
     Detector2DConfig config;
@@ -135,7 +144,11 @@ YoloDetector::YoloDetector(Detector2DConfig config) : impl_(std::make_unique<Imp
         }
         RequireFile(config.darknet_cfg, "Darknet cfg");
         RequireFile(config.darknet_weights, "Darknet weights");
-        const DarknetNet net = ReadDarknetNet(config.darknet_cfg);
+        std::ifstream cfg(config.darknet_cfg, std::ios::binary);
+        std::ostringstream cfg_text;
+        cfg_text << cfg.rdbuf();
+        if (!cfg) throw DatasetError(config.darknet_cfg, "Darknet cfg cannot be read");
+        const DarknetNet net = ParseDarknetNet(cfg_text.str(), config.darknet_cfg);
         if (config.input_width == 0) config.input_width = net.width;
         if (config.input_height == 0) config.input_height = net.height;
         if (config.resize == YoloResize::kAuto) {

@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include "config_json_internal.hpp"
 #include "frustum3d/core/config_names.hpp"
@@ -34,7 +35,12 @@ struct Reader {
             throw std::invalid_argument(std::string("config field '") + path + "' is missing");
         }
         try {
-            value = json->at(pointer).get<T>();
+            if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
+                value = detail::JsonInteger<T>(json->at(pointer),
+                                               std::string("config field '") + path + "'");
+            } else {
+                value = json->at(pointer).get<T>();
+            }
         } catch (const Json::exception& e) {
             throw std::invalid_argument(std::string("config field '") + path + "': " + e.what());
         }
@@ -160,7 +166,7 @@ DetectorConfig DetectorConfigFromJson(const std::string& text) {
     Json json;
     try {
         json = Json::parse(text);
-    } catch (const Json::parse_error& e) {
+    } catch (const Json::exception& e) {  // parse_error, or out_of_range for 1e999
         throw std::invalid_argument(std::string("config: not valid JSON: ") + e.what());
     }
     return detail::ConfigFromJson(json);

@@ -43,11 +43,24 @@ void WriteFileAtomic(const std::string& path, const std::string& content) {
     }
 }
 
-std::string ReadFile(const std::string& path) {
+void CheckFileSize(const std::string& path, size_t bytes, size_t max_bytes, const char* what,
+                   const char* limit_name) {
+    if (bytes <= max_bytes) return;
+    throw DatasetError(path, std::string(what) + " of " + std::to_string(bytes) +
+                                 " bytes is larger than the limit of " +
+                                 std::to_string(max_bytes >> 20) + " MiB (" + limit_name + ")");
+}
+
+std::string ReadFile(const std::string& path, size_t max_bytes, const char* limit_name) {
     std::ifstream in(path, std::ios::binary);
     if (!in) {
         throw DatasetError(path,
                            std::filesystem::exists(path) ? "cannot be read" : "file not found");
+    }
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(path, ec)) {
+        const auto bytes = std::filesystem::file_size(path, ec);
+        if (!ec) CheckFileSize(path, size_t(bytes), max_bytes, "file", limit_name);
     }
     std::ostringstream buffer;
     buffer << in.rdbuf();

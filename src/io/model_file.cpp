@@ -42,9 +42,14 @@ Parameters ParametersFrom(const Json& j) {
     for (const auto& [name, value] : j.at("scalars").items()) p.scalars[name] = value.get<double>();
     for (const auto& [name, value] : j.at("vectors").items()) p.vectors[name] = VectorFrom(value);
     for (const auto& [name, value] : j.at("matrices").items()) {
-        const Eigen::Index rows = value.at("rows"), cols = value.at("cols");
+        const auto rows = detail::JsonInteger<Eigen::Index>(value.at("rows"), "matrix rows");
+        const auto cols = detail::JsonInteger<Eigen::Index>(value.at("cols"), "matrix cols");
         const auto data = value.at("data").get<std::vector<double>>();
-        if (rows < 0 || cols < 0 || size_t(rows * cols) != data.size()) {
+        // rows x cols is compared by division: the product of two read sizes can overflow.
+        if (rows < 0 || cols < 0 ||
+            (cols == 0
+                 ? data.size() != 0
+                 : rows != Eigen::Index(data.size()) / cols || data.size() % size_t(cols) != 0)) {
             throw std::invalid_argument("matrix '" + name + "' does not hold rows x cols values");
         }
         p.matrices[name] = Eigen::Map<
@@ -160,7 +165,8 @@ Detector ClassModelsFrom(const DetectorConfig& config, const Json& models) {
             detectors.push_back(ModelPartsFrom(model_config, m));
         } else {
             detectors.emplace_back(model_config);
-            skipped.push_back({config.classes[k], m.at("objects").get<int>()});
+            skipped.push_back(
+                {config.classes[k], detail::JsonInteger<int>(m.at("objects"), "objects")});
         }
     }
     return Detector(config, std::move(detectors), std::move(skipped));
@@ -183,18 +189,22 @@ void SaveModel(const std::string& path, const Detector& detector, const Training
 }
 
 Detector LoadModel(const std::string& path, TrainingRecord* record) {
-    const std::string text = ReadFile(path);
+    return ParseModel(ReadFile(path, kMaxModelFileBytes, "kMaxModelFileBytes"), path, record);
+}
+
+Detector ParseModel(const std::string& text, const std::string& path, TrainingRecord* record) {
+    CheckFileSize(path, text.size(), kMaxModelFileBytes, "model file", "kMaxModelFileBytes");
     Json j;
     try {
         j = Json::parse(text);
-    } catch (const Json::parse_error& e) {
+    } catch (const Json::exception& e) {  // parse_error, or out_of_range for 1e999
         throw DatasetError(path, std::string("damaged model file (not valid JSON): ") + e.what());
     }
     try {
         if (!j.is_object() || j.value("format", "") != "frustum3d-model") {
             throw DatasetError(path, "not a frustum3d model file");
         }
-        const int version = j.at("format_version");
+        const int version = detail::JsonInteger<int>(j.at("format_version"), "format_version");
         if (version != kModelFormatVersion) {
             throw DatasetError(path, "model format version " + std::to_string(version) +
                                          " but this build reads version " +
@@ -210,7 +220,9 @@ Detector LoadModel(const std::string& path, TrainingRecord* record) {
             record->split = t.value("split", "");
             record->classes = t.value("classes", "");
             record->filters = t.value("filters", "");
-            record->instances = t.value("instances", 0);
+            record->instances = t.contains("instances")
+                                    ? detail::JsonInteger<int>(t.at("instances"), "instances")
+                                    : 0;
             record->seconds = t.value("seconds", 0.0);
         }
         if (!config.classes.empty()) return ClassModelsFrom(config, j.at("class_models"));

@@ -151,12 +151,14 @@ NpyArray ParseNpy(const std::string& bytes, const std::string& path) {
                                      " bytes does not match its shape (truncated file?)");
     }
     const char* data = bytes.data() + kPreamble + header_size;
+    // An empty vector's data() may be null, and memcpy from or to null is undefined even for 0
+    // bytes (a store's cues.npy of 0 rows).
     if (array.descr == "<f8") {
         array.f8.resize(size_t(count));
-        std::memcpy(array.f8.data(), data, payload);
+        if (payload > 0) std::memcpy(array.f8.data(), data, payload);
     } else if (array.descr == "<i8") {
         array.ints.resize(size_t(count));
-        std::memcpy(array.ints.data(), data, payload);
+        if (payload > 0) std::memcpy(array.ints.data(), data, payload);
     } else {
         array.ints.resize(size_t(count));
         for (int64_t i = 0; i < count; ++i) {

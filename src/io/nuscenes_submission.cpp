@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -349,6 +350,7 @@ namespace {
 
 NuScenesSubmission ParsePadded(const simdjson::padded_string& padded, const std::string& name,
                                const NuScenesSubmissionCheck& check) {
+    CheckFileSize(name, padded.size(), kMaxSubmissionBytes, "submission", "kMaxSubmissionBytes");
     dom::parser parser;
     dom::element root;
     if (const auto error = parser.parse(padded).get(root); error) {
@@ -413,6 +415,11 @@ NuScenesSubmission ParseNuScenesSubmission(const std::string& json, const std::s
 
 NuScenesSubmission ReadNuScenesSubmission(const std::string& path,
                                           const NuScenesSubmissionCheck& check) {
+    std::error_code ec;
+    if (const auto bytes = std::filesystem::file_size(path, ec); !ec) {
+        CheckFileSize(path, size_t(bytes), kMaxSubmissionBytes, "submission",
+                      "kMaxSubmissionBytes");
+    }
     simdjson::padded_string json;
     if (const auto error = simdjson::padded_string::load(path).get(json); error) {
         ReadFile(path);  // throws the project's "file not found" / "cannot be read"

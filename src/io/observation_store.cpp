@@ -10,6 +10,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "config_json_internal.hpp"
 #include "frustum3d/core/cluster_scorer.hpp"
 #include "frustum3d/io/config_json.hpp"
 #include "frustum3d/io/errors.hpp"
@@ -137,7 +138,7 @@ void MoveIntoPlace(const fs::path& temp, const fs::path& target) {
 NpyArray ReadArray(const fs::path& dir, const char* name, const std::string& descr,
                    std::vector<int64_t> shape) {
     const std::string path = (dir / name).string();
-    NpyArray array = ParseNpy(ReadFile(path), path);
+    NpyArray array = ParseNpy(ReadFile(path, kMaxStoreArrayBytes, "kMaxStoreArrayBytes"), path);
     const bool integer = descr != "<f8";
     if (integer ? array.descr == "<f8" : array.descr != "<f8") {
         throw DatasetError(path, "dtype " + array.descr + " (expected " + descr + ")");
@@ -205,7 +206,7 @@ ObservationStore ReadObservationStore(const std::string& dir) {
     const std::string index_path = (root / "index.json").string();
     Json j;
     try {
-        j = Json::parse(ReadFile(index_path));
+        j = Json::parse(ReadFile(index_path, kMaxStoreIndexBytes, "kMaxStoreIndexBytes"));
     } catch (const Json::exception& e) {
         throw DatasetError(index_path, std::string("not valid JSON: ") + e.what());
     }
@@ -215,7 +216,7 @@ ObservationStore ReadObservationStore(const std::string& dir) {
         if (!j.is_object() || j.value("format", "") != kFormat) {
             throw DatasetError(index_path, "not an observation store index");
         }
-        const int version = j.at("format_version");
+        const int version = detail::JsonInteger<int>(j.at("format_version"), "format_version");
         if (version != kObservationStoreVersion) {
             throw DatasetError(index_path, "observation store version " + std::to_string(version) +
                                                " (this build reads " +
@@ -229,9 +230,15 @@ ObservationStore ReadObservationStore(const std::string& dir) {
         store.source.split = j.at("split");
         store.source.classes = j.at("classes");
         store.source.filters = j.at("filters");
-        store.shard = j.at("shard");
-        store.shards = j.at("shards");
-        features = j.at("raw_features");
+        store.shard = detail::JsonInteger<int>(j.at("shard"), "shard");
+        store.shards = detail::JsonInteger<int>(j.at("shards"), "shards");
+        if (store.shards < 1 || store.shard < 0 || store.shard >= store.shards) {
+            throw DatasetError(index_path, "shard " + std::to_string(store.shard) + " of " +
+                                               std::to_string(store.shards) +
+                                               " (0 <= shard < shards)");
+        }
+        features = detail::JsonInteger<int64_t>(j.at("raw_features"), "raw_features");
+        if (features < 0) throw DatasetError(index_path, "raw_features is negative");
         for (const Json& o : j.at("objects")) {
             store.objects.push_back({o.at("scene"), o.at("sample_token"), o.at("annotation_token"),
                                      o.at("camera"), o.at("class"), 0, 0});

@@ -44,7 +44,52 @@ class FdGuard {
     int fd_;
 };
 
+// The size checks before anything is allocated: the limit, then whole points.
+size_t CheckedPointCount(const std::string& path, size_t bytes, int floats_per_point) {
+    CheckFileSize(path, bytes, kMaxPointFileBytes, "point file", "kMaxPointFileBytes");
+    const size_t record = size_t(floats_per_point) * sizeof(float);
+    if (bytes % record != 0) {
+        throw DatasetError(path, "truncated: " + std::to_string(bytes) +
+                                     " bytes is not a whole number of " + std::to_string(record) +
+                                     "-byte points");
+    }
+    return bytes / record;
+}
+
+// Converts `count` records starting at point `first` of `total` into `points` / `intensity`.
+void StorePoints(const std::string& path, const char* data, size_t count, size_t first,
+                 size_t total, int floats_per_point, Points* points,
+                 std::vector<float>* intensity) {
+    const size_t record = size_t(floats_per_point) * sizeof(float);
+    for (size_t k = 0; k < count; ++k) {
+        float v[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+        std::memcpy(v, data + k * record, size_t(std::min(floats_per_point, 4)) * sizeof(float));
+        const size_t i = first + k;
+        if (!std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2])) {
+            points->resize(3, 0);
+            if (intensity != nullptr) intensity->clear();
+            throw DatasetError(path, "point " + std::to_string(i) + " of " + std::to_string(total) +
+                                         " has a non-finite coordinate");
+        }
+        points->col(Eigen::Index(i)) << v[0], v[1], v[2];
+        if (intensity != nullptr) (*intensity)[i] = floats_per_point > 3 ? v[3] : 0.0f;
+    }
+}
+
+void ResizeOutputs(size_t n, Points* points, std::vector<float>* intensity) {
+    points->resize(3, Eigen::Index(n));
+    if (intensity != nullptr) intensity->resize(n);
+}
+
 }  // namespace
+
+void ParseFloatPoints(const char* data, size_t bytes, int floats_per_point, const std::string& path,
+                      Points* points, std::vector<float>* intensity) {
+    CheckLayout(floats_per_point);
+    const size_t n = CheckedPointCount(path, bytes, floats_per_point);
+    ResizeOutputs(n, points, intensity);
+    StorePoints(path, data, n, 0, n, floats_per_point, points, intensity);
+}
 
 void ReadFloatPointFile(const std::string& path, int floats_per_point, Points* points,
                         std::vector<float>* intensity) {
@@ -60,43 +105,31 @@ void ReadFloatPointFile(const std::string& path, int floats_per_point, Points* p
     if (!S_ISREG(info.st_mode)) throw DatasetError(path, "point file is not a regular file");
 
     const size_t bytes = size_t(info.st_size);
+    const size_t n = CheckedPointCount(path, bytes, floats_per_point);
+    ResizeOutputs(n, points, intensity);
+    // Read whole points in chunks straight into the outputs: no copy of the file is held, so the
+    // memory is that of the points (16 bytes each with intensity). read() may return short
+    // counts, so loop until each chunk is complete.
     const size_t record = size_t(floats_per_point) * sizeof(float);
-    if (bytes % record != 0) {
-        throw DatasetError(path, "truncated: " + std::to_string(bytes) +
-                                     " bytes is not a whole number of " + std::to_string(record) +
-                                     "-byte points");
-    }
-    const size_t n = bytes / record;
-
-    // One bulk read into a flat buffer; read() may return short counts, so loop until done.
-    std::vector<float> raw(n * size_t(floats_per_point));
-    char* dst = reinterpret_cast<char*>(raw.data());
-    size_t done = 0;
-    while (done < bytes) {
-        const ssize_t got = ::read(fd, dst + done, bytes - done);
-        if (got < 0) {
-            if (errno == EINTR) continue;
-            throw DatasetError(path, "cannot read point file: " + ErrnoText());
+    constexpr size_t kChunkPoints = 1 << 16;
+    std::vector<char> chunk(std::min(n, kChunkPoints) * record);
+    for (size_t first = 0; first < n; first += kChunkPoints) {
+        const size_t count = std::min(kChunkPoints, n - first);
+        size_t done = 0;
+        while (done < count * record) {
+            const ssize_t got = ::read(fd, chunk.data() + done, count * record - done);
+            if (got < 0 && errno == EINTR) continue;
+            if (got <= 0) {  // nothing half-read is left
+                const std::string error = got < 0 ? ErrnoText() : "";
+                ResizeOutputs(0, points, intensity);
+                if (got < 0) throw DatasetError(path, "cannot read point file: " + error);
+                throw DatasetError(path, "file shrank while reading: got " +
+                                             std::to_string(first * record + done) + " of " +
+                                             std::to_string(bytes) + " bytes");
+            }
+            done += size_t(got);
         }
-        if (got == 0) {
-            throw DatasetError(path, "file shrank while reading: got " + std::to_string(done) +
-                                         " of " + std::to_string(bytes) + " bytes");
-        }
-        done += size_t(got);
-    }
-
-    points->resize(3, Eigen::Index(n));
-    if (intensity != nullptr) intensity->resize(n);
-    const float* src = raw.data();
-    for (size_t i = 0; i < n; ++i, src += floats_per_point) {
-        if (!std::isfinite(src[0]) || !std::isfinite(src[1]) || !std::isfinite(src[2])) {
-            points->resize(3, 0);
-            if (intensity != nullptr) intensity->clear();
-            throw DatasetError(path, "point " + std::to_string(i) + " of " + std::to_string(n) +
-                                         " has a non-finite coordinate");
-        }
-        points->col(Eigen::Index(i)) << src[0], src[1], src[2];
-        if (intensity != nullptr) (*intensity)[i] = floats_per_point > 3 ? src[3] : 0.0f;
+        StorePoints(path, chunk.data(), count, first, n, floats_per_point, points, intensity);
     }
 }
 

@@ -172,11 +172,17 @@ void WriteKittiDetections(const std::string& path, const std::vector<Detection2D
 }
 
 CocoDetections ReadCocoDetections(const std::string& path) {
-    const std::string text = ReadFile(path);
+    return ParseCocoDetections(ReadFile(path, kMaxCocoDetectionsBytes, "kMaxCocoDetectionsBytes"),
+                               path);
+}
+
+CocoDetections ParseCocoDetections(const std::string& text, const std::string& path) {
+    CheckFileSize(path, text.size(), kMaxCocoDetectionsBytes, "COCO detections file",
+                  "kMaxCocoDetectionsBytes");
     Json json;
     try {
         json = Json::parse(text);
-    } catch (const Json::parse_error& error) {
+    } catch (const Json::exception& error) {  // parse_error, or out_of_range for 1e999
         throw DatasetError(path, std::string("malformed JSON: ") + error.what());
     }
     if (!json.is_array()) {

@@ -1,6 +1,7 @@
 #pragma once
 // KITTI 3D object: training/{velodyne,image_2,calib,label_2} (testing/ without labels).
 
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <utility>
@@ -9,6 +10,10 @@
 #include "frustum3d/datasets/dataset.hpp"
 
 namespace frustum3d {
+
+/// The largest KITTI label, result, 2D detection or calib file read [bytes]: 64 MiB, about
+/// 600 000 lines (a real label file has at most a few dozen).
+inline constexpr size_t kMaxKittiTextBytes = size_t(64) << 20;
 
 /// The calibration of one KITTI frame.
 struct KittiCalib {
@@ -41,6 +46,9 @@ struct KittiLabel {
 /// [0, fy, cy], [0, 0, 1]] with fx, fy > 0, R0_rect and Tr_velo_to_cam[:, :3] rotations (to 1e-3).
 KittiCalib ReadKittiCalib(const std::string& path);
 
+/// The same from the file's text in memory; `path` stands for the file in error messages.
+KittiCalib ParseKittiCalib(const std::string& text, const std::string& path);
+
 /// Reads a label file (15 values per line, or 16 with a score). Throws DatasetError naming the file
 /// and line for a malformed line or a value against its meaning: a non-finite number, truncation
 /// outside [0, 1] (-1: unknown), occlusion outside 0..3 (-1: unknown), a height, width or length
@@ -51,6 +59,11 @@ std::vector<KittiLabel> ReadKittiLabels(const std::string& path);
 /// outside [0, 1]) is skipped, by design for 2D detection files: its problem ("x2 <= x1 ...") is
 /// appended to `skipped`, one entry per line. Other problems still throw.
 std::vector<KittiLabel> ReadKittiLabels(const std::string& path, std::vector<std::string>* skipped);
+
+/// Either from the file's text in memory (`path` names it in messages): as the first
+/// ReadKittiLabels without `skipped`, as the second with it.
+std::vector<KittiLabel> ParseKittiLabels(const std::string& text, const std::string& path,
+                                         std::vector<std::string>* skipped = nullptr);
 
 /// Label (rectified camera, bottom centre) -> Box3D in the velodyne frame.
 Box3D KittiLabelToLidarBox(const KittiLabel& label, const KittiCalib& calib);

@@ -50,6 +50,15 @@ struct NuScenesTableCounts {
     size_t log = 0;
 };
 
+/// The largest table file read [bytes]: 2 GiB. v1.0-trainval's largest, sample_data.json (2.6 M
+/// records), is about 1.2 GiB. A table is mapped, not copied; simdjson's index of it takes up to
+/// 4 bytes per byte of JSON (reserved, only what the records use becomes resident) and the kept
+/// records about 100 bytes each (a table of 10^6 annotations: ~0.5 GiB in all).
+inline constexpr size_t kMaxNuScenesTableBytes = size_t(2) << 30;
+
+/// The largest splits.json read [bytes]: 64 MiB (the official splits of every scene take 20 KiB).
+inline constexpr size_t kMaxSplitsBytes = size_t(64) << 20;
+
 /// A nuScenes-schema dataset at DATAROOT with version folder `options.version`.
 ///
 /// Scene selection: `options.scenes` (explicit names, kept in the given order) overrides
@@ -60,10 +69,10 @@ struct NuScenesTableCounts {
 /// then timestamp.
 ///
 /// Every table is parsed and cross-checked in the constructor: a missing version folder or table,
-/// malformed JSON, a dangling token, a sample without a LIDAR_TOP keyframe, a camera without
-/// intrinsics, an unknown split or scene throw DatasetError naming the file. A missing or
-/// truncated point cloud is reported by LoadFrame. After construction the object is immutable, so
-/// LoadFrame may be called from several threads.
+/// a table larger than kMaxNuScenesTableBytes, malformed JSON, a dangling token, a sample without a
+/// LIDAR_TOP keyframe, a camera without intrinsics, an unknown split or scene throw DatasetError
+/// naming the file. A missing or truncated point cloud is reported by LoadFrame. After construction
+/// the object is immutable, so LoadFrame may be called from several threads.
 class NuScenesDataset : public Dataset {
   public:
     NuScenesDataset(std::string dataroot, const DatasetOptions& options);

@@ -77,6 +77,23 @@ std::vector<Detection2D> PostprocessYolo(const std::vector<cv::Mat>& outputs, Yo
                                          cv::Size input_size, const InputTransform& transform,
                                          cv::Size image_size, int max_detections);
 
+/// The largest network input a Darknet cfg may ask for [px per side]: the input blob takes 12
+/// bytes a pixel (3 float channels), 200 MiB at this size; real models use 320..1280.
+inline constexpr int kMaxDarknetInputSize = 4096;
+
+/// What the detector takes from the [net] (or [network]) section of a Darknet cfg; 0 / false when
+/// not given.
+struct DarknetNet {
+    int width = 0;           ///< network input [px]
+    int height = 0;          ///< network input [px]
+    bool letterbox = false;  ///< Darknet's default
+};
+
+/// The [net] section of a Darknet cfg's text (`path` names the file in messages). Throws
+/// DatasetError for a width or height that is not an integer in 1..kMaxDarknetInputSize or a
+/// letterbox that is not an integer. Other sections are left to OpenCV.
+DarknetNet ParseDarknetNet(const std::string& text, const std::string& path);
+
 struct Detector2DConfig {
     std::string darknet_cfg;      ///< Darknet .cfg (with darknet_weights) ...
     std::string darknet_weights;  ///< ... Darknet .weights

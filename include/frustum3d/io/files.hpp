@@ -1,6 +1,7 @@
 #pragma once
 // Whole-file helpers with clear errors and no half-written outputs.
 
+#include <cstddef>
 #include <string>
 
 namespace frustum3d {
@@ -9,7 +10,19 @@ namespace frustum3d {
 /// never sees a half-written file. Creates missing parent folders. Throws DatasetError on failure.
 void WriteFileAtomic(const std::string& path, const std::string& content);
 
-/// Reads a whole file. Throws DatasetError naming the file when it is missing or unreadable.
-std::string ReadFile(const std::string& path);
+/// The largest file ReadFile reads by default [bytes]: 1 GiB. Its readers (COCO detections, model
+/// files, the observation store's index and arrays) take the text and then their parsed values;
+/// each states its own, smaller limit where the parse needs several times the text.
+inline constexpr size_t kMaxReadFileBytes = size_t(1) << 30;
+
+/// Reads a whole file. Throws DatasetError naming the file when it is missing or unreadable, or
+/// larger than `max_bytes` (checked before anything is read; the message names `limit_name`).
+std::string ReadFile(const std::string& path, size_t max_bytes = kMaxReadFileBytes,
+                     const char* limit_name = "kMaxReadFileBytes");
+
+/// Throws DatasetError naming `path` (a `what`: "model file") when `bytes` exceeds `max_bytes`,
+/// saying the limit in MiB and the constant that sets it (`limit_name`).
+void CheckFileSize(const std::string& path, size_t bytes, size_t max_bytes, const char* what,
+                   const char* limit_name);
 
 }  // namespace frustum3d

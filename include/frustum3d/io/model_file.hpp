@@ -7,6 +7,7 @@
 // entry per class with its own configuration and these parts (or "trained": false and its count of
 // training objects for a skipped class). Older files are refused with a message to retrain.
 
+#include <cstddef>
 #include <string>
 
 #include "frustum3d/core/detector.hpp"
@@ -15,6 +16,10 @@ namespace frustum3d {
 
 /// The model format this build writes and reads.
 inline constexpr int kModelFormatVersion = 5;
+
+/// The largest model file read [bytes]: 256 MiB (a model trained on 10^5 objects is a few MiB:
+/// the SVRs' support vectors dominate). Parsing takes about 6 bytes of memory a byte of JSON.
+inline constexpr size_t kMaxModelFileBytes = size_t(256) << 20;
 
 /// How a model was trained (written into the file; informational).
 struct TrainingRecord {
@@ -32,8 +37,13 @@ struct TrainingRecord {
 /// DatasetError when the file cannot be written.
 void SaveModel(const std::string& path, const Detector& detector, const TrainingRecord& record);
 
-/// Reads a model. Throws DatasetError naming the file for a missing file, malformed JSON (a
-/// damaged or truncated file), another format or version, or inconsistent contents.
+/// Reads a model. Throws DatasetError naming the file for a missing file, one larger than
+/// kMaxModelFileBytes, malformed JSON (a damaged or truncated file), another format or version,
+/// or inconsistent contents.
 Detector LoadModel(const std::string& path, TrainingRecord* record = nullptr);
+
+/// The same from the file's text in memory; `path` stands for the file in error messages.
+Detector ParseModel(const std::string& text, const std::string& path,
+                    TrainingRecord* record = nullptr);
 
 }  // namespace frustum3d

@@ -5,6 +5,7 @@
 // writing goes through a temporary file and a rename.
 
 #include <array>
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -108,6 +109,12 @@ NuScenesBox SubmissionBoxFromLidar(const Box3D& box_lidar, const Transform& T_gl
                                    const Eigen::Vector2d& velocity_global = Eigen::Vector2d::Zero(),
                                    const std::optional<std::string>& attribute = std::nullopt);
 
+/// The largest submission read [bytes]: 1 GiB. The devkit's cap of 500 boxes a sample over the
+/// 6008 samples of v1.0-test is 3 M boxes, ~1 GiB of JSON at ~350 bytes a box; 10^5 samples of 10
+/// boxes are ~0.35 GiB. Reading takes the text, simdjson's DOM (~2 bytes a byte) and ~200 bytes a
+/// box, so at most ~4 GiB at the limit.
+inline constexpr size_t kMaxSubmissionBytes = size_t(1) << 30;
+
 /// Reads a submission file with simdjson and validates it: an object with "meta" (an object;
 /// its use_* fields must be booleans where present) and "results" (an object of sample token ->
 /// list of boxes); every box has sample_token (equal to its key), translation [3], size [3] > 0,
@@ -116,7 +123,8 @@ NuScenesBox SubmissionBoxFromLidar(const Box3D& box_lidar, const Transform& T_gl
 /// attribute_name valid for the class (IsValidAttributeFor); num_pts is optional (an integer);
 /// other fields are ignored. No sample appears twice, no sample has more than
 /// `check.max_boxes_per_sample` boxes, and the samples are exactly `check.sample_tokens` (when
-/// given). Throws DatasetError naming the file, the sample and box, and the problem.
+/// given). Throws DatasetError naming the file, the sample and box, and the problem, and for a file
+/// larger than kMaxSubmissionBytes.
 NuScenesSubmission ReadNuScenesSubmission(const std::string& path,
                                           const NuScenesSubmissionCheck& check = {});
 

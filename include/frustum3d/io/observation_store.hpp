@@ -18,6 +18,7 @@
 //   raw_features.npy     (D, F) f8  FeatureExtractor::RawFeatures of that candidate
 //   anchors.npy          (D, 3) f8  its centre anchor (LiDAR frame)
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -29,6 +30,13 @@ namespace frustum3d {
 
 /// Version 2: the configuration holds the per-class settings (DetectorConfig::classes).
 inline constexpr int kObservationStoreVersion = 2;
+
+/// The largest index.json read [bytes]: 256 MiB, about 1.5 M objects of ~170 bytes; parsing takes
+/// about 6 bytes of memory a byte of JSON.
+inline constexpr size_t kMaxStoreIndexBytes = size_t(256) << 20;
+/// The largest .npy array of a store read [bytes]: 4 GiB (raw_features of 10^5 objects x 3
+/// candidates x 700 features is 1.6 GiB). Reading one takes twice its size while it is copied.
+inline constexpr size_t kMaxStoreArrayBytes = size_t(4) << 30;
 
 /// Who an observed object is.
 struct ObservedObject {
@@ -56,7 +64,8 @@ struct ObservationStore {
 /// std::invalid_argument when objects and samples differ in count or in feature size.
 void WriteObservationStore(const std::string& dir, const ObservationStore& store);
 
-/// Reads a store. Throws DatasetError naming the file for a missing or malformed index or array,
+/// Reads a store. Throws DatasetError naming the file for a missing or malformed index or array
+/// (or one above kMaxStoreIndexBytes / kMaxStoreArrayBytes),
 /// another format version, arrays whose shapes disagree, or offsets out of range.
 ObservationStore ReadObservationStore(const std::string& dir);
 

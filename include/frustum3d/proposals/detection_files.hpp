@@ -12,6 +12,7 @@
 // (CameraView::token), or, for a numeric image_id, by the number in the token or file name
 // (image_id 8 is KITTI frame "000008"). category_id is a COCO category id (1..90).
 
+#include <cstddef>
 #include <map>
 #include <mutex>
 #include <string>
@@ -51,11 +52,20 @@ struct CocoDetections {
     std::vector<std::string> skipped;
 };
 
+/// The largest COCO results JSON read [bytes]: 128 MiB, about 1.4 M detections of ~90 bytes (100
+/// boxes an image for 14 000 images). The parsed JSON takes about 6 bytes of memory a byte of
+/// text, so at most ~800 MiB.
+inline constexpr size_t kMaxCocoDetectionsBytes = size_t(128) << 20;
+
 /// Reads a COCO results JSON. Throws DatasetError naming the file for a missing file, malformed
-/// JSON, or an entry (by index) without an image, a class or a valid bbox [x, y, w, h] with
-/// w, h >= 0, or with a score outside [0, 1]. A category_id with no COCO category is an error.
-/// An entry whose box has width or height 0 is left out and counted in `skipped`.
+/// JSON, a file larger than kMaxCocoDetectionsBytes, or an entry (by index) without an image, a
+/// class or a valid bbox [x, y, w, h] with w, h >= 0, or with a score outside [0, 1]. A category_id
+/// with no COCO category is an error. An entry whose box has width or height 0 is left out and
+/// counted in `skipped`.
 CocoDetections ReadCocoDetections(const std::string& path);
+
+/// The same from the file's text in memory; `path` stands for the file in error messages.
+CocoDetections ParseCocoDetections(const std::string& text, const std::string& path);
 
 /// One image's entries for WriteCocoDetections.
 struct CocoImageDetections {

@@ -1,0 +1,4 @@
+// libFuzzer harness of fuzz::ClassMaps (fuzz_targets.hpp).
+#include "fuzz_targets.hpp"
+
+FRUSTUM3D_FUZZ_TARGET(frustum3d::fuzz::ClassMaps)
