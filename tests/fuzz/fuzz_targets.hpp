@@ -95,15 +95,19 @@ inline void ModelFiles(const uint8_t* data, size_t size) {
     Parse([&] { ParseModel(Text(data, size), "model.json", &record); });
 }
 
-/// Valid models (one for all classes; per-class with a skipped class) as seeds in `dir`.
+/// Valid models as seeds in `dir`: one for all classes with the learned cluster choice, one of
+/// boosted trees, per-class models with a skipped class.
 inline void WriteModelSeeds(const std::filesystem::path& dir) {
-    // Small files: two cheap feature blocks and few objects (the cluster scorer's SVR and its
-    // support vectors dominate a file).
+    // Small files: two cheap feature blocks and few objects (the SVRs' support vectors, the
+    // cluster scorer's above all, dominate a file).
     DetectorConfig shared;
     shared.features.blocks = {"statistics", "shape"};
-    SaveModel((dir / "base-shared.json").string(), RandomDetector(shared, 12, {"car"}), {});
+    SaveModel((dir / "base-shared.json").string(), RandomDetector(shared, 6, {"car"}), {});
+    shared.cluster.rule = ClusterChoiceConfig::Rule::kNearestToAxis;
+    DetectorConfig gbdt = shared;
+    gbdt.regression.learner.kind = "gbdt";
+    SaveModel((dir / "base-gbdt.json").string(), RandomDetector(gbdt, 30, {"car"}), {});
     DetectorConfig per_class = shared;
-    per_class.cluster.rule = ClusterChoiceConfig::Rule::kNearestToAxis;
     per_class.classes = {"car", "pedestrian", "bicycle"};
     per_class.min_class_objects = 10;
     per_class.regression.learner.kind = "mean";  // bicycle has no samples: skipped

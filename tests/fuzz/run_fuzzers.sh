@@ -72,7 +72,8 @@ for target in "${targets[@]}"; do
              -print_final_stats=1 -artifact_prefix="$crashes/")
     case "$target" in
         points) options+=(-max_len=65536) ;;
-        nuscenes_tables | model_file) options+=(-max_len=262144 -dict="$here/json.dict") ;;
+        nuscenes_tables) options+=(-max_len=262144 -dict="$here/json.dict") ;;
+        model_file) options+=(-max_len=65536 -dict="$here/json.dict") ;;
         nuscenes_submission | coco_detections | observation_store)
             options+=(-max_len=16384 -dict="$here/json.dict") ;;
     esac

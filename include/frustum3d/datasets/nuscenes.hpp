@@ -53,7 +53,8 @@ struct NuScenesTableCounts {
 /// The largest table file read [bytes]: 2 GiB. v1.0-trainval's largest, sample_data.json (2.6 M
 /// records), is about 1.2 GiB. A table is mapped, not copied; simdjson's index of it takes up to
 /// 4 bytes per byte of JSON (reserved, only what the records use becomes resident) and the kept
-/// records about 100 bytes each (a table of 10^6 annotations: ~0.5 GiB in all).
+/// records about 100 bytes each (a sample_annotation.json of 10^6 records, 416 MiB: 867 MiB peak
+/// RSS measured, the mapped file included).
 inline constexpr size_t kMaxNuScenesTableBytes = size_t(2) << 30;
 
 /// The largest splits.json read [bytes]: 64 MiB (the official splits of every scene take 20 KiB).

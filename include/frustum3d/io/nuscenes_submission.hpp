@@ -110,9 +110,9 @@ NuScenesBox SubmissionBoxFromLidar(const Box3D& box_lidar, const Transform& T_gl
                                    const std::optional<std::string>& attribute = std::nullopt);
 
 /// The largest submission read [bytes]: 1 GiB. The devkit's cap of 500 boxes a sample over the
-/// 6008 samples of v1.0-test is 3 M boxes, ~1 GiB of JSON at ~350 bytes a box; 10^5 samples of 10
-/// boxes are ~0.35 GiB. Reading takes the text, simdjson's DOM (~2 bytes a byte) and ~200 bytes a
-/// box, so at most ~4 GiB at the limit.
+/// 6008 samples of v1.0-test is 3 M boxes, ~0.8 GiB of JSON at ~270 bytes a box; 10^5 samples of 10
+/// boxes are ~0.25 GiB. Reading takes the text, simdjson's DOM and the boxes, about 5 bytes a
+/// byte of JSON (1.26 GiB peak RSS measured for those 10^5 samples), so ~5 GiB at the limit.
 inline constexpr size_t kMaxSubmissionBytes = size_t(1) << 30;
 
 /// Reads a submission file with simdjson and validates it: an object with "meta" (an object;
