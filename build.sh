@@ -7,6 +7,8 @@
 #   ./build.sh sanitize [LABEL]  build with ASan + UBSan in build-sanitize/ and run the tests
 #                         there (only those of ctest label LABEL when given, e.g. unit)
 #   ./build.sh bench      build, then run the benchmarks
+#   ./build.sh fuzz [S]   build the libFuzzer harnesses (Clang) in build-fuzz/ and run each for S
+#                         seconds (default 60); exits non-zero on a crash (build-fuzz/crashes/)
 set -euo pipefail
 
 cd "$(dirname "${BASH_SOURCE[0]}")"
@@ -19,6 +21,9 @@ packages=(cmake g++ make pkg-config libeigen3-dev libnanoflann-dev libsimdjson-d
 # The 3D viewer's page is bundled at build time with npm (three.js, esbuild; viewer/). Debian's npm
 # brings node; a node from elsewhere (nodesource) already has npm and conflicts with it.
 command -v npm >/dev/null 2>&1 || packages+=(npm)
+
+# The fuzz job builds with Clang and its libFuzzer runtime.
+fuzz_packages=(clang-14 libfuzzer-14-dev)
 
 # The test job also opens the HTML report in a real browser and runs the Python module's tests.
 test_packages=(chromium python3-pytest)
@@ -48,6 +53,7 @@ configure_and_build() {
 
 case "$job" in
     test | sanitize) install_missing_packages "${packages[@]}" "${test_packages[@]}" ;;
+    fuzz) install_missing_packages "${packages[@]}" "${fuzz_packages[@]}" ;;
     *) install_missing_packages "${packages[@]}" ;;
 esac
 case "$job" in
@@ -72,6 +78,15 @@ case "$job" in
         for program in build/bench/bench_*; do
             [ -x "$program" ] && "$program"
         done
+        ;;
+    fuzz)
+        # -O1 with line tables: the sanitizers' and libFuzzer's usual build, and far quicker to
+        # compile than -O3 with instrumentation. Only the harnesses and the libraries they need.
+        CC=clang-14 CXX=clang++-14 configure_and_build build-fuzz fuzz -DFRUSTUM3D_BUILD_FUZZ=ON \
+            -DFRUSTUM3D_BUILD_TESTS=OFF -DFRUSTUM3D_BUILD_BENCH=OFF -DFRUSTUM3D_BUILD_PYTHON=OFF \
+            -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+            "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -gline-tables-only -DNDEBUG"
+        tests/fuzz/run_fuzzers.sh build-fuzz "${2:-60}" "${@:3}"
         ;;
     demo)
         configure_and_build build frustum3d  # the CLI only: the demo needs no tests
@@ -107,7 +122,7 @@ case "$job" in
         echo "  (official nuScenes metrics, precision-recall, frames), frame3d.html (one frame in 3D)"
         ;;
     *)
-        echo "usage: $0 [demo|test|build|sanitize [LABEL]|bench]" >&2
+        echo "usage: $0 [demo|test|build|sanitize [LABEL]|bench|fuzz [SECONDS [TARGET...]]]" >&2
         exit 2
         ;;
 esac
