@@ -349,6 +349,25 @@ TEST_F(TrainedDetector, RecoversHeldOutCars) {
                 0.0, 1e-9);
 }
 
+// The frame's points as a strided view (the x, y, z rows of a 4 x N block, numpy's (N, 4)
+// layout) give exactly the boxes of the packed points: no stage assumes the packed layout.
+TEST_F(TrainedDetector, StridedPointsGiveThePackedBoxes) {
+    for (size_t i = 0; i < 10; ++i) {
+        const Points& packed = test_clouds_[i];
+        Eigen::Matrix4Xf wide = Eigen::Matrix4Xf::Constant(4, packed.cols(), 1e6f);
+        wide.topRows<3>() = packed;
+        const Eigen::Map<const Points, Eigen::Unaligned, Eigen::OuterStride<>> view(
+            wide.data(), 3, wide.cols(), Eigen::OuterStride<>(4));
+        const auto expected = detector_->Detect(packed, {ForwardCamera()}, {test_proposals_[i]});
+        const auto actual = detector_->Detect(view, {ForwardCamera()}, {test_proposals_[i]});
+        ASSERT_EQ(actual.size(), 1u);
+        EXPECT_EQ(actual[0].box.center, expected[0].box.center) << "frame " << i;
+        EXPECT_EQ(actual[0].box.yaw, expected[0].box.yaw) << "frame " << i;
+        EXPECT_EQ(actual[0].box.l, expected[0].box.l) << "frame " << i;
+        EXPECT_EQ(actual[0].score, expected[0].score) << "frame " << i;
+    }
+}
+
 // Where clutter sits behind the car on the axis, the nearest-to-axis rule takes the clutter; the
 // learned choice (trained on the training frames' right clusters) takes the car.
 TEST_F(TrainedDetector, LearnedChoiceTakesTheCarWhereTheAxisRuleTakesTheClutter) {

@@ -242,6 +242,34 @@ TEST(Frustum, SkippedBlocksLoseNoPointOfTheScan) {
     EXPECT_GE(ExpectCropsEqualTheScan(edge, camera, 0.0, &rng), 0u);
 }
 
+// A strided view (x, y, z of an (N, 4) row-major array, as numpy hands points in) is read in
+// place and gives exactly the index of the packed points, blocks and all.
+TEST(Frustum, StridedViewGivesThePackedCloudsIndex) {
+    const PinholeCamera camera = ForwardCamera();
+    std::mt19937_64 rng(10);
+    const Points packed = RandomCloud(5000, 40.0f, &rng);
+    Eigen::Matrix4Xf wide = Eigen::Matrix4Xf::Constant(4, packed.cols(), -7.0f);
+    wide.topRows<3>() = packed;
+    const Eigen::Map<const Points, Eigen::Unaligned, Eigen::OuterStride<>> rows(
+        wide.data(), 3, wide.cols(), Eigen::OuterStride<>(4));
+    const PointsView view(rows);
+    ASSERT_EQ(view.data(), wide.data());  // no copy
+    ASSERT_EQ(view.outerStride(), 4);
+    PointBlocks packed_blocks, view_blocks;
+    ComputePointBlocks(packed, &packed_blocks);
+    ComputePointBlocks(view, &view_blocks);
+    EXPECT_EQ(view_blocks.bounds, packed_blocks.bounds);
+    ProjectedPoints expected, actual;
+    ProjectPoints(packed, camera, &expected, 100.0, &packed_blocks);
+    ProjectPoints(view, camera, &actual, 100.0, &view_blocks);
+    ASSERT_GT(expected.by_column.size(), 100u);
+    EXPECT_EQ(actual.by_column, expected.by_column);
+    EXPECT_EQ(actual.column_start, expected.column_start);
+    EXPECT_EQ(actual.u, expected.u);
+    EXPECT_EQ(actual.v, expected.v);
+    EXPECT_EQ(actual.depth, expected.depth);
+}
+
 TEST(Frustum, PointBlocksOfAnotherCloudAreAnError) {
     const PinholeCamera camera = ForwardCamera();
     std::mt19937_64 rng(10);

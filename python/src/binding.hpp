@@ -47,11 +47,12 @@ std::string PathOf(py::handle path);
 py::object FromJson(const std::string& text);
 std::string ToJson(py::handle value);
 
-/// The x, y, z columns of an (N, >=3) float32 array as the library's 3 x N points. A frame's own
-/// points (Frame.points) are used in place; any other array is copied once, since the detector
-/// takes the Points matrix by reference. Throws TypeError / ValueError naming `what` for another
-/// dtype, shape or a non-finite coordinate.
-const Points& PointsOf(py::handle array, Points* storage, const char* what = "points");
+/// The x, y, z columns of an (N, >=3) float32 array as a view of the library's 3 x N points.
+/// Arrays whose x, y, z of a point are adjacent floats (C-contiguous (N, 3) or (N, 4), a frame's
+/// own points, row slices) are used in place; any other layout is copied once into `storage`.
+/// The view lives as long as the array and `storage`. Throws TypeError / ValueError naming
+/// `what` for another dtype, shape or a non-finite coordinate.
+PointsView PointsOf(py::handle array, Points* storage, const char* what = "points");
 
 /// A rows x cols matrix of finite real numbers (any real dtype, or nested lists).
 Eigen::MatrixXd MatrixOf(py::handle value, int rows, int cols, const char* what);

@@ -44,7 +44,7 @@ const Frame* ViewedFrame(const py::array& a) {
     return whole ? &frame : nullptr;
 }
 
-void CheckFinite(const Points& points, const char* what) {
+void CheckFinite(const PointsView& points, const char* what) {
     if (points.allFinite()) return;
     for (Eigen::Index i = 0; i < points.cols(); ++i) {
         if (!points.col(i).allFinite()) {
@@ -72,7 +72,7 @@ std::string ToJson(py::handle value) {
         .cast<std::string>();
 }
 
-const Points& PointsOf(py::handle value, Points* storage, const char* what) {
+PointsView PointsOf(py::handle value, Points* storage, const char* what) {
     if (!py::isinstance<py::array>(value)) {
         throw py::type_error(std::string(what) +
                              ": expected a numpy float32 array of shape (N, 3+), got " +
@@ -93,19 +93,23 @@ const Points& PointsOf(py::handle value, Points* storage, const char* what) {
         // Reversed or byte-offset views: one contiguous copy of the x, y, z columns first.
         const py::object xyz =
             a[py::make_tuple(py::slice(py::none(), py::none(), py::none()), py::slice(0, 3, 1))];
-        return PointsOf(py::module_::import("numpy").attr("ascontiguousarray")(xyz), storage, what);
+        const py::object contiguous = py::module_::import("numpy").attr("ascontiguousarray")(xyz);
+        *storage = PointsOf(contiguous, storage, what);  // a view of `contiguous`, which dies here
+        return *storage;
     }
-    // Point i, coordinate r is at data[i * stride0 + r * stride1]: a 3 x N column-major map
-    // with outer stride stride0 and inner stride stride1; a C-contiguous (N, 3) array (strides 3
-    // and 1) is the Points layout itself, copied in one block.
+    // Point i, coordinate r is at data[i * stride0 + r * stride1]: a 3 x N column-major block
+    // with outer stride stride0 and inner stride stride1. With stride1 = 1 (any C-contiguous
+    // (N, 3+) array) that is the view's own layout, used in place.
     const auto* data = static_cast<const float*>(a.data());
-    if (a.strides(0) == 3 * kFloat && a.strides(1) == kFloat) {
-        *storage = Eigen::Map<const Points>(data, 3, a.shape(0));
-    } else {
-        using Stride = Eigen::Stride<Eigen::Dynamic, Eigen::Dynamic>;
-        *storage = Eigen::Map<const Points, Eigen::Unaligned, Stride>(
-            data, 3, a.shape(0), Stride(a.strides(0) / kFloat, a.strides(1) / kFloat));
+    const Eigen::Index n = a.shape(0), outer = a.strides(0) / kFloat, inner = a.strides(1) / kFloat;
+    if (inner == 1) {
+        const Eigen::Map<const Points, Eigen::Unaligned, Eigen::OuterStride<>> in_place(
+            data, 3, n, Eigen::OuterStride<>(outer));
+        CheckFinite(in_place, what);
+        return in_place;
     }
+    using Stride = Eigen::Stride<Eigen::Dynamic, Eigen::Dynamic>;
+    *storage = Eigen::Map<const Points, Eigen::Unaligned, Stride>(data, 3, n, Stride(outer, inner));
     CheckFinite(*storage, what);
     return *storage;
 }

@@ -155,7 +155,7 @@ py::dict Detect(const PyDetector& self, py::handle points, py::handle cameras, p
                 py::handle camera_ids, py::handle scores, py::handle classes,
                 py::handle T_ego_lidar, bool return_clusters) {
     Points storage;
-    const Points& cloud = PointsOf(points, &storage);
+    const PointsView cloud = PointsOf(points, &storage);
     const std::vector<PinholeCamera> views = CamerasOf(cameras);
     const std::vector<Proposal2D> proposals =
         ProposalsOf(boxes2d, camera_ids, scores, classes, views.size());
@@ -280,7 +280,8 @@ std::string Describe(const PyDetector& self) {
 const char* kDetectDoc = R"(Detects one 3D box per 2D box (the four steps of the method).
 
 points: (N, >=3) float32 in the LiDAR frame (x, y, z first; further columns such as intensity are
-  ignored). A frame's own Frame.points is used in place; other arrays are copied once.
+  ignored). Read in place when a point's x, y, z are adjacent floats (C-contiguous (N, 3) or
+  (N, 4) arrays, row slices, Frame.points); other layouts are copied once.
 cameras: a Camera, a dict {K (3x3), T_cam_lidar (4x4), width, height (or image_size)}, or a list.
 boxes2d: (M, 4) [x1, y1, x2, y2] pixels of the full image; camera_ids: (M,) camera indices
   (optional with one camera); scores: (M,) 2D confidences (default 1); classes: None, one class
@@ -298,6 +299,14 @@ index arrays into points.)";
 }  // namespace
 
 void BindDetector(py::module_& m) {
+    m.def(
+        "_points_in_place",
+        [](py::handle points) {
+            Points storage;
+            return PointsOf(points, &storage).data() != storage.data();
+        },
+        py::arg("points"),
+        "Testing aid: whether detect() reads these points in place (True) or copies them once");
     m.def(
         "default_config",
         [](bool paper) {

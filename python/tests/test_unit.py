@@ -125,6 +125,27 @@ def test_layouts_give_the_same_boxes(detector, frame):
             np.testing.assert_array_equal(out[key], reference[key], err_msg=name)
 
 
+def test_points_are_read_in_place_where_the_layout_allows(frame):
+    n = len(frame.points)
+    wide = np.zeros((n, 5), np.float32)
+    in_place = {
+        "frame points": frame.points,
+        "C-contiguous (N, 3)": frame.points.copy(),
+        "C-contiguous (N, 4)": np.zeros((n, 4), np.float32),
+        "first 3 columns of (N, 5)": wide[:, :3],
+        "every other row": wide[::2],
+    }
+    copied = {
+        "Fortran order": np.asfortranarray(frame.points),
+        "reversed rows": frame.points[::-1],
+        "columns reversed": wide[:, 2::-1],
+    }
+    for name, points in in_place.items():
+        assert frustum3d._points_in_place(points), name
+    for name, points in copied.items():
+        assert not frustum3d._points_in_place(points), name
+
+
 def test_cameras_as_dicts_and_one_camera(detector, frame):
     p, reference = detect_frame(detector, frame)
     dicts = [{"K": c.K, "T_cam_lidar": c.T_cam_lidar, "width": c.width, "height": c.height}

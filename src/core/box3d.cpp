@@ -51,7 +51,7 @@ bool BoxContains(const Box3D& box, const Eigen::Vector3d& point, double margin) 
            std::abs(d.z()) <= 0.5 * box.h + margin;
 }
 
-int CountPointsInBox(const Points& points, const Box3D& box) {
+int CountPointsInBox(const PointsView& points, const Box3D& box) {
     // Single precision in the box frame: the same test as BoxContains, vectorizable.
     const float c = float(std::cos(box.yaw));
     const float s = float(std::sin(box.yaw));

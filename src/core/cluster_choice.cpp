@@ -29,7 +29,7 @@ FrustumAxis FrustumAxisOf(const PinholeCamera& camera, const Box2D& box) {
     return axis;
 }
 
-ClusterChoice ChooseCluster(const Points& points, const std::vector<int>& indices,
+ClusterChoice ChooseCluster(const PointsView& points, const std::vector<int>& indices,
                             const std::vector<int>& labels, const FrustumAxis& axis,
                             const ClusterChoiceConfig& config, std::vector<int>* chosen) {
     if (chosen == nullptr) throw std::invalid_argument("ChooseCluster: chosen is null");

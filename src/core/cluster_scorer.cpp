@@ -54,7 +54,7 @@ const std::vector<std::string>& ClusterCueNames() {
     return names;
 }
 
-void CollectCandidates(const Points& points, const std::vector<int>& indices,
+void CollectCandidates(const PointsView& points, const std::vector<int>& indices,
                        const std::vector<int>& labels, int clusters,
                        const ClusterScorerConfig& config,
                        std::vector<ClusterCandidate>* candidates) {

@@ -587,7 +587,7 @@ int KdTreeDbscan(Buffers& b, double eps, int min_samples) {
 
 }  // namespace
 
-int Dbscan(const Points& points, const std::vector<int>& indices, const DbscanConfig& config,
+int Dbscan(const PointsView& points, const std::vector<int>& indices, const DbscanConfig& config,
            std::vector<int>* labels, DbscanWorkspace* workspace, std::vector<std::uint8_t>* core) {
     if (!(std::isfinite(config.eps) && config.eps > 0.0)) {
         throw std::invalid_argument("Dbscan: eps must be finite and positive, got " +
@@ -642,7 +642,7 @@ DbscanConfig DbscanConfig::AtDepth(double depth) const {
     return out;
 }
 
-std::vector<int> Dbscan(const Points& points, const DbscanConfig& config) {
+std::vector<int> Dbscan(const PointsView& points, const DbscanConfig& config) {
     std::vector<int> indices(points.cols());
     std::iota(indices.begin(), indices.end(), 0);
     std::vector<int> labels;

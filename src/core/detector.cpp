@@ -19,8 +19,8 @@ constexpr Eigen::Index kKeptCandidatePoints = 512;
 
 // The median depth along the axis of the frustum's object points: where its points mostly are,
 // for the range adaptation of DBSCAN. `scratch` is reused.
-double MedianDepth(const Points& points, const std::vector<int>& indices, const FrustumAxis& axis,
-                   std::vector<double>* scratch) {
+double MedianDepth(const PointsView& points, const std::vector<int>& indices,
+                   const FrustumAxis& axis, std::vector<double>* scratch) {
     scratch->clear();
     for (const int i : indices) {
         scratch->push_back((points.col(i).cast<double>() - axis.origin).dot(axis.direction));
@@ -100,7 +100,7 @@ Detector::Detector(DetectorConfig config, FeatureExtractor features, BoxRegresso
     }
 }
 
-int Detector::Segment(const Points& points, const std::vector<int>& object,
+int Detector::Segment(const PointsView& points, const std::vector<int>& object,
                       const std::vector<int>& labels, const CueContext& cue_context,
                       ObjectObservation* observation, std::vector<int>* chosen) const {
     CollectCandidates(points, object, labels, observation->clusters, config_.scorer,
@@ -213,7 +213,7 @@ struct Detector::ObserveBuffers {
     Points cluster;
 };
 
-std::vector<ObjectObservation> Detector::Observe(const Points& points,
+std::vector<ObjectObservation> Detector::Observe(const PointsView& points,
                                                  const std::vector<PinholeCamera>& cameras,
                                                  const std::vector<Proposal2D>& proposals,
                                                  StageTimes* times,
@@ -279,7 +279,7 @@ std::vector<ObjectObservation> Detector::Observe(const Points& points,
     return observations;
 }
 
-void Detector::ObserveProposal(const Points& points, const PinholeCamera& camera,
+void Detector::ObserveProposal(const PointsView& points, const PinholeCamera& camera,
                                const ProjectedPoints& projected, const GroundPlane& plane,
                                const Proposal2D& proposal, const FrameContext& frame,
                                ObserveBuffers* buffers, ObjectObservation* observation_out,
@@ -551,7 +551,7 @@ Detection Detector::Regress(const ObjectObservation& observation, double score_2
     return detection;
 }
 
-std::vector<Detection> Detector::Detect(const Points& points,
+std::vector<Detection> Detector::Detect(const PointsView& points,
                                         const std::vector<PinholeCamera>& cameras,
                                         const std::vector<Proposal2D>& proposals, StageTimes* times,
                                         const FrameContext& frame) const {

@@ -18,12 +18,13 @@ double CropWindowMargin(const PinholeCamera& camera, const FrustumConfig& config
     return kCropWindowMargin + std::max(0.0, config.truncated_extension) * double(camera.height);
 }
 
-void ComputePointBlocks(const Points& points, PointBlocks* blocks) {
+void ComputePointBlocks(const PointsView& points, PointBlocks* blocks) {
     const size_t n = size_t(points.cols());
     const size_t count = (n + kPointBlockSize - 1) / kPointBlockSize;
     blocks->points = n;
     blocks->bounds.resize(6 * count);
     const float* xyz = points.data();
+    const size_t stride = size_t(points.outerStride());  // 3 for Points, more for wider rows
     constexpr float kInf = std::numeric_limits<float>::infinity();
     for (size_t b = 0; b < count; ++b) {
         float lo[3] = {kInf, kInf, kInf};
@@ -31,7 +32,7 @@ void ComputePointBlocks(const Points& points, PointBlocks* blocks) {
         const size_t end = std::min(n, (b + 1) * kPointBlockSize);
         for (size_t i = b * kPointBlockSize; i < end; ++i) {
             for (int a = 0; a < 3; ++a) {
-                const float c = xyz[3 * i + size_t(a)];
+                const float c = xyz[stride * i + size_t(a)];
                 // A NaN compares false and changes neither bound; an infinity widens them, which
                 // keeps the block (the point itself is then not indexed, as without blocks).
                 lo[a] = c < lo[a] ? c : lo[a];
@@ -85,8 +86,8 @@ struct WindowPlanes {
 
 }  // namespace
 
-void ProjectPoints(const Points& points_lidar, const PinholeCamera& camera, ProjectedPoints* out,
-                   double margin, const PointBlocks* blocks) {
+void ProjectPoints(const PointsView& points_lidar, const PinholeCamera& camera,
+                   ProjectedPoints* out, double margin, const PointBlocks* blocks) {
     const size_t n = size_t(points_lidar.cols());
     thread_local PointBlocks own_blocks;
     if (blocks == nullptr) {
@@ -121,6 +122,8 @@ void ProjectPoints(const Points& points_lidar, const PinholeCamera& camera, Proj
     for (auto* scratch : {&point_scratch, &column_scratch}) scratch->resize(n);
     for (auto* scratch : {&u_scratch, &v_scratch, &depth_scratch}) scratch->resize(n);
     const float* __restrict xyz = points_lidar.data();
+    const size_t stride = size_t(points_lidar.outerStride());
+    float packed[3 * kPointBlockSize];
     int* __restrict inside_point = point_scratch.data();
     int* __restrict inside_column = column_scratch.data();
     float* __restrict inside_u = u_scratch.data();
@@ -141,7 +144,13 @@ void ProjectPoints(const Points& points_lidar, const PinholeCamera& camera, Proj
         // camera plane gets an infinite or NaN placeholder (depth 0: never indexed); no test
         // here keeps the loop free of control flow, so it vectorizes.
         float u[kPointBlockSize], v[kPointBlockSize], depth[kPointBlockSize];
-        const float* block = xyz + 3 * begin;
+        const float* block = xyz + stride * begin;
+        if (stride != 3) {  // a strided view (e.g. numpy's (N, 4)): packed first, per block
+            for (size_t i = 0; i < size; ++i) {
+                for (size_t a = 0; a < 3; ++a) packed[3 * i + a] = block[stride * i + a];
+            }
+            block = packed;
+        }
         for (size_t i = 0; i < size; ++i) {
             const float x = block[3 * i], y = block[3 * i + 1], z = block[3 * i + 2];
             const float inv_w = 1.0f / (p20 * x + p21 * y + p22 * z + p23);

@@ -118,7 +118,7 @@ bool RefitPlane(const Eigen::Matrix3Xd& pts, double band, Eigen::Vector3d* n, do
 
 }  // namespace
 
-GroundPlane FitGroundPlane(const Points& frame_points, const GroundConfig& config) {
+GroundPlane FitGroundPlane(const PointsView& frame_points, const GroundConfig& config) {
     Validate(config);
     GroundPlane plane;
     if (config.method == GroundConfig::Method::kNone) return plane;
@@ -205,8 +205,8 @@ GroundPlane FitGroundPlane(const Points& frame_points, const GroundConfig& confi
     return plane;
 }
 
-void RemoveGround(const Points& points, const std::vector<int>& indices, const GroundPlane& plane,
-                  const GroundConfig& config, std::vector<int>* kept) {
+void RemoveGround(const PointsView& points, const std::vector<int>& indices,
+                  const GroundPlane& plane, const GroundConfig& config, std::vector<int>* kept) {
     if (kept == nullptr) throw std::invalid_argument("RemoveGround: kept is null");
     const Eigen::Index cols = points.cols();
     for (const int index : indices) {

@@ -35,7 +35,7 @@ std::array<Eigen::Vector2d, 4> BevCorners(const Box3D& box);
 bool BoxContains(const Box3D& box, const Eigen::Vector3d& point, double margin = 0.0);
 
 /// Number of points of a cloud inside the box.
-int CountPointsInBox(const Points& points, const Box3D& box);
+int CountPointsInBox(const PointsView& points, const Box3D& box);
 
 /// Area of a simple polygon (shoelace formula, positive for counter-clockwise).
 double PolygonArea(const std::vector<Eigen::Vector2d>& polygon);

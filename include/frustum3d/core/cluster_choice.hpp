@@ -53,7 +53,7 @@ struct ClusterChoice {
 /// cluster, then to the lower label. With no cluster (empty input or all noise) the output is all
 /// of `indices` if there are at least min_fallback_points of them, else empty. Throws
 /// std::invalid_argument when labels and indices differ in size.
-ClusterChoice ChooseCluster(const Points& points, const std::vector<int>& indices,
+ClusterChoice ChooseCluster(const PointsView& points, const std::vector<int>& indices,
                             const std::vector<int>& labels, const FrustumAxis& axis,
                             const ClusterChoiceConfig& config, std::vector<int>* chosen);
 

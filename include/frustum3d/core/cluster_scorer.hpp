@@ -64,7 +64,7 @@ struct ClusterScorerConfig {
 /// The largest clusters of a frustum as candidates, largest first (ties: lower label): at most
 /// max_candidates, none below min_candidate_share of the largest. `labels` are the DBSCAN labels
 /// (0..clusters-1, -1 noise) of the points `indices`. Cues are left empty.
-void CollectCandidates(const Points& points, const std::vector<int>& indices,
+void CollectCandidates(const PointsView& points, const std::vector<int>& indices,
                        const std::vector<int>& labels, int clusters,
                        const ClusterScorerConfig& config,
                        std::vector<ClusterCandidate>* candidates);

@@ -68,14 +68,14 @@ class DbscanWorkspace {
 
 /// Labels of every column of `points` (-1 = noise, clusters 0..K-1). Throws
 /// std::invalid_argument for eps not finite and positive or min_samples < 1.
-std::vector<int> Dbscan(const Points& points, const DbscanConfig& config);
+std::vector<int> Dbscan(const PointsView& points, const DbscanConfig& config);
 
 /// DBSCAN over the subset `points.col(indices[i])`, exactly as if those columns were gathered into
 /// a cloud in that order: (*labels)[i] is the label of point indices[i]. Returns the number of
 /// clusters K. `core`, when given, receives 1 for core points and 0 otherwise (same order).
 /// Outputs are resized; their capacity is reused. Throws std::invalid_argument for an index out of
 /// range and for the configuration errors above.
-int Dbscan(const Points& points, const std::vector<int>& indices, const DbscanConfig& config,
+int Dbscan(const PointsView& points, const std::vector<int>& indices, const DbscanConfig& config,
            std::vector<int>* labels, DbscanWorkspace* workspace = nullptr,
            std::vector<std::uint8_t>* core = nullptr);
 

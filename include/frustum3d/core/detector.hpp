@@ -260,7 +260,7 @@ class Detector {
     /// Steps 1-3 for every proposal of one frame. The ground plane is fitted once per frame.
     /// Thread-safe (const): frames may be observed in parallel. `traces`, when given, receives
     /// one ObjectTrace per proposal (a copy of the point sets: for pictures, not the hot path).
-    std::vector<ObjectObservation> Observe(const Points& points,
+    std::vector<ObjectObservation> Observe(const PointsView& points,
                                            const std::vector<PinholeCamera>& cameras,
                                            const std::vector<Proposal2D>& proposals,
                                            StageTimes* times = nullptr,
@@ -294,7 +294,8 @@ class Detector {
                       StageTimes* times = nullptr) const;
 
     /// All four steps for the proposals of one frame.
-    std::vector<Detection> Detect(const Points& points, const std::vector<PinholeCamera>& cameras,
+    std::vector<Detection> Detect(const PointsView& points,
+                                  const std::vector<PinholeCamera>& cameras,
                                   const std::vector<Proposal2D>& proposals,
                                   StageTimes* times = nullptr,
                                   const FrameContext& frame = {}) const;
@@ -312,7 +313,7 @@ class Detector {
   private:
     struct ObserveBuffers;  // per-call scratch of ObserveProposal
     // Steps 1-3 for one proposal, given its camera's projection and the frame's ground plane.
-    void ObserveProposal(const Points& points, const PinholeCamera& camera,
+    void ObserveProposal(const PointsView& points, const PinholeCamera& camera,
                          const ProjectedPoints& projected, const GroundPlane& plane,
                          const Proposal2D& proposal, const FrameContext& frame,
                          ObserveBuffers* buffers, ObjectObservation* observation,
@@ -338,7 +339,7 @@ class Detector {
     void FitScorer(const std::vector<TrainingSample>& samples);
     // Step 2's cluster choice for one frustum: fills the observation's candidates and choice
     // fields and `chosen`; returns the chosen DBSCAN label (-1 for a fallback).
-    int Segment(const Points& points, const std::vector<int>& object,
+    int Segment(const PointsView& points, const std::vector<int>& object,
                 const std::vector<int>& labels, const CueContext& cue_context,
                 ObjectObservation* observation, std::vector<int>* chosen) const;
     FeatureContext FeatureContextOf(const ObjectObservation& observation, const FrameContext& frame,

@@ -50,7 +50,7 @@ struct PointBlocks {
     std::vector<float> bounds;  ///< 6 per block: min x, y, z, max x, y, z [m]
     size_t points = 0;          ///< the cloud's point count they were computed for
 };
-void ComputePointBlocks(const Points& points, PointBlocks* blocks);
+void ComputePointBlocks(const PointsView& points, PointBlocks* blocks);
 
 /// The LiDAR points of a frame in one camera, indexed by image column so that a crop reads only
 /// the columns of its box: computed once per camera and frame, shared by its proposals.
@@ -85,8 +85,9 @@ struct ProjectedPoints {
 /// 2 px and 1 mm to spare, so the index is that of projecting every point); without it, every
 /// point is projected. A point behind the camera gets a placeholder, non-finite on the camera
 /// plane itself. Throws std::invalid_argument for blocks of another cloud size.
-void ProjectPoints(const Points& points_lidar, const PinholeCamera& camera, ProjectedPoints* out,
-                   double margin = kCropWindowMargin, const PointBlocks* blocks = nullptr);
+void ProjectPoints(const PointsView& points_lidar, const PinholeCamera& camera,
+                   ProjectedPoints* out, double margin = kCropWindowMargin,
+                   const PointBlocks* blocks = nullptr);
 
 /// The ground-truth 2D box of a 3D box (LiDAR frame): the bounding rectangle of the box after
 /// clipping it to the near plane, intersected with the image. Empty optional when nothing is

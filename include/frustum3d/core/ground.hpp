@@ -54,14 +54,14 @@ struct GroundPlane {
 /// invalid plane is returned for Method::kNone, for fewer than 3 candidates, when no hypothesis
 /// passes the angle test, or when fewer than min_inliers candidates support the plane. Throws
 /// std::invalid_argument for an unusable configuration.
-GroundPlane FitGroundPlane(const Points& frame_points, const GroundConfig& config);
+GroundPlane FitGroundPlane(const PointsView& frame_points, const GroundConfig& config);
 
 /// Keeps the indices of the points more than inlier_distance above the plane (points in the band
 /// and below it are ground). Method::kNone or an invalid plane keeps every index. `kept` is
 /// cleared first and its capacity reused; it may be the same vector as `indices`. A point with a
 /// non-finite coordinate is dropped when a plane is applied. Throws std::invalid_argument for an
 /// index out of range.
-void RemoveGround(const Points& points, const std::vector<int>& indices, const GroundPlane& plane,
-                  const GroundConfig& config, std::vector<int>* kept);
+void RemoveGround(const PointsView& points, const std::vector<int>& indices,
+                  const GroundPlane& plane, const GroundConfig& config, std::vector<int>* kept);
 
 }  // namespace frustum3d

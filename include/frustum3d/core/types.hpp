@@ -10,6 +10,10 @@ namespace frustum3d {
 /// A point cloud as 3 x N floats (x, y, z in metres), in the frame named by its owner.
 using Points = Eigen::Matrix3Xf;
 
+/// A read-only view of a frame's points: binds to `Points` and to any 3 x N float block whose
+/// coordinates of a point are adjacent (an (N, 3+) row-major array, e.g. numpy's) without a copy.
+using PointsView = Eigen::Ref<const Points>;
+
 /// A rigid (or, for KITTI's rectified camera, near-rigid affine) transform named `T_to_from`.
 using Transform = Eigen::Affine3d;
 
