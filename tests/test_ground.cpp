@@ -3,16 +3,22 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <numbers>
+#include <numeric>
 #include <random>
 #include <set>
+#include <string>
+#include <tuple>
 #include <vector>
 
 #include "frustum3d/core/ground.hpp"
+#include "frustum3d/io/point_cloud.hpp"
 #include "testing_support.hpp"
 
 namespace frustum3d {
@@ -274,6 +280,132 @@ TEST(Ground, RejectsBadConfiguration) {
     EXPECT_THROW(fit([](GroundConfig& c) { c.max_height = std::nan(""); }), std::invalid_argument);
 }
 
+// Today's fit as it was first written (before the structure-of-arrays, branch-free and AVX2
+// version): 3 x M double candidates, a branch per point. The fast fit must give its plane.
+std::uint64_t ReferenceUniformBelow(std::mt19937_64& rng, std::uint64_t n) {
+    unsigned __int128 product = static_cast<unsigned __int128>(rng()) * n;
+    auto low = static_cast<std::uint64_t>(product);
+    if (low < n) {
+        const std::uint64_t threshold = (0 - n) % n;
+        while (low < threshold) {
+            product = static_cast<unsigned __int128>(rng()) * n;
+            low = static_cast<std::uint64_t>(product);
+        }
+    }
+    return static_cast<std::uint64_t>(product >> 64);
+}
+
+int ReferenceScore(const Eigen::Matrix3Xd& pts, const Eigen::Vector3d& n, double d,
+                   const GroundConfig& c) {
+    int score = 0;
+    for (Eigen::Index i = 0; i < pts.cols(); ++i) {
+        const double dist = n.x() * pts(0, i) + n.y() * pts(1, i) + n.z() * pts(2, i) + d;
+        if (std::abs(dist) <= c.inlier_distance) {
+            ++score;
+        } else if (dist < -c.below_margin) {
+            --score;
+        }
+    }
+    return score;
+}
+
+bool ReferenceRefit(const Eigen::Matrix3Xd& pts, double band, Eigen::Vector3d* n, double* d) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
+    Eigen::Index count = 0;
+    const Eigen::Vector3d shift = -(*d) * (*n);
+    for (Eigen::Index i = 0; i < pts.cols(); ++i) {
+        const Eigen::Vector3d p = pts.col(i);
+        if (std::abs(n->dot(p) + *d) > band) continue;
+        sum += p - shift;
+        outer.noalias() += (p - shift) * (p - shift).transpose();
+        ++count;
+    }
+    if (count < 3) return false;
+    const Eigen::Vector3d mean = sum / double(count);
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(outer / double(count) -
+                                                                mean * mean.transpose());
+    Eigen::Vector3d normal = solver.eigenvectors().col(0);
+    if (solver.info() != Eigen::Success || !normal.allFinite() || normal.norm() < 0.5) return false;
+    normal.normalize();
+    if (normal.z() < 0.0) normal = -normal;
+    *n = normal;
+    *d = -normal.dot(mean + shift);
+    return true;
+}
+
+GroundPlane ReferenceFit(const Points& points, const GroundConfig& c) {
+    std::vector<Eigen::Vector3d> kept;
+    for (Eigen::Index i = 0; i < points.cols(); ++i) {
+        const Eigen::Vector3d p = points.col(i).cast<double>();
+        if (p.allFinite() && p.head<2>().squaredNorm() <= c.fit_range * c.fit_range &&
+            p.z() < c.max_height) {
+            kept.push_back(p);
+        }
+    }
+    GroundPlane plane;
+    const auto m = Eigen::Index(kept.size());
+    if (m < 3) return plane;
+    Eigen::Matrix3Xd candidates(3, m);
+    for (Eigen::Index i = 0; i < m; ++i) candidates.col(i) = kept[size_t(i)];
+    std::mt19937_64 rng(c.seed);
+    std::vector<int> order(static_cast<size_t>(m));
+    std::iota(order.begin(), order.end(), 0);
+    const Eigen::Index k = std::min<Eigen::Index>(m, c.sample_points);
+    for (Eigen::Index i = 0; k < m && i < k; ++i) {
+        std::swap(
+            order[size_t(i)],
+            order[size_t(i + Eigen::Index(ReferenceUniformBelow(rng, std::uint64_t(m - i))))]);
+    }
+    Eigen::Matrix3Xd subset(3, k);
+    for (Eigen::Index i = 0; i < k; ++i) subset.col(i) = candidates.col(order[size_t(i)]);
+    const double min_cos = std::cos(c.max_normal_angle_deg * kDeg);
+    int best = std::numeric_limits<int>::min(), accepted = 0;
+    Eigen::Vector3d best_n = Eigen::Vector3d::UnitZ();
+    double best_d = 0.0;
+    for (long long draw = 0; draw < 20LL * c.iterations && accepted < c.iterations; ++draw) {
+        Eigen::Index at[3];
+        for (auto& i : at) i = Eigen::Index(ReferenceUniformBelow(rng, std::uint64_t(k)));
+        if (at[0] == at[1] || at[0] == at[2] || at[1] == at[2]) continue;
+        const Eigen::Vector3d a = subset.col(at[0]);
+        const Eigen::Vector3d u = subset.col(at[1]) - a, v = subset.col(at[2]) - a;
+        Eigen::Vector3d n = u.cross(v);
+        const double norm = n.norm();
+        if (!(norm > 1e-9 * u.squaredNorm() + 1e-12)) continue;
+        n /= norm;
+        if (n.z() < 0.0) n = -n;
+        if (n.z() < min_cos) continue;
+        ++accepted;
+        const int score = ReferenceScore(subset, n, -n.dot(a), c);
+        if (score > best) std::tie(best, best_n, best_d) = std::make_tuple(score, n, -n.dot(a));
+    }
+    if (best == std::numeric_limits<int>::min()) return plane;
+    for (int r = 0; r < c.refine_iterations; ++r) {
+        Eigen::Vector3d n = best_n;
+        double d = best_d;
+        if (!ReferenceRefit(candidates, c.inlier_distance, &n, &d) || n.z() < min_cos) break;
+        std::tie(best_n, best_d) = std::make_tuple(n, d);
+    }
+    plane.normal = best_n;
+    plane.offset = best_d;
+    for (Eigen::Index i = 0; i < m; ++i) {
+        plane.inliers += std::abs(best_n.dot(candidates.col(i)) + best_d) <= c.inlier_distance;
+    }
+    plane.valid = plane.inliers >= std::max(3, c.min_inliers);
+    return plane;
+}
+
+void ExpectTheReferencePlane(const Points& points, const GroundConfig& config,
+                             const std::string& what) {
+    const GroundPlane expected = ReferenceFit(points, config);
+    const GroundPlane actual = FitGroundPlane(points, config);
+    EXPECT_EQ(actual.valid, expected.valid) << what;
+    EXPECT_EQ(actual.inliers, expected.inliers) << what;
+    // The same arithmetic in the same order: the same bits.
+    EXPECT_EQ(actual.normal, expected.normal) << what;
+    EXPECT_EQ(actual.offset, expected.offset) << what;
+}
+
 // The KITTI Velodyne is mounted 1.73 m above the road: the fitted plane must say so.
 TEST(Ground, RealKittiScan) {
     FRUSTUM3D_REQUIRE_SHARED("data/kitti/training/velodyne/000000.bin");
@@ -299,6 +431,45 @@ TEST(Ground, RealKittiScan) {
     // A third or more of a driving scan is road.
     EXPECT_LT(double(kept.size()), 0.75 * double(points.cols()));
     EXPECT_GT(double(kept.size()), 0.2 * double(points.cols()));
+}
+
+// The fast fit gives the plane of the reference on every real scan of ../shared (KITTI
+// Velodyne, PandaSet's Pandar64, nuScenes' 32-beam), and on synthetic roads with NaN points.
+TEST(Ground, FastFitGivesTheReferencePlaneOnRealScans) {
+    FRUSTUM3D_REQUIRE_SHARED("data/kitti/training/velodyne/000000.bin");
+    const auto data = testing::SharedDir() / "data";
+    std::vector<std::pair<std::filesystem::path, int>> scans;  // file, floats per point
+    for (const auto& e : std::filesystem::directory_iterator(data / "kitti/training/velodyne")) {
+        scans.push_back({e.path(), 4});
+    }
+    for (const char* set : {"nuscenes-pandaset", "nuscenes-sample"}) {
+        const auto folder = data / set / "samples/LIDAR_TOP";
+        if (!std::filesystem::exists(folder)) continue;
+        std::vector<std::filesystem::path> files;
+        for (const auto& e : std::filesystem::directory_iterator(folder)) files.push_back(e.path());
+        std::sort(files.begin(), files.end());
+        for (size_t i = 0; i < files.size(); i += 5) scans.push_back({files[i], 5});
+    }
+    ASSERT_GE(scans.size(), 12u);
+    for (const auto& [path, floats] : scans) {
+        Points points;
+        std::vector<float> intensity;
+        ReadFloatPointFile(path.string(), floats, &points, &intensity);
+        ExpectTheReferencePlane(points, GroundConfig{}, path.filename().string());
+        GroundConfig all;
+        all.sample_points = 1 << 30;  // every candidate scores, no subset
+        all.iterations = 50;
+        ExpectTheReferencePlane(points, all, path.filename().string() + " (no subset)");
+    }
+}
+
+TEST(Ground, FastFitGivesTheReferencePlaneOnSyntheticRoads) {
+    for (const std::uint64_t seed : {1u, 2u, 3u}) {
+        Scene s = TiltedRoad(20000, 3000, 4.0 * double(seed), 0.03, seed);
+        s.points(0, 5) = std::numeric_limits<float>::quiet_NaN();
+        s.points(2, 9) = std::numeric_limits<float>::infinity();
+        ExpectTheReferencePlane(s.points, GroundConfig{}, "seed " + std::to_string(seed));
+    }
 }
 
 }  // namespace

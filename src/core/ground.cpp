@@ -45,13 +45,26 @@ void Validate(const GroundConfig& c) {
     if (c.refine_iterations < 0) fail("refine_iterations must be >= 0");
 }
 
-// Inliers among the candidates (3 x M, double) of the plane n . p + d = 0.
-int CountInliers(const Eigen::Matrix3Xd& pts, const Eigen::Vector3d& n, double d, double band) {
-    const double* p = pts.data();
-    const Eigen::Index m = pts.cols();
+// The candidates as structure of arrays (x, y, z apart) so that the scoring loops vectorize; in
+// double precision, as the plane arithmetic always was. Reused by every fit on this thread.
+struct CandidateArrays {
+    std::vector<double> x, y, z;
+    Eigen::Index size() const { return Eigen::Index(x.size()); }
+    void resize(size_t n) {
+        x.resize(n);
+        y.resize(n);
+        z.resize(n);
+    }
+};
+
+// Inliers among the candidates of the plane n . p + d = 0.
+int CountInliers(const CandidateArrays& pts, const Eigen::Vector3d& n, double d, double band) {
+    const double *x = pts.x.data(), *y = pts.y.data(), *z = pts.z.data();
+    const Eigen::Index m = pts.size();
+    const double nx = n.x(), ny = n.y(), nz = n.z();
     int count = 0;
     for (Eigen::Index i = 0; i < m; ++i) {
-        const double dist = n.x() * p[3 * i] + n.y() * p[3 * i + 1] + n.z() * p[3 * i + 2] + d;
+        const double dist = nx * x[i] + ny * y[i] + nz * z[i] + d;
         count += std::abs(dist) <= band ? 1 : 0;
     }
     return count;
@@ -64,22 +77,32 @@ int CountInliers(const Eigen::Matrix3Xd& pts, const Eigen::Vector3d& n, double d
 // Each remaining point adds at most 1, so once the score so far plus the points left cannot pass
 // `to_beat`, the hypothesis cannot win and scoring stops (the bound is exact: the chosen plane is
 // the one full scoring would choose). The returned value is then <= to_beat.
-int ScorePlane(const Eigen::Matrix3Xd& pts, const Eigen::Vector3d& n, double d, double band,
-               double below_margin, int to_beat) {
+//
+// This loop is most of the fit's time: an AVX2 clone (chosen at load time where the CPU has it)
+// scores four points at once. AVX2 without FMA keeps every lane's arithmetic that of the scalar
+// code, so the plane does not depend on the CPU.
+__attribute__((target_clones("avx2", "default"))) int ScorePlane(const CandidateArrays& pts,
+                                                                 const Eigen::Vector3d& n, double d,
+                                                                 double band, double below_margin,
+                                                                 int to_beat) {
     constexpr Eigen::Index kBlock = 256;
-    const double* p = pts.data();
-    const Eigen::Index m = pts.cols();
+    const double* __restrict x = pts.x.data();
+    const double* __restrict y = pts.y.data();
+    const double* __restrict z = pts.z.data();
+    const Eigen::Index m = pts.size();
     const double nx = n.x(), ny = n.y(), nz = n.z();
     int score = 0;
     for (Eigen::Index start = 0; start < m; start += kBlock) {
         const Eigen::Index end = std::min(m, start + kBlock);
+        int block_score = 0;
         for (Eigen::Index i = start; i < end; ++i) {
-            const double dist = nx * p[3 * i] + ny * p[3 * i + 1] + nz * p[3 * i + 2] + d;
+            const double dist = nx * x[i] + ny * y[i] + nz * z[i] + d;
             // Branch-free: inliers and outliers alternate at random, a branch would mispredict.
             const int inlier = int(std::abs(dist) <= band);
             const int below = int(dist < -below_margin) & (1 - inlier);
-            score += inlier - below;
+            block_score += inlier - below;
         }
+        score += block_score;
         const long long best_possible = (long long)score + (m - end);
         if (best_possible <= (long long)to_beat) return int(best_possible);
     }
@@ -88,21 +111,36 @@ int ScorePlane(const Eigen::Matrix3Xd& pts, const Eigen::Vector3d& n, double d, 
 
 // Least-squares plane (smallest principal axis) through the inliers of (n, d); false when there
 // are fewer than 3 inliers or they are degenerate.
-bool RefitPlane(const Eigen::Matrix3Xd& pts, double band, Eigen::Vector3d* n, double* d) {
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
-    Eigen::Index count = 0;
+bool RefitPlane(const CandidateArrays& pts, double band, Eigen::Vector3d* n, double* d) {
     // Shift by a point of the plane so the covariance does not lose precision far from the origin.
     const Eigen::Vector3d shift = -(*d) * (*n);
-    for (Eigen::Index i = 0; i < pts.cols(); ++i) {
-        const Eigen::Vector3d p = pts.col(i);
-        if (std::abs(n->dot(p) + *d) > band) continue;
-        const Eigen::Vector3d q = p - shift;
-        sum += q;
-        outer.noalias() += q * q.transpose();
-        ++count;
+    const double nx = n->x(), ny = n->y(), nz = n->z(), offset = *d;
+    const double cx = shift.x(), cy = shift.y(), cz = shift.z();
+    const double *x = pts.x.data(), *y = pts.y.data(), *z = pts.z.data();
+    // Branch-free sums (inliers and outliers alternate at random): an outlier adds exact zeros,
+    // so the sums are those of the inliers alone, in the same order.
+    double sx = 0, sy = 0, sz = 0, xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
+    Eigen::Index count = 0;
+    for (Eigen::Index i = 0; i < pts.size(); ++i) {
+        const double dist = nx * x[i] + (ny * y[i] + nz * z[i]) + offset;  // Eigen's dot order
+        const bool inlier = std::abs(dist) <= band;
+        const double w = inlier ? 1.0 : 0.0;
+        const double qx = (x[i] - cx) * w, qy = (y[i] - cy) * w, qz = (z[i] - cz) * w;
+        sx += qx;
+        sy += qy;
+        sz += qz;
+        xx += qx * qx;
+        xy += qx * qy;
+        xz += qx * qz;
+        yy += qy * qy;
+        yz += qy * qz;
+        zz += qz * qz;
+        count += inlier;
     }
     if (count < 3) return false;
+    const Eigen::Vector3d sum(sx, sy, sz);
+    Eigen::Matrix3d outer;
+    outer << xx, xy, xz, xy, yy, yz, xz, yz, zz;
     const Eigen::Vector3d mean = sum / double(count);
     const Eigen::Matrix3d cov = outer / double(count) - mean * mean.transpose();
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(cov);
@@ -123,38 +161,46 @@ GroundPlane FitGroundPlane(const PointsView& frame_points, const GroundConfig& c
     GroundPlane plane;
     if (config.method == GroundConfig::Method::kNone) return plane;
 
-    // Candidates: finite, within the BEV fit range and below max_height.
+    // Candidates: finite, within the BEV fit range and below max_height, in point order.
+    thread_local CandidateArrays candidates, subset;
+    thread_local std::vector<int> order;
     const double range2 = config.fit_range * config.fit_range;
-    Eigen::Index num_candidates = 0;
-    std::vector<int> candidate_index;
-    candidate_index.reserve(frame_points.cols());
+    candidates.resize(size_t(frame_points.cols()) + 1);  // +1: the branch-free store's spare
+    size_t num_candidates = 0;
     for (Eigen::Index i = 0; i < frame_points.cols(); ++i) {
         const auto p = frame_points.col(i);
-        if (!p.allFinite()) continue;
         const double x = p.x(), y = p.y(), z = p.z();
-        if (x * x + y * y > range2 || !(z < config.max_height)) continue;
-        candidate_index.push_back(int(i));
+        // Compacted without a branch: the stores always happen, a candidate advances the count.
+        // The sum of three floats (exact in double, no overflow) is finite iff all three are.
+        candidates.x[num_candidates] = x;
+        candidates.y[num_candidates] = y;
+        candidates.z[num_candidates] = z;
+        num_candidates +=
+            size_t(std::isfinite(x + y + z) & (x * x + y * y <= range2) & (z < config.max_height));
     }
-    num_candidates = Eigen::Index(candidate_index.size());
+    candidates.resize(num_candidates);
     if (num_candidates < 3) return plane;
-    Eigen::Matrix3Xd candidates(3, num_candidates);
-    for (Eigen::Index i = 0; i < num_candidates; ++i) {
-        candidates.col(i) = frame_points.col(candidate_index[i]).cast<double>();
-    }
 
     // Seeded subset (partial Fisher-Yates) on which hypotheses are drawn and scored.
     std::mt19937_64 rng(config.seed);
-    std::vector<int> order(num_candidates);
-    for (Eigen::Index i = 0; i < num_candidates; ++i) order[i] = int(i);
-    const Eigen::Index subset_size = std::min<Eigen::Index>(num_candidates, config.sample_points);
+    order.resize(num_candidates);
+    for (size_t i = 0; i < num_candidates; ++i) order[i] = int(i);
+    const size_t subset_size = std::min(num_candidates, size_t(config.sample_points));
     if (subset_size < num_candidates) {
-        for (Eigen::Index i = 0; i < subset_size; ++i) {
-            const auto j = i + Eigen::Index(UniformBelow(rng, std::uint64_t(num_candidates - i)));
+        for (size_t i = 0; i < subset_size; ++i) {
+            const size_t j = i + size_t(UniformBelow(rng, std::uint64_t(num_candidates - i)));
             std::swap(order[i], order[j]);
         }
     }
-    Eigen::Matrix3Xd subset(3, subset_size);
-    for (Eigen::Index i = 0; i < subset_size; ++i) subset.col(i) = candidates.col(order[i]);
+    subset.resize(subset_size);
+    for (size_t i = 0; i < subset_size; ++i) {
+        subset.x[i] = candidates.x[size_t(order[i])];
+        subset.y[i] = candidates.y[size_t(order[i])];
+        subset.z[i] = candidates.z[size_t(order[i])];
+    }
+    auto subset_point = [&](size_t i) {
+        return Eigen::Vector3d(subset.x[i], subset.y[i], subset.z[i]);
+    };
 
     const double min_cos = std::cos(config.max_normal_angle_deg * std::numbers::pi / 180.0);
     const double band = config.inlier_distance;
@@ -167,12 +213,12 @@ GroundPlane FitGroundPlane(const PointsView& frame_points, const GroundConfig& c
     int accepted = 0;
     for (long long draw = 0; draw < max_draws && accepted < config.iterations; ++draw) {
         const auto m = std::uint64_t(subset_size);
-        const auto i0 = Eigen::Index(UniformBelow(rng, m));
-        const auto i1 = Eigen::Index(UniformBelow(rng, m));
-        const auto i2 = Eigen::Index(UniformBelow(rng, m));
+        const auto i0 = size_t(UniformBelow(rng, m));
+        const auto i1 = size_t(UniformBelow(rng, m));
+        const auto i2 = size_t(UniformBelow(rng, m));
         if (i0 == i1 || i0 == i2 || i1 == i2) continue;
-        const Eigen::Vector3d a = subset.col(i0);
-        const Eigen::Vector3d u = subset.col(i1) - a, v = subset.col(i2) - a;
+        const Eigen::Vector3d a = subset_point(i0);
+        const Eigen::Vector3d u = subset_point(i1) - a, v = subset_point(i2) - a;
         Eigen::Vector3d n = u.cross(v);
         const double norm = n.norm();
         if (!(norm > 1e-9 * u.squaredNorm() + 1e-12)) continue;  // collinear sample
