@@ -66,8 +66,11 @@ case "$job" in
         ;;
     sanitize)
         # The Python module is left out: loading it would need libasan preloaded into python3.
+        # -O1 without NDEBUG and without debug info: the sanitizers' usual level, Eigen's and the
+        # library's asserts on, and about half the compile time of -O3 with instrumentation.
         configure_and_build build-sanitize all -DFRUSTUM3D_SANITIZE=ON -DFRUSTUM3D_BUILD_BENCH=OFF \
-            -DFRUSTUM3D_BUILD_PYTHON=OFF
+            -DFRUSTUM3D_BUILD_PYTHON=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+            -DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1
         label=()
         [ -n "${2:-}" ] && label=(-L "$2")
         ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1 \

@@ -280,8 +280,9 @@ TEST(Ground, RejectsBadConfiguration) {
     EXPECT_THROW(fit([](GroundConfig& c) { c.max_height = std::nan(""); }), std::invalid_argument);
 }
 
-// Today's fit as it was first written (before the structure-of-arrays, branch-free and AVX2
-// version): 3 x M double candidates, a branch per point. The fast fit must give its plane.
+// Today's fit as it was first written (before the structure-of-arrays, branch-free, screened and
+// AVX2 version): 3 x M double candidates, every hypothesis scored in double, a branch per point.
+// The fast fit must give its plane.
 std::uint64_t ReferenceUniformBelow(std::mt19937_64& rng, std::uint64_t n) {
     unsigned __int128 product = static_cast<unsigned __int128>(rng()) * n;
     auto low = static_cast<std::uint64_t>(product);
@@ -401,9 +402,19 @@ void ExpectTheReferencePlane(const Points& points, const GroundConfig& config,
     const GroundPlane actual = FitGroundPlane(points, config);
     EXPECT_EQ(actual.valid, expected.valid) << what;
     EXPECT_EQ(actual.inliers, expected.inliers) << what;
-    // The same arithmetic in the same order: the same bits.
-    EXPECT_EQ(actual.normal, expected.normal) << what;
-    EXPECT_EQ(actual.offset, expected.offset) << what;
+    // The same hypothesis wins (a different one would leave the two refits ~1e-5 apart); the
+    // refit's sums only add up in another order (four lanes).
+    EXPECT_LT((actual.normal - expected.normal).norm(), 1e-9) << what;
+    EXPECT_NEAR(actual.offset, expected.offset, 1e-9) << what;
+    // A strided view of the same points (numpy's (N, 4) layout) gives the same bits.
+    Eigen::Matrix4Xf wide = Eigen::Matrix4Xf::Zero(4, points.cols());
+    wide.topRows<3>() = points;
+    const Eigen::Map<const Points, Eigen::Unaligned, Eigen::OuterStride<>> view(
+        wide.data(), 3, wide.cols(), Eigen::OuterStride<>(4));
+    const GroundPlane strided = FitGroundPlane(view, config);
+    EXPECT_EQ(strided.normal, actual.normal) << what;
+    EXPECT_EQ(strided.offset, actual.offset) << what;
+    EXPECT_EQ(strided.inliers, actual.inliers) << what;
 }
 
 // The KITTI Velodyne is mounted 1.73 m above the road: the fitted plane must say so.

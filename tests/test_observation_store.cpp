@@ -113,6 +113,13 @@ ObservationStore RandomStore(int objects, int features) {
     return store;
 }
 
+// Equal shapes and values; any two empty matrices are the same (an empty sample's cues may
+// read back as 0 x kNumClusterCues). Eigen's == asserts on different shapes.
+bool SameMatrix(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+    if (a.size() == 0 && b.size() == 0) return true;
+    return a.rows() == b.rows() && a.cols() == b.cols() && a == b;
+}
+
 void ExpectSameSample(const TrainingSample& a, const TrainingSample& b) {
     EXPECT_EQ(a.truth.center, b.truth.center);
     EXPECT_EQ(a.truth.yaw, b.truth.yaw);
@@ -123,9 +130,9 @@ void ExpectSameSample(const TrainingSample& a, const TrainingSample& b) {
     EXPECT_EQ(a.chosen_candidate, b.chosen_candidate);
     EXPECT_EQ(a.right_candidate, b.right_candidate);
     EXPECT_TRUE(a.T_object_lidar.matrix() == b.T_object_lidar.matrix());
-    EXPECT_TRUE(a.cues == b.cues);
+    EXPECT_TRUE(SameMatrix(a.cues, b.cues));
     EXPECT_EQ(a.described, b.described);
-    EXPECT_TRUE(a.raw_features == b.raw_features);
+    EXPECT_TRUE(SameMatrix(a.raw_features, b.raw_features));
     EXPECT_EQ(a.anchors, b.anchors);
 }
 
