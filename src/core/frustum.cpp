@@ -18,14 +18,15 @@ double CropWindowMargin(const PinholeCamera& camera, const FrustumConfig& config
     return kCropWindowMargin + std::max(0.0, config.truncated_extension) * double(camera.height);
 }
 
-void ComputePointBlocks(const PointsView& points, PointBlocks* blocks) {
-    const size_t n = size_t(points.cols());
-    const size_t count = (n + kPointBlockSize - 1) / kPointBlockSize;
-    blocks->points = n;
-    blocks->bounds.resize(6 * count);
-    const float* xyz = points.data();
-    const size_t stride = size_t(points.outerStride());  // 3 for Points, more for wider rows
+namespace {
+
+// The bounds of each block of points `stride` floats apart; kStride > 0 fixes the stride at
+// compile time (packed points), so that the loop keeps its constant offsets.
+template <size_t kStride>
+void BlockBounds(const float* xyz, size_t stride, size_t n, float* bounds) {
+    if constexpr (kStride != 0) stride = kStride;
     constexpr float kInf = std::numeric_limits<float>::infinity();
+    const size_t count = (n + kPointBlockSize - 1) / kPointBlockSize;
     for (size_t b = 0; b < count; ++b) {
         float lo[3] = {kInf, kInf, kInf};
         float hi[3] = {-kInf, -kInf, -kInf};
@@ -39,11 +40,25 @@ void ComputePointBlocks(const PointsView& points, PointBlocks* blocks) {
                 hi[a] = c > hi[a] ? c : hi[a];
             }
         }
-        float* out = &blocks->bounds[6 * b];
+        float* out = &bounds[6 * b];
         for (int a = 0; a < 3; ++a) {
             out[a] = lo[a];
             out[3 + a] = hi[a];
         }
+    }
+}
+
+}  // namespace
+
+void ComputePointBlocks(const PointsView& points, PointBlocks* blocks) {
+    const size_t n = size_t(points.cols());
+    blocks->points = n;
+    blocks->bounds.resize(6 * ((n + kPointBlockSize - 1) / kPointBlockSize));
+    const size_t stride = size_t(points.outerStride());  // 3 for Points, more for wider rows
+    if (stride == 3) {
+        BlockBounds<3>(points.data(), stride, n, blocks->bounds.data());
+    } else {
+        BlockBounds<0>(points.data(), stride, n, blocks->bounds.data());
     }
 }
 
