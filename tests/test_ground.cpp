@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "frustum3d/core/ground.hpp"
+#include "frustum3d/core/random.hpp"
 #include "frustum3d/io/point_cloud.hpp"
 #include "testing_support.hpp"
 
@@ -282,20 +283,7 @@ TEST(Ground, RejectsBadConfiguration) {
 
 // Today's fit as it was first written (before the structure-of-arrays, branch-free, screened and
 // AVX2 version): 3 x M double candidates, every hypothesis scored in double, a branch per point.
-// The fast fit must give its plane.
-std::uint64_t ReferenceUniformBelow(std::mt19937_64& rng, std::uint64_t n) {
-    unsigned __int128 product = static_cast<unsigned __int128>(rng()) * n;
-    auto low = static_cast<std::uint64_t>(product);
-    if (low < n) {
-        const std::uint64_t threshold = (0 - n) % n;
-        while (low < threshold) {
-            product = static_cast<unsigned __int128>(rng()) * n;
-            low = static_cast<std::uint64_t>(product);
-        }
-    }
-    return static_cast<std::uint64_t>(product >> 64);
-}
-
+// The fast fit must give its plane. (The draws are the library's UniformBelow.)
 int ReferenceScore(const Eigen::Matrix3Xd& pts, const Eigen::Vector3d& n, double d,
                    const GroundConfig& c) {
     int score = 0;
@@ -354,9 +342,8 @@ GroundPlane ReferenceFit(const Points& points, const GroundConfig& c) {
     std::iota(order.begin(), order.end(), 0);
     const Eigen::Index k = std::min<Eigen::Index>(m, c.sample_points);
     for (Eigen::Index i = 0; k < m && i < k; ++i) {
-        std::swap(
-            order[size_t(i)],
-            order[size_t(i + Eigen::Index(ReferenceUniformBelow(rng, std::uint64_t(m - i))))]);
+        std::swap(order[size_t(i)],
+                  order[size_t(i + Eigen::Index(UniformBelow(rng, std::uint64_t(m - i))))]);
     }
     Eigen::Matrix3Xd subset(3, k);
     for (Eigen::Index i = 0; i < k; ++i) subset.col(i) = candidates.col(order[size_t(i)]);
@@ -366,7 +353,7 @@ GroundPlane ReferenceFit(const Points& points, const GroundConfig& c) {
     double best_d = 0.0;
     for (long long draw = 0; draw < 20LL * c.iterations && accepted < c.iterations; ++draw) {
         Eigen::Index at[3];
-        for (auto& i : at) i = Eigen::Index(ReferenceUniformBelow(rng, std::uint64_t(k)));
+        for (auto& i : at) i = Eigen::Index(UniformBelow(rng, std::uint64_t(k)));
         if (at[0] == at[1] || at[0] == at[2] || at[1] == at[2]) continue;
         const Eigen::Vector3d a = subset.col(at[0]);
         const Eigen::Vector3d u = subset.col(at[1]) - a, v = subset.col(at[2]) - a;

@@ -9,23 +9,10 @@
 #include <stdexcept>
 #include <string>
 
+#include "frustum3d/core/random.hpp"
+
 namespace frustum3d {
 namespace {
-
-// Uniform integer in [0, n) from the raw engine output. std::uniform_int_distribution is not
-// specified across standard libraries; this is (Lemire's multiply-shift with rejection).
-std::uint64_t UniformBelow(std::mt19937_64& rng, std::uint64_t n) {
-    unsigned __int128 product = static_cast<unsigned __int128>(rng()) * n;
-    auto low = static_cast<std::uint64_t>(product);
-    if (low < n) {
-        const std::uint64_t threshold = (0 - n) % n;
-        while (low < threshold) {
-            product = static_cast<unsigned __int128>(rng()) * n;
-            low = static_cast<std::uint64_t>(product);
-        }
-    }
-    return static_cast<std::uint64_t>(product >> 64);
-}
 
 void Validate(const GroundConfig& c) {
     auto fail = [](const std::string& what) {
@@ -139,11 +126,10 @@ __attribute__((target_clones("avx2", "default"))) InlierMoments MomentsOfInliers
 //
 // Each remaining point adds at most 1, so once the score so far plus the points left cannot pass
 // `to_beat`, the hypothesis cannot win and scoring stops (the bound is exact: the chosen plane is
-// the one full scoring would choose). The returned value is then <= to_beat.
-//
-// This loop is most of the fit's time: an AVX2 clone (chosen at load time where the CPU has it)
-// scores four points at once. AVX2 without FMA keeps every lane's arithmetic that of the scalar
-// code, so the plane does not depend on the CPU.
+// the one full scoring would choose). The returned value is then <= to_beat. Only the
+// hypotheses that the single-precision screening (MayBeat) cannot rule out get here; its AVX2
+// clone still saves ~7 % of a fit. AVX2 without FMA keeps every lane's arithmetic that of the
+// scalar code, so the plane does not depend on the CPU.
 __attribute__((target_clones("avx2", "default"))) int ScorePlane(const CandidateArrays& pts,
                                                                  const Eigen::Vector3d& n, double d,
                                                                  double band, double below_margin,

@@ -16,6 +16,24 @@ constexpr uint64_t SplitMix64Hash(uint64_t x) {
     return x ^ (x >> 31);
 }
 
+/// Uniform integer in [0, n), n > 0, from a 64-bit engine's raw output (e.g. std::mt19937_64),
+/// by Lemire's multiply-shift with rejection: the same draws with every standard library, which
+/// std::uniform_int_distribution does not promise.
+template <class Engine64>
+uint64_t UniformBelow(Engine64& engine, uint64_t n) {
+    __extension__ using U128 = unsigned __int128;
+    U128 product = U128(engine()) * n;
+    auto low = uint64_t(product);
+    if (low < n) {
+        const uint64_t threshold = (0 - n) % n;
+        while (low < threshold) {
+            product = U128(engine()) * n;
+            low = uint64_t(product);
+        }
+    }
+    return uint64_t(product >> 64);
+}
+
 /// A SplitMix64 stream with uniform, normal and Bernoulli draws.
 class SeededRng {
   public:
