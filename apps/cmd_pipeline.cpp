@@ -46,6 +46,8 @@ struct DetectorArgs {
     double heading_snap = defaults.heading_snap.max_difference_deg;
     double truncated_extension = defaults.frustum.truncated_extension;
     int heading_snap_points = defaults.heading_snap.min_points;
+    double box_fit = defaults.box_fit.min_share;
+    double box_fit_margin = defaults.box_fit.margin;
     double C = defaults.regression.learner.svr.C;
     double epsilon = defaults.regression.learner.svr.epsilon;
     double gamma = defaults.regression.learner.svr.gamma;
@@ -113,6 +115,16 @@ struct DetectorArgs {
                 ->add_option("--min-samples-far", min_samples_far,
                              "DBSCAN: the floor of the range-adapted min-samples")
                 ->check(CLI::PositiveNumber),
+        };
+        RegisterStep4(command);
+        for (CLI::Option* option : options) {
+            if (option->get_expected_min() > 0) option->capture_default_str();
+        }
+    }
+
+    // Step 4's options: what the learners regress, how, and the box's geometric checks.
+    void RegisterStep4(CLI::App* command) {
+        const std::vector<CLI::Option*> step4 = {
             command
                 ->add_option("--centre", centre,
                              "Regress the centre absolutely (paper) or from the cluster centroid")
@@ -126,6 +138,15 @@ struct DetectorArgs {
                 ->add_option("--heading-snap-points", heading_snap_points,
                              "Smallest cluster whose L-shape the heading snaps to")
                 ->check(CLI::PositiveNumber),
+            command
+                ->add_option("--box-fit", box_fit,
+                             "Move each box along its viewing ray until it holds this share of "
+                             "its cluster's points in bird's-eye view (0 = off, the paper's)")
+                ->check(CLI::Range(0.0, 1.0)),
+            command
+                ->add_option("--box-fit-margin", box_fit_margin,
+                             "Grow the box by this much for --box-fit's test [m]")
+                ->check(CLI::Range(0.0, 10.0)),
             command
                 ->add_option("--yaw", yaw,
                              "Regress yaw as a raw angle (paper), as sin and cos, or as the axis "
@@ -167,9 +188,7 @@ struct DetectorArgs {
                              "(and reported)")
                 ->check(CLI::PositiveNumber),
         };
-        for (CLI::Option* option : options) {
-            if (option->get_expected_min() > 0) option->capture_default_str();
-        }
+        options.insert(options.end(), step4.begin(), step4.end());
     }
 
     bool Given(const std::string& name) const {
@@ -180,12 +199,21 @@ struct DetectorArgs {
     }
 
     /// Training from an observation store: steps 1-3 are fixed by the store's configuration;
-    /// only step 4's options (the learner and the yaw encoding) may change it.
+    /// only step 4's options (the learner, the yaw encoding, the box fit) may change it.
     DetectorConfig OnStoreConfig(DetectorConfig config, int threads) const {
-        const std::vector<std::string> step4 = {
-            "--learner",          "--scorer-learner", "--C",          "--epsilon",  "--gamma",
-            "--grid-search",      "--gbdt-rounds",    "--gbdt-depth", "--gbdt-eta", "--yaw",
-            "--min-class-objects"};
+        const std::vector<std::string> step4 = {"--learner",
+                                                "--scorer-learner",
+                                                "--C",
+                                                "--epsilon",
+                                                "--gamma",
+                                                "--grid-search",
+                                                "--gbdt-rounds",
+                                                "--gbdt-depth",
+                                                "--gbdt-eta",
+                                                "--yaw",
+                                                "--min-class-objects",
+                                                "--box-fit",
+                                                "--box-fit-margin"};
         for (const CLI::Option* option : options) {
             const std::string name = "--" + option->get_lnames().front();
             if (option->count() > 0 && std::find(step4.begin(), step4.end(), name) == step4.end()) {
@@ -209,6 +237,8 @@ struct DetectorArgs {
             l.gbdt = mine.regression.learner.gbdt;
         if (Given("--yaw")) config.regression.yaw = mine.regression.yaw;
         if (Given("--min-class-objects")) config.min_class_objects = min_class_objects;
+        if (Given("--box-fit")) config.box_fit.min_share = box_fit;
+        if (Given("--box-fit-margin")) config.box_fit.margin = box_fit_margin;
         config.regression.threads = threads;
         return config;
     }
@@ -242,6 +272,8 @@ struct DetectorArgs {
         if (use("--yaw")) config.regression.yaw = ValueOf(yaw, kYawNames);
         if (use("--heading-snap")) config.heading_snap.max_difference_deg = heading_snap;
         if (use("--heading-snap-points")) config.heading_snap.min_points = heading_snap_points;
+        if (use("--box-fit")) config.box_fit.min_share = box_fit;
+        if (use("--box-fit-margin")) config.box_fit.margin = box_fit_margin;
         if (use("--frame")) config.frame = ValueOf(frame, kObjectFrameNames);
         LearnerConfig& l = config.regression.learner;
         if (use("--learner")) l.kind = learner;

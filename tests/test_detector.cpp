@@ -349,6 +349,48 @@ TEST_F(TrainedDetector, RecoversHeldOutCars) {
                 0.0, 1e-9);
 }
 
+// Step 4's box fit on a whole detector: each box either equals the box of the same detector
+// without the fit, or lies on that box's viewing ray and holds >= 90 % of its cluster (BEV).
+TEST_F(TrainedDetector, BoxFitMovesBoxesAlongTheirRayOntoTheirCluster) {
+    DetectorConfig off_config = FastConfig();
+    off_config.box_fit.min_share = 0.0;
+    Detector off(off_config);
+    std::vector<const ObjectObservation*> pointers;
+    for (const auto& o : train_) pointers.push_back(&o);
+    off.Fit(pointers, train_boxes_);
+    int moved = 0;
+    for (size_t i = 0; i < test_clouds_.size(); ++i) {
+        std::vector<ObjectTrace> traces;
+        const auto observed = detector_->Observe(test_clouds_[i], {ForwardCamera()},
+                                                 {test_proposals_[i]}, nullptr, &traces);
+        const Box3D with_fit = detector_->Regress(observed[0], 1.0).box;
+        const Box3D without = off.Regress(observed[0], 1.0).box;
+        EXPECT_EQ(with_fit.yaw, without.yaw);
+        EXPECT_EQ(with_fit.l, without.l);
+        EXPECT_EQ(with_fit.center.z(), without.center.z());
+        if (with_fit.center == without.center) continue;
+        ++moved;
+        const Eigen::Vector2d ray = without.center.head<2>().normalized();
+        const Eigen::Vector2d shift = (with_fit.center - without.center).head<2>();
+        EXPECT_NEAR(shift.x() * ray.y() - shift.y() * ray.x(), 0.0, 1e-6) << "object " << i;
+        // The fit's promise is on the footprint, the cluster's even subsample.
+        Points chosen(3, Eigen::Index(traces[0].chosen.size()));
+        for (size_t k = 0; k < traces[0].chosen.size(); ++k)
+            chosen.col(Eigen::Index(k)) = test_clouds_[i].col(traces[0].chosen[k]);
+        BevFootprint footprint;
+        FootprintOf(chosen, &footprint);
+        Box3D tall = with_fit;  // BEV only
+        tall.h = 1e6;
+        int inside = 0;
+        for (Eigen::Index k = 0; k < footprint.cols(); ++k) {
+            const Eigen::Vector2d p = footprint.col(k).cast<double>();
+            inside += BoxContains(tall, Eigen::Vector3d(p.x(), p.y(), tall.center.z()), 1e-4);
+        }
+        EXPECT_GE(inside, 0.9 * double(footprint.cols()) - 1e-9) << "object " << i;
+    }
+    EXPECT_GT(moved, 0);  // 28 of the 40 when written: the case is exercised
+}
+
 // The frame's points as a strided view (the x, y, z rows of a 4 x N block, numpy's (N, 4)
 // layout) give exactly the boxes of the packed points: no stage assumes the packed layout.
 TEST_F(TrainedDetector, StridedPointsGiveThePackedBoxes) {

@@ -224,7 +224,7 @@ TEST(ObservationStore, DamagedStoresNameTheFile) {
 
     store = damaged("version");
     std::string index = ReadFile((store / "index.json").string());
-    index.replace(index.find("\"format_version\": 2"), 19, "\"format_version\": 7");
+    index.replace(index.find("\"format_version\": 3"), 19, "\"format_version\": 7");
     WriteFileAtomic((store / "index.json").string(), index);
     EXPECT_NE(error_of(store).find("observe again"), std::string::npos);
 

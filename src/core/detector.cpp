@@ -39,6 +39,7 @@ DetectorConfig DetectorConfig::Paper() {
     config.regression = BoxRegressorConfig::Paper();
     config.frame = ObjectFrame::kLidar;
     config.heading_snap.max_difference_deg = 0.0;
+    config.box_fit.min_share = 0.0;
     return config;
 }
 
@@ -177,8 +178,15 @@ void Detector::Describe(Points* cluster, const Eigen::Vector3d& centroid,
     }
     raw->resize(features_.RawSize());
     features_.RawFeatures(*cluster, workspace, *raw, context);
-    *anchor = BoxAnchor{};
+    // Field by field: the footprint keeps its storage.
     anchor->centre = centroid;
+    anchor->lshape_heading = 0.0;
+    anchor->lshape_valid = false;
+    if (config_.box_fit.min_share > 0.0) {
+        FootprintOf(*cluster, &anchor->footprint);
+    } else {
+        anchor->footprint.resize(2, 0);
+    }
     const bool amodal = config_.regression.centre == BoxRegressorConfig::Centre::kAmodalOffset;
     const bool snap = config_.heading_snap.max_difference_deg > 0.0 &&
                       cluster->cols() >= config_.heading_snap.min_points;
@@ -539,6 +547,7 @@ Detection Detector::Regress(const ObjectObservation& observation, double score_2
     const Transform& T = observation.T_object_lidar;
     Box3D in_frame = regressor_.Predict(features, T * chosen.anchor->centre, &targets);
     in_frame.yaw = SnapHeading(in_frame.yaw, *chosen.anchor, config_.heading_snap);
+    in_frame = FitBoxToFootprint(in_frame, chosen.anchor->footprint, config_.box_fit);
     detection.box = TransformBox(T.inverse(Eigen::Isometry), in_frame);
     const double regression_ms = watch.Milliseconds();
     detection.score = DetectionScore(score_2d, observation, chosen.points);

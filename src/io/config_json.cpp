@@ -129,6 +129,8 @@ void VisitConfig(Visitor& v, Config& c) {
     v("anchor_width", c.anchor_width);
     v("heading_snap/max_difference_deg", c.heading_snap.max_difference_deg);
     v("heading_snap/min_points", c.heading_snap.min_points);
+    v("box_fit/min_share", c.box_fit.min_share);
+    v("box_fit/margin", c.box_fit.margin);
     v("classes", c.classes);
     v("class_settings", c.class_settings);
     v("min_class_objects", c.min_class_objects);

@@ -6,7 +6,8 @@
 //      chosen (the paper: the largest; by default a learned scorer, cluster_scorer.hpp);
 //   3. a global feature vector describes the cluster (feature blocks: ESF + statistics, scaled,
 //      PCA-reduced; by default in the object frame, with the ray's bearing);
-//   4. one learner per target (a support vector regressor) estimates the 3D box.
+//   4. one learner per target (a support vector regressor) estimates the 3D box, which then moves
+//      along its viewing ray until it holds its cluster's points (box_fit.hpp; not the paper's).
 // Steps 1-3 ("Observe") need no training, except the learned choice, which an untrained detector
 // defers to Fit / Regress; step 4 ("Regress") does. Inputs and outputs are in the LiDAR frame of
 // the frame being processed.
@@ -16,6 +17,7 @@
 #include <utility>
 #include <vector>
 
+#include "frustum3d/core/box_fit.hpp"
 #include "frustum3d/core/box_regressor.hpp"
 #include "frustum3d/core/cluster_choice.hpp"
 #include "frustum3d/core/cluster_scorer.hpp"
@@ -49,6 +51,9 @@ struct BoxAnchor {
     Eigen::Vector3d centre = Eigen::Vector3d::Zero();  ///< LiDAR frame: the centroid or amodal
     double lshape_heading = 0.0;  ///< the L-shape's longer edge, in the object frame [rad]
     bool lshape_valid = false;    ///< false when the snap is off or the cluster is too small
+    /// (x, y) of the cluster's points in the frame steps 3-4 work in, for the box fit (empty when
+    /// the fit is off).
+    BevFootprint footprint;
 };
 
 struct DetectorConfig {
@@ -65,6 +70,7 @@ struct DetectorConfig {
     double anchor_length = 4.5;
     double anchor_width = 1.9;
     HeadingSnapConfig heading_snap;  ///< step 4: the learned heading onto the L-shape's
+    BoxFitConfig box_fit;            ///< step 4: the box moved along its ray to hold the points
 
     /// Per-class models: one model per detection class here, each with its own learners, cluster
     /// scorer and prior box, and (class_settings) its class's segmentation and size anchor

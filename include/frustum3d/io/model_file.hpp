@@ -15,7 +15,7 @@
 namespace frustum3d {
 
 /// The model format this build writes and reads.
-inline constexpr int kModelFormatVersion = 5;
+inline constexpr int kModelFormatVersion = 6;
 
 /// The largest model file read [bytes]: 256 MiB (a model trained on 10^5 objects is a few MiB:
 /// the SVRs' support vectors dominate). Parsing takes about 6 bytes of memory a byte of JSON.

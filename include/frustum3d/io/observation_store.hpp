@@ -29,7 +29,7 @@
 namespace frustum3d {
 
 /// Version 2: the configuration holds the per-class settings (DetectorConfig::classes).
-inline constexpr int kObservationStoreVersion = 2;
+inline constexpr int kObservationStoreVersion = 3;
 
 /// The largest index.json read [bytes]: 256 MiB, about 1.5 M objects of ~170 bytes; parsing takes
 /// about 6 bytes of memory a byte of JSON.
