@@ -86,6 +86,7 @@ void RegisterDetect(CLI::App* app) {
     auto no_merge = std::make_shared<bool>(false);
     auto no_track = std::make_shared<bool>(false);
     auto no_history = std::make_shared<bool>(false);
+    auto heading_speed = std::make_shared<double>(DetectRunConfig{}.heading_min_speed);
     auto tracks = std::make_shared<std::string>();
     data->Register(command);
     proposals->Register(command);
@@ -111,6 +112,12 @@ void RegisterDetect(CLI::App* app) {
     command->add_flag("--no-track", *no_track,
                       "Do not associate boxes through each scene's samples (velocities stay 0, "
                       "attributes the class's usual ones)");
+    command
+        ->add_option("--heading-from-motion", *heading_speed,
+                     "A tracked box moving faster than this [m/s] turns its heading end for end "
+                     "when it points against the motion (0 = off)")
+        ->check(CLI::NonNegativeNumber)
+        ->capture_default_str();
     command->add_flag("--no-history", *no_history,
                       "With --time-part: track within the part only (default: the scene's earlier "
                       "samples run first as the tracker's history, and only the part is written)");
@@ -137,6 +144,7 @@ void RegisterDetect(CLI::App* app) {
         config.threads = *threads;
         config.duplicates.enabled = !*no_merge;
         config.track = !*no_track;
+        config.heading_min_speed = *heading_speed;
         if (!tracks->empty() && (*no_track || results_format != "nuscenes")) {
             throw std::invalid_argument(
                 "--tracks needs nuScenes results and tracking (no --no-track)");

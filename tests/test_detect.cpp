@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <map>
+#include <numbers>
 #include <set>
 #include <string>
 
@@ -164,8 +165,36 @@ TEST(TrackObjects, VelocitiesAndIdsThroughEachScene) {
         }
     }
     EXPECT_EQ(ids.size(), 4u);  // two tracks per scene, ids unique across scenes
+    // The boxes' headings (0: along +x, the motion) are left as they are.
+    for (const FrameDetections& frame : run.frames)
+        EXPECT_EQ(frame.objects[0].detection.box.yaw, 0.0);
 
     // KITTI-like frames, all stamped 0: unrelated images, not tracked.
+    DetectRunResult flipped = DrivingScene("c", 6, 1000000);
+    for (FrameDetections& frame : flipped.frames) {
+        // The LiDAR is turned by 90 degrees: the motion along global +x is -y in its frame. The
+        // moving car's box points along +y (against the motion), the parked car's too.
+        frame.T_global_lidar.linear() =
+            Eigen::AngleAxisd(std::numbers::pi / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+        for (DetectedObject& o : frame.objects) {
+            o.detection.box.center = frame.T_global_lidar.inverse(Eigen::Isometry) *
+                                     (o.detection.box.center + Eigen::Vector3d(0.0, 5.0, 0.0));
+            o.detection.box.yaw = std::numbers::pi / 2;
+        }
+    }
+    DetectRunResult unchanged = flipped;
+    TrackObjects(TrackerConfig{}, &unchanged);  // heading_min_speed 0: off
+    TrackObjects(TrackerConfig{}, &flipped, 2.0);
+    for (size_t k = 0; k < flipped.frames.size(); ++k) {
+        const auto& moving = flipped.frames[k].objects[0].detection.box;
+        const auto& parked = flipped.frames[k].objects[1].detection.box;
+        EXPECT_NEAR(moving.yaw, k >= 3 ? -std::numbers::pi / 2 : std::numbers::pi / 2, 1e-12) << k;
+        EXPECT_EQ(parked.yaw, std::numbers::pi / 2) << k;
+        EXPECT_NEAR(flipped.frames[k].objects[0].velocity_global.x(), k >= 3 ? 8.0 : 0.0, 1e-6);
+        EXPECT_EQ(unchanged.frames[k].objects[0].detection.box.yaw, std::numbers::pi / 2) << k;
+        EXPECT_EQ(moving.center, unchanged.frames[k].objects[0].detection.box.center) << k;
+    }
+
     DetectRunResult kitti = DrivingScene("training", 3, 0);
     for (FrameDetections& frame : kitti.frames) frame.timestamp = 0;
     EXPECT_EQ(TrackObjects(TrackerConfig{}, &kitti), 0);

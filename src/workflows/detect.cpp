@@ -1,11 +1,14 @@
 #include "frustum3d/workflows/detect.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <map>
+#include <numbers>
 #include <numeric>
 
 #include "frustum3d/core/parallel.hpp"
 #include "frustum3d/core/timer.hpp"
+#include "frustum3d/core/transform.hpp"
 
 namespace frustum3d {
 
@@ -113,7 +116,7 @@ DetectRunResult DetectDataset(const Dataset& dataset, const Detector& detector,
         result.detections += int(result.frames[f].objects.size());
         for (const auto& [name, count] : result.frames[f].unserved) result.unserved[name] += count;
     }
-    if (config.track) TrackObjects(config.tracker, &result);
+    if (config.track) TrackObjects(config.tracker, &result, config.heading_min_speed);
     result.seconds = watch.Seconds();
     return result;
 }
@@ -137,7 +140,22 @@ int KeepFrames(const std::set<std::string>& tokens, DetectRunResult* run) {
     return int(before - run->frames.size());
 }
 
-int TrackObjects(const TrackerConfig& config, DetectRunResult* run) {
+namespace {
+
+// The box's heading turned end for end when it points against a motion faster than min_speed.
+void HeadingFromMotion(const Transform& T_global_lidar, double min_speed, DetectedObject* o) {
+    if (!(min_speed > 0.0) || !o->velocity_known) return;
+    if (!(o->velocity_global.norm() > min_speed)) return;
+    Box3D& box = o->detection.box;
+    const Eigen::Vector3d heading(std::cos(box.yaw), std::sin(box.yaw), 0.0);
+    const Eigen::Vector2d heading_global = (T_global_lidar.linear() * heading).head<2>();
+    if (heading_global.dot(o->velocity_global) < 0.0)
+        box.yaw = WrapAngle(box.yaw + std::numbers::pi);
+}
+
+}  // namespace
+
+int TrackObjects(const TrackerConfig& config, DetectRunResult* run, double heading_min_speed) {
     std::map<std::string, std::vector<FrameDetections*>> scenes;
     for (FrameDetections& frame : run->frames) scenes[frame.scene].push_back(&frame);
     int tracked = 0, next_id = 0;
@@ -167,6 +185,7 @@ int TrackObjects(const TrackerConfig& config, DetectRunResult* run) {
                 o.track_id = tracks[i].track_id < 0 ? -1 : next_id + tracks[i].track_id;
                 o.velocity_global = tracks[i].velocity;
                 o.velocity_known = tracks[i].velocity_known;
+                HeadingFromMotion(frame->T_global_lidar, heading_min_speed, &o);
                 scene_ids = std::max(scene_ids, tracks[i].track_id + 1);
             }
         }

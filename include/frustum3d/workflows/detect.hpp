@@ -61,6 +61,10 @@ struct DetectRunConfig {
     DuplicateConfig duplicates;
     bool track = true;      ///< TrackObjects after detection (velocities, attributes, track ids)
     TrackerConfig tracker;  ///< its settings
+    /// A tracked box moving faster than this turns its heading end for end when it points against
+    /// its track's motion [m/s] (0 = off). Cars look much alike from the front and the back; the
+    /// way they move does not. 2 m/s is several times the velocity's error on a 1.5 s window.
+    double heading_min_speed = 2.0;
 };
 
 struct DetectRunResult {
@@ -81,9 +85,10 @@ int MergeDuplicates(const DuplicateConfig& config, std::vector<DetectedObject>* 
 /// Step 5: runs a Tracker through each scene's frames in time order on the boxes' global BEV
 /// centres, filling track_id, velocity_global and velocity_known; a track id is unique in the
 /// run. Online: a box's velocity uses only its own and earlier samples. Scenes whose timestamps
-/// do not increase strictly (KITTI's unrelated frames, all stamped 0) are left untracked. Returns
-/// the number of scenes tracked.
-int TrackObjects(const TrackerConfig& config, DetectRunResult* run);
+/// do not increase strictly (KITTI's unrelated frames, all stamped 0) are left untracked. With
+/// heading_min_speed > 0, a box whose known velocity is faster than that and whose heading points
+/// against it (global frame) gets the opposite heading. Returns the number of scenes tracked.
+int TrackObjects(const TrackerConfig& config, DetectRunResult* run, double heading_min_speed = 0.0);
 
 /// Keeps the frames whose token is in `tokens` (in order) and recounts proposals, detections,
 /// merged duplicates and stage times over them; `seconds` stays the whole run's wall time. Returns
