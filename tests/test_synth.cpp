@@ -117,6 +117,22 @@ TEST(SynthScene, CyclistsRideAndRoadWorksStandWithoutAttributes) {
     EXPECT_GT(barriers, 10);
 }
 
+// Cars parked along the kerb face the traffic of their side of the road (right-hand traffic:
+// +x for y < 0), as lane traffic does, with about one in ten the other way.
+TEST(SynthScene, KerbParkedCarsFaceTheirSidesTraffic) {
+    int with_traffic = 0, against = 0;
+    for (uint64_t seed = 1; seed <= 8; ++seed) {
+        for (const SceneObject& o : GenerateScene(seed).objects) {
+            if (o.attribute != "vehicle.parked" || std::abs(std::sin(o.yaw)) > 0.5) continue;
+            const bool forward = std::cos(o.yaw) > 0.0;
+            ((o.start.y() < 0.0) == forward ? with_traffic : against) += 1;
+        }
+    }
+    ASSERT_GT(with_traffic + against, 50);
+    EXPECT_GT(with_traffic, 5 * against);
+    EXPECT_GT(against, 0);
+}
+
 TEST(SynthLidar, RaysHitTheCarWhereItsSurfacesAre) {
     const Scene scene = IsolatedCar(0.0, 3);
     const Snapshot snapshot = SceneAt(scene, 0.0);

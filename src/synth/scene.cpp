@@ -536,8 +536,13 @@ class SceneBuilder {
                 if (rng_.Bernoulli(scene_.config.parked_occupancy) &&
                     (!angled || vehicle.l < 5.5)) {
                     vehicle.attribute = "vehicle.parked";
-                    const double flip = rng_.Bernoulli(angled ? 0.5 : 0.2) ? kPi : 0.0;
-                    const double yaw = bay_yaw + flip + rng_.Uniform(-0.08, 0.08);
+                    // Along the kerb a car faces the traffic of its side of the road (right-hand
+                    // traffic: +x on the right, y < 0), as most countries' rules have it, with a
+                    // few the other way; a bay is entered nose or tail first alike.
+                    const double kerb_yaw = side < 0 ? 0.0 : kPi;
+                    const double flip = rng_.Bernoulli(angled ? 0.5 : 0.1) ? kPi : 0.0;
+                    const double yaw =
+                        (angled ? bay_yaw : kerb_yaw) + flip + rng_.Uniform(-0.08, 0.08);
                     const double y =
                         angled ? side * (road.HalfCarriageway() + width - 0.5 * vehicle.l - 0.2) +
                                      rng_.Uniform(-0.15, 0.15)
