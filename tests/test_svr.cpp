@@ -155,6 +155,48 @@ TEST(Svr, SharedKernelGivesEachModelsLibsvmPrediction) {
     EXPECT_THROW(shared->Predict(Eigen::Vector3d(1, 2, 3), &scratch, out), std::invalid_argument);
 }
 
+// The kernel matrix computed once (libsvm's precomputed kernel) trains the model libsvm trains
+// on the rows themselves: the same support vectors, and predictions equal up to the kernel's
+// rounding.
+TEST(Svr, SharedGramTrainsLibsvmsModel) {
+    Eigen::MatrixXd X, X_test;
+    Eigen::VectorXd y, y_test;
+    MakeSineData(300, 7, &X, &y);
+    MakeSineData(100, 8, &X_test, &y_test);
+    SvrConfig config;
+    config.gamma = ScaleGamma(X);
+    const std::shared_ptr<const RbfGram> gram = RbfGram::Of(X, config.gamma);
+    ASSERT_NE(gram, nullptr);
+    EXPECT_EQ(gram->Samples(), X.rows());
+    const Eigen::VectorXd targets[2] = {y, X.col(1).array().cube().matrix()};
+    for (const Eigen::VectorXd& target : targets) {
+        const Svr plain = Svr::Fit(X, target, config);
+        const Svr shared = Svr::Fit(X, target, config, gram.get());
+        ASSERT_EQ(shared.SupportVectors().cols(), plain.SupportVectors().cols());
+        EXPECT_EQ(shared.SupportVectors(), plain.SupportVectors());
+        EXPECT_EQ(shared.Gamma(), plain.Gamma());
+        EXPECT_NEAR(shared.Rho(), plain.Rho(), 1e-9 * std::max(1.0, std::abs(plain.Rho())));
+        for (int i = 0; i < X_test.rows(); ++i) {
+            const Eigen::VectorXd x = X_test.row(i).transpose();
+            const double expected = plain.Predict(x);
+            EXPECT_NEAR(shared.Predict(x), expected, 1e-7 * std::max(1.0, std::abs(expected)));
+        }
+    }
+    // A Gram of another gamma or other rows is not used: the plain fit.
+    SvrConfig other = config;
+    other.gamma = 2.0 * config.gamma;
+    const Svr with_mismatch = Svr::Fit(X, y, other, gram.get());
+    const Svr reference = Svr::Fit(X, y, other);
+    EXPECT_EQ(with_mismatch.Coefficients(), reference.Coefficients());
+    EXPECT_EQ(with_mismatch.Rho(), reference.Rho());
+    const Svr fewer = Svr::Fit(X_test, y_test, config, gram.get());
+    EXPECT_EQ(fewer.Coefficients(), Svr::Fit(X_test, y_test, config).Coefficients());
+    // No Gram beyond the size limit, for no rows or gamma <= 0.
+    EXPECT_EQ(RbfGram::Of(Eigen::MatrixXd::Zero(RbfGram::kMaxSamples + 1, 1), 1.0), nullptr);
+    EXPECT_EQ(RbfGram::Of(Eigen::MatrixXd(0, 2), 1.0), nullptr);
+    EXPECT_EQ(RbfGram::Of(X, 0.0), nullptr);
+}
+
 TEST(Svr, RoundTripsThroughParameters) {
     Eigen::MatrixXd X;
     Eigen::VectorXd y;

@@ -129,9 +129,12 @@ void BoxRegressor::Fit(const Eigen::MatrixXd& features, const std::vector<Box3D>
     const int outer_threads = learner_config.grid_search ? 1 : config.threads;
     learner_config.threads = learner_config.grid_search ? config.threads : 1;
     std::vector<std::shared_ptr<const Learner>> learners(targets);
+    // The targets share the feature rows: whatever the learner can compute once for them.
+    const std::shared_ptr<const SharedFit> shared =
+        MakeLearner(learner_config)->PrepareSharedFit(features);
     ParallelFor(targets, outer_threads, [&](size_t t) {
         std::unique_ptr<Learner> learner = MakeLearner(learner_config);
-        learner->Fit(features, Y.col(Eigen::Index(t)));
+        learner->Fit(features, Y.col(Eigen::Index(t)), shared.get());
         learners[t] = std::move(learner);
     });
     // Replaced only once every target fitted: a failure leaves the regressor as it was.

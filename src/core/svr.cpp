@@ -50,11 +50,53 @@ struct LibsvmProblem {
     }
 };
 
+// The precomputed kernel's rows: node 0 holds the row's 1-based sample number, nodes 1..n the
+// kernel values (index j + 1 for sample j), then the terminator.
+struct GramProblem {
+    std::vector<svm_node*> rows;
+    std::vector<double> targets;
+    svm_problem problem{};
+};
+
 struct ModelDeleter {
     void operator()(svm_model* model) const { svm_free_and_destroy_model(&model); }
 };
 
 }  // namespace
+
+struct RbfGram::Rows {
+    std::vector<svm_node> nodes;
+    std::vector<svm_node*> rows;
+};
+
+RbfGram::~RbfGram() = default;
+
+std::shared_ptr<const RbfGram> RbfGram::Of(const Eigen::MatrixXd& X, double gamma) {
+    const Eigen::Index n = X.rows();
+    if (n == 0 || n > kMaxSamples || !(gamma > 0.0)) return nullptr;
+    // libsvm's own RBF arithmetic: exp(-gamma (|xi|^2 + |xj|^2 - 2 xi.xj)).
+    const Eigen::VectorXd squared = X.rowwise().squaredNorm();
+    const Eigen::MatrixXd dots = X * X.transpose();
+    std::shared_ptr<RbfGram> gram(new RbfGram());
+    gram->gamma_ = gamma;
+    gram->samples_ = n;
+    gram->rows_ = std::make_unique<Rows>();
+    Rows& r = *gram->rows_;
+    const size_t width = size_t(n) + 2;
+    r.nodes.resize(size_t(n) * width);
+    r.rows.resize(size_t(n));
+    for (Eigen::Index i = 0; i < n; ++i) {
+        svm_node* row = &r.nodes[size_t(i) * width];
+        row[0] = {0, double(i + 1)};
+        for (Eigen::Index j = 0; j < n; ++j) {
+            row[j + 1] = {int(j + 1),
+                          std::exp(-gamma * (squared[i] + squared[j] - 2.0 * dots(i, j)))};
+        }
+        row[n + 1] = {-1, 0.0};
+        r.rows[size_t(i)] = row;
+    }
+    return gram;
+}
 
 double ScaleGamma(const Eigen::MatrixXd& X) {
     if (X.size() == 0) return 1.0;
@@ -63,7 +105,8 @@ double ScaleGamma(const Eigen::MatrixXd& X) {
     return variance > 0.0 ? 1.0 / (double(X.cols()) * variance) : 1.0;
 }
 
-Svr Svr::Fit(const Eigen::MatrixXd& X, const Eigen::VectorXd& y, const SvrConfig& config) {
+Svr Svr::Fit(const Eigen::MatrixXd& X, const Eigen::VectorXd& y, const SvrConfig& config,
+             const RbfGram* gram) {
     if (X.rows() == 0 || X.cols() == 0) throw std::invalid_argument("SVR: no training samples");
     if (X.rows() != y.size()) {
         throw std::invalid_argument("SVR: " + std::to_string(X.rows()) + " samples but " +
@@ -72,21 +115,38 @@ Svr Svr::Fit(const Eigen::MatrixXd& X, const Eigen::VectorXd& y, const SvrConfig
     if (!X.allFinite() || !y.allFinite()) throw std::invalid_argument("SVR: non-finite input");
     SilenceLibsvm();
 
-    LibsvmProblem data(X, y);
     svm_parameter param{};
     param.svm_type = EPSILON_SVR;
     param.kernel_type = RBF;
     param.gamma = config.gamma > 0.0 ? config.gamma : ScaleGamma(X);
+    const bool precomputed =
+        gram != nullptr && gram->Samples() == X.rows() && gram->Gamma() == param.gamma;
+    // The problem libsvm reads: dense feature rows, or the shared kernel rows with our targets.
+    std::unique_ptr<LibsvmProblem> features;
+    GramProblem kernel;
+    const svm_problem* problem = nullptr;
+    if (precomputed) {
+        param.kernel_type = PRECOMPUTED;
+        kernel.rows = gram->rows().rows;
+        kernel.targets.assign(y.data(), y.data() + y.size());
+        kernel.problem.l = int(X.rows());
+        kernel.problem.y = kernel.targets.data();
+        kernel.problem.x = kernel.rows.data();
+        problem = &kernel.problem;
+    } else {
+        features = std::make_unique<LibsvmProblem>(X, y);
+        problem = &features->problem;
+    }
     param.C = config.C;
     param.p = config.epsilon;
     param.eps = config.tolerance;
     param.cache_size = config.cache_mb;
     param.shrinking = 1;
     param.probability = 0;
-    if (const char* problem = svm_check_parameter(&data.problem, &param)) {
-        throw std::invalid_argument(std::string("SVR: ") + problem);
+    if (const char* message = svm_check_parameter(problem, &param)) {
+        throw std::invalid_argument(std::string("SVR: ") + message);
     }
-    std::unique_ptr<svm_model, ModelDeleter> model(svm_train(&data.problem, &param));
+    std::unique_ptr<svm_model, ModelDeleter> model(svm_train(problem, &param));
 
     Svr svr;
     svr.gamma_ = param.gamma;

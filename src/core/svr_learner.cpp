@@ -7,6 +7,11 @@
 namespace frustum3d {
 namespace {
 
+struct SharedGram final : SharedFit {
+    explicit SharedGram(std::shared_ptr<const RbfGram> g) : gram(std::move(g)) {}
+    std::shared_ptr<const RbfGram> gram;
+};
+
 class SvrLearner final : public Learner {
   public:
     explicit SvrLearner(LearnerConfig config) : config_(std::move(config)) {}
@@ -15,6 +20,22 @@ class SvrLearner final : public Learner {
     std::string Kind() const override { return "svr"; }
 
     void Fit(const Eigen::MatrixXd& features, const Eigen::VectorXd& target) override {
+        Fit(features, target, nullptr);
+    }
+
+    // Every target of a box regressor fits on the same rows with the same gamma: one kernel
+    // matrix serves them all (not with grid search, whose folds and gammas differ).
+    std::shared_ptr<const SharedFit> PrepareSharedFit(
+        const Eigen::MatrixXd& features) const override {
+        if (config_.grid_search) return nullptr;
+        const double gamma = config_.svr.gamma > 0.0 ? config_.svr.gamma : ScaleGamma(features);
+        std::shared_ptr<const RbfGram> gram = RbfGram::Of(features, gamma);
+        if (gram == nullptr) return nullptr;
+        return std::make_shared<SharedGram>(std::move(gram));
+    }
+
+    void Fit(const Eigen::MatrixXd& features, const Eigen::VectorXd& target,
+             const SharedFit* shared) override {
         used_ = config_.svr;
         if (config_.grid_search) {
             used_ =
@@ -22,7 +43,8 @@ class SvrLearner final : public Learner {
         }
         // Resolve gamma 'scale' now, so that the settings say what the model uses.
         if (used_.gamma <= 0.0) used_.gamma = ScaleGamma(features);
-        model_ = Svr::Fit(features, target, used_);
+        const auto* gram = dynamic_cast<const SharedGram*>(shared);
+        model_ = Svr::Fit(features, target, used_, gram != nullptr ? gram->gram.get() : nullptr);
     }
 
     double Predict(const Eigen::Ref<const Eigen::VectorXd>& features) const override {

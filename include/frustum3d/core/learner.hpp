@@ -24,6 +24,13 @@ struct LearnerConfig {
     int threads = 1;           ///< worker threads inside one fit (0 = all cores)
 };
 
+/// What several fits on the same feature rows can share (the SVR's kernel matrix). Made by
+/// Learner::PrepareSharedFit, read-only while the fits run (in parallel).
+class SharedFit {
+  public:
+    virtual ~SharedFit() = default;
+};
+
 class Learner {
   public:
     virtual ~Learner() = default;
@@ -32,6 +39,15 @@ class Learner {
     /// Fits on rows of `features` (samples x features) and one target value per row. Throws
     /// std::invalid_argument for mismatched sizes, no samples or non-finite input.
     virtual void Fit(const Eigen::MatrixXd& features, const Eigen::VectorXd& target) = 0;
+    /// What fits of this learner's configuration on these rows share, or null (the default).
+    virtual std::shared_ptr<const SharedFit> PrepareSharedFit(const Eigen::MatrixXd&) const {
+        return nullptr;
+    }
+    /// Fit with what PrepareSharedFit gave for the same rows (null: plain Fit).
+    virtual void Fit(const Eigen::MatrixXd& features, const Eigen::VectorXd& target,
+                     const SharedFit*) {
+        Fit(features, target);
+    }
     /// The prediction for one feature vector; no allocation.
     virtual double Predict(const Eigen::Ref<const Eigen::VectorXd>& features) const = 0;
     /// Features the fitted learner expects.

@@ -21,13 +21,38 @@ struct SvrConfig {
 /// constant or empty.
 double ScaleGamma(const Eigen::MatrixXd& X);
 
+/// The RBF kernel matrix of one training set, computed once in libsvm's precomputed-kernel
+/// layout, so that several SVRs on the same rows and gamma (the box targets) look their kernel
+/// values up instead of each evaluating them. It takes (n + 2) x 16 bytes per row.
+class RbfGram {
+  public:
+    /// Largest training set a Gram matrix is made for (n^2 memory: 268 MB at the limit).
+    static constexpr Eigen::Index kMaxSamples = 4096;
+    /// Null when X has more than kMaxSamples rows or no rows.
+    static std::shared_ptr<const RbfGram> Of(const Eigen::MatrixXd& X, double gamma);
+    ~RbfGram();
+    double Gamma() const { return gamma_; }
+    Eigen::Index Samples() const { return samples_; }
+    struct Rows;  // libsvm's node rows (svr.cpp)
+    const Rows& rows() const { return *rows_; }
+
+  private:
+    RbfGram() = default;
+    double gamma_ = 1.0;
+    Eigen::Index samples_ = 0;
+    std::unique_ptr<Rows> rows_;
+};
+
 /// A trained RBF epsilon-SVR: f(x) = sum_i coef_i exp(-gamma |sv_i - x|^2) - rho.
 class Svr {
   public:
     Svr() = default;
     /// Trains on rows of X (samples x features) and targets y. Throws std::invalid_argument for
     /// mismatched sizes, no samples or non-finite input.
-    static Svr Fit(const Eigen::MatrixXd& X, const Eigen::VectorXd& y, const SvrConfig& config);
+    /// With a `gram` of these rows and the config's gamma (resolved), libsvm reads the kernel
+    /// from it (the same model up to the kernel's rounding); otherwise it evaluates the RBF.
+    static Svr Fit(const Eigen::MatrixXd& X, const Eigen::VectorXd& y, const SvrConfig& config,
+                   const RbfGram* gram = nullptr);
     /// Rebuilds a trained model from its parameters (for model files).
     static Svr FromParameters(Eigen::MatrixXd support_vectors, Eigen::VectorXd coefficients,
                               double rho, double gamma);
