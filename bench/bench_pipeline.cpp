@@ -131,7 +131,7 @@ int Run(int argc, char** argv) {
     PrintShare("frustum crop", frustum_ms / 1000.0, total_s, "s");
     PrintShare("ground removal", ground_ms / 1000.0, total_s, "s");
     PrintShare("dbscan + choice", seg_ms / 1000.0, total_s, "s");
-    PrintShare("raw features (ESF+22)", feat_ms / 1000.0, total_s, "s");
+    PrintShare("raw features", feat_ms / 1000.0, total_s, "s");
     PrintShare("scalers + PCA fit", fit.features_fit_s, total_s, "s");
     const std::string learners =
         "box learners (" + std::to_string(detector.regressor().NumTargets()) + ")";

@@ -259,7 +259,7 @@ TEST(Features, SizesPerSet) {
     EXPECT_EQ(paper.RawOffset(1), 640);
     EXPECT_EQ(paper.OutputSize(), 42);
     // The pipeline default samples fewer triplets than ESF's own; the rest stays ESF's default.
-    EXPECT_EQ(FeatureConfig{}.blocks, FeatureBlocksOf("esf,statistics,ray"));
+    EXPECT_EQ(FeatureConfig{}.blocks, FeatureBlocksOf("grid,statistics,ray"));
     EXPECT_EQ(FeatureConfig{}.esf.samples, 2000);
     EXPECT_EQ(FeatureConfig{}.esf.grid, EsfConfig{}.grid);
     EXPECT_EQ(FeatureConfig{}.esf.bins, 64);
@@ -302,7 +302,55 @@ TEST(Features, BlockSpecifications) {
         EXPECT_NE(std::string(e.what()).find("statistics"), std::string::npos) << e.what();
     }
     EXPECT_EQ(FeatureBlockNames(),
-              (std::vector<std::string>{"esf", "statistics", "ray", "shape", "proposal"}));
+              (std::vector<std::string>{"esf", "grid", "statistics", "ray", "shape", "proposal"}));
+}
+
+// The BEV grid's known answers: 8 x 0.75 m cells around the points' BEV centroid, cell
+// (u, v) = (x, y) offsets from -3 m; shares of the points, then the highest z per cell.
+TEST(Features, GridBlockCountsSharesAndHeightsPerCell) {
+    FeatureConfig config = FastConfig("grid");
+    const FeatureExtractor grid(config);
+    ASSERT_EQ(grid.RawSize(), 128);
+    EXPECT_EQ(grid.OutputSize(), 20);
+    // Five points whose BEV centroid is (0, 0): two share the cell of (0.1, 0.1), two sit in
+    // opposite corner cells, one of them below the ground.
+    Points cloud(3, 5);
+    cloud.col(0) << 0.1f, 0.1f, 1.2f;
+    cloud.col(1) << 0.2f, 0.3f, 0.4f;
+    cloud.col(2) << -2.9f, 2.9f, 0.7f;
+    cloud.col(3) << 2.9f, -2.9f, -0.5f;  // below the ground: the cell's height stays 0
+    cloud.col(4) << -0.3f, -0.4f, 0.9f;
+    const Eigen::Vector2d centroid = cloud.topRows<2>().cast<double>().rowwise().mean();
+    ASSERT_NEAR(centroid.norm(), 0.0, 1e-6);
+    FeatureWorkspace workspace;
+    const Eigen::VectorXd raw = grid.RawFeatures(cloud, &workspace);
+    auto cell = [](double x, double y) {
+        return int((x + 3.0) / 0.75) * 8 + int((y + 3.0) / 0.75);
+    };
+    EXPECT_DOUBLE_EQ(raw[cell(0.1, 0.1)], 0.4);  // points 0 and 1 share cell (4, 4)
+    EXPECT_DOUBLE_EQ(raw[64 + cell(0.1, 0.1)], double(1.2f));
+    EXPECT_DOUBLE_EQ(raw[cell(-2.9, 2.9)], 0.2);
+    EXPECT_DOUBLE_EQ(raw[64 + cell(-2.9, 2.9)], double(0.7f));
+    EXPECT_DOUBLE_EQ(raw[cell(2.9, -2.9)], 0.2);
+    EXPECT_EQ(raw[64 + cell(2.9, -2.9)], 0.0);
+    EXPECT_DOUBLE_EQ(raw[cell(-0.3, -0.4)], 0.2);
+    EXPECT_NEAR(raw.head(64).sum(), 1.0, 1e-12);
+    // A point beyond the grid counts nowhere (its share is lost, not clamped into an edge cell).
+    Points far = cloud;
+    far.col(2) << -20.0f, 20.0f, 0.7f;
+    far.col(3) << 20.0f, -20.0f, 0.7f;
+    const Eigen::VectorXd out = grid.RawFeatures(far, &workspace);
+    EXPECT_NEAR(out.head(64).sum(), 0.6, 1e-12);
+    // Empty: zeros; non-finite: an error; bad sizes: an error.
+    EXPECT_EQ(grid.RawFeatures(Points(3, 0), &workspace), Eigen::VectorXd::Zero(128));
+    Points bad = cloud;
+    bad(0, 2) = std::nanf("");
+    EXPECT_THROW(grid.RawFeatures(bad, &workspace), std::invalid_argument);
+    config.grid.cells = 0;
+    EXPECT_THROW(FeatureExtractor{config}, std::invalid_argument);
+    config.grid.cells = 8;
+    config.grid.cell_size = -1.0;
+    EXPECT_THROW(FeatureExtractor{config}, std::invalid_argument);
 }
 
 TEST(Features, RawLayoutIsTheBlocksInOrder) {

@@ -12,15 +12,17 @@ shared=../shared/data
 mkdir -p "$out"
 P=(--dataset nuscenes --dataroot "$shared/nuscenes-pandaset" --version v1.0-pandaset --classes car)
 # Row name | options (each row adds its step to the one above it; earlier rows turn later steps off)
+esf="--features esf,statistics,ray"
 rows=(
   "paper method|--paper"
-  "object frame + ray block, nearest-to-axis, fixed DBSCAN|--cluster-rule nearest-to-axis --range-adaptive 0 --yaw sin-cos --box-fit 0"
-  "+ range-adaptive DBSCAN|--cluster-rule nearest-to-axis --yaw sin-cos --box-fit 0"
-  "+ learned cluster choice (SVR scorer), fit on the chosen cluster|--fit-cluster chosen --scorer-learner svr --yaw sin-cos --box-fit 0"
-  "+ box learners fit on each object's right cluster|--scorer-learner svr --yaw sin-cos --box-fit 0"
-  "+ boosted-trees cluster scorer|--yaw sin-cos --box-fit 0"
-  "+ heading axis (--yaw axis)|--box-fit 0"
-  "+ box fit along the ray (--box-fit 0.9) = default|"
+  "object frame + ray block, nearest-to-axis, fixed DBSCAN|$esf --cluster-rule nearest-to-axis --range-adaptive 0 --yaw sin-cos --box-fit 0"
+  "+ range-adaptive DBSCAN|$esf --cluster-rule nearest-to-axis --yaw sin-cos --box-fit 0"
+  "+ learned cluster choice (SVR scorer), fit on the chosen cluster|$esf --fit-cluster chosen --scorer-learner svr --yaw sin-cos --box-fit 0"
+  "+ box learners fit on each object's right cluster|$esf --scorer-learner svr --yaw sin-cos --box-fit 0"
+  "+ boosted-trees cluster scorer|$esf --yaw sin-cos --box-fit 0"
+  "+ heading axis (--yaw axis)|$esf --box-fit 0"
+  "+ box fit along the ray (--box-fit 0.9)|$esf"
+  "+ BEV grid instead of the ESF (--features grid,statistics,ray) = default|"
 )
 field() { /usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(eval(sys.argv[2]))" "$@"; }
 echo "| method | time: IoU all | IoU ≤ 50 m | median centre error all / ≤ 50 m [m] | AOE / AOE mod π [rad] | right cluster | ms per object | KITTI IoU | KITTI median error [m] | nuScenes keyframe IoU |"

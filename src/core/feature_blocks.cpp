@@ -12,6 +12,7 @@ std::unique_ptr<FeatureBlock> MakeStatisticsBlock(const FeatureConfig& config);
 std::unique_ptr<FeatureBlock> MakeRayBlock(const FeatureConfig& config);
 std::unique_ptr<FeatureBlock> MakeShapeBlock(const FeatureConfig& config);
 std::unique_ptr<FeatureBlock> MakeProposalBlock(const FeatureConfig& config);
+std::unique_ptr<FeatureBlock> MakeGridBlock(const FeatureConfig& config);
 
 namespace {
 
@@ -21,8 +22,8 @@ struct BlockEntry {
 };
 
 constexpr BlockEntry kBlocks[] = {
-    {"esf", MakeEsfBlock},     {"statistics", MakeStatisticsBlock}, {"ray", MakeRayBlock},
-    {"shape", MakeShapeBlock}, {"proposal", MakeProposalBlock},
+    {"esf", MakeEsfBlock}, {"grid", MakeGridBlock},   {"statistics", MakeStatisticsBlock},
+    {"ray", MakeRayBlock}, {"shape", MakeShapeBlock}, {"proposal", MakeProposalBlock},
 };
 
 }  // namespace

@@ -124,6 +124,8 @@ void VisitConfig(Visitor& v, Config& c) {
     v("features/esf/grid", c.features.esf.grid);
     v("features/esf/bins", c.features.esf.bins);
     v("features/esf/seed", c.features.esf.seed);
+    v("features/grid/cells", c.features.grid.cells);
+    v("features/grid/cell_size", c.features.grid.cell_size);
     v.Enum("frame", c.frame, kObjectFrameNames);
     v("anchor_length", c.anchor_length);
     v("anchor_width", c.anchor_width);

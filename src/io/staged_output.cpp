@@ -176,18 +176,22 @@ StagedFolder::StagedFolder(std::string target) : target_(std::move(target)) {
     }
     RemoveStalePartials(t);
     temp_ = (t.parent_path() / (PartialPrefix(t) + std::to_string(::getpid()))).string();
+    // Registered before it exists: a signal between the folder's creation and its registration
+    // would leave it behind (SIGTERM right after the folder appears, KillMidRun.*).
+    slot_ = detail::RegisterTemporary(temp_);
+    auto fail = [&](const std::string& path, const std::string& message) {
+        fs::remove_all(temp_, ec);
+        detail::UnregisterTemporary(slot_);
+        throw DatasetError(path, message);
+    };
     fs::remove_all(temp_, ec);
     fs::create_directory(temp_, ec);
-    if (ec) throw DatasetError(target_, "cannot create the folder " + temp_ + ": " + ec.message());
+    if (ec) fail(target_, "cannot create the folder " + temp_ + ": " + ec.message());
     std::ofstream marker(fs::path(temp_) / StagedFolder::kOutputMarker);
     marker << "Written by frustum3d, which replaces this folder as a whole when it writes it "
               "again.\n";
     marker.close();
-    if (!marker) {
-        fs::remove_all(temp_, ec);
-        throw DatasetError(temp_, "cannot write " + std::string(StagedFolder::kOutputMarker));
-    }
-    slot_ = detail::RegisterTemporary(temp_);
+    if (!marker) fail(temp_, "cannot write " + std::string(StagedFolder::kOutputMarker));
 }
 
 StagedFolder::~StagedFolder() {

@@ -2,9 +2,10 @@
 // Step 3's feature blocks. A feature set is a list of named blocks; each one computes its raw
 // values from a cluster once per object, fits its own scaler / reducer on the training objects'
 // raw values, transforms raw values into the values the learners see, and saves its fitted state
-// as Parameters. Blocks register by name in feature_blocks.cpp: "esf" (ESF -> MinMax -> PCA(k))
-// "statistics" (the paper's 22 statistics -> Standard) and "ray" (sin and cos of the ray's bearing
-// from the vehicle's forward axis -> Standard: the road-direction prior for heading).
+// as Parameters. Blocks register by name in feature_blocks.cpp: "esf" (ESF -> MinMax -> PCA(k)),
+// "grid" (BEV occupancy and height grid -> MinMax -> PCA(k)), "statistics" (the paper's 22
+// statistics -> Standard), "ray" (sin and cos of the ray's bearing from the vehicle's forward
+// axis -> Standard: the road-direction prior for heading), "shape" and "proposal".
 
 #include <memory>
 #include <string>
@@ -17,15 +18,23 @@
 
 namespace frustum3d {
 
+/// "grid": the cluster's bird's-eye-view occupancy and height grid around its centroid.
+struct BevGridConfig {
+    int cells = 8;            ///< cells along each side, in [1, 64]: 2 cells^2 raw values
+    double cell_size = 0.75;  ///< [m]: 8 x 0.75 m covers a car at any heading
+};
+
 struct FeatureConfig {
-    /// Blocks in the order of their values (names of FeatureBlockNames()): the paper's two
-    /// ("esf", "statistics"; DetectorConfig::Paper()) and the ray's bearing.
-    std::vector<std::string> blocks = {"esf", "statistics", "ray"};
+    /// Blocks in the order of their values (names of FeatureBlockNames()): the BEV grid (the
+    /// paper's ESF costs 10x more for the same validation IoU), the paper's statistics, the ray's
+    /// bearing. The paper's are "esf", "statistics" (DetectorConfig::Paper()).
+    std::vector<std::string> blocks = {"grid", "statistics", "ray"};
     /// "esf": its parameters (esf.hpp). 2000 triplets rather than the original 20000: ~0.25 ms
     /// instead of ~2.5-4 ms per object, and the sampling noise stays ~1 % of the variance of the
     /// PCA scores (bench_features).
     EsfConfig esf{.samples = 2000};
-    int pca_components = 20;  ///< "esf": PCA components kept of the min-max scaled ESF (k)
+    BevGridConfig grid;       ///< "grid": its cells
+    int pca_components = 20;  ///< "esf", "grid": PCA components kept of the min-max scaled values
 };
 
 /// What a block may know of the object besides its points.
