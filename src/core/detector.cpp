@@ -178,15 +178,9 @@ void Detector::Describe(Points* cluster, const Eigen::Vector3d& centroid,
     }
     raw->resize(features_.RawSize());
     features_.RawFeatures(*cluster, workspace, *raw, context);
-    // Field by field: the footprint keeps its storage.
+    *anchor = BoxAnchor{};
     anchor->centre = centroid;
-    anchor->lshape_heading = 0.0;
-    anchor->lshape_valid = false;
-    if (config_.box_fit.min_share > 0.0) {
-        FootprintOf(*cluster, &anchor->footprint);
-    } else {
-        anchor->footprint.resize(2, 0);
-    }
+    if (config_.box_fit.min_share > 0.0) FootprintOf(*cluster, &anchor->footprint);
     const bool amodal = config_.regression.centre == BoxRegressorConfig::Centre::kAmodalOffset;
     const bool snap = config_.heading_snap.max_difference_deg > 0.0 &&
                       cluster->cols() >= config_.heading_snap.min_points;

@@ -50,8 +50,7 @@ struct LibsvmProblem {
     }
 };
 
-// The precomputed kernel's rows: node 0 holds the row's 1-based sample number, nodes 1..n the
-// kernel values (index j + 1 for sample j), then the terminator.
+// A problem over an RbfGram's rows: the shared kernel with one target's values.
 struct GramProblem {
     std::vector<svm_node*> rows;
     std::vector<double> targets;
@@ -64,6 +63,8 @@ struct ModelDeleter {
 
 }  // namespace
 
+// libsvm's precomputed-kernel rows: node 0 holds the row's 1-based sample number, nodes 1..n the
+// kernel values (index j + 1 for sample j), then the terminator.
 struct RbfGram::Rows {
     std::vector<svm_node> nodes;
     std::vector<svm_node*> rows;

@@ -26,7 +26,7 @@ struct BevGridConfig {
 
 struct FeatureConfig {
     /// Blocks in the order of their values (names of FeatureBlockNames()): the BEV grid (the
-    /// paper's ESF costs 10x more for the same validation IoU), the paper's statistics, the ray's
+    /// paper's ESF costs 50x more for the same validation IoU), the paper's statistics, the ray's
     /// bearing. The paper's are "esf", "statistics" (DetectorConfig::Paper()).
     std::vector<std::string> blocks = {"grid", "statistics", "ray"};
     /// "esf": its parameters (esf.hpp). 2000 triplets rather than the original 20000: ~0.25 ms
