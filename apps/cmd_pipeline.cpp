@@ -39,6 +39,8 @@ struct DetectorArgs {
     int esf_samples = defaults.features.esf.samples;
     int esf_grid = defaults.features.esf.grid;
     int esf_bins = defaults.features.esf.bins;
+    int grid_cells = defaults.features.grid.cells;
+    double grid_cell_size = defaults.features.grid.cell_size;
     double eps = defaults.dbscan.eps;
     int min_samples = defaults.dbscan.min_samples;
     double reference_depth = defaults.dbscan.reference_depth;
@@ -96,6 +98,13 @@ struct DetectorArgs {
                 ->check(CLI::Range(2, 256)),
             command->add_option("--esf-bins", esf_bins, "ESF bins per histogram (10 histograms)")
                 ->check(CLI::Range(1, 1024)),
+            command
+                ->add_option("--grid-cells", grid_cells,
+                             "BEV grid block: cells along each side of the square around the "
+                             "cluster's BEV centroid")
+                ->check(CLI::Range(1, 64)),
+            command->add_option("--grid-cell-size", grid_cell_size, "BEV grid block: cell side [m]")
+                ->check(CLI::PositiveNumber),
             command->add_option("--ground", ground, "Ground removal")
                 ->check(CLI::IsMember(NamesOf(kGroundMethodNames))),
             command
@@ -262,6 +271,8 @@ struct DetectorArgs {
         if (use("--esf-samples")) config.features.esf.samples = esf_samples;
         if (use("--esf-grid")) config.features.esf.grid = esf_grid;
         if (use("--esf-bins")) config.features.esf.bins = esf_bins;
+        if (use("--grid-cells")) config.features.grid.cells = grid_cells;
+        if (use("--grid-cell-size")) config.features.grid.cell_size = grid_cell_size;
         if (use("--ground")) config.ground.method = ValueOf(ground, kGroundMethodNames);
         if (use("--truncated-extension")) config.frustum.truncated_extension = truncated_extension;
         if (use("--eps")) config.dbscan.eps = eps;

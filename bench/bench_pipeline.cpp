@@ -8,7 +8,10 @@
 // Training = observing the training objects (steps 1-3) + fitting scalers/PCA + fitting the SVRs.
 // --json FILE also writes the numbers: {"inference_ms_per_object": {"median", "p90", "mean"},
 // "per_frame_ms": {"projections", "ground_fit", "total"}, "train_1000_s", "stages_ms": {...},
-// "train_stages_s": {...}, "objects": {"train", "held_out"}, "dataroot", "version"}.
+// "train_stages_s": {...}, "objects": {"train", "held_out"}, "frames_per_s": {"threads_1",
+// "threads_2", "speedup"}, "dataroot", "version"}. The frames/s are those of `detect` with
+// ground-truth proposals over every frame of the dataset (loading included, tracking not), the
+// best of three runs per thread count.
 
 #include <algorithm>
 #include <chrono>
@@ -24,6 +27,8 @@
 #include "frustum3d/datasets/dataset.hpp"
 #include "frustum3d/datasets/fixture.hpp"
 #include "frustum3d/io/files.hpp"
+#include "frustum3d/proposals/proposal.hpp"
+#include "frustum3d/workflows/detect.hpp"
 #include "frustum3d/workflows/workflows.hpp"
 
 namespace frustum3d {
@@ -49,6 +54,30 @@ double ObjectMs(const ObjectTimes& t) {
 void PrintShare(const char* name, double value, double total, const char* unit) {
     std::printf("  %-26s %9.3f %s  %5.1f %%\n", name, value, unit,
                 total > 0 ? 100.0 * value / total : 0.0);
+}
+
+/// Frames per second of `detect` over the dataset (ground-truth proposals, no tracking) on 1 and
+/// 2 threads: the best of three alternating runs each, so that a burst of load elsewhere on the
+/// machine does not decide it.
+nlohmann::json FrameRates(const Dataset& dataset, const Detector& detector) {
+    const ProposalFunction propose = [](const Frame& frame) { return GenerateGtProposals(frame); };
+    double best[2] = {1e30, 1e30};
+    for (int repeat = 0; repeat < 3; ++repeat) {
+        for (int threads = 1; threads <= 2; ++threads) {
+            DetectRunConfig run;
+            run.threads = threads;
+            run.track = false;
+            const DetectRunResult result = DetectDataset(dataset, detector, propose, run, {});
+            best[threads - 1] = std::min(best[threads - 1], result.seconds);
+        }
+    }
+    const double frames = double(dataset.NumFrames());
+    const double one = frames / best[0], two = frames / best[1];
+    std::printf(
+        "detect over the %zu frames (gt proposals, loading included): %.1f frames/s on 1 "
+        "thread, %.1f on 2 (%.2fx)\n",
+        dataset.NumFrames(), one, two, two / one);
+    return {{"threads_1", one}, {"threads_2", two}, {"speedup", two / one}};
 }
 
 const char* const kUsage =
@@ -209,6 +238,7 @@ int Run(int argc, char** argv) {
                            {"features", Median(feat)},
                            {"box_learners", Median(svr)}};
     report["held_out_iou3d_mean"] = eval.metrics.iou3d_mean;
+    report["frames_per_s"] = FrameRates(*dataset, detector);
     write_report();
     return 0;
 }

@@ -23,6 +23,15 @@ Box3D RandomBox(std::mt19937_64* rng) {
     return box;
 }
 
+TEST(BoxRegressor, PaperKeepsItsTubeWhereTheDefaultWidensIt) {
+    // The paper's scikit-learn settings must survive the default's cheaper tube.
+    EXPECT_EQ(BoxRegressorConfig::Paper().learner.svr.epsilon, 0.01);
+    EXPECT_EQ(BoxRegressorConfig::Paper().learner.svr.C, 10.0);
+    EXPECT_EQ(BoxRegressorConfig{}.learner.svr.epsilon, 0.02);
+    EXPECT_EQ(BoxRegressorConfig{}.learner.svr.C, 10.0);
+    EXPECT_EQ(BoxRegressorConfig{}.learner.kind, "svr");
+}
+
 TEST(BoxRegressor, EncodingsRoundTrip) {
     std::mt19937_64 rng(1);
     const Eigen::Vector3d centroid(3, -2, 0.5);

@@ -18,7 +18,14 @@ BoxRegressorConfig BoxRegressorConfig::Paper() {
     BoxRegressorConfig config;
     config.centre = Centre::kAbsolute;
     config.yaw = Yaw::kRaw;
+    config.learner.svr.epsilon = 0.01;
     return config;
+}
+
+LearnerConfig BoxRegressorConfig::DefaultLearner() {
+    LearnerConfig learner;
+    learner.svr.epsilon = 0.02;
+    return learner;
 }
 
 std::vector<std::string> RegressionTargetNames(const BoxRegressorConfig& config) {

@@ -164,6 +164,10 @@ LearnerConfig ClusterScorerConfig::DefaultLearner() {
     learner.kind = "gbdt";
     learner.svr.C = 1.0;  // for --scorer-learner svr
     learner.svr.epsilon = 0.1;
+    // Twice the shrinkage in half the rounds: the same validation IoU (0.665) with 176 of 176
+    // right clusters instead of 174, in 0.25 s instead of 0.41 s on 1000 objects.
+    learner.gbdt.learning_rate = 0.2;
+    learner.gbdt.max_rounds = 200;
     return learner;
 }
 

@@ -24,13 +24,16 @@ struct BoxRegressorConfig {
     /// which the detector passes in place of the centroid.
     enum class Centre { kAbsolute, kClusterOffset, kAmodalOffset };
     enum class Yaw { kRaw, kSinCos, kAxis };
-    LearnerConfig learner;                   ///< the learner of every target and its settings
-    Centre centre = Centre::kClusterOffset;  ///< kAbsolute = paper
-    Yaw yaw = Yaw::kAxis;                    ///< kRaw = paper
-    int threads = 0;                         ///< targets trained in parallel (0 = all cores)
+    LearnerConfig learner = DefaultLearner();  ///< the learner of every target and its settings
+    Centre centre = Centre::kClusterOffset;    ///< kAbsolute = paper
+    Yaw yaw = Yaw::kAxis;                      ///< kRaw = paper
+    int threads = 0;                           ///< targets trained in parallel (0 = all cores)
 
     /// The paper's settings: SVR, absolute centre, raw yaw, C = 10, epsilon = 0.01, gamma 'scale'.
     static BoxRegressorConfig Paper();
+    /// SVR, C = 10, gamma 'scale', epsilon = 0.02 (the paper's 0.01 ties it on the PandaSet
+    /// validation split, mean 3D IoU 0.665, and takes a third longer to train).
+    static LearnerConfig DefaultLearner();
 };
 
 /// The regression targets of a configuration, in model order: x, y, z (or dx, dy, dz), w, l, h,
