@@ -262,6 +262,90 @@ TEST(Detector, LearnedRuleFitsTheBoxLearnersOnTheRightCluster) {
     EXPECT_GT(mean_centre_error(false), 3.0);
 }
 
+// The learned detection confidence: frustums whose car left no point (only clutter behind it)
+// must score far below those holding their car, on held-out frames; the model file keeps it, and
+// a file written before it (no "detection_confidence") scores by the point count alone.
+TEST(Detector, LearnedConfidenceScoresDownFrustumsWithoutTheirObject) {
+    std::mt19937_64 rng(5);
+    const PinholeCamera camera = ForwardCamera();
+    Detector detector(FastConfig());
+    std::vector<ObjectObservation> observations;
+    std::vector<Box3D> boxes;
+    std::vector<bool> hidden;
+    while (observations.size() < 200) {
+        const bool hide = observations.size() % 3 == 2;
+        // The hidden cars' clutter is denser than any car: the point count alone would rank
+        // those frustums first.
+        SyntheticFrame frame = MakeFrame(&rng, 0.08, /*clutter=*/true, hide ? 0.02 : 0.05);
+        const auto box2d = ProjectBoxToImage(frame.car, camera);
+        if (!box2d) continue;
+        if (hide) {  // the car is there (its 2D box) but the LiDAR has none of its points
+            std::vector<Eigen::Index> kept;
+            for (Eigen::Index i = 0; i < frame.points.cols(); ++i) {
+                if (!BoxContains(frame.car, frame.points.col(i).cast<double>(), 0.1))
+                    kept.push_back(i);
+            }
+            frame.points = Points(frame.points(Eigen::all, kept));
+        }
+        observations.push_back(detector.Observe(frame.points, {camera}, {{0, *box2d, 1.0}})[0]);
+        boxes.push_back(frame.car);
+        hidden.push_back(hide);
+    }
+    const size_t n_train = 150;
+    std::vector<const ObjectObservation*> train(n_train);
+    for (size_t i = 0; i < n_train; ++i) train[i] = &observations[i];
+    detector.Fit(train, std::vector<Box3D>(boxes.begin(), boxes.begin() + n_train));
+    ASSERT_TRUE(detector.confidence().fitted());
+
+    const auto dir = testing::ScratchDir("confidence_model");
+    const std::string path = (dir / "model.json").string();
+    SaveModel(path, detector, TrainingRecord{});
+    const Detector loaded = LoadModel(path);
+    std::ifstream in(path);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string field = "\"detection_confidence\":";
+    const size_t key = text.find(field);
+    ASSERT_NE(key, std::string::npos);
+    text.replace(key, field.size(), "\"no_confidence_here\":");  // a file written before it
+    const std::string old_path = (dir / "old.json").string();
+    std::ofstream(old_path) << text;
+    const Detector old = LoadModel(old_path);
+    EXPECT_FALSE(old.confidence().fitted());
+
+    std::vector<double> shown_scores, hidden_scores;
+    for (size_t i = n_train; i < observations.size(); ++i) {
+        const Detection d = detector.Regress(observations[i], 1.0);
+        EXPECT_EQ(loaded.Regress(observations[i], 1.0).score, d.score);
+        // Without the confidence: the same box, scored by its point count alone; the confidence
+        // only ever lowers that score, to no less than its floor.
+        const Detection by_points = old.Regress(observations[i], 1.0);
+        EXPECT_EQ(by_points.box.center, d.box.center);
+        EXPECT_GT(by_points.score, 0.5);
+        EXPECT_LE(d.score, by_points.score);
+        EXPECT_GE(d.score, kMinConfidence * by_points.score - 1e-12);
+        (hidden[i] ? hidden_scores : shown_scores).push_back(d.score);
+    }
+    ASSERT_GE(hidden_scores.size(), 10u);
+    int ordered = 0, pairs = 0;
+    for (const double h : hidden_scores) {
+        for (const double v : shown_scores) {
+            ordered += h < v;
+            ++pairs;
+        }
+    }
+    EXPECT_GE(ordered, pairs * 9 / 10) << ordered << " of " << pairs << " pairs ordered";
+    int by_points_ordered = 0;
+    for (size_t i = n_train; i < observations.size(); ++i) {
+        for (size_t j = n_train; j < observations.size(); ++j) {
+            if (hidden[i] && !hidden[j]) {
+                by_points_ordered += old.Regress(observations[i], 1.0).score <
+                                     old.Regress(observations[j], 1.0).score;
+            }
+        }
+    }
+    EXPECT_LE(by_points_ordered, pairs / 10) << "the point count alone should not tell them apart";
+}
+
 TEST(Detector, EmptyFrustumAndUntrainedUse) {
     const PinholeCamera camera = ForwardCamera();
     Detector detector(FastConfig());

@@ -87,12 +87,13 @@ Detector::Detector(DetectorConfig config)
 }
 
 Detector::Detector(DetectorConfig config, FeatureExtractor features, BoxRegressor regressor,
-                   PriorBox prior, ClusterScorer scorer)
+                   PriorBox prior, ClusterScorer scorer, ClusterScorer confidence)
     : config_(std::move(config)),
       features_(std::move(features)),
       regressor_(std::move(regressor)),
       prior_(prior),
-      scorer_(std::move(scorer)) {
+      scorer_(std::move(scorer)),
+      confidence_(std::move(confidence)) {
     if (regressor_.fitted() && features_.fitted() &&
         regressor_.NumFeatures() != features_.OutputSize()) {
         throw std::invalid_argument(
@@ -408,6 +409,7 @@ void Detector::Fit(const std::vector<TrainingSample>& samples, double* features_
     }
     if (usable.empty()) throw std::invalid_argument("detector fit: no training object has points");
     FitScorer(samples);
+    FitConfidence(samples);
     prior_.depth = MedianInPlace(depths, prior_.depth);
     prior_.w = MedianInPlace(ws, prior_.w);
     prior_.l = MedianInPlace(ls, prior_.l);
@@ -474,6 +476,26 @@ void Detector::FitScorer(const std::vector<TrainingSample>& samples) {
     scorer_.Fit(cues, y, config_.scorer.learner);
 }
 
+void Detector::FitConfidence(const std::vector<TrainingSample>& samples) {
+    confidence_ = ClusterScorer();
+    if (config_.cluster.rule != ClusterChoiceConfig::Rule::kLearned) return;
+    Eigen::MatrixXd cues(Eigen::Index(samples.size()), kNumClusterCues);
+    Eigen::VectorXd y(Eigen::Index(samples.size()));
+    Eigen::Index r = 0;
+    for (const TrainingSample& s : samples) {
+        if (s.cues.rows() == 0) continue;
+        // The candidate inference would choose (the training frustums' own scorer picks).
+        int k = s.chosen_candidate;
+        if (scorer_.fitted() && s.cues.rows() >= 2) k = scorer_.ChooseFromCues(s.cues);
+        if (k < 0 || k >= s.cues.rows()) continue;
+        cues.row(r) = s.cues.row(k);
+        y[r++] = k == s.right_candidate ? 1.0 : 0.0;
+    }
+    // One kind of example only (every choice right, or none): no confidence to learn.
+    if (r == 0 || y.head(r).minCoeff() == y.head(r).maxCoeff()) return;
+    confidence_.Fit(cues.topRows(r), y.head(r), config_.scorer.learner);
+}
+
 int Detector::ChosenCandidate(const ObjectObservation& observation) const {
     if (per_class()) return ModelOf(observation).ChosenCandidate(observation);
     if (observation.choice_deferred && scorer_.fitted() && !observation.candidates.empty()) {
@@ -503,12 +525,24 @@ Detector::ChosenCluster Detector::Candidate(const ObjectObservation& o, int k) c
     return {k, o.cluster_points, &o.anchor, &o.raw_features};
 }
 
-double DetectionScore(double score_2d, const ObjectObservation& observation, int cluster_points) {
+double DetectionScore(double score_2d, const ObjectObservation& observation, int cluster_points,
+                      double confidence) {
     if (observation.empty) return 0.01 * score_2d;
     const double n = cluster_points >= 0 ? double(cluster_points) : observation.cluster_points;
     // More points make a more trustworthy box; a fallback cluster is less trustworthy.
     const double quality = n / (n + 10.0);
-    return score_2d * quality * (observation.fallback ? 0.5 : 1.0);
+    return score_2d * quality * confidence * (observation.fallback ? 0.5 : 1.0);
+}
+
+double Detector::Confidence(const ObjectObservation& observation, int candidate) const {
+    if (!confidence_.fitted() || candidate < 0 || candidate >= int(observation.candidates.size())) {
+        return 1.0;
+    }
+    const Eigen::VectorXd& cues = observation.candidates[size_t(candidate)].cues;
+    if (cues.size() != kNumClusterCues) return 1.0;
+    // A regression on 0/1 labels: clamped into a probability-like factor, never quite zero so
+    // that the 2D score and the point count still order the doubtful boxes.
+    return std::clamp(confidence_.Score(cues), kMinConfidence, 1.0);
 }
 
 Detection Detector::Regress(const ObjectObservation& observation, double score_2d,
@@ -543,8 +577,9 @@ Detection Detector::Regress(const ObjectObservation& observation, double score_2
     in_frame.yaw = SnapHeading(in_frame.yaw, *chosen.anchor, config_.heading_snap);
     in_frame = FitBoxToFootprint(in_frame, chosen.anchor->footprint, config_.box_fit);
     detection.box = TransformBox(T.inverse(Eigen::Isometry), in_frame);
+    detection.score = DetectionScore(score_2d, observation, chosen.points,
+                                     Confidence(observation, chosen.candidate));
     const double regression_ms = watch.Milliseconds();
-    detection.score = DetectionScore(score_2d, observation, chosen.points);
     detection.times.features_ms += float(features_ms);
     detection.times.regression_ms = float(regression_ms);
     if (times != nullptr) {

@@ -59,6 +59,22 @@ Parameters ParametersFrom(const Json& j) {
     return p;
 }
 
+Json ScorerJson(const ClusterScorer& scorer) {
+    if (!scorer.fitted()) return nullptr;
+    return {{"scaler", ParametersJson(scorer.SaveScaler())},
+            {"learner", scorer.learner()->Kind()},
+            {"settings", scorer.learner()->UsedSettings()},
+            {"parameters", ParametersJson(scorer.learner()->Save())}};
+}
+
+ClusterScorer ScorerFrom(const Json& saved) {
+    if (saved.is_null()) return ClusterScorer();
+    return ClusterScorer::FromParameters(
+        ParametersFrom(saved.at("scaler")),
+        LoadLearner(saved.at("learner"), saved.at("settings").get<Settings>(),
+                    ParametersFrom(saved.at("parameters"))));
+}
+
 // One model's fitted parts: the prior box, the feature blocks, the box learners and the cluster
 // scorer (a per-class detector writes these once per class).
 Json ModelPartsJson(const Detector& detector) {
@@ -82,15 +98,9 @@ Json ModelPartsJson(const Detector& detector) {
                               {"parameters", ParametersJson(learner.Save())}});
     }
     j["regressors"] = regressors;
-    const ClusterScorer& scorer = detector.scorer();
-    if (scorer.fitted()) {
-        j["cluster_scorer"] = {{"scaler", ParametersJson(scorer.SaveScaler())},
-                               {"learner", scorer.learner()->Kind()},
-                               {"settings", scorer.learner()->UsedSettings()},
-                               {"parameters", ParametersJson(scorer.learner()->Save())}};
-    } else {
-        j["cluster_scorer"] = nullptr;  // not the learned rule, or nothing to learn from
-    }
+    // Null: not the learned rule, or nothing to learn from.
+    j["cluster_scorer"] = ScorerJson(detector.scorer());
+    j["detection_confidence"] = ScorerJson(detector.confidence());
     return j;
 }
 
@@ -120,14 +130,12 @@ Detector ModelPartsFrom(const DetectorConfig& config, const Json& j) {
                                        ParametersFrom(r.at("parameters"))));
     }
     BoxRegressor regressor(config.regression, std::move(learners));
-    ClusterScorer scorer;
-    if (const Json& saved = j.at("cluster_scorer"); !saved.is_null()) {
-        scorer = ClusterScorer::FromParameters(
-            ParametersFrom(saved.at("scaler")),
-            LoadLearner(saved.at("learner"), saved.at("settings").get<Settings>(),
-                        ParametersFrom(saved.at("parameters"))));
-    }
-    return Detector(config, std::move(features), std::move(regressor), prior, std::move(scorer));
+    // Files written before the learned confidence have no "detection_confidence": their boxes
+    // score as they did.
+    return Detector(config, std::move(features), std::move(regressor), prior,
+                    ScorerFrom(j.at("cluster_scorer")),
+                    j.contains("detection_confidence") ? ScorerFrom(j.at("detection_confidence"))
+                                                       : ClusterScorer());
 }
 
 // A per-class detector's models: {"class", "config", "trained", parts...} each; a skipped class

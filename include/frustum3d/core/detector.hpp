@@ -201,7 +201,7 @@ struct StageTimes {
 /// The answer to one proposal.
 struct Detection {
     Box3D box;              ///< LiDAR frame
-    double score = 0.0;     ///< 2D score x cluster quality (a fallback scores lower)
+    double score = 0.0;     ///< 2D score x cluster quality x confidence (DetectionScore)
     bool fallback = false;  ///< no cluster was found
     bool empty = false;     ///< no points at all: the prior box
     int candidate = -1;     ///< the observation's candidate the box describes (-1: fallback)
@@ -221,11 +221,15 @@ Box3D TransformBox(const Transform& T, const Box3D& box);
 double SnapHeading(double learned, const BoxAnchor& anchor, const HeadingSnapConfig& config);
 
 /// The score of the 3D box of one observation: the proposal's 2D score times the cluster's quality
-/// n / (n + 10) for n cluster points (saturating towards 1), halved for a fallback cluster; 1 % of
-/// the 2D score for an empty frustum (the prior box). Detector::Regress scores with this.
+/// n / (n + 10) for n cluster points (saturating towards 1) times `confidence` (the learned
+/// detection confidence, Detector::confidence(), 1 without one), halved for a fallback cluster;
+/// 1 % of the 2D score for an empty frustum (the prior box). Detector::Regress scores with this.
 /// `cluster_points` >= 0 overrides the observation's count (a deferred choice's pick).
 double DetectionScore(double score_2d, const ObjectObservation& observation,
-                      int cluster_points = -1);
+                      int cluster_points = -1, double confidence = 1.0);
+
+/// The learned confidence's floor: a doubtful box keeps 2 % of its score.
+inline constexpr double kMinConfidence = 0.02;
 
 /// The box used when a frustum holds no points, learned from the training set.
 struct PriorBox {
@@ -245,7 +249,7 @@ class Detector {
     explicit Detector(DetectorConfig config = {});
     /// A trained detector from its parts (model files).
     Detector(DetectorConfig config, FeatureExtractor features, BoxRegressor regressor,
-             PriorBox prior, ClusterScorer scorer = {});
+             PriorBox prior, ClusterScorer scorer = {}, ClusterScorer confidence = {});
     /// A trained per-class detector from its class models, one per config.classes entry (those of
     /// skipped classes untrained). Throws std::invalid_argument when they do not match.
     Detector(DetectorConfig config, std::vector<Detector> class_models,
@@ -311,6 +315,10 @@ class Detector {
     const BoxRegressor& regressor() const { return regressor_; }
     const PriorBox& prior() const { return prior_; }
     const ClusterScorer& scorer() const { return scorer_; }
+    /// The learned detection confidence (rule kLearned): from the chosen candidate's cues, how
+    /// likely it is the object's right cluster. Unfitted for the fixed rules, for model files
+    /// written without it, and when training had only one kind of example.
+    const ClusterScorer& confidence() const { return confidence_; }
 
     /// The candidate an observation's box is made from: the scorer's pick for a deferred choice
     /// (once trained), else the observation's own chosen_candidate.
@@ -343,6 +351,12 @@ class Detector {
     // Candidate k of an observation (-1 or its own chosen_candidate: the observation's fields).
     ChosenCluster Candidate(const ObjectObservation& observation, int k) const;
     void FitScorer(const std::vector<TrainingSample>& samples);
+    // After FitScorer: the confidence, on the chosen candidate of every training frustum with
+    // cues (1 when it is the right one, 0 when not or when no candidate holds the object).
+    void FitConfidence(const std::vector<TrainingSample>& samples);
+    // The learned confidence of a candidate of an observation, in [kMinConfidence, 1]; 1 without
+    // a fitted confidence or the candidate's cues.
+    double Confidence(const ObjectObservation& observation, int candidate) const;
     // Step 2's cluster choice for one frustum: fills the observation's candidates and choice
     // fields and `chosen`; returns the chosen DBSCAN label (-1 for a fallback).
     int Segment(const PointsView& points, const std::vector<int>& object,
@@ -362,6 +376,7 @@ class Detector {
     BoxRegressor regressor_;
     PriorBox prior_;
     ClusterScorer scorer_;
+    ClusterScorer confidence_;
     std::vector<Detector> class_models_;  // per-class detectors, config_.classes order
     std::vector<SkippedClass> skipped_;
 };
