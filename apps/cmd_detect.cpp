@@ -87,6 +87,8 @@ void RegisterDetect(CLI::App* app) {
     auto no_track = std::make_shared<bool>(false);
     auto no_history = std::make_shared<bool>(false);
     auto heading_speed = std::make_shared<double>(DetectRunConfig{}.heading_min_speed);
+    auto pedestrian_heading_speed =
+        std::make_shared<double>(DetectRunConfig{}.pedestrian_heading_min_speed);
     auto tracks = std::make_shared<std::string>();
     data->Register(command);
     proposals->Register(command);
@@ -118,6 +120,11 @@ void RegisterDetect(CLI::App* app) {
                      "when it points against the motion (0 = off)")
         ->check(CLI::NonNegativeNumber)
         ->capture_default_str();
+    command
+        ->add_option("--pedestrian-heading-from-motion", *pedestrian_heading_speed,
+                     "The same for pedestrians, who walk slower [m/s] (0 = off)")
+        ->check(CLI::NonNegativeNumber)
+        ->capture_default_str();
     command->add_flag("--no-history", *no_history,
                       "With --time-part: track within the part only (default: the scene's earlier "
                       "samples run first as the tracker's history, and only the part is written)");
@@ -145,6 +152,7 @@ void RegisterDetect(CLI::App* app) {
         config.duplicates.enabled = !*no_merge;
         config.track = !*no_track;
         config.heading_min_speed = *heading_speed;
+        config.pedestrian_heading_min_speed = *pedestrian_heading_speed;
         if (!tracks->empty() && (*no_track || results_format != "nuscenes")) {
             throw std::invalid_argument(
                 "--tracks needs nuScenes results and tracking (no --no-track)");

@@ -202,6 +202,37 @@ TEST(TrackObjects, VelocitiesAndIdsThroughEachScene) {
     EXPECT_FALSE(kitti.frames[2].objects[0].velocity_known);
 }
 
+// A pedestrian and a car both walking pace (1.4 m/s along +x), both boxes pointing back (-x):
+// the pedestrian's threshold turns the pedestrian once its velocity is known; the car, under the
+// vehicles' threshold, keeps its heading.
+TEST(TrackObjects, PedestriansTurnWithTheirOwnThreshold) {
+    DetectRunResult run;
+    for (int k = 0; k < 8; ++k) {
+        FrameDetections frame;
+        frame.token = "walk-" + std::to_string(k);
+        frame.scene = "walk";
+        frame.timestamp = 1000000 + 100000 * k;
+        frame.objects = {Object("pedestrian", 0.14 * k, 3.0, 0.9),
+                         Object("car", 0.14 * k, -6.0, 0.9)};
+        for (DetectedObject& o : frame.objects) o.detection.box.yaw = std::numbers::pi;
+        run.frames.push_back(frame);
+    }
+    DetectRunResult off = run;
+    TrackObjects(TrackerConfig{}, &run, 2.0, 1.0);
+    TrackObjects(TrackerConfig{}, &off, 2.0, 0.0);
+    for (size_t k = 0; k < run.frames.size(); ++k) {
+        const DetectedObject& pedestrian = run.frames[k].objects[0];
+        ASSERT_EQ(pedestrian.velocity_known, k >= 3) << k;
+        if (k >= 3) {
+            EXPECT_NEAR(pedestrian.velocity_global.x(), 1.4, 1e-6);
+        }
+        EXPECT_NEAR(std::abs(pedestrian.detection.box.yaw), k >= 3 ? 0.0 : std::numbers::pi, 1e-12)
+            << k;
+        EXPECT_EQ(run.frames[k].objects[1].detection.box.yaw, std::numbers::pi) << k;
+        EXPECT_EQ(off.frames[k].objects[0].detection.box.yaw, std::numbers::pi) << k;
+    }
+}
+
 TEST(KeepFrames, KeepsTheTokensAndRecounts) {
     DetectRunResult run = DrivingScene("a", 5, 0);
     for (FrameDetections& frame : run.frames) {

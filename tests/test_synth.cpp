@@ -133,6 +133,28 @@ TEST(SynthScene, KerbParkedCarsFaceTheirSidesTraffic) {
     EXPECT_GT(against, 0);
 }
 
+// Bays: the car points into its bay (towards its kerb) mostly, and a diagonal bay opens towards
+// its side's traffic (right-hand: +x on the right, y < 0), so a nose-in car there points with it.
+TEST(SynthScene, BayParkedCarsMostlyPointIntoTheirBay) {
+    int nose_in = 0, tail_in = 0, with_traffic = 0, diagonal = 0;
+    for (uint64_t seed = 1; seed <= 12; ++seed) {
+        for (const SceneObject& o : GenerateScene(seed).objects) {
+            if (o.attribute != "vehicle.parked" || std::abs(std::sin(o.yaw)) < 0.7) continue;
+            const bool into_bay = (std::sin(o.yaw) > 0.0) == (o.start.y() > 0.0);
+            (into_bay ? nose_in : tail_in) += 1;
+            if (into_bay && std::abs(std::cos(o.yaw)) > 0.35) {
+                ++diagonal;
+                with_traffic += (std::cos(o.yaw) > 0.0) == (o.start.y() < 0.0);
+            }
+        }
+    }
+    ASSERT_GT(nose_in + tail_in, 50);
+    EXPECT_GT(nose_in, 2 * tail_in);
+    EXPECT_GT(tail_in, 0);
+    ASSERT_GT(diagonal, 10);
+    EXPECT_EQ(with_traffic, diagonal);
+}
+
 TEST(SynthLidar, RaysHitTheCarWhereItsSurfacesAre) {
     const Scene scene = IsolatedCar(0.0, 3);
     const Snapshot snapshot = SceneAt(scene, 0.0);

@@ -116,7 +116,10 @@ DetectRunResult DetectDataset(const Dataset& dataset, const Detector& detector,
         result.detections += int(result.frames[f].objects.size());
         for (const auto& [name, count] : result.frames[f].unserved) result.unserved[name] += count;
     }
-    if (config.track) TrackObjects(config.tracker, &result, config.heading_min_speed);
+    if (config.track) {
+        TrackObjects(config.tracker, &result, config.heading_min_speed,
+                     config.pedestrian_heading_min_speed);
+    }
     result.seconds = watch.Seconds();
     return result;
 }
@@ -155,7 +158,8 @@ void HeadingFromMotion(const Transform& T_global_lidar, double min_speed, Detect
 
 }  // namespace
 
-int TrackObjects(const TrackerConfig& config, DetectRunResult* run, double heading_min_speed) {
+int TrackObjects(const TrackerConfig& config, DetectRunResult* run, double heading_min_speed,
+                 double pedestrian_heading_min_speed) {
     std::map<std::string, std::vector<FrameDetections*>> scenes;
     for (FrameDetections& frame : run->frames) scenes[frame.scene].push_back(&frame);
     int tracked = 0, next_id = 0;
@@ -185,7 +189,10 @@ int TrackObjects(const TrackerConfig& config, DetectRunResult* run, double headi
                 o.track_id = tracks[i].track_id < 0 ? -1 : next_id + tracks[i].track_id;
                 o.velocity_global = tracks[i].velocity;
                 o.velocity_known = tracks[i].velocity_known;
-                HeadingFromMotion(frame->T_global_lidar, heading_min_speed, &o);
+                HeadingFromMotion(frame->T_global_lidar,
+                                  o.detection_class == "pedestrian" ? pedestrian_heading_min_speed
+                                                                    : heading_min_speed,
+                                  &o);
                 scene_ids = std::max(scene_ids, tracks[i].track_id + 1);
             }
         }

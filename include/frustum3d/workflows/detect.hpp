@@ -65,6 +65,9 @@ struct DetectRunConfig {
     /// its track's motion [m/s] (0 = off). Cars look much alike from the front and the back; the
     /// way they move does not. 2 m/s is several times the velocity's error on a 1.5 s window.
     double heading_min_speed = 2.0;
+    /// The same for pedestrians [m/s] (0 = off): they walk at 1-1.5 m/s, under the vehicles'
+    /// threshold, and their small boxes' centres wander less, so their velocity is known sooner.
+    double pedestrian_heading_min_speed = 1.0;
 };
 
 struct DetectRunResult {
@@ -87,8 +90,10 @@ int MergeDuplicates(const DuplicateConfig& config, std::vector<DetectedObject>* 
 /// run. Online: a box's velocity uses only its own and earlier samples. Scenes whose timestamps
 /// do not increase strictly (KITTI's unrelated frames, all stamped 0) are left untracked. With
 /// heading_min_speed > 0, a box whose known velocity is faster than that and whose heading points
-/// against it (global frame) gets the opposite heading. Returns the number of scenes tracked.
-int TrackObjects(const TrackerConfig& config, DetectRunResult* run, double heading_min_speed = 0.0);
+/// against it (global frame) gets the opposite heading; pedestrians' boxes do with
+/// pedestrian_heading_min_speed instead. Returns the number of scenes tracked.
+int TrackObjects(const TrackerConfig& config, DetectRunResult* run, double heading_min_speed = 0.0,
+                 double pedestrian_heading_min_speed = 0.0);
 
 /// Keeps the frames whose token is in `tokens` (in order) and recounts proposals, detections,
 /// merged duplicates and stage times over them; `seconds` stays the whole run's wall time. Returns
