@@ -117,7 +117,8 @@ void RegisterDetect(CLI::App* app) {
     command
         ->add_option("--heading-from-motion", *heading_speed,
                      "A tracked box moving faster than this [m/s] turns its heading end for end "
-                     "when it points against the motion (0 = off)")
+                     "when it points against the motion (0 = off; pedestrians: "
+                     "--pedestrian-heading-from-motion)")
         ->check(CLI::NonNegativeNumber)
         ->capture_default_str();
     command

@@ -9,9 +9,10 @@
 // --json FILE also writes the numbers: {"inference_ms_per_object": {"median", "p90", "mean"},
 // "per_frame_ms": {"projections", "ground_fit", "total"}, "train_1000_s", "stages_ms": {...},
 // "train_stages_s": {...}, "objects": {"train", "held_out"}, "frames_per_s": {"threads_1",
-// "threads_2", "speedup"}, "dataroot", "version"}. The frames/s are those of `detect` with
-// ground-truth proposals over every frame of the dataset (loading included, tracking not), the
-// best of three runs per thread count.
+// "threads_2", "speedup"} (with held-out objects, as the inference figures), "dataroot", "version".
+// "cluster scorer fit, rest" holds the scorer's and the detection confidence's fits. The frames/s
+// are those of `detect` with ground-truth proposals over every frame of the dataset (loading
+// included, tracking not), the best of three runs per thread count.
 
 #include <algorithm>
 #include <chrono>
@@ -82,8 +83,9 @@ nlohmann::json FrameRates(const Dataset& dataset, const Detector& detector) {
 
 const char* const kUsage =
     "usage: bench_pipeline [DATAROOT VERSION] [--json FILE]\n"
-    "Per-object inference and training times of the default detector on one core, by stage\n"
-    "(default data: ../shared/data/nuscenes-pandaset v1.0-pandaset, class car).\n";
+    "Per-object inference and training times of the default detector on one core, by stage,\n"
+    "and detect's frames/s on one and two threads (default data:\n"
+    "../shared/data/nuscenes-pandaset v1.0-pandaset, class car).\n";
 
 int Run(int argc, char** argv) {
     std::string dataroot = std::string(FRUSTUM3D_SHARED_DIR) + "/data/nuscenes-pandaset";

@@ -7,9 +7,12 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <numbers>
 #include <optional>
 #include <random>
+#include <string>
+#include <vector>
 
 #include "frustum3d/core/detector.hpp"
 #include "frustum3d/io/errors.hpp"
@@ -265,10 +268,16 @@ TEST(Detector, LearnedRuleFitsTheBoxLearnersOnTheRightCluster) {
 // The learned detection confidence: frustums whose car left no point (only clutter behind it)
 // must score far below those holding their car, on held-out frames; the model file keeps it, and
 // a file written before it (no "detection_confidence") scores by the point count alone.
-TEST(Detector, LearnedConfidenceScoresDownFrustumsWithoutTheirObject) {
+void CheckLearnedConfidence(bool per_class) {
     std::mt19937_64 rng(5);
     const PinholeCamera camera = ForwardCamera();
-    Detector detector(FastConfig());
+    DetectorConfig config = FastConfig();
+    if (per_class) config.classes = {"car"};
+    Detector detector(config);
+    // A per-class detector keeps the confidence in its class's model.
+    auto confidence_of = [&](const Detector& d) -> const ClusterScorer& {
+        return per_class ? d.class_models().at(0).confidence() : d.confidence();
+    };
     std::vector<ObjectObservation> observations;
     std::vector<Box3D> boxes;
     std::vector<bool> hidden;
@@ -287,7 +296,8 @@ TEST(Detector, LearnedConfidenceScoresDownFrustumsWithoutTheirObject) {
             }
             frame.points = Points(frame.points(Eigen::all, kept));
         }
-        observations.push_back(detector.Observe(frame.points, {camera}, {{0, *box2d, 1.0}})[0]);
+        const Proposal2D proposal(0, *box2d, 1.0, per_class ? "car" : "");
+        observations.push_back(detector.Observe(frame.points, {camera}, {proposal})[0]);
         boxes.push_back(frame.car);
         hidden.push_back(hide);
     }
@@ -295,9 +305,9 @@ TEST(Detector, LearnedConfidenceScoresDownFrustumsWithoutTheirObject) {
     std::vector<const ObjectObservation*> train(n_train);
     for (size_t i = 0; i < n_train; ++i) train[i] = &observations[i];
     detector.Fit(train, std::vector<Box3D>(boxes.begin(), boxes.begin() + n_train));
-    ASSERT_TRUE(detector.confidence().fitted());
+    ASSERT_TRUE(confidence_of(detector).fitted());
 
-    const auto dir = testing::ScratchDir("confidence_model");
+    const auto dir = testing::ScratchDir(per_class ? "confidence_class_model" : "confidence_model");
     const std::string path = (dir / "model.json").string();
     SaveModel(path, detector, TrainingRecord{});
     const Detector loaded = LoadModel(path);
@@ -310,7 +320,8 @@ TEST(Detector, LearnedConfidenceScoresDownFrustumsWithoutTheirObject) {
     const std::string old_path = (dir / "old.json").string();
     std::ofstream(old_path) << text;
     const Detector old = LoadModel(old_path);
-    EXPECT_FALSE(old.confidence().fitted());
+    EXPECT_TRUE(confidence_of(loaded).fitted());
+    EXPECT_FALSE(confidence_of(old).fitted());
 
     std::vector<double> shown_scores, hidden_scores;
     for (size_t i = n_train; i < observations.size(); ++i) {
@@ -345,6 +356,12 @@ TEST(Detector, LearnedConfidenceScoresDownFrustumsWithoutTheirObject) {
     }
     EXPECT_LE(by_points_ordered, pairs / 10) << "the point count alone should not tell them apart";
 }
+
+TEST(Detector, LearnedConfidenceScoresDownFrustumsWithoutTheirObject) {
+    CheckLearnedConfidence(false);
+}
+
+TEST(Detector, LearnedConfidenceOfAClassModel) { CheckLearnedConfidence(true); }
 
 TEST(Detector, EmptyFrustumAndUntrainedUse) {
     const PinholeCamera camera = ForwardCamera();

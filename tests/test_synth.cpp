@@ -136,23 +136,31 @@ TEST(SynthScene, KerbParkedCarsFaceTheirSidesTraffic) {
 // Bays: the car points into its bay (towards its kerb) mostly, and a diagonal bay opens towards
 // its side's traffic (right-hand: +x on the right, y < 0), so a nose-in car there points with it.
 TEST(SynthScene, BayParkedCarsMostlyPointIntoTheirBay) {
-    int nose_in = 0, tail_in = 0, with_traffic = 0, diagonal = 0;
-    for (uint64_t seed = 1; seed <= 12; ++seed) {
+    // Diagonal bays (more than 0.45 rad off the road's normal: bay angles under 1.12 rad) and
+    // near-perpendicular ones (within 0.2 rad of it) counted apart, nose in and tail in.
+    int diagonal_in = 0, diagonal_out = 0, square_in = 0, square_out = 0, with_traffic = 0;
+    for (uint64_t seed = 1; seed <= 16; ++seed) {
         for (const SceneObject& o : GenerateScene(seed).objects) {
             if (o.attribute != "vehicle.parked" || std::abs(std::sin(o.yaw)) < 0.7) continue;
             const bool into_bay = (std::sin(o.yaw) > 0.0) == (o.start.y() > 0.0);
-            (into_bay ? nose_in : tail_in) += 1;
-            if (into_bay && std::abs(std::cos(o.yaw)) > 0.35) {
-                ++diagonal;
-                with_traffic += (std::cos(o.yaw) > 0.0) == (o.start.y() < 0.0);
+            const double off_normal = std::asin(std::min(1.0, std::abs(std::cos(o.yaw))));
+            if (off_normal > 0.45) {
+                (into_bay ? diagonal_in : diagonal_out) += 1;
+                // Nose in, it points along its side's traffic (or, tail in, against it).
+                const bool along = (std::cos(o.yaw) > 0.0) == (o.start.y() < 0.0);
+                with_traffic += along == into_bay;
+            } else if (off_normal < 0.2) {
+                (into_bay ? square_in : square_out) += 1;
             }
         }
     }
-    ASSERT_GT(nose_in + tail_in, 50);
-    EXPECT_GT(nose_in, 2 * tail_in);
-    EXPECT_GT(tail_in, 0);
-    ASSERT_GT(diagonal, 10);
-    EXPECT_EQ(with_traffic, diagonal);
+    ASSERT_GT(diagonal_in + diagonal_out, 30);
+    ASSERT_GT(square_in + square_out, 30);
+    EXPECT_GT(diagonal_in, 5 * diagonal_out);  // one in ten backs in
+    EXPECT_GT(diagonal_out, 0);
+    EXPECT_EQ(with_traffic, diagonal_in + diagonal_out);
+    EXPECT_GT(square_in, square_out);      // two in three nose first
+    EXPECT_LT(square_in, 4 * square_out);  // but many back in
 }
 
 TEST(SynthLidar, RaysHitTheCarWhereItsSurfacesAre) {

@@ -527,7 +527,7 @@ Detector::ChosenCluster Detector::Candidate(const ObjectObservation& o, int k) c
 
 double DetectionScore(double score_2d, const ObjectObservation& observation, int cluster_points,
                       double confidence) {
-    if (observation.empty) return 0.01 * score_2d;
+    if (observation.empty) return 0.01 * score_2d * confidence;
     const double n = cluster_points >= 0 ? double(cluster_points) : observation.cluster_points;
     // More points make a more trustworthy box; a fallback cluster is less trustworthy.
     const double quality = n / (n + 10.0);
@@ -535,11 +535,13 @@ double DetectionScore(double score_2d, const ObjectObservation& observation, int
 }
 
 double Detector::Confidence(const ObjectObservation& observation, int candidate) const {
-    if (!confidence_.fitted() || candidate < 0 || candidate >= int(observation.candidates.size())) {
-        return 1.0;
-    }
+    if (!confidence_.fitted()) return 1.0;
+    // The prior box stays below every box made from points; a box without a cluster (or without
+    // cues) has nothing to judge: even odds.
+    if (observation.empty) return kMinConfidence;
+    if (candidate < 0 || candidate >= int(observation.candidates.size())) return 0.5;
     const Eigen::VectorXd& cues = observation.candidates[size_t(candidate)].cues;
-    if (cues.size() != kNumClusterCues) return 1.0;
+    if (cues.size() != kNumClusterCues) return 0.5;
     // A regression on 0/1 labels: clamped into a probability-like factor, never quite zero so
     // that the 2D score and the point count still order the doubtful boxes.
     return std::clamp(confidence_.Score(cues), kMinConfidence, 1.0);
@@ -561,7 +563,7 @@ Detection Detector::Regress(const ObjectObservation& observation, double score_2
         detection.box.l = prior_.l;
         detection.box.h = prior_.h;
         detection.box.yaw = std::atan2(axis.direction.y(), axis.direction.x());
-        detection.score = DetectionScore(score_2d, observation);
+        detection.score = DetectionScore(score_2d, observation, -1, Confidence(observation, -1));
         return detection;
     }
     Stopwatch watch;

@@ -75,8 +75,8 @@ ClusterScorer ScorerFrom(const Json& saved) {
                     ParametersFrom(saved.at("parameters"))));
 }
 
-// One model's fitted parts: the prior box, the feature blocks, the box learners and the cluster
-// scorer (a per-class detector writes these once per class).
+// One model's fitted parts: the prior box, the feature blocks, the box learners, the cluster
+// scorer and the detection confidence (a per-class detector writes these once per class).
 Json ModelPartsJson(const Detector& detector) {
     Json j;
     const PriorBox& prior = detector.prior();

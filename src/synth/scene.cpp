@@ -530,11 +530,11 @@ class SceneBuilder {
             const bool angled = width > 3.0;
             const double strip_mid = side * (road.HalfCarriageway() + 0.5 * width);
             // A bay's angle from the road: diagonal bays open towards their side's traffic and
-            // are entered nose first (one in ten backs in); near-perpendicular ones (> 75 deg)
-            // are entered either way, nose first twice as often.
+            // are entered nose first (one in ten backs in); near-perpendicular ones (from
+            // 1.3 rad, 75 deg) are entered either way, nose first twice as often.
             const double bay_angle = angled ? rng_.Uniform(0.9, 1.6) : 0.0;
             const double bay_yaw = side < 0 ? -bay_angle : kPi - bay_angle;
-            const double bay_reversed = bay_angle < 1.3 ? 0.1 : 0.33;
+            const double reverse_probability = bay_angle < 1.3 ? 0.1 : 0.33;
             for (double x = x_min_; x < x_max_;) {
                 SceneObject vehicle = MakeVehicle(0.93, 0.07);
                 const double slot = angled ? 2.7 : vehicle.l + rng_.Uniform(1.0, 3.5);
@@ -545,7 +545,8 @@ class SceneBuilder {
                     // traffic: +x on the right, y < 0), as most countries' rules have it, with a
                     // few the other way.
                     const double kerb_yaw = side < 0 ? 0.0 : kPi;
-                    const double flip = rng_.Bernoulli(angled ? bay_reversed : 0.1) ? kPi : 0.0;
+                    const double flip =
+                        rng_.Bernoulli(angled ? reverse_probability : 0.1) ? kPi : 0.0;
                     const double yaw =
                         (angled ? bay_yaw : kerb_yaw) + flip + rng_.Uniform(-0.08, 0.08);
                     const double y =

@@ -221,10 +221,12 @@ Box3D TransformBox(const Transform& T, const Box3D& box);
 double SnapHeading(double learned, const BoxAnchor& anchor, const HeadingSnapConfig& config);
 
 /// The score of the 3D box of one observation: the proposal's 2D score times the cluster's quality
-/// n / (n + 10) for n cluster points (saturating towards 1) times `confidence` (the learned
-/// detection confidence, Detector::confidence(), 1 without one), halved for a fallback cluster;
-/// 1 % of the 2D score for an empty frustum (the prior box). Detector::Regress scores with this.
-/// `cluster_points` >= 0 overrides the observation's count (a deferred choice's pick).
+/// n / (n + 10) for n cluster points (saturating towards 1) times `confidence`, halved for a
+/// fallback cluster; 1 % of the 2D score times `confidence` for an empty frustum (the prior box).
+/// Detector::Regress scores with this, the confidence being the learned one of the chosen
+/// candidate (in [kMinConfidence, 1]), 0.5 for a fallback, kMinConfidence for the prior box, and 1
+/// throughout for a model without it: so the prior box always scores below every box made from
+/// points. `cluster_points` >= 0 overrides the observation's count (a deferred choice's pick).
 double DetectionScore(double score_2d, const ObjectObservation& observation,
                       int cluster_points = -1, double confidence = 1.0);
 
@@ -316,8 +318,9 @@ class Detector {
     const PriorBox& prior() const { return prior_; }
     const ClusterScorer& scorer() const { return scorer_; }
     /// The learned detection confidence (rule kLearned): from the chosen candidate's cues, how
-    /// likely it is the object's right cluster. Unfitted for the fixed rules, for model files
-    /// written without it, and when training had only one kind of example.
+    /// likely it is the object's right cluster (the scorer's learner kind). Unfitted for the fixed
+    /// rules, for model files written without it, when training had only one kind of example,
+    /// and on a per-class detector itself (each class model has its own).
     const ClusterScorer& confidence() const { return confidence_; }
 
     /// The candidate an observation's box is made from: the scorer's pick for a deferred choice
@@ -354,8 +357,8 @@ class Detector {
     // After FitScorer: the confidence, on the chosen candidate of every training frustum with
     // cues (1 when it is the right one, 0 when not or when no candidate holds the object).
     void FitConfidence(const std::vector<TrainingSample>& samples);
-    // The learned confidence of a candidate of an observation, in [kMinConfidence, 1]; 1 without
-    // a fitted confidence or the candidate's cues.
+    // The learned confidence of a candidate of an observation, in [kMinConfidence, 1] (see
+    // DetectionScore for fallbacks and the prior box); 1 without a fitted confidence.
     double Confidence(const ObjectObservation& observation, int candidate) const;
     // Step 2's cluster choice for one frustum: fills the observation's candidates and choice
     // fields and `chosen`; returns the chosen DBSCAN label (-1 for a fallback).

@@ -5,7 +5,10 @@
 // Version 3 adds the learned cluster scorer ("cluster_scorer": its cue scaler and learner, or null)
 // and the range-adaptive DBSCAN settings. Version 5 adds per-class detectors: "class_models", one
 // entry per class with its own configuration and these parts (or "trained": false and its count of
-// training objects for a skipped class). Older files are refused with a message to retrain.
+// training objects for a skipped class). Version 6 adds the box fit's settings, and its later
+// files the learned detection confidence ("detection_confidence", laid out as the scorer, or null;
+// a version-6 file without the key scores by the point count alone). Older files are refused with
+// a message to retrain.
 
 #include <cstddef>
 #include <string>

@@ -66,7 +66,8 @@ struct DetectRunConfig {
     /// way they move does not. 2 m/s is several times the velocity's error on a 1.5 s window.
     double heading_min_speed = 2.0;
     /// The same for pedestrians [m/s] (0 = off): they walk at 1-1.5 m/s, under the vehicles'
-    /// threshold, and their small boxes' centres wander less, so their velocity is known sooner.
+    /// threshold, and their small boxes' centres wander less, so a slower motion still stands
+    /// well above the velocity's error.
     double pedestrian_heading_min_speed = 1.0;
 };
 
@@ -91,7 +92,8 @@ int MergeDuplicates(const DuplicateConfig& config, std::vector<DetectedObject>* 
 /// do not increase strictly (KITTI's unrelated frames, all stamped 0) are left untracked. With
 /// heading_min_speed > 0, a box whose known velocity is faster than that and whose heading points
 /// against it (global frame) gets the opposite heading; pedestrians' boxes do with
-/// pedestrian_heading_min_speed instead. Returns the number of scenes tracked.
+/// pedestrian_heading_min_speed instead (both 0 = off, the defaults here; DetectDataset passes
+/// DetectRunConfig's). Returns the number of scenes tracked.
 int TrackObjects(const TrackerConfig& config, DetectRunResult* run, double heading_min_speed = 0.0,
                  double pedestrian_heading_min_speed = 0.0);
 
