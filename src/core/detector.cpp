@@ -423,12 +423,9 @@ void Detector::Fit(const std::vector<TrainingSample>& samples, double* features_
         const TrainingSample& s = samples[usable[r]];
         // Steps 3-4 learn from the object's own cluster where a candidate holds the true box's
         // points (the learned rule's training), else from the cluster the detector chooses.
-        int k = s.chosen_candidate;
-        if (learned && config_.scorer.fit_on_right_cluster && s.right_candidate >= 0) {
-            k = s.right_candidate;
-        } else if (s.choice_deferred && scorer_.fitted() && s.cues.rows() > 0) {
-            k = scorer_.ChooseFromCues(s.cues);
-        }
+        const int k = learned && config_.scorer.fit_on_right_cluster && s.right_candidate >= 0
+                          ? s.right_candidate
+                          : ChosenCandidate(s);
         const auto at = std::find(s.described.begin(), s.described.end(), k);
         if (at == s.described.end()) {
             throw std::invalid_argument("detector fit: training sample " +
@@ -484,9 +481,7 @@ void Detector::FitConfidence(const std::vector<TrainingSample>& samples) {
     Eigen::Index r = 0;
     for (const TrainingSample& s : samples) {
         if (s.cues.rows() == 0) continue;
-        // The candidate inference would choose (the training frustums' own scorer picks).
-        int k = s.chosen_candidate;
-        if (scorer_.fitted() && s.cues.rows() >= 2) k = scorer_.ChooseFromCues(s.cues);
+        const int k = ChosenCandidate(s);  // as inference would choose
         if (k < 0 || k >= s.cues.rows()) continue;
         cues.row(r) = s.cues.row(k);
         y[r++] = k == s.right_candidate ? 1.0 : 0.0;
@@ -494,6 +489,13 @@ void Detector::FitConfidence(const std::vector<TrainingSample>& samples) {
     // One kind of example only (every choice right, or none): no confidence to learn.
     if (r == 0 || y.head(r).minCoeff() == y.head(r).maxCoeff()) return;
     confidence_.Fit(cues.topRows(r), y.head(r), config_.scorer.learner);
+}
+
+int Detector::ChosenCandidate(const TrainingSample& sample) const {
+    if (sample.choice_deferred && scorer_.fitted() && sample.cues.rows() > 0) {
+        return scorer_.ChooseFromCues(sample.cues);
+    }
+    return sample.chosen_candidate;
 }
 
 int Detector::ChosenCandidate(const ObjectObservation& observation) const {

@@ -357,6 +357,9 @@ class Detector {
     // After FitScorer: the confidence, on the chosen candidate of every training frustum with
     // cues (1 when it is the right one, 0 when not or when no candidate holds the object).
     void FitConfidence(const std::vector<TrainingSample>& samples);
+    // The candidate a training sample's box would be made from: the scorer's pick for a deferred
+    // choice, else the sample's own chosen_candidate (ChosenCandidate of its observation).
+    int ChosenCandidate(const TrainingSample& sample) const;
     // The learned confidence of a candidate of an observation, in [kMinConfidence, 1] (see
     // DetectionScore for fallbacks and the prior box); 1 without a fitted confidence.
     double Confidence(const ObjectObservation& observation, int candidate) const;
