@@ -312,13 +312,16 @@ TEST(Cli, EsfOptionsAndTimePartReachTheModelAndTheResults) {
     const fs::path model = dir / "model.json", results = dir / "results.json";
     Result result = RunCli("train " + data +
                            "--time-part train --esf-samples 300 --esf-grid 32 --esf-bins 16 "
-                           "--out " +
+                           "--grid-cells 6 --grid-cell-size 1.25 --out " +
                            model.string());
     ASSERT_EQ(result.exit_code, 0) << result.output;
     const nlohmann::json esf = ReadJson(model)["config"]["features"]["esf"];
     EXPECT_EQ(esf["samples"].get<int>(), 300);
     EXPECT_EQ(esf["grid"].get<int>(), 32);
     EXPECT_EQ(esf["bins"].get<int>(), 16);
+    const nlohmann::json grid = ReadJson(model)["config"]["features"]["grid"];
+    EXPECT_EQ(grid["cells"].get<int>(), 6);
+    EXPECT_EQ(grid["cell_size"].get<double>(), 1.25);
     // Two scenes of three samples: the train part holds the first two of each (4 of 6).
     EXPECT_NE(result.output.find("4 frames"), std::string::npos) << result.output;
     result = RunCli("detect " + data + "--time-part train --model " + model.string() + " --out " +
@@ -358,12 +361,22 @@ TEST(Cli, EsfOptionsAndTimePartReachTheModelAndTheResults) {
     }
 
     // Bad values are refused before anything runs, and nothing is written.
-    for (const std::string bad : {"--esf-grid 1", "--esf-bins 0", "--time-part later"}) {
+    for (const std::string bad : {"--esf-grid 1", "--esf-bins 0", "--time-part later",
+                                  "--grid-cells 0", "--grid-cells 65", "--grid-cell-size 0"}) {
         const fs::path none = dir / "none.json";
         result = RunCli("train " + data + bad + " --out " + none.string());
         EXPECT_NE(result.exit_code, 0) << bad;
+        EXPECT_NE(result.output.find(bad.substr(0, bad.find(' '))), std::string::npos)
+            << bad << ": " << result.output;
         EXPECT_FALSE(fs::exists(none)) << bad;
     }
+    const fs::path none = dir / "none.json";
+    result = RunCli("detect " + data + "--model " + model.string() +
+                    " --pedestrian-heading-from-motion -1 --out " + none.string());
+    EXPECT_NE(result.exit_code, 0);
+    EXPECT_NE(result.output.find("--pedestrian-heading-from-motion"), std::string::npos)
+        << result.output;
+    EXPECT_FALSE(fs::exists(none));
 }
 
 TEST(Cli, ExperimentOnRealKitti) {
