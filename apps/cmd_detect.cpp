@@ -68,6 +68,50 @@ void WriteDetectReport(const DatasetArgs& args, const Dataset& dataset, const De
                 report_dir.c_str());
 }
 
+// Step 5's options: tracking through the scenes' samples, and what it may do to headings.
+struct TrackingArgs {
+    bool no_track = false;
+    bool no_history = false;
+    bool no_heading_votes = false;
+    double heading_speed = DetectRunConfig{}.heading_min_speed;
+    double pedestrian_heading_speed = DetectRunConfig{}.pedestrian_heading_min_speed;
+
+    void Register(CLI::App* command) {
+        command->add_flag("--no-track", no_track,
+                          "Do not associate boxes through each scene's samples (velocities stay 0, "
+                          "attributes the class's usual ones)");
+        command
+            ->add_option(
+                "--heading-from-motion", heading_speed,
+                "A tracked box moving faster than this [m/s] turns its heading end for end "
+                "when it points against the motion (0 = off; pedestrians: "
+                "--pedestrian-heading-from-motion)")
+            ->check(CLI::NonNegativeNumber)
+            ->capture_default_str();
+        command
+            ->add_option("--pedestrian-heading-from-motion", pedestrian_heading_speed,
+                         "The same for pedestrians, who walk slower [m/s] (0 = off)")
+            ->check(CLI::NonNegativeNumber)
+            ->capture_default_str();
+        command->add_flag(
+            "--no-heading-votes", no_heading_votes,
+            "Keep each box's own heading (default: a tracked box, not a pedestrian's, "
+            "takes the end its track's boxes voted for, weighted by the front check's "
+            "evidence)");
+        command->add_flag(
+            "--no-history", no_history,
+            "With --time-part: track within the part only (default: the scene's earlier "
+            "samples run first as the tracker's history, and only the part is written)");
+    }
+
+    void Apply(DetectRunConfig* config) const {
+        config->track = !no_track;
+        config->heading_min_speed = heading_speed;
+        config->pedestrian_heading_min_speed = pedestrian_heading_speed;
+        config->heading_votes = !no_heading_votes;
+    }
+};
+
 }  // namespace
 
 void RegisterDetect(CLI::App* app) {
@@ -84,11 +128,7 @@ void RegisterDetect(CLI::App* app) {
     auto report = std::make_shared<std::string>();
     auto threads = std::make_shared<int>(0);
     auto no_merge = std::make_shared<bool>(false);
-    auto no_track = std::make_shared<bool>(false);
-    auto no_history = std::make_shared<bool>(false);
-    auto heading_speed = std::make_shared<double>(DetectRunConfig{}.heading_min_speed);
-    auto pedestrian_heading_speed =
-        std::make_shared<double>(DetectRunConfig{}.pedestrian_heading_min_speed);
+    auto tracking = std::make_shared<TrackingArgs>();
     auto tracks = std::make_shared<std::string>();
     data->Register(command);
     proposals->Register(command);
@@ -111,24 +151,7 @@ void RegisterDetect(CLI::App* app) {
         ->check(CLI::NonNegativeNumber);
     command->add_option("--tracks", *tracks,
                         "nuScenes: also write the tracks as a nuScenes tracking submission");
-    command->add_flag("--no-track", *no_track,
-                      "Do not associate boxes through each scene's samples (velocities stay 0, "
-                      "attributes the class's usual ones)");
-    command
-        ->add_option("--heading-from-motion", *heading_speed,
-                     "A tracked box moving faster than this [m/s] turns its heading end for end "
-                     "when it points against the motion (0 = off; pedestrians: "
-                     "--pedestrian-heading-from-motion)")
-        ->check(CLI::NonNegativeNumber)
-        ->capture_default_str();
-    command
-        ->add_option("--pedestrian-heading-from-motion", *pedestrian_heading_speed,
-                     "The same for pedestrians, who walk slower [m/s] (0 = off)")
-        ->check(CLI::NonNegativeNumber)
-        ->capture_default_str();
-    command->add_flag("--no-history", *no_history,
-                      "With --time-part: track within the part only (default: the scene's earlier "
-                      "samples run first as the tracker's history, and only the part is written)");
+    tracking->Register(command);
     command->add_flag("--no-merge", *no_merge,
                       "Keep every proposal's box (default: one box per object where several "
                       "cameras saw it)");
@@ -151,14 +174,12 @@ void RegisterDetect(CLI::App* app) {
         DetectRunConfig config;
         config.threads = *threads;
         config.duplicates.enabled = !*no_merge;
-        config.track = !*no_track;
-        config.heading_min_speed = *heading_speed;
-        config.pedestrian_heading_min_speed = *pedestrian_heading_speed;
-        if (!tracks->empty() && (*no_track || results_format != "nuscenes")) {
+        tracking->Apply(&config);
+        if (!tracks->empty() && (tracking->no_track || results_format != "nuscenes")) {
             throw std::invalid_argument(
                 "--tracks needs nuScenes results and tracking (no --no-track)");
         }
-        const bool with_history = config.track && !args.time_part.empty() && !*no_history;
+        const bool with_history = config.track && !args.time_part.empty() && !tracking->no_history;
         int history_frames = 0;
         const DetectRunResult run =
             RunDetection(args, *dataset, detector, propose, config, with_history, &history_frames);

@@ -48,6 +48,7 @@ struct DetectorArgs {
     double heading_snap = defaults.heading_snap.max_difference_deg;
     double truncated_extension = defaults.frustum.truncated_extension;
     int heading_snap_points = defaults.heading_snap.min_points;
+    int front_check_points = defaults.front_choice.min_points;
     double box_fit = defaults.box_fit.min_share;
     double box_fit_margin = defaults.box_fit.margin;
     double C = defaults.regression.learner.svr.C;
@@ -147,6 +148,12 @@ struct DetectorArgs {
                 ->add_option("--heading-snap-points", heading_snap_points,
                              "Smallest cluster whose L-shape the heading snaps to")
                 ->check(CLI::PositiveNumber),
+            command
+                ->add_option("--front-check-points", front_check_points,
+                             "Smallest cluster whose heading the learned check weighs against "
+                             "its L-shape directions and the learned heading turned by 90/180 "
+                             "degrees (0 = off; --paper: off)")
+                ->check(CLI::NonNegativeNumber),
             command
                 ->add_option("--box-fit", box_fit,
                              "Move each box along its viewing ray until it holds this share of "
@@ -283,6 +290,9 @@ struct DetectorArgs {
         if (use("--yaw")) config.regression.yaw = ValueOf(yaw, kYawNames);
         if (use("--heading-snap")) config.heading_snap.max_difference_deg = heading_snap;
         if (use("--heading-snap-points")) config.heading_snap.min_points = heading_snap_points;
+        if (use("--front-check-points")) {
+            config.front_choice.min_points = front_check_points;
+        }
         if (use("--box-fit")) config.box_fit.min_share = box_fit;
         if (use("--box-fit-margin")) config.box_fit.margin = box_fit_margin;
         if (use("--frame")) config.frame = ValueOf(frame, kObjectFrameNames);

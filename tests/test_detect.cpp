@@ -9,6 +9,7 @@
 #include <set>
 #include <string>
 
+#include "frustum3d/core/transform.hpp"
 #include "frustum3d/datasets/fixture.hpp"
 #include "frustum3d/workflows/detect.hpp"
 #include "frustum3d/workflows/workflows.hpp"
@@ -185,7 +186,7 @@ TEST(TrackObjects, VelocitiesAndIdsThroughEachScene) {
     }
     DetectRunResult unchanged = flipped;
     TrackObjects(TrackerConfig{}, &unchanged);  // heading_min_speed 0: off
-    TrackObjects(TrackerConfig{}, &flipped, 2.0);
+    TrackObjects(TrackerConfig{}, &flipped, {2.0});
     for (size_t k = 0; k < flipped.frames.size(); ++k) {
         const auto& moving = flipped.frames[k].objects[0].detection.box;
         const auto& parked = flipped.frames[k].objects[1].detection.box;
@@ -219,8 +220,8 @@ TEST(TrackObjects, PedestriansTurnWithTheirOwnThreshold) {
         run.frames.push_back(frame);
     }
     DetectRunResult off = run;
-    TrackObjects(TrackerConfig{}, &run, 2.0, 1.0);
-    TrackObjects(TrackerConfig{}, &off, 2.0, 0.0);
+    TrackObjects(TrackerConfig{}, &run, {2.0, 1.0});
+    TrackObjects(TrackerConfig{}, &off, {2.0, 0.0});
     for (size_t k = 0; k < run.frames.size(); ++k) {
         const DetectedObject& pedestrian = run.frames[k].objects[0];
         ASSERT_EQ(pedestrian.velocity_known, k >= 3) << k;
@@ -231,6 +232,40 @@ TEST(TrackObjects, PedestriansTurnWithTheirOwnThreshold) {
             << k;
         EXPECT_EQ(run.frames[k].objects[1].detection.box.yaw, std::numbers::pi) << k;
         EXPECT_EQ(off.frames[k].objects[0].detection.box.yaw, std::numbers::pi) << k;
+    }
+}
+
+// Heading votes: a parked car seen in five samples, its box's heading flipping between +x and
+// -x; the front check was sure only once (margin 1.0, pointing -x), unsure otherwise (0.1). From
+// that sample on the track's front is -x and every later box takes it, while earlier ones keep
+// theirs (online). A box whose axis is 90 degrees off neither votes nor turns; a pedestrian's
+// box is left alone; without votes nothing turns.
+TEST(TrackObjects, HeadingVotesFollowTheSurestBoxes) {
+    constexpr double kPi = std::numbers::pi;
+    const std::vector<double> yaws = {0.0, kPi, 0.0, kPi / 2, 0.0};
+    const std::vector<double> margins = {0.1, 1.0, 0.1, 5.0, 0.3};
+    DetectRunResult run;
+    for (size_t k = 0; k < yaws.size(); ++k) {
+        FrameDetections frame;
+        frame.token = "parked-" + std::to_string(k);
+        frame.scene = "parked";
+        frame.timestamp = 1000000 + 500000 * int64_t(k);
+        frame.objects = {Object("car", 0.0, 5.0, 0.9), Object("pedestrian", 0.0, -5.0, 0.9)};
+        frame.objects[0].detection.box.yaw = yaws[k];
+        frame.objects[0].detection.front_margin = margins[k];
+        frame.objects[1].detection.box.yaw = k % 2 == 0 ? 0.0 : kPi;
+        frame.objects[1].detection.front_margin = 1.0;
+        run.frames.push_back(frame);
+    }
+    DetectRunResult off = run;
+    TrackObjects(TrackerConfig{}, &run, {0.0, 0.0, true});
+    TrackObjects(TrackerConfig{}, &off, {0.0, 0.0, false});
+    const std::vector<double> expected = {0.0, kPi, kPi, kPi / 2, kPi};
+    for (size_t k = 0; k < yaws.size(); ++k) {
+        const double yaw = run.frames[k].objects[0].detection.box.yaw;
+        EXPECT_NEAR(std::abs(WrapAngle(yaw - expected[k])), 0.0, 1e-12) << k;
+        EXPECT_EQ(run.frames[k].objects[1].detection.box.yaw, k % 2 == 0 ? 0.0 : kPi) << k;
+        EXPECT_EQ(off.frames[k].objects[0].detection.box.yaw, yaws[k]) << k;
     }
 }
 

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <nlohmann/json.hpp>
 #include <numbers>
 #include <optional>
 #include <random>
@@ -97,6 +98,8 @@ DetectorConfig FastConfig() {
     DetectorConfig config;
     config.features.esf.samples = 500;
     config.regression.threads = 2;
+    // The fixtures train on 150 objects: enough for the front check to run through every path.
+    config.front_choice.min_objects = 100;
     return config;
 }
 
@@ -267,7 +270,7 @@ TEST(Detector, LearnedRuleFitsTheBoxLearnersOnTheRightCluster) {
 
 // The learned detection confidence: frustums whose car left no point (only clutter behind it)
 // must score far below those holding their car, on held-out frames; the model file keeps it, and
-// a file written before it (no "detection_confidence") scores by the point count alone.
+// a file without one ("detection_confidence": null) scores by the point count alone.
 void CheckLearnedConfidence(bool per_class) {
     std::mt19937_64 rng(5);
     const PinholeCamera camera = ForwardCamera();
@@ -312,13 +315,13 @@ void CheckLearnedConfidence(bool per_class) {
     SaveModel(path, detector, TrainingRecord{});
     const Detector loaded = LoadModel(path);
     std::ifstream in(path);
-    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    const std::string field = "\"detection_confidence\":";
-    const size_t key = text.find(field);
-    ASSERT_NE(key, std::string::npos);
-    text.replace(key, field.size(), "\"no_confidence_here\":");  // a file written before it
-    const std::string old_path = (dir / "old.json").string();
-    std::ofstream(old_path) << text;
+    nlohmann::json saved = nlohmann::json::parse(in);
+    // A model trained with nothing to learn the confidence from stores null.
+    nlohmann::json& parts = per_class ? saved.at("class_models").at(0) : saved;
+    ASSERT_FALSE(parts.at("detection_confidence").is_null());
+    parts["detection_confidence"] = nullptr;
+    const std::string old_path = (dir / "without.json").string();
+    std::ofstream(old_path) << saved.dump();
     const Detector old = LoadModel(old_path);
     EXPECT_TRUE(confidence_of(loaded).fitted());
     EXPECT_FALSE(confidence_of(old).fitted());
@@ -562,6 +565,9 @@ TEST_F(TrainedDetector, FitFromAStoreReadBackIsTheSameDetector) {
         const ObservationStore read = ReadObservationStore(path);
         Detector from_store(read.config);
         from_store.Fit(read.samples);
+        // The outlines made the trip: the front check trains from the store too.
+        EXPECT_TRUE(direct.front_chooser().fitted());
+        EXPECT_TRUE(from_store.front_chooser().fitted());
         for (size_t i = 0; i < test_.size(); ++i) {
             const Box3D a = direct.Regress(test_[i], 1.0).box;
             const Box3D b = from_store.Regress(test_[i], 1.0).box;
@@ -597,6 +603,8 @@ TEST_F(TrainedDetector, ModelFileReproducesTheDetector) {
     EXPECT_EQ(loaded_record.dataset, "synthetic");
     EXPECT_EQ(loaded_record.instances, 150);
     ASSERT_TRUE(loaded.scorer().fitted());  // the learned cluster choice is in the file
+    ASSERT_TRUE(detector_->front_chooser().fitted());
+    ASSERT_TRUE(loaded.front_chooser().fitted());  // and the front check
     for (size_t i = 0; i < test_.size(); ++i) {
         const Box3D a = detector_->Regress(test_[i], 1.0).box;
         const Box3D b = loaded.Regress(test_[i], 1.0).box;

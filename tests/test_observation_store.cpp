@@ -92,6 +92,11 @@ TrainingSample RandomSample(std::mt19937_64* rng, int features) {
     for (int k = 0; k < n; ++k) {
         s.described.push_back(k);
         s.anchors.emplace_back(u(*rng), u(*rng), u(*rng));
+        // Outlines of every size up to the cap, an empty one included.
+        ClusterOutline& outline = s.outlines.emplace_back();
+        outline.points.setRandom(3, (k * 37 + n * 11) % (kMaxOutlinePoints + 1));
+        outline.cluster_points = int(outline.points.cols()) * 3;
+        outline.ego_bearing = u(*rng) / 2;
     }
     s.raw_features = Eigen::MatrixXd::Random(n, features);
     return s;
@@ -134,6 +139,14 @@ void ExpectSameSample(const TrainingSample& a, const TrainingSample& b) {
     EXPECT_EQ(a.described, b.described);
     EXPECT_TRUE(SameMatrix(a.raw_features, b.raw_features));
     EXPECT_EQ(a.anchors, b.anchors);
+    ASSERT_EQ(a.outlines.size(), b.outlines.size());
+    for (size_t d = 0; d < a.outlines.size(); ++d) {
+        const ClusterOutline &x = a.outlines[d], &y = b.outlines[d];
+        ASSERT_EQ(x.points.cols(), y.points.cols());
+        EXPECT_TRUE(x.points == y.points);  // f4 -> f8 -> f4 is exact
+        EXPECT_EQ(x.cluster_points, y.cluster_points);
+        EXPECT_EQ(x.ego_bearing, y.ego_bearing);
+    }
 }
 
 TEST(ObservationStore, RoundTripsEveryField) {
@@ -222,9 +235,18 @@ TEST(ObservationStore, DamagedStoresNameTheFile) {
     WriteFileAtomic((store / "cue_offsets.npy").string(), NpyBytes(offsets, {13}, "<i8"));
     EXPECT_NE(error_of(store).find("cue_offsets.npy: offsets"), std::string::npos);
 
+    store = damaged("outline_bearing");
+    const ObservationStore read = ReadObservationStore(good);
+    size_t described = 0;
+    for (const TrainingSample& s : read.samples) described += s.described.size();
+    std::vector<double> meta(2 * described, 10.0);
+    meta[1] = std::nan("");
+    WriteFileAtomic((store / "outline_meta.npy").string(), NpyBytes(meta, {int64_t(described), 2}));
+    EXPECT_NE(error_of(store).find("outline_meta.npy: outline 0"), std::string::npos);
+
     store = damaged("version");
     std::string index = ReadFile((store / "index.json").string());
-    index.replace(index.find("\"format_version\": 3"), 19, "\"format_version\": 7");
+    index.replace(index.find("\"format_version\": 4"), 19, "\"format_version\": 7");
     WriteFileAtomic((store / "index.json").string(), index);
     EXPECT_NE(error_of(store).find("observe again"), std::string::npos);
 

@@ -39,6 +39,7 @@ DetectorConfig DetectorConfig::Paper() {
     config.regression = BoxRegressorConfig::Paper();
     config.frame = ObjectFrame::kLidar;
     config.heading_snap.max_difference_deg = 0.0;
+    config.front_choice.min_points = 0;
     config.box_fit.min_share = 0.0;
     return config;
 }
@@ -87,13 +88,15 @@ Detector::Detector(DetectorConfig config)
 }
 
 Detector::Detector(DetectorConfig config, FeatureExtractor features, BoxRegressor regressor,
-                   PriorBox prior, ClusterScorer scorer, ClusterScorer confidence)
+                   PriorBox prior, ClusterScorer scorer, ClusterScorer confidence,
+                   FrontChooser front)
     : config_(std::move(config)),
       features_(std::move(features)),
       regressor_(std::move(regressor)),
       prior_(prior),
       scorer_(std::move(scorer)),
-      confidence_(std::move(confidence)) {
+      confidence_(std::move(confidence)),
+      front_(std::move(front)) {
     if (regressor_.fitted() && features_.fitted() &&
         regressor_.NumFeatures() != features_.OutputSize()) {
         throw std::invalid_argument(
@@ -182,6 +185,9 @@ void Detector::Describe(Points* cluster, const Eigen::Vector3d& centroid,
     *anchor = BoxAnchor{};
     anchor->centre = centroid;
     if (config_.box_fit.min_share > 0.0) FootprintOf(*cluster, &anchor->footprint);
+    if (config_.front_choice.min_points > 0) {
+        OutlineOf(*cluster, context.ego_bearing, &anchor->outline);
+    }
     const bool amodal = config_.regression.centre == BoxRegressorConfig::Centre::kAmodalOffset;
     const bool snap = config_.heading_snap.max_difference_deg > 0.0 &&
                       cluster->cols() >= config_.heading_snap.min_points;
@@ -380,6 +386,7 @@ TrainingSample Detector::Sample(const ObjectObservation& o, const Box3D& truth) 
         const ChosenCluster c = Candidate(o, sample.described[d]);
         sample.raw_features.row(Eigen::Index(d)) = c.raw_features->transpose();
         sample.anchors.push_back(c.anchor->centre);
+        if (config_.front_choice.min_points > 0) sample.outlines.push_back(c.anchor->outline);
     }
     return sample;
 }
@@ -419,6 +426,7 @@ void Detector::Fit(const std::vector<TrainingSample>& samples, double* features_
     Eigen::MatrixXd raw(Eigen::Index(usable.size()), features_.RawSize());
     std::vector<Box3D> targets;
     std::vector<Eigen::Vector3d> centroids;
+    std::vector<std::pair<size_t, Eigen::Index>> rows;
     for (size_t r = 0; r < usable.size(); ++r) {
         const TrainingSample& s = samples[usable[r]];
         // Steps 3-4 learn from the object's own cluster where a candidate holds the true box's
@@ -437,6 +445,7 @@ void Detector::Fit(const std::vector<TrainingSample>& samples, double* features_
         // Targets in the frame the features describe.
         targets.push_back(TransformBox(s.T_object_lidar, s.truth));
         centroids.push_back(s.T_object_lidar * s.anchors[size_t(d)]);
+        rows.emplace_back(usable[r], d);
     }
     Stopwatch watch;
     features_ = FeatureExtractor(config_.features);
@@ -445,7 +454,49 @@ void Detector::Fit(const std::vector<TrainingSample>& samples, double* features_
     if (features_seconds != nullptr) *features_seconds = watch.Seconds();
     watch.Restart();
     regressor_.Fit(X, targets, centroids, config_.regression);
+    FitFront(samples, rows, X, targets, centroids);
     if (regression_seconds != nullptr) *regression_seconds = watch.Seconds();
+}
+
+void Detector::FitFront(const std::vector<TrainingSample>& samples,
+                        const std::vector<std::pair<size_t, Eigen::Index>>& rows,
+                        const Eigen::MatrixXd& X, const std::vector<Box3D>& boxes,
+                        const std::vector<Eigen::Vector3d>& centroids) {
+    front_ = FrontChooser();
+    const int min_points = config_.front_choice.min_points;
+    if (min_points <= 0) return;
+    std::vector<size_t> kept;
+    for (size_t r = 0; r < rows.size(); ++r) {
+        const TrainingSample& s = samples[rows[r].first];
+        const auto d = size_t(rows[r].second);
+        if (d < s.outlines.size() && s.outlines[d].cluster_points >= min_points &&
+            s.outlines[d].points.cols() > 0) {
+            kept.push_back(r);
+        }
+    }
+    // Too few objects to learn from: the learned heading stays.
+    if (int(kept.size()) < config_.front_choice.min_objects) return;
+    Eigen::MatrixXd cues(Eigen::Index(kept.size()) * kNumFrontHypotheses, kNumFrontCues);
+    Eigen::VectorXd errors(cues.rows());
+    Eigen::Matrix<double, kNumFrontHypotheses, kNumFrontCues> block;
+    Eigen::VectorXd targets;
+    for (size_t k = 0; k < kept.size(); ++k) {
+        const size_t r = kept[k];
+        const TrainingSample& s = samples[rows[r].first];
+        const ClusterOutline& outline = s.outlines[size_t(rows[r].second)];
+        // The learned heading of a training row is in-sample, near-perfect; since no cue says
+        // which hypothesis it is, the check cannot learn to trust it from that.
+        const double learned =
+            regressor_.Predict(X.row(Eigen::Index(r)).transpose(), centroids[r], &targets).yaw;
+        const auto hypotheses = FrontHypotheses(learned);
+        FrontCues(outline, hypotheses, &block);
+        const Eigen::Index at = Eigen::Index(k) * kNumFrontHypotheses;
+        cues.middleRows(at, kNumFrontHypotheses) = block;
+        for (int h = 0; h < kNumFrontHypotheses; ++h) {
+            errors[at + h] = std::abs(WrapAngle(hypotheses[size_t(h)] - boxes[r].yaw));
+        }
+    }
+    front_.Fit(cues, errors, config_.front_choice.learner);
 }
 
 void Detector::FitScorer(const std::vector<TrainingSample>& samples) {
@@ -579,6 +630,10 @@ Detection Detector::Regress(const ObjectObservation& observation, double score_2
     const Transform& T = observation.T_object_lidar;
     Box3D in_frame = regressor_.Predict(features, T * chosen.anchor->centre, &targets);
     in_frame.yaw = SnapHeading(in_frame.yaw, *chosen.anchor, config_.heading_snap);
+    const FrontChoice heading =
+        front_.Choose(in_frame.yaw, chosen.anchor->outline, config_.front_choice.min_points);
+    in_frame.yaw = heading.heading;
+    detection.front_margin = heading.margin;
     in_frame = FitBoxToFootprint(in_frame, chosen.anchor->footprint, config_.box_fit);
     detection.box = TransformBox(T.inverse(Eigen::Isometry), in_frame);
     detection.score = DetectionScore(score_2d, observation, chosen.points,

@@ -131,6 +131,9 @@ void VisitConfig(Visitor& v, Config& c) {
     v("anchor_width", c.anchor_width);
     v("heading_snap/max_difference_deg", c.heading_snap.max_difference_deg);
     v("heading_snap/min_points", c.heading_snap.min_points);
+    v("front_choice/min_points", c.front_choice.min_points);
+    v("front_choice/min_objects", c.front_choice.min_objects);
+    LearnerVisit(v, "front_choice/learner", c.front_choice.learner);
     v("box_fit/min_share", c.box_fit.min_share);
     v("box_fit/margin", c.box_fit.margin);
     v("classes", c.classes);

@@ -59,20 +59,28 @@ Parameters ParametersFrom(const Json& j) {
     return p;
 }
 
+// A fitted learner as {"learner": kind, "settings", "parameters"}.
+Json LearnerJson(const Learner& learner) {
+    return {{"learner", learner.Kind()},
+            {"settings", learner.UsedSettings()},
+            {"parameters", ParametersJson(learner.Save())}};
+}
+
+std::shared_ptr<const Learner> LearnerFrom(const Json& saved) {
+    return LoadLearner(saved.at("learner"), saved.at("settings").get<Settings>(),
+                       ParametersFrom(saved.at("parameters")));
+}
+
 Json ScorerJson(const ClusterScorer& scorer) {
     if (!scorer.fitted()) return nullptr;
-    return {{"scaler", ParametersJson(scorer.SaveScaler())},
-            {"learner", scorer.learner()->Kind()},
-            {"settings", scorer.learner()->UsedSettings()},
-            {"parameters", ParametersJson(scorer.learner()->Save())}};
+    Json j = LearnerJson(*scorer.learner());
+    j["scaler"] = ParametersJson(scorer.SaveScaler());
+    return j;
 }
 
 ClusterScorer ScorerFrom(const Json& saved) {
     if (saved.is_null()) return ClusterScorer();
-    return ClusterScorer::FromParameters(
-        ParametersFrom(saved.at("scaler")),
-        LoadLearner(saved.at("learner"), saved.at("settings").get<Settings>(),
-                    ParametersFrom(saved.at("parameters"))));
+    return ClusterScorer::FromParameters(ParametersFrom(saved.at("scaler")), LearnerFrom(saved));
 }
 
 // One model's fitted parts: the prior box, the feature blocks, the box learners, the cluster
@@ -92,15 +100,16 @@ Json ModelPartsJson(const Detector& detector) {
     Json regressors = Json::array();
     for (size_t t = 0; t < detector.regressor().learners().size(); ++t) {
         const Learner& learner = *detector.regressor().learners()[t];
-        regressors.push_back({{"target", names[t]},
-                              {"learner", learner.Kind()},
-                              {"settings", learner.UsedSettings()},
-                              {"parameters", ParametersJson(learner.Save())}});
+        Json r = LearnerJson(learner);
+        r["target"] = names[t];
+        regressors.push_back(r);
     }
     j["regressors"] = regressors;
     // Null: not the learned rule, or nothing to learn from.
     j["cluster_scorer"] = ScorerJson(detector.scorer());
     j["detection_confidence"] = ScorerJson(detector.confidence());
+    const FrontChooser& heading = detector.front_chooser();
+    j["front_chooser"] = heading.fitted() ? LearnerJson(*heading.learner()) : Json(nullptr);
     return j;
 }
 
@@ -125,17 +134,14 @@ Detector ModelPartsFrom(const DetectorConfig& config, const Json& j) {
     }
     FeatureExtractor features = FeatureExtractor::FromParameters(config.features, blocks);
     std::vector<std::shared_ptr<const Learner>> learners;
-    for (const Json& r : j.at("regressors")) {
-        learners.push_back(LoadLearner(r.at("learner"), r.at("settings").get<Settings>(),
-                                       ParametersFrom(r.at("parameters"))));
-    }
+    for (const Json& r : j.at("regressors")) learners.push_back(LearnerFrom(r));
     BoxRegressor regressor(config.regression, std::move(learners));
     // Files written before the learned confidence have no "detection_confidence": their boxes
     // score as they did.
+    const Json& heading = j.at("front_chooser");
     return Detector(config, std::move(features), std::move(regressor), prior,
-                    ScorerFrom(j.at("cluster_scorer")),
-                    j.contains("detection_confidence") ? ScorerFrom(j.at("detection_confidence"))
-                                                       : ClusterScorer());
+                    ScorerFrom(j.at("cluster_scorer")), ScorerFrom(j.at("detection_confidence")),
+                    heading.is_null() ? FrontChooser() : FrontChooser(LearnerFrom(heading)));
 }
 
 // A per-class detector's models: {"class", "config", "trained", parts...} each; a skipped class

@@ -1,6 +1,7 @@
 #include "frustum3d/io/observation_store.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -46,8 +47,9 @@ void WriteInts(const fs::path& file, const std::vector<int64_t>& values,
 
 // Row-major values of the store's arrays.
 struct Columns {
-    std::vector<double> boxes, depth, transforms, cues, raw, anchors;
-    std::vector<int64_t> flags, order, cue_offsets{0}, described_offsets{0}, described;
+    std::vector<double> boxes, depth, transforms, cues, raw, anchors, outlines, outline_meta;
+    std::vector<int64_t> flags, order, cue_offsets{0}, described_offsets{0}, described,
+        outline_offsets{0};
 };
 
 Columns ColumnsOf(const ObservationStore& store, int64_t features) {
@@ -83,6 +85,13 @@ Columns ColumnsOf(const ObservationStore& store, int64_t features) {
                 c.raw.push_back(s.raw_features(Eigen::Index(d), k));
             c.anchors.insert(c.anchors.end(),
                              {s.anchors[d].x(), s.anchors[d].y(), s.anchors[d].z()});
+            // Samples made with the front check off have no outlines: empty ones.
+            const ClusterOutline outline = d < s.outlines.size() ? s.outlines[d] : ClusterOutline{};
+            for (Eigen::Index k = 0; k < outline.points.cols(); ++k)
+                for (int r = 0; r < 3; ++r) c.outlines.push_back(outline.points(r, k));
+            c.outline_offsets.push_back(c.outline_offsets.back() + outline.points.cols());
+            c.outline_meta.insert(c.outline_meta.end(),
+                                  {double(outline.cluster_points), outline.ego_bearing});
         }
         c.described_offsets.push_back(c.described_offsets.back() + int64_t(s.described.size()));
     }
@@ -145,6 +154,33 @@ void CheckOffsets(const std::vector<int64_t>& offsets, int64_t rows, const fs::p
     }
 }
 
+// The outlines of the `described` candidates (outline_*.npy).
+std::vector<ClusterOutline> ReadOutlines(const fs::path& root, int64_t described) {
+    const NpyArray offsets = ReadArray(root, "outline_offsets.npy", "<i8", {described + 1});
+    const NpyArray points = ReadArray(root, "outlines.npy", "<f8", {-1, 3});
+    const NpyArray meta = ReadArray(root, "outline_meta.npy", "<f8", {described, 2});
+    CheckOffsets(offsets.ints, points.shape[0], root / "outline_offsets.npy");
+    std::vector<ClusterOutline> outlines(static_cast<size_t>(described));
+    for (int64_t r = 0; r < described; ++r) {
+        const int64_t first = offsets.ints[size_t(r)], size = offsets.ints[size_t(r + 1)] - first;
+        const double count = meta.f8[size_t(2 * r)], bearing = meta.f8[size_t(2 * r + 1)];
+        if (size > kMaxOutlinePoints || !(count >= 0.0 && count <= 2e9) ||
+            !std::isfinite(bearing)) {
+            throw DatasetError(
+                (root / "outline_meta.npy").string(),
+                "outline " + std::to_string(r) + " has too many points or a bad count or bearing");
+        }
+        ClusterOutline& outline = outlines[size_t(r)];
+        outline.points.resize(3, size);
+        for (Eigen::Index k = 0; k < size; ++k)
+            for (int row = 0; row < 3; ++row)
+                outline.points(row, k) = float(points.f8[size_t(3 * (first + k) + row)]);
+        outline.cluster_points = int(count);
+        outline.ego_bearing = bearing;
+    }
+    return outlines;
+}
+
 }  // namespace
 
 void WriteObservationStore(const std::string& dir, const ObservationStore& store) {
@@ -171,6 +207,9 @@ void WriteObservationStore(const std::string& dir, const ObservationStore& store
     WriteInts(temp / "described.npy", c.described, {described}, "<i4");
     WriteF8(temp / "raw_features.npy", c.raw, {described, features});
     WriteF8(temp / "anchors.npy", c.anchors, {described, 3});
+    WriteInts(temp / "outline_offsets.npy", c.outline_offsets, {described + 1}, "<i8");
+    WriteF8(temp / "outlines.npy", c.outlines, {c.outline_offsets.back(), 3});
+    WriteF8(temp / "outline_meta.npy", c.outline_meta, {described, 2});
     WriteFileAtomic((temp / "index.json").string(), IndexJson(store, features).dump(1));
     staged.Commit();
 }
@@ -235,6 +274,7 @@ ObservationStore ReadObservationStore(const std::string& dir) {
     const int64_t d = described.shape[0];
     const NpyArray raw = ReadArray(root, "raw_features.npy", "<f8", {d, features});
     const NpyArray anchors = ReadArray(root, "anchors.npy", "<f8", {d, 3});
+    const std::vector<ClusterOutline> outlines = ReadOutlines(root, d);
     CheckOffsets(cue_offsets.ints, cues.shape[0], root / "cue_offsets.npy");
     CheckOffsets(described_offsets.ints, d, root / "described_offsets.npy");
 
@@ -274,6 +314,7 @@ ObservationStore ReadObservationStore(const std::string& dir) {
                 s.raw_features(r - d0, k) = raw.f8[size_t(r * features + k)];
             const double* a = anchors.f8.data() + 3 * r;
             s.anchors.emplace_back(a[0], a[1], a[2]);
+            s.outlines.push_back(outlines[size_t(r)]);
         }
     }
     return store;

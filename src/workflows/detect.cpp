@@ -117,8 +117,9 @@ DetectRunResult DetectDataset(const Dataset& dataset, const Detector& detector,
         for (const auto& [name, count] : result.frames[f].unserved) result.unserved[name] += count;
     }
     if (config.track) {
-        TrackObjects(config.tracker, &result, config.heading_min_speed,
-                     config.pedestrian_heading_min_speed);
+        TrackObjects(
+            config.tracker, &result,
+            {config.heading_min_speed, config.pedestrian_heading_min_speed, config.heading_votes});
     }
     result.seconds = watch.Seconds();
     return result;
@@ -145,21 +146,56 @@ int KeepFrames(const std::set<std::string>& tokens, DetectRunResult* run) {
 
 namespace {
 
-// The box's heading turned end for end when it points against a motion faster than min_speed.
-void HeadingFromMotion(const Transform& T_global_lidar, double min_speed, DetectedObject* o) {
-    if (!(min_speed > 0.0) || !o->velocity_known) return;
-    if (!(o->velocity_global.norm() > min_speed)) return;
+Eigen::Vector2d GlobalHeading(const Transform& T_global_lidar, double yaw) {
+    return (T_global_lidar.linear() * Eigen::Vector3d(std::cos(yaw), std::sin(yaw), 0.0)).head<2>();
+}
+
+// The box's heading turned end for end when it points against a motion faster than min_speed;
+// false when the motion says nothing.
+bool HeadingFromMotion(const Transform& T_global_lidar, double min_speed, DetectedObject* o) {
+    if (!(min_speed > 0.0) || !o->velocity_known) return false;
+    if (!(o->velocity_global.norm() > min_speed)) return false;
     Box3D& box = o->detection.box;
-    const Eigen::Vector3d heading(std::cos(box.yaw), std::sin(box.yaw), 0.0);
-    const Eigen::Vector2d heading_global = (T_global_lidar.linear() * heading).head<2>();
-    if (heading_global.dot(o->velocity_global) < 0.0)
+    if (GlobalHeading(T_global_lidar, box.yaw).dot(o->velocity_global) < 0.0)
         box.yaw = WrapAngle(box.yaw + std::numbers::pi);
+    return true;
+}
+
+// A track's running vote on which end of its boxes is the front.
+struct HeadingVote {
+    Eigen::Vector2d front = Eigen::Vector2d::Zero();  ///< the voted front (global, unit)
+    double weight = 0.0;                              ///< the votes' sum for it (>= 0)
+};
+
+// A motion-turned box's vote: surer than any margin of the check (at most pi).
+constexpr double kMotionVote = 2.0 * std::numbers::pi;
+// A box without the check's evidence still counts a little, so that ties go to the majority.
+constexpr double kLeastVote = 0.05;
+
+// Adds the box's vote to its track's and turns the box to the voted end. Boxes whose axis is
+// more than 45 degrees off the track's neither vote nor turn (a turn, or a wrong axis).
+void VoteHeading(const Transform& T_global_lidar, double vote, HeadingVote* track,
+                 DetectedObject* o) {
+    Box3D& box = o->detection.box;
+    const Eigen::Vector2d heading = GlobalHeading(T_global_lidar, box.yaw).normalized();
+    if (track->weight <= 0.0) {
+        *track = {heading, vote};
+        return;
+    }
+    const double agreement = heading.dot(track->front);
+    if (std::abs(agreement) < std::sqrt(0.5)) return;
+    // The vote moves the front towards or away from this box's end, by its weight.
+    const double signed_weight = track->weight + (agreement > 0.0 ? vote : -vote);
+    const Eigen::Vector2d aligned = agreement > 0.0 ? heading : Eigen::Vector2d(-heading);
+    track->front = (signed_weight >= 0.0 ? aligned : Eigen::Vector2d(-aligned));
+    track->weight = std::abs(signed_weight);
+    if (track->front.dot(heading) < 0.0) box.yaw = WrapAngle(box.yaw + std::numbers::pi);
 }
 
 }  // namespace
 
-int TrackObjects(const TrackerConfig& config, DetectRunResult* run, double heading_min_speed,
-                 double pedestrian_heading_min_speed) {
+int TrackObjects(const TrackerConfig& config, DetectRunResult* run,
+                 const TrackHeadingConfig& heading) {
     std::map<std::string, std::vector<FrameDetections*>> scenes;
     for (FrameDetections& frame : run->frames) scenes[frame.scene].push_back(&frame);
     int tracked = 0, next_id = 0;
@@ -175,6 +211,7 @@ int TrackObjects(const TrackerConfig& config, DetectRunResult* run, double headi
         if (!increasing) continue;
         ++tracked;
         Tracker tracker(config);
+        std::map<int, HeadingVote> votes;
         int scene_ids = 0;
         for (FrameDetections* frame : frames) {
             std::vector<TrackInput> inputs;
@@ -189,10 +226,15 @@ int TrackObjects(const TrackerConfig& config, DetectRunResult* run, double headi
                 o.track_id = tracks[i].track_id < 0 ? -1 : next_id + tracks[i].track_id;
                 o.velocity_global = tracks[i].velocity;
                 o.velocity_known = tracks[i].velocity_known;
-                HeadingFromMotion(frame->T_global_lidar,
-                                  o.detection_class == "pedestrian" ? pedestrian_heading_min_speed
-                                                                    : heading_min_speed,
-                                  &o);
+                const bool pedestrian = o.detection_class == "pedestrian";
+                const bool moved = HeadingFromMotion(
+                    frame->T_global_lidar,
+                    pedestrian ? heading.pedestrian_min_speed : heading.min_speed, &o);
+                if (heading.votes && !pedestrian && o.track_id >= 0) {
+                    const double vote =
+                        moved ? kMotionVote : std::max(kLeastVote, o.detection.front_margin);
+                    VoteHeading(frame->T_global_lidar, vote, &votes[o.track_id], &o);
+                }
                 scene_ids = std::max(scene_ids, tracks[i].track_id + 1);
             }
         }

@@ -23,6 +23,7 @@
 #include "frustum3d/core/cluster_scorer.hpp"
 #include "frustum3d/core/dbscan.hpp"
 #include "frustum3d/core/features.hpp"
+#include "frustum3d/core/front_choice.hpp"
 #include "frustum3d/core/frustum.hpp"
 #include "frustum3d/core/ground.hpp"
 
@@ -54,6 +55,8 @@ struct BoxAnchor {
     /// (x, y) of the cluster's points in the frame steps 3-4 work in, for the box fit (empty when
     /// the fit is off).
     BevFootprint footprint;
+    /// The cluster's outline for the heading check (no points when the check is off).
+    ClusterOutline outline;
 };
 
 struct DetectorConfig {
@@ -70,6 +73,7 @@ struct DetectorConfig {
     double anchor_length = 4.5;
     double anchor_width = 1.9;
     HeadingSnapConfig heading_snap;  ///< step 4: the learned heading onto the L-shape's
+    FrontChoiceConfig front_choice;  ///< step 4: the heading among a few hypotheses
     BoxFitConfig box_fit;            ///< step 4: the box moved along its ray to hold the points
 
     /// Per-class models: one model per detection class here, each with its own learners, cluster
@@ -172,6 +176,8 @@ struct TrainingSample {
     std::vector<int> described;
     Eigen::MatrixXd raw_features;
     std::vector<Eigen::Vector3d> anchors;
+    /// Each described candidate's outline (the heading check's training; empty when it is off).
+    std::vector<ClusterOutline> outlines;
 };
 
 /// Which points steps 1-2 kept for one proposal, for pictures and debugging (indices into the
@@ -205,7 +211,10 @@ struct Detection {
     bool fallback = false;  ///< no cluster was found
     bool empty = false;     ///< no points at all: the prior box
     int candidate = -1;     ///< the observation's candidate the box describes (-1: fallback)
-    ObjectTimes times;      ///< steps 1-3 from the observation plus step 4
+    /// The heading check's evidence for the box's front (FrontChoice::margin) [rad]; 0 without
+    /// the check.
+    double front_margin = 0.0;
+    ObjectTimes times;  ///< steps 1-3 from the observation plus step 4
 };
 
 /// LiDAR -> object frame for a frustum: a rotation about the LiDAR z axis that turns the axis's
@@ -251,7 +260,8 @@ class Detector {
     explicit Detector(DetectorConfig config = {});
     /// A trained detector from its parts (model files).
     Detector(DetectorConfig config, FeatureExtractor features, BoxRegressor regressor,
-             PriorBox prior, ClusterScorer scorer = {}, ClusterScorer confidence = {});
+             PriorBox prior, ClusterScorer scorer = {}, ClusterScorer confidence = {},
+             FrontChooser front = {});
     /// A trained per-class detector from its class models, one per config.classes entry (those of
     /// skipped classes untrained). Throws std::invalid_argument when they do not match.
     Detector(DetectorConfig config, std::vector<Detector> class_models,
@@ -322,6 +332,9 @@ class Detector {
     /// rules, for model files written without it, when training had only one kind of example,
     /// and on a per-class detector itself (each class model has its own).
     const ClusterScorer& confidence() const { return confidence_; }
+    /// The heading check (front_choice.hpp): unfitted when it is off, for model files written
+    /// without it, and on a per-class detector itself.
+    const FrontChooser& front_chooser() const { return front_; }
 
     /// The candidate an observation's box is made from: the scorer's pick for a deferred choice
     /// (once trained), else the observation's own chosen_candidate.
@@ -357,6 +370,13 @@ class Detector {
     // After FitScorer: the confidence, on the chosen candidate of every training frustum with
     // cues (1 when it is the right one, 0 when not or when no candidate holds the object).
     void FitConfidence(const std::vector<TrainingSample>& samples);
+    // After the box learners: the heading check, on every hypothesis of the training objects'
+    // described candidates (rows[r] = (sample, described index) of the learners' row r of X).
+    // `boxes` and `centroids` are the rows' true boxes and anchors in the object frame.
+    void FitFront(const std::vector<TrainingSample>& samples,
+                  const std::vector<std::pair<size_t, Eigen::Index>>& rows,
+                  const Eigen::MatrixXd& X, const std::vector<Box3D>& boxes,
+                  const std::vector<Eigen::Vector3d>& centroids);
     // The candidate a training sample's box would be made from: the scorer's pick for a deferred
     // choice, else the sample's own chosen_candidate (ChosenCandidate of its observation).
     int ChosenCandidate(const TrainingSample& sample) const;
@@ -383,6 +403,7 @@ class Detector {
     PriorBox prior_;
     ClusterScorer scorer_;
     ClusterScorer confidence_;
+    FrontChooser front_;
     std::vector<Detector> class_models_;  // per-class detectors, config_.classes order
     std::vector<SkippedClass> skipped_;
 };

@@ -17,6 +17,10 @@
 //   described.npy        (D,)   i4  the candidate index (-1: a fallback cluster)
 //   raw_features.npy     (D, F) f8  FeatureExtractor::RawFeatures of that candidate
 //   anchors.npy          (D, 3) f8  its centre anchor (LiDAR frame)
+//   outline_offsets.npy  (D+1,) i8  described candidate d's outline is rows [o_d, o_d+1) of:
+//   outlines.npy         (P, 3) f8  its outline's points (object frame; none when the heading
+//                                   check is off)
+//   outline_meta.npy     (D, 2) f8  its outline's cluster point count and ego bearing [rad]
 
 #include <cstddef>
 #include <cstdint>
@@ -28,8 +32,9 @@
 
 namespace frustum3d {
 
-/// Version 2: the configuration holds the per-class settings (DetectorConfig::classes).
-inline constexpr int kObservationStoreVersion = 3;
+/// Version 2: the configuration holds the per-class settings (DetectorConfig::classes). Version 4:
+/// the heading check's settings and the described candidates' outlines.
+inline constexpr int kObservationStoreVersion = 4;
 
 /// The largest index.json read [bytes]: 256 MiB, about 1.5 M objects of ~170 bytes; parsing takes
 /// about 6 bytes of memory a byte of JSON.

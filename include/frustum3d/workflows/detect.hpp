@@ -69,6 +69,18 @@ struct DetectRunConfig {
     /// threshold, and their small boxes' centres wander less, so a slower motion still stands
     /// well above the velocity's error.
     double pedestrian_heading_min_speed = 1.0;
+    /// A tracked box (not a pedestrian's) takes the end its track's boxes have voted for so far,
+    /// each vote weighted by the heading check's margin (Detection::front_margin), a box turned
+    /// by its motion counting as a sure vote. A parked car seen first end-on and then from the
+    /// side keeps the side view's answer.
+    bool heading_votes = true;
+};
+
+/// How TrackObjects may turn boxes end for end (all off by default).
+struct TrackHeadingConfig {
+    double min_speed = 0.0;             ///< DetectRunConfig::heading_min_speed (0 = off)
+    double pedestrian_min_speed = 0.0;  ///< DetectRunConfig::pedestrian_heading_min_speed
+    bool votes = false;                 ///< DetectRunConfig::heading_votes
 };
 
 struct DetectRunResult {
@@ -92,10 +104,12 @@ int MergeDuplicates(const DuplicateConfig& config, std::vector<DetectedObject>* 
 /// do not increase strictly (KITTI's unrelated frames, all stamped 0) are left untracked. With
 /// heading_min_speed > 0, a box whose known velocity is faster than that and whose heading points
 /// against it (global frame) gets the opposite heading; pedestrians' boxes do with
-/// pedestrian_heading_min_speed instead (both 0 = off, the defaults here; DetectDataset passes
-/// DetectRunConfig's). Returns the number of scenes tracked.
-int TrackObjects(const TrackerConfig& config, DetectRunResult* run, double heading_min_speed = 0.0,
-                 double pedestrian_heading_min_speed = 0.0);
+/// pedestrian_min_speed instead. With votes, every other box then takes its track's voted end
+/// (only when its axis is within 45 degrees of the track's; online: the votes of this and earlier
+/// samples). All off by default here; DetectDataset passes DetectRunConfig's. Returns the number
+/// of scenes tracked.
+int TrackObjects(const TrackerConfig& config, DetectRunResult* run,
+                 const TrackHeadingConfig& heading = {});
 
 /// Keeps the frames whose token is in `tokens` (in order) and recounts proposals, detections,
 /// merged duplicates and stage times over them; `seconds` stays the whole run's wall time. Returns

@@ -1,0 +1,97 @@
+#pragma once
+// Step 4's front check (beyond the paper): which end of the box is the front. The box learners
+// regress the heading's axis well but read its direction along the axis from the (sin, cos)
+// target, which a car seen end-on or from afar leaves near a coin toss. The check weighs the
+// learned heading against its reverse, each described by cues read in its own frame: where the
+// tall part of the body lies along it (a car's cabin sits behind its bonnet), which end the points
+// gather at, the heading's direction to the sensor's ray and in the vehicle's frame with the
+// object's place beside the vehicle (traffic goes one way on each side of a road), and the
+// cluster's size and height. Boosted trees estimate each reading's angular error; the lesser wins.
+// The box's axis, centre and size stay, so the check never changes an IoU. No cue says which of
+// the two is the learned reading, so the near-perfect in-sample heading of the training objects
+// cannot teach the check to trust it.
+//
+// The place and direction cues learn the traffic of the training data's roads: on the PandaSet
+// time split they cut the mean heading error from 0.225 to 0.171 rad, and a PandaSet model on the
+// KITTI frames gets 1.37 rad instead of 0.82 (docs/ACCURACY.md).
+
+#include <array>
+#include <memory>
+
+#include "frustum3d/core/learner.hpp"
+#include "frustum3d/core/types.hpp"
+
+namespace frustum3d {
+
+/// At most this many points of a cluster describe its outline (an even subsample).
+inline constexpr int kMaxOutlinePoints = 128;
+
+/// What the front check reads of a cluster: up to kMaxOutlinePoints of its points in the object
+/// frame (x along the frustum's ray, z the height above the ground), no heap.
+struct ClusterOutline {
+    Eigen::Matrix<float, 3, Eigen::Dynamic, Eigen::ColMajor, 3, kMaxOutlinePoints> points;
+    int cluster_points = 0;    ///< the whole cluster's point count
+    double ego_bearing = 0.0;  ///< the frustum ray's bearing from the vehicle's forward axis [rad]
+};
+
+/// The outline of `cluster` (object frame): every k-th point for clusters beyond the cap.
+void OutlineOf(const Points& cluster, double ego_bearing, ClusterOutline* outline);
+
+struct FrontChoiceConfig {
+    /// Clusters with fewer points keep the learned heading; 0 = the check is off (the paper).
+    int min_points = 10;
+    /// A model trained on fewer objects of at least min_points points has no check: boosted trees
+    /// on fewer learn the training frames, not the front.
+    int min_objects = 200;
+    LearnerConfig learner = DefaultLearner();  ///< regresses a reading's angular error [rad]
+
+    /// Boosted trees of depth 4, shrinkage 0.2, at most 200 rounds.
+    static LearnerConfig DefaultLearner();
+};
+
+/// The two readings: the learned heading and its reverse [rad, object frame].
+inline constexpr int kNumFrontHypotheses = 2;
+inline constexpr int kNumFrontCues = 18;
+
+/// The learned heading (wrapped) and its reverse.
+std::array<double, kNumFrontHypotheses> FrontHypotheses(double learned);
+
+/// The cues of both readings, one row each (kNumFrontCues columns), in each reading's own frame.
+/// The outline must hold at least one point (std::invalid_argument otherwise).
+void FrontCues(const ClusterOutline& outline,
+               const std::array<double, kNumFrontHypotheses>& hypotheses,
+               Eigen::Matrix<double, kNumFrontHypotheses, kNumFrontCues>* cues);
+
+/// The check's answer for one box.
+struct FrontChoice {
+    double heading = 0.0;  ///< [rad], wrapped to (-pi, pi]
+    /// How much larger the estimated error of the other reading is [rad]: the evidence for the
+    /// front being this end (0 when the check did not run).
+    double margin = 0.0;
+};
+
+class FrontChooser {
+  public:
+    FrontChooser() = default;
+    /// A fitted chooser from its learner (model files). Throws std::invalid_argument when the
+    /// learner does not take kNumFrontCues features.
+    explicit FrontChooser(std::shared_ptr<const Learner> learner);
+
+    /// Fits on cue rows (kNumFrontCues columns) and each row's angular error [rad]. Throws
+    /// std::invalid_argument for mismatched sizes or no rows.
+    void Fit(const Eigen::MatrixXd& cues, const Eigen::VectorXd& errors,
+             const LearnerConfig& learner);
+    bool fitted() const { return learner_ != nullptr; }
+
+    /// The reading with the lesser estimated error (the learned one on ties); the learned heading
+    /// with margin 0 when the chooser is not fitted or the cluster has fewer than min_points
+    /// points. No allocation.
+    FrontChoice Choose(double learned, const ClusterOutline& outline, int min_points) const;
+
+    const std::shared_ptr<const Learner>& learner() const { return learner_; }
+
+  private:
+    std::shared_ptr<const Learner> learner_;
+};
+
+}  // namespace frustum3d
