@@ -72,7 +72,7 @@ void WriteDetectReport(const DatasetArgs& args, const Dataset& dataset, const De
 struct TrackingArgs {
     bool no_track = false;
     bool no_history = false;
-    bool no_heading_votes = false;
+    bool heading_votes = false;
     double heading_speed = DetectRunConfig{}.heading_min_speed;
     double pedestrian_heading_speed = DetectRunConfig{}.pedestrian_heading_min_speed;
 
@@ -94,10 +94,9 @@ struct TrackingArgs {
             ->check(CLI::NonNegativeNumber)
             ->capture_default_str();
         command->add_flag(
-            "--no-heading-votes", no_heading_votes,
-            "Keep each box's own heading (default: a tracked box, not a pedestrian's, "
-            "takes the end its track's boxes voted for, weighted by the front check's "
-            "evidence)");
+            "--heading-votes", heading_votes,
+            "A tracked box, not a pedestrian's, takes the end its track's boxes voted for, "
+            "weighted by the front check's evidence (train --front-check-points)");
         command->add_flag(
             "--no-history", no_history,
             "With --time-part: track within the part only (default: the scene's earlier "
@@ -108,7 +107,7 @@ struct TrackingArgs {
         config->track = !no_track;
         config->heading_min_speed = heading_speed;
         config->pedestrian_heading_min_speed = pedestrian_heading_speed;
-        config->heading_votes = !no_heading_votes;
+        config->heading_votes = heading_votes;
     }
 };
 

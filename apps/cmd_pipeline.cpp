@@ -150,9 +150,10 @@ struct DetectorArgs {
                 ->check(CLI::PositiveNumber),
             command
                 ->add_option("--front-check-points", front_check_points,
-                             "Smallest cluster whose heading the learned check weighs against "
-                             "its L-shape directions and the learned heading turned by 90/180 "
-                             "degrees (0 = off; --paper: off)")
+                             "The learned front check: a cluster of at least this many points may "
+                             "turn its box end for end when its outline and place say the "
+                             "learned heading points backwards (0 = off, the default; it learns "
+                             "the training roads' traffic: docs/ACCURACY.md)")
                 ->check(CLI::NonNegativeNumber),
             command
                 ->add_option("--box-fit", box_fit,

@@ -326,7 +326,7 @@ TEST(Cli, EsfOptionsAndTimePartReachTheModelAndTheResults) {
     // Two scenes of three samples: the train part holds the first two of each (4 of 6).
     EXPECT_NE(result.output.find("4 frames"), std::string::npos) << result.output;
     result = RunCli("detect " + data + "--time-part train --model " + model.string() + " --out " +
-                    results.string() + " --no-heading-votes");
+                    results.string() + " --heading-votes");
     ASSERT_EQ(result.exit_code, 0) << result.output;
     EXPECT_EQ(ReadJson(results)["results"].size(), 4u);  // the part only
     // The train part starts with its scenes: there is no earlier sample to run as history.

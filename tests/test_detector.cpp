@@ -98,7 +98,8 @@ DetectorConfig FastConfig() {
     DetectorConfig config;
     config.features.esf.samples = 500;
     config.regression.threads = 2;
-    // The fixtures train on 150 objects: enough for the front check to run through every path.
+    // The front check on, and with the fixtures' 150 training objects trained: every path runs.
+    config.front_choice.min_points = 10;
     config.front_choice.min_objects = 100;
     return config;
 }

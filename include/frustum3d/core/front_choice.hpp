@@ -12,8 +12,10 @@
 // cannot teach the check to trust it.
 //
 // The place and direction cues learn the traffic of the training data's roads: on the PandaSet
-// time split they cut the mean heading error from 0.225 to 0.171 rad, and a PandaSet model on the
-// KITTI frames gets 1.37 rad instead of 0.82 (docs/ACCURACY.md).
+// time split they cut the mean heading error from 0.225 to 0.161 rad, but a PandaSet model on the
+// KITTI frames gets 0.88 rad instead of 0.82, and the demo's held-out scenes 0.86 instead of 0.80
+// (docs/ACCURACY.md). So the check is off by default: it is for a model trained on the roads it
+// will drive.
 
 #include <array>
 #include <memory>
@@ -38,8 +40,9 @@ struct ClusterOutline {
 void OutlineOf(const Points& cluster, double ego_bearing, ClusterOutline* outline);
 
 struct FrontChoiceConfig {
-    /// Clusters with fewer points keep the learned heading; 0 = the check is off (the paper).
-    int min_points = 10;
+    /// Clusters with fewer points keep the learned heading; 0 = the check is off (the default and
+    /// the paper; --front-check-points 10 turns it on).
+    int min_points = 0;
     /// A model trained on fewer objects of at least min_points points has no check: boosted trees
     /// on fewer learn the training frames, not the front.
     int min_objects = 200;

@@ -70,10 +70,11 @@ struct DetectRunConfig {
     /// well above the velocity's error.
     double pedestrian_heading_min_speed = 1.0;
     /// A tracked box (not a pedestrian's) takes the end its track's boxes have voted for so far,
-    /// each vote weighted by the heading check's margin (Detection::front_margin), a box turned
-    /// by its motion counting as a sure vote. A parked car seen first end-on and then from the
-    /// side keeps the side view's answer.
-    bool heading_votes = true;
+    /// each vote weighted by the front check's margin (Detection::front_margin), a box turned by
+    /// its motion counting as a sure vote. A parked car seen first end-on and then from the side
+    /// keeps the side view's answer. Off by default, as the front check is (without its margins
+    /// the votes only count boxes: PandaSet car AOE 0.073 -> 0.134).
+    bool heading_votes = false;
 };
 
 /// How TrackObjects may turn boxes end for end (all off by default).
