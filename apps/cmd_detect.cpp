@@ -68,6 +68,15 @@ void WriteDetectReport(const DatasetArgs& args, const Dataset& dataset, const De
                 report_dir.c_str());
 }
 
+// Whether the model (or one of its class models) has a trained front check.
+bool HasFrontCheck(const Detector& detector) {
+    if (detector.front_chooser().fitted()) return true;
+    for (const Detector& model : detector.class_models()) {
+        if (model.front_chooser().fitted()) return true;
+    }
+    return false;
+}
+
 // Step 5's options: tracking through the scenes' samples, and what it may do to headings.
 struct TrackingArgs {
     bool no_track = false;
@@ -177,6 +186,14 @@ void RegisterDetect(CLI::App* app) {
         if (!tracks->empty() && (tracking->no_track || results_format != "nuscenes")) {
             throw std::invalid_argument(
                 "--tracks needs nuScenes results and tracking (no --no-track)");
+        }
+        if (tracking->heading_votes && tracking->no_track) {
+            throw std::invalid_argument("--heading-votes needs tracking (no --no-track)");
+        }
+        if (tracking->heading_votes && !HasFrontCheck(detector)) {
+            std::printf(
+                "note: the model has no front check (train --front-check-points): the heading "
+                "votes count boxes alone\n");
         }
         const bool with_history = config.track && !args.time_part.empty() && !tracking->no_history;
         int history_frames = 0;

@@ -329,6 +329,8 @@ TEST(Cli, EsfOptionsAndTimePartReachTheModelAndTheResults) {
                     results.string() + " --heading-votes");
     ASSERT_EQ(result.exit_code, 0) << result.output;
     EXPECT_EQ(ReadJson(results)["results"].size(), 4u);  // the part only
+    // The fixture's few objects train no front check: the votes say they count boxes alone.
+    EXPECT_NE(result.output.find("no front check"), std::string::npos) << result.output;
     // The train part starts with its scenes: there is no earlier sample to run as history.
     EXPECT_EQ(result.output.find("earlier samples"), std::string::npos) << result.output;
     // A scene of 30 samples: train 24, 5 dropped, test 1, whose tracks start 29 samples earlier.
@@ -372,13 +374,17 @@ TEST(Cli, EsfOptionsAndTimePartReachTheModelAndTheResults) {
             << bad << ": " << result.output;
         EXPECT_FALSE(fs::exists(none)) << bad;
     }
-    const fs::path none = dir / "none.json";
-    result = RunCli("detect " + data + "--model " + model.string() +
-                    " --pedestrian-heading-from-motion -1 --out " + none.string());
-    EXPECT_NE(result.exit_code, 0);
-    EXPECT_NE(result.output.find("--pedestrian-heading-from-motion"), std::string::npos)
-        << result.output;
-    EXPECT_FALSE(fs::exists(none));
+    for (const auto& [bad, message] :
+         {std::pair<std::string, std::string>{"--heading-votes --no-track",
+                                              "--heading-votes needs tracking"},
+          {"--pedestrian-heading-from-motion -1", "--pedestrian-heading-from-motion"}}) {
+        const fs::path none = dir / "none.json";
+        result = RunCli("detect " + data + "--model " + model.string() + " " + bad + " --out " +
+                        none.string());
+        EXPECT_NE(result.exit_code, 0) << bad;
+        EXPECT_NE(result.output.find(message), std::string::npos) << bad << ": " << result.output;
+        EXPECT_FALSE(fs::exists(none)) << bad;
+    }
 }
 
 TEST(Cli, ExperimentOnRealKitti) {

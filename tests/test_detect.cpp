@@ -204,16 +204,22 @@ TEST(TrackObjects, VelocitiesAndIdsThroughEachScene) {
     EXPECT_FALSE(kitti.frames[2].objects[0].velocity_known);
 }
 
+// Sample k of a scene: its token, scene and time (`step_us` apart, from 1 s).
+FrameDetections SceneSample(const std::string& scene, int k, int64_t step_us) {
+    FrameDetections frame;
+    frame.token = scene + "-" + std::to_string(k);
+    frame.scene = scene;
+    frame.timestamp = 1000000 + step_us * int64_t(k);
+    return frame;
+}
+
 // A pedestrian and a car both walking pace (1.4 m/s along +x), both boxes pointing back (-x):
 // the pedestrian's threshold turns the pedestrian once its velocity is known; the car, under the
 // vehicles' threshold, keeps its heading.
 TEST(TrackObjects, PedestriansTurnWithTheirOwnThreshold) {
     DetectRunResult run;
     for (int k = 0; k < 8; ++k) {
-        FrameDetections frame;
-        frame.token = "walk-" + std::to_string(k);
-        frame.scene = "walk";
-        frame.timestamp = 1000000 + 100000 * k;
+        FrameDetections frame = SceneSample("walk", k, 100000);
         frame.objects = {Object("pedestrian", 0.14 * k, 3.0, 0.9),
                          Object("car", 0.14 * k, -6.0, 0.9)};
         for (DetectedObject& o : frame.objects) o.detection.box.yaw = std::numbers::pi;
@@ -246,10 +252,7 @@ TEST(TrackObjects, HeadingVotesFollowTheSurestBoxes) {
     const std::vector<double> margins = {0.1, 1.0, 0.1, 5.0, 0.3};
     DetectRunResult run;
     for (size_t k = 0; k < yaws.size(); ++k) {
-        FrameDetections frame;
-        frame.token = "parked-" + std::to_string(k);
-        frame.scene = "parked";
-        frame.timestamp = 1000000 + 500000 * int64_t(k);
+        FrameDetections frame = SceneSample("parked", int(k), 500000);
         frame.objects = {Object("car", 0.0, 5.0, 0.9), Object("pedestrian", 0.0, -5.0, 0.9)};
         frame.objects[0].detection.box.yaw = yaws[k];
         frame.objects[0].detection.front_margin = margins[k];
@@ -266,6 +269,29 @@ TEST(TrackObjects, HeadingVotesFollowTheSurestBoxes) {
         EXPECT_NEAR(std::abs(WrapAngle(yaw - expected[k])), 0.0, 1e-12) << k;
         EXPECT_EQ(run.frames[k].objects[1].detection.box.yaw, k % 2 == 0 ? 0.0 : kPi) << k;
         EXPECT_EQ(off.frames[k].objects[0].detection.box.yaw, yaws[k]) << k;
+    }
+}
+
+// Many sure votes for -x while parked, then the car drives off along +x: the motion turns the
+// box to +x, and the votes never turn it back.
+TEST(TrackObjects, MotionOutranksEveryHeadingVote) {
+    DetectRunResult run;
+    for (int k = 0; k < 20; ++k) {
+        FrameDetections frame = SceneSample("leave", k, 100000);
+        // Parked for 10 samples, then 8 m/s along +x.
+        frame.objects = {Object("car", k < 10 ? 0.0 : 0.8 * (k - 9), 5.0, 0.9)};
+        frame.objects[0].detection.box.yaw = std::numbers::pi;  // every box points along -x
+        frame.objects[0].detection.front_margin = 3.0;
+        run.frames.push_back(frame);
+    }
+    TrackObjects(TrackerConfig{}, &run, {2.0, 1.0, true});
+    for (size_t k = 0; k < run.frames.size(); ++k) {
+        const DetectedObject& o = run.frames[k].objects[0];
+        const bool moving = o.velocity_known && o.velocity_global.norm() > 2.0;
+        if (k >= 16) {
+            EXPECT_TRUE(moving) << k;
+        }
+        EXPECT_NEAR(std::abs(o.detection.box.yaw), moving ? 0.0 : std::numbers::pi, 1e-12) << k;
     }
 }
 

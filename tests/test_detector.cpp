@@ -606,13 +606,18 @@ TEST_F(TrainedDetector, ModelFileReproducesTheDetector) {
     ASSERT_TRUE(loaded.scorer().fitted());  // the learned cluster choice is in the file
     ASSERT_TRUE(detector_->front_chooser().fitted());
     ASSERT_TRUE(loaded.front_chooser().fitted());  // and the front check
+    int with_margin = 0;
     for (size_t i = 0; i < test_.size(); ++i) {
-        const Box3D a = detector_->Regress(test_[i], 1.0).box;
+        const Detection d = detector_->Regress(test_[i], 1.0);
+        with_margin += d.front_margin > 0.0;
+        EXPECT_EQ(loaded.Regress(test_[i], 1.0).front_margin, d.front_margin);
+        const Box3D a = d.box;
         const Box3D b = loaded.Regress(test_[i], 1.0).box;
         EXPECT_NEAR((a.center - b.center).norm(), 0.0, 1e-9);
         EXPECT_NEAR(a.yaw, b.yaw, 1e-9);
         EXPECT_NEAR(a.l, b.l, 1e-9);
     }
+    EXPECT_GT(with_margin, 0);  // the check ran on the held-out objects
 
     // Damaged files are clear errors naming the file.
     std::ifstream in(path);

@@ -140,11 +140,21 @@ TEST(FrontChoice, ALearnedCheckFindsTheFrontOfHeldOutCars) {
     EXPECT_EQ(chooser.Choose(kPi / 2, outline, 41).margin, 0.0);
     EXPECT_EQ(chooser.Choose(kPi / 2, outline, 0).heading, kPi / 2);
     EXPECT_EQ(FrontChooser().Choose(kPi / 2, outline, 10).heading, kPi / 2);
-    EXPECT_EQ(chooser.Choose(1.0, ClusterOutline{}, 0).heading, 1.0);
+    ClusterOutline counted_but_empty;
+    counted_but_empty.cluster_points = 50;
+    EXPECT_EQ(chooser.Choose(1.0, counted_but_empty, 10).heading, 1.0);
+    EXPECT_EQ(chooser.Choose(1.0, counted_but_empty, 10).margin, 0.0);
 
-    // The model file's path: a chooser rebuilt from its learner chooses alike.
-    const FrontChooser rebuilt(chooser.learner());
-    EXPECT_EQ(rebuilt.Choose(0.3, outline, 10).heading, chooser.Choose(0.3, outline, 10).heading);
+    // The model file's path: a chooser rebuilt from its learner's saved parameters chooses alike.
+    const FrontChooser rebuilt(LoadLearner(
+        chooser.learner()->Kind(), chooser.learner()->UsedSettings(), chooser.learner()->Save()));
+    for (int i = 0; i < 20; ++i) {
+        const double truth = angle(rng);
+        const ClusterOutline car = OutlineOfCar(truth, size(rng), &rng);
+        const FrontChoice a = chooser.Choose(truth, car, 10), b = rebuilt.Choose(truth, car, 10);
+        EXPECT_EQ(a.heading, b.heading);
+        EXPECT_NEAR(a.margin, b.margin, 1e-9);
+    }
 }
 
 TEST(FrontChoice, BadInputIsRefused) {

@@ -110,6 +110,7 @@ ObservationStore RandomStore(int objects, int features) {
     store.source.version = "v1.0-x";
     store.source.classes = "car";
     store.source.filters = "default";
+    store.config.front_choice.min_points = 10;  // the outlines are kept
     for (int i = 0; i < objects; ++i) {
         store.objects.push_back({"scene-" + std::to_string(i % 3), "sample" + std::to_string(i / 4),
                                  "ann" + std::to_string(i), "CAM_FRONT", "car", i / 4, i % 4});
@@ -243,6 +244,32 @@ TEST(ObservationStore, DamagedStoresNameTheFile) {
     meta[1] = std::nan("");
     WriteFileAtomic((store / "outline_meta.npy").string(), NpyBytes(meta, {int64_t(described), 2}));
     EXPECT_NE(error_of(store).find("outline_meta.npy: outline 0"), std::string::npos);
+
+    store = damaged("outline_nan");
+    std::vector<double> points(3 * 10, 0.0);
+    points[4] = std::nan("");
+    std::vector<int64_t> outline_offsets(described + 1, 10);
+    outline_offsets[0] = 0;
+    WriteFileAtomic((store / "outlines.npy").string(), NpyBytes(points, {10, 3}));
+    WriteFileAtomic((store / "outline_offsets.npy").string(),
+                    NpyBytes(outline_offsets, {int64_t(described + 1)}, "<i8"));
+    EXPECT_NE(error_of(store).find("outlines.npy: outline 0 has a non-finite point"),
+              std::string::npos);
+
+    store = damaged("outline_too_long");
+    points.assign(3 * (kMaxOutlinePoints + 1), 0.0);
+    outline_offsets.assign(described + 1, kMaxOutlinePoints + 1);
+    outline_offsets[0] = 0;
+    WriteFileAtomic((store / "outlines.npy").string(),
+                    NpyBytes(points, {kMaxOutlinePoints + 1, 3}));
+    WriteFileAtomic((store / "outline_offsets.npy").string(),
+                    NpyBytes(outline_offsets, {int64_t(described + 1)}, "<i8"));
+    EXPECT_NE(error_of(store).find("outline_offsets.npy: outline 0 has more than"),
+              std::string::npos);
+
+    store = damaged("outline_missing");
+    fs::remove(store / "outline_meta.npy");
+    EXPECT_NE(error_of(store).find("outline_meta.npy"), std::string::npos);
 
     store = damaged("version");
     std::string index = ReadFile((store / "index.json").string());

@@ -76,6 +76,10 @@ void StageTimes::Add(const StageTimes& other) {
 
 Detector::Detector(DetectorConfig config)
     : config_(std::move(config)), features_(config_.features) {
+    if (config_.front_choice.min_points > 0 && config_.frame != ObjectFrame::kObject) {
+        // Its cues read heights above the ground and the heading against the frustum's ray.
+        throw std::invalid_argument("detector: the front check needs the object frame");
+    }
     for (size_t k = 0; k < config_.classes.size(); ++k) {
         const std::string& name = config_.classes[k];
         if (name.empty() || std::find(config_.classes.begin(), config_.classes.begin() + long(k),
@@ -475,7 +479,7 @@ void Detector::FitFront(const std::vector<TrainingSample>& samples,
         }
     }
     // Too few objects to learn from: the learned heading stays.
-    if (int(kept.size()) < config_.front_choice.min_objects) return;
+    if (kept.empty() || int(kept.size()) < config_.front_choice.min_objects) return;
     Eigen::MatrixXd cues(Eigen::Index(kept.size()) * kNumFrontHypotheses, kNumFrontCues);
     Eigen::VectorXd errors(cues.rows());
     Eigen::Matrix<double, kNumFrontHypotheses, kNumFrontCues> block;
@@ -496,7 +500,9 @@ void Detector::FitFront(const std::vector<TrainingSample>& samples,
             errors[at + h] = std::abs(WrapAngle(hypotheses[size_t(h)] - boxes[r].yaw));
         }
     }
-    front_.Fit(cues, errors, config_.front_choice.learner);
+    LearnerConfig learner = config_.front_choice.learner;
+    learner.threads = config_.regression.threads;  // the box learners' are done by now
+    front_.Fit(cues, errors, learner);
 }
 
 void Detector::FitScorer(const std::vector<TrainingSample>& samples) {

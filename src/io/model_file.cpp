@@ -136,8 +136,6 @@ Detector ModelPartsFrom(const DetectorConfig& config, const Json& j) {
     std::vector<std::shared_ptr<const Learner>> learners;
     for (const Json& r : j.at("regressors")) learners.push_back(LearnerFrom(r));
     BoxRegressor regressor(config.regression, std::move(learners));
-    // Files written before the learned confidence have no "detection_confidence": their boxes
-    // score as they did.
     const Json& heading = j.at("front_chooser");
     return Detector(config, std::move(features), std::move(regressor), prior,
                     ScorerFrom(j.at("cluster_scorer")), ScorerFrom(j.at("detection_confidence")),

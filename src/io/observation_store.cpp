@@ -164,17 +164,26 @@ std::vector<ClusterOutline> ReadOutlines(const fs::path& root, int64_t described
     for (int64_t r = 0; r < described; ++r) {
         const int64_t first = offsets.ints[size_t(r)], size = offsets.ints[size_t(r + 1)] - first;
         const double count = meta.f8[size_t(2 * r)], bearing = meta.f8[size_t(2 * r + 1)];
-        if (size > kMaxOutlinePoints || !(count >= 0.0 && count <= 2e9) ||
-            !std::isfinite(bearing)) {
-            throw DatasetError(
-                (root / "outline_meta.npy").string(),
-                "outline " + std::to_string(r) + " has too many points or a bad count or bearing");
+        if (size > kMaxOutlinePoints) {
+            throw DatasetError((root / "outline_offsets.npy").string(),
+                               "outline " + std::to_string(r) + " has more than " +
+                                   std::to_string(kMaxOutlinePoints) + " points");
+        }
+        if (!(count >= 0.0 && count <= 2e9) || !std::isfinite(bearing)) {
+            throw DatasetError((root / "outline_meta.npy").string(),
+                               "outline " + std::to_string(r) + " has a bad count or bearing");
         }
         ClusterOutline& outline = outlines[size_t(r)];
         outline.points.resize(3, size);
-        for (Eigen::Index k = 0; k < size; ++k)
-            for (int row = 0; row < 3; ++row)
+        for (Eigen::Index k = 0; k < size; ++k) {
+            for (int row = 0; row < 3; ++row) {
                 outline.points(row, k) = float(points.f8[size_t(3 * (first + k) + row)]);
+                if (!std::isfinite(outline.points(row, k))) {
+                    throw DatasetError((root / "outlines.npy").string(),
+                                       "outline " + std::to_string(r) + " has a non-finite point");
+                }
+            }
+        }
         outline.cluster_points = int(count);
         outline.ego_bearing = bearing;
     }
@@ -274,7 +283,9 @@ ObservationStore ReadObservationStore(const std::string& dir) {
     const int64_t d = described.shape[0];
     const NpyArray raw = ReadArray(root, "raw_features.npy", "<f8", {d, features});
     const NpyArray anchors = ReadArray(root, "anchors.npy", "<f8", {d, 3});
-    const std::vector<ClusterOutline> outlines = ReadOutlines(root, d);
+    // Stores made with the front check off hold empty outlines: the samples keep none.
+    std::vector<ClusterOutline> outlines = ReadOutlines(root, d);
+    const bool with_outlines = store.config.front_choice.min_points > 0;
     CheckOffsets(cue_offsets.ints, cues.shape[0], root / "cue_offsets.npy");
     CheckOffsets(described_offsets.ints, d, root / "described_offsets.npy");
 
@@ -314,7 +325,7 @@ ObservationStore ReadObservationStore(const std::string& dir) {
                 s.raw_features(r - d0, k) = raw.f8[size_t(r * features + k)];
             const double* a = anchors.f8.data() + 3 * r;
             s.anchors.emplace_back(a[0], a[1], a[2]);
-            s.outlines.push_back(outlines[size_t(r)]);
+            if (with_outlines) s.outlines.push_back(std::move(outlines[size_t(r)]));
         }
     }
     return store;

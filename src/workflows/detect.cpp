@@ -167,17 +167,22 @@ struct HeadingVote {
     double weight = 0.0;                              ///< the votes' sum for it (>= 0)
 };
 
-// A motion-turned box's vote: surer than any margin of the check (at most pi).
+// A motion-turned box's weight: surer than any margin of the check (at most pi).
 constexpr double kMotionVote = 2.0 * std::numbers::pi;
 // A box without the check's evidence still counts a little, so that ties go to the majority.
 constexpr double kLeastVote = 0.05;
 
 // Adds the box's vote to its track's and turns the box to the voted end. Boxes whose axis is
-// more than 45 degrees off the track's neither vote nor turn (a turn, or a wrong axis).
-void VoteHeading(const Transform& T_global_lidar, double vote, HeadingVote* track,
+// more than 45 degrees off the track's neither vote nor turn (a turn, or a wrong axis). A box its
+// motion turned sets the front, whatever the votes before it said.
+void VoteHeading(const Transform& T_global_lidar, double vote, bool moved, HeadingVote* track,
                  DetectedObject* o) {
     Box3D& box = o->detection.box;
     const Eigen::Vector2d heading = GlobalHeading(T_global_lidar, box.yaw).normalized();
+    if (moved) {
+        *track = {heading, std::max(track->weight, kMotionVote)};
+        return;
+    }
     if (track->weight <= 0.0) {
         *track = {heading, vote};
         return;
@@ -231,9 +236,8 @@ int TrackObjects(const TrackerConfig& config, DetectRunResult* run,
                     frame->T_global_lidar,
                     pedestrian ? heading.pedestrian_min_speed : heading.min_speed, &o);
                 if (heading.votes && !pedestrian && o.track_id >= 0) {
-                    const double vote =
-                        moved ? kMotionVote : std::max(kLeastVote, o.detection.front_margin);
-                    VoteHeading(frame->T_global_lidar, vote, &votes[o.track_id], &o);
+                    const double vote = std::max(kLeastVote, o.detection.front_margin);
+                    VoteHeading(frame->T_global_lidar, vote, moved, &votes[o.track_id], &o);
                 }
                 scene_ids = std::max(scene_ids, tracks[i].track_id + 1);
             }

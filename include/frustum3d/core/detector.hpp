@@ -55,7 +55,7 @@ struct BoxAnchor {
     /// (x, y) of the cluster's points in the frame steps 3-4 work in, for the box fit (empty when
     /// the fit is off).
     BevFootprint footprint;
-    /// The cluster's outline for the heading check (no points when the check is off).
+    /// The cluster's outline for the front check (no points when the check is off).
     ClusterOutline outline;
 };
 
@@ -73,7 +73,7 @@ struct DetectorConfig {
     double anchor_length = 4.5;
     double anchor_width = 1.9;
     HeadingSnapConfig heading_snap;  ///< step 4: the learned heading onto the L-shape's
-    FrontChoiceConfig front_choice;  ///< step 4: the heading among a few hypotheses
+    FrontChoiceConfig front_choice;  ///< step 4: the learned heading or its reverse
     BoxFitConfig box_fit;            ///< step 4: the box moved along its ray to hold the points
 
     /// Per-class models: one model per detection class here, each with its own learners, cluster
@@ -176,7 +176,7 @@ struct TrainingSample {
     std::vector<int> described;
     Eigen::MatrixXd raw_features;
     std::vector<Eigen::Vector3d> anchors;
-    /// Each described candidate's outline (the heading check's training; empty when it is off).
+    /// Each described candidate's outline (the front check's training; empty when it is off).
     std::vector<ClusterOutline> outlines;
 };
 
@@ -211,7 +211,7 @@ struct Detection {
     bool fallback = false;  ///< no cluster was found
     bool empty = false;     ///< no points at all: the prior box
     int candidate = -1;     ///< the observation's candidate the box describes (-1: fallback)
-    /// The heading check's evidence for the box's front (FrontChoice::margin) [rad]; 0 without
+    /// The front check's evidence for the box's front (FrontChoice::margin) [rad]; 0 without
     /// the check.
     double front_margin = 0.0;
     ObjectTimes times;  ///< steps 1-3 from the observation plus step 4
@@ -332,8 +332,8 @@ class Detector {
     /// rules, for model files written without it, when training had only one kind of example,
     /// and on a per-class detector itself (each class model has its own).
     const ClusterScorer& confidence() const { return confidence_; }
-    /// The heading check (front_choice.hpp): unfitted when it is off, for model files written
-    /// without it, and on a per-class detector itself.
+    /// The front check (front_choice.hpp): unfitted when it is off, when training had fewer than
+    /// its min_objects objects (null in the model file), and on a per-class detector itself.
     const FrontChooser& front_chooser() const { return front_; }
 
     /// The candidate an observation's box is made from: the scorer's pick for a deferred choice
@@ -370,7 +370,7 @@ class Detector {
     // After FitScorer: the confidence, on the chosen candidate of every training frustum with
     // cues (1 when it is the right one, 0 when not or when no candidate holds the object).
     void FitConfidence(const std::vector<TrainingSample>& samples);
-    // After the box learners: the heading check, on every hypothesis of the training objects'
+    // After the box learners: the front check, on both readings of the training objects'
     // described candidates (rows[r] = (sample, described index) of the learners' row r of X).
     // `boxes` and `centroids` are the rows' true boxes and anchors in the object frame.
     void FitFront(const std::vector<TrainingSample>& samples,

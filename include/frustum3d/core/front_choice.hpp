@@ -29,7 +29,8 @@ namespace frustum3d {
 inline constexpr int kMaxOutlinePoints = 128;
 
 /// What the front check reads of a cluster: up to kMaxOutlinePoints of its points in the object
-/// frame (x along the frustum's ray, z the height above the ground), no heap.
+/// frame (x along the frustum's ray, z the height above the ground; the check needs
+/// ObjectFrame::kObject), no heap.
 struct ClusterOutline {
     Eigen::Matrix<float, 3, Eigen::Dynamic, Eigen::ColMajor, 3, kMaxOutlinePoints> points;
     int cluster_points = 0;    ///< the whole cluster's point count

@@ -33,7 +33,7 @@
 namespace frustum3d {
 
 /// Version 2: the configuration holds the per-class settings (DetectorConfig::classes). Version 4:
-/// the heading check's settings and the described candidates' outlines.
+/// the front check's settings and the described candidates' outlines.
 inline constexpr int kObservationStoreVersion = 4;
 
 /// The largest index.json read [bytes]: 256 MiB, about 1.5 M objects of ~170 bytes; parsing takes
