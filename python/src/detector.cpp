@@ -110,7 +110,7 @@ py::dict DetectOutputs(size_t n, const std::vector<size_t>& at,
                        const std::vector<Detection>& detections, std::vector<ObjectTrace>* traces) {
     constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
     std::vector<Box3D> boxes(n, Box3D{Eigen::Vector3d::Constant(kNaN), kNaN, kNaN, kNaN, kNaN});
-    std::vector<double> scores(n, 0.0);
+    std::vector<double> scores(n, 0.0), front_margins(n, 0.0);
     std::vector<int> frustum_points(n, 0), cluster_points(n, 0);
     py::array_t<bool> fallback{py::ssize_t(n)}, empty{py::ssize_t(n)}, served{py::ssize_t(n)};
     for (auto* flags : {&fallback, &empty, &served}) {
@@ -120,6 +120,7 @@ py::dict DetectOutputs(size_t n, const std::vector<size_t>& at,
         const size_t i = at[j];
         boxes[i] = detections[j].box;
         scores[i] = detections[j].score;
+        front_margins[i] = detections[j].front_margin;
         fallback.mutable_at(i) = detections[j].fallback;
         empty.mutable_at(i) = detections[j].empty;
         served.mutable_at(i) = true;
@@ -129,6 +130,7 @@ py::dict DetectOutputs(size_t n, const std::vector<size_t>& at,
     py::dict out;
     out["boxes_3d"] = BoxesToNumpy(boxes);
     out["scores"] = ToNumpy(scores);
+    out["front_margins"] = ToNumpy(front_margins);
     out["fallback"] = fallback;
     out["empty"] = empty;
     out["served"] = served;
