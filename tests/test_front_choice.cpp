@@ -68,7 +68,7 @@ TEST(FrontChoice, CuesOfTheReverseAreTheMirrorImage) {
     const double heading = 0.7;
     const ClusterOutline outline = OutlineOfCar(heading, 600, &rng);
     Eigen::Matrix<double, kNumFrontHypotheses, kNumFrontCues> cues;
-    FrontCues(outline, FrontHypotheses(heading), &cues);
+    FrontCues(outline, heading, &cues);
     // Extents, closeness, the place beside the vehicle, the size and height: the same for both.
     for (const int k : {0, 1, 2, 13, 14, 15, 16, 17})
         EXPECT_NEAR(cues(0, k), cues(1, k), 1e-9) << k;
@@ -83,7 +83,7 @@ TEST(FrontChoice, CuesOfTheReverseAreTheMirrorImage) {
     EXPECT_LT(cues(0, 7), -0.1);  // the front third is lower on average
 
     ClusterOutline empty;
-    EXPECT_THROW(FrontCues(empty, FrontHypotheses(0.0), &cues), std::invalid_argument);
+    EXPECT_THROW(FrontCues(empty, 0.0, &cues), std::invalid_argument);
 }
 
 // Rows as Detector::Fit makes them: both readings of each car's learned heading, with their
@@ -94,7 +94,7 @@ void AddTrainingRows(double truth, double learned, const ClusterOutline& outline
                      std::vector<double>* errors) {
     const auto hypotheses = FrontHypotheses(learned);
     Eigen::Matrix<double, kNumFrontHypotheses, kNumFrontCues> cues;
-    FrontCues(outline, hypotheses, &cues);
+    FrontCues(outline, learned, &cues);
     for (int h = 0; h < kNumFrontHypotheses; ++h) {
         rows->push_back(cues.row(h));
         errors->push_back(std::abs(WrapAngle(hypotheses[size_t(h)] - truth)));

@@ -493,7 +493,7 @@ void Detector::FitFront(const std::vector<TrainingSample>& samples,
         const double learned =
             regressor_.Predict(X.row(Eigen::Index(r)).transpose(), centroids[r], &targets).yaw;
         const auto hypotheses = FrontHypotheses(learned);
-        FrontCues(outline, hypotheses, &block);
+        FrontCues(outline, learned, &block);
         const Eigen::Index at = Eigen::Index(k) * kNumFrontHypotheses;
         cues.middleRows(at, kNumFrontHypotheses) = block;
         for (int h = 0; h < kNumFrontHypotheses; ++h) {

@@ -114,8 +114,7 @@ FrameCues CuesInFrame(const ClusterOutline& outline, const Eigen::Vector2d& cent
 
 }  // namespace
 
-void FrontCues(const ClusterOutline& outline,
-               const std::array<double, kNumFrontHypotheses>& hypotheses,
+void FrontCues(const ClusterOutline& outline, double learned,
                Eigen::Matrix<double, kNumFrontHypotheses, kNumFrontCues>* cues) {
     const auto& p = outline.points;
     if (p.cols() == 0) throw std::invalid_argument("front cues: the outline has no point");
@@ -126,13 +125,17 @@ void FrontCues(const ClusterOutline& outline,
     // road, how far ahead.
     const double ego_x = std::cos(b) * centre.x() - std::sin(b) * centre.y();
     const double ego_y = std::sin(b) * centre.x() + std::cos(b) * centre.y();
+    const auto hypotheses = FrontHypotheses(learned);
+    // One pass over the points: the reverse reading sees the same outline mirrored along it.
+    const FrameCues f = CuesInFrame(outline, centre, hypotheses[0], z_min, z_max);
     for (int h = 0; h < kNumFrontHypotheses; ++h) {
         const double heading = hypotheses[size_t(h)];
-        const FrameCues f = CuesInFrame(outline, centre, heading, z_min, z_max);
-        (*cues).row(h) << f.extent_along, f.extent_across, f.closeness, f.top_offset, f.mean_offset,
-            f.front_minus_back, f.weighted_offset, f.mean_front_minus_back, f.gap_front_minus_back,
-            std::cos(heading), std::sin(heading), std::cos(heading + b), std::sin(heading + b),
-            ego_x, ego_y, std::log1p(double(outline.cluster_points)), z_max - z_min, z_max;
+        const double sign = h == 0 ? 1.0 : -1.0;
+        (*cues).row(h) << f.extent_along, f.extent_across, f.closeness, sign * f.top_offset,
+            sign * f.mean_offset, sign * f.front_minus_back, sign * f.weighted_offset,
+            sign * f.mean_front_minus_back, sign * f.gap_front_minus_back, std::cos(heading),
+            std::sin(heading), std::cos(heading + b), std::sin(heading + b), ego_x, ego_y,
+            std::log1p(double(outline.cluster_points)), z_max - z_min, z_max;
     }
 }
 
@@ -163,7 +166,7 @@ FrontChoice FrontChooser::Choose(double learned, const ClusterOutline& outline,
     }
     const auto hypotheses = FrontHypotheses(learned);
     Eigen::Matrix<double, kNumFrontHypotheses, kNumFrontCues> cues;
-    FrontCues(outline, hypotheses, &cues);
+    FrontCues(outline, learned, &cues);
     std::array<double, kNumFrontHypotheses> errors{};
     int best = 0;
     for (int h = 0; h < kNumFrontHypotheses; ++h) {

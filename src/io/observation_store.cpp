@@ -86,7 +86,8 @@ Columns ColumnsOf(const ObservationStore& store, int64_t features) {
             c.anchors.insert(c.anchors.end(),
                              {s.anchors[d].x(), s.anchors[d].y(), s.anchors[d].z()});
             // Samples made with the front check off have no outlines: empty ones.
-            const ClusterOutline outline = d < s.outlines.size() ? s.outlines[d] : ClusterOutline{};
+            static const ClusterOutline kNoOutline;
+            const ClusterOutline& outline = d < s.outlines.size() ? s.outlines[d] : kNoOutline;
             for (Eigen::Index k = 0; k < outline.points.cols(); ++k)
                 for (int r = 0; r < 3; ++r) c.outlines.push_back(outline.points(r, k));
             c.outline_offsets.push_back(c.outline_offsets.back() + outline.points.cols());

@@ -60,10 +60,11 @@ inline constexpr int kNumFrontCues = 18;
 /// The learned heading (wrapped) and its reverse.
 std::array<double, kNumFrontHypotheses> FrontHypotheses(double learned);
 
-/// The cues of both readings, one row each (kNumFrontCues columns), in each reading's own frame.
-/// The outline must hold at least one point (std::invalid_argument otherwise).
-void FrontCues(const ClusterOutline& outline,
-               const std::array<double, kNumFrontHypotheses>& hypotheses,
+/// The cues of both readings of `learned`, one row each in FrontHypotheses order
+/// (kNumFrontCues columns), in each reading's own frame: the reverse's are the mirror image of the
+/// learned one's (along-the-heading cues negated, the rest equal). The outline must hold at least
+/// one point (std::invalid_argument otherwise).
+void FrontCues(const ClusterOutline& outline, double learned,
                Eigen::Matrix<double, kNumFrontHypotheses, kNumFrontCues>* cues);
 
 /// The check's answer for one box.

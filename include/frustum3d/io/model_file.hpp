@@ -7,7 +7,7 @@
 // entry per class with its own configuration and these parts (or "trained": false and its count of
 // training objects for a skipped class). Version 6 adds the box fit's settings, and its later
 // files the learned detection confidence ("detection_confidence", laid out as the scorer, or null;
-// a version-6 file without the key scores by the point count alone). Version 7 adds the heading
+// a version-6 file without the key scores by the point count alone). Version 7 adds the front
 // check (its settings, and "front_chooser": a learner, or null) and always writes
 // "detection_confidence". Older files are refused with a message to retrain.
 

@@ -18,7 +18,7 @@
 //   raw_features.npy     (D, F) f8  FeatureExtractor::RawFeatures of that candidate
 //   anchors.npy          (D, 3) f8  its centre anchor (LiDAR frame)
 //   outline_offsets.npy  (D+1,) i8  described candidate d's outline is rows [o_d, o_d+1) of:
-//   outlines.npy         (P, 3) f8  its outline's points (object frame; none when the heading
+//   outlines.npy         (P, 3) f8  its outline's points (object frame; none when the front
 //                                   check is off)
 //   outline_meta.npy     (D, 2) f8  its outline's cluster point count and ego bearing [rad]
 
