@@ -189,6 +189,25 @@ TEST(Detector, HeadingSnapsToTheNearestLShapeDirection) {
 
 // A car 90 m ahead seen by a sparse LiDAR (0.8 m between points): no point has 20 neighbours
 // within eps, so a fixed min_samples finds no cluster; the range-adapted one finds the car.
+// The front check reads heights above the ground and headings against the frustum's ray: only
+// the object frame has them, so any other frame is refused by name; off, the LiDAR frame is fine.
+TEST(Detector, FrontCheckNeedsTheObjectFrame) {
+    DetectorConfig config;
+    config.frame = ObjectFrame::kLidar;
+    EXPECT_NO_THROW(Detector{config});
+    config.front_choice.min_points = 10;
+    try {
+        Detector detector(config);
+        ADD_FAILURE() << "no error";
+    } catch (const std::invalid_argument& e) {
+        EXPECT_NE(std::string(e.what()).find("front check needs the object frame"),
+                  std::string::npos)
+            << e.what();
+    }
+    config.frame = ObjectFrame::kObject;
+    EXPECT_NO_THROW(Detector{config});
+}
+
 TEST(Detector, RangeAdaptedSegmentationFindsASparseFarCar) {
     Box3D car;
     car.center = {90.0, 1.0, -1.8 + 0.8};
