@@ -93,15 +93,15 @@ case "$job" in
         ;;
     demo)
         configure_and_build build frustum3d  # the CLI only: the demo needs no tests
-        # The main job on the embedded default: a synthetic nuScenes-schema dataset (10 scenes),
-        # train on its 7 "train" scenes, evaluate the cars of the 3 "val" scenes (paper tables,
+        # The main job on the embedded default: a synthetic nuScenes-schema dataset (30 scenes),
+        # train on its 21 "train" scenes, evaluate the cars of the 9 "val" scenes (paper tables,
         # report), detect every class on them and score the submission with the official
         # nuScenes metrics.
         out="out/demo"
         rm -rf "$out"
         mkdir -p "$out"
         data=(--dataset nuscenes --dataroot "$out/data" --version v1.0-synth)
-        build/frustum3d synth --out "$out/data" --scenes 10 --samples-per-scene 5 --seed 1
+        build/frustum3d synth --out "$out/data" --scenes 30 --samples-per-scene 5 --seed 1 --threads "$jobs"
         echo
         build/frustum3d info "${data[@]}" --json "$out/info.json" | head -12
         echo
