@@ -45,6 +45,8 @@ struct DetectorArgs {
     int min_samples = defaults.dbscan.min_samples;
     double reference_depth = defaults.dbscan.reference_depth;
     int min_samples_far = defaults.dbscan.min_samples_far;
+    double split_eps_ratio = defaults.split.eps_ratio;
+    double split_growth = defaults.split.max_growth;
     double heading_snap = defaults.heading_snap.max_difference_deg;
     double truncated_extension = defaults.frustum.truncated_extension;
     int heading_snap_points = defaults.heading_snap.min_points;
@@ -124,6 +126,17 @@ struct DetectorArgs {
             command
                 ->add_option("--min-samples-far", min_samples_far,
                              "DBSCAN: the floor of the range-adapted min-samples")
+                ->check(CLI::PositiveNumber),
+            command
+                ->add_option("--split-eps-ratio", split_eps_ratio,
+                             "A cluster too large for one object is segmented again with this "
+                             "share of the DBSCAN radius (0 = off, the paper)")
+                ->check(CLI::Range(0.0, 0.99)),
+            command
+                ->add_option("--split-growth", split_growth,
+                             "A cluster is too large when its extent along its principal axis "
+                             "passes this many typical lengths of its class, or across it "
+                             "typical widths")
                 ->check(CLI::PositiveNumber),
         };
         RegisterStep4(command);
@@ -287,6 +300,8 @@ struct DetectorArgs {
         if (use("--min-samples")) config.dbscan.min_samples = min_samples;
         if (use("--range-adaptive")) config.dbscan.reference_depth = reference_depth;
         if (use("--min-samples-far")) config.dbscan.min_samples_far = min_samples_far;
+        if (use("--split-eps-ratio")) config.split.eps_ratio = split_eps_ratio;
+        if (use("--split-growth")) config.split.max_growth = split_growth;
         if (use("--centre")) config.regression.centre = ValueOf(centre, kCentreNames);
         if (use("--yaw")) config.regression.yaw = ValueOf(yaw, kYawNames);
         if (use("--heading-snap")) config.heading_snap.max_difference_deg = heading_snap;

@@ -312,7 +312,8 @@ TEST(Cli, EsfOptionsAndTimePartReachTheModelAndTheResults) {
     const fs::path model = dir / "model.json", results = dir / "results.json";
     Result result = RunCli("train " + data +
                            "--time-part train --esf-samples 300 --esf-grid 32 --esf-bins 16 "
-                           "--grid-cells 6 --grid-cell-size 1.25 --front-check-points 25 --out " +
+                           "--grid-cells 6 --grid-cell-size 1.25 --front-check-points 25 "
+                           "--split-eps-ratio 0.3 --split-growth 1.5 --out " +
                            model.string());
     ASSERT_EQ(result.exit_code, 0) << result.output;
     const nlohmann::json esf = ReadJson(model)["config"]["features"]["esf"];
@@ -323,6 +324,8 @@ TEST(Cli, EsfOptionsAndTimePartReachTheModelAndTheResults) {
     EXPECT_EQ(grid["cells"].get<int>(), 6);
     EXPECT_EQ(grid["cell_size"].get<double>(), 1.25);
     EXPECT_EQ(ReadJson(model)["config"]["front_choice"]["min_points"].get<int>(), 25);
+    EXPECT_EQ(ReadJson(model)["config"]["split"]["eps_ratio"].get<double>(), 0.3);
+    EXPECT_EQ(ReadJson(model)["config"]["split"]["max_growth"].get<double>(), 1.5);
     // Two scenes of three samples: the train part holds the first two of each (4 of 6).
     EXPECT_NE(result.output.find("4 frames"), std::string::npos) << result.output;
     result = RunCli("detect " + data + "--time-part train --model " + model.string() + " --out " +
@@ -366,7 +369,8 @@ TEST(Cli, EsfOptionsAndTimePartReachTheModelAndTheResults) {
     // Bad values are refused before anything runs, and nothing is written.
     for (const std::string bad :
          {"--esf-grid 1", "--esf-bins 0", "--time-part later", "--grid-cells 0", "--grid-cells 65",
-          "--grid-cell-size 0", "--front-check-points -1"}) {
+          "--grid-cell-size 0", "--front-check-points -1", "--split-eps-ratio 1",
+          "--split-eps-ratio -0.1", "--split-growth 0"}) {
         const fs::path none = dir / "none.json";
         result = RunCli("train " + data + bad + " --out " + none.string());
         EXPECT_NE(result.exit_code, 0) << bad;

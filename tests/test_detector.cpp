@@ -32,6 +32,35 @@ struct SyntheticFrame {
     int car_points_above_ground_band = 0;  ///< car points the ground removal must keep
 };
 
+// Samples the box's surface every `spacing` metres and keeps the points of the faces that look at
+// the sensor (no occlusion); returns how many lie above the ground band (z > -1.7).
+int AddVisibleFaces(const Box3D& car, double spacing, std::vector<Eigen::Vector3f>* points) {
+    int above = 0;
+    const double c = std::cos(car.yaw), s = std::sin(car.yaw);
+    for (double u = -0.5; u <= 0.5; u += spacing / car.l) {
+        for (double v = -0.5; v <= 0.5; v += spacing / car.h) {
+            for (double side : {-1.0, 1.0}) {
+                // Long sides (local y = +-w/2) and short sides (local x = +-l/2).
+                const Eigen::Vector2d long_side(u * car.l, side * car.w / 2);
+                const Eigen::Vector2d short_side(side * car.l / 2, u * car.w);
+                for (const auto& local : {long_side, short_side}) {
+                    const Eigen::Vector3d p(car.center.x() + c * local.x() - s * local.y(),
+                                            car.center.y() + s * local.x() + c * local.y(),
+                                            car.center.z() + v * car.h);
+                    const Eigen::Vector2d outward = local == long_side
+                                                        ? Eigen::Vector2d(-s * side, c * side)
+                                                        : Eigen::Vector2d(c * side, s * side);
+                    if (outward.dot(p.head<2>()) < 0.0) {
+                        points->push_back(p.cast<float>());
+                        above += p.z() > -1.8 + 0.1;
+                    }
+                }
+            }
+        }
+    }
+    return above;
+}
+
 // Ground at z = -1.8 (LiDAR 1.8 m up) and one car whose faces towards the sensor carry points.
 // With `clutter`, a dense 0.5 m block 6 m behind the car, centred on the frustum axis of the
 // car's 2D box: nearer the axis than the car's visible faces, so the nearest-to-axis rule picks it.
@@ -57,29 +86,7 @@ SyntheticFrame MakeFrame(std::mt19937_64* rng, double spacing = 0.08, bool clutt
             if (!BoxContains(car, p, 0.05)) points.push_back(p.cast<float>());
         }
     }
-    // Sample the box surface and keep the points whose face looks at the sensor.
-    const double c = std::cos(car.yaw), s = std::sin(car.yaw);
-    for (double u = -0.5; u <= 0.5; u += spacing / car.l) {
-        for (double v = -0.5; v <= 0.5; v += spacing / car.h) {
-            for (double side : {-1.0, 1.0}) {
-                // Long sides (local y = +-w/2) and short sides (local x = +-l/2).
-                const Eigen::Vector2d long_side(u * car.l, side * car.w / 2);
-                const Eigen::Vector2d short_side(side * car.l / 2, u * car.w);
-                for (const auto& local : {long_side, short_side}) {
-                    const Eigen::Vector3d p(car.center.x() + c * local.x() - s * local.y(),
-                                            car.center.y() + s * local.x() + c * local.y(),
-                                            car.center.z() + v * car.h);
-                    const Eigen::Vector2d outward = local == long_side
-                                                        ? Eigen::Vector2d(-s * side, c * side)
-                                                        : Eigen::Vector2d(c * side, s * side);
-                    if (outward.dot(p.head<2>()) < 0.0) {
-                        points.push_back(p.cast<float>());
-                        frame.car_points_above_ground_band += p.z() > -1.8 + 0.1;
-                    }
-                }
-            }
-        }
-    }
+    frame.car_points_above_ground_band = AddVisibleFaces(car, spacing, &points);
     const auto box2d = ProjectBoxToImage(car, ForwardCamera());
     if (clutter && box2d) {
         const FrustumAxis axis = FrustumAxisOf(ForwardCamera(), *box2d);
@@ -132,6 +139,52 @@ TEST(Detector, ObserveIsolatesTheCar) {
         ++checked;
     }
     EXPECT_GE(checked, 8);
+}
+
+// Two cars parked nose to tail 0.8 m apart, seen from behind and to the side: the far one shows in
+// the near one's 2D box, DBSCAN's 1.75 m radius joins them, and the cluster split parts them
+// again, so the frustum's candidates are the two cars.
+TEST(Detector, ClusterSplitPartsCarsParkedNoseToTail) {
+    std::vector<Eigen::Vector3f> points;
+    for (double x = 2.0; x < 40.0; x += 0.25)
+        for (double y = -15.0; y < 15.0; y += 0.25) points.emplace_back(x, y, -1.8);
+    Box3D near_car{{12.0, 2.0, -1.05}, 1.9, 4.5, 1.5, 0.0};
+    Box3D far_car = near_car;
+    far_car.center.x() += near_car.l + 0.8;
+    far_car.h = 1.7;  // taller, so its roof shows above the near car
+    far_car.center.z() = -1.8 + far_car.h / 2;
+    const int near_points = AddVisibleFaces(near_car, 0.08, &points);
+    AddVisibleFaces(far_car, 0.08, &points);
+    Points cloud(3, Eigen::Index(points.size()));
+    for (size_t i = 0; i < points.size(); ++i) cloud.col(Eigen::Index(i)) = points[i];
+    const auto box2d = ProjectBoxToImage(near_car, ForwardCamera());
+    ASSERT_TRUE(box2d);
+
+    auto candidates_of = [&](double eps_ratio) {
+        DetectorConfig config = FastConfig();
+        config.split.eps_ratio = eps_ratio;
+        // The frustum holds only the far car's back, so the joined cluster is 5.3 m long.
+        config.split.max_growth = 1.1;
+        const auto observations =
+            Detector(config).Observe(cloud, {ForwardCamera()}, {{0, *box2d, 1.0}});
+        return observations.at(0).candidates;
+    };
+    const std::vector<ClusterCandidate> merged = candidates_of(0.0);
+    ASSERT_EQ(merged.size(), 1u);
+    const std::vector<ClusterCandidate> parted = candidates_of(0.4);
+    ASSERT_EQ(parted.size(), 2u);
+    std::vector<double> centres;
+    for (const ClusterCandidate& c : parted) centres.push_back(c.centroid.x());
+    std::sort(centres.begin(), centres.end());
+    // Each part is one car's visible faces; the joined cluster's centroid lies between them.
+    const double near_back = near_car.center.x() - near_car.l / 2;
+    const double far_back = far_car.center.x() - far_car.l / 2;
+    EXPECT_GE(centres[0], near_back);
+    EXPECT_LE(centres[0], near_car.center.x() + near_car.l / 2);
+    EXPECT_NEAR(centres[1], far_back, 0.1);
+    EXPECT_GT(merged[0].centroid.x(), centres[0] + 0.2);
+    EXPECT_LT(merged[0].centroid.x(), centres[1] - 0.2);
+    EXPECT_GT(near_points, 100);
 }
 
 // A car at the image's left border: its 2D box is cut there, but the LiDAR sees all of it. The crop

@@ -273,7 +273,9 @@ TEST(ObservationStore, DamagedStoresNameTheFile) {
 
     store = damaged("version");
     std::string index = ReadFile((store / "index.json").string());
-    index.replace(index.find("\"format_version\": 4"), 19, "\"format_version\": 7");
+    const std::string current = "\"format_version\": " + std::to_string(kObservationStoreVersion);
+    ASSERT_NE(index.find(current), std::string::npos);
+    index.replace(index.find(current), current.size(), "\"format_version\": 99");
     WriteFileAtomic((store / "index.json").string(), index);
     EXPECT_NE(error_of(store).find("observe again"), std::string::npos);
 

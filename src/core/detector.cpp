@@ -34,6 +34,7 @@ DetectorConfig DetectorConfig::Paper() {
     DetectorConfig config;
     config.cluster.rule = ClusterChoiceConfig::Rule::kLargest;
     config.dbscan.reference_depth = 0.0;  // one min_samples for every frustum
+    config.split.eps_ratio = 0.0;         // DBSCAN's clusters as they are
     config.features.blocks = {"esf", "statistics"};
     config.features.esf.samples = 20000;  // the original ESF's
     config.regression = BoxRegressorConfig::Paper();
@@ -76,6 +77,12 @@ void StageTimes::Add(const StageTimes& other) {
 
 Detector::Detector(DetectorConfig config)
     : config_(std::move(config)), features_(config_.features) {
+    if (!(config_.split.eps_ratio >= 0.0 && config_.split.eps_ratio < 1.0) ||
+        !(config_.split.max_growth > 0.0) || !std::isfinite(config_.split.max_growth)) {
+        throw std::invalid_argument(
+            "detector: the cluster split's eps_ratio must be in [0, 1) and its max_growth finite "
+            "and > 0");
+    }
     if (config_.front_choice.min_points > 0 && config_.frame != ObjectFrame::kObject) {
         // Its cues read heights above the ground and the heading against the frustum's ray.
         throw std::invalid_argument("detector: the front check needs the object frame");
@@ -222,6 +229,7 @@ struct Detector::ObserveBuffers {
     std::vector<int> frustum, object, labels, chosen;
     std::vector<double> depths;
     DbscanWorkspace dbscan;
+    ClusterSplitWorkspace split;
     FeatureWorkspace features;
     Points cluster;
 };
@@ -317,6 +325,9 @@ void Detector::ObserveProposal(const PointsView& points, const PinholeCamera& ca
             ? config_.dbscan.AtDepth(MedianDepth(points, b.object, observation.axis, &b.depths))
             : config_.dbscan;
     observation.clusters = Dbscan(points, b.object, dbscan, &b.labels, &b.dbscan, nullptr);
+    observation.clusters =
+        SplitOversizedClusters(points, b.object, dbscan, config_.split, config_.anchor_length,
+                               config_.anchor_width, observation.clusters, &b.labels, &b.split);
     if (config_.frame == ObjectFrame::kObject) {
         observation.T_object_lidar = ObjectFrameOf(observation.axis, plane);
     }

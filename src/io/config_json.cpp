@@ -110,6 +110,8 @@ void VisitConfig(Visitor& v, Config& c) {
     v("dbscan/reference_depth", c.dbscan.reference_depth);
     v("dbscan/min_samples_far", c.dbscan.min_samples_far);
     v.Enum("dbscan/algorithm", c.dbscan.algorithm, kDbscanAlgorithmNames);
+    v("split/eps_ratio", c.split.eps_ratio);
+    v("split/max_growth", c.split.max_growth);
     v.Enum("cluster/rule", c.cluster.rule, kClusterRuleNames);
     v("cluster/min_cluster_share", c.cluster.min_cluster_share);
     v("cluster/normalize_by_depth", c.cluster.normalize_by_depth);

@@ -21,6 +21,7 @@
 #include "frustum3d/core/box_regressor.hpp"
 #include "frustum3d/core/cluster_choice.hpp"
 #include "frustum3d/core/cluster_scorer.hpp"
+#include "frustum3d/core/cluster_split.hpp"
 #include "frustum3d/core/dbscan.hpp"
 #include "frustum3d/core/features.hpp"
 #include "frustum3d/core/front_choice.hpp"
@@ -63,6 +64,7 @@ struct DetectorConfig {
     FrustumConfig frustum;                     ///< step 1
     GroundConfig ground;                       ///< step 2: ground removal
     DbscanConfig dbscan;                       ///< step 2: segmentation
+    ClusterSplitConfig split;                  ///< step 2: oversized clusters segmented again
     ClusterChoiceConfig cluster;               ///< step 2: which cluster is the object
     ClusterScorerConfig scorer;                ///< step 2: the learned choice (rule kLearned)
     FeatureConfig features;                    ///< step 3

@@ -9,7 +9,8 @@
 // files the learned detection confidence ("detection_confidence", laid out as the scorer, or null;
 // a version-6 file without the key scores by the point count alone). Version 7 adds the front
 // check (its settings, and "front_chooser": a learner, or null) and always writes
-// "detection_confidence". Older files are refused with a message to retrain.
+// "detection_confidence". Version 8 adds the cluster split's settings ("split"). Older files are
+// refused with a message to retrain.
 
 #include <cstddef>
 #include <string>
@@ -19,7 +20,7 @@
 namespace frustum3d {
 
 /// The model format this build writes and reads.
-inline constexpr int kModelFormatVersion = 7;
+inline constexpr int kModelFormatVersion = 8;
 
 /// The largest model file read [bytes]: 256 MiB (a model trained on 10^5 objects is a few MiB:
 /// the SVRs' support vectors dominate). Parsing takes about 6 bytes of memory a byte of JSON.

@@ -33,8 +33,9 @@
 namespace frustum3d {
 
 /// Version 2: the configuration holds the per-class settings (DetectorConfig::classes). Version 4:
-/// the front check's settings and the described candidates' outlines.
-inline constexpr int kObservationStoreVersion = 4;
+/// the front check's settings and the described candidates' outlines. Version 5: the cluster
+/// split's settings in the configuration.
+inline constexpr int kObservationStoreVersion = 5;
 
 /// The largest index.json read [bytes]: 256 MiB, about 1.5 M objects of ~170 bytes; parsing takes
 /// about 6 bytes of memory a byte of JSON.
