@@ -107,6 +107,28 @@ TEST(ClusterSplit, LeavesWholeWhatFitsOrDoesNotFallApart) {
     EXPECT_EQ(labels[0], 0);
     EXPECT_EQ(labels[car], 1);
 
+    // A barrier of two panels 0.4 m apart: its typical width (2.49 m, across its heading) is
+    // its long side, so at 2.4 m long it fits, though the second pass would part the panels.
+    std::vector<Eigen::Vector3f> barrier;
+    AddBoxSides(0.0, 0.0, 0.3, 1.0, 0.45, 0.05, &barrier);
+    AddBoxSides(1.4 * std::cos(0.3), 1.4 * std::sin(0.3), 0.3, 1.0, 0.45, 0.05, &barrier);
+    const Points b = ToPoints(barrier);
+    const std::vector<int> panels = AllIndices(b);
+    DbscanConfig barrier_dbscan = Paper();
+    barrier_dbscan.eps = 0.8;
+    ASSERT_EQ(Dbscan(b, panels, barrier_dbscan, &labels), 1);
+    EXPECT_EQ(SplitOversizedClusters(b, panels, barrier_dbscan, ClusterSplitConfig{}, 0.49, 2.49, 1,
+                                     &labels, &workspace),
+              1);
+    // Read the other way round (a 2.49 m long object 0.49 m wide) it fits too; one half as long
+    // does not, and falls into its two panels.
+    EXPECT_EQ(SplitOversizedClusters(b, panels, barrier_dbscan, ClusterSplitConfig{}, 2.49, 0.49, 1,
+                                     &labels, &workspace),
+              1);
+    EXPECT_EQ(SplitOversizedClusters(b, panels, barrier_dbscan, ClusterSplitConfig{}, 1.2, 0.49, 1,
+                                     &labels, &workspace),
+              2);
+
     // Off: nothing changes even for the merged pair.
     std::vector<Eigen::Vector3f> pair;
     AddBoxSides(0.0, 0.0, 1.5, 4.5, 1.9, 0.1, &pair);

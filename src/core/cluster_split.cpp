@@ -72,7 +72,10 @@ int SplitOversizedClusters(const PointsView& points, const std::vector<int>& ind
     }
     DbscanConfig second = dbscan;
     second.eps = dbscan.eps * config.eps_ratio;
-    const double max_length = config.max_growth * length, max_width = config.max_growth * width;
+    // A barrier's typical width (across its heading) is its long side: compare the larger size
+    // along the principal axis.
+    const double max_length = config.max_growth * std::max(length, width);
+    const double max_width = config.max_growth * std::min(length, width);
     int total = clusters;
     for (int c = 0; c < clusters; ++c) {
         const int* members = w.order.data() + w.starts[size_t(c)];

@@ -19,7 +19,8 @@ struct ClusterSplitConfig {
     /// paper). Must be in [0, 1).
     double eps_ratio = 0.4;
     /// A cluster is oversized when its bird's-eye extent along its principal axis exceeds
-    /// max_growth x the object's typical length, or across it max_growth x its typical width.
+    /// max_growth x the object's typical length, or across it max_growth x its typical width
+    /// (the larger and the smaller of the two sizes).
     /// Must be > 0.
     double max_growth = 1.3;
 
@@ -43,7 +44,8 @@ std::pair<double, double> PrincipalExtents(const PointsView& points,
 /// its radius. A cluster that falls into two or more parts keeps its label for the first part
 /// and numbers the others from `clusters` up; its points that the second pass leaves as noise
 /// become noise. A cluster that does not fall apart keeps all its points. `length` and `width`
-/// are the object's typical size [m]. Returns the new cluster count. Throws
+/// are the object's typical size [m]; the larger of the two bounds the extent along the principal
+/// axis (a barrier is wider than long). Returns the new cluster count. Throws
 /// std::invalid_argument for a bad configuration or labels out of range.
 int SplitOversizedClusters(const PointsView& points, const std::vector<int>& indices,
                            const DbscanConfig& dbscan, const ClusterSplitConfig& config,

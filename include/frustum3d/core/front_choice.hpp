@@ -11,11 +11,12 @@
 // the two is the learned reading, so the near-perfect in-sample heading of the training objects
 // cannot teach the check to trust it.
 //
-// The place and direction cues learn the traffic of the training data's roads: on the PandaSet
-// time split they cut the mean heading error from 0.225 to 0.161 rad, but a PandaSet model on the
-// KITTI frames gets 0.88 rad instead of 0.82, and the demo's held-out scenes 0.86 instead of 0.80
-// (docs/ACCURACY.md). So the check is off by default: it is for a model trained on the roads it
-// will drive.
+// The place and direction cues learn the traffic of the training data's roads. Before the cluster
+// split, on the PandaSet time split they cut the mean heading error from 0.225 to 0.161 rad, but
+// a PandaSet model on the KITTI frames got 0.88 rad instead of 0.82. With the split every
+// held-out set gains or ties (KITTI 0.94 -> 0.81), while the heading of the boxes the nuScenes
+// metrics match gets worse (car AOE 0.064 -> 0.087 on the test part; docs/ACCURACY.md). So the
+// check is off by default.
 
 #include <array>
 #include <memory>
