@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "frustum3d/core/cluster_choice.hpp"
+#include "frustum3d/core/cluster_split.hpp"
 #include "frustum3d/core/dbscan.hpp"
 #include "frustum3d/core/ground.hpp"
 
@@ -181,6 +182,39 @@ BENCHMARK_CAPTURE(BM_DbscanKittiWedge, kdtree, Algorithm::kKdTree)
     ->Arg(150)
     ->Arg(400)
     ->Unit(benchmark::kMillisecond);
+
+// The cluster split after DBSCAN on the same KITTI wedges (car-sized objects): the clusters'
+// extents and the second pass over the oversized ones, DBSCAN's labels restored before each run.
+void BM_ClusterSplitKittiWedge(benchmark::State& state) {
+    static const Points scan = KittiScan("000001");
+    if (scan.cols() == 0) {
+        state.SkipWithError("../shared KITTI scan absent");
+        return;
+    }
+    static const GroundPlane plane = FitGroundPlane(scan, GroundConfig{});
+    const double half_width = double(state.range(0)) * 1e-3;
+    std::vector<int> wedge;
+    for (Eigen::Index i = 0; i < scan.cols(); ++i) {
+        const Eigen::Vector3f p = scan.col(i);
+        if (p.x() > 2.f && std::abs(std::atan2(p.y(), p.x())) < half_width) wedge.push_back(int(i));
+    }
+    std::vector<int> kept, first, labels;
+    RemoveGround(scan, wedge, plane, GroundConfig{}, &kept);
+    const DbscanConfig config;
+    const int clusters = Dbscan(scan, kept, config, &first);
+    ClusterSplitWorkspace workspace;
+    int split = 0;
+    for (auto _ : state) {
+        labels = first;
+        split = SplitOversizedClusters(scan, kept, config, ClusterSplitConfig{}, 4.5, 1.9, clusters,
+                                       &labels, &workspace);
+        benchmark::DoNotOptimize(labels.data());
+    }
+    state.counters["points"] = double(kept.size());
+    state.counters["clusters"] = clusters;
+    state.counters["after_split"] = split;
+}
+BENCHMARK(BM_ClusterSplitKittiWedge)->Arg(50)->Arg(150)->Arg(400)->Unit(benchmark::kMillisecond);
 
 void BM_FitGroundSynthetic100k(benchmark::State& state) {
     const Points frame = FrameCloud(100000, 2);
