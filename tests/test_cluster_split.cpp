@@ -209,6 +209,15 @@ TEST(ClusterSplit, EmptyAndBadInput) {
     bad.max_growth = 0.0;
     EXPECT_THROW(SplitOversizedClusters(q, {0, 1}, Paper(), bad, 4.5, 1.9, 2, &labels, &workspace),
                  std::invalid_argument);
+    for (const double size : {0.0, -1.0, std::numeric_limits<double>::infinity(),
+                              std::numeric_limits<double>::quiet_NaN()}) {
+        EXPECT_THROW(SplitOversizedClusters(q, {0, 1}, Paper(), ClusterSplitConfig{}, size, 1.9, 1,
+                                            &labels, &workspace),
+                     std::invalid_argument);
+        EXPECT_THROW(SplitOversizedClusters(q, {0, 1}, Paper(), ClusterSplitConfig{}, 4.5, size, 1,
+                                            &labels, &workspace),
+                     std::invalid_argument);
+    }
     labels = {0, 5};  // a label beyond the cluster count
     EXPECT_THROW(SplitOversizedClusters(q, {0, 1}, Paper(), ClusterSplitConfig{}, 4.5, 1.9, 2,
                                         &labels, &workspace),

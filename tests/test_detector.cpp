@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <optional>
@@ -244,6 +245,20 @@ TEST(Detector, HeadingSnapsToTheNearestLShapeDirection) {
 // within eps, so a fixed min_samples finds no cluster; the range-adapted one finds the car.
 // The front check reads heights above the ground and headings against the frustum's ray: only
 // the object frame has them, so any other frame is refused by name; off, the LiDAR frame is fine.
+TEST(Detector, RefusesABadTypicalSizeOrClusterSplit) {
+    for (const double size : {0.0, -2.0, std::numeric_limits<double>::quiet_NaN()}) {
+        DetectorConfig config;
+        config.anchor_width = size;
+        EXPECT_THROW(Detector{config}, std::invalid_argument) << size;
+    }
+    DetectorConfig config;
+    config.split.eps_ratio = 1.0;
+    EXPECT_THROW(Detector{config}, std::invalid_argument);
+    config.split.eps_ratio = 0.4;
+    config.split.max_growth = 0.0;
+    EXPECT_THROW(Detector{config}, std::invalid_argument);
+}
+
 TEST(Detector, FrontCheckNeedsTheObjectFrame) {
     DetectorConfig config;
     config.frame = ObjectFrame::kLidar;

@@ -49,6 +49,9 @@ int SplitOversizedClusters(const PointsView& points, const std::vector<int>& ind
         throw std::invalid_argument(
             "cluster split: eps_ratio must be in [0, 1) and max_growth finite and > 0");
     }
+    if (!(length > 0.0 && width > 0.0 && std::isfinite(length) && std::isfinite(width))) {
+        throw std::invalid_argument("cluster split: the typical size must be finite and > 0");
+    }
     if (labels->size() != indices.size()) {
         throw std::invalid_argument("cluster split: labels and indices differ in size");
     }

@@ -83,6 +83,12 @@ Detector::Detector(DetectorConfig config)
             "detector: the cluster split's eps_ratio must be in [0, 1) and its max_growth finite "
             "and > 0");
     }
+    if (!(config_.anchor_length > 0.0 && config_.anchor_width > 0.0 &&
+          std::isfinite(config_.anchor_length) && std::isfinite(config_.anchor_width))) {
+        throw std::invalid_argument(
+            "detector: anchor_length and anchor_width (the typical object size) must be finite "
+            "and > 0");
+    }
     if (config_.front_choice.min_points > 0 && config_.frame != ObjectFrame::kObject) {
         // Its cues read heights above the ground and the heading against the frustum's ray.
         throw std::invalid_argument("detector: the front check needs the object frame");

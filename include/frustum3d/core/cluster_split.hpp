@@ -46,7 +46,7 @@ std::pair<double, double> PrincipalExtents(const PointsView& points,
 /// become noise. A cluster that does not fall apart keeps all its points. `length` and `width`
 /// are the object's typical size [m]; the larger of the two bounds the extent along the principal
 /// axis (a barrier is wider than long). Returns the new cluster count. Throws
-/// std::invalid_argument for a bad configuration or labels out of range.
+/// std::invalid_argument for a bad configuration or size, or labels out of range.
 int SplitOversizedClusters(const PointsView& points, const std::vector<int>& indices,
                            const DbscanConfig& dbscan, const ClusterSplitConfig& config,
                            double length, double width, int clusters, std::vector<int>* labels,
