@@ -143,6 +143,18 @@ void BM_DbscanParallelWalls(benchmark::State& state) {
 }
 BENCHMARK(BM_DbscanParallelWalls)->Unit(benchmark::kMillisecond);
 
+// The non-ground points of `scan` in an azimuth wedge ahead of half-width `half_width` [rad].
+std::vector<int> NonGroundWedge(const Points& scan, double half_width) {
+    const GroundPlane plane = FitGroundPlane(scan, GroundConfig{});  // once, outside the timing
+    std::vector<int> wedge, kept;
+    for (Eigen::Index i = 0; i < scan.cols(); ++i) {
+        const Eigen::Vector3f p = scan.col(i);
+        if (p.x() > 2.f && std::abs(std::atan2(p.y(), p.x())) < half_width) wedge.push_back(int(i));
+    }
+    RemoveGround(scan, wedge, plane, GroundConfig{}, &kept);
+    return kept;
+}
+
 // Real frustum-like crops of KITTI 000001: non-ground points in an azimuth wedge ahead, its
 // width (arg, milliradians) setting the size.
 void BM_DbscanKittiWedge(benchmark::State& state, Algorithm algorithm) {
@@ -151,15 +163,7 @@ void BM_DbscanKittiWedge(benchmark::State& state, Algorithm algorithm) {
         state.SkipWithError("../shared KITTI scan absent");
         return;
     }
-    static const GroundPlane plane = FitGroundPlane(scan, GroundConfig{});
-    const double half_width = double(state.range(0)) * 1e-3;
-    std::vector<int> wedge;
-    for (Eigen::Index i = 0; i < scan.cols(); ++i) {
-        const Eigen::Vector3f p = scan.col(i);
-        if (p.x() > 2.f && std::abs(std::atan2(p.y(), p.x())) < half_width) wedge.push_back(int(i));
-    }
-    std::vector<int> kept;
-    RemoveGround(scan, wedge, plane, GroundConfig{}, &kept);
+    const std::vector<int> kept = NonGroundWedge(scan, double(state.range(0)) * 1e-3);
     DbscanConfig config;
     config.algorithm = algorithm;
     DbscanWorkspace workspace;
@@ -191,15 +195,8 @@ void BM_ClusterSplitKittiWedge(benchmark::State& state) {
         state.SkipWithError("../shared KITTI scan absent");
         return;
     }
-    static const GroundPlane plane = FitGroundPlane(scan, GroundConfig{});
-    const double half_width = double(state.range(0)) * 1e-3;
-    std::vector<int> wedge;
-    for (Eigen::Index i = 0; i < scan.cols(); ++i) {
-        const Eigen::Vector3f p = scan.col(i);
-        if (p.x() > 2.f && std::abs(std::atan2(p.y(), p.x())) < half_width) wedge.push_back(int(i));
-    }
-    std::vector<int> kept, first, labels;
-    RemoveGround(scan, wedge, plane, GroundConfig{}, &kept);
+    const std::vector<int> kept = NonGroundWedge(scan, double(state.range(0)) * 1e-3);
+    std::vector<int> first, labels;
     const DbscanConfig config;
     const int clusters = Dbscan(scan, kept, config, &first);
     ClusterSplitWorkspace workspace;

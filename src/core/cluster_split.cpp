@@ -40,15 +40,19 @@ std::pair<double, double> PrincipalExtents(const PointsView& points,
     return {a_max - a_min, c_max - c_min};
 }
 
-int SplitOversizedClusters(const PointsView& points, const std::vector<int>& indices,
-                           const DbscanConfig& dbscan, const ClusterSplitConfig& config,
-                           double length, double width, int clusters, std::vector<int>* labels,
-                           ClusterSplitWorkspace* workspace) {
+void CheckClusterSplitConfig(const ClusterSplitConfig& config) {
     if (!(config.eps_ratio >= 0.0 && config.eps_ratio < 1.0) || !(config.max_growth > 0.0) ||
         !std::isfinite(config.max_growth)) {
         throw std::invalid_argument(
             "cluster split: eps_ratio must be in [0, 1) and max_growth finite and > 0");
     }
+}
+
+int SplitOversizedClusters(const PointsView& points, const std::vector<int>& indices,
+                           const DbscanConfig& dbscan, const ClusterSplitConfig& config,
+                           double length, double width, int clusters, std::vector<int>* labels,
+                           ClusterSplitWorkspace* workspace) {
+    CheckClusterSplitConfig(config);
     if (!(length > 0.0 && width > 0.0 && std::isfinite(length) && std::isfinite(width))) {
         throw std::invalid_argument("cluster split: the typical size must be finite and > 0");
     }

@@ -77,12 +77,7 @@ void StageTimes::Add(const StageTimes& other) {
 
 Detector::Detector(DetectorConfig config)
     : config_(std::move(config)), features_(config_.features) {
-    if (!(config_.split.eps_ratio >= 0.0 && config_.split.eps_ratio < 1.0) ||
-        !(config_.split.max_growth > 0.0) || !std::isfinite(config_.split.max_growth)) {
-        throw std::invalid_argument(
-            "detector: the cluster split's eps_ratio must be in [0, 1) and its max_growth finite "
-            "and > 0");
-    }
+    CheckClusterSplitConfig(config_.split);
     if (!(config_.anchor_length > 0.0 && config_.anchor_width > 0.0 &&
           std::isfinite(config_.anchor_length) && std::isfinite(config_.anchor_width))) {
         throw std::invalid_argument(

@@ -27,6 +27,9 @@ struct ClusterSplitConfig {
     bool enabled() const { return eps_ratio > 0.0; }
 };
 
+/// Throws std::invalid_argument unless eps_ratio is in [0, 1) and max_growth finite and > 0.
+void CheckClusterSplitConfig(const ClusterSplitConfig& config);
+
 /// Buffers of SplitOversizedClusters, reused from call to call (one per thread).
 struct ClusterSplitWorkspace {
     std::vector<int> order, starts, subset, parts;
