@@ -84,6 +84,7 @@ struct TrackingArgs {
     bool heading_votes = false;
     double heading_speed = DetectRunConfig{}.heading_min_speed;
     double pedestrian_heading_speed = DetectRunConfig{}.pedestrian_heading_min_speed;
+    double still_significance = TrackerConfig{}.still_significance;
 
     void Register(CLI::App* command) {
         command->add_flag("--no-track", no_track,
@@ -102,6 +103,12 @@ struct TrackingArgs {
                          "The same for pedestrians, who walk slower [m/s] (0 = off)")
             ->check(CLI::NonNegativeNumber)
             ->capture_default_str();
+        command
+            ->add_option("--still-significance", still_significance,
+                         "A track's velocity under this many standard errors (from its centres' "
+                         "jitter) is written as 0, the object as still (0 = off)")
+            ->check(CLI::Range(0.0, 100.0))
+            ->capture_default_str();
         command->add_flag(
             "--heading-votes", heading_votes,
             "A tracked box, not a pedestrian's, takes the end its track's boxes voted for, "
@@ -117,6 +124,7 @@ struct TrackingArgs {
         config->heading_min_speed = heading_speed;
         config->pedestrian_heading_min_speed = pedestrian_heading_speed;
         config->heading_votes = heading_votes;
+        config->tracker.still_significance = still_significance;
     }
 };
 

@@ -381,7 +381,8 @@ TEST(Cli, EsfOptionsAndTimePartReachTheModelAndTheResults) {
     for (const auto& [bad, message] :
          {std::pair<std::string, std::string>{"--heading-votes --no-track",
                                               "--heading-votes needs tracking"},
-          {"--pedestrian-heading-from-motion -1", "--pedestrian-heading-from-motion"}}) {
+          {"--pedestrian-heading-from-motion -1", "--pedestrian-heading-from-motion"},
+          {"--still-significance -1", "--still-significance"}}) {
         const fs::path none = dir / "none.json";
         result = RunCli("detect " + data + "--model " + model.string() + " " + bad + " --out " +
                         none.string());

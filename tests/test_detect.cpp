@@ -226,8 +226,10 @@ TEST(TrackObjects, PedestriansTurnWithTheirOwnThreshold) {
         run.frames.push_back(frame);
     }
     DetectRunResult off = run;
-    TrackObjects(TrackerConfig{}, &run, {2.0, 1.0});
-    TrackObjects(TrackerConfig{}, &off, {2.0, 0.0});
+    TrackerConfig exact;  // exact centres: no jitter to test the velocity against
+    exact.still_significance = 0.0;
+    TrackObjects(exact, &run, {2.0, 1.0});
+    TrackObjects(exact, &off, {2.0, 0.0});
     for (size_t k = 0; k < run.frames.size(); ++k) {
         const DetectedObject& pedestrian = run.frames[k].objects[0];
         ASSERT_EQ(pedestrian.velocity_known, k >= 3) << k;

@@ -15,6 +15,7 @@ TrackInput Car(double x, double y, double score = 1.0) { return {{x, y}, "car", 
 TEST(Tracker, ConstantSpeedsGiveExactVelocitiesAndStableIds) {
     TrackerConfig config;
     config.min_velocity_span = 0.05;  // a velocity from the second sample on
+    config.still_significance = 0.0;  // exact centres: no jitter to test against
     Tracker tracker(config);
     int moving_id = -1, parked_id = -1;
     for (int k = 0; k < 20; ++k) {
@@ -67,6 +68,62 @@ TEST(Tracker, NoisyCentresAverageOutOverTheWindow) {
     // Differencing two samples 0.1 s apart would be off by ~4 m/s; a 1.5 s fit by ~0.3.
     EXPECT_NEAR(last.x(), 8.0, 0.6);
     EXPECT_NEAR(last.y(), -4.0, 0.6);
+}
+
+TEST(Tracker, StillObjectsReportZeroNotTheirCentresJitter) {
+    // Keyframes 0.5 s apart (nuScenes), a parked car whose box centre wanders by sigma = 0.35 m
+    // per axis, and a car passing at 8 m/s with the same jitter.
+    std::mt19937_64 rng(7);
+    std::normal_distribution<double> jitter(0.0, 0.35);
+    TrackerConfig off;
+    off.still_significance = 0.0;
+    Tracker tracker, unfiltered(off);
+    int still_reports = 0, moving_reports = 0, jitter_reports = 0;
+    for (int k = 0; k < 8; ++k) {
+        const double t = 0.5 * k;
+        const std::vector<TrackInput> cars = {
+            Car(10.0 + jitter(rng), 5.0 + jitter(rng)),
+            Car(-30.0 + 8.0 * t + jitter(rng), -4.0 + jitter(rng))};
+        const auto out = tracker.Update(t, cars);
+        const auto raw = unfiltered.Update(t, cars);
+        if (k == 0) continue;
+        ASSERT_TRUE(out[0].velocity_known && out[1].velocity_known) << "sample " << k;
+        // The parked car: the fitted slope is the jitter over the span; written as zero.
+        if (out[0].still) {
+            ++still_reports;
+            EXPECT_EQ(out[0].velocity, Eigen::Vector2d::Zero());
+        }
+        if (raw[0].velocity.norm() > 0.3) ++jitter_reports;
+        EXPECT_FALSE(raw[0].still);
+        // The passing car stands far above its standard error from the second sample on.
+        EXPECT_FALSE(out[1].still) << "sample " << k;
+        EXPECT_NEAR(out[1].velocity.x(), 8.0, 2.0) << "sample " << k;
+        moving_reports += out[1].velocity.norm() > 5.0;
+        EXPECT_EQ(out[1].velocity, raw[1].velocity);
+    }
+    EXPECT_EQ(still_reports, 7);
+    EXPECT_GE(jitter_reports, 5);  // without the test the parked car reads as moving
+    EXPECT_EQ(moving_reports, 7);
+}
+
+TEST(Tracker, SlowMotionShowsOnceTheSpanOutgrowsTheJitter) {
+    // A pedestrian walking 1.2 m/s along y, sampled at 10 Hz with exact centres: the standard
+    // error (0.15 m over the times' spread) falls below 1.2 / 2.5 once the span passes ~0.6 s.
+    Tracker tracker;
+    bool was_moving = false;
+    for (int k = 0; k < 16; ++k) {
+        const double t = 0.1 * k;
+        const auto out = tracker.Update(t, {{{0.0, 1.2 * t}, "pedestrian", 1.0}});
+        if (!out[0].velocity_known) continue;
+        if (out[0].still) {
+            EXPECT_FALSE(was_moving) << "sample " << k << ": still after it moved";
+            EXPECT_LT(t, 0.8);
+        } else {
+            was_moving = true;
+            EXPECT_NEAR(out[0].velocity.y(), 1.2, 1e-9);
+        }
+    }
+    EXPECT_TRUE(was_moving);
 }
 
 TEST(Tracker, OcclusionGapsKeepTheIdUpToMaxGap) {
@@ -144,6 +201,12 @@ TEST(Tracker, BadInputIsRefusedOrSkipped) {
     TrackerConfig negative;
     negative.motion = {{"car", ClassMotion{-1.0, 30.0, 3.0}}};
     EXPECT_THROW(Tracker{negative}, std::invalid_argument);
+    TrackerConfig bad_sigma;
+    bad_sigma.motion = {{"car", ClassMotion{2.0, 30.0, 3.0, std::nan("")}}};
+    EXPECT_THROW(Tracker{bad_sigma}, std::invalid_argument);
+    TrackerConfig bad_significance;
+    bad_significance.still_significance = -1.0;
+    EXPECT_THROW(Tracker{bad_significance}, std::invalid_argument);
     EXPECT_EQ(Tracker().Update(0.0, {}).size(), 0u);
 }
 

@@ -9,21 +9,28 @@
 namespace frustum3d {
 
 ClassMotion DefaultClassMotion(const std::string& detection_class) {
-    if (detection_class == "pedestrian") return {1.0, 3.0, 1.5};
-    if (detection_class == "motorcycle" || detection_class == "bicycle") return {1.5, 15.0, 3.0};
-    if (detection_class == "barrier" || detection_class == "traffic_cone") return {1.0, 0.0, 0.0};
+    if (detection_class == "pedestrian") return {1.0, 3.0, 1.5, 0.15};
+    if (detection_class == "motorcycle" || detection_class == "bicycle") {
+        return {1.5, 15.0, 3.0, 0.3};
+    }
+    if (detection_class == "barrier" || detection_class == "traffic_cone") {
+        return {1.0, 0.0, 0.0, 0.2};
+    }
     return {};  // vehicles
 }
 
 Tracker::Tracker(TrackerConfig config) : config_(std::move(config)) {
     if (!(config_.max_gap > 0.0) || !(config_.velocity_window > 0.0) ||
-        !(config_.min_velocity_span >= 0.0)) {
+        !(config_.min_velocity_span >= 0.0) || !(config_.still_significance >= 0.0) ||
+        !std::isfinite(config_.still_significance)) {
         throw std::invalid_argument(
-            "tracker: max_gap and velocity_window must be > 0, min_velocity_span >= 0");
+            "tracker: max_gap and velocity_window must be > 0, min_velocity_span and "
+            "still_significance >= 0");
     }
     for (const auto& [name, motion] : config_.motion) {
         if (!(motion.centre_noise >= 0.0 && motion.max_speed >= 0.0 &&
-              motion.velocity_error >= 0.0)) {
+              motion.velocity_error >= 0.0 && motion.centre_sigma >= 0.0 &&
+              std::isfinite(motion.centre_sigma))) {
             throw std::invalid_argument("tracker: the motion of '" + name +
                                         "' has a negative or non-finite value");
         }
@@ -51,6 +58,7 @@ void Tracker::Observe(Track* track, double time, const Eigen::Vector2d& position
     const double span = h.back().time - h.front().time;
     track->velocity_known =
         h.size() >= 2 && span + kTimeTolerance >= config_.min_velocity_span && span > 0.0;
+    track->still = false;
     if (!track->velocity_known) {
         track->velocity.setZero();
         return;
@@ -71,6 +79,9 @@ void Tracker::Observe(Track* track, double time, const Eigen::Vector2d& position
         stp += dt * (o.position - mean_p);
     }
     track->velocity = stp / stt;
+    // The slope's standard error along each axis is sigma / sqrt(stt).
+    const double standard_error = MotionOf(track->detection_class).centre_sigma / std::sqrt(stt);
+    track->still = track->velocity.norm() < config_.still_significance * standard_error;
 }
 
 std::vector<TrackOutput> Tracker::Update(double time, const std::vector<TrackInput>& detections) {
@@ -106,7 +117,8 @@ std::vector<TrackOutput> Tracker::Update(double time, const std::vector<TrackInp
     std::vector<TrackOutput> out(detections.size());
     std::vector<bool> track_taken(tracks_.size(), false), detection_taken(detections.size(), false);
     auto report = [&](const Track& track, size_t d) {
-        out[d] = {track.id, track.velocity, track.velocity_known, track.observations};
+        const Eigen::Vector2d velocity = track.still ? Eigen::Vector2d::Zero() : track.velocity;
+        out[d] = {track.id, velocity, track.velocity_known, track.still, track.observations};
     };
     for (const auto& [distance, negative_score, t, d] : pairs) {
         if (track_taken[t] || detection_taken[d]) continue;

@@ -2,8 +2,9 @@
 // Step 5 (beyond the paper): the same object across consecutive samples of a scene. Detections
 // are associated with tracks greedily by BEV centre distance to each track's constant-velocity
 // prediction, within a class-wise gate, and each track's velocity is the least-squares slope of
-// its recent centres over time. Online: an update uses only the current and earlier samples, so
-// `detect` stays causal. The association also gives track ids (the nuScenes tracking format).
+// its recent centres over time; a slope within the jitter of the centres reads as still. Online: an
+// update uses only the current and earlier samples, so `detect` stays causal. The association also
+// gives track ids (the nuScenes tracking format).
 
 #include <deque>
 #include <string>
@@ -20,11 +21,14 @@ struct ClassMotion {
     double centre_noise = 2.0;    ///< box centre error between two samples [m]
     double max_speed = 30.0;      ///< fastest plausible object of the class [m/s]
     double velocity_error = 3.0;  ///< speed change or velocity error a known track allows [m/s]
+    /// Standard deviation of a box centre's error along each axis, taken as independent between
+    /// samples [m]: with the observation times it gives the velocity's standard error.
+    double centre_sigma = 0.5;
 };
 
-/// The motion of a detection class: vehicles 2 m / 30 m/s; motorcycle, bicycle 1.5 m / 15 m/s;
-/// pedestrian 1 m / 3 m/s (1.5 m/s of error); barrier, traffic_cone 1 m / 0 m/s (static); other
-/// names the vehicle values.
+/// The motion of a detection class: vehicles 2 m / 30 m/s, centres 0.5 m; motorcycle, bicycle
+/// 1.5 m / 15 m/s, 0.3 m; pedestrian 1 m / 3 m/s (1.5 m/s of error), 0.15 m; barrier,
+/// traffic_cone 1 m / 0 m/s (static), 0.2 m; other names the vehicle values.
 ClassMotion DefaultClassMotion(const std::string& detection_class);
 
 struct TrackerConfig {
@@ -36,6 +40,11 @@ struct TrackerConfig {
     /// Observations must span at least this long before a velocity is reported [s]; a shorter
     /// track reports zero velocity, marked unknown.
     double min_velocity_span = 0.3;
+    /// A known velocity smaller than this many of its standard errors (ClassMotion::centre_sigma
+    /// over the spread of the observation times) is reported as zero, the track as still: a parked
+    /// car's centre wanders by half a metre between views, which two samples 0.5 s apart would
+    /// read as 1 m/s. The association still predicts with the fitted slope. 0 = off.
+    double still_significance = 2.5;
     /// Per-class motion; a class not listed gets DefaultClassMotion.
     std::vector<std::pair<std::string, ClassMotion>> motion;
 };
@@ -50,8 +59,11 @@ struct TrackInput {
 /// What the tracker says about one detection.
 struct TrackOutput {
     int track_id = -1;  ///< -1 for a detection with a non-finite position
-    Eigen::Vector2d velocity = Eigen::Vector2d::Zero();  ///< [m/s], zero while unknown
+    Eigen::Vector2d velocity = Eigen::Vector2d::Zero();  ///< [m/s], zero while unknown or still
     bool velocity_known = false;
+    /// The velocity is known and within TrackerConfig::still_significance standard errors of
+    /// zero (reported as zero).
+    bool still = false;
     int observations = 0;  ///< samples the track has been seen in, this one included
 };
 
@@ -78,8 +90,9 @@ class Tracker {
         int id;
         std::string detection_class;
         std::deque<Observation> history;  ///< within velocity_window of the last observation
-        Eigen::Vector2d velocity = Eigen::Vector2d::Zero();
+        Eigen::Vector2d velocity = Eigen::Vector2d::Zero();  ///< the fitted slope [m/s]
         bool velocity_known = false;
+        bool still = false;  ///< the slope is within the centres' jitter
         int observations = 0;
     };
     ClassMotion MotionOf(const std::string& detection_class) const;
