@@ -108,7 +108,7 @@ TEST(Tracker, StillObjectsReportZeroNotTheirCentresJitter) {
 
 TEST(Tracker, SlowMotionShowsOnceTheSpanOutgrowsTheJitter) {
     // A pedestrian walking 1.2 m/s along y, sampled at 10 Hz with exact centres: the standard
-    // error (0.15 m over the times' spread) falls below 1.2 / 2.5 once the span passes ~0.6 s.
+    // error (0.1 m over the times' spread) falls below 1.2 / 2.5 once the span passes ~0.3 s.
     Tracker tracker;
     bool was_moving = false;
     for (int k = 0; k < 16; ++k) {
@@ -117,13 +117,29 @@ TEST(Tracker, SlowMotionShowsOnceTheSpanOutgrowsTheJitter) {
         if (!out[0].velocity_known) continue;
         if (out[0].still) {
             EXPECT_FALSE(was_moving) << "sample " << k << ": still after it moved";
-            EXPECT_LT(t, 0.8);
+            EXPECT_LT(t, 0.35);
         } else {
             was_moving = true;
             EXPECT_NEAR(out[0].velocity.y(), 1.2, 1e-9);
         }
     }
     EXPECT_TRUE(was_moving);
+}
+
+TEST(Tracker, ANewTrackTakesNothingFasterThanTheClassCouldGo) {
+    // 2 Hz keyframes: a parked car seen once, then gone from view, while another car comes into
+    // view 12 m along the road. 2 m + 20 m/s x 0.5 s = 12 m gate: 12.5 m away is a new track.
+    Tracker tracker;
+    const auto first = tracker.Update(0.0, {Car(0.0, 0.0)});
+    const auto second = tracker.Update(0.5, {Car(12.5, 0.0)});
+    EXPECT_NE(second[0].track_id, first[0].track_id);
+    EXPECT_FALSE(second[0].velocity_known);
+    // A car at 18 m/s (within reach) is followed, and its velocity known from the second sample.
+    Tracker fast;
+    const auto a = fast.Update(0.0, {Car(0.0, 5.0)});
+    const auto b = fast.Update(0.5, {Car(9.0, 5.0)});
+    EXPECT_EQ(b[0].track_id, a[0].track_id);
+    EXPECT_NEAR(b[0].velocity.x(), 18.0, 1e-9);
 }
 
 TEST(Tracker, OcclusionGapsKeepTheIdUpToMaxGap) {

@@ -9,7 +9,7 @@
 namespace frustum3d {
 
 ClassMotion DefaultClassMotion(const std::string& detection_class) {
-    if (detection_class == "pedestrian") return {1.0, 3.0, 1.5, 0.15};
+    if (detection_class == "pedestrian") return {1.0, 3.0, 1.5, 0.1};
     if (detection_class == "motorcycle" || detection_class == "bicycle") {
         return {1.5, 15.0, 3.0, 0.3};
     }
