@@ -128,18 +128,18 @@ TEST(Tracker, SlowMotionShowsOnceTheSpanOutgrowsTheJitter) {
 
 TEST(Tracker, ANewTrackTakesNothingFasterThanTheClassCouldGo) {
     // 2 Hz keyframes: a parked car seen once, then gone from view, while another car comes into
-    // view 12 m along the road. 2 m + 20 m/s x 0.5 s = 12 m gate: 12.5 m away is a new track.
+    // view along the road. The gate is 2 m + 30 m/s x 0.5 s = 17 m: 17.5 m away is a new track.
     Tracker tracker;
     const auto first = tracker.Update(0.0, {Car(0.0, 0.0)});
-    const auto second = tracker.Update(0.5, {Car(12.5, 0.0)});
+    const auto second = tracker.Update(0.5, {Car(17.5, 0.0)});
     EXPECT_NE(second[0].track_id, first[0].track_id);
     EXPECT_FALSE(second[0].velocity_known);
-    // A car at 18 m/s (within reach) is followed, and its velocity known from the second sample.
+    // A car at 28 m/s (within reach) is followed, and its velocity known from the second sample.
     Tracker fast;
     const auto a = fast.Update(0.0, {Car(0.0, 5.0)});
-    const auto b = fast.Update(0.5, {Car(9.0, 5.0)});
+    const auto b = fast.Update(0.5, {Car(14.0, 5.0)});
     EXPECT_EQ(b[0].track_id, a[0].track_id);
-    EXPECT_NEAR(b[0].velocity.x(), 18.0, 1e-9);
+    EXPECT_NEAR(b[0].velocity.x(), 28.0, 1e-9);
 }
 
 TEST(Tracker, OcclusionGapsKeepTheIdUpToMaxGap) {

@@ -19,17 +19,16 @@ namespace frustum3d {
 /// centre_noise + (velocity known ? velocity_error : max_speed) x dt.
 struct ClassMotion {
     double centre_noise = 2.0;  ///< box centre error between two samples [m]
-    /// Fastest plausible object of the class [m/s]: a new track (velocity unknown) takes a
-    /// detection this fast at most. 20 m/s (72 km/h) is urban traffic; a parked car's track whose
-    /// car left the view would take another car 15 m away at 30 m/s.
-    double max_speed = 20.0;
+    /// Fastest plausible object of the class [m/s]: a track whose velocity is unknown (new, or
+    /// back after a gap) takes a detection this fast at most.
+    double max_speed = 30.0;
     double velocity_error = 3.0;  ///< speed change or velocity error a known track allows [m/s]
     /// Standard deviation of a box centre's error along each axis, taken as independent between
     /// samples [m]: with the observation times it gives the velocity's standard error.
     double centre_sigma = 0.5;
 };
 
-/// The motion of a detection class: vehicles 2 m / 20 m/s, centres 0.5 m; motorcycle, bicycle
+/// The motion of a detection class: vehicles 2 m / 30 m/s, centres 0.5 m; motorcycle, bicycle
 /// 1.5 m / 15 m/s, 0.3 m; pedestrian 1 m / 3 m/s (1.5 m/s of error), 0.1 m; barrier,
 /// traffic_cone 1 m / 0 m/s (static), 0.2 m; other names the vehicle values.
 ClassMotion DefaultClassMotion(const std::string& detection_class);
