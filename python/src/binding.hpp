@@ -38,6 +38,7 @@ void BindErrors(py::module_& m);
 void BindDatasets(py::module_& m);
 void BindDetector(py::module_& m);
 void BindEvaluation(py::module_& m);
+void BindTracker(py::module_& m);
 
 // ------------------------------------------------------------------------------ conversions
 
@@ -59,6 +60,8 @@ Eigen::MatrixXd MatrixOf(py::handle value, int rows, int cols, const char* what)
 /// A length-n vector of finite real numbers, and of non-negative integers (integer dtypes only).
 Eigen::VectorXd VectorOf(py::handle value, py::ssize_t n, const char* what);
 std::vector<int> IndicesOf(py::handle value, py::ssize_t n, const char* what);
+/// None (n empty names), one name for all n, or n names; TypeError / ValueError otherwise.
+std::vector<std::string> ClassesOf(py::handle classes, size_t n);
 /// A 4 x 4 rigid or affine transform (last row 0, 0, 0, 1).
 Transform TransformOf(py::handle value, const char* what);
 

@@ -218,4 +218,21 @@ py::array_t<double> BoxesToNumpy(const std::vector<Box3D>& boxes) {
     return out;
 }
 
+std::vector<std::string> ClassesOf(py::handle classes, size_t n) {
+    if (classes.is_none()) return std::vector<std::string>(n);
+    if (py::isinstance<py::str>(classes)) {
+        return std::vector<std::string>(n, classes.cast<std::string>());
+    }
+    std::vector<std::string> out;
+    for (const py::handle c : py::iter(classes)) {
+        if (!py::isinstance<py::str>(c)) throw py::type_error("classes: expected strings");
+        out.push_back(c.cast<std::string>());
+    }
+    if (out.size() != n) {
+        throw py::value_error("classes: expected " + std::to_string(n) +
+                              " names, one per row, got " + std::to_string(out.size()));
+    }
+    return out;
+}
+
 }  // namespace frustum3d::python

@@ -47,23 +47,6 @@ DetectorConfig ConfigOf(py::handle config, bool paper) {
     return DetectorConfigFromJson(ToJson(merged));
 }
 
-std::vector<std::string> ClassesOf(py::handle classes, size_t n) {
-    if (classes.is_none()) return std::vector<std::string>(n);
-    if (py::isinstance<py::str>(classes)) {
-        return std::vector<std::string>(n, classes.cast<std::string>());
-    }
-    std::vector<std::string> out;
-    for (const py::handle c : py::iter(classes)) {
-        if (!py::isinstance<py::str>(c)) throw py::type_error("classes: expected strings");
-        out.push_back(c.cast<std::string>());
-    }
-    if (out.size() != n) {
-        throw py::value_error("classes: expected " + std::to_string(n) +
-                              " names, one per box, got " + std::to_string(out.size()));
-    }
-    return out;
-}
-
 std::vector<Proposal2D> ProposalsOf(py::handle boxes2d, py::handle camera_ids, py::handle scores,
                                     py::handle classes, size_t cameras) {
     const Eigen::MatrixXd boxes = MatrixOf(boxes2d, -1, 4, "boxes2d");

@@ -349,3 +349,57 @@ def test_evaluate_nuscenes_gives_the_cli_summary(work, synth_root, cli_model):
         frustum3d.evaluate_kitti(opened, submission)
     with pytest.raises(FileNotFoundError):
         frustum3d.evaluate_nuscenes(opened, work / "no_such_submission.json")
+
+
+def test_tracker_gives_the_velocities_and_ids_of_cli_detect(work, synth_root, cli_model, dataset):
+    tracks_path = work / "tracks.json"
+    cli("detect", *SYNTH, "--dataroot", synth_root, "--classes", ",".join(CLASSES), "--model",
+        cli_model, "--out", work / "tracked_submission.json", "--tracks", tracks_path)
+    written = load_json(tracks_path)["results"]
+    frames = sorted((dataset.frame(i, with_points=False) for i in range(len(dataset))),
+                    key=lambda f: (f.scene, f.timestamp))
+    moving = 0
+    for scene in sorted({f.scene for f in frames}):
+        tracker, ids = frustum3d.Tracker(), {}
+        for frame in (f for f in frames if f.scene == scene):
+            boxes = written[frame.token]
+            out = tracker.update(frame.timestamp * 1e-6,
+                                 np.array([b["translation"] for b in boxes]).reshape(-1, 3),
+                                 [b["tracking_name"] for b in boxes],
+                                 [b["tracking_score"] for b in boxes])
+            for k, box in enumerate(boxes):
+                # The same association: one of our ids for each of the file's, and back.
+                assert ids.setdefault(box["tracking_id"], out["track_ids"][k]) == \
+                    out["track_ids"][k]
+                np.testing.assert_allclose(out["velocities"][k], box["velocity"], atol=1e-6)
+                moving += bool(np.linalg.norm(out["velocities"][k]) > 1.0)
+        assert len(set(ids.values())) == len(ids)
+    assert moving > 0  # the synthetic traffic moves: the comparison covers real velocities
+
+
+def test_tracker_still_objects_and_bad_input():
+    tracker = frustum3d.Tracker()
+    assert tracker.num_tracks == 0
+    rng = np.random.default_rng(1)
+    for k in range(6):  # 2 Hz: a parked car whose centre jitters, a car passing at 8 m/s
+        out = tracker.update(0.5 * k, [[10 + rng.normal(0, 0.3), 5 + rng.normal(0, 0.3)],
+                                       [-30 + 4.0 * k, -4]], classes="car")
+    assert list(out["track_ids"]) == [0, 1] and list(out["observations"]) == [6, 6]
+    assert out["still"][0] and not out["still"][1]
+    np.testing.assert_allclose(out["velocities"], [[0, 0], [8, 0]], atol=1e-9)
+    unfiltered = frustum3d.Tracker(still_significance=0)
+    for k, x in enumerate([10.0, 10.4, 10.6]):  # jitter that the fit reads as 0.6 m/s
+        out = unfiltered.update(0.5 * k, [[x, 5]], classes="car")
+    assert not out["still"][0]
+    np.testing.assert_allclose(out["velocities"][0], [0.6, 0], atol=1e-9)
+    assert len(tracker.update(4.0, [])["track_ids"]) == 0
+    with pytest.raises(ValueError, match="does not follow"):
+        tracker.update(4.0, [[0, 0]])
+    with pytest.raises(ValueError, match="not finite"):
+        tracker.update(5.0, [[0, np.nan]])
+    with pytest.raises(ValueError, match=r"shape \(N, 2\)"):
+        tracker.update(5.0, [0, 1])
+    with pytest.raises(ValueError, match="names"):
+        tracker.update(5.0, [[0, 0]], classes=["car", "car"])
+    with pytest.raises(ValueError, match="max_gap"):
+        frustum3d.Tracker(max_gap=0)
