@@ -124,6 +124,11 @@ struct TrackingArgs {
         config->heading_min_speed = heading_speed;
         config->pedestrian_heading_min_speed = pedestrian_heading_speed;
         config->heading_votes = heading_votes;
+        // CLI11's range check lets "nan" through (it fails both comparisons).
+        if (!std::isfinite(still_significance)) {
+            throw std::invalid_argument("--still-significance: expected a number in 0..100, got " +
+                                        std::to_string(still_significance));
+        }
         config->tracker.still_significance = still_significance;
     }
 };

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
@@ -365,6 +366,23 @@ TEST(Cli, EsfOptionsAndTimePartReachTheModelAndTheResults) {
         }
         EXPECT_EQ(moving > 0, history) << result.output;
     }
+    // --still-significance reaches the tracker: without the still test more boxes of the test
+    // sample carry a (jitter) velocity.
+    std::map<std::string, size_t> with_velocity;
+    for (const std::string still : {"2.5", "0"}) {
+        result =
+            RunCli("detect " + synth_data + "--time-part test --model " + synth_model.string() +
+                   " --out " + results.string() + " --still-significance " + still);
+        ASSERT_EQ(result.exit_code, 0) << result.output;
+        const nlohmann::json written = ReadJson(results);  // outlives the loop over its items
+        for (const auto& [token, boxes] : written["results"].items()) {
+            for (const auto& box : boxes) {
+                with_velocity[still] += box["velocity"][0].get<double>() != 0.0 ||
+                                        box["velocity"][1].get<double>() != 0.0;
+            }
+        }
+    }
+    EXPECT_GT(with_velocity["0"], with_velocity["2.5"]);
 
     // Bad values are refused before anything runs, and nothing is written.
     for (const std::string bad :
@@ -382,7 +400,8 @@ TEST(Cli, EsfOptionsAndTimePartReachTheModelAndTheResults) {
          {std::pair<std::string, std::string>{"--heading-votes --no-track",
                                               "--heading-votes needs tracking"},
           {"--pedestrian-heading-from-motion -1", "--pedestrian-heading-from-motion"},
-          {"--still-significance -1", "--still-significance"}}) {
+          {"--still-significance -1", "--still-significance"},
+          {"--still-significance nan", "--still-significance"}}) {
         const fs::path none = dir / "none.json";
         result = RunCli("detect " + data + "--model " + model.string() + " " + bad + " --out " +
                         none.string());

@@ -107,23 +107,33 @@ TEST(Tracker, StillObjectsReportZeroNotTheirCentresJitter) {
 }
 
 TEST(Tracker, SlowMotionShowsOnceTheSpanOutgrowsTheJitter) {
-    // A pedestrian walking 1.2 m/s along y, sampled at 10 Hz with exact centres: the standard
-    // error (0.1 m over the times' spread) falls below 1.2 / 2.5 once the span passes ~0.3 s.
-    Tracker tracker;
-    bool was_moving = false;
+    // A pedestrian walking 1.2 m/s along y, sampled at 10 Hz with exact centres, its velocity
+    // reported from the second sample: the threshold 2.5 x 0.1 m / sqrt(sum (t - mean t)^2) is
+    // 3.54, 1.77 and 1.12 m/s on samples 1, 2 and 3, so the walk reads still twice, then moving.
+    TrackerConfig config;
+    config.min_velocity_span = 0.05;
+    Tracker tracker(config);
     for (int k = 0; k < 16; ++k) {
         const double t = 0.1 * k;
         const auto out = tracker.Update(t, {{{0.0, 1.2 * t}, "pedestrian", 1.0}});
-        if (!out[0].velocity_known) continue;
-        if (out[0].still) {
-            EXPECT_FALSE(was_moving) << "sample " << k << ": still after it moved";
-            EXPECT_LT(t, 0.35);
-        } else {
-            was_moving = true;
-            EXPECT_NEAR(out[0].velocity.y(), 1.2, 1e-9);
-        }
+        ASSERT_EQ(out[0].velocity_known, k >= 1) << "sample " << k;
+        if (k == 0) continue;
+        EXPECT_EQ(out[0].still, k <= 2) << "sample " << k;
+        EXPECT_NEAR(out[0].velocity.y(), k <= 2 ? 0.0 : 1.2, 1e-9) << "sample " << k;
     }
-    EXPECT_TRUE(was_moving);
+}
+
+TEST(Tracker, AStillTrackIsPredictedWhereItWasLastSeen) {
+    // A cone whose two centres 0.5 s apart jitter by 0.5 m reads still; 1 s later it is seen at
+    // its first place again. Predicted with the jitter's slope (1 m/s) it would lie 1.5 m from
+    // the prediction, outside the cone's 1 m gate; predicted still it is 0.5 m away.
+    Tracker tracker;
+    const TrackInput a{{3.0, 4.0}, "traffic_cone", 1.0}, b{{3.5, 4.0}, "traffic_cone", 1.0};
+    const int id = tracker.Update(0.0, {a})[0].track_id;
+    const auto second = tracker.Update(0.5, {b});
+    ASSERT_TRUE(second[0].velocity_known);
+    EXPECT_TRUE(second[0].still);
+    EXPECT_EQ(tracker.Update(1.5, {a})[0].track_id, id);
 }
 
 TEST(Tracker, ANewTrackTakesNothingFasterThanTheClassCouldGo) {

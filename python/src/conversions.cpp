@@ -230,7 +230,7 @@ std::vector<std::string> ClassesOf(py::handle classes, size_t n) {
     }
     if (out.size() != n) {
         throw py::value_error("classes: expected " + std::to_string(n) +
-                              " names, one per row, got " + std::to_string(out.size()));
+                              " names, one per box, got " + std::to_string(out.size()));
     }
     return out;
 }

@@ -13,17 +13,29 @@
 namespace frustum3d::python {
 namespace {
 
-// The BEV centres of an (N, 2) or (N, 3+) array of positions (the first two columns).
+// The BEV centres of an (N, 2) or (N, 3+) array of positions (the first two columns). Non-finite
+// rows are kept: the tracker gives them no track (id -1), as detect's NaN boxes of skipped classes.
 Eigen::MatrixXd PositionsOf(py::handle positions) {
     const py::array a = py::module_::import("numpy").attr("asarray")(positions);
-    if (a.size() == 0) return Eigen::MatrixXd(0, 2);  // [] for a frame without boxes
+    if (a.ndim() == 1 && a.size() == 0) return Eigen::MatrixXd(0, 2);  // [] for no boxes
     if (a.ndim() != 2 || a.shape(1) < 2) {
-        throw py::value_error("positions: expected shape (N, 2) or (N, 3) with x, y first, got " +
+        throw py::value_error("positions: expected shape (N, 2) or (N, 3+) with x, y first, got " +
                               py::str(py::tuple(a.attr("shape"))).cast<std::string>());
     }
-    const py::object xy =
-        a[py::make_tuple(py::slice(py::none(), py::none(), py::none()), py::slice(0, 2, 1))];
-    return MatrixOf(xy, int(a.shape(0)), 2, "positions");
+    const char kind = a.dtype().kind();
+    if (kind != 'f' && kind != 'i' && kind != 'u') {
+        throw py::type_error("positions: expected real numbers, got dtype " +
+                             py::str(a.dtype()).cast<std::string>());
+    }
+    const auto xy = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(
+        a[py::make_tuple(py::slice(py::none(), py::none(), py::none()), py::slice(0, 2, 1))]);
+    Eigen::MatrixXd out(a.shape(0), 2);
+    const auto view = xy.unchecked<2>();
+    for (py::ssize_t i = 0; i < a.shape(0); ++i) {
+        out(i, 0) = view(i, 0);
+        out(i, 1) = view(i, 1);
+    }
+    return out;
 }
 
 py::dict Update(Tracker& tracker, double time, py::handle positions, py::handle classes,
@@ -88,7 +100,8 @@ tracks, with the same defaults; one Tracker per scene.)";
 const char* kUpdateDoc = R"(Associates one frame's boxes with the tracks.
 
 time: the frame's time [s], greater than the previous update's.
-positions: (N, 2) or (N, 3+) box centres [m] in a fixed frame (x, y first; z is ignored).
+positions: (N, 2) or (N, 3+) box centres [m] in a fixed frame (x, y first; z is ignored); a row
+  that is not finite (a skipped class's NaN box) gets track id -1 and no velocity.
 classes: None, one class name for every box, or N names (tracks never join two classes;
   "pedestrian", "bicycle", "motorcycle", "barrier", "traffic_cone" move as those do, any other
   name as a vehicle).

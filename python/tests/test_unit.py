@@ -390,16 +390,20 @@ def test_tracker_still_objects_and_bad_input():
     unfiltered = frustum3d.Tracker(still_significance=0)
     for k, x in enumerate([10.0, 10.4, 10.6]):  # jitter that the fit reads as 0.6 m/s
         out = unfiltered.update(0.5 * k, [[x, 5]], classes="car")
-    assert not out["still"][0]
     np.testing.assert_allclose(out["velocities"][0], [0.6, 0], atol=1e-9)
+    # A skipped class's NaN box gets no track, as in detect; the other boxes are tracked.
+    out = tracker.update(3.0, [[np.nan, np.nan, np.nan], [10, 5, 0]], classes="car")
+    assert out["track_ids"][0] == -1 and out["track_ids"][1] >= 0
     assert len(tracker.update(4.0, [])["track_ids"]) == 0
     with pytest.raises(ValueError, match="does not follow"):
         tracker.update(4.0, [[0, 0]])
-    with pytest.raises(ValueError, match="not finite"):
-        tracker.update(5.0, [[0, np.nan]])
     with pytest.raises(ValueError, match=r"shape \(N, 2\)"):
         tracker.update(5.0, [0, 1])
     with pytest.raises(ValueError, match="names"):
         tracker.update(5.0, [[0, 0]], classes=["car", "car"])
     with pytest.raises(ValueError, match="max_gap"):
         frustum3d.Tracker(max_gap=0)
+    with pytest.raises(ValueError, match="still_significance"):
+        frustum3d.Tracker(still_significance=float("nan"))
+    with pytest.raises(TypeError, match="real numbers"):
+        tracker.update(6.0, [["a", "b"]])

@@ -20,17 +20,18 @@ ClassMotion DefaultClassMotion(const std::string& detection_class) {
 }
 
 Tracker::Tracker(TrackerConfig config) : config_(std::move(config)) {
+    auto finite_non_negative = [](double v) { return std::isfinite(v) && v >= 0.0; };
     if (!(config_.max_gap > 0.0) || !(config_.velocity_window > 0.0) ||
-        !(config_.min_velocity_span >= 0.0) || !(config_.still_significance >= 0.0) ||
-        !std::isfinite(config_.still_significance)) {
+        !finite_non_negative(config_.min_velocity_span) ||
+        !finite_non_negative(config_.still_significance)) {
         throw std::invalid_argument(
             "tracker: max_gap and velocity_window must be > 0, min_velocity_span and "
-            "still_significance >= 0");
+            "still_significance finite and >= 0");
     }
     for (const auto& [name, motion] : config_.motion) {
-        if (!(motion.centre_noise >= 0.0 && motion.max_speed >= 0.0 &&
-              motion.velocity_error >= 0.0 && motion.centre_sigma >= 0.0 &&
-              std::isfinite(motion.centre_sigma))) {
+        if (!(finite_non_negative(motion.centre_noise) && finite_non_negative(motion.max_speed) &&
+              finite_non_negative(motion.velocity_error) &&
+              finite_non_negative(motion.centre_sigma))) {
             throw std::invalid_argument("tracker: the motion of '" + name +
                                         "' has a negative or non-finite value");
         }
@@ -47,8 +48,9 @@ ClassMotion Tracker::MotionOf(const std::string& detection_class) const {
 // Adds an observation and refits the velocity: the least-squares slope of x(t) and y(t) over the
 // observations within velocity_window of this one (time centred, so the fit is well conditioned).
 void Tracker::Observe(Track* track, double time, const Eigen::Vector2d& position) const {
-    // Sample times come from microsecond stamps: a tolerance keeps 0.3 s from reading as 0.2999.
-    constexpr double kTimeTolerance = 1e-9;
+    // Sample times come from whole microsecond stamps, which a double in seconds near 1.5e9
+    // holds to 2.4e-7 s: half a microsecond keeps 0.3 s from reading as 0.2999998.
+    constexpr double kTimeTolerance = 0.5e-6;
     track->history.push_back({time, position});
     while (track->history.front().time < time - config_.velocity_window - kTimeTolerance) {
         track->history.pop_front();
@@ -100,7 +102,8 @@ std::vector<TrackOutput> Tracker::Update(double time, const std::vector<TrackInp
         const Track& track = tracks_[t];
         const ClassMotion motion = MotionOf(track.detection_class);
         const double since = time - track.history.back().time;
-        const Eigen::Vector2d predicted = track.history.back().position + track.velocity * since;
+        const Eigen::Vector2d velocity = track.still ? Eigen::Vector2d::Zero() : track.velocity;
+        const Eigen::Vector2d predicted = track.history.back().position + velocity * since;
         const double gate =
             motion.centre_noise +
             (track.velocity_known ? motion.velocity_error : motion.max_speed) * since;

@@ -16,15 +16,18 @@
 namespace frustum3d {
 
 /// How far a class's objects move: the association gate of a track is
-/// centre_noise + (velocity known ? velocity_error : max_speed) x dt.
+/// centre_noise + (velocity known ? velocity_error : max_speed) x dt. Start from
+/// DefaultClassMotion(name) when changing one value: a brace list of the first fields leaves the
+/// rest at the vehicles' values.
 struct ClassMotion {
     double centre_noise = 2.0;  ///< box centre error between two samples [m]
-    /// Fastest plausible object of the class [m/s]: a track whose velocity is unknown (new, or
-    /// back after a gap) takes a detection this fast at most.
+    /// Fastest plausible object of the class [m/s]: a track whose velocity is unknown (seen over
+    /// less than min_velocity_span) takes a detection this fast at most.
     double max_speed = 30.0;
     double velocity_error = 3.0;  ///< speed change or velocity error a known track allows [m/s]
-    /// Standard deviation of a box centre's error along each axis, taken as independent between
-    /// samples [m]: with the observation times it gives the velocity's standard error.
+    /// A box centre's error along each axis, taken as independent between samples [m]: with the
+    /// observation times it gives the velocity's standard error. A setting chosen on validation
+    /// data (the still test's false alarms against slow movers), not a measured deviation.
     double centre_sigma = 0.5;
 };
 
@@ -42,10 +45,14 @@ struct TrackerConfig {
     /// Observations must span at least this long before a velocity is reported [s]; a shorter
     /// track reports zero velocity, marked unknown.
     double min_velocity_span = 0.3;
-    /// A known velocity smaller than this many of its standard errors (ClassMotion::centre_sigma
-    /// over the spread of the observation times) is reported as zero, the track as still: a parked
-    /// car's centre wanders by half a metre between views, which two samples 0.5 s apart would
-    /// read as 1 m/s. The association still predicts with the fitted slope. 0 = off.
+    /// A known velocity whose norm is smaller than this many of its per-axis standard errors
+    /// (ClassMotion::centre_sigma over the spread of the observation times) is reported as zero,
+    /// the track as still: a parked car's centre wanders by half a metre between views, which two
+    /// samples 0.5 s apart would read as 1 m/s. For centres that jitter exactly as centre_sigma
+    /// says, a still object reads as moving in exp(-k^2 / 2) of the reports (4.4 % at 2.5); there
+    /// is no hysteresis, so a track can pass between still and moving, and its velocity jumps
+    /// from 0 to at least k standard errors. A still track's prediction is its last centre.
+    /// 0 = off.
     double still_significance = 2.5;
     /// Per-class motion; a class not listed gets DefaultClassMotion.
     std::vector<std::pair<std::string, ClassMotion>> motion;
@@ -72,7 +79,8 @@ struct TrackOutput {
 /// Tracks of one scene. Not thread-safe; one per scene.
 class Tracker {
   public:
-    /// Throws std::invalid_argument for a non-positive gap, window or a negative motion value.
+    /// Throws std::invalid_argument for a non-positive gap or window, a negative or non-finite
+    /// min_velocity_span or still_significance, and a negative or non-finite motion value.
     explicit Tracker(TrackerConfig config = {});
 
     /// Associates the detections of the sample at `time` [s] with the tracks and returns one
