@@ -158,9 +158,9 @@ TEST(TrackObjects, VelocitiesAndIdsThroughEachScene) {
         const DetectedObject& parked = frame.objects[1];
         ids.insert(moving.track_id);
         ids.insert(parked.track_id);
-        // A velocity once the track spans min_velocity_span (0.3 s): from the fourth sample.
-        EXPECT_EQ(moving.velocity_known, k >= 3) << frame.token;
-        if (k >= 3) {
+        // A velocity once the track spans min_velocity_span (0.4 s): from the fifth sample.
+        EXPECT_EQ(moving.velocity_known, k >= 4) << frame.token;
+        if (k >= 4) {
             EXPECT_NEAR(moving.velocity_global.x(), 8.0, 1e-6);
             EXPECT_NEAR(moving.velocity_global.y(), 0.0, 1e-6);
             EXPECT_NEAR(parked.velocity_global.norm(), 0.0, 1e-6);
@@ -190,9 +190,9 @@ TEST(TrackObjects, VelocitiesAndIdsThroughEachScene) {
     for (size_t k = 0; k < flipped.frames.size(); ++k) {
         const auto& moving = flipped.frames[k].objects[0].detection.box;
         const auto& parked = flipped.frames[k].objects[1].detection.box;
-        EXPECT_NEAR(moving.yaw, k >= 3 ? -std::numbers::pi / 2 : std::numbers::pi / 2, 1e-12) << k;
+        EXPECT_NEAR(moving.yaw, k >= 4 ? -std::numbers::pi / 2 : std::numbers::pi / 2, 1e-12) << k;
         EXPECT_EQ(parked.yaw, std::numbers::pi / 2) << k;
-        EXPECT_NEAR(flipped.frames[k].objects[0].velocity_global.x(), k >= 3 ? 8.0 : 0.0, 1e-6);
+        EXPECT_NEAR(flipped.frames[k].objects[0].velocity_global.x(), k >= 4 ? 8.0 : 0.0, 1e-6);
         EXPECT_EQ(unchanged.frames[k].objects[0].detection.box.yaw, std::numbers::pi / 2) << k;
         EXPECT_EQ(moving.center, unchanged.frames[k].objects[0].detection.box.center) << k;
     }
@@ -232,11 +232,11 @@ TEST(TrackObjects, PedestriansTurnWithTheirOwnThreshold) {
     TrackObjects(exact, &off, {2.0, 0.0});
     for (size_t k = 0; k < run.frames.size(); ++k) {
         const DetectedObject& pedestrian = run.frames[k].objects[0];
-        ASSERT_EQ(pedestrian.velocity_known, k >= 3) << k;
-        if (k >= 3) {
+        ASSERT_EQ(pedestrian.velocity_known, k >= 4) << k;
+        if (k >= 4) {
             EXPECT_NEAR(pedestrian.velocity_global.x(), 1.4, 1e-6);
         }
-        EXPECT_NEAR(std::abs(pedestrian.detection.box.yaw), k >= 3 ? 0.0 : std::numbers::pi, 1e-12)
+        EXPECT_NEAR(std::abs(pedestrian.detection.box.yaw), k >= 4 ? 0.0 : std::numbers::pi, 1e-12)
             << k;
         EXPECT_EQ(run.frames[k].objects[1].detection.box.yaw, std::numbers::pi) << k;
         EXPECT_EQ(off.frames[k].objects[0].detection.box.yaw, std::numbers::pi) << k;

@@ -45,10 +45,20 @@ TEST(Tracker, ConstantSpeedsGiveExactVelocitiesAndStableIds) {
 }
 
 TEST(Tracker, VelocityWaitsForMinVelocitySpan) {
-    Tracker tracker;  // 0.3 s by default: four samples at 10 Hz
-    for (int k = 0; k < 5; ++k) {
+    Tracker tracker;  // 0.4 s by default: five samples at 10 Hz
+    for (int k = 0; k < 7; ++k) {
         const auto out = tracker.Update(1.0 + 0.1 * k, {Car(1.0 * k, 0.0)});
-        EXPECT_EQ(out[0].velocity_known, k >= 3) << "sample " << k;
+        EXPECT_EQ(out[0].velocity_known, k >= 4) << "sample " << k;
+    }
+    // Times as detect passes them: microsecond stamps of today's epoch in seconds, which a double
+    // holds to ~2.4e-7 s. The span of five samples still reads as 0.4 s, whatever the start.
+    for (int64_t start = 1533110400000000; start < 1533110400000000 + 2000; start += 97) {
+        Tracker stamped;
+        for (int k = 0; k < 6; ++k) {
+            const double t = 1e-6 * double(start + 100000 * int64_t(k));
+            const auto out = stamped.Update(t, {Car(1.0 * k, 0.0)});
+            ASSERT_EQ(out[0].velocity_known, k >= 4) << "start " << start << ", sample " << k;
+        }
     }
 }
 

@@ -43,8 +43,10 @@ struct TrackerConfig {
     /// The velocity is the slope over the track's centres of this recent span [s].
     double velocity_window = 1.5;
     /// Observations must span at least this long before a velocity is reported [s]; a shorter
-    /// track reports zero velocity, marked unknown.
-    double min_velocity_span = 0.3;
+    /// track reports zero velocity, marked unknown. 0.4 s was chosen on PandaSet validation with
+    /// detector proposals (car AVE 0.340 against 0.386 at 0.3 s); at 2 Hz the second keyframe
+    /// passes either.
+    double min_velocity_span = 0.4;
     /// A known velocity whose norm is smaller than this many of its per-axis standard errors
     /// (ClassMotion::centre_sigma over the spread of the observation times) is reported as zero,
     /// the track as still: a parked car's centre wanders by half a metre between views, which two
