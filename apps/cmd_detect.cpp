@@ -107,7 +107,7 @@ struct TrackingArgs {
             ->add_option("--still-significance", still_significance,
                          "A track's velocity under this many standard errors (from its centres' "
                          "jitter) is written as 0, the object as still (0 = off)")
-            ->check(CLI::Range(0.0, 100.0))
+            ->check(CLI::Range(0.0, 100.0) & FiniteNumber())
             ->capture_default_str();
         command->add_flag(
             "--heading-votes", heading_votes,
@@ -124,11 +124,6 @@ struct TrackingArgs {
         config->heading_min_speed = heading_speed;
         config->pedestrian_heading_min_speed = pedestrian_heading_speed;
         config->heading_votes = heading_votes;
-        // CLI11's range check lets "nan" through (it fails both comparisons).
-        if (!std::isfinite(still_significance)) {
-            throw std::invalid_argument("--still-significance: expected a number in 0..100, got " +
-                                        std::to_string(still_significance));
-        }
         config->tracker.still_significance = still_significance;
     }
 };

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <limits>
 #include <set>
@@ -9,6 +10,18 @@
 #include "frustum3d/proposals/detection_files.hpp"
 
 namespace frustum3d::cli {
+
+const CLI::Validator& FiniteNumber() {
+    static const CLI::Validator validator(
+        [](std::string& text) {
+            double value = 0.0;
+            const bool number = CLI::detail::lexical_cast(text, value);
+            return number && std::isfinite(value) ? std::string()
+                                                  : "expected a finite number, got " + text;
+        },
+        "FINITE");
+    return validator;
+}
 
 void DatasetArgs::Register(CLI::App* command, bool with_filters) {
     command->add_option("--dataset", dataset, "Dataset format")

@@ -80,6 +80,10 @@ std::string EvaluateResults(const DatasetArgs& data, const std::string& results,
                             const std::string& format, const std::string& out,
                             const std::string& details, bool announce = true);
 
+/// Refuses "nan" and "inf", which CLI11's Range and NonNegativeNumber let through (a NaN fails
+/// both of Range's comparisons).
+const CLI::Validator& FiniteNumber();
+
 void RegisterInfo(CLI::App* app);
 void RegisterFixture(CLI::App* app);
 void RegisterSynth(CLI::App* app);

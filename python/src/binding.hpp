@@ -55,8 +55,10 @@ std::string ToJson(py::handle value);
 /// `what` for another dtype, shape or a non-finite coordinate.
 PointsView PointsOf(py::handle array, Points* storage, const char* what = "points");
 
-/// A rows x cols matrix of finite real numbers (any real dtype, or nested lists).
-Eigen::MatrixXd MatrixOf(py::handle value, int rows, int cols, const char* what);
+/// A rows x cols matrix of real numbers (any real dtype, or nested lists; rows < 0: any number
+/// of rows, [] for none), finite unless require_finite is false.
+Eigen::MatrixXd MatrixOf(py::handle value, int rows, int cols, const char* what,
+                         bool require_finite = true);
 /// A length-n vector of finite real numbers, and of non-negative integers (integer dtypes only).
 Eigen::VectorXd VectorOf(py::handle value, py::ssize_t n, const char* what);
 std::vector<int> IndicesOf(py::handle value, py::ssize_t n, const char* what);

@@ -114,7 +114,8 @@ PointsView PointsOf(py::handle value, Points* storage, const char* what) {
     return *storage;
 }
 
-Eigen::MatrixXd MatrixOf(py::handle value, int rows, int cols, const char* what) {
+Eigen::MatrixXd MatrixOf(py::handle value, int rows, int cols, const char* what,
+                         bool require_finite) {
     const auto a = RealArrayOf(value, what);
     if (rows < 0 && a.size() == 0) return Eigen::MatrixXd(0, cols);  // [] for no rows
     if (a.ndim() != 2 || (rows >= 0 && a.shape(0) != rows) || a.shape(1) != cols) {
@@ -125,7 +126,7 @@ Eigen::MatrixXd MatrixOf(py::handle value, int rows, int cols, const char* what)
     const Eigen::MatrixXd m =
         Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
             a.data(), a.shape(0), a.shape(1));
-    for (Eigen::Index r = 0; r < m.rows(); ++r) {
+    for (Eigen::Index r = 0; r < m.rows() && require_finite; ++r) {
         if (!m.row(r).allFinite()) {
             throw py::value_error(std::string(what) + ": row " + std::to_string(r) +
                                   " is not finite");

@@ -22,20 +22,9 @@ Eigen::MatrixXd PositionsOf(py::handle positions) {
         throw py::value_error("positions: expected shape (N, 2) or (N, 3+) with x, y first, got " +
                               py::str(py::tuple(a.attr("shape"))).cast<std::string>());
     }
-    const char kind = a.dtype().kind();
-    if (kind != 'f' && kind != 'i' && kind != 'u') {
-        throw py::type_error("positions: expected real numbers, got dtype " +
-                             py::str(a.dtype()).cast<std::string>());
-    }
-    const auto xy = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(
-        a[py::make_tuple(py::slice(py::none(), py::none(), py::none()), py::slice(0, 2, 1))]);
-    Eigen::MatrixXd out(a.shape(0), 2);
-    const auto view = xy.unchecked<2>();
-    for (py::ssize_t i = 0; i < a.shape(0); ++i) {
-        out(i, 0) = view(i, 0);
-        out(i, 1) = view(i, 1);
-    }
-    return out;
+    const py::object xy =
+        a[py::make_tuple(py::slice(py::none(), py::none(), py::none()), py::slice(0, 2, 1))];
+    return MatrixOf(xy, -1, 2, "positions", /*require_finite=*/false);
 }
 
 py::dict Update(Tracker& tracker, double time, py::handle positions, py::handle classes,

@@ -102,8 +102,7 @@ std::vector<TrackOutput> Tracker::Update(double time, const std::vector<TrackInp
         const Track& track = tracks_[t];
         const ClassMotion motion = MotionOf(track.detection_class);
         const double since = time - track.history.back().time;
-        const Eigen::Vector2d velocity = track.still ? Eigen::Vector2d::Zero() : track.velocity;
-        const Eigen::Vector2d predicted = track.history.back().position + velocity * since;
+        const Eigen::Vector2d predicted = track.history.back().position + track.Motion() * since;
         const double gate =
             motion.centre_noise +
             (track.velocity_known ? motion.velocity_error : motion.max_speed) * since;
@@ -120,8 +119,7 @@ std::vector<TrackOutput> Tracker::Update(double time, const std::vector<TrackInp
     std::vector<TrackOutput> out(detections.size());
     std::vector<bool> track_taken(tracks_.size(), false), detection_taken(detections.size(), false);
     auto report = [&](const Track& track, size_t d) {
-        const Eigen::Vector2d velocity = track.still ? Eigen::Vector2d::Zero() : track.velocity;
-        out[d] = {track.id, velocity, track.velocity_known, track.still, track.observations};
+        out[d] = {track.id, track.Motion(), track.velocity_known, track.still, track.observations};
     };
     for (const auto& [distance, negative_score, t, d] : pairs) {
         if (track_taken[t] || detection_taken[d]) continue;

@@ -106,6 +106,8 @@ class Tracker {
         bool velocity_known = false;
         bool still = false;  ///< the slope is within the centres' jitter
         int observations = 0;
+        /// The velocity it reports and predicts with: zero while still.
+        Eigen::Vector2d Motion() const { return still ? Eigen::Vector2d::Zero() : velocity; }
     };
     ClassMotion MotionOf(const std::string& detection_class) const;
     void Observe(Track* track, double time, const Eigen::Vector2d& position) const;
