@@ -85,6 +85,8 @@ struct TrackingArgs {
     double heading_speed = DetectRunConfig{}.heading_min_speed;
     double pedestrian_heading_speed = DetectRunConfig{}.pedestrian_heading_min_speed;
     double still_significance = TrackerConfig{}.still_significance;
+    int past_scans = 5;
+    double past_scan_age = PastScanOptions{}.max_age;
 
     void Register(CLI::App* command) {
         command->add_flag("--no-track", no_track,
@@ -109,6 +111,18 @@ struct TrackingArgs {
                          "jitter) is written as 0, the object as still (0 = off)")
             ->check(CLI::Range(0.0, 100.0) & FiniteNumber())
             ->capture_default_str();
+        command
+            ->add_option("--past-scans", past_scans,
+                         "nuScenes: measure each box's velocity on at most this many earlier "
+                         "LiDAR scans (sweeps, or earlier keyframes where every scan is one) "
+                         "within --past-scan-age (0 = off: velocities from the tracks alone)")
+            ->check(CLI::Range(0, 50))
+            ->capture_default_str();
+        command
+            ->add_option("--past-scan-age", past_scan_age,
+                         "The oldest past scan used, before the frame [s]")
+            ->check(CLI::Range(0.01, 10.0) & FiniteNumber())
+            ->capture_default_str();
         command->add_flag(
             "--heading-votes", heading_votes,
             "A tracked box, not a pedestrian's, takes the end its track's boxes voted for, "
@@ -119,7 +133,9 @@ struct TrackingArgs {
             "samples run first as the tracker's history, and only the part is written)");
     }
 
-    void Apply(DetectRunConfig* config) const {
+    void Apply(DetectRunConfig* config, DatasetArgs* args) const {
+        args->past_scans = {past_scans, past_scan_age};
+        config->scan_velocity = past_scans > 0;
         config->track = !no_track;
         config->heading_min_speed = heading_speed;
         config->pedestrian_heading_min_speed = pedestrian_heading_speed;
@@ -181,16 +197,16 @@ void RegisterDetect(CLI::App* app) {
             throw std::invalid_argument("--format " + results_format + " needs a " +
                                         results_format + " dataset");
         }
+        DetectRunConfig config;
+        tracking->Apply(&config, &args);
         const auto dataset = args.Open();
 
         const ProposalSourceOptions options = sources->ToOptions(proposals->config);
         const std::unique_ptr<ProposalSource> proposal_source = MakeProposalSource(options);
         proposal_source->CheckDataset(*dataset);
         const ProposalFunction propose = ProposalsOfClasses(*proposal_source, args.classes);
-        DetectRunConfig config;
         config.threads = *threads;
         config.duplicates.enabled = !*no_merge;
-        tracking->Apply(&config);
         if (!tracks->empty() && (tracking->no_track || results_format != "nuscenes")) {
             throw std::invalid_argument(
                 "--tracks needs nuScenes results and tracking (no --no-track)");

@@ -79,6 +79,7 @@ DatasetOptions DatasetArgs::ToOptions() const {
     options.filter.min_lidar_points = min_lidar_points;
     options.filter.max_distance =
         max_distance > 0.0 ? max_distance : std::numeric_limits<double>::infinity();
+    options.past_scans = past_scans;
     return options;
 }
 

@@ -24,7 +24,8 @@ struct DatasetArgs {
     std::vector<std::string> classes;
     int min_visibility = 0;
     int min_lidar_points = 0;
-    double max_distance = 0.0;  // 0 = no limit
+    double max_distance = 0.0;   // 0 = no limit
+    PastScanOptions past_scans;  // not an option of every command: detect's --past-scans
 
     /// Adds the options; `with_filters` false leaves out the annotation filters (for commands
     /// that need every annotation, such as evaluate).

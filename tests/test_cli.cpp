@@ -349,9 +349,10 @@ TEST(Cli, EsfOptionsAndTimePartReachTheModelAndTheResults) {
                     synth_model.string());
     ASSERT_EQ(result.exit_code, 0) << result.output;
     for (const bool history : {true, false}) {
-        result =
-            RunCli("detect " + synth_data + "--time-part test --model " + synth_model.string() +
-                   " --out " + results.string() + (history ? "" : " --no-history"));
+        // Without past scans (a scan 0.5 s before the test sample already gives velocities).
+        result = RunCli("detect " + synth_data + "--time-part test --model " +
+                        synth_model.string() + " --out " + results.string() + " --past-scans 0" +
+                        (history ? "" : " --no-history"));
         ASSERT_EQ(result.exit_code, 0) << result.output;
         const nlohmann::json written = ReadJson(results);
         EXPECT_EQ(written["results"].size(), 1u);
@@ -366,13 +367,28 @@ TEST(Cli, EsfOptionsAndTimePartReachTheModelAndTheResults) {
         }
         EXPECT_EQ(moving > 0, history) << result.output;
     }
+    // With past scans (the default) the test sample alone has moving cars: its scan of 0.5 s
+    // before is one, as a robot's previous scan would be.
+    result = RunCli("detect " + synth_data + "--time-part test --model " + synth_model.string() +
+                    " --out " + results.string() + " --no-history");
+    ASSERT_EQ(result.exit_code, 0) << result.output;
+    {
+        const nlohmann::json written = ReadJson(results);
+        size_t moving = 0;
+        for (const auto& [token, boxes] : written["results"].items()) {
+            for (const auto& box : boxes) {
+                moving += box["attribute_name"].get<std::string>() == "vehicle.moving";
+            }
+        }
+        EXPECT_GT(moving, 0u) << result.output;
+    }
     // --still-significance reaches the tracker: without the still test more boxes of the test
     // sample carry a (jitter) velocity.
     std::map<std::string, size_t> with_velocity;
     for (const std::string still : {"2.5", "0"}) {
         result =
             RunCli("detect " + synth_data + "--time-part test --model " + synth_model.string() +
-                   " --out " + results.string() + " --still-significance " + still);
+                   " --out " + results.string() + " --past-scans 0 --still-significance " + still);
         ASSERT_EQ(result.exit_code, 0) << result.output;
         const nlohmann::json written = ReadJson(results);  // outlives the loop over its items
         for (const auto& [token, boxes] : written["results"].items()) {
@@ -401,7 +417,10 @@ TEST(Cli, EsfOptionsAndTimePartReachTheModelAndTheResults) {
                                               "--heading-votes needs tracking"},
           {"--pedestrian-heading-from-motion -1", "--pedestrian-heading-from-motion"},
           {"--still-significance -1", "--still-significance"},
-          {"--still-significance nan", "--still-significance"}}) {
+          {"--still-significance nan", "--still-significance"},
+          {"--past-scans -1", "--past-scans"},
+          {"--past-scan-age 0", "--past-scan-age"},
+          {"--past-scan-age nan", "--past-scan-age"}}) {
         const fs::path none = dir / "none.json";
         result = RunCli("detect " + data + "--model " + model.string() + " " + bad + " --out " +
                         none.string());

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <random>
 
 #include "frustum3d/core/tracker.hpp"
@@ -243,7 +244,43 @@ TEST(Tracker, BadInputIsRefusedOrSkipped) {
     TrackerConfig bad_significance;
     bad_significance.still_significance = -1.0;
     EXPECT_THROW(Tracker{bad_significance}, std::invalid_argument);
+    TrackerConfig bad_still_speed;
+    bad_still_speed.measured_still_speed = std::nan("");
+    EXPECT_THROW(Tracker{bad_still_speed}, std::invalid_argument);
     EXPECT_EQ(Tracker().Update(0.0, {}).size(), 0u);
+}
+
+TEST(Tracker, AMeasuredVelocityIsTheTracksFromItsFirstSample) {
+    Tracker tracker;
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    // 2 Hz: a car at 12 m/s, measured from its first sample; a parked car measured at 0.1 m/s;
+    // a car not measured.
+    for (int k = 0; k < 4; ++k) {
+        const double t = 0.5 * k;
+        std::vector<TrackInput> inputs = {{{12.0 * t, 0.0}, "car", 1.0, {12.0, 0.0}},
+                                          {{5.0, -8.0}, "car", 1.0, {0.1, 0.0}},
+                                          {{-20.0 + 6.0 * t, 10.0}, "car", 1.0, {nan, nan}}};
+        // The measurement misses at the third sample: the track keeps the last one until a
+        // slope of its centres is known.
+        if (k == 2) inputs[0].measured_velocity = {nan, nan};
+        const auto out = tracker.Update(t, inputs);
+        EXPECT_TRUE(out[0].velocity_known) << k;
+        EXPECT_NEAR(out[0].velocity.x(), 12.0, 1e-9) << k;  // the slope is 12 m/s too
+        EXPECT_TRUE(out[1].still) << k;
+        EXPECT_EQ(out[1].velocity, Eigen::Vector2d::Zero()) << k;
+        EXPECT_EQ(out[2].velocity_known, k >= 1) << k;  // the slope, from a 0.5 s span
+        EXPECT_EQ(out[0].track_id, 0);
+        EXPECT_EQ(out[1].track_id, 1);
+    }
+    // A measured track's gate is the known velocity's: 2 m + 3 m/s x dt around its prediction,
+    // so a car 3 m beyond it after 0.5 s starts a new track (an unknown one would take it).
+    Tracker gated;
+    gated.Update(0.0, {{{0.0, 0.0}, "car", 1.0, {10.0, 0.0}}});
+    const auto out = gated.Update(0.5, {{{5.0 + 3.6, 0.0}, "car", 1.0, {nan, nan}}});
+    EXPECT_EQ(out[0].track_id, 1);
+    Tracker unknown;
+    unknown.Update(0.0, {{{0.0, 0.0}, "car", 1.0, {nan, nan}}});
+    EXPECT_EQ(unknown.Update(0.5, {{{5.0 + 3.6, 0.0}, "car", 1.0, {nan, nan}}})[0].track_id, 0);
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 
 #include <pybind11/stl.h>
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -28,16 +29,23 @@ Eigen::MatrixXd PositionsOf(py::handle positions) {
 }
 
 py::dict Update(Tracker& tracker, double time, py::handle positions, py::handle classes,
-                py::handle scores) {
+                py::handle scores, py::handle measured_velocities) {
     const Eigen::MatrixXd xy = PositionsOf(positions);
     const py::ssize_t n = xy.rows();
     const std::vector<std::string> names = ClassesOf(classes, size_t(n));
     const Eigen::VectorXd s =
         scores.is_none() ? Eigen::VectorXd::Ones(n) : VectorOf(scores, n, "scores");
+    // NaN rows: not measured.
+    const Eigen::MatrixXd measured =
+        measured_velocities.is_none()
+            ? Eigen::MatrixXd::Constant(n, 2, std::numeric_limits<double>::quiet_NaN())
+            : MatrixOf(measured_velocities, n, 2, "measured_velocities",
+                       /*require_finite=*/false);
     std::vector<TrackInput> inputs;
     inputs.reserve(size_t(n));
     for (py::ssize_t i = 0; i < n; ++i) {
-        inputs.push_back({xy.row(i).transpose(), names[size_t(i)], s[i]});
+        inputs.push_back(
+            {xy.row(i).transpose(), names[size_t(i)], s[i], measured.row(i).transpose()});
     }
     const std::vector<TrackOutput> out = tracker.Update(time, inputs);
     py::array_t<int> ids(n), observations(n);
@@ -67,8 +75,9 @@ py::dict Update(Tracker& tracker, double time, py::handle positions, py::handle 
 }
 
 Tracker MakeTracker(double max_gap, double velocity_window, double min_velocity_span,
-                    double still_significance) {
+                    double still_significance, double measured_still_speed) {
     TrackerConfig config;
+    config.measured_still_speed = measured_still_speed;
     config.max_gap = max_gap;
     config.velocity_window = velocity_window;
     config.min_velocity_span = min_velocity_span;
@@ -83,7 +92,9 @@ the moving LiDAR's) and associates them greedily, nearest first, with the tracks
 whose constant-velocity prediction lies within the class's gate. A track's velocity is the
 least-squares slope of its centres over the last velocity_window seconds, reported once they span
 min_velocity_span seconds, and written as zero (still) while under still_significance standard
-errors of the centres' jitter. A track unseen for max_gap seconds ends. As `frustum3d detect`
+errors of the centres' jitter. A velocity measured for a box on its own (from past LiDAR scans, as
+`detect --past-scans` does) is taken instead, from the track's first frame on, and read as still
+under measured_still_speed [m/s]. A track unseen for max_gap seconds ends. As `frustum3d detect`
 tracks, with the same defaults; one Tracker per scene.)";
 
 const char* kUpdateDoc = R"(Associates one frame's boxes with the tracks.
@@ -95,6 +106,8 @@ classes: None, one class name for every box, or N names (tracks never join two c
   "pedestrian", "bicycle", "motorcycle", "barrier", "traffic_cone" move as those do, any other
   name as a vehicle).
 scores: (N,) confidences, which order boxes at equal distances (default 1).
+measured_velocities: None, or (N, 2) velocities [m/s] measured for the boxes on their own, in the
+  positions' frame; NaN rows are not measured.
 
 Returns a dict of numpy arrays, one row per box: track_ids (N,) int32, velocities (N, 2) [m/s],
 velocity_known (N,) bool, still (N,) bool (known and within the jitter: written as zero),
@@ -108,9 +121,11 @@ void BindTracker(py::module_& m) {
         .def(py::init(&MakeTracker), py::kw_only(), py::arg("max_gap") = defaults.max_gap,
              py::arg("velocity_window") = defaults.velocity_window,
              py::arg("min_velocity_span") = defaults.min_velocity_span,
-             py::arg("still_significance") = defaults.still_significance)
+             py::arg("still_significance") = defaults.still_significance,
+             py::arg("measured_still_speed") = defaults.measured_still_speed)
         .def("update", &Update, py::arg("time"), py::arg("positions"),
-             py::arg("classes") = py::none(), py::arg("scores") = py::none(), kUpdateDoc)
+             py::arg("classes") = py::none(), py::arg("scores") = py::none(),
+             py::arg("measured_velocities") = py::none(), kUpdateDoc)
         .def_property_readonly("num_tracks", &Tracker::NumTracks,
                                "Tracks alive after the last update")
         .def("__repr__", [](const Tracker& t) {

@@ -353,8 +353,10 @@ def test_evaluate_nuscenes_gives_the_cli_summary(work, synth_root, cli_model):
 
 def test_tracker_gives_the_velocities_and_ids_of_cli_detect(work, synth_root, cli_model, dataset):
     tracks_path = work / "tracks.json"
+    # Without past scans: the file's velocities are then the tracks' alone, from the centres.
     cli("detect", *SYNTH, "--dataroot", synth_root, "--classes", ",".join(CLASSES), "--model",
-        cli_model, "--out", work / "tracked_submission.json", "--tracks", tracks_path)
+        cli_model, "--out", work / "tracked_submission.json", "--tracks", tracks_path,
+        "--past-scans", "0")
     written = load_json(tracks_path)["results"]
     frames = sorted((dataset.frame(i, with_points=False) for i in range(len(dataset))),
                     key=lambda f: (f.scene, f.timestamp))
@@ -407,3 +409,19 @@ def test_tracker_still_objects_and_bad_input():
         frustum3d.Tracker(still_significance=float("nan"))
     with pytest.raises(TypeError, match="real numbers"):
         tracker.update(6.0, [["a", "b"]])
+
+
+def test_tracker_takes_measured_velocities():
+    tracker = frustum3d.Tracker()
+    # A measured velocity is the track's from its first frame; a NaN row is not measured.
+    out = tracker.update(0.0, [[0, 0], [20, 0]], classes="car",
+                         measured_velocities=[[7.5, 0.5], [np.nan, np.nan]])
+    assert list(out["velocity_known"]) == [True, False]
+    np.testing.assert_allclose(out["velocities"][0], [7.5, 0.5])
+    # Under measured_still_speed (0.2 m/s) the box reads still, its velocity 0.
+    out = tracker.update(0.5, [[3.75, 0.25], [20, 0]], classes="car",
+                         measured_velocities=[[7.5, 0.5], [0.1, 0.0]])
+    assert list(out["track_ids"]) == [0, 1] and list(out["still"]) == [False, True]
+    np.testing.assert_allclose(out["velocities"], [[7.5, 0.5], [0, 0]])
+    with pytest.raises(ValueError, match="measured_velocities"):
+        tracker.update(1.0, [[0, 0]], classes="car", measured_velocities=[[1, 2, 3]])

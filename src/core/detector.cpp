@@ -71,6 +71,7 @@ void StageTimes::Add(const StageTimes& other) {
     segmentation_ms += other.segmentation_ms;
     features_ms += other.features_ms;
     regression_ms += other.regression_ms;
+    motion_ms += other.motion_ms;
     objects += other.objects;
     frames += other.frames;
 }

@@ -23,10 +23,11 @@ Tracker::Tracker(TrackerConfig config) : config_(std::move(config)) {
     auto finite_non_negative = [](double v) { return std::isfinite(v) && v >= 0.0; };
     if (!(config_.max_gap > 0.0) || !(config_.velocity_window > 0.0) ||
         !finite_non_negative(config_.min_velocity_span) ||
-        !finite_non_negative(config_.still_significance)) {
+        !finite_non_negative(config_.still_significance) ||
+        !finite_non_negative(config_.measured_still_speed)) {
         throw std::invalid_argument(
-            "tracker: max_gap and velocity_window must be > 0, min_velocity_span and "
-            "still_significance finite and >= 0");
+            "tracker: max_gap and velocity_window must be > 0, min_velocity_span, "
+            "still_significance and measured_still_speed finite and >= 0");
     }
     for (const auto& [name, motion] : config_.motion) {
         if (!(finite_non_negative(motion.centre_noise) && finite_non_negative(motion.max_speed) &&
@@ -47,7 +48,24 @@ ClassMotion Tracker::MotionOf(const std::string& detection_class) const {
 
 // Adds an observation and refits the velocity: the least-squares slope of x(t) and y(t) over the
 // observations within velocity_window of this one (time centred, so the fit is well conditioned).
-void Tracker::Observe(Track* track, double time, const Eigen::Vector2d& position) const {
+// A velocity measured with this observation, or failing a slope one measured within the window,
+// is taken instead.
+void Tracker::Observe(Track* track, double time, const TrackInput& input) const {
+    FitSlope(track, time, input.position);
+    const bool measured_now = input.measured_velocity.allFinite();
+    if (measured_now) {
+        track->measured = input.measured_velocity;
+        track->measured_time = time;
+    }
+    const bool measured_lately = time - track->measured_time <= config_.velocity_window;
+    if (measured_now || (!track->velocity_known && measured_lately)) {
+        track->velocity = track->measured;
+        track->velocity_known = true;
+        track->still = track->measured.norm() < config_.measured_still_speed;
+    }
+}
+
+void Tracker::FitSlope(Track* track, double time, const Eigen::Vector2d& position) const {
     // Sample times come from whole microsecond stamps, which a double in seconds near 1.5e9
     // holds to 2.4e-7 s: half a microsecond keeps 0.3 s from reading as 0.2999998.
     constexpr double kTimeTolerance = 0.5e-6;
@@ -124,7 +142,7 @@ std::vector<TrackOutput> Tracker::Update(double time, const std::vector<TrackInp
     for (const auto& [distance, negative_score, t, d] : pairs) {
         if (track_taken[t] || detection_taken[d]) continue;
         track_taken[t] = detection_taken[d] = true;
-        Observe(&tracks_[t], time, detections[d].position);
+        Observe(&tracks_[t], time, detections[d]);
         report(tracks_[t], d);
     }
     // Tracks not seen for longer than max_gap end; unmatched detections start tracks.
@@ -140,7 +158,7 @@ std::vector<TrackOutput> Tracker::Update(double time, const std::vector<TrackInp
         Track track;
         track.id = next_id_++;
         track.detection_class = detections[d].detection_class;
-        Observe(&track, time, detections[d].position);
+        Observe(&track, time, detections[d]);
         report(track, d);
         tracks_.push_back(std::move(track));
     }

@@ -4,6 +4,7 @@
 #include "frustum3d/datasets/nuscenes.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <limits>
 #include <map>
@@ -24,6 +25,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using nuscenes_internal::kNone;
+using nuscenes_internal::kSweepBit;
 
 /// Folders of DATAROOT that look like version folders (they hold a scene.json).
 std::vector<std::string> VersionsIn(const fs::path& dataroot) {
@@ -93,7 +95,16 @@ Eigen::Vector2d BoxVelocity(const NuScenesDataset::Tables& t, uint32_t annotatio
 }  // namespace
 
 NuScenesDataset::NuScenesDataset(std::string dataroot, const DatasetOptions& options)
-    : dataroot_(std::move(dataroot)), version_(options.version), filter_(options.filter) {
+    : dataroot_(std::move(dataroot)),
+      version_(options.version),
+      filter_(options.filter),
+      past_scans_(options.past_scans) {
+    if (past_scans_.max_scans < 0 || !(past_scans_.max_age > 0.0) ||
+        !std::isfinite(past_scans_.max_age)) {
+        throw std::invalid_argument(
+            "DatasetOptions.past_scans: max_scans must be >= 0 and max_age a positive number of "
+            "seconds");
+    }
     std::error_code ec;
     if (!fs::is_directory(dataroot_, ec)) {
         throw DatasetError(dataroot_, "nuScenes dataroot is not a directory");
@@ -108,7 +119,7 @@ NuScenesDataset::NuScenesDataset(std::string dataroot, const DatasetOptions& opt
                            "nuScenes version folder not found (versions here: " +
                                (versions.empty() ? std::string("none") : Join(versions)) + ")");
     }
-    tables_ = nuscenes_internal::ReadTables(version_dir.string());
+    tables_ = nuscenes_internal::ReadTables(version_dir.string(), past_scans_.max_scans > 0);
     const Tables& t = *tables_;
 
     std::unordered_map<std::string_view, uint32_t> scene_by_name;
@@ -291,8 +302,36 @@ Frame NuScenesDataset::BuildFrame(uint32_t sample, bool with_points) const {
         if (PassesFilter(ann, filter_)) frame.annotations.push_back(std::move(ann));
     }
 
+    AddPastScans(lidar, with_points, &frame);
     if (with_points) ReadFloatPointFile(frame.lidar_path, 5, &frame.points, &frame.intensity);
     return frame;
+}
+
+void NuScenesDataset::AddPastScans(const nuscenes_internal::KeyframeRecord& lidar, bool with_points,
+                                   Frame* frame) const {
+    const Tables& t = *tables_;
+    const double oldest = double(frame->timestamp) - 1e6 * past_scans_.max_age;
+    int64_t newer = frame->timestamp;
+    for (uint32_t ref = lidar.prev_scan;
+         ref != kNone && int(frame->past_scans.size()) < past_scans_.max_scans;) {
+        const bool sweep = (ref & kSweepBit) != 0;
+        const auto& record = sweep ? t.sweeps[ref & ~kSweepBit] : t.keyframes[ref];
+        // A chain that does not go back in time (a damaged table) ends here.
+        if (record.timestamp >= newer || double(record.timestamp) < oldest) break;
+        PastScan scan;
+        scan.lidar_path = (fs::path(dataroot_) / record.filename).string();
+        scan.token = sweep ? t.sweep_tokens.Get(ref & ~kSweepBit) : t.keyframe_tokens.Get(ref);
+        scan.timestamp = record.timestamp;
+        scan.T_global_lidar = t.ego_poses[record.ego_pose] *
+                              t.calibrated_sensors[record.calibrated_sensor].T_ego_sensor;
+        if (with_points) {
+            std::vector<float> intensity;
+            ReadFloatPointFile(scan.lidar_path, 5, &scan.points, &intensity);
+        }
+        frame->past_scans.push_back(std::move(scan));
+        newer = record.timestamp;
+        ref = record.prev_scan;
+    }
 }
 
 }  // namespace frustum3d

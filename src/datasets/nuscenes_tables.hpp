@@ -107,8 +107,15 @@ struct SampleRecord {
     std::array<uint32_t, kNumSlots> keyframes;  ///< index into Tables::keyframes per slot
 };
 
-/// A keyframe sample_data record of LIDAR_TOP or a camera.
+/// A reference to a kept LIDAR_TOP record: an index into Tables::keyframes, or with kSweepBit set
+/// into Tables::sweeps.
+inline constexpr uint32_t kSweepBit = 0x80000000u;
+
+/// A keyframe sample_data record of LIDAR_TOP or a camera, or a LIDAR_TOP sweep.
 struct KeyframeRecord {
+    /// LIDAR_TOP with past scans kept: the scan its `prev` names (a kSweepBit reference), kNone
+    /// at the start of the chain or when past scans are not kept.
+    uint32_t prev_scan = kNone;
     uint32_t calibrated_sensor = kNone;
     uint32_t ego_pose = kNone;  ///< index into Tables::ego_poses
     int64_t timestamp = 0;
@@ -169,7 +176,10 @@ struct NuScenesDataset::Tables {
 
     TokenList keyframe_tokens;  ///< sample_data tokens of the kept keyframes
     std::vector<nuscenes_internal::KeyframeRecord> keyframes;
-    std::vector<Transform> ego_poses;  ///< only those keyframes reference
+    std::vector<Transform> ego_poses;  ///< only those kept records reference
+    /// LIDAR_TOP sweeps (is_key_frame false), only when past scans are asked for.
+    TokenList sweep_tokens;
+    std::vector<nuscenes_internal::KeyframeRecord> sweeps;
 
     TokenList annotation_tokens;
     std::vector<nuscenes_internal::AnnotationRecord> annotations;
@@ -182,8 +192,10 @@ struct NuScenesDataset::Tables {
 
 namespace nuscenes_internal {
 
-/// Reads and cross-checks every table of `version_dir`. Throws DatasetError naming the file.
-std::unique_ptr<NuScenesDataset::Tables> ReadTables(const std::string& version_dir);
+/// Reads and cross-checks every table of `version_dir`; with `keep_sweeps` also the LIDAR_TOP
+/// sweeps and every LIDAR_TOP record's prev link. Throws DatasetError naming the file.
+std::unique_ptr<NuScenesDataset::Tables> ReadTables(const std::string& version_dir,
+                                                    bool keep_sweeps = false);
 
 }  // namespace nuscenes_internal
 

@@ -12,6 +12,17 @@
 
 namespace frustum3d {
 
+namespace {
+
+double MaxSpeedOf(const TrackerConfig& tracker, const std::string& detection_class) {
+    for (const auto& [name, motion] : tracker.motion) {
+        if (name == detection_class) return motion.max_speed;
+    }
+    return DefaultClassMotion(detection_class).max_speed;
+}
+
+}  // namespace
+
 int MergeDuplicates(const DuplicateConfig& config, std::vector<DetectedObject>* objects) {
     if (!config.enabled || objects->size() < 2) return 0;
     std::vector<size_t> order(objects->size());
@@ -95,6 +106,30 @@ FrameDetections DetectFrame(const Frame& frame, size_t frame_index, const Detect
     return out;
 }
 
+void MeasureScanVelocities(const Frame& frame, const TrackerConfig& tracker,
+                           const ScanMotionConfig& config, FrameDetections* detections) {
+    if (frame.past_scans.empty() || detections->objects.empty()) return;
+    const Stopwatch watch;
+    const IndexedCloud current(frame.points);
+    const Transform T_lidar_global = frame.T_global_lidar.inverse(Eigen::Isometry);
+    std::vector<IndexedCloud> past;
+    for (const PastScan& scan : frame.past_scans) {
+        const Transform T_lidar_past = T_lidar_global * scan.T_global_lidar;
+        Points moved = (T_lidar_past.linear().cast<float>() * scan.points).colwise() +
+                       T_lidar_past.translation().cast<float>();
+        past.emplace_back(std::move(moved), 1e-6 * double(frame.timestamp - scan.timestamp));
+    }
+    const Eigen::Matrix2d R_global_lidar = frame.T_global_lidar.linear().topLeftCorner<2, 2>();
+    for (DetectedObject& o : detections->objects) {
+        const double max_speed = MaxSpeedOf(tracker, o.detection_class);
+        const ScanMotion motion =
+            EstimateScanMotion(current, o.detection.box, past, max_speed, config);
+        o.scan_match = motion.match;
+        if (motion.known) o.scan_velocity_global = R_global_lidar * motion.velocity;
+    }
+    detections->times.motion_ms += watch.Milliseconds();
+}
+
 DetectRunResult DetectDataset(const Dataset& dataset, const Detector& detector,
                               const ProposalFunction& propose, const DetectRunConfig& config,
                               const std::function<void(size_t, size_t)>& progress) {
@@ -105,8 +140,11 @@ DetectRunResult DetectDataset(const Dataset& dataset, const Detector& detector,
     ParallelFor(
         n, config.threads,
         [&](size_t f) {
-            result.frames[f] =
-                DetectFrame(dataset.LoadFrame(f, true), f, detector, propose, config.duplicates);
+            const Frame frame = dataset.LoadFrame(f, true);
+            result.frames[f] = DetectFrame(frame, f, detector, propose, config.duplicates);
+            if (config.scan_velocity) {
+                MeasureScanVelocities(frame, config.tracker, config.scan_motion, &result.frames[f]);
+            }
         },
         progress);
     for (size_t f = 0; f < n; ++f) {
@@ -222,7 +260,8 @@ int TrackObjects(const TrackerConfig& config, DetectRunResult* run,
             std::vector<TrackInput> inputs;
             for (const DetectedObject& o : frame->objects) {
                 const Eigen::Vector3d centre = frame->T_global_lidar * o.detection.box.center;
-                inputs.push_back({centre.head<2>(), o.detection_class, o.detection.score});
+                inputs.push_back({centre.head<2>(), o.detection_class, o.detection.score,
+                                  o.scan_velocity_global});
             }
             const std::vector<TrackOutput> tracks =
                 tracker.Update(1e-6 * double(frame->timestamp), inputs);

@@ -201,6 +201,7 @@ struct StageTimes {
     double segmentation_ms = 0.0;  ///< DBSCAN + cluster choice
     double features_ms = 0.0;      ///< raw features (+ scaling at regression time)
     double regression_ms = 0.0;    ///< learner prediction
+    double motion_ms = 0.0;        ///< velocity from past scans (step 5a; not the detector's)
     int objects = 0;
     int frames = 0;
     void Add(const StageTimes& other);

@@ -7,6 +7,7 @@
 // gives track ids (the nuScenes tracking format).
 
 #include <deque>
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -56,6 +57,10 @@ struct TrackerConfig {
     /// from 0 to at least k standard errors. A still track's prediction is its last centre.
     /// 0 = off.
     double still_significance = 2.5;
+    /// A measured velocity (TrackInput::measured_velocity) slower than this reads as still, and
+    /// is reported as zero [m/s]: past-scan velocities of parked cars on PandaSet have a median of
+    /// 0.000 m/s and moving ones an error of 0.18 m/s.
+    double measured_still_speed = 0.2;
     /// Per-class motion; a class not listed gets DefaultClassMotion.
     std::vector<std::pair<std::string, ClassMotion>> motion;
 };
@@ -65,6 +70,11 @@ struct TrackInput {
     Eigen::Vector2d position = Eigen::Vector2d::Zero();  ///< [m]
     std::string detection_class;
     double score = 1.0;  ///< higher scores are associated first among equal distances
+    /// The detection's velocity measured on its own (from past LiDAR scans, ScanMotion) in the
+    /// same frame [m/s]; NaN when not measured. A measured velocity is the track's, in place of
+    /// the slope of its centres, from the track's first sample on.
+    Eigen::Vector2d measured_velocity{std::numeric_limits<double>::quiet_NaN(),
+                                      std::numeric_limits<double>::quiet_NaN()};
 };
 
 /// What the tracker says about one detection.
@@ -82,7 +92,8 @@ struct TrackOutput {
 class Tracker {
   public:
     /// Throws std::invalid_argument for a non-positive gap or window, a negative or non-finite
-    /// min_velocity_span or still_significance, and a negative or non-finite motion value.
+    /// min_velocity_span, still_significance or measured_still_speed, and a negative or
+    /// non-finite motion value.
     explicit Tracker(TrackerConfig config = {});
 
     /// Associates the detections of the sample at `time` [s] with the tracks and returns one
@@ -106,11 +117,15 @@ class Tracker {
         bool velocity_known = false;
         bool still = false;  ///< the slope is within the centres' jitter
         int observations = 0;
+        /// The last measured velocity and when it was measured (NaN time: never).
+        Eigen::Vector2d measured = Eigen::Vector2d::Zero();
+        double measured_time = std::numeric_limits<double>::quiet_NaN();
         /// The velocity it reports and predicts with: zero while still.
         Eigen::Vector2d Motion() const { return still ? Eigen::Vector2d::Zero() : velocity; }
     };
     ClassMotion MotionOf(const std::string& detection_class) const;
-    void Observe(Track* track, double time, const Eigen::Vector2d& position) const;
+    void Observe(Track* track, double time, const TrackInput& input) const;
+    void FitSlope(Track* track, double time, const Eigen::Vector2d& position) const;
 
     TrackerConfig config_;
     std::vector<Track> tracks_;

@@ -30,12 +30,23 @@ const std::vector<std::string>& TimePartNames();
 /// Throws std::invalid_argument for an unknown part or a fraction outside (0, 1), gap < 0.
 std::pair<size_t, size_t> TimePartRange(size_t samples, const TimePart& time);
 
+/// Which earlier LiDAR scans a frame carries (Frame::past_scans): nuScenes follows the LIDAR_TOP
+/// sample_data's `prev` chain, as the devkit's multi-sweep loader does, through sweeps and earlier
+/// keyframes alike. KITTI frames have none.
+struct PastScanOptions {
+    int max_scans = 0;     ///< at most this many (0: none, and the sweeps are not kept)
+    /// None older than this before the frame [s]: five scans at 10 Hz, ten at 20 Hz, with room for
+    /// the stamps' jitter.
+    double max_age = 0.55;
+};
+
 struct DatasetOptions {
     std::string version = "v1.0-mini";  ///< nuScenes version folder; ignored for KITTI
     std::string split;                  ///< official or splits.json split; KITTI: training|testing
     std::vector<std::string> scenes;    ///< explicit scene names (nuScenes); overrides split
     TimePart time;                      ///< nuScenes: a time part of each scene (KITTI: refused)
     AnnotationFilter filter;            ///< which annotations frames carry
+    PastScanOptions past_scans;         ///< earlier LiDAR scans with each frame (nuScenes)
 };
 
 class Dataset {

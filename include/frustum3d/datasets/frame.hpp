@@ -50,6 +50,17 @@ struct Annotation {
     KittiDifficulty difficulty = KittiDifficulty::kNone;
 };
 
+/// A LiDAR scan taken before a frame's own: nuScenes' sweeps, and on a dataset whose every scan is
+/// a keyframe (PandaSet at 10 Hz) the earlier keyframes. What a detector may use of the past
+/// without breaking causality: the points, not the labels.
+struct PastScan {
+    std::string lidar_path;                            ///< point cloud file
+    std::string token;                                 ///< nuScenes LIDAR_TOP sample_data token
+    int64_t timestamp = 0;                             ///< [us], earlier than the frame's
+    Transform T_global_lidar = Transform::Identity();  ///< the sensor's pose at that time
+    Points points;  ///< in that scan's own LiDAR frame (empty until loaded)
+};
+
 /// One frame.
 struct Frame {
     std::string dataset;      ///< "kitti" | "nuscenes"
@@ -66,6 +77,9 @@ struct Frame {
     std::vector<float> intensity;         ///< one per point
     std::vector<CameraView> cameras;      ///< every camera of the frame
     std::vector<Annotation> annotations;  ///< ground truth in the LiDAR frame (empty for test sets)
+    /// The LiDAR scans before this one, newest first, as DatasetOptions::past_scans asks (none
+    /// by default; KITTI has none). Their points are read with the frame's.
+    std::vector<PastScan> past_scans;
 };
 
 /// What the detector may know of a frame besides its points and cameras: T_ego_lidar from the

@@ -3,8 +3,9 @@
 // scene splits and one Frame per keyframe sample.
 //
 // Works for any dataset in the schema (v1.0-mini, v1.0-trainval, v1.0-test and conversions such as
-// v1.0-pandaset). Only keyframe sample_data of LIDAR_TOP and the six cameras are kept in memory;
-// sweeps and other sensors are parsed, checked against calibrated_sensor and sample, and dropped.
+// v1.0-pandaset). Only keyframe sample_data of LIDAR_TOP and the six cameras are kept in memory
+// (and the LIDAR_TOP sweeps when DatasetOptions::past_scans asks for them); other sweeps and
+// sensors are parsed, checked against calibrated_sensor and sample, and dropped.
 
 #include <array>
 #include <cstddef>
@@ -18,6 +19,10 @@
 #include "frustum3d/datasets/dataset.hpp"
 
 namespace frustum3d {
+
+namespace nuscenes_internal {
+struct KeyframeRecord;
+}  // namespace nuscenes_internal
 
 /// The six camera channels, in the order a Frame lists them (those a sample has).
 inline constexpr std::array<std::string_view, 6> kNuScenesCameras = {
@@ -111,11 +116,14 @@ class NuScenesDataset : public Dataset {
 
   private:
     Frame BuildFrame(uint32_t sample, bool with_points) const;
+    void AddPastScans(const nuscenes_internal::KeyframeRecord& lidar, bool with_points,
+                      Frame* frame) const;
 
     std::string dataroot_;
     std::string version_;
     std::string split_;
     AnnotationFilter filter_;
+    PastScanOptions past_scans_;
     std::unique_ptr<const Tables> tables_;
     std::vector<std::string> scene_names_;    ///< selected scenes
     std::vector<uint32_t> frame_samples_;     ///< sample index per frame

@@ -3,12 +3,14 @@
 // (frames in parallel), and one box per object where several cameras (or proposals) saw it.
 
 #include <functional>
+#include <limits>
 #include <map>
 #include <set>
 #include <string>
 #include <vector>
 
 #include "frustum3d/core/detector.hpp"
+#include "frustum3d/core/scan_motion.hpp"
 #include "frustum3d/core/tracker.hpp"
 #include "frustum3d/datasets/dataset.hpp"
 #include "frustum3d/proposals/proposal.hpp"
@@ -29,6 +31,12 @@ struct DetectedObject {
     int track_id = -1;
     Eigen::Vector2d velocity_global = Eigen::Vector2d::Zero();  ///< [m/s], zero when unknown
     bool velocity_known = false;
+    /// Step 5a (MeasureScanVelocities): what the box's points show against the frame's past
+    /// scans, global [m/s]; NaN when not measured (no past scans, a static class, too few points
+    /// or no match). The tracker takes it as the box's velocity.
+    Eigen::Vector2d scan_velocity_global{std::numeric_limits<double>::quiet_NaN(),
+                                         std::numeric_limits<double>::quiet_NaN()};
+    double scan_match = 0.0;  ///< ScanMotion::match (0 when not measured)
 };
 
 /// The detections of one frame.
@@ -75,6 +83,11 @@ struct DetectRunConfig {
     /// keeps the side view's answer. Off by default, as the front check is (without its margins
     /// the votes only count boxes: PandaSet car AOE 0.073 -> 0.134).
     bool heading_votes = false;
+    /// Step 5a: each box's velocity from the frame's past LiDAR scans (when the dataset was
+    /// opened with DatasetOptions::past_scans), searched up to its class's max_speed of
+    /// `tracker`.
+    bool scan_velocity = true;
+    ScanMotionConfig scan_motion;
 };
 
 /// How TrackObjects may turn boxes end for end (all off by default).
@@ -98,6 +111,13 @@ struct DetectRunResult {
 /// score; ties keep the earlier object). Only boxes from different cameras can be duplicates:
 /// one camera's proposals are distinct objects. Returns the number dropped.
 int MergeDuplicates(const DuplicateConfig& config, std::vector<DetectedObject>* objects);
+
+/// Step 5a: fills scan_velocity_global and scan_match of every object of `detections` (boxes of
+/// `frame`) from the frame's past scans, each moved into the frame's LiDAR frame; adds the time to
+/// detections->times.motion_ms. Nothing happens for a frame without past scans. A class whose
+/// max_speed (tracker's ClassMotion) is 0 is not searched.
+void MeasureScanVelocities(const Frame& frame, const TrackerConfig& tracker,
+                           const ScanMotionConfig& config, FrameDetections* detections);
 
 /// Step 5: runs a Tracker through each scene's frames in time order on the boxes' global BEV
 /// centres, filling track_id, velocity_global and velocity_known; a track id is unique in the

@@ -1,0 +1,112 @@
+#pragma once
+// Step 5a (beyond the paper): an object's velocity from the LiDAR scans before the frame. The
+// object's points now (those in its box, above the ground) are matched against each earlier scan,
+// moved into the current LiDAR frame so that the world stands still: the velocity v that puts the
+// points, shifted back by v x age, onto the past scan's points is the object's. A parked car
+// matches at v = 0, a car passing at 10 m/s one metre back in a scan 0.1 s old. So a track's
+// first sample has a velocity, and a still object reads as still without waiting for its box
+// centres to settle.
+//
+// The search: over every displacement the class's top speed allows in the newest scan (a grid
+// of the match cell), then each of the few best candidates refined through the older scans, whose
+// longer baselines make the velocity finer; the candidate whose velocity matches all scans best
+// wins. A point's match is 1 - d^2 / r^2 for its distance d to the nearest past point within r.
+
+#include <cstdint>
+#include <vector>
+
+#include "frustum3d/core/box3d.hpp"
+#include "frustum3d/core/types.hpp"
+
+namespace frustum3d {
+
+/// A point cloud bucketed by BEV position, to visit the points of a window without a scan of
+/// the whole cloud. Non-finite points are left out.
+class IndexedCloud {
+  public:
+    IndexedCloud() = default;
+    /// `age`: how long before the current frame the cloud was taken [s] (0 for the current one).
+    explicit IndexedCloud(Points points, double age = 0.0, double bucket = 2.0);
+
+    const Points& points() const { return points_; }
+    double age() const { return age_; }
+    size_t size() const { return size_t(points_.cols()); }
+
+    /// Calls visit(index) for every point whose bucket overlaps [x0, x1] x [y0, y1]: a superset
+    /// of the points inside, which the caller tests.
+    template <typename Visit>
+    void ForEachNear(double x0, double y0, double x1, double y1, Visit&& visit) const;
+
+  private:
+    Points points_;
+    double age_ = 0.0;
+    double bucket_ = 2.0;
+    double origin_x_ = 0.0, origin_y_ = 0.0;
+    int nx_ = 0, ny_ = 0;
+    std::vector<uint32_t> starts_;  ///< per bucket (row-major), into order_; nx * ny + 1
+    std::vector<uint32_t> order_;   ///< point indices grouped by bucket
+};
+
+struct ScanMotionConfig {
+    double match_radius =
+        0.3;            ///< r: a point farther than this from every past point matches 0 [m]
+    double cell = 0.1;  ///< the match grid's cell, also the newest scan's search step [m]
+    double ground_clearance =
+        0.3;                  ///< points lower than this above the box's bottom are left out [m]
+    double box_margin = 0.3;  ///< the object's points are those inside its box grown by this [m]
+    /// The object's points are thinned to one per BEV voxel of this side first, or of a
+    /// twentieth of the box's length when smaller (0: none) [m].
+    double voxel = 0.15;
+    int max_points = 128;    ///< then at most this many of them (an even subsample)
+    int min_points = 10;     ///< fewer object points: no velocity
+    int candidates = 3;      ///< displacements of the newest scan refined through the older ones
+    double min_match = 0.4;  ///< a best mean match below this gives no velocity (0..1)
+    /// Standing still wins when its mean match is within this of the best velocity's: as the
+    /// vehicle drives by, its scans see other parts of a parked car, whose points then match
+    /// a little better slid along the car's side.
+    double still_margin = 0.02;
+};
+
+/// An object's velocity from past scans.
+struct ScanMotion {
+    bool known = false;
+    /// In the current LiDAR frame's axes, relative to the world (the scans are ego-compensated)
+    /// [m/s]; zero when unknown.
+    Eigen::Vector2d velocity = Eigen::Vector2d::Zero();
+    double match = 0.0;  ///< the object's points' mean match at that velocity over the scans, 0..1
+    double still_match = 0.0;  ///< their mean match standing still
+    int points = 0;            ///< object points used
+    int scans = 0;             ///< past scans used
+};
+
+/// The velocity of the object boxed by `box` (current LiDAR frame) from the `past` clouds, each
+/// already in the current LiDAR frame and with its age > 0 (others are skipped). `max_speed`
+/// bounds the search [m/s]; 0 (a static class) gives no velocity. Throws std::invalid_argument
+/// for a non-finite or negative max_speed or a bad config.
+ScanMotion EstimateScanMotion(const IndexedCloud& current, const Box3D& box,
+                              const std::vector<IndexedCloud>& past, double max_speed,
+                              const ScanMotionConfig& config = {});
+
+template <typename Visit>
+void IndexedCloud::ForEachNear(double x0, double y0, double x1, double y1, Visit&& visit) const {
+    if (nx_ == 0 || !(x1 >= x0) || !(y1 >= y0)) return;
+    const auto clamp_x = [&](double x) {
+        return std::clamp(int((x - origin_x_) / bucket_), 0, nx_ - 1);
+    };
+    const auto clamp_y = [&](double y) {
+        return std::clamp(int((y - origin_y_) / bucket_), 0, ny_ - 1);
+    };
+    if (x1 < origin_x_ || y1 < origin_y_ || x0 > origin_x_ + nx_ * bucket_ ||
+        y0 > origin_y_ + ny_ * bucket_) {
+        return;
+    }
+    const int bx0 = clamp_x(x0), bx1 = clamp_x(x1), by0 = clamp_y(y0), by1 = clamp_y(y1);
+    for (int by = by0; by <= by1; ++by) {
+        for (int bx = bx0; bx <= bx1; ++bx) {
+            const size_t b = size_t(by) * size_t(nx_) + size_t(bx);
+            for (uint32_t k = starts_[b]; k < starts_[b + 1]; ++k) visit(order_[k]);
+        }
+    }
+}
+
+}  // namespace frustum3d

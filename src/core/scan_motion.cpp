@@ -1,0 +1,334 @@
+#include "frustum3d/core/scan_motion.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <unordered_set>
+
+namespace frustum3d {
+
+IndexedCloud::IndexedCloud(Points points, double age, double bucket)
+    : points_(std::move(points)), age_(age), bucket_(bucket) {
+    if (!(bucket > 0.0) || !std::isfinite(bucket)) {
+        throw std::invalid_argument("IndexedCloud: bucket must be a positive number of metres");
+    }
+    double x0 = std::numeric_limits<double>::infinity(), y0 = x0;
+    double x1 = -x0, y1 = -x0;
+    const Eigen::Index n = points_.cols();
+    for (Eigen::Index i = 0; i < n; ++i) {
+        if (!points_.col(i).allFinite()) continue;
+        x0 = std::min(x0, double(points_(0, i)));
+        x1 = std::max(x1, double(points_(0, i)));
+        y0 = std::min(y0, double(points_(1, i)));
+        y1 = std::max(y1, double(points_(1, i)));
+    }
+    if (!(x1 >= x0)) return;  // no finite point
+    origin_x_ = x0, origin_y_ = y0;
+    // At most 4096 buckets a side: a far stray point makes buckets coarser, not the grid huge.
+    nx_ = std::min(4096, int((x1 - x0) / bucket_) + 1);
+    ny_ = std::min(4096, int((y1 - y0) / bucket_) + 1);
+    bucket_ = std::max({bucket_, (x1 - x0) / (nx_ - 0.5), (y1 - y0) / (ny_ - 0.5)});
+    std::vector<uint32_t> bucket_of(size_t(n), std::numeric_limits<uint32_t>::max());
+    starts_.assign(size_t(nx_) * size_t(ny_) + 1, 0);
+    for (Eigen::Index i = 0; i < n; ++i) {
+        if (!points_.col(i).allFinite()) continue;
+        const int bx = std::min(nx_ - 1, int((points_(0, i) - x0) / bucket_));
+        const int by = std::min(ny_ - 1, int((points_(1, i) - y0) / bucket_));
+        bucket_of[size_t(i)] = uint32_t(by) * uint32_t(nx_) + uint32_t(bx);
+        ++starts_[bucket_of[size_t(i)] + 1];
+    }
+    for (size_t b = 1; b < starts_.size(); ++b) starts_[b] += starts_[b - 1];
+    order_.resize(starts_.back());
+    std::vector<uint32_t> fill(starts_.begin(), starts_.end() - 1);
+    for (Eigen::Index i = 0; i < n; ++i) {
+        if (bucket_of[size_t(i)] != std::numeric_limits<uint32_t>::max()) {
+            order_[fill[bucket_of[size_t(i)]]++] = uint32_t(i);
+        }
+    }
+}
+
+namespace {
+
+/// The object's points in BEV and the height band they come from.
+struct ObjectPoints {
+    std::vector<Eigen::Vector2f> all;     ///< at most max_points
+    std::vector<Eigen::Vector2f> coarse;  ///< at most a third of them, for the wide search
+    double z0 = 0.0, z1 = 0.0;            ///< the band above the ground [m]
+    double x0 = 0.0, y0 = 0.0, x1 = 0.0, y1 = 0.0;  ///< BEV bounds of `all` [m]
+};
+
+std::vector<Eigen::Vector2f> EvenSubsample(const std::vector<Eigen::Vector2f>& points, int max) {
+    if (int(points.size()) <= max) return points;
+    std::vector<Eigen::Vector2f> kept;
+    kept.reserve(size_t(max));
+    for (int k = 0; k < max; ++k) kept.push_back(points[size_t(k) * points.size() / size_t(max)]);
+    return kept;
+}
+
+/// The first point of every BEV voxel of side `voxel` (0: all points), in input order.
+std::vector<Eigen::Vector2f> VoxelSubsample(const std::vector<Eigen::Vector2f>& points,
+                                            double voxel) {
+    if (!(voxel > 0.0)) return points;
+    std::unordered_set<uint64_t> taken;
+    std::vector<Eigen::Vector2f> kept;
+    for (const Eigen::Vector2f& q : points) {
+        const auto ix = uint64_t(int64_t(std::floor(q.x() / voxel)) + (int64_t(1) << 31));
+        const auto iy = uint64_t(int64_t(std::floor(q.y() / voxel)) + (int64_t(1) << 31));
+        if (taken.insert((ix << 32) | (iy & 0xFFFFFFFFu)).second) kept.push_back(q);
+    }
+    return kept;
+}
+
+ObjectPoints GatherObject(const IndexedCloud& current, const Box3D& box,
+                          const ScanMotionConfig& config) {
+    ObjectPoints object;
+    object.z0 = box.Bottom() + config.ground_clearance;
+    object.z1 = box.Top() + config.box_margin;
+    const double c = std::cos(box.yaw), s = std::sin(box.yaw);
+    const double half_l = 0.5 * box.l + config.box_margin, half_w = 0.5 * box.w + config.box_margin;
+    const double reach = std::hypot(half_l, half_w);
+    const double cx = box.center.x(), cy = box.center.y();
+    std::vector<Eigen::Vector2f> inside;
+    const Points& p = current.points();
+    current.ForEachNear(cx - reach, cy - reach, cx + reach, cy + reach, [&](uint32_t i) {
+        const double z = p(2, i);
+        if (z < object.z0 || z > object.z1) return;
+        const double dx = p(0, i) - cx, dy = p(1, i) - cy;
+        if (std::abs(c * dx + s * dy) > half_l || std::abs(-s * dx + c * dy) > half_w) return;
+        inside.emplace_back(p(0, i), p(1, i));
+    });
+    // One point per voxel first: near the sensor a car's side holds most of its points, and
+    // sliding along the side changes their match little, so the ends, which fix the motion,
+    // must weigh by their area, not by their point count.
+    // A pedestrian's voxels are finer: the voxel is at most a twentieth of the box's length.
+    const double voxel = std::min(config.voxel, std::max(box.l, box.w) / 20.0);
+    object.all = EvenSubsample(VoxelSubsample(inside, voxel), config.max_points);
+    object.coarse = EvenSubsample(object.all, std::max(config.min_points, config.max_points / 3));
+    if (object.all.empty()) return object;
+    object.x0 = object.x1 = object.all[0].x();
+    object.y0 = object.y1 = object.all[0].y();
+    for (const Eigen::Vector2f& q : object.all) {
+        object.x0 = std::min(object.x0, double(q.x()));
+        object.x1 = std::max(object.x1, double(q.x()));
+        object.y0 = std::min(object.y0, double(q.y()));
+        object.y1 = std::max(object.y1, double(q.y()));
+    }
+    return object;
+}
+
+/// A past scan's squared distance to its nearest point over a window, capped at r^2, so that a
+/// point's match is one bilinear read.
+class MatchGrid {
+  public:
+    /// The points of `cloud` in the band [z0, z1] within the window [x0, x1] x [y0, y1].
+    void Build(const IndexedCloud& cloud, double x0, double y0, double x1, double y1, double z0,
+               double z1, const ScanMotionConfig& config) {
+        cell_ = config.cell;
+        r2_ = config.match_radius * config.match_radius;
+        x0_ = x0, y0_ = y0;
+        nx_ = std::max(2, int(std::ceil((x1 - x0) / cell_)) + 1);
+        ny_ = std::max(2, int(std::ceil((y1 - y0) / cell_)) + 1);
+        d2_.assign(size_t(nx_) * size_t(ny_), float(r2_));
+        const int reach = int(std::ceil(config.match_radius / cell_));
+        const Points& p = cloud.points();
+        const double r = config.match_radius;
+        cloud.ForEachNear(x0 - r, y0 - r, x1 + r, y1 + r, [&](uint32_t i) {
+            const double z = p(2, i);
+            if (z < z0 || z > z1) return;
+            const double px = p(0, i), py = p(1, i);
+            const int gx = int(std::lround((px - x0_) / cell_));
+            const int gy = int(std::lround((py - y0_) / cell_));
+            for (int yy = std::max(0, gy - reach); yy <= std::min(ny_ - 1, gy + reach); ++yy) {
+                const double dy = y0_ + yy * cell_ - py;
+                float* row = d2_.data() + size_t(yy) * size_t(nx_);
+                for (int xx = std::max(0, gx - reach); xx <= std::min(nx_ - 1, gx + reach); ++xx) {
+                    const double dx = x0_ + xx * cell_ - px;
+                    row[xx] = std::min(row[xx], float(dx * dx + dy * dy));
+                }
+            }
+        });
+    }
+
+    /// The mean match of `points` shifted by (-dx, -dy).
+    double MeanMatch(const std::vector<Eigen::Vector2f>& points, double dx, double dy) const {
+        double sum = 0.0;
+        for (const Eigen::Vector2f& q : points) sum += Match(q.x() - dx, q.y() - dy);
+        return points.empty() ? 0.0 : sum / double(points.size());
+    }
+
+  private:
+    double Match(double x, double y) const {
+        const double gx = (x - x0_) / cell_, gy = (y - y0_) / cell_;
+        if (!(gx >= 0.0 && gy >= 0.0 && gx < nx_ - 1 && gy < ny_ - 1)) return 0.0;
+        const int ix = int(gx), iy = int(gy);
+        const double fx = gx - ix, fy = gy - iy;
+        const float* row = d2_.data() + size_t(iy) * size_t(nx_) + size_t(ix);
+        const double d2 = (1 - fy) * ((1 - fx) * row[0] + fx * row[1]) +
+                          fy * ((1 - fx) * row[nx_] + fx * row[nx_ + 1]);
+        return std::max(0.0, 1.0 - d2 / r2_);
+    }
+
+    double cell_ = 0.1, r2_ = 0.09, x0_ = 0.0, y0_ = 0.0;
+    int nx_ = 0, ny_ = 0;
+    std::vector<float> d2_;
+};
+
+/// The grid of `cloud` covering the object displaced back by v x age, +- `slack` [m].
+void BuildAround(const IndexedCloud& cloud, const ObjectPoints& object, const Eigen::Vector2d& v,
+                 double slack, const ScanMotionConfig& config, MatchGrid* grid) {
+    const double dx = v.x() * cloud.age(), dy = v.y() * cloud.age();
+    grid->Build(cloud, object.x0 - dx - slack, object.y0 - dy - slack, object.x1 - dx + slack,
+                object.y1 - dy + slack, object.z0, object.z1, config);
+}
+
+/// The wide search's step over displacements up to `reach`: the cell, coarser for an old newest
+/// scan (at most 61 steps across, never beyond the match radius, within which a point still
+/// matches).
+double WideStep(double reach, const ScanMotionConfig& config) {
+    return std::clamp(reach / 30.0, config.cell, config.match_radius);
+}
+
+struct Candidate {
+    Eigen::Vector2d velocity = Eigen::Vector2d::Zero();
+    double match = 0.0;
+};
+
+/// The newest scan's best displacements (at least 0.5 m apart), as velocities.
+std::vector<Candidate> WideSearch(const IndexedCloud& newest, const ObjectPoints& object,
+                                  double max_speed, const ScanMotionConfig& config) {
+    const double reach = max_speed * newest.age();
+    MatchGrid grid;
+    BuildAround(newest, object, Eigen::Vector2d::Zero(), reach + config.cell, config, &grid);
+    const double step = WideStep(reach, config);
+    const int steps = int(std::ceil(reach / step));
+    std::vector<Candidate> all;
+    for (int iy = -steps; iy <= steps; ++iy) {
+        for (int ix = -steps; ix <= steps; ++ix) {
+            const double dx = ix * step, dy = iy * step;
+            if (std::hypot(dx, dy) > reach + 0.5 * step) continue;
+            const double match = grid.MeanMatch(object.coarse, dx, dy);
+            if (match > 0.0) all.push_back({Eigen::Vector2d(dx, dy) / newest.age(), match});
+        }
+    }
+    std::stable_sort(all.begin(), all.end(),
+                     [](const Candidate& a, const Candidate& b) { return a.match > b.match; });
+    std::vector<Candidate> kept;
+    const double apart = 0.5 / newest.age();
+    for (const Candidate& c : all) {
+        if (int(kept.size()) >= config.candidates) break;
+        const bool near = std::any_of(kept.begin(), kept.end(), [&](const Candidate& k) {
+            return (k.velocity - c.velocity).norm() < apart;
+        });
+        if (!near) kept.push_back(c);
+    }
+    return kept;
+}
+
+/// One candidate refined through the scans (newest first): at each, a grid search around the
+/// velocity so far, as fine as the scan's baseline allows, of the summed match of the scans up to
+/// it. Returns the velocity and its mean match over every scan.
+Candidate Refine(const std::vector<const IndexedCloud*>& scans, const ObjectPoints& object,
+                 Candidate start, double max_speed, const ScanMotionConfig& config) {
+    std::vector<MatchGrid> grids(scans.size());
+    Eigen::Vector2d v = start.velocity;
+    // [m/s], of the wide search
+    double uncertainty = 1.5 * WideStep(max_speed * scans[0]->age(), config) / scans[0]->age();
+    for (size_t k = 0; k < scans.size(); ++k) {
+        const double age = scans[k]->age();
+        BuildAround(*scans[k], object, v, uncertainty * age + config.cell, config, &grids[k]);
+        const double step = std::max(0.5 * config.cell / age, uncertainty / 8.0);
+        const int n = int(std::ceil(uncertainty / step));
+        Eigen::Vector2d best = v;
+        double best_sum = -1.0;
+        for (int iy = -n; iy <= n; ++iy) {
+            for (int ix = -n; ix <= n; ++ix) {
+                const Eigen::Vector2d u = v + step * Eigen::Vector2d(ix, iy);
+                double sum = 0.0;
+                for (size_t j = 0; j <= k; ++j) {
+                    sum += grids[j].MeanMatch(object.all, u.x() * scans[j]->age(),
+                                              u.y() * scans[j]->age());
+                }
+                if (sum > best_sum) best_sum = sum, best = u;
+            }
+        }
+        v = best;
+        uncertainty = 2.0 * step;
+    }
+    double total = 0.0;
+    for (size_t j = 0; j < scans.size(); ++j) {
+        total += grids[j].MeanMatch(object.all, v.x() * scans[j]->age(), v.y() * scans[j]->age());
+    }
+    return {v, total / double(scans.size())};
+}
+
+/// The object's mean match over the scans standing still.
+double StillMatch(const std::vector<const IndexedCloud*>& scans, const ObjectPoints& object,
+                  const ScanMotionConfig& config) {
+    double total = 0.0;
+    MatchGrid grid;
+    for (const IndexedCloud* scan : scans) {
+        BuildAround(*scan, object, Eigen::Vector2d::Zero(), config.cell, config, &grid);
+        total += grid.MeanMatch(object.all, 0.0, 0.0);
+    }
+    return total / double(scans.size());
+}
+
+void Validate(const ScanMotionConfig& c, double max_speed) {
+    const bool ok = c.match_radius > 0.0 && std::isfinite(c.match_radius) && c.cell > 0.0 &&
+                    c.cell <= c.match_radius && std::isfinite(c.ground_clearance) &&
+                    c.box_margin >= 0.0 && std::isfinite(c.box_margin) && c.max_points >= 1 &&
+                    c.min_points >= 1 && c.candidates >= 1 && c.min_match >= 0.0 &&
+                    c.min_match <= 1.0 && c.still_margin >= 0.0 && c.still_margin <= 1.0;
+    if (!ok) {
+        throw std::invalid_argument(
+            "ScanMotionConfig: match_radius and cell must be positive (cell <= match_radius), "
+            "margins finite, point counts and candidates >= 1, min_match and still_margin in "
+            "[0, 1]");
+    }
+    if (!(max_speed >= 0.0) || !std::isfinite(max_speed)) {
+        throw std::invalid_argument(
+            "EstimateScanMotion: max_speed must be a finite speed >= 0, got " +
+            std::to_string(max_speed));
+    }
+}
+
+}  // namespace
+
+ScanMotion EstimateScanMotion(const IndexedCloud& current, const Box3D& box,
+                              const std::vector<IndexedCloud>& past, double max_speed,
+                              const ScanMotionConfig& config) {
+    Validate(config, max_speed);
+    ScanMotion result;
+    if (max_speed <= 0.0) return result;
+    std::vector<const IndexedCloud*> scans;
+    for (const IndexedCloud& cloud : past) {
+        if (cloud.age() > 0.0 && std::isfinite(cloud.age())) scans.push_back(&cloud);
+    }
+    if (scans.empty()) return result;
+    std::stable_sort(scans.begin(), scans.end(), [](const IndexedCloud* a, const IndexedCloud* b) {
+        return a->age() < b->age();
+    });
+    const ObjectPoints object = GatherObject(current, box, config);
+    result.points = int(object.all.size());
+    result.scans = int(scans.size());
+    if (result.points < config.min_points) return result;
+    Candidate best;
+    for (const Candidate& start : WideSearch(*scans[0], object, max_speed, config)) {
+        const Candidate refined = Refine(scans, object, start, max_speed, config);
+        if (refined.match > best.match) best = refined;
+    }
+    result.still_match = StillMatch(scans, object, config);
+    if (result.still_match >= best.match - config.still_margin) {
+        best = {Eigen::Vector2d::Zero(), result.still_match};
+    }
+    result.match = best.match;
+    if (best.match >= config.min_match && best.match > 0.0) {
+        result.known = true;
+        result.velocity = best.velocity;
+    }
+    return result;
+}
+
+}  // namespace frustum3d

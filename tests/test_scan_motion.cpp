@@ -1,0 +1,274 @@
+// Velocity from past scans: cars, walls and ground sampled as a LiDAR would, moved by known
+// velocities; the estimate against the truth, still objects, look-alike neighbours, and the
+// degenerate inputs (no past scan, too few points, a static class, NaN points, bad settings).
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <random>
+#include <vector>
+
+#include "frustum3d/core/scan_motion.hpp"
+#include "frustum3d/datasets/nuscenes.hpp"
+#include "testing_support.hpp"
+
+namespace frustum3d {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// Points on the visible faces of an upright box (x0..x1 along x, y0..y1, z0..z1) at a random
+/// spacing of about `step`: what a scan of a car-sized block holds, sampled anew each scan.
+void AddBlock(double x0, double x1, double y0, double y1, double z0, double z1, double step,
+              std::mt19937* rng, std::vector<Eigen::Vector3f>* out) {
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    const auto face = [&](int n, auto point) {
+        for (int i = 0; i < n; ++i) out->push_back(point(u(*rng), u(*rng)).template cast<float>());
+    };
+    const int nx = int((x1 - x0) / step) + 1, ny = int((y1 - y0) / step) + 1;
+    const int nz = int((z1 - z0) / step) + 1;
+    // The side facing the sensor (y0), the near end (x0) and the top.
+    face(nx * nz, [&](double a, double b) {
+        return Eigen::Vector3d(x0 + a * (x1 - x0), y0, z0 + b * (z1 - z0));
+    });
+    face(ny * nz, [&](double a, double b) {
+        return Eigen::Vector3d(x0, y0 + a * (y1 - y0), z0 + b * (z1 - z0));
+    });
+    face(nx * ny, [&](double a, double b) {
+        return Eigen::Vector3d(x0 + a * (x1 - x0), y0 + b * (y1 - y0), z1);
+    });
+}
+
+/// A car of 4.5 x 1.8 x 1.5 m whose centre is at (cx, cy) on ground z = -1.8.
+void AddCar(double cx, double cy, double step, std::mt19937* rng,
+            std::vector<Eigen::Vector3f>* out) {
+    AddBlock(cx - 2.25, cx + 2.25, cy - 0.9, cy + 0.9, -1.6, -0.3, step, rng, out);
+}
+
+/// Ground (z = -1.8) and a wall along y = 12, both still.
+void AddWorld(std::mt19937* rng, std::vector<Eigen::Vector3f>* out) {
+    std::uniform_real_distribution<double> x(-30.0, 30.0), y(-15.0, 15.0), z(-1.8, 1.0);
+    for (int i = 0; i < 20000; ++i) out->emplace_back(float(x(*rng)), float(y(*rng)), -1.8f);
+    for (int i = 0; i < 4000; ++i) out->emplace_back(float(x(*rng)), 12.0f, float(z(*rng)));
+}
+
+Points ToPoints(const std::vector<Eigen::Vector3f>& v) {
+    Points p(3, Eigen::Index(v.size()));
+    for (size_t i = 0; i < v.size(); ++i) p.col(Eigen::Index(i)) = v[i];
+    return p;
+}
+
+Box3D CarBox(double cx, double cy) {
+    Box3D box;
+    box.center = {cx, cy, -1.05};
+    box.w = 1.8, box.l = 4.5, box.h = 1.5;
+    return box;
+}
+
+/// One scan `age` seconds ago (0: now) with cars at their starts moved by velocity x (-age).
+Points Scan(const std::vector<Eigen::Vector2d>& starts, const std::vector<Eigen::Vector2d>& vel,
+            double age, uint32_t seed) {
+    std::mt19937 rng(seed);
+    std::vector<Eigen::Vector3f> points;
+    AddWorld(&rng, &points);
+    for (size_t i = 0; i < starts.size(); ++i) {
+        const Eigen::Vector2d c = starts[i] - age * vel[i];
+        AddCar(c.x(), c.y(), 0.12, &rng, &points);
+    }
+    return ToPoints(points);
+}
+
+std::vector<IndexedCloud> PastScans(const std::vector<Eigen::Vector2d>& starts,
+                                    const std::vector<Eigen::Vector2d>& vel,
+                                    const std::vector<double>& ages) {
+    std::vector<IndexedCloud> past;
+    for (size_t k = 0; k < ages.size(); ++k) {
+        past.emplace_back(Scan(starts, vel, ages[k], uint32_t(100 + k)), ages[k]);
+    }
+    return past;
+}
+
+TEST(ScanMotion, RecoversKnownVelocitiesFromTenHertzScans) {
+    const std::vector<Eigen::Vector2d> starts = {{8.0, -4.0}, {-10.0, 4.0}, {15.0, 5.0}};
+    const std::vector<Eigen::Vector2d> vel = {{12.0, 0.0}, {-1.5, 0.8}, {0.0, 0.0}};
+    const IndexedCloud now(Scan(starts, vel, 0.0, 7));
+    const std::vector<IndexedCloud> past = PastScans(starts, vel, {0.1, 0.2, 0.3, 0.4, 0.5});
+    for (size_t i = 0; i < starts.size(); ++i) {
+        const ScanMotion m =
+            EstimateScanMotion(now, CarBox(starts[i].x(), starts[i].y()), past, 30.0);
+        ASSERT_TRUE(m.known) << "car " << i << ", match " << m.match;
+        EXPECT_NEAR(m.velocity.x(), vel[i].x(), 0.1) << "car " << i;
+        EXPECT_NEAR(m.velocity.y(), vel[i].y(), 0.1) << "car " << i;
+        EXPECT_GT(m.match, 0.7);
+        EXPECT_EQ(m.scans, 5);
+        EXPECT_EQ(m.points, ScanMotionConfig{}.max_points);
+    }
+}
+
+TEST(ScanMotion, OneOldScanOrTwentyHertzSweepsAlsoGiveTheVelocity) {
+    const std::vector<Eigen::Vector2d> starts = {{6.0, -5.0}};
+    const std::vector<Eigen::Vector2d> vel = {{-9.0, 0.5}};
+    const IndexedCloud now(Scan(starts, vel, 0.0, 7));
+    for (const std::vector<double>& ages :
+         {std::vector<double>{0.5}, std::vector<double>{0.05, 0.1, 0.15, 0.2}}) {
+        const ScanMotion m =
+            EstimateScanMotion(now, CarBox(6.0, -5.0), PastScans(starts, vel, ages), 30.0);
+        ASSERT_TRUE(m.known) << ages.size() << " scans";
+        EXPECT_NEAR(m.velocity.x(), -9.0, 0.25) << ages.size() << " scans";
+        EXPECT_NEAR(m.velocity.y(), 0.5, 0.25) << ages.size() << " scans";
+    }
+}
+
+TEST(ScanMotion, ACarInAQueueOfLookAlikesIsNotTakenForItsNeighbour) {
+    // Three identical cars 6.5 m apart at 13 m/s: in a scan 0.5 s old each car's place holds its
+    // follower, which a single old scan cannot tell from a still queue; the newer scans can.
+    std::vector<Eigen::Vector2d> starts, vel;
+    for (int i = 0; i < 3; ++i) starts.emplace_back(-6.5 * i, -4.0), vel.emplace_back(13.0, 0.0);
+    const IndexedCloud now(Scan(starts, vel, 0.0, 7));
+    const ScanMotion m = EstimateScanMotion(
+        now, CarBox(-6.5, -4.0), PastScans(starts, vel, {0.1, 0.2, 0.3, 0.4, 0.5}), 30.0);
+    ASSERT_TRUE(m.known);
+    EXPECT_NEAR(m.velocity.x(), 13.0, 0.2);
+}
+
+TEST(ScanMotion, DegenerateInputsGiveNoVelocity) {
+    const std::vector<Eigen::Vector2d> starts = {{8.0, -4.0}};
+    const std::vector<Eigen::Vector2d> vel = {{5.0, 0.0}};
+    const IndexedCloud now(Scan(starts, vel, 0.0, 7));
+    const std::vector<IndexedCloud> past = PastScans(starts, vel, {0.1, 0.2});
+    // No past scan, or only ones of no age.
+    EXPECT_FALSE(EstimateScanMotion(now, CarBox(8.0, -4.0), {}, 30.0).known);
+    std::vector<IndexedCloud> ageless;
+    ageless.emplace_back(Scan(starts, vel, 0.0, 3), 0.0);
+    EXPECT_FALSE(EstimateScanMotion(now, CarBox(8.0, -4.0), ageless, 30.0).known);
+    // A static class is not searched.
+    EXPECT_FALSE(EstimateScanMotion(now, CarBox(8.0, -4.0), past, 0.0).known);
+    // A box over nothing but ground: no object points.
+    const ScanMotion empty = EstimateScanMotion(now, CarBox(-20.0, -10.0), past, 30.0);
+    EXPECT_FALSE(empty.known);
+    EXPECT_EQ(empty.points, 0);
+    // An empty current cloud and an empty past one.
+    EXPECT_FALSE(EstimateScanMotion(IndexedCloud(), CarBox(8.0, -4.0), past, 30.0).known);
+    std::vector<IndexedCloud> blank;
+    blank.emplace_back(Points(3, 0), 0.1);
+    const ScanMotion none = EstimateScanMotion(now, CarBox(8.0, -4.0), blank, 30.0);
+    EXPECT_FALSE(none.known);
+    EXPECT_EQ(none.match, 0.0);
+}
+
+TEST(ScanMotion, NonFinitePointsAreLeftOut) {
+    const std::vector<Eigen::Vector2d> starts = {{8.0, -4.0}};
+    const std::vector<Eigen::Vector2d> vel = {{5.0, 0.0}};
+    Points now_points = Scan(starts, vel, 0.0, 7);
+    Points with_nan(3, now_points.cols() + 2);
+    with_nan << now_points, Eigen::Matrix<float, 3, 2>::Constant(std::nanf(""));
+    with_nan(0, 5) = std::numeric_limits<float>::infinity();
+    const ScanMotion m = EstimateScanMotion(IndexedCloud(with_nan), CarBox(8.0, -4.0),
+                                            PastScans(starts, vel, {0.1, 0.2}), 30.0);
+    ASSERT_TRUE(m.known);
+    EXPECT_NEAR(m.velocity.x(), 5.0, 0.15);
+}
+
+TEST(ScanMotion, BadSettingsAreRefused) {
+    const IndexedCloud now(Scan({{8.0, -4.0}}, {{5.0, 0.0}}, 0.0, 7));
+    EXPECT_THROW(EstimateScanMotion(now, CarBox(8.0, -4.0), {}, -1.0), std::invalid_argument);
+    EXPECT_THROW(EstimateScanMotion(now, CarBox(8.0, -4.0), {}, std::nan("")),
+                 std::invalid_argument);
+    ScanMotionConfig config;
+    config.cell = 0.5;  // coarser than the match radius
+    EXPECT_THROW(EstimateScanMotion(now, CarBox(8.0, -4.0), {}, 30.0, config),
+                 std::invalid_argument);
+    config = {};
+    config.min_match = 1.5;
+    EXPECT_THROW(EstimateScanMotion(now, CarBox(8.0, -4.0), {}, 30.0, config),
+                 std::invalid_argument);
+    EXPECT_THROW(IndexedCloud(Points(3, 0), 0.0, 0.0), std::invalid_argument);
+}
+
+TEST(IndexedCloud, VisitsEveryPointOfAWindow) {
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> u(-50.0, 50.0);
+    Points p(3, 5000);
+    for (Eigen::Index i = 0; i < p.cols(); ++i) p.col(i) << float(u(rng)), float(u(rng)), 0.0f;
+    const IndexedCloud cloud(p, 0.0, 3.0);
+    for (int trial = 0; trial < 20; ++trial) {
+        const double x0 = u(rng), y0 = u(rng), x1 = x0 + 7.0, y1 = y0 + 4.0;
+        std::vector<bool> visited(size_t(p.cols()), false);
+        cloud.ForEachNear(x0, y0, x1, y1, [&](uint32_t i) { visited[i] = true; });
+        for (Eigen::Index i = 0; i < p.cols(); ++i) {
+            const bool inside = p(0, i) >= x0 && p(0, i) <= x1 && p(1, i) >= y0 && p(1, i) <= y1;
+            ASSERT_TRUE(!inside || visited[size_t(i)]) << "point " << i << " missed";
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Real data: PandaSet sequence 002 at 10 Hz, whose earlier keyframes are its past scans.
+
+/// The past scans of `frame` moved into its LiDAR frame.
+std::vector<IndexedCloud> PastCloudsOf(const Frame& frame) {
+    std::vector<IndexedCloud> past;
+    const Transform T_lidar_global = frame.T_global_lidar.inverse(Eigen::Isometry);
+    for (const PastScan& scan : frame.past_scans) {
+        const Eigen::Matrix3f T = (T_lidar_global * scan.T_global_lidar).linear().cast<float>();
+        const Eigen::Vector3f t =
+            (T_lidar_global * scan.T_global_lidar).translation().cast<float>();
+        Points moved = (T * scan.points).colwise() + t;
+        past.emplace_back(std::move(moved), 1e-6 * double(frame.timestamp - scan.timestamp));
+    }
+    return past;
+}
+
+TEST(NuScenesPandaset, ScanVelocityAgreesWithTheAnnotations) {
+    FRUSTUM3D_REQUIRE_SHARED("data/nuscenes-pandaset");
+    const fs::path root = testing::SharedDir() / "data/nuscenes-pandaset";
+    DatasetOptions options;
+    options.version = "v1.0-pandaset";
+    options.past_scans.max_scans = 5;
+    const NuScenesDataset dataset(root.string(), options);
+    // Every fourth sample, ground-truth boxes of cars with >= 50 points and a velocity (the
+    // devkit's, from the annotations before and after): moving above 1 m/s, still below 0.2.
+    std::vector<double> moving_errors, still_speeds;
+    for (size_t f = 5; f < dataset.NumFrames(); f += 4) {
+        const Frame frame = dataset.LoadFrame(f);
+        ASSERT_EQ(frame.past_scans.size(), 5u);
+        const IndexedCloud now(frame.points);
+        const std::vector<IndexedCloud> past = PastCloudsOf(frame);
+        const Eigen::Matrix2d R_lidar_global =
+            frame.T_global_lidar.linear().transpose().topLeftCorner<2, 2>();
+        for (const Annotation& a : frame.annotations) {
+            if (a.detection_class != "car" || a.num_lidar_pts < 50) continue;
+            if (!a.velocity_global.allFinite()) continue;
+            const ScanMotion m = EstimateScanMotion(now, a.box, past, 30.0);
+            if (!m.known) continue;
+            const Eigen::Vector2d truth = R_lidar_global * a.velocity_global;
+            if (truth.norm() > 1.0) moving_errors.push_back((m.velocity - truth).norm());
+            if (truth.norm() < 0.2) still_speeds.push_back(m.velocity.norm());
+        }
+    }
+    const auto median = [](std::vector<double> v) {
+        std::sort(v.begin(), v.end());
+        return v.empty() ? std::nan("") : v[v.size() / 2];
+    };
+    const auto share = [](const std::vector<double>& v, double x) {
+        return double(std::count_if(v.begin(), v.end(), [&](double e) { return e > x; })) /
+               double(std::max<size_t>(1, v.size()));
+    };
+    std::printf(
+        "pandaset cars: %zu moving, median velocity error %.3f m/s (%.1f %% over 1 m/s); %zu "
+        "still, median speed %.3f m/s (%.1f %% over 0.5 m/s)\n",
+        moving_errors.size(), median(moving_errors), 100.0 * share(moving_errors, 1.0),
+        still_speeds.size(), median(still_speeds), 100.0 * share(still_speeds, 0.5));
+    ASSERT_GE(moving_errors.size(), 100u);
+    ASSERT_GE(still_speeds.size(), 250u);
+    EXPECT_LT(median(moving_errors), 0.3);
+    EXPECT_LT(share(moving_errors, 1.0), 0.1);
+    EXPECT_LT(median(still_speeds), 0.05);
+    EXPECT_LT(share(still_speeds, 0.5), 0.05);
+}
+
+}  // namespace
+}  // namespace frustum3d
