@@ -93,7 +93,8 @@ case "$job" in
         ;;
     demo)
         configure_and_build build frustum3d  # the CLI only: the demo needs no tests
-        # The main job on the embedded default: a synthetic nuScenes-schema dataset (30 scenes),
+        # The main job on the embedded default: a synthetic nuScenes-schema dataset (30 scenes of
+        # 5 keyframes, each with 4 LiDAR sweeps before it),
         # train on its 21 "train" scenes, evaluate the cars of the 9 "val" scenes (paper tables,
         # report), detect every class on them and score the submission with the official
         # nuScenes metrics.
@@ -101,7 +102,8 @@ case "$job" in
         rm -rf "$out"
         mkdir -p "$out"
         data=(--dataset nuscenes --dataroot "$out/data" --version v1.0-synth)
-        build/frustum3d synth --out "$out/data" --scenes 30 --samples-per-scene 5 --seed 1 --threads "$jobs"
+        build/frustum3d synth --out "$out/data" --scenes 30 --samples-per-scene 5 --sweeps 4 --seed 1 \
+            --threads "$jobs"
         echo
         build/frustum3d info "${data[@]}" --json "$out/info.json" | head -12
         echo

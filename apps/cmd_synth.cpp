@@ -25,6 +25,12 @@ void RegisterSynth(CLI::App* app) {
                      "Keyframe samples per scene, 0.5 s apart")
         ->check(CLI::Range(1, 10000))
         ->capture_default_str();
+    command
+        ->add_option("--sweeps", options->sweeps_per_sample,
+                     "LIDAR_TOP sweeps before each keyframe, 0.05 s apart (nuScenes' 20 Hz; "
+                     "detect measures velocities on them)")
+        ->check(CLI::Range(0, 9))
+        ->capture_default_str();
     command->add_option("--seed", options->seed, "Random seed")->capture_default_str();
     command->add_option("--version", options->version, "Version folder name")
         ->capture_default_str();

@@ -339,7 +339,8 @@ TEST(Cli, EsfOptionsAndTimePartReachTheModelAndTheResults) {
     EXPECT_EQ(result.output.find("earlier samples"), std::string::npos) << result.output;
     // A scene of 30 samples: train 24, 5 dropped, test 1, whose tracks start 29 samples earlier.
     const fs::path synth = dir / "synth";
-    ASSERT_EQ(RunCli("synth --scenes 1 --samples-per-scene 30 --no-images --out " + synth.string())
+    ASSERT_EQ(RunCli("synth --scenes 1 --samples-per-scene 30 --sweeps 2 --no-images --out " +
+                     synth.string())
                   .exit_code,
               0);
     const std::string synth_data =
@@ -349,7 +350,7 @@ TEST(Cli, EsfOptionsAndTimePartReachTheModelAndTheResults) {
                     synth_model.string());
     ASSERT_EQ(result.exit_code, 0) << result.output;
     for (const bool history : {true, false}) {
-        // Without past scans (a scan 0.5 s before the test sample already gives velocities).
+        // Without past scans (the sweeps before the test sample already give velocities).
         result = RunCli("detect " + synth_data + "--time-part test --model " +
                         synth_model.string() + " --out " + results.string() + " --past-scans 0" +
                         (history ? "" : " --no-history"));
@@ -367,8 +368,8 @@ TEST(Cli, EsfOptionsAndTimePartReachTheModelAndTheResults) {
         }
         EXPECT_EQ(moving > 0, history) << result.output;
     }
-    // With past scans (the default) the test sample alone has moving cars: its scan of 0.5 s
-    // before is one, as a robot's previous scan would be.
+    // With past scans (the default) the test sample alone has moving cars: its two sweeps 0.05
+    // and 0.1 s before show them move, as a robot's previous scans would.
     result = RunCli("detect " + synth_data + "--time-part test --model " + synth_model.string() +
                     " --out " + results.string() + " --no-history");
     ASSERT_EQ(result.exit_code, 0) << result.output;

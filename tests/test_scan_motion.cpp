@@ -108,12 +108,12 @@ TEST(ScanMotion, RecoversKnownVelocitiesFromTenHertzScans) {
     }
 }
 
-TEST(ScanMotion, OneOldScanOrTwentyHertzSweepsAlsoGiveTheVelocity) {
+TEST(ScanMotion, OneScanOrTwentyHertzSweepsAlsoGiveTheVelocity) {
     const std::vector<Eigen::Vector2d> starts = {{6.0, -5.0}};
     const std::vector<Eigen::Vector2d> vel = {{-9.0, 0.5}};
     const IndexedCloud now(Scan(starts, vel, 0.0, 7));
     for (const std::vector<double>& ages :
-         {std::vector<double>{0.5}, std::vector<double>{0.05, 0.1, 0.15, 0.2}}) {
+         {std::vector<double>{0.2}, std::vector<double>{0.05, 0.1, 0.15, 0.2}}) {
         const ScanMotion m =
             EstimateScanMotion(now, CarBox(6.0, -5.0), PastScans(starts, vel, ages), 30.0);
         ASSERT_TRUE(m.known) << ages.size() << " scans";
@@ -144,6 +144,15 @@ TEST(ScanMotion, DegenerateInputsGiveNoVelocity) {
     std::vector<IndexedCloud> ageless;
     ageless.emplace_back(Scan(starts, vel, 0.0, 3), 0.0);
     EXPECT_FALSE(EstimateScanMotion(now, CarBox(8.0, -4.0), ageless, 30.0).known);
+    // Only scans older than max_newest_age (0.2 s): a keyframe 0.5 s before is too old.
+    EXPECT_FALSE(
+        EstimateScanMotion(now, CarBox(8.0, -4.0), PastScans(starts, vel, {0.5}), 30.0).known);
+    ScanMotionConfig old_ok;
+    old_ok.max_newest_age = 0.6;
+    const ScanMotion old =
+        EstimateScanMotion(now, CarBox(8.0, -4.0), PastScans(starts, vel, {0.5}), 30.0, old_ok);
+    ASSERT_TRUE(old.known);
+    EXPECT_NEAR(old.velocity.x(), 5.0, 0.2);
     // A static class is not searched.
     EXPECT_FALSE(EstimateScanMotion(now, CarBox(8.0, -4.0), past, 0.0).known);
     // A box over nothing but ground: no object points.

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "frustum3d/core/detector.hpp"
+#include "frustum3d/core/scan_motion.hpp"
 #include "frustum3d/core/transform.hpp"
 #include "frustum3d/datasets/nuscenes.hpp"
 #include "frustum3d/datasets/nuscenes_schema.hpp"
@@ -480,6 +481,69 @@ TEST(SynthWriter, TheSameSeedGivesTheSameBytes) {
     EXPECT_GT(differ, 10);
     options.num_scenes = 0;
     EXPECT_THROW(WriteSyntheticNuScenes(a.string(), options), std::invalid_argument);
+}
+
+TEST(SynthWriter, SweepsChainBeforeEachKeyframeAndShowTheTrafficsMotion) {
+    SynthOptions options;
+    options.num_scenes = 1;
+    options.samples_per_scene = 3;
+    options.sweeps_per_sample = 4;
+    options.write_images = false;
+    options.threads = 2;
+    const fs::path root = testing::ScratchDir("synth_sweeps");
+    WriteSyntheticNuScenes(root.string(), options);
+    DatasetOptions open;
+    open.version = options.version;
+    open.past_scans.max_scans = 9;
+    const NuScenesDataset dataset(root.string(), open);
+    EXPECT_EQ(dataset.Counts().sample_data, 3u * (7u + 4u));
+    EXPECT_EQ(dataset.Counts().keyframe_sample_data, 3u * 7u);
+    for (size_t f = 0; f < dataset.NumFrames(); ++f) {
+        const Frame frame = dataset.LoadFrame(f);
+        // The four sweeps 0.05 s apart, then (from the second keyframe on) the keyframe 0.5 s
+        // before and the first keyframe's sweep at exactly 0.55 s, the oldest max_age takes.
+        const std::vector<int64_t> ages =
+            f == 0 ? std::vector<int64_t>{50000, 100000, 150000, 200000}
+                   : std::vector<int64_t>{50000, 100000, 150000, 200000, 500000, 550000};
+        ASSERT_EQ(frame.past_scans.size(), ages.size()) << "frame " << f;
+        for (size_t i = 0; i < ages.size(); ++i) {
+            const PastScan& scan = frame.past_scans[i];
+            EXPECT_EQ(frame.timestamp - scan.timestamp, ages[i]) << f << " " << i;
+            EXPECT_GT(scan.points.cols(), 10000);
+            EXPECT_EQ(scan.lidar_path.find("/sweeps/") != std::string::npos, ages[i] != 500000);
+        }
+        // The ego moves between the scans: their poses differ, by the ego's speed.
+        EXPECT_FALSE(frame.past_scans[0].T_global_lidar.isApprox(frame.T_global_lidar, 1e-12) &&
+                     frame.past_scans[3].T_global_lidar.isApprox(frame.T_global_lidar, 1e-12));
+    }
+    // The sweeps show each annotated car's motion: its points against them give the
+    // annotations' velocity (moving) or none (parked), so poses, times and objects agree.
+    const Frame frame = dataset.LoadFrame(2);
+    const IndexedCloud now(frame.points);
+    std::vector<IndexedCloud> past;
+    const Transform T_lidar_global = frame.T_global_lidar.inverse(Eigen::Isometry);
+    for (const PastScan& scan : frame.past_scans) {
+        const Transform T = T_lidar_global * scan.T_global_lidar;
+        past.emplace_back(Points((T.linear().cast<float>() * scan.points).colwise() +
+                                 T.translation().cast<float>()),
+                          1e-6 * double(frame.timestamp - scan.timestamp));
+    }
+    const Eigen::Matrix2d R_lidar_global =
+        frame.T_global_lidar.linear().transpose().topLeftCorner<2, 2>();
+    int moving = 0, still = 0;
+    for (const Annotation& a : frame.annotations) {
+        if (a.detection_class != "car" || a.num_lidar_pts < 100 || !a.velocity_global.allFinite())
+            continue;
+        const ScanMotion m = EstimateScanMotion(now, a.box, past, 30.0);
+        ASSERT_TRUE(m.known) << a.token;
+        const Eigen::Vector2d truth = R_lidar_global * a.velocity_global;
+        EXPECT_LT((m.velocity - truth).norm(), 0.5) << a.token << ": " << truth.transpose();
+        (truth.norm() > 1.0 ? moving : still) += 1;
+    }
+    EXPECT_GT(moving, 0);
+    EXPECT_GT(still, 0);
+    options.sweeps_per_sample = 10;
+    EXPECT_THROW(WriteSyntheticNuScenes(root.string(), options), std::invalid_argument);
 }
 
 TEST(SynthWriter, AFailedSampleWriteIsRethrownWithAnyThreadCount) {

@@ -263,14 +263,14 @@ Candidate Refine(const std::vector<const IndexedCloud*>& scans, const ObjectPoin
     return {v, total / double(scans.size())};
 }
 
-/// The object's mean match over the scans standing still.
-double StillMatch(const std::vector<const IndexedCloud*>& scans, const ObjectPoints& object,
-                  const ScanMotionConfig& config) {
+/// The object's mean match over the scans moving at `v`.
+double MatchAt(const std::vector<const IndexedCloud*>& scans, const ObjectPoints& object,
+               const Eigen::Vector2d& v, const ScanMotionConfig& config) {
     double total = 0.0;
     MatchGrid grid;
     for (const IndexedCloud* scan : scans) {
-        BuildAround(*scan, object, Eigen::Vector2d::Zero(), config.cell, config, &grid);
-        total += grid.MeanMatch(object.all, 0.0, 0.0);
+        BuildAround(*scan, object, v, config.cell, config, &grid);
+        total += grid.MeanMatch(object.all, v.x() * scan->age(), v.y() * scan->age());
     }
     return total / double(scans.size());
 }
@@ -280,12 +280,13 @@ void Validate(const ScanMotionConfig& c, double max_speed) {
                     c.cell <= c.match_radius && std::isfinite(c.ground_clearance) &&
                     c.box_margin >= 0.0 && std::isfinite(c.box_margin) && c.max_points >= 1 &&
                     c.min_points >= 1 && c.candidates >= 1 && c.min_match >= 0.0 &&
-                    c.min_match <= 1.0 && c.still_margin >= 0.0 && c.still_margin <= 1.0;
+                    c.min_match <= 1.0 && c.still_margin >= 0.0 && c.still_margin <= 1.0 &&
+                    c.max_newest_age > 0.0;
     if (!ok) {
         throw std::invalid_argument(
             "ScanMotionConfig: match_radius and cell must be positive (cell <= match_radius), "
             "margins finite, point counts and candidates >= 1, min_match and still_margin in "
-            "[0, 1]");
+            "[0, 1], max_newest_age > 0");
     }
     if (!(max_speed >= 0.0) || !std::isfinite(max_speed)) {
         throw std::invalid_argument(
@@ -306,10 +307,10 @@ ScanMotion EstimateScanMotion(const IndexedCloud& current, const Box3D& box,
     for (const IndexedCloud& cloud : past) {
         if (cloud.age() > 0.0 && std::isfinite(cloud.age())) scans.push_back(&cloud);
     }
-    if (scans.empty()) return result;
     std::stable_sort(scans.begin(), scans.end(), [](const IndexedCloud* a, const IndexedCloud* b) {
         return a->age() < b->age();
     });
+    if (scans.empty() || scans[0]->age() > config.max_newest_age) return result;
     const ObjectPoints object = GatherObject(current, box, config);
     result.points = int(object.all.size());
     result.scans = int(scans.size());
@@ -319,10 +320,9 @@ ScanMotion EstimateScanMotion(const IndexedCloud& current, const Box3D& box,
         const Candidate refined = Refine(scans, object, start, max_speed, config);
         if (refined.match > best.match) best = refined;
     }
-    result.still_match = StillMatch(scans, object, config);
-    if (result.still_match >= best.match - config.still_margin) {
-        best = {Eigen::Vector2d::Zero(), result.still_match};
-    }
+    result.still_match = MatchAt(scans, object, Eigen::Vector2d::Zero(), config);
+    const bool still = result.still_match >= best.match - config.still_margin;
+    if (still) best = {Eigen::Vector2d::Zero(), result.still_match};
     result.match = best.match;
     if (best.match >= config.min_match && best.match > 0.0) {
         result.known = true;

@@ -31,6 +31,7 @@ namespace {
 namespace fs = std::filesystem;
 constexpr double kPi = std::numbers::pi;
 constexpr int64_t kSampleInterval = 500000;  // [us], nuScenes keyframes
+constexpr int64_t kSweepInterval = 50000;    // [us], nuScenes' LiDAR at 20 Hz
 
 // "+ 0.0" turns -0.0 into 0.0, which nuScenes never writes.
 double RoundMm(double v) { return std::round(v * 1000.0) / 1000.0 + 0.0; }
@@ -53,6 +54,10 @@ void Validate(const SynthOptions& o) {
         throw std::invalid_argument("SynthOptions.version must be a folder name");
     }
     if (o.threads < 1) throw std::invalid_argument("SynthOptions.threads must be >= 1");
+    if (o.sweeps_per_sample < 0 || o.sweeps_per_sample > 9) {
+        throw std::invalid_argument(
+            "SynthOptions.sweeps_per_sample must be in 0..9 (20 Hz between 2 Hz keyframes)");
+    }
     if (o.lidar.beams < 1 || o.lidar.azimuth_steps < 1 || !(o.lidar.max_range > 0.0)) {
         throw std::invalid_argument(
             "SynthOptions.lidar: beams, azimuth steps and range must be > 0");
@@ -66,6 +71,10 @@ struct SceneSlot {
     Transform T_global_road = Transform::Identity();
     double yaw = 0.0;  ///< of the road frame in the global frame
     int64_t t0 = 0;    ///< first keyframe [us]
+    /// Scene time of the first keyframe [s]: the sweeps before it happen in the scene too.
+    double lead = 0.0;
+    /// The scene time of a timestamp [s].
+    double SceneTime(int64_t timestamp) const { return lead + double(timestamp - t0) * 1e-6; }
 };
 
 struct Rig {
@@ -97,6 +106,20 @@ std::string DataToken(const std::string& scene, const std::string& channel, int 
     return k < 0 || k >= n
                ? std::string()
                : NuScenesToken("sample_data/" + scene + "/" + channel + "/" + std::to_string(k));
+}
+/// The LIDAR_TOP sample_data of sample k: its keyframe (before = 0) or the sweep `before` scans
+/// earlier; empty outside the scene.
+std::string LidarToken(const std::string& scene, int k, int before, int n) {
+    if (before == 0 || k < 0 || k >= n) return DataToken(scene, "LIDAR_TOP", k, n);
+    return NuScenesToken("sample_data/" + scene + "/LIDAR_TOP/" + std::to_string(k) + "/sweep/" +
+                         std::to_string(before));
+}
+/// The LIDAR_TOP chain with `sweeps` sweeps before each keyframe: (k, before) -> its prev / next.
+std::string LidarPrev(const std::string& scene, int k, int before, int sweeps, int n) {
+    return before < sweeps ? LidarToken(scene, k, before + 1, n) : LidarToken(scene, k - 1, 0, n);
+}
+std::string LidarNext(const std::string& scene, int k, int before, int sweeps, int n) {
+    return before > 0 ? LidarToken(scene, k, before - 1, n) : LidarToken(scene, k + 1, sweeps, n);
 }
 std::string InstanceToken(const std::string& scene, size_t object) {
     return NuScenesToken("instance/" + scene + "/" + std::to_string(object));
@@ -154,24 +177,28 @@ SensorCapture CaptureAt(const SceneSlot& slot, const Rig& rig, size_t c, int64_t
     SensorCapture capture;
     capture.channel = c;
     capture.timestamp = c == 0 ? timestamp : timestamp + NuScenesCameraRigs()[c - 1].offset_us;
-    capture.t = double(capture.timestamp - slot.t0) * 1e-6;
+    capture.t = slot.SceneTime(capture.timestamp);
     const Transform T_road_ego = slot.scene.EgoPose(capture.t);
     capture.T_global_ego = slot.T_global_road * T_road_ego;
     capture.T_road_sensor = T_road_ego * rig.T_ego_sensor[c];
     return capture;
 }
 
-/// The ego pose and sample_data records of one capture; returns the file name it points at.
+/// The ego pose and sample_data records of one capture of sample k (a LiDAR sweep `before` scans
+/// before its keyframe when before > 0); returns the file name it points at.
 std::string AddCaptureRecords(const SceneSlot& slot, const Rig& rig, const SensorCapture& capture,
-                              int k, int n, SampleOut* out) {
+                              int k, int before, const SynthOptions& options, SampleOut* out) {
+    const int n = options.samples_per_scene, sweeps = options.sweeps_per_sample;
     const std::string& channel = rig.channels[capture.channel];
     const bool lidar = capture.channel == 0;
-    const std::string token = DataToken(slot.name, channel, k, n);
+    const std::string token =
+        lidar ? LidarToken(slot.name, k, before, n) : DataToken(slot.name, channel, k, n);
     out->ego_pose.push_back({.token = token,
                              .timestamp = capture.timestamp,
                              .rotation = Wxyz(capture.T_global_ego.linear()),
                              .translation = capture.T_global_ego.translation()});
-    const std::string filename = "samples/" + channel + "/" + slot.logfile + "__" + channel + "__" +
+    const std::string filename = std::string(before > 0 ? "sweeps/" : "samples/") + channel + "/" +
+                                 slot.logfile + "__" + channel + "__" +
                                  std::to_string(capture.timestamp) + (lidar ? ".pcd.bin" : ".png");
     out->sample_data.push_back({.token = token,
                                 .sample_token = SampleToken(slot.name, k, n),
@@ -180,20 +207,29 @@ std::string AddCaptureRecords(const SceneSlot& slot, const Rig& rig, const Senso
                                     "calibrated_sensor/" + slot.logfile + "/" + channel),
                                 .timestamp = capture.timestamp,
                                 .fileformat = lidar ? "pcd" : "png",
-                                .is_key_frame = true,
+                                .is_key_frame = before == 0,
                                 .height = lidar ? 0 : kNuScenesImageHeight,
                                 .width = lidar ? 0 : kNuScenesImageWidth,
                                 .filename = filename,
-                                .prev = DataToken(slot.name, channel, k - 1, n),
-                                .next = DataToken(slot.name, channel, k + 1, n)});
+                                .prev = lidar ? LidarPrev(slot.name, k, before, sweeps, n)
+                                              : DataToken(slot.name, channel, k - 1, n),
+                                .next = lidar ? LidarNext(slot.name, k, before, sweeps, n)
+                                              : DataToken(slot.name, channel, k + 1, n)});
     return filename;
 }
 
-/// The LiDAR sweep of sample k as .pcd.bin bytes; `sweep` keeps which object each return hit.
+/// The LiDAR sweep of sample k (`before` sweeps before its keyframe; 0: the keyframe's own) as
+/// .pcd.bin bytes; `sweep` keeps which object each return hit.
 std::string CastSweep(const SceneSlot& slot, const SensorCapture& capture, const Snapshot& snapshot,
-                      int k, const SynthOptions& options, LidarSweep* sweep, SampleOut* out) {
+                      int k, int before, const SynthOptions& options, LidarSweep* sweep,
+                      SampleOut* out) {
     const Stopwatch watch;
-    const uint64_t seed = SeededRng::Derive(options.seed, uint64_t(slot.t0), uint64_t(k));
+    // The keyframes' streams are those of a dataset without sweeps.
+    const uint64_t seed =
+        before == 0
+            ? SeededRng::Derive(options.seed, uint64_t(slot.t0), uint64_t(k))
+            : SeededRng::Derive(SeededRng::Derive(options.seed, uint64_t(slot.t0), uint64_t(k)),
+                                0x5EEB, uint64_t(before));
     *sweep = CastLidar(slot.scene, snapshot, capture.T_road_sensor, options.lidar, seed);
     std::string bytes = PointFileBytes(*sweep);
     out->lidar_s += watch.Seconds();
@@ -238,7 +274,7 @@ std::vector<AnnotationOut> Annotate(const SceneSlot& slot, const Rig& rig, int64
     for (const int32_t owner : sweep.owner) {
         if (owner >= 0) ++returns[size_t(owner)];
     }
-    const double t = double(timestamp - slot.t0) * 1e-6;
+    const double t = slot.SceneTime(timestamp);
     const Eigen::Vector3d lidar = (scene.EgoPose(t) * rig.T_ego_sensor[0]).translation();
     std::vector<AnnotationOut> annotations;
     for (size_t i = 0; i < scene.objects.size(); ++i) {
@@ -266,18 +302,28 @@ SampleOut MakeSample(const SceneSlot& slot, const Rig& rig, int k, const fs::pat
     LidarSweep sweep;
     for (size_t c = 0; c < rig.channels.size(); ++c) {
         const SensorCapture capture = CaptureAt(slot, rig, c, timestamp);
-        const std::string filename =
-            AddCaptureRecords(slot, rig, capture, k, options.samples_per_scene, &out);
+        const std::string filename = AddCaptureRecords(slot, rig, capture, k, 0, options, &out);
         const Snapshot snapshot = SceneAt(slot.scene, capture.t);
         std::optional<std::string> bytes;
         if (c == 0) {
-            bytes = CastSweep(slot, capture, snapshot, k, options, &sweep, &out);
+            bytes = CastSweep(slot, capture, snapshot, k, 0, options, &sweep, &out);
         } else {
             bytes = RenderCamera(slot, rig, capture, snapshot, options, renderer, &pixels, &out);
         }
         if (bytes) WriteSampleFile(root / filename, *bytes, &out);
     }
     out.annotations = Annotate(slot, rig, timestamp, sweep, pixels, options);
+    // The LiDAR's sweeps before the keyframe, oldest first (nuScenes annotates none of them).
+    for (int before = options.sweeps_per_sample; before >= 1; --before) {
+        const SensorCapture capture =
+            CaptureAt(slot, rig, 0, timestamp - int64_t(before) * kSweepInterval);
+        const std::string filename =
+            AddCaptureRecords(slot, rig, capture, k, before, options, &out);
+        LidarSweep earlier;
+        const std::string bytes = CastSweep(slot, capture, SceneAt(slot.scene, capture.t), k,
+                                            before, options, &earlier, &out);
+        WriteSampleFile(root / filename, bytes, &out);
+    }
     return out;
 }
 
@@ -308,7 +354,8 @@ class RendererPool {
 std::vector<SceneSlot> MakeSceneSlots(const SynthOptions& options) {
     std::vector<SceneSlot> slots(size_t(options.num_scenes));
     SceneConfig scene_config = options.scene;
-    scene_config.duration = 0.5 * (options.samples_per_scene - 1) + 0.1;
+    const double lead = 1e-6 * double(options.sweeps_per_sample * kSweepInterval);
+    scene_config.duration = 0.5 * (options.samples_per_scene - 1) + 0.1 + lead;
     for (int s = 0; s < options.num_scenes; ++s) {
         SceneSlot& slot = slots[size_t(s)];
         SeededRng rng(SeededRng::Derive(options.seed, 0x5CE7E, uint64_t(s)));
@@ -320,6 +367,7 @@ std::vector<SceneSlot> MakeSceneSlots(const SynthOptions& options) {
         const double y = rng.Uniform(300.0, 2500.0), x = rng.Uniform(300.0, 2500.0);
         slot.T_global_road = MakeTransform(Eigen::Vector3d(x, y, 0.0), QuaternionFromYaw(slot.yaw));
         slot.t0 = 1533110400000000 + int64_t(s) * 600000000;  // 10 min apart
+        slot.lead = lead;
     }
     return slots;
 }

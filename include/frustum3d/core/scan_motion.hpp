@@ -57,9 +57,13 @@ struct ScanMotionConfig {
     /// The object's points are thinned to one per BEV voxel of this side first, or of a
     /// twentieth of the box's length when smaller (0: none) [m].
     double voxel = 0.15;
-    int max_points = 128;    ///< then at most this many of them (an even subsample)
-    int min_points = 10;     ///< fewer object points: no velocity
-    int candidates = 3;      ///< displacements of the newest scan refined through the older ones
+    int max_points = 128;  ///< then at most this many of them (an even subsample)
+    int min_points = 10;   ///< fewer object points: no velocity
+    int candidates = 3;    ///< displacements of the newest scan refined through the older ones
+    /// No velocity unless the newest past scan is at most this old [s]: in a scan 0.5 s old a
+    /// car parked in a row of bays matches its neighbour 2.7 m away as well as itself (the demo's
+    /// keyframes without sweeps: car AVE 1.13 -> 6.18 m/s), and a fast car has gone 15 m.
+    double max_newest_age = 0.2;
     double min_match = 0.4;  ///< a best mean match below this gives no velocity (0..1)
     /// Standing still wins when its mean match is within this of the best velocity's: as the
     /// vehicle drives by, its scans see other parts of a parked car, whose points then match

@@ -16,6 +16,10 @@ struct SynthOptions {
     std::string version = "v1.0-synth";  ///< version folder name
     int num_scenes = 2;                  ///< scenes "synth-0000", ... each in its own log
     int samples_per_scene = 10;          ///< keyframes, 0.5 s apart
+    /// LIDAR_TOP sweeps before each keyframe, 0.05 s apart (nuScenes' 20 Hz), in sweeps/LIDAR_TOP
+    /// with is_key_frame false and no annotations; 0..9. With sweeps the scene starts this much
+    /// earlier, so that the first keyframe's sweeps happen in it.
+    int sweeps_per_sample = 0;
     int train_scenes = -1;  ///< splits.json "train" = the first this many scenes, "val" the rest;
                             ///< -1: 70 % of them (at least one scene on each side when >= 2)
     bool write_images = true;        ///< false: the camera sample_data still point at PNG names
@@ -36,9 +40,9 @@ struct SynthSummary {
     double scene_s = 0.0, lidar_s = 0.0, render_s = 0.0, encode_s = 0.0, write_s = 0.0;
 };
 
-/// Writes DATAROOT/VERSION/*.json, DATAROOT/samples/LIDAR_TOP/*.pcd.bin and
-/// DATAROOT/samples/CAM_*/*.png. Throws std::invalid_argument for bad options and DatasetError
-/// when a file cannot be written.
+/// Writes DATAROOT/VERSION/*.json, DATAROOT/samples/LIDAR_TOP/*.pcd.bin,
+/// DATAROOT/samples/CAM_*/*.png and DATAROOT/sweeps/LIDAR_TOP/*.pcd.bin. Throws
+/// std::invalid_argument for bad options and DatasetError when a file cannot be written.
 SynthSummary WriteSyntheticNuScenes(const std::string& dataroot, const SynthOptions& options = {});
 
 /// The scene name of scene `index` ("synth-0000").
