@@ -13,6 +13,7 @@
 
 #include "frustum3d/core/scan_motion.hpp"
 #include "frustum3d/datasets/nuscenes.hpp"
+#include "frustum3d/workflows/detect.hpp"
 #include "testing_support.hpp"
 
 namespace frustum3d {
@@ -202,13 +203,17 @@ TEST(IndexedCloud, VisitsEveryPointOfAWindow) {
     std::uniform_real_distribution<double> u(-50.0, 50.0);
     Points p(3, 5000);
     for (Eigen::Index i = 0; i < p.cols(); ++i) p.col(i) << float(u(rng)), float(u(rng)), 0.0f;
+    p(0, 7) = std::nanf("");  // left out
     const IndexedCloud cloud(p, 0.0, 3.0);
+    ASSERT_EQ(cloud.size(), size_t(p.cols() - 1));
+    const Points& q = cloud.points();  // the same points, in bucket order
+    EXPECT_NEAR(q.cast<double>().row(1).sum(), p.cast<double>().row(1).sum() - p(1, 7), 1e-6);
     for (int trial = 0; trial < 20; ++trial) {
         const double x0 = u(rng), y0 = u(rng), x1 = x0 + 7.0, y1 = y0 + 4.0;
-        std::vector<bool> visited(size_t(p.cols()), false);
+        std::vector<bool> visited(cloud.size(), false);
         cloud.ForEachNear(x0, y0, x1, y1, [&](uint32_t i) { visited[i] = true; });
-        for (Eigen::Index i = 0; i < p.cols(); ++i) {
-            const bool inside = p(0, i) >= x0 && p(0, i) <= x1 && p(1, i) >= y0 && p(1, i) <= y1;
+        for (Eigen::Index i = 0; i < q.cols(); ++i) {
+            const bool inside = q(0, i) >= x0 && q(0, i) <= x1 && q(1, i) >= y0 && q(1, i) <= y1;
             ASSERT_TRUE(!inside || visited[size_t(i)]) << "point " << i << " missed";
         }
     }
@@ -216,20 +221,6 @@ TEST(IndexedCloud, VisitsEveryPointOfAWindow) {
 
 // ---------------------------------------------------------------------------------------------
 // Real data: PandaSet sequence 002 at 10 Hz, whose earlier keyframes are its past scans.
-
-/// The past scans of `frame` moved into its LiDAR frame.
-std::vector<IndexedCloud> PastCloudsOf(const Frame& frame) {
-    std::vector<IndexedCloud> past;
-    const Transform T_lidar_global = frame.T_global_lidar.inverse(Eigen::Isometry);
-    for (const PastScan& scan : frame.past_scans) {
-        const Eigen::Matrix3f T = (T_lidar_global * scan.T_global_lidar).linear().cast<float>();
-        const Eigen::Vector3f t =
-            (T_lidar_global * scan.T_global_lidar).translation().cast<float>();
-        Points moved = (T * scan.points).colwise() + t;
-        past.emplace_back(std::move(moved), 1e-6 * double(frame.timestamp - scan.timestamp));
-    }
-    return past;
-}
 
 TEST(NuScenesPandaset, ScanVelocityAgreesWithTheAnnotations) {
     FRUSTUM3D_REQUIRE_SHARED("data/nuscenes-pandaset");
@@ -245,7 +236,7 @@ TEST(NuScenesPandaset, ScanVelocityAgreesWithTheAnnotations) {
         const Frame frame = dataset.LoadFrame(f);
         ASSERT_EQ(frame.past_scans.size(), 5u);
         const IndexedCloud now(frame.points);
-        const std::vector<IndexedCloud> past = PastCloudsOf(frame);
+        const std::vector<IndexedCloud> past = PastClouds(frame);
         const Eigen::Matrix2d R_lidar_global =
             frame.T_global_lidar.linear().transpose().topLeftCorner<2, 2>();
         for (const Annotation& a : frame.annotations) {

@@ -24,6 +24,7 @@
 #include "frustum3d/synth/lidar.hpp"
 #include "frustum3d/synth/render.hpp"
 #include "frustum3d/synth/writer.hpp"
+#include "frustum3d/workflows/detect.hpp"
 #include "frustum3d/workflows/workflows.hpp"
 #include "testing_support.hpp"
 
@@ -520,14 +521,7 @@ TEST(SynthWriter, SweepsChainBeforeEachKeyframeAndShowTheTrafficsMotion) {
     // annotations' velocity (moving) or none (parked), so poses, times and objects agree.
     const Frame frame = dataset.LoadFrame(2);
     const IndexedCloud now(frame.points);
-    std::vector<IndexedCloud> past;
-    const Transform T_lidar_global = frame.T_global_lidar.inverse(Eigen::Isometry);
-    for (const PastScan& scan : frame.past_scans) {
-        const Transform T = T_lidar_global * scan.T_global_lidar;
-        past.emplace_back(Points((T.linear().cast<float>() * scan.points).colwise() +
-                                 T.translation().cast<float>()),
-                          1e-6 * double(frame.timestamp - scan.timestamp));
-    }
+    const std::vector<IndexedCloud> past = PastClouds(frame);
     const Eigen::Matrix2d R_lidar_global =
         frame.T_global_lidar.linear().transpose().topLeftCorner<2, 2>();
     int moving = 0, still = 0;

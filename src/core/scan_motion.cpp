@@ -40,13 +40,16 @@ IndexedCloud::IndexedCloud(Points points, double age, double bucket)
         ++starts_[bucket_of[size_t(i)] + 1];
     }
     for (size_t b = 1; b < starts_.size(); ++b) starts_[b] += starts_[b - 1];
-    order_.resize(starts_.back());
+    // The points themselves are stored grouped by bucket, so that a window's visit reads memory
+    // in order (non-finite points are dropped).
     std::vector<uint32_t> fill(starts_.begin(), starts_.end() - 1);
+    Points sorted(3, Eigen::Index(starts_.back()));
     for (Eigen::Index i = 0; i < n; ++i) {
         if (bucket_of[size_t(i)] != std::numeric_limits<uint32_t>::max()) {
-            order_[fill[bucket_of[size_t(i)]]++] = uint32_t(i);
+            sorted.col(Eigen::Index(fill[bucket_of[size_t(i)]]++)) = points_.col(i);
         }
     }
+    points_ = std::move(sorted);
 }
 
 namespace {
@@ -118,19 +121,20 @@ ObjectPoints GatherObject(const IndexedCloud& current, const Box3D& box,
     return object;
 }
 
-/// A past scan's squared distance to its nearest point over a window, capped at r^2, so that a
-/// point's match is one bilinear read.
+/// A past scan's match over a window: per cell 1 - d^2 / r^2 for the distance d to the nearest
+/// past point (0 beyond r), so that a point's match is one bilinear read.
 class MatchGrid {
   public:
     /// The points of `cloud` in the band [z0, z1] within the window [x0, x1] x [y0, y1].
     void Build(const IndexedCloud& cloud, double x0, double y0, double x1, double y1, double z0,
                double z1, const ScanMotionConfig& config) {
         cell_ = config.cell;
+        inv_cell_ = 1.0 / cell_;
         r2_ = config.match_radius * config.match_radius;
         x0_ = x0, y0_ = y0;
         nx_ = std::max(2, int(std::ceil((x1 - x0) / cell_)) + 1);
         ny_ = std::max(2, int(std::ceil((y1 - y0) / cell_)) + 1);
-        d2_.assign(size_t(nx_) * size_t(ny_), float(r2_));
+        match_.assign(size_t(nx_) * size_t(ny_), float(r2_));
         const int reach = int(std::ceil(config.match_radius / cell_));
         const Points& p = cloud.points();
         const double r = config.match_radius;
@@ -142,37 +146,40 @@ class MatchGrid {
             const int gy = int(std::lround((py - y0_) / cell_));
             for (int yy = std::max(0, gy - reach); yy <= std::min(ny_ - 1, gy + reach); ++yy) {
                 const double dy = y0_ + yy * cell_ - py;
-                float* row = d2_.data() + size_t(yy) * size_t(nx_);
+                float* row = match_.data() + size_t(yy) * size_t(nx_);
                 for (int xx = std::max(0, gx - reach); xx <= std::min(nx_ - 1, gx + reach); ++xx) {
                     const double dx = x0_ + xx * cell_ - px;
                     row[xx] = std::min(row[xx], float(dx * dx + dy * dy));
                 }
             }
         });
+        // Each cell's match, so that a point's is one bilinear read.
+        const float inv_r2 = float(1.0 / r2_);
+        for (float& v : match_) v = std::max(0.0f, 1.0f - v * inv_r2);
     }
 
-    /// The mean match of `points` shifted by (-dx, -dy).
+    /// The mean match of `points` shifted by (-dx, -dy): bilinear in the cells' matches.
     double MeanMatch(const std::vector<Eigen::Vector2f>& points, double dx, double dy) const {
-        double sum = 0.0;
-        for (const Eigen::Vector2f& q : points) sum += Match(q.x() - dx, q.y() - dy);
-        return points.empty() ? 0.0 : sum / double(points.size());
+        const float ox = float((x0_ + dx) * inv_cell_), oy = float((y0_ + dy) * inv_cell_);
+        const float inv_cell = float(inv_cell_);
+        const float max_x = float(nx_ - 1), max_y = float(ny_ - 1);
+        float sum = 0.0f;
+        for (const Eigen::Vector2f& q : points) {
+            const float gx = q.x() * inv_cell - ox, gy = q.y() * inv_cell - oy;
+            if (!(gx >= 0.0f && gy >= 0.0f && gx < max_x && gy < max_y)) continue;
+            const int ix = int(gx), iy = int(gy);
+            const float fx = gx - float(ix), fy = gy - float(iy);
+            const float* row = match_.data() + size_t(iy) * size_t(nx_) + size_t(ix);
+            sum += (1.0f - fy) * ((1.0f - fx) * row[0] + fx * row[1]) +
+                   fy * ((1.0f - fx) * row[nx_] + fx * row[nx_ + 1]);
+        }
+        return points.empty() ? 0.0 : double(sum) / double(points.size());
     }
 
   private:
-    double Match(double x, double y) const {
-        const double gx = (x - x0_) / cell_, gy = (y - y0_) / cell_;
-        if (!(gx >= 0.0 && gy >= 0.0 && gx < nx_ - 1 && gy < ny_ - 1)) return 0.0;
-        const int ix = int(gx), iy = int(gy);
-        const double fx = gx - ix, fy = gy - iy;
-        const float* row = d2_.data() + size_t(iy) * size_t(nx_) + size_t(ix);
-        const double d2 = (1 - fy) * ((1 - fx) * row[0] + fx * row[1]) +
-                          fy * ((1 - fx) * row[nx_] + fx * row[nx_ + 1]);
-        return std::max(0.0, 1.0 - d2 / r2_);
-    }
-
-    double cell_ = 0.1, r2_ = 0.09, x0_ = 0.0, y0_ = 0.0;
+    double cell_ = 0.1, inv_cell_ = 10.0, r2_ = 0.09, x0_ = 0.0, y0_ = 0.0;
     int nx_ = 0, ny_ = 0;
-    std::vector<float> d2_;
+    std::vector<float> match_;  ///< per cell: first the squared distance, then the match
 };
 
 /// The grid of `cloud` covering the object displaced back by v x age, +- `slack` [m].
@@ -237,6 +244,7 @@ Candidate Refine(const std::vector<const IndexedCloud*>& scans, const ObjectPoin
     double uncertainty = 1.5 * WideStep(max_speed * scans[0]->age(), config) / scans[0]->age();
     for (size_t k = 0; k < scans.size(); ++k) {
         const double age = scans[k]->age();
+        const std::vector<Eigen::Vector2f>& points = object.all;
         BuildAround(*scans[k], object, v, uncertainty * age + config.cell, config, &grids[k]);
         const double step = std::max(0.5 * config.cell / age, uncertainty / 8.0);
         const int n = int(std::ceil(uncertainty / step));
@@ -247,7 +255,7 @@ Candidate Refine(const std::vector<const IndexedCloud*>& scans, const ObjectPoin
                 const Eigen::Vector2d u = v + step * Eigen::Vector2d(ix, iy);
                 double sum = 0.0;
                 for (size_t j = 0; j <= k; ++j) {
-                    sum += grids[j].MeanMatch(object.all, u.x() * scans[j]->age(),
+                    sum += grids[j].MeanMatch(points, u.x() * scans[j]->age(),
                                               u.y() * scans[j]->age());
                 }
                 if (sum > best_sum) best_sum = sum, best = u;

@@ -106,11 +106,7 @@ FrameDetections DetectFrame(const Frame& frame, size_t frame_index, const Detect
     return out;
 }
 
-void MeasureScanVelocities(const Frame& frame, const TrackerConfig& tracker,
-                           const ScanMotionConfig& config, FrameDetections* detections) {
-    if (frame.past_scans.empty() || detections->objects.empty()) return;
-    const Stopwatch watch;
-    const IndexedCloud current(frame.points);
+std::vector<IndexedCloud> PastClouds(const Frame& frame) {
     const Transform T_lidar_global = frame.T_global_lidar.inverse(Eigen::Isometry);
     std::vector<IndexedCloud> past;
     for (const PastScan& scan : frame.past_scans) {
@@ -119,6 +115,15 @@ void MeasureScanVelocities(const Frame& frame, const TrackerConfig& tracker,
                        T_lidar_past.translation().cast<float>();
         past.emplace_back(std::move(moved), 1e-6 * double(frame.timestamp - scan.timestamp));
     }
+    return past;
+}
+
+void MeasureScanVelocities(const Frame& frame, const TrackerConfig& tracker,
+                           const ScanMotionConfig& config, FrameDetections* detections) {
+    if (frame.past_scans.empty() || detections->objects.empty()) return;
+    const Stopwatch watch;
+    const IndexedCloud current(frame.points);
+    const std::vector<IndexedCloud> past = PastClouds(frame);
     const Eigen::Matrix2d R_global_lidar = frame.T_global_lidar.linear().topLeftCorner<2, 2>();
     for (DetectedObject& o : detections->objects) {
         const double max_speed = MaxSpeedOf(tracker, o.detection_class);

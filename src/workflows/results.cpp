@@ -152,7 +152,13 @@ std::string DescribeDetectRun(const DetectRunResult& run, const std::string& sou
         (t.frustum_ms + t.ground_ms + t.segmentation_ms + t.features_ms + t.regression_ms) / n,
         t.frustum_ms / n, t.ground_ms / n, t.segmentation_ms / n, t.features_ms / n,
         t.regression_ms / n);
-    return out + line;
+    out += line;
+    if (t.motion_ms > 0.0) {
+        std::snprintf(line, sizeof line, "; velocity from past scans %.3f ms per object",
+                      t.motion_ms / n);
+        out += line;
+    }
+    return out;
 }
 
 namespace {

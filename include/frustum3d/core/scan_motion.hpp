@@ -21,19 +21,19 @@
 namespace frustum3d {
 
 /// A point cloud bucketed by BEV position, to visit the points of a window without a scan of
-/// the whole cloud. Non-finite points are left out.
+/// the whole cloud. Non-finite points are left out, and the points are kept in bucket order.
 class IndexedCloud {
   public:
     IndexedCloud() = default;
     /// `age`: how long before the current frame the cloud was taken [s] (0 for the current one).
     explicit IndexedCloud(Points points, double age = 0.0, double bucket = 2.0);
 
-    const Points& points() const { return points_; }
+    const Points& points() const { return points_; }  ///< the finite points, in bucket order
     double age() const { return age_; }
     size_t size() const { return size_t(points_.cols()); }
 
-    /// Calls visit(index) for every point whose bucket overlaps [x0, x1] x [y0, y1]: a superset
-    /// of the points inside, which the caller tests.
+    /// Calls visit(index) (a column of points()) for every point whose bucket overlaps
+    /// [x0, x1] x [y0, y1]: a superset of the points inside, which the caller tests.
     template <typename Visit>
     void ForEachNear(double x0, double y0, double x1, double y1, Visit&& visit) const;
 
@@ -43,8 +43,7 @@ class IndexedCloud {
     double bucket_ = 2.0;
     double origin_x_ = 0.0, origin_y_ = 0.0;
     int nx_ = 0, ny_ = 0;
-    std::vector<uint32_t> starts_;  ///< per bucket (row-major), into order_; nx * ny + 1
-    std::vector<uint32_t> order_;   ///< point indices grouped by bucket
+    std::vector<uint32_t> starts_;  ///< per bucket (row-major), into points_; nx * ny + 1
 };
 
 struct ScanMotionConfig {
@@ -108,7 +107,7 @@ void IndexedCloud::ForEachNear(double x0, double y0, double x1, double y1, Visit
     for (int by = by0; by <= by1; ++by) {
         for (int bx = bx0; bx <= bx1; ++bx) {
             const size_t b = size_t(by) * size_t(nx_) + size_t(bx);
-            for (uint32_t k = starts_[b]; k < starts_[b + 1]; ++k) visit(order_[k]);
+            for (uint32_t k = starts_[b]; k < starts_[b + 1]; ++k) visit(k);
         }
     }
 }

@@ -112,6 +112,10 @@ struct DetectRunResult {
 /// one camera's proposals are distinct objects. Returns the number dropped.
 int MergeDuplicates(const DuplicateConfig& config, std::vector<DetectedObject>* objects);
 
+/// The frame's past scans moved into its LiDAR frame (ego motion removed: the world stands
+/// still), each with its age before the frame [s], for EstimateScanMotion.
+std::vector<IndexedCloud> PastClouds(const Frame& frame);
+
 /// Step 5a: fills scan_velocity_global and scan_match of every object of `detections` (boxes of
 /// `frame`) from the frame's past scans, each moved into the frame's LiDAR frame; adds the time to
 /// detections->times.motion_ms. Nothing happens for a frame without past scans. A class whose
