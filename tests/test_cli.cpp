@@ -305,6 +305,17 @@ TEST(Cli, TrainThenEvaluateAnotherScene) {
     EXPECT_NE(result.output.find("damaged.json"), std::string::npos) << result.output;
 }
 
+// The boxes of a nuScenes submission written as moving vehicles.
+size_t MovingBoxes(const nlohmann::json& written) {
+    size_t moving = 0;
+    for (const auto& [token, boxes] : written["results"].items()) {
+        for (const auto& box : boxes) {
+            moving += box["attribute_name"].get<std::string>() == "vehicle.moving";
+        }
+    }
+    return moving;
+}
+
 TEST(Cli, EsfOptionsAndTimePartReachTheModelAndTheResults) {
     const fs::path dir = frustum3d::testing::ScratchDir("cli_esf_time_part");
     ASSERT_EQ(RunCli("fixture --out " + (dir / "data").string()).exit_code, 0);
@@ -360,29 +371,14 @@ TEST(Cli, EsfOptionsAndTimePartReachTheModelAndTheResults) {
         EXPECT_EQ(result.output.find("29 earlier samples") != std::string::npos, history)
             << result.output;
         // With history the test sample's moving cars have velocities; alone, none can.
-        size_t moving = 0;
-        for (const auto& [token, boxes] : written["results"].items()) {
-            for (const auto& box : boxes) {
-                moving += box["attribute_name"].get<std::string>() == "vehicle.moving";
-            }
-        }
-        EXPECT_EQ(moving > 0, history) << result.output;
+        EXPECT_EQ(MovingBoxes(written) > 0, history) << result.output;
     }
     // With past scans (the default) the test sample alone has moving cars: its two sweeps 0.05
     // and 0.1 s before show them move, as a robot's previous scans would.
     result = RunCli("detect " + synth_data + "--time-part test --model " + synth_model.string() +
                     " --out " + results.string() + " --no-history");
     ASSERT_EQ(result.exit_code, 0) << result.output;
-    {
-        const nlohmann::json written = ReadJson(results);
-        size_t moving = 0;
-        for (const auto& [token, boxes] : written["results"].items()) {
-            for (const auto& box : boxes) {
-                moving += box["attribute_name"].get<std::string>() == "vehicle.moving";
-            }
-        }
-        EXPECT_GT(moving, 0u) << result.output;
-    }
+    EXPECT_GT(MovingBoxes(ReadJson(results)), 0u) << result.output;
     // --still-significance reaches the tracker: without the still test more boxes of the test
     // sample carry a (jitter) velocity.
     std::map<std::string, size_t> with_velocity;

@@ -154,6 +154,18 @@ TEST(ScanMotion, DegenerateInputsGiveNoVelocity) {
         EstimateScanMotion(now, CarBox(8.0, -4.0), PastScans(starts, vel, {0.5}), 30.0, old_ok);
     ASSERT_TRUE(old.known);
     EXPECT_NEAR(old.velocity.x(), 5.0, 0.2);
+    // A damaged chain's scan a microsecond old is left out (it would ask for a search of km/s),
+    // and the others still give the velocity.
+    std::vector<IndexedCloud> with_fresh = PastScans(starts, vel, {0.1, 0.2});
+    with_fresh.emplace_back(Scan(starts, vel, 1e-6, 5), 1e-6);
+    const ScanMotion fresh = EstimateScanMotion(now, CarBox(8.0, -4.0), with_fresh, 30.0);
+    ASSERT_TRUE(fresh.known);
+    EXPECT_EQ(fresh.scans, 2);
+    EXPECT_NEAR(fresh.velocity.x(), 5.0, 0.15);
+    // A box that is not finite.
+    Box3D nan_box = CarBox(8.0, -4.0);
+    nan_box.yaw = std::nan("");
+    EXPECT_FALSE(EstimateScanMotion(now, nan_box, past, 30.0).known);
     // A static class is not searched.
     EXPECT_FALSE(EstimateScanMotion(now, CarBox(8.0, -4.0), past, 0.0).known);
     // A box over nothing but ground: no object points.
@@ -196,6 +208,21 @@ TEST(ScanMotion, BadSettingsAreRefused) {
     EXPECT_THROW(EstimateScanMotion(now, CarBox(8.0, -4.0), {}, 30.0, config),
                  std::invalid_argument);
     EXPECT_THROW(IndexedCloud(Points(3, 0), 0.0, 0.0), std::invalid_argument);
+}
+
+TEST(IndexedCloud, FarAndNonFinitePointsKeepItSmallAndWhole) {
+    // A stray point 1e12 m away coarsens the buckets instead of failing to allocate them.
+    Points p(3, 4);
+    p << 0.0f, 1.0f, 1e12f, 2.0f, 0.0f, 1.0f, -1e12f, 2.0f, 0.0f, 0.0f, 0.0f, 0.0f;
+    const IndexedCloud far(p);
+    EXPECT_EQ(far.size(), 4u);
+    int visited = 0;
+    far.ForEachNear(-1e300, -1e300, 1e300, 1e300, [&](uint32_t) { ++visited; });
+    EXPECT_EQ(visited, 4);
+    // Only non-finite points: nothing is kept.
+    const IndexedCloud none(Points::Constant(3, 4, std::nanf("")));
+    EXPECT_EQ(none.size(), 0u);
+    none.ForEachNear(-1.0, -1.0, 1.0, 1.0, [&](uint32_t) { ADD_FAILURE() << "visited"; });
 }
 
 TEST(IndexedCloud, VisitsEveryPointOfAWindow) {

@@ -502,7 +502,7 @@ TEST(SynthWriter, SweepsChainBeforeEachKeyframeAndShowTheTrafficsMotion) {
     for (size_t f = 0; f < dataset.NumFrames(); ++f) {
         const Frame frame = dataset.LoadFrame(f);
         // The four sweeps 0.05 s apart, then (from the second keyframe on) the keyframe 0.5 s
-        // before and the first keyframe's sweep at exactly 0.55 s, the oldest max_age takes.
+        // before and that keyframe's newest sweep at exactly 0.55 s, the oldest max_age takes.
         const std::vector<int64_t> ages =
             f == 0 ? std::vector<int64_t>{50000, 100000, 150000, 200000}
                    : std::vector<int64_t>{50000, 100000, 150000, 200000, 500000, 550000};
@@ -536,6 +536,10 @@ TEST(SynthWriter, SweepsChainBeforeEachKeyframeAndShowTheTrafficsMotion) {
     }
     EXPECT_GT(moving, 0);
     EXPECT_GT(still, 0);
+    // A sweep file that is absent (a keyframe-only copy) ends the chain there, without an error.
+    fs::remove(frame.past_scans[2].lidar_path);
+    EXPECT_EQ(dataset.LoadFrame(2).past_scans.size(), 2u);
+    EXPECT_EQ(dataset.LoadFrame(2, false).past_scans.size(), 6u);  // no points: no file read
     options.sweeps_per_sample = 10;
     EXPECT_THROW(WriteSyntheticNuScenes(root.string(), options), std::invalid_argument);
 }

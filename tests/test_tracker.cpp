@@ -260,8 +260,7 @@ TEST(Tracker, AMeasuredVelocityIsTheTracksFromItsFirstSample) {
         std::vector<TrackInput> inputs = {{{12.0 * t, 0.0}, "car", 1.0, {12.0, 0.0}},
                                           {{5.0, -8.0}, "car", 1.0, {0.1, 0.0}},
                                           {{-20.0 + 6.0 * t, 10.0}, "car", 1.0, {nan, nan}}};
-        // The measurement misses at the third sample: the track keeps the last one until a
-        // slope of its centres is known.
+        // The measurement misses at the third sample: a slope of the centres is known by then.
         if (k == 2) inputs[0].measured_velocity = {nan, nan};
         const auto out = tracker.Update(t, inputs);
         EXPECT_TRUE(out[0].velocity_known) << k;
@@ -272,6 +271,18 @@ TEST(Tracker, AMeasuredVelocityIsTheTracksFromItsFirstSample) {
         EXPECT_EQ(out[0].track_id, 0);
         EXPECT_EQ(out[1].track_id, 1);
     }
+    // At 10 Hz a missed measurement comes before the slope (0.4 s): the track keeps the last
+    // measured velocity, 11 m/s although its centres move at 12.
+    Tracker fast;
+    for (int k = 0; k < 4; ++k) {
+        const Eigen::Vector2d measured =
+            k == 0 ? Eigen::Vector2d(11.0, 0.0) : Eigen::Vector2d(nan, nan);
+        const auto out = fast.Update(0.1 * k, {{{1.2 * k, 0.0}, "car", 1.0, measured}});
+        EXPECT_TRUE(out[0].velocity_known) << k;
+        EXPECT_NEAR(out[0].velocity.x(), 11.0, 1e-9) << k;
+    }
+    EXPECT_NEAR(fast.Update(0.4, {{{4.8, 0.0}, "car", 1.0, {nan, nan}}})[0].velocity.x(), 12.0,
+                1e-9);  // from 0.4 s the slope
     // A measured track's gate is the known velocity's: 2 m + 3 m/s x dt around its prediction,
     // so a car 3 m beyond it after 0.5 s starts a new track (an unknown one would take it).
     Tracker gated;

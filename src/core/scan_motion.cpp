@@ -24,11 +24,15 @@ IndexedCloud::IndexedCloud(Points points, double age, double bucket)
         y0 = std::min(y0, double(points_(1, i)));
         y1 = std::max(y1, double(points_(1, i)));
     }
-    if (!(x1 >= x0)) return;  // no finite point
+    if (!(x1 >= x0)) {  // no finite point
+        points_.resize(3, 0);
+        return;
+    }
     origin_x_ = x0, origin_y_ = y0;
-    // At most 4096 buckets a side: a far stray point makes buckets coarser, not the grid huge.
-    nx_ = std::min(4096, int((x1 - x0) / bucket_) + 1);
-    ny_ = std::min(4096, int((y1 - y0) / bucket_) + 1);
+    // At most 4096 buckets a side: a far stray point makes buckets coarser, not the grid huge
+    // (clamped as doubles: a range beyond an int's would not convert).
+    nx_ = int(std::min(4095.0, (x1 - x0) / bucket_)) + 1;
+    ny_ = int(std::min(4095.0, (y1 - y0) / bucket_)) + 1;
     bucket_ = std::max({bucket_, (x1 - x0) / (nx_ - 0.5), (y1 - y0) / (ny_ - 0.5)});
     std::vector<uint32_t> bucket_of(size_t(n), std::numeric_limits<uint32_t>::max());
     starts_.assign(size_t(nx_) * size_t(ny_) + 1, 0);
@@ -121,6 +125,9 @@ ObjectPoints GatherObject(const IndexedCloud& current, const Box3D& box,
     return object;
 }
 
+/// The largest match grid's side [cells]: 102 m at the default cell.
+constexpr int kMaxGridSide = 1024;
+
 /// A past scan's match over a window: per cell 1 - d^2 / r^2 for the distance d to the nearest
 /// past point (0 beyond r), so that a point's match is one bilinear read.
 class MatchGrid {
@@ -132,8 +139,9 @@ class MatchGrid {
         inv_cell_ = 1.0 / cell_;
         r2_ = config.match_radius * config.match_radius;
         x0_ = x0, y0_ = y0;
-        nx_ = std::max(2, int(std::ceil((x1 - x0) / cell_)) + 1);
-        ny_ = std::max(2, int(std::ceil((y1 - y0) / cell_)) + 1);
+        // At most kMaxGridSide cells a side (the search's windows stay well inside it).
+        nx_ = int(std::clamp(std::ceil((x1 - x0) / cell_), 1.0, double(kMaxGridSide - 1))) + 1;
+        ny_ = int(std::clamp(std::ceil((y1 - y0) / cell_), 1.0, double(kMaxGridSide - 1))) + 1;
         match_.assign(size_t(nx_) * size_t(ny_), float(r2_));
         const int reach = int(std::ceil(config.match_radius / cell_));
         const Points& p = cloud.points();
@@ -241,7 +249,8 @@ Candidate Refine(const std::vector<const IndexedCloud*>& scans, const ObjectPoin
     std::vector<MatchGrid> grids(scans.size());
     Eigen::Vector2d v = start.velocity;
     // [m/s], of the wide search
-    double uncertainty = 1.5 * WideStep(max_speed * scans[0]->age(), config) / scans[0]->age();
+    double uncertainty = std::min(
+        2.0 * max_speed, 1.5 * WideStep(max_speed * scans[0]->age(), config) / scans[0]->age());
     for (size_t k = 0; k < scans.size(); ++k) {
         const double age = scans[k]->age();
         const std::vector<Eigen::Vector2f>& points = object.all;
@@ -262,7 +271,7 @@ Candidate Refine(const std::vector<const IndexedCloud*>& scans, const ObjectPoin
             }
         }
         v = best;
-        uncertainty = 2.0 * step;
+        uncertainty = std::min(2.0 * max_speed, 2.0 * step);
     }
     double total = 0.0;
     for (size_t j = 0; j < scans.size(); ++j) {
@@ -289,12 +298,12 @@ void Validate(const ScanMotionConfig& c, double max_speed) {
                     c.box_margin >= 0.0 && std::isfinite(c.box_margin) && c.max_points >= 1 &&
                     c.min_points >= 1 && c.candidates >= 1 && c.min_match >= 0.0 &&
                     c.min_match <= 1.0 && c.still_margin >= 0.0 && c.still_margin <= 1.0 &&
-                    c.max_newest_age > 0.0;
+                    c.min_age > 0.0 && c.max_newest_age >= c.min_age;
     if (!ok) {
         throw std::invalid_argument(
             "ScanMotionConfig: match_radius and cell must be positive (cell <= match_radius), "
             "margins finite, point counts and candidates >= 1, min_match and still_margin in "
-            "[0, 1], max_newest_age > 0");
+            "[0, 1], 0 < min_age <= max_newest_age");
     }
     if (!(max_speed >= 0.0) || !std::isfinite(max_speed)) {
         throw std::invalid_argument(
@@ -310,10 +319,12 @@ ScanMotion EstimateScanMotion(const IndexedCloud& current, const Box3D& box,
                               const ScanMotionConfig& config) {
     Validate(config, max_speed);
     ScanMotion result;
-    if (max_speed <= 0.0) return result;
+    const bool finite_box = box.center.allFinite() && std::isfinite(box.w) &&
+                            std::isfinite(box.l) && std::isfinite(box.h) && std::isfinite(box.yaw);
+    if (max_speed <= 0.0 || !finite_box) return result;
     std::vector<const IndexedCloud*> scans;
     for (const IndexedCloud& cloud : past) {
-        if (cloud.age() > 0.0 && std::isfinite(cloud.age())) scans.push_back(&cloud);
+        if (cloud.age() >= config.min_age && std::isfinite(cloud.age())) scans.push_back(&cloud);
     }
     std::stable_sort(scans.begin(), scans.end(), [](const IndexedCloud* a, const IndexedCloud* b) {
         return a->age() < b->age();

@@ -310,16 +310,21 @@ Frame NuScenesDataset::BuildFrame(uint32_t sample, bool with_points) const {
 void NuScenesDataset::AddPastScans(const nuscenes_internal::KeyframeRecord& lidar, bool with_points,
                                    Frame* frame) const {
     const Tables& t = *tables_;
-    const double oldest = double(frame->timestamp) - 1e6 * past_scans_.max_age;
+    // Ages count from the sample's timestamp, which nuScenes defines as its LIDAR_TOP keyframe's.
+    const int64_t oldest = frame->timestamp - std::llround(1e6 * past_scans_.max_age);
     int64_t newer = frame->timestamp;
     for (uint32_t ref = lidar.prev_scan;
          ref != kNone && int(frame->past_scans.size()) < past_scans_.max_scans;) {
         const bool sweep = (ref & kSweepBit) != 0;
         const auto& record = sweep ? t.sweeps[ref & ~kSweepBit] : t.keyframes[ref];
         // A chain that does not go back in time (a damaged table) ends here.
-        if (record.timestamp >= newer || double(record.timestamp) < oldest) break;
+        if (record.timestamp >= newer || record.timestamp < oldest) break;
         PastScan scan;
         scan.lidar_path = (fs::path(dataroot_) / record.filename).string();
+        // nuScenes' keyframe-only archives ship no sweep files: the chain ends where they are
+        // absent (a file that is there but damaged is an error, as the keyframe's is).
+        std::error_code ec;
+        if (with_points && !fs::exists(scan.lidar_path, ec)) break;
         scan.token = sweep ? t.sweep_tokens.Get(ref & ~kSweepBit) : t.keyframe_tokens.Get(ref);
         scan.timestamp = record.timestamp;
         scan.T_global_lidar = t.ego_poses[record.ego_pose] *

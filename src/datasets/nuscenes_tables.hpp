@@ -113,8 +113,8 @@ inline constexpr uint32_t kSweepBit = 0x80000000u;
 
 /// A keyframe sample_data record of LIDAR_TOP or a camera, or a LIDAR_TOP sweep.
 struct KeyframeRecord {
-    /// LIDAR_TOP with past scans kept: the scan its `prev` names (a kSweepBit reference), kNone
-    /// at the start of the chain or when past scans are not kept.
+    /// LIDAR_TOP with past scans kept: the scan its `prev` names (a keyframe index, or a sweep's
+    /// with kSweepBit), kNone at the start of the chain or when past scans are not kept.
     uint32_t prev_scan = kNone;
     uint32_t calibrated_sensor = kNone;
     uint32_t ego_pose = kNone;  ///< index into Tables::ego_poses

@@ -224,7 +224,8 @@ std::string CastSweep(const SceneSlot& slot, const SensorCapture& capture, const
                       int k, int before, const SynthOptions& options, LidarSweep* sweep,
                       SampleOut* out) {
     const Stopwatch watch;
-    // The keyframes' streams are those of a dataset without sweeps.
+    // The keyframes draw the random streams they draw without sweeps (what they see shifts with
+    // the scene's earlier start).
     const uint64_t seed =
         before == 0
             ? SeededRng::Derive(options.seed, uint64_t(slot.t0), uint64_t(k))

@@ -153,9 +153,10 @@ std::string DescribeDetectRun(const DetectRunResult& run, const std::string& sou
         t.frustum_ms / n, t.ground_ms / n, t.segmentation_ms / n, t.features_ms / n,
         t.regression_ms / n);
     out += line;
-    if (t.motion_ms > 0.0) {
-        std::snprintf(line, sizeof line, "; velocity from past scans %.3f ms per object",
-                      t.motion_ms / n);
+    if (t.motion_ms > 0.0 && run.detections > 0) {
+        // Per box after merging, the boxes it measured, with the frames' indexing of the scans.
+        std::snprintf(line, sizeof line, "; velocity from past scans %.3f ms per box",
+                      t.motion_ms / run.detections);
         out += line;
     }
     return out;

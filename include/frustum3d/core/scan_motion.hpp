@@ -63,6 +63,9 @@ struct ScanMotionConfig {
     /// car parked in a row of bays matches its neighbour 2.7 m away as well as itself (the demo's
     /// keyframes without sweeps: car AVE 1.13 -> 6.18 m/s), and a fast car has gone 15 m.
     double max_newest_age = 0.2;
+    /// Past scans younger than this are left out [s]: a damaged chain's scan microseconds old
+    /// would ask for a search of km/s.
+    double min_age = 0.01;
     double min_match = 0.4;  ///< a best mean match below this gives no velocity (0..1)
     /// Standing still wins when its mean match is within this of the best velocity's: as the
     /// vehicle drives by, its scans see other parts of a parked car, whose points then match
@@ -83,7 +86,8 @@ struct ScanMotion {
 };
 
 /// The velocity of the object boxed by `box` (current LiDAR frame) from the `past` clouds, each
-/// already in the current LiDAR frame and with its age > 0 (others are skipped). `max_speed`
+/// already in the current LiDAR frame and at least min_age old (others are skipped); a box that
+/// is not finite gives no velocity. `max_speed`
 /// bounds the search [m/s]; 0 (a static class) gives no velocity. Throws std::invalid_argument
 /// for a non-finite or negative max_speed or a bad config.
 ScanMotion EstimateScanMotion(const IndexedCloud& current, const Box3D& box,
@@ -93,11 +97,12 @@ ScanMotion EstimateScanMotion(const IndexedCloud& current, const Box3D& box,
 template <typename Visit>
 void IndexedCloud::ForEachNear(double x0, double y0, double x1, double y1, Visit&& visit) const {
     if (nx_ == 0 || !(x1 >= x0) || !(y1 >= y0)) return;
+    // Clamped as doubles: a window far beyond the cloud would not convert to an int.
     const auto clamp_x = [&](double x) {
-        return std::clamp(int((x - origin_x_) / bucket_), 0, nx_ - 1);
+        return int(std::clamp((x - origin_x_) / bucket_, 0.0, double(nx_ - 1)));
     };
     const auto clamp_y = [&](double y) {
-        return std::clamp(int((y - origin_y_) / bucket_), 0, ny_ - 1);
+        return int(std::clamp((y - origin_y_) / bucket_, 0.0, double(ny_ - 1)));
     };
     if (x1 < origin_x_ || y1 < origin_y_ || x0 > origin_x_ + nx_ * bucket_ ||
         y0 > origin_y_ + ny_ * bucket_) {

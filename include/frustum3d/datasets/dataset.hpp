@@ -32,9 +32,10 @@ std::pair<size_t, size_t> TimePartRange(size_t samples, const TimePart& time);
 
 /// Which earlier LiDAR scans a frame carries (Frame::past_scans): nuScenes follows the LIDAR_TOP
 /// sample_data's `prev` chain, as the devkit's multi-sweep loader does, through sweeps and earlier
-/// keyframes alike. KITTI frames have none.
+/// keyframes alike; the chain ends at a scan whose file is absent (keyframe-only copies of
+/// nuScenes have no sweep files). KITTI frames have none.
 struct PastScanOptions {
-    int max_scans = 0;     ///< at most this many (0: none, and the sweeps are not kept)
+    int max_scans = 0;  ///< at most this many (0: none, and the sweeps are not kept)
     /// None older than this before the frame [s]: five scans at 10 Hz, ten at 20 Hz, with room for
     /// the stamps' jitter.
     double max_age = 0.55;
