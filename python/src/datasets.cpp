@@ -6,7 +6,10 @@
 #include <limits>
 
 #include "binding.hpp"
+#include "frustum3d/core/scan_motion.hpp"
+#include "frustum3d/core/tracker.hpp"
 #include "frustum3d/proposals/proposal.hpp"
+#include "frustum3d/workflows/detect.hpp"
 
 namespace frustum3d::python {
 namespace {
@@ -139,6 +142,51 @@ void BindCamera(py::module_& m) {
         });
 }
 
+// The frame's past scans, each a dict of its token, timestamp, pose and (N, 3) points (a view).
+py::list PastScansOf(py::object self) {
+    const Frame& f = self.cast<const Frame&>();
+    py::list out;
+    for (const PastScan& scan : f.past_scans) {
+        py::dict d;
+        d["token"] = scan.token;
+        d["timestamp"] = scan.timestamp;
+        d["lidar_path"] = scan.lidar_path;
+        d["T_global_lidar"] = ToNumpy(scan.T_global_lidar);
+        d["points"] = FloatView(scan.points.data(), scan.points.cols(), 3, self);
+        out.append(d);
+    }
+    return out;
+}
+
+// Step 5a for boxes of this frame: their velocities from its past scans (global; NaN rows where
+// none is measured), with the class's top speed as the search's bound.
+py::dict ScanVelocitiesOf(const Frame& f, py::handle boxes_3d, py::handle classes) {
+    const Eigen::MatrixXd rows = MatrixOf(boxes_3d, -1, 7, "boxes_3d");
+    const std::vector<std::string> names = ClassesOf(classes, size_t(rows.rows()));
+    Eigen::MatrixXd velocities =
+        Eigen::MatrixXd::Constant(rows.rows(), 2, std::numeric_limits<double>::quiet_NaN());
+    Eigen::VectorXd matches = Eigen::VectorXd::Zero(rows.rows());
+    {
+        py::gil_scoped_release release;
+        const IndexedCloud current(f.points);
+        const std::vector<IndexedCloud> past = PastClouds(f);
+        const Eigen::Matrix2d R_global_lidar = f.T_global_lidar.linear().topLeftCorner<2, 2>();
+        for (Eigen::Index i = 0; i < rows.rows(); ++i) {
+            Box3D box;
+            box.center = rows.row(i).head<3>().transpose();
+            box.l = rows(i, 3), box.w = rows(i, 4), box.h = rows(i, 5), box.yaw = rows(i, 6);
+            const ScanMotion m = EstimateScanMotion(current, box, past,
+                                                    DefaultClassMotion(names[size_t(i)]).max_speed);
+            matches[i] = m.match;
+            if (m.known) velocities.row(i) = (R_global_lidar * m.velocity).transpose();
+        }
+    }
+    py::dict out;
+    out["velocities_global"] = ToNumpy(velocities);
+    out["matches"] = ToNumpy(Eigen::MatrixXd(matches));
+    return out;
+}
+
 void BindFrame(py::module_& m) {
     py::class_<Frame, std::shared_ptr<Frame>>(
         m, "Frame",
@@ -177,6 +225,19 @@ void BindFrame(py::module_& m) {
                                "yaw] in the LiDAR frame (dx along the heading), boxes_3d_global, "
                                "classes, categories, tokens, instance_tokens, num_lidar_pts, "
                                "visibility, velocity_global (K, 2)")
+        .def_property_readonly("past_scans", &PastScansOf,
+                               "The LiDAR scans before this one, newest first (open_dataset's "
+                               "past_scans): dicts of token, timestamp [us], lidar_path, "
+                               "T_global_lidar and points (N, 3) float32 in that scan's own LiDAR "
+                               "frame (read-only views)")
+        .def("scan_velocities", &ScanVelocitiesOf, py::arg("boxes_3d"),
+             py::arg("classes") = py::none(),
+             "Step 5a: each box's velocity from the frame's past scans, as detect --past-scans "
+             "measures it. boxes_3d (K, 7) [x, y, z, dx, dy, dz, yaw] in the LiDAR frame (dx "
+             "along the heading), classes None, one name or K names (the class's top speed "
+             "bounds the search; cones and barriers are static). Returns velocities_global "
+             "(K, 2) [m/s], NaN where none is measured, and matches (K, 1), the points' mean "
+             "match 0..1")
         .def("gt_proposals", &GtProposalsOf, py::arg("all_cameras") = false,
              py::arg("min_depth") = py::none(), py::arg("near_plane") = py::none(),
              "Every annotation's projected 2D box in the camera where it is largest (all_cameras: "
@@ -205,7 +266,8 @@ std::shared_ptr<PyDataset> Open(const std::string& name, py::handle root,
                                 const std::string& version, const std::string& split,
                                 std::vector<std::string> scenes, const std::string& time_part,
                                 std::vector<std::string> classes, int min_visibility,
-                                int min_lidar_points, py::object max_distance) {
+                                int min_lidar_points, py::object max_distance, int past_scans,
+                                double past_scan_age) {
     auto d = std::make_shared<PyDataset>();
     d->name = name;
     d->root = PathOf(root);
@@ -217,6 +279,7 @@ std::shared_ptr<PyDataset> Open(const std::string& name, py::handle root,
     d->options.filter.min_visibility = min_visibility;
     d->options.filter.min_lidar_points = min_lidar_points;
     if (!max_distance.is_none()) d->options.filter.max_distance = max_distance.cast<double>();
+    d->options.past_scans = {past_scans, past_scan_age};
     py::gil_scoped_release release;
     d->dataset = OpenDataset(d->name, d->root, d->options);
     return d;
@@ -283,9 +346,12 @@ void BindDatasets(py::module_& m) {
           py::arg("scenes") = std::vector<std::string>{}, py::arg("time_part") = "",
           py::arg("classes") = std::vector<std::string>{}, py::arg("min_visibility") = 0,
           py::arg("min_lidar_points") = 0, py::arg("max_distance") = py::none(),
+          py::arg("past_scans") = 0, py::arg("past_scan_age") = PastScanOptions{}.max_age,
           "Opens 'kitti' or 'nuscenes' at root, as the CLI's --dataset, --dataroot, --version, "
           "--split, --scenes, --time-part, --classes, --min-visibility, --min-lidar-points and "
-          "--max-distance do (KITTI: split 'training' by default or 'testing').");
+          "--max-distance do (KITTI: split 'training' by default or 'testing'). past_scans: "
+          "nuScenes frames carry at most this many earlier LiDAR scans within past_scan_age "
+          "seconds (Frame.past_scans, Frame.scan_velocities; detect's --past-scans).");
 }
 
 }  // namespace frustum3d::python

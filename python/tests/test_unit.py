@@ -425,3 +425,36 @@ def test_tracker_takes_measured_velocities():
     np.testing.assert_allclose(out["velocities"], [[7.5, 0.5], [0, 0]])
     with pytest.raises(ValueError, match="measured_velocities"):
         tracker.update(1.0, [[0, 0]], classes="car", measured_velocities=[[1, 2, 3]])
+
+
+def test_past_scans_and_scan_velocities(work):
+    root = work / "synth_sweeps"
+    cli("synth", "--out", root, "--scenes", 1, "--samples-per-scene", 2, "--sweeps", 3,
+        "--seed", 3, "--no-images")
+    ds = frustum3d.open_dataset("nuscenes", root, version="v1.0-synth", past_scans=5)
+    frame = ds[1]
+    scans = frame.past_scans
+    # Three sweeps 0.05 s apart, the keyframe 0.5 s before and its newest sweep at 0.55 s.
+    assert [frame.timestamp - s["timestamp"] for s in scans] == [50000, 100000, 150000, 500000,
+                                                                 550000]
+    assert all(s["points"].shape[1] == 3 and len(s["points"]) > 1000 for s in scans)
+    assert scans[0]["T_global_lidar"].shape == (4, 4)
+    assert frustum3d.open_dataset("nuscenes", root, version="v1.0-synth")[1].past_scans == []
+    # The annotated cars' velocities from the sweeps agree with the annotations'.
+    boxes = frame.boxes
+    cars = [i for i, c in enumerate(boxes["classes"])
+            if c == "car" and boxes["num_lidar_pts"][i] >= 100
+            and np.isfinite(boxes["velocity_global"][i]).all()]
+    assert len(cars) >= 3
+    assert np.linalg.norm(boxes["velocity_global"][cars], axis=1).max() > 1  # some move
+    out = frame.scan_velocities(boxes["boxes_3d"][cars], "car")
+    assert out["velocities_global"].shape == (len(cars), 2)
+    np.testing.assert_allclose(out["velocities_global"], boxes["velocity_global"][cars], atol=0.5)
+    # A static class is not measured; without past scans nothing is.
+    assert np.isnan(frame.scan_velocities(boxes["boxes_3d"][cars], "traffic_cone")
+                    ["velocities_global"]).all()
+    assert np.isnan(ds[0].scan_velocities(np.zeros((0, 7)))["velocities_global"]).size == 0
+    with pytest.raises(ValueError, match="boxes_3d"):
+        frame.scan_velocities(np.zeros((2, 6)))
+    with pytest.raises(ValueError, match="past_scans"):
+        frustum3d.open_dataset("nuscenes", root, version="v1.0-synth", past_scans=-1)
