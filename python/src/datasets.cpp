@@ -6,8 +6,6 @@
 #include <limits>
 
 #include "binding.hpp"
-#include "frustum3d/core/scan_motion.hpp"
-#include "frustum3d/core/tracker.hpp"
 #include "frustum3d/proposals/proposal.hpp"
 #include "frustum3d/workflows/detect.hpp"
 
@@ -163,27 +161,25 @@ py::list PastScansOf(py::object self) {
 py::dict ScanVelocitiesOf(const Frame& f, py::handle boxes_3d, py::handle classes) {
     const Eigen::MatrixXd rows = MatrixOf(boxes_3d, -1, 7, "boxes_3d");
     const std::vector<std::string> names = ClassesOf(classes, size_t(rows.rows()));
-    Eigen::MatrixXd velocities =
-        Eigen::MatrixXd::Constant(rows.rows(), 2, std::numeric_limits<double>::quiet_NaN());
-    Eigen::VectorXd matches = Eigen::VectorXd::Zero(rows.rows());
+    std::vector<Box3D> boxes(size_t(rows.rows()));
+    for (Eigen::Index i = 0; i < rows.rows(); ++i) {
+        Box3D& box = boxes[size_t(i)];
+        box.center = rows.row(i).head<3>().transpose();
+        box.l = rows(i, 3), box.w = rows(i, 4), box.h = rows(i, 5), box.yaw = rows(i, 6);
+    }
+    std::vector<ScanVelocity> measured;
     {
         py::gil_scoped_release release;
-        const IndexedCloud current(f.points);
-        const std::vector<IndexedCloud> past = PastClouds(f);
-        const Eigen::Matrix2d R_global_lidar = f.T_global_lidar.linear().topLeftCorner<2, 2>();
-        for (Eigen::Index i = 0; i < rows.rows(); ++i) {
-            Box3D box;
-            box.center = rows.row(i).head<3>().transpose();
-            box.l = rows(i, 3), box.w = rows(i, 4), box.h = rows(i, 5), box.yaw = rows(i, 6);
-            const ScanMotion m = EstimateScanMotion(current, box, past,
-                                                    DefaultClassMotion(names[size_t(i)]).max_speed);
-            matches[i] = m.match;
-            if (m.known) velocities.row(i) = (R_global_lidar * m.velocity).transpose();
-        }
+        measured = frustum3d::ScanVelocitiesOf(f, boxes, names);
+    }
+    Eigen::MatrixXd velocities(rows.rows(), 2), matches(rows.rows(), 1);
+    for (size_t i = 0; i < measured.size(); ++i) {
+        velocities.row(Eigen::Index(i)) = measured[i].velocity_global.transpose();
+        matches(Eigen::Index(i), 0) = measured[i].match;
     }
     py::dict out;
     out["velocities_global"] = ToNumpy(velocities);
-    out["matches"] = ToNumpy(Eigen::MatrixXd(matches));
+    out["matches"] = ToNumpy(matches);
     return out;
 }
 

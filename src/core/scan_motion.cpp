@@ -248,12 +248,12 @@ Candidate Refine(const std::vector<const IndexedCloud*>& scans, const ObjectPoin
                  Candidate start, double max_speed, const ScanMotionConfig& config) {
     std::vector<MatchGrid> grids(scans.size());
     Eigen::Vector2d v = start.velocity;
+    double total = 0.0;  // the summed match of the scans so far at v
     // [m/s], of the wide search
     double uncertainty = std::min(
         2.0 * max_speed, 1.5 * WideStep(max_speed * scans[0]->age(), config) / scans[0]->age());
     for (size_t k = 0; k < scans.size(); ++k) {
         const double age = scans[k]->age();
-        const std::vector<Eigen::Vector2f>& points = object.all;
         BuildAround(*scans[k], object, v, uncertainty * age + config.cell, config, &grids[k]);
         const double step = std::max(0.5 * config.cell / age, uncertainty / 8.0);
         const int n = int(std::ceil(uncertainty / step));
@@ -264,19 +264,17 @@ Candidate Refine(const std::vector<const IndexedCloud*>& scans, const ObjectPoin
                 const Eigen::Vector2d u = v + step * Eigen::Vector2d(ix, iy);
                 double sum = 0.0;
                 for (size_t j = 0; j <= k; ++j) {
-                    sum += grids[j].MeanMatch(points, u.x() * scans[j]->age(),
+                    sum += grids[j].MeanMatch(object.all, u.x() * scans[j]->age(),
                                               u.y() * scans[j]->age());
                 }
                 if (sum > best_sum) best_sum = sum, best = u;
             }
         }
         v = best;
+        total = best_sum;
         uncertainty = std::min(2.0 * max_speed, 2.0 * step);
     }
-    double total = 0.0;
-    for (size_t j = 0; j < scans.size(); ++j) {
-        total += grids[j].MeanMatch(object.all, v.x() * scans[j]->age(), v.y() * scans[j]->age());
-    }
+    // The last stage's sum is over every scan.
     return {v, total / double(scans.size())};
 }
 

@@ -39,11 +39,15 @@ Tracker::Tracker(TrackerConfig config) : config_(std::move(config)) {
     }
 }
 
-ClassMotion Tracker::MotionOf(const std::string& detection_class) const {
-    for (const auto& [name, motion] : config_.motion) {
+ClassMotion MotionOfClass(const TrackerConfig& config, const std::string& detection_class) {
+    for (const auto& [name, motion] : config.motion) {
         if (name == detection_class) return motion;
     }
     return DefaultClassMotion(detection_class);
+}
+
+ClassMotion Tracker::MotionOf(const std::string& detection_class) const {
+    return MotionOfClass(config_, detection_class);
 }
 
 // Adds an observation and refits the velocity: the least-squares slope of x(t) and y(t) over the

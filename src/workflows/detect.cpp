@@ -5,23 +5,13 @@
 #include <map>
 #include <numbers>
 #include <numeric>
+#include <stdexcept>
 
 #include "frustum3d/core/parallel.hpp"
 #include "frustum3d/core/timer.hpp"
 #include "frustum3d/core/transform.hpp"
 
 namespace frustum3d {
-
-namespace {
-
-double MaxSpeedOf(const TrackerConfig& tracker, const std::string& detection_class) {
-    for (const auto& [name, motion] : tracker.motion) {
-        if (name == detection_class) return motion.max_speed;
-    }
-    return DefaultClassMotion(detection_class).max_speed;
-}
-
-}  // namespace
 
 int MergeDuplicates(const DuplicateConfig& config, std::vector<DetectedObject>* objects) {
     if (!config.enabled || objects->size() < 2) return 0;
@@ -118,19 +108,42 @@ std::vector<IndexedCloud> PastClouds(const Frame& frame) {
     return past;
 }
 
+std::vector<ScanVelocity> ScanVelocitiesOf(const Frame& frame, const std::vector<Box3D>& boxes,
+                                           const std::vector<std::string>& classes,
+                                           const TrackerConfig& tracker,
+                                           const ScanMotionConfig& config) {
+    if (classes.size() != boxes.size()) {
+        throw std::invalid_argument("ScanVelocitiesOf: one class per box");
+    }
+    std::vector<ScanVelocity> out(boxes.size());
+    if (frame.past_scans.empty()) return out;
+    const IndexedCloud current(frame.points);
+    const std::vector<IndexedCloud> past = PastClouds(frame);
+    const Eigen::Matrix2d R_global_lidar = frame.T_global_lidar.linear().topLeftCorner<2, 2>();
+    for (size_t i = 0; i < boxes.size(); ++i) {
+        const ScanMotion motion = EstimateScanMotion(
+            current, boxes[i], past, MotionOfClass(tracker, classes[i]).max_speed, config);
+        out[i].match = motion.match;
+        if (motion.known) out[i].velocity_global = R_global_lidar * motion.velocity;
+    }
+    return out;
+}
+
 void MeasureScanVelocities(const Frame& frame, const TrackerConfig& tracker,
                            const ScanMotionConfig& config, FrameDetections* detections) {
     if (frame.past_scans.empty() || detections->objects.empty()) return;
     const Stopwatch watch;
-    const IndexedCloud current(frame.points);
-    const std::vector<IndexedCloud> past = PastClouds(frame);
-    const Eigen::Matrix2d R_global_lidar = frame.T_global_lidar.linear().topLeftCorner<2, 2>();
-    for (DetectedObject& o : detections->objects) {
-        const double max_speed = MaxSpeedOf(tracker, o.detection_class);
-        const ScanMotion motion =
-            EstimateScanMotion(current, o.detection.box, past, max_speed, config);
-        o.scan_match = motion.match;
-        if (motion.known) o.scan_velocity_global = R_global_lidar * motion.velocity;
+    std::vector<Box3D> boxes;
+    std::vector<std::string> classes;
+    for (const DetectedObject& o : detections->objects) {
+        boxes.push_back(o.detection.box);
+        classes.push_back(o.detection_class);
+    }
+    const std::vector<ScanVelocity> measured =
+        ScanVelocitiesOf(frame, boxes, classes, tracker, config);
+    for (size_t i = 0; i < measured.size(); ++i) {
+        detections->objects[i].scan_velocity_global = measured[i].velocity_global;
+        detections->objects[i].scan_match = measured[i].match;
     }
     detections->times.motion_ms += watch.Milliseconds();
 }

@@ -65,6 +65,9 @@ struct TrackerConfig {
     std::vector<std::pair<std::string, ClassMotion>> motion;
 };
 
+/// The motion of a class under `config`: its entry in config.motion, else DefaultClassMotion.
+ClassMotion MotionOfClass(const TrackerConfig& config, const std::string& detection_class);
+
 /// A detection of one sample: its BEV centre in a fixed (global) frame.
 struct TrackInput {
     Eigen::Vector2d position = Eigen::Vector2d::Zero();  ///< [m]

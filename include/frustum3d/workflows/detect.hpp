@@ -116,6 +116,23 @@ int MergeDuplicates(const DuplicateConfig& config, std::vector<DetectedObject>* 
 /// still), each with its age before the frame [s], for EstimateScanMotion.
 std::vector<IndexedCloud> PastClouds(const Frame& frame);
 
+/// What step 5a measured for one box.
+struct ScanVelocity {
+    /// Global [m/s]; NaN when not measured.
+    Eigen::Vector2d velocity_global{std::numeric_limits<double>::quiet_NaN(),
+                                    std::numeric_limits<double>::quiet_NaN()};
+    double match = 0.0;  ///< ScanMotion::match
+};
+
+/// Step 5a for `boxes` (LiDAR frame) of `frame`, one class each: their velocities from the frame's
+/// past scans, the search bounded by each class's max_speed under `tracker`
+/// (MotionOfClass; static classes are not measured). All unmeasured without past scans. Throws
+/// std::invalid_argument unless there is one class per box.
+std::vector<ScanVelocity> ScanVelocitiesOf(const Frame& frame, const std::vector<Box3D>& boxes,
+                                           const std::vector<std::string>& classes,
+                                           const TrackerConfig& tracker = {},
+                                           const ScanMotionConfig& config = {});
+
 /// Step 5a: fills scan_velocity_global and scan_match of every object of `detections` (boxes of
 /// `frame`) from the frame's past scans, each moved into the frame's LiDAR frame; adds the time to
 /// detections->times.motion_ms. Nothing happens for a frame without past scans. A class whose
