@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -536,6 +537,22 @@ TEST(SynthWriter, SweepsChainBeforeEachKeyframeAndShowTheTrafficsMotion) {
     }
     EXPECT_GT(moving, 0);
     EXPECT_GT(still, 0);
+    // The same through the workflow's ScanVelocitiesOf; a frame without past scans measures
+    // nothing, and the boxes need one class each.
+    const auto dense =
+        std::find_if(frame.annotations.begin(), frame.annotations.end(), [](const Annotation& a) {
+            return a.detection_class == "car" && a.num_lidar_pts >= 100 &&
+                   a.velocity_global.allFinite();
+        });
+    ASSERT_NE(dense, frame.annotations.end());
+    const Box3D car = dense->box;
+    const std::vector<ScanVelocity> global = ScanVelocitiesOf(frame, {car}, {"car"});
+    ASSERT_EQ(global.size(), 1u);
+    EXPECT_LT((global[0].velocity_global - dense->velocity_global).norm(), 0.5);
+    Frame alone = frame;
+    alone.past_scans.clear();
+    EXPECT_FALSE(ScanVelocitiesOf(alone, {car}, {"car"})[0].velocity_global.allFinite());
+    EXPECT_THROW(ScanVelocitiesOf(frame, {car}, {}), std::invalid_argument);
     // A sweep file that is absent (a keyframe-only copy) ends the chain there, without an error.
     fs::remove(frame.past_scans[2].lidar_path);
     EXPECT_EQ(dataset.LoadFrame(2).past_scans.size(), 2u);
