@@ -150,8 +150,8 @@ TEST(ScanMotion, DegenerateInputsGiveNoVelocity) {
         EstimateScanMotion(now, CarBox(8.0, -4.0), PastScans(starts, vel, {0.5}), 30.0).known);
     ScanMotionConfig old_ok;
     old_ok.max_newest_age = 0.6;
-    const ScanMotion old =
-        EstimateScanMotion(now, CarBox(8.0, -4.0), PastScans(starts, vel, {0.5}), 30.0, old_ok);
+    const ScanMotion old = EstimateScanMotion(now, CarBox(8.0, -4.0), PastScans(starts, vel, {0.5}),
+                                              30.0, std::nan(""), old_ok);
     ASSERT_TRUE(old.known);
     EXPECT_NEAR(old.velocity.x(), 5.0, 0.2);
     // A damaged chain's scan a microsecond old is left out (it would ask for a search of km/s),
@@ -181,6 +181,46 @@ TEST(ScanMotion, DegenerateInputsGiveNoVelocity) {
     EXPECT_EQ(none.match, 0.0);
 }
 
+/// A scan from a sensor at (sensor_x, 0) 1.8 m above the road: the road as a LiDAR's rings see
+/// it (circles around the sensor, 0.02 rad apart in elevation, 0.2 deg in azimuth) and a parked
+/// car at (8, -5), sampled anew.
+Points RingScan(double sensor_x, uint32_t seed) {
+    std::mt19937 rng(seed);
+    std::vector<Eigen::Vector3f> points;
+    for (double r = 2.5; r < 25.0; r += r * r * 0.02 / 1.8) {
+        for (double a = 0.0; a < 2.0 * M_PI; a += M_PI / 900.0) {
+            points.emplace_back(float(sensor_x + r * std::cos(a)), float(r * std::sin(a)), -1.8f);
+        }
+    }
+    AddCar(8.0, -5.0, 0.12, &rng, &points);
+    return ToPoints(points);
+}
+
+TEST(ScanMotion, ABoxBelowTheRoadDoesNotReadTheRingsMotion) {
+    // The ego drives at 10 m/s along x past a parked car. Its road rings move with it, so a box
+    // whose bottom lies 0.4 m below the road takes in ring points that match best moving at the
+    // ego's velocity; with the road's height the band starts above them and the car stands.
+    const double ego_speed = 10.0;
+    const IndexedCloud now(RingScan(0.0, 7));
+    std::vector<IndexedCloud> past;
+    for (const double age : {0.05, 0.1, 0.15, 0.2, 0.5}) {
+        past.emplace_back(RingScan(-ego_speed * age, uint32_t(100 + 1000 * age)), age);
+    }
+    Box3D low = CarBox(8.0, -5.0);
+    low.center.z() -= 0.4;
+    const ScanMotion with_road = EstimateScanMotion(now, low, past, 30.0, -1.8);
+    ASSERT_TRUE(with_road.known);
+    EXPECT_LT(with_road.velocity.norm(), 0.3);
+    // Without it, the rings win: the failure this guards against.
+    const ScanMotion without = EstimateScanMotion(now, low, past, 30.0);
+    EXPECT_GT(without.velocity.norm(), 5.0);
+    // A road below the box's bottom changes nothing: the box's bottom stands.
+    const ScanMotion deep = EstimateScanMotion(now, CarBox(8.0, -5.0), past, 30.0, -2.5);
+    const ScanMotion plain = EstimateScanMotion(now, CarBox(8.0, -5.0), past, 30.0);
+    EXPECT_EQ(deep.points, plain.points);
+    EXPECT_EQ(deep.velocity, plain.velocity);
+}
+
 TEST(ScanMotion, NonFinitePointsAreLeftOut) {
     const std::vector<Eigen::Vector2d> starts = {{8.0, -4.0}};
     const std::vector<Eigen::Vector2d> vel = {{5.0, 0.0}};
@@ -201,11 +241,11 @@ TEST(ScanMotion, BadSettingsAreRefused) {
                  std::invalid_argument);
     ScanMotionConfig config;
     config.cell = 0.5;  // coarser than the match radius
-    EXPECT_THROW(EstimateScanMotion(now, CarBox(8.0, -4.0), {}, 30.0, config),
+    EXPECT_THROW(EstimateScanMotion(now, CarBox(8.0, -4.0), {}, 30.0, std::nan(""), config),
                  std::invalid_argument);
     config = {};
     config.min_match = 1.5;
-    EXPECT_THROW(EstimateScanMotion(now, CarBox(8.0, -4.0), {}, 30.0, config),
+    EXPECT_THROW(EstimateScanMotion(now, CarBox(8.0, -4.0), {}, 30.0, std::nan(""), config),
                  std::invalid_argument);
     EXPECT_THROW(IndexedCloud(Points(3, 0), 0.0, 0.0), std::invalid_argument);
 }

@@ -88,24 +88,32 @@ std::vector<Eigen::Vector2f> VoxelSubsample(const std::vector<Eigen::Vector2f>& 
     return kept;
 }
 
-ObjectPoints GatherObject(const IndexedCloud& current, const Box3D& box,
+ObjectPoints GatherObject(const IndexedCloud& current, const Box3D& box, double ground_height,
                           const ScanMotionConfig& config) {
     ObjectPoints object;
-    object.z0 = box.Bottom() + config.ground_clearance;
     object.z1 = box.Top() + config.box_margin;
     const double c = std::cos(box.yaw), s = std::sin(box.yaw);
     const double half_l = 0.5 * box.l + config.box_margin, half_w = 0.5 * box.w + config.box_margin;
     const double reach = std::hypot(half_l, half_w);
     const double cx = box.center.x(), cy = box.center.y();
-    std::vector<Eigen::Vector2f> inside;
+    std::vector<Eigen::Vector3f> footprint;  // every point over the grown box's footprint
     const Points& p = current.points();
     current.ForEachNear(cx - reach, cy - reach, cx + reach, cy + reach, [&](uint32_t i) {
-        const double z = p(2, i);
-        if (z < object.z0 || z > object.z1) return;
+        if (p(2, i) > object.z1) return;
         const double dx = p(0, i) - cx, dy = p(1, i) - cy;
         if (std::abs(c * dx + s * dy) > half_l || std::abs(-s * dx + c * dy) > half_w) return;
-        inside.emplace_back(p(0, i), p(1, i));
+        footprint.push_back(p.col(i));
     });
+    // The band starts above the ground, when that is above the box's bottom: a box whose bottom
+    // lies below the road takes in the road's scan rings, which are circles around the sensor and
+    // so match best when moving with it (a parked truck read at the ego's 10 m/s).
+    const double ground =
+        std::isfinite(ground_height) ? std::max(box.Bottom(), ground_height) : box.Bottom();
+    object.z0 = ground + config.ground_clearance;
+    std::vector<Eigen::Vector2f> inside;
+    for (const Eigen::Vector3f& q : footprint) {
+        if (q.z() >= object.z0) inside.emplace_back(q.x(), q.y());
+    }
     // One point per voxel first: near the sensor a car's side holds most of its points, and
     // sliding along the side changes their match little, so the ends, which fix the motion,
     // must weigh by their area, not by their point count.
@@ -314,7 +322,7 @@ void Validate(const ScanMotionConfig& c, double max_speed) {
 
 ScanMotion EstimateScanMotion(const IndexedCloud& current, const Box3D& box,
                               const std::vector<IndexedCloud>& past, double max_speed,
-                              const ScanMotionConfig& config) {
+                              double ground_height, const ScanMotionConfig& config) {
     Validate(config, max_speed);
     ScanMotion result;
     const bool finite_box = box.center.allFinite() && std::isfinite(box.w) &&
@@ -328,7 +336,7 @@ ScanMotion EstimateScanMotion(const IndexedCloud& current, const Box3D& box,
         return a->age() < b->age();
     });
     if (scans.empty() || scans[0]->age() > config.max_newest_age) return result;
-    const ObjectPoints object = GatherObject(current, box, config);
+    const ObjectPoints object = GatherObject(current, box, ground_height, config);
     result.points = int(object.all.size());
     result.scans = int(scans.size());
     if (result.points < config.min_points) return result;

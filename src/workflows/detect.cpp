@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <numeric>
 #include <stdexcept>
 
+#include "frustum3d/core/ground.hpp"
 #include "frustum3d/core/parallel.hpp"
 #include "frustum3d/core/timer.hpp"
 #include "frustum3d/core/transform.hpp"
@@ -108,6 +110,21 @@ std::vector<IndexedCloud> PastClouds(const Frame& frame) {
     return past;
 }
 
+namespace {
+
+/// The plane's z at the BEV point of `at` [m]; NaN for an invalid or steep plane, and beyond
+/// the range the plane was fitted on (farther out a slight tilt is tens of centimetres).
+double GroundHeightUnder(const GroundPlane& plane, const GroundConfig& config,
+                         const Eigen::Vector3d& at) {
+    if (!plane.valid || !(plane.normal.z() > 0.5) || at.head<2>().norm() > config.fit_range) {
+        return std::numeric_limits<double>::quiet_NaN();
+    }
+    return -(plane.normal.x() * at.x() + plane.normal.y() * at.y() + plane.offset) /
+           plane.normal.z();
+}
+
+}  // namespace
+
 std::vector<ScanVelocity> ScanVelocitiesOf(const Frame& frame, const std::vector<Box3D>& boxes,
                                            const std::vector<std::string>& classes,
                                            const TrackerConfig& tracker,
@@ -119,10 +136,15 @@ std::vector<ScanVelocity> ScanVelocitiesOf(const Frame& frame, const std::vector
     if (frame.past_scans.empty()) return out;
     const IndexedCloud current(frame.points);
     const std::vector<IndexedCloud> past = PastClouds(frame);
+    // The road under each box, from the frame's ground plane fitted as step 2 fits it (default
+    // settings): a box's own bottom may lie below the road.
+    const GroundConfig ground_config;
+    const GroundPlane ground = FitGroundPlane(frame.points, ground_config);
     const Eigen::Matrix2d R_global_lidar = frame.T_global_lidar.linear().topLeftCorner<2, 2>();
     for (size_t i = 0; i < boxes.size(); ++i) {
         const ScanMotion motion = EstimateScanMotion(
-            current, boxes[i], past, MotionOfClass(tracker, classes[i]).max_speed, config);
+            current, boxes[i], past, MotionOfClass(tracker, classes[i]).max_speed,
+            GroundHeightUnder(ground, ground_config, boxes[i].center), config);
         out[i].match = motion.match;
         if (motion.known) out[i].velocity_global = R_global_lidar * motion.velocity;
     }

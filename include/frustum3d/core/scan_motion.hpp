@@ -13,6 +13,7 @@
 // wins. A point's match is 1 - d^2 / r^2 for its distance d to the nearest past point within r.
 
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "frustum3d/core/box3d.hpp"
@@ -50,8 +51,9 @@ struct ScanMotionConfig {
     double match_radius =
         0.3;            ///< r: a point farther than this from every past point matches 0 [m]
     double cell = 0.1;  ///< the match grid's cell, also the newest scan's search step [m]
-    double ground_clearance =
-        0.3;                  ///< points lower than this above the box's bottom are left out [m]
+    /// Points lower than this above the ground are left out [m]: the ground is the box's
+    /// bottom, or the ground's height under the box when that is higher.
+    double ground_clearance = 0.3;
     double box_margin = 0.3;  ///< the object's points are those inside its box grown by this [m]
     /// The object's points are thinned to one per BEV voxel of this side first, or of a
     /// twentieth of the box's length when smaller (0: none) [m].
@@ -87,11 +89,13 @@ struct ScanMotion {
 
 /// The velocity of the object boxed by `box` (current LiDAR frame) from the `past` clouds, each
 /// already in the current LiDAR frame and at least min_age old (others are skipped); a box that
-/// is not finite gives no velocity. `max_speed`
-/// bounds the search [m/s]; 0 (a static class) gives no velocity. Throws std::invalid_argument
-/// for a non-finite or negative max_speed or a bad config.
+/// is not finite gives no velocity. `max_speed` bounds the search [m/s]; 0 (a static class)
+/// gives no velocity. `ground_height` is the ground's z under the box (e.g. the frame's ground
+/// plane; NaN: unknown, the box's bottom stands for it) [m, current LiDAR frame]. Throws
+/// std::invalid_argument for a non-finite or negative max_speed or a bad config.
 ScanMotion EstimateScanMotion(const IndexedCloud& current, const Box3D& box,
                               const std::vector<IndexedCloud>& past, double max_speed,
+                              double ground_height = std::numeric_limits<double>::quiet_NaN(),
                               const ScanMotionConfig& config = {});
 
 template <typename Visit>
