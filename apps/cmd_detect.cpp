@@ -95,9 +95,8 @@ struct TrackingArgs {
         command
             ->add_option(
                 "--heading-from-motion", heading_speed,
-                "A tracked box moving faster than this [m/s] turns its heading end for end "
-                "when it points against the motion (0 = off; pedestrians: "
-                "--pedestrian-heading-from-motion)")
+                "A tracked box moving faster than this [m/s] takes its heading from the "
+                "motion's direction (0 = off; pedestrians: --pedestrian-heading-from-motion)")
             ->check(CLI::NonNegativeNumber)
             ->capture_default_str();
         command

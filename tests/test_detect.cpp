@@ -243,6 +243,36 @@ TEST(TrackObjects, PedestriansTurnWithTheirOwnThreshold) {
     }
 }
 
+// The motion gives the axis too, not only the end: a car driving along (8, 6) / 10 whose box is
+// 0.3 rad off and a walker going along -y whose box is turned across; a parked car keeps its own.
+TEST(TrackObjects, AMovingBoxTakesItsMotionsDirection) {
+    DetectRunResult run;
+    const Eigen::Vector2d car_velocity(8.0, 6.0), walker_velocity(0.0, -1.2);
+    const double car_heading = std::atan2(6.0, 8.0);
+    for (int k = 0; k < 8; ++k) {
+        FrameDetections frame = SceneSample("turned", k, 100000);
+        const double t = 0.1 * k;
+        frame.objects = {Object("car", car_velocity.x() * t, car_velocity.y() * t, 0.9),
+                         Object("pedestrian", 5.0, 10.0 + walker_velocity.y() * t, 0.9),
+                         Object("car", -10.0, 4.0, 0.8)};
+        frame.objects[0].detection.box.yaw = car_heading + 0.3;
+        frame.objects[1].detection.box.yaw = 0.0;
+        frame.objects[2].detection.box.yaw = 1.0;
+        run.frames.push_back(frame);
+    }
+    TrackerConfig exact;
+    exact.still_significance = 0.0;
+    TrackObjects(exact, &run, {2.0, 0.5});
+    for (size_t k = 0; k < run.frames.size(); ++k) {
+        const auto& objects = run.frames[k].objects;
+        ASSERT_EQ(objects[0].velocity_known, k >= 4) << k;
+        EXPECT_NEAR(objects[0].detection.box.yaw, k >= 4 ? car_heading : car_heading + 0.3, 1e-9)
+            << k;
+        EXPECT_NEAR(objects[1].detection.box.yaw, k >= 4 ? -std::numbers::pi / 2 : 0.0, 1e-9) << k;
+        EXPECT_EQ(objects[2].detection.box.yaw, 1.0) << k;
+    }
+}
+
 // Heading votes: a parked car seen in five samples, its box's heading flipping between +x and
 // -x; the front check was sure only once (margin 1.0, pointing -x), unsure otherwise (0.1). From
 // that sample on the track's front is -x and every later box takes it, while earlier ones keep

@@ -228,14 +228,17 @@ Eigen::Vector2d GlobalHeading(const Transform& T_global_lidar, double yaw) {
     return (T_global_lidar.linear() * Eigen::Vector3d(std::cos(yaw), std::sin(yaw), 0.0)).head<2>();
 }
 
-// The box's heading turned end for end when it points against a motion faster than min_speed;
-// false when the motion says nothing.
+// The box's heading set to the direction of a motion faster than min_speed; false when the
+// motion says nothing. Not only the end: a moving object goes where it faces, and the motion's
+// direction is surer than the regressed axis (a walker's box is near square; validation: car AOE
+// 0.434 -> 0.419 synthetic, 0.051 -> 0.047 PandaSet, against turning the box end for end).
 bool HeadingFromMotion(const Transform& T_global_lidar, double min_speed, DetectedObject* o) {
     if (!(min_speed > 0.0) || !o->velocity_known) return false;
     if (!(o->velocity_global.norm() > min_speed)) return false;
-    Box3D& box = o->detection.box;
-    if (GlobalHeading(T_global_lidar, box.yaw).dot(o->velocity_global) < 0.0)
-        box.yaw = WrapAngle(box.yaw + std::numbers::pi);
+    const Eigen::Vector3d v_lidar =
+        T_global_lidar.linear().transpose() *
+        Eigen::Vector3d(o->velocity_global.x(), o->velocity_global.y(), 0.0);
+    o->detection.box.yaw = std::atan2(v_lidar.y(), v_lidar.x());
     return true;
 }
 

@@ -69,14 +69,16 @@ struct DetectRunConfig {
     DuplicateConfig duplicates;
     bool track = true;      ///< TrackObjects after detection (velocities, attributes, track ids)
     TrackerConfig tracker;  ///< its settings
-    /// A tracked box moving faster than this turns its heading end for end when it points against
-    /// its track's motion [m/s] (0 = off). Cars look much alike from the front and the back; the
-    /// way they move does not. 2 m/s is several times the velocity's error on a 1.5 s window.
+    /// A tracked box moving faster than this takes its heading from its motion's direction [m/s]
+    /// (0 = off). Cars look much alike from the front and the back; the way they move does not,
+    /// and the motion's direction is surer than the regressed axis too. 2 m/s is several times
+    /// the velocity's error on a 1.5 s window.
     double heading_min_speed = 2.0;
     /// The same for pedestrians [m/s] (0 = off): they walk at 1-1.5 m/s, under the vehicles'
-    /// threshold, and their small boxes' centres wander less, so a slower motion still stands
-    /// well above the velocity's error.
-    double pedestrian_heading_min_speed = 1.0;
+    /// threshold, and their velocity from past scans is good to about 0.2 m/s, so a slower
+    /// motion still stands above its error (synthetic validation pedestrian AOE: 1 m/s 1.03,
+    /// 0.5 m/s 0.58).
+    double pedestrian_heading_min_speed = 0.5;
     /// A tracked box (not a pedestrian's) takes the end its track's boxes have voted for so far,
     /// each vote weighted by the front check's margin (Detection::front_margin), a box turned by
     /// its motion counting as a sure vote. A parked car seen first end-on and then from the side
@@ -144,12 +146,11 @@ void MeasureScanVelocities(const Frame& frame, const TrackerConfig& tracker,
 /// centres, filling track_id, velocity_global and velocity_known; a track id is unique in the
 /// run. Online: a box's velocity uses only its own and earlier samples. Scenes whose timestamps
 /// do not increase strictly (KITTI's unrelated frames, all stamped 0) are left untracked. With
-/// heading_min_speed > 0, a box whose known velocity is faster than that and whose heading points
-/// against it (global frame) gets the opposite heading; pedestrians' boxes do with
-/// pedestrian_min_speed instead. With votes, every other box then takes its track's voted end
-/// (only when its axis is within 45 degrees of the track's; online: the votes of this and earlier
-/// samples). All off by default here; DetectDataset passes DetectRunConfig's. Returns the number
-/// of scenes tracked.
+/// heading_min_speed > 0, a box whose known velocity is faster than that takes the velocity's
+/// direction as its heading; pedestrians' boxes do with pedestrian_min_speed instead. With votes,
+/// every other box then takes its track's voted end (only when its axis is within 45 degrees of the
+/// track's; online: the votes of this and earlier samples). All off by default here; DetectDataset
+/// passes DetectRunConfig's. Returns the number of scenes tracked.
 int TrackObjects(const TrackerConfig& config, DetectRunResult* run,
                  const TrackHeadingConfig& heading = {});
 
