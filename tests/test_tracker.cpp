@@ -250,6 +250,57 @@ TEST(Tracker, BadInputIsRefusedOrSkipped) {
     EXPECT_EQ(Tracker().Update(0.0, {}).size(), 0u);
 }
 
+// A far parked car's box of 3 points drifts by a metre per sample: its slope would read 2 m/s. With
+// its point count known it reads as still; unknown, the slope stands; a measured velocity still
+// wins; a sparse walker keeps its slope.
+TEST(Tracker, ASparseVehicleBoxReadsAsStill) {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    const std::vector<double> wander = {0.0, 1.0, 2.0, 3.0};  // drifting 1 m per 0.5 s
+    TrackerConfig exact;  // no still test of the slopes: only the point count reads as still
+    exact.still_significance = 0.0;
+    Tracker tracker(exact);
+    for (size_t k = 0; k < wander.size(); ++k) {
+        const double t = 0.5 * double(k);
+        std::vector<TrackInput> inputs = {
+            {{30.0 + wander[k], 5.0}, "car", 1.0, {nan, nan}, 3},
+            {{-30.0 + wander[k], 5.0}, "car", 1.0, {nan, nan}, -1},
+            {{0.0 + wander[k], 40.0}, "car", 1.0, {2.0, 0.0}, 3},
+            {{0.0 + wander[k], -40.0}, "pedestrian", 1.0, {nan, nan}, 3},
+            {{50.0 + wander[k], 5.0}, "car", 1.0, {nan, nan}, 5}};
+        const auto out = tracker.Update(t, inputs);
+        EXPECT_TRUE(out[0].velocity_known) << k;
+        EXPECT_TRUE(out[0].still) << k;
+        EXPECT_EQ(out[0].velocity, Eigen::Vector2d::Zero()) << k;
+        EXPECT_EQ(out[1].velocity_known, k >= 1) << k;
+        if (k >= 1) {
+            EXPECT_NEAR(out[1].velocity.x(), 2.0, 1e-9) << k;
+        }
+        EXPECT_NEAR(out[2].velocity.x(), 2.0, 1e-9) << k;
+        if (k >= 1) {
+            EXPECT_NEAR(out[3].velocity.x(), 2.0, 1e-9) << k;
+        }
+        // Five points are not sparse (the vehicles' sparse_points).
+        if (k >= 1) {
+            EXPECT_NEAR(out[4].velocity.x(), 2.0, 1e-9) << k;
+        }
+    }
+    TrackerConfig off = exact;
+    off.motion = {{"car", DefaultClassMotion("car")}};
+    off.motion[0].second.sparse_points = 0;
+    Tracker slope(off);
+    for (size_t k = 0; k < wander.size(); ++k) {
+        const auto out =
+            slope.Update(0.5 * double(k), {{{30.0 + wander[k], 5.0}, "car", 1.0, {nan, nan}, 3}});
+        if (k >= 1) {
+            EXPECT_NEAR(out[0].velocity.x(), 2.0, 1e-9) << k;
+        }
+    }
+    TrackerConfig negative;
+    negative.motion = {{"car", DefaultClassMotion("car")}};
+    negative.motion[0].second.sparse_points = -1;
+    EXPECT_THROW(Tracker{negative}, std::invalid_argument);
+}
+
 TEST(Tracker, AMeasuredVelocityIsTheTracksFromItsFirstSample) {
     Tracker tracker;
     const double nan = std::numeric_limits<double>::quiet_NaN();

@@ -173,13 +173,17 @@ py::dict ScanVelocitiesOf(const Frame& f, py::handle boxes_3d, py::handle classe
         measured = frustum3d::ScanVelocitiesOf(f, boxes, names);
     }
     Eigen::MatrixXd velocities(rows.rows(), 2), matches(rows.rows(), 1);
+    py::array_t<int> points(rows.rows());
+    auto p = points.mutable_unchecked<1>();
     for (size_t i = 0; i < measured.size(); ++i) {
         velocities.row(Eigen::Index(i)) = measured[i].velocity_global.transpose();
         matches(Eigen::Index(i), 0) = measured[i].match;
+        p(py::ssize_t(i)) = measured[i].points;
     }
     py::dict out;
     out["velocities_global"] = ToNumpy(velocities);
     out["matches"] = ToNumpy(matches);
+    out["points"] = points;
     return out;
 }
 
@@ -232,8 +236,9 @@ void BindFrame(py::module_& m) {
              "measures it. boxes_3d (K, 7) [x, y, z, dx, dy, dz, yaw] in the LiDAR frame (dx "
              "along the heading), classes None, one name or K names (the class's top speed "
              "bounds the search; cones and barriers are static). Returns velocities_global "
-             "(K, 2) [m/s], NaN where none is measured, and matches (K, 1), the points' mean "
-             "match 0..1")
+             "(K, 2) [m/s], NaN where none is measured, matches (K, 1), the points' mean "
+             "match 0..1, and points (K,) int32, the box's points compared (-1: none were; "
+             "Tracker.update's points)")
         .def("gt_proposals", &GtProposalsOf, py::arg("all_cameras") = false,
              py::arg("min_depth") = py::none(), py::arg("near_plane") = py::none(),
              "Every annotation's projected 2D box in the camera where it is largest (all_cameras: "

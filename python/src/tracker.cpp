@@ -5,6 +5,7 @@
 
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <limits>
 #include <string>
 #include <vector>
@@ -29,7 +30,7 @@ Eigen::MatrixXd PositionsOf(py::handle positions) {
 }
 
 py::dict Update(Tracker& tracker, double time, py::handle positions, py::handle classes,
-                py::handle scores, py::handle measured_velocities) {
+                py::handle scores, py::handle measured_velocities, py::handle points) {
     const Eigen::MatrixXd xy = PositionsOf(positions);
     const py::ssize_t n = xy.rows();
     const std::vector<std::string> names = ClassesOf(classes, size_t(n));
@@ -41,11 +42,14 @@ py::dict Update(Tracker& tracker, double time, py::handle positions, py::handle 
             ? Eigen::MatrixXd::Constant(n, 2, std::numeric_limits<double>::quiet_NaN())
             : MatrixOf(measured_velocities, n, 2, "measured_velocities",
                        /*require_finite=*/false);
+    // -1: unknown.
+    const Eigen::VectorXd counts =
+        points.is_none() ? Eigen::VectorXd::Constant(n, -1.0) : VectorOf(points, n, "points");
     std::vector<TrackInput> inputs;
     inputs.reserve(size_t(n));
     for (py::ssize_t i = 0; i < n; ++i) {
-        inputs.push_back(
-            {xy.row(i).transpose(), names[size_t(i)], s[i], measured.row(i).transpose()});
+        inputs.push_back({xy.row(i).transpose(), names[size_t(i)], s[i],
+                          measured.row(i).transpose(), int(std::max(-1.0, counts[i]))});
     }
     const std::vector<TrackOutput> out = tracker.Update(time, inputs);
     py::array_t<int> ids(n), observations(n);
@@ -108,6 +112,9 @@ classes: None, one class name for every box, or N names (tracks never join two c
 scores: (N,) confidences, which order boxes at equal distances (default 1).
 measured_velocities: None, or (N, 2) velocities [m/s] measured for the boxes on their own, in the
   positions' frame; NaN rows are not measured.
+points: None, or (N,) the boxes' points above the ground (Frame.scan_velocities' points; -1:
+  unknown). A vehicle's box of fewer than 5 points reads as still, as detect reads it: its centre
+  wanders too far for a slope.
 
 Returns a dict of numpy arrays, one row per box: track_ids (N,) int32, velocities (N, 2) [m/s],
 velocity_known (N,) bool, still (N,) bool (known and within the jitter: written as zero),
@@ -125,7 +132,8 @@ void BindTracker(py::module_& m) {
              py::arg("measured_still_speed") = defaults.measured_still_speed)
         .def("update", &Update, py::arg("time"), py::arg("positions"),
              py::arg("classes") = py::none(), py::arg("scores") = py::none(),
-             py::arg("measured_velocities") = py::none(), kUpdateDoc)
+             py::arg("measured_velocities") = py::none(), py::arg("points") = py::none(),
+             kUpdateDoc)
         .def_property_readonly("num_tracks", &Tracker::NumTracks,
                                "Tracks alive after the last update")
         .def("__repr__", [](const Tracker& t) {

@@ -425,6 +425,14 @@ def test_tracker_takes_measured_velocities():
     np.testing.assert_allclose(out["velocities"], [[7.5, 0.5], [0, 0]])
     with pytest.raises(ValueError, match="measured_velocities"):
         tracker.update(1.0, [[0, 0]], classes="car", measured_velocities=[[1, 2, 3]])
+    # A vehicle box of fewer than 5 points reads still; an unknown count (-1) leaves the slope.
+    sparse = frustum3d.Tracker(still_significance=0)
+    for k in range(3):
+        out = sparse.update(0.5 * k, [[30 + k, 5], [-30 + k, 5]], classes="car", points=[3, -1])
+    assert list(out["still"]) == [True, False]
+    np.testing.assert_allclose(out["velocities"], [[0, 0], [2, 0]])
+    with pytest.raises(ValueError, match="points"):
+        sparse.update(2.0, [[0, 0]], classes="car", points=[1, 2])
 
 
 def test_past_scans_and_scan_velocities(work):
@@ -450,9 +458,10 @@ def test_past_scans_and_scan_velocities(work):
     out = frame.scan_velocities(boxes["boxes_3d"][cars], "car")
     assert out["velocities_global"].shape == (len(cars), 2)
     np.testing.assert_allclose(out["velocities_global"], boxes["velocity_global"][cars], atol=0.5)
+    assert out["points"].shape == (len(cars),) and (out["points"] >= 10).all()
     # A static class is not measured; without past scans nothing is.
-    assert np.isnan(frame.scan_velocities(boxes["boxes_3d"][cars], "traffic_cone")
-                    ["velocities_global"]).all()
+    static = frame.scan_velocities(boxes["boxes_3d"][cars], "traffic_cone")
+    assert np.isnan(static["velocities_global"]).all() and (static["points"] == -1).all()
     assert np.isnan(ds[0].scan_velocities(np.zeros((0, 7)))["velocities_global"]).size == 0
     with pytest.raises(ValueError, match="boxes_3d"):
         frame.scan_velocities(np.zeros((2, 6)))

@@ -9,12 +9,12 @@
 namespace frustum3d {
 
 ClassMotion DefaultClassMotion(const std::string& detection_class) {
-    if (detection_class == "pedestrian") return {1.0, 3.0, 1.5, 0.1};
+    if (detection_class == "pedestrian") return {1.0, 3.0, 1.5, 0.1, 0};
     if (detection_class == "motorcycle" || detection_class == "bicycle") {
-        return {1.5, 15.0, 3.0, 0.3};
+        return {1.5, 15.0, 3.0, 0.3, 0};
     }
     if (detection_class == "barrier" || detection_class == "traffic_cone") {
-        return {1.0, 0.0, 0.0, 0.2};
+        return {1.0, 0.0, 0.0, 0.2, 0};
     }
     return {};  // vehicles
 }
@@ -32,7 +32,7 @@ Tracker::Tracker(TrackerConfig config) : config_(std::move(config)) {
     for (const auto& [name, motion] : config_.motion) {
         if (!(finite_non_negative(motion.centre_noise) && finite_non_negative(motion.max_speed) &&
               finite_non_negative(motion.velocity_error) &&
-              finite_non_negative(motion.centre_sigma))) {
+              finite_non_negative(motion.centre_sigma) && motion.sparse_points >= 0)) {
             throw std::invalid_argument("tracker: the motion of '" + name +
                                         "' has a negative or non-finite value");
         }
@@ -56,9 +56,12 @@ ClassMotion Tracker::MotionOf(const std::string& detection_class) const {
 // is taken instead.
 void Tracker::Observe(Track* track, double time, const TrackInput& input) const {
     FitSlope(track, time, input.position);
-    const bool measured_now = input.measured_velocity.allFinite();
+    const bool sparse =
+        input.points >= 0 && input.points < MotionOf(input.detection_class).sparse_points;
+    const bool measured_now = input.measured_velocity.allFinite() || sparse;
     if (measured_now) {
-        track->measured = input.measured_velocity;
+        track->measured =
+            input.measured_velocity.allFinite() ? input.measured_velocity : Eigen::Vector2d::Zero();
         track->measured_time = time;
     }
     const bool measured_lately = time - track->measured_time <= config_.velocity_window;

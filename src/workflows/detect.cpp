@@ -146,6 +146,7 @@ std::vector<ScanVelocity> ScanVelocitiesOf(const Frame& frame, const std::vector
             current, boxes[i], past, MotionOfClass(tracker, classes[i]).max_speed,
             GroundHeightUnder(ground, ground_config, boxes[i].center), config);
         out[i].match = motion.match;
+        out[i].points = motion.scans > 0 ? motion.points : -1;
         if (motion.known) out[i].velocity_global = R_global_lidar * motion.velocity;
     }
     return out;
@@ -166,6 +167,7 @@ void MeasureScanVelocities(const Frame& frame, const TrackerConfig& tracker,
     for (size_t i = 0; i < measured.size(); ++i) {
         detections->objects[i].scan_velocity_global = measured[i].velocity_global;
         detections->objects[i].scan_match = measured[i].match;
+        detections->objects[i].scan_points = measured[i].points;
     }
     detections->times.motion_ms += watch.Milliseconds();
 }
@@ -304,7 +306,7 @@ int TrackObjects(const TrackerConfig& config, DetectRunResult* run,
             for (const DetectedObject& o : frame->objects) {
                 const Eigen::Vector3d centre = frame->T_global_lidar * o.detection.box.center;
                 inputs.push_back({centre.head<2>(), o.detection_class, o.detection.score,
-                                  o.scan_velocity_global});
+                                  o.scan_velocity_global, o.scan_points});
             }
             const std::vector<TrackOutput> tracks =
                 tracker.Update(1e-6 * double(frame->timestamp), inputs);

@@ -30,11 +30,19 @@ struct ClassMotion {
     /// observation times it gives the velocity's standard error. A setting chosen on validation
     /// data (the still test's false alarms against slow movers), not a measured deviation.
     double centre_sigma = 0.5;
+    /// A detection with fewer points than this (TrackInput::points, when known) reads as still,
+    /// as a measured zero velocity would: a box fitted to a few points wanders by a metre
+    /// between samples (synthetic validation: median centre error 1.13 m under 3 points, 0.22 m
+    /// from 10), so its slope is noise, and most such boxes are far parked cars (car AVE 0.345 ->
+    /// 0.246 m/s). 0 = off.
+    int sparse_points = 5;
 };
 
-/// The motion of a detection class: vehicles 2 m / 30 m/s, centres 0.5 m; motorcycle, bicycle
-/// 1.5 m / 15 m/s, 0.3 m; pedestrian 1 m / 3 m/s (1.5 m/s of error), 0.1 m; barrier,
-/// traffic_cone 1 m / 0 m/s (static), 0.2 m; other names the vehicle values.
+/// The motion of a detection class: vehicles 2 m / 30 m/s, centres 0.5 m, still under 5 points;
+/// motorcycle, bicycle 1.5 m / 15 m/s, 0.3 m; pedestrian 1 m / 3 m/s (1.5 m/s of error), 0.1 m;
+/// barrier, traffic_cone 1 m / 0 m/s (static), 0.2 m; other names the vehicle values. Only
+/// vehicles read sparse boxes as still: a sparse walker or cyclist moves more often than not
+/// (synthetic validation pedestrian AAE 0.051 -> 0.209 when they did too).
 ClassMotion DefaultClassMotion(const std::string& detection_class);
 
 struct TrackerConfig {
@@ -78,6 +86,9 @@ struct TrackInput {
     /// the slope of its centres, from the track's first sample on.
     Eigen::Vector2d measured_velocity{std::numeric_limits<double>::quiet_NaN(),
                                       std::numeric_limits<double>::quiet_NaN()};
+    /// The detection's points above the ground, -1 when unknown: fewer than its class's
+    /// ClassMotion::sparse_points read as a measured zero velocity (unless one is measured).
+    int points = -1;
 };
 
 /// What the tracker says about one detection.

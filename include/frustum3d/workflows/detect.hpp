@@ -37,6 +37,7 @@ struct DetectedObject {
     Eigen::Vector2d scan_velocity_global{std::numeric_limits<double>::quiet_NaN(),
                                          std::numeric_limits<double>::quiet_NaN()};
     double scan_match = 0.0;  ///< ScanMotion::match (0 when not measured)
+    int scan_points = -1;     ///< ScanVelocity::points (the tracker's TrackInput::points)
 };
 
 /// The detections of one frame.
@@ -124,6 +125,10 @@ struct ScanVelocity {
     Eigen::Vector2d velocity_global{std::numeric_limits<double>::quiet_NaN(),
                                     std::numeric_limits<double>::quiet_NaN()};
     double match = 0.0;  ///< ScanMotion::match
+    /// ScanMotion::points: the box's points above the ground that were compared with the past
+    /// scans (thinned to one per voxel); -1 when none were (no past scan young enough, a static
+    /// class).
+    int points = -1;
 };
 
 /// Step 5a for `boxes` (LiDAR frame) of `frame`, one class each: their velocities from the frame's
