@@ -244,7 +244,8 @@ TEST(TrackObjects, PedestriansTurnWithTheirOwnThreshold) {
 }
 
 // The motion gives the axis too, not only the end: a car driving along (8, 6) / 10 whose box is
-// 0.3 rad off and a walker going along -y whose box is turned across; a parked car keeps its own.
+// 0.3 rad off and a walker going along -y whose box is turned across; a parked car and a barrier
+// keep their own.
 TEST(TrackObjects, AMovingBoxTakesItsMotionsDirection) {
     DetectRunResult run;
     const Eigen::Vector2d car_velocity(8.0, 6.0), walker_velocity(0.0, -1.2);
@@ -254,10 +255,11 @@ TEST(TrackObjects, AMovingBoxTakesItsMotionsDirection) {
         const double t = 0.1 * k;
         frame.objects = {Object("car", car_velocity.x() * t, car_velocity.y() * t, 0.9),
                          Object("pedestrian", 5.0, 10.0 + walker_velocity.y() * t, 0.9),
-                         Object("car", -10.0, 4.0, 0.8)};
+                         Object("car", -10.0, 4.0, 0.8), Object("barrier", 3.0 * t, -8.0, 0.8)};
         frame.objects[0].detection.box.yaw = car_heading + 0.3;
         frame.objects[1].detection.box.yaw = 0.0;
         frame.objects[2].detection.box.yaw = 1.0;
+        frame.objects[3].detection.box.yaw = 1.0;
         run.frames.push_back(frame);
     }
     TrackerConfig exact;
@@ -270,6 +272,8 @@ TEST(TrackObjects, AMovingBoxTakesItsMotionsDirection) {
             << k;
         EXPECT_NEAR(objects[1].detection.box.yaw, k >= 4 ? -std::numbers::pi / 2 : 0.0, 1e-9) << k;
         EXPECT_EQ(objects[2].detection.box.yaw, 1.0) << k;
+        // A static class's drift (3 m/s here) is its boxes' jitter: it keeps its heading.
+        EXPECT_EQ(objects[3].detection.box.yaw, 1.0) << k;
     }
 }
 

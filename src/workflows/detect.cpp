@@ -316,9 +316,12 @@ int TrackObjects(const TrackerConfig& config, DetectRunResult* run,
                 o.velocity_global = tracks[i].velocity;
                 o.velocity_known = tracks[i].velocity_known;
                 const bool pedestrian = o.detection_class == "pedestrian";
-                const bool moved = HeadingFromMotion(
-                    frame->T_global_lidar,
-                    pedestrian ? heading.pedestrian_min_speed : heading.min_speed, &o);
+                // A static class's slope is its boxes' jitter: it never turns.
+                const bool moves = MotionOfClass(config, o.detection_class).max_speed > 0.0;
+                const bool moved =
+                    moves && HeadingFromMotion(
+                                 frame->T_global_lidar,
+                                 pedestrian ? heading.pedestrian_min_speed : heading.min_speed, &o);
                 if (heading.votes && !pedestrian && o.track_id >= 0) {
                     const double vote = std::max(kLeastVote, o.detection.front_margin);
                     VoteHeading(frame->T_global_lidar, vote, moved, &votes[o.track_id], &o);
