@@ -247,33 +247,48 @@ TEST(TrackObjects, PedestriansTurnWithTheirOwnThreshold) {
 // 0.3 rad off and a walker going along -y whose box is turned across; a parked car and a barrier
 // keep their own.
 TEST(TrackObjects, AMovingBoxTakesItsMotionsDirection) {
-    DetectRunResult run;
     const Eigen::Vector2d car_velocity(8.0, 6.0), walker_velocity(0.0, -1.2);
-    const double car_heading = std::atan2(6.0, 8.0);
-    for (int k = 0; k < 8; ++k) {
-        FrameDetections frame = SceneSample("turned", k, 100000);
-        const double t = 0.1 * k;
-        frame.objects = {Object("car", car_velocity.x() * t, car_velocity.y() * t, 0.9),
-                         Object("pedestrian", 5.0, 10.0 + walker_velocity.y() * t, 0.9),
-                         Object("car", -10.0, 4.0, 0.8), Object("barrier", 3.0 * t, -8.0, 0.8)};
-        frame.objects[0].detection.box.yaw = car_heading + 0.3;
-        frame.objects[1].detection.box.yaw = 0.0;
-        frame.objects[2].detection.box.yaw = 1.0;
-        frame.objects[3].detection.box.yaw = 1.0;
-        run.frames.push_back(frame);
-    }
-    TrackerConfig exact;
-    exact.still_significance = 0.0;
-    TrackObjects(exact, &run, {2.0, 0.5});
-    for (size_t k = 0; k < run.frames.size(); ++k) {
-        const auto& objects = run.frames[k].objects;
-        ASSERT_EQ(objects[0].velocity_known, k >= 4) << k;
-        EXPECT_NEAR(objects[0].detection.box.yaw, k >= 4 ? car_heading : car_heading + 0.3, 1e-9)
-            << k;
-        EXPECT_NEAR(objects[1].detection.box.yaw, k >= 4 ? -std::numbers::pi / 2 : 0.0, 1e-9) << k;
-        EXPECT_EQ(objects[2].detection.box.yaw, 1.0) << k;
-        // A static class's drift (3 m/s here) is its boxes' jitter: it keeps its heading.
-        EXPECT_EQ(objects[3].detection.box.yaw, 1.0) << k;
+    const double car_heading = std::atan2(6.0, 8.0);  // global
+    // The LiDAR turned by 90 degrees against the global frame, and not: the headings are set in
+    // the LiDAR frame from a global velocity.
+    for (const double lidar_yaw : {0.0, std::numbers::pi / 2}) {
+        const Eigen::Matrix3d R =
+            Eigen::AngleAxisd(lidar_yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+        DetectRunResult run;
+        for (int k = 0; k < 8; ++k) {
+            FrameDetections frame = SceneSample("turned", k, 100000);
+            frame.T_global_lidar.linear() = R;
+            const double t = 0.1 * k;
+            frame.objects = {Object("car", car_velocity.x() * t, car_velocity.y() * t, 0.9),
+                             Object("pedestrian", 5.0, 10.0 + walker_velocity.y() * t, 0.9),
+                             Object("car", -10.0, 4.0, 0.8), Object("barrier", 3.0 * t, -8.0, 0.8)};
+            const std::vector<double> global_yaws = {car_heading + 0.3, 0.0, 1.0, 1.0};
+            for (size_t i = 0; i < frame.objects.size(); ++i) {
+                Box3D& box = frame.objects[i].detection.box;
+                box.center = R.transpose() * box.center;  // given globally, kept in the LiDAR's
+                box.yaw = WrapAngle(global_yaws[i] - lidar_yaw);
+            }
+            run.frames.push_back(frame);
+        }
+        TrackerConfig exact;
+        exact.still_significance = 0.0;
+        TrackObjects(exact, &run, {2.0, 0.5});
+        for (size_t k = 0; k < run.frames.size(); ++k) {
+            const auto& objects = run.frames[k].objects;
+            const auto global_yaw = [&](size_t i) {
+                return WrapAngle(objects[i].detection.box.yaw + lidar_yaw);
+            };
+            ASSERT_EQ(objects[0].velocity_known, k >= 4) << k;
+            EXPECT_NEAR(global_yaw(0), k >= 4 ? car_heading : car_heading + 0.3, 1e-9) << k;
+            EXPECT_NEAR(global_yaw(1), k >= 4 ? -std::numbers::pi / 2 : 0.0, 1e-9) << k;
+            EXPECT_NEAR(global_yaw(2), 1.0, 1e-12) << k;
+            // A static class's drift (3 m/s here) is its boxes' jitter: it keeps its heading.
+            ASSERT_EQ(objects[3].velocity_known, k >= 4) << k;
+            if (k >= 4) {
+                EXPECT_NEAR(objects[3].velocity_global.x(), 3.0, 1e-9) << k;
+            }
+            EXPECT_NEAR(global_yaw(3), 1.0, 1e-12) << k;
+        }
     }
 }
 

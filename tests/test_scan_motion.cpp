@@ -8,6 +8,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
+#include <numbers>
 #include <random>
 #include <vector>
 
@@ -150,8 +152,8 @@ TEST(ScanMotion, DegenerateInputsGiveNoVelocity) {
         EstimateScanMotion(now, CarBox(8.0, -4.0), PastScans(starts, vel, {0.5}), 30.0).known);
     ScanMotionConfig old_ok;
     old_ok.max_newest_age = 0.6;
-    const ScanMotion old = EstimateScanMotion(now, CarBox(8.0, -4.0), PastScans(starts, vel, {0.5}),
-                                              30.0, std::nan(""), old_ok);
+    const ScanMotion old =
+        EstimateScanMotion(now, CarBox(8.0, -4.0), PastScans(starts, vel, {0.5}), 30.0, old_ok);
     ASSERT_TRUE(old.known);
     EXPECT_NEAR(old.velocity.x(), 5.0, 0.2);
     // A damaged chain's scan a microsecond old is left out (it would ask for a search of km/s),
@@ -188,7 +190,7 @@ Points RingScan(double sensor_x, uint32_t seed) {
     std::mt19937 rng(seed);
     std::vector<Eigen::Vector3f> points;
     for (double r = 2.5; r < 25.0; r += r * r * 0.02 / 1.8) {
-        for (double a = 0.0; a < 2.0 * M_PI; a += M_PI / 900.0) {
+        for (double a = 0.0; a < 2.0 * std::numbers::pi; a += std::numbers::pi / 900.0) {
             points.emplace_back(float(sensor_x + r * std::cos(a)), float(r * std::sin(a)), -1.8f);
         }
     }
@@ -208,17 +210,29 @@ TEST(ScanMotion, ABoxBelowTheRoadDoesNotReadTheRingsMotion) {
     }
     Box3D low = CarBox(8.0, -5.0);
     low.center.z() -= 0.4;
-    const ScanMotion with_road = EstimateScanMotion(now, low, past, 30.0, -1.8);
+    const ScanMotion with_road = EstimateScanMotion(now, low, past, 30.0, {}, -1.8);
     ASSERT_TRUE(with_road.known);
     EXPECT_LT(with_road.velocity.norm(), 0.3);
     // Without it, the rings win: the failure this guards against.
     const ScanMotion without = EstimateScanMotion(now, low, past, 30.0);
     EXPECT_GT(without.velocity.norm(), 5.0);
     // A road below the box's bottom changes nothing: the box's bottom stands.
-    const ScanMotion deep = EstimateScanMotion(now, CarBox(8.0, -5.0), past, 30.0, -2.5);
+    const ScanMotion deep = EstimateScanMotion(now, CarBox(8.0, -5.0), past, 30.0, {}, -2.5);
     const ScanMotion plain = EstimateScanMotion(now, CarBox(8.0, -5.0), past, 30.0);
     EXPECT_EQ(deep.points, plain.points);
     EXPECT_EQ(deep.velocity, plain.velocity);
+    // An infinite road is unknown; a road above the box's top (a poor plane) lifts the band by
+    // max_ground_lift only, and the car keeps its points.
+    const ScanMotion infinite = EstimateScanMotion(now, CarBox(8.0, -5.0), past, 30.0, {},
+                                                   std::numeric_limits<double>::infinity());
+    EXPECT_EQ(infinite.points, plain.points);
+    const ScanMotion high = EstimateScanMotion(now, CarBox(8.0, -5.0), past, 30.0, {}, 5.0);
+    EXPECT_GE(high.points, 20);
+    ASSERT_TRUE(high.known);
+    EXPECT_LT(high.velocity.norm(), 0.3);
+    ScanMotionConfig no_lift;
+    no_lift.max_ground_lift = 0.0;
+    EXPECT_EQ(EstimateScanMotion(now, low, past, 30.0, no_lift, -1.8).points, without.points);
 }
 
 TEST(ScanMotion, NonFinitePointsAreLeftOut) {
@@ -241,11 +255,15 @@ TEST(ScanMotion, BadSettingsAreRefused) {
                  std::invalid_argument);
     ScanMotionConfig config;
     config.cell = 0.5;  // coarser than the match radius
-    EXPECT_THROW(EstimateScanMotion(now, CarBox(8.0, -4.0), {}, 30.0, std::nan(""), config),
+    EXPECT_THROW(EstimateScanMotion(now, CarBox(8.0, -4.0), {}, 30.0, config),
+                 std::invalid_argument);
+    config = {};
+    config.max_ground_lift = -0.1;
+    EXPECT_THROW(EstimateScanMotion(now, CarBox(8.0, -4.0), {}, 30.0, config),
                  std::invalid_argument);
     config = {};
     config.min_match = 1.5;
-    EXPECT_THROW(EstimateScanMotion(now, CarBox(8.0, -4.0), {}, 30.0, std::nan(""), config),
+    EXPECT_THROW(EstimateScanMotion(now, CarBox(8.0, -4.0), {}, 30.0, config),
                  std::invalid_argument);
     EXPECT_THROW(IndexedCloud(Points(3, 0), 0.0, 0.0), std::invalid_argument);
 }

@@ -295,6 +295,25 @@ TEST(Tracker, ASparseVehicleBoxReadsAsStill) {
             EXPECT_NEAR(out[0].velocity.x(), 2.0, 1e-9) << k;
         }
     }
+    // A real measurement outlives sparse boxes within the window: a car measured at 20 m/s
+    // (dense at first) keeps it and its track. A car as fast seen with 3 points throughout is
+    // still to the tracker, whose gate then drops the next box 10 m on: a new track each
+    // sample (the cost of the rule, ClassMotion::sparse_points).
+    Tracker fast(exact);
+    for (int k = 0; k < 4; ++k) {
+        const Eigen::Vector2d measured =
+            k == 0 ? Eigen::Vector2d(20.0, 0.0) : Eigen::Vector2d(nan, nan);
+        const auto out = fast.Update(
+            0.5 * k, {{{-40.0 + 10.0 * k, 20.0}, "car", 1.0, {nan, nan}, 3},
+                      {{-40.0 + 10.0 * k, -20.0}, "car", 1.0, measured, k == 0 ? 60 : 3}});
+        EXPECT_EQ(out[0].velocity, Eigen::Vector2d::Zero()) << k;
+        EXPECT_TRUE(out[0].still) << k;
+        EXPECT_NEAR(out[1].velocity.x(), 20.0, 1e-9) << k;
+        EXPECT_EQ(out[1].track_id, 1) << k;
+        if (k > 0) {
+            EXPECT_GT(out[0].track_id, 1) << k;
+        }
+    }
     TrackerConfig negative;
     negative.motion = {{"car", DefaultClassMotion("car")}};
     negative.motion[0].second.sparse_points = -1;

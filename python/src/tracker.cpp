@@ -5,7 +5,7 @@
 
 #include <pybind11/stl.h>
 
-#include <algorithm>
+#include <cmath>
 #include <limits>
 #include <string>
 #include <vector>
@@ -29,6 +29,22 @@ Eigen::MatrixXd PositionsOf(py::handle positions) {
     return MatrixOf(xy, -1, 2, "positions", /*require_finite=*/false);
 }
 
+// The boxes' point counts: whole numbers >= -1 (-1: unknown, also for None).
+std::vector<int> PointCountsOf(py::handle points, py::ssize_t n) {
+    if (points.is_none()) return std::vector<int>(size_t(n), -1);
+    const Eigen::VectorXd v = VectorOf(points, n, "points");
+    std::vector<int> counts(static_cast<size_t>(n));
+    for (py::ssize_t i = 0; i < n; ++i) {
+        if (v[i] != std::floor(v[i]) || v[i] < -1.0 || v[i] > double(1 << 30)) {
+            throw py::value_error("points: value " + std::to_string(i) + " (" +
+                                  std::to_string(v[i]) +
+                                  ") is not a whole count >= -1 (-1: unknown)");
+        }
+        counts[size_t(i)] = int(v[i]);
+    }
+    return counts;
+}
+
 py::dict Update(Tracker& tracker, double time, py::handle positions, py::handle classes,
                 py::handle scores, py::handle measured_velocities, py::handle points) {
     const Eigen::MatrixXd xy = PositionsOf(positions);
@@ -42,14 +58,12 @@ py::dict Update(Tracker& tracker, double time, py::handle positions, py::handle 
             ? Eigen::MatrixXd::Constant(n, 2, std::numeric_limits<double>::quiet_NaN())
             : MatrixOf(measured_velocities, n, 2, "measured_velocities",
                        /*require_finite=*/false);
-    // -1: unknown.
-    const Eigen::VectorXd counts =
-        points.is_none() ? Eigen::VectorXd::Constant(n, -1.0) : VectorOf(points, n, "points");
+    const std::vector<int> counts = PointCountsOf(points, n);
     std::vector<TrackInput> inputs;
     inputs.reserve(size_t(n));
     for (py::ssize_t i = 0; i < n; ++i) {
         inputs.push_back({xy.row(i).transpose(), names[size_t(i)], s[i],
-                          measured.row(i).transpose(), int(std::max(-1.0, counts[i]))});
+                          measured.row(i).transpose(), counts[size_t(i)]});
     }
     const std::vector<TrackOutput> out = tracker.Update(time, inputs);
     py::array_t<int> ids(n), observations(n);
@@ -112,9 +126,9 @@ classes: None, one class name for every box, or N names (tracks never join two c
 scores: (N,) confidences, which order boxes at equal distances (default 1).
 measured_velocities: None, or (N, 2) velocities [m/s] measured for the boxes on their own, in the
   positions' frame; NaN rows are not measured.
-points: None, or (N,) the boxes' points above the ground (Frame.scan_velocities' points; -1:
-  unknown). A vehicle's box of fewer than 5 points reads as still, as detect reads it: its centre
-  wanders too far for a slope.
+points: None, or (N,) whole counts: the boxes' points as Frame.scan_velocities returns them (-1:
+  unknown). A vehicle's box of fewer than 5 reports still, as in detect, unless its track was
+  measured lately: its centre wanders too far for a slope.
 
 Returns a dict of numpy arrays, one row per box: track_ids (N,) int32, velocities (N, 2) [m/s],
 velocity_known (N,) bool, still (N,) bool (known and within the jitter: written as zero),

@@ -433,6 +433,9 @@ def test_tracker_takes_measured_velocities():
     np.testing.assert_allclose(out["velocities"], [[0, 0], [2, 0]])
     with pytest.raises(ValueError, match="points"):
         sparse.update(2.0, [[0, 0]], classes="car", points=[1, 2])
+    for bad in ([4.5], [-2], [np.nan], [1e12]):
+        with pytest.raises(ValueError, match="points"):
+            sparse.update(2.0, [[0, 0]], classes="car", points=bad)
 
 
 def test_past_scans_and_scan_velocities(work):

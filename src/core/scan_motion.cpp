@@ -88,32 +88,32 @@ std::vector<Eigen::Vector2f> VoxelSubsample(const std::vector<Eigen::Vector2f>& 
     return kept;
 }
 
-ObjectPoints GatherObject(const IndexedCloud& current, const Box3D& box, double ground_height,
-                          const ScanMotionConfig& config) {
+ObjectPoints GatherObject(const IndexedCloud& current, const Box3D& box,
+                          const ScanMotionConfig& config, double ground_height) {
     ObjectPoints object;
+    // The band starts above the ground, when that is above the box's bottom: a box whose bottom
+    // lies below the road takes in the road's scan rings, which are circles around the sensor and
+    // so match best when moving with it (a parked truck read at the ego's 10 m/s). A plane far
+    // above the bottom (a road falling away, a poor fit) lifts it by max_ground_lift at most.
+    double ground = box.Bottom();
+    if (std::isfinite(ground_height) && ground_height > ground) {
+        ground = std::min(ground_height, ground + config.max_ground_lift);
+    }
+    object.z0 = ground + config.ground_clearance;
     object.z1 = box.Top() + config.box_margin;
     const double c = std::cos(box.yaw), s = std::sin(box.yaw);
     const double half_l = 0.5 * box.l + config.box_margin, half_w = 0.5 * box.w + config.box_margin;
     const double reach = std::hypot(half_l, half_w);
     const double cx = box.center.x(), cy = box.center.y();
-    std::vector<Eigen::Vector3f> footprint;  // every point over the grown box's footprint
+    std::vector<Eigen::Vector2f> inside;
     const Points& p = current.points();
     current.ForEachNear(cx - reach, cy - reach, cx + reach, cy + reach, [&](uint32_t i) {
-        if (p(2, i) > object.z1) return;
+        const double z = p(2, i);
+        if (z < object.z0 || z > object.z1) return;
         const double dx = p(0, i) - cx, dy = p(1, i) - cy;
         if (std::abs(c * dx + s * dy) > half_l || std::abs(-s * dx + c * dy) > half_w) return;
-        footprint.push_back(p.col(i));
+        inside.emplace_back(p(0, i), p(1, i));
     });
-    // The band starts above the ground, when that is above the box's bottom: a box whose bottom
-    // lies below the road takes in the road's scan rings, which are circles around the sensor and
-    // so match best when moving with it (a parked truck read at the ego's 10 m/s).
-    const double ground =
-        std::isfinite(ground_height) ? std::max(box.Bottom(), ground_height) : box.Bottom();
-    object.z0 = ground + config.ground_clearance;
-    std::vector<Eigen::Vector2f> inside;
-    for (const Eigen::Vector3f& q : footprint) {
-        if (q.z() >= object.z0) inside.emplace_back(q.x(), q.y());
-    }
     // One point per voxel first: near the sensor a car's side holds most of its points, and
     // sliding along the side changes their match little, so the ends, which fix the motion,
     // must weigh by their area, not by their point count.
@@ -304,12 +304,13 @@ void Validate(const ScanMotionConfig& c, double max_speed) {
                     c.box_margin >= 0.0 && std::isfinite(c.box_margin) && c.max_points >= 1 &&
                     c.min_points >= 1 && c.candidates >= 1 && c.min_match >= 0.0 &&
                     c.min_match <= 1.0 && c.still_margin >= 0.0 && c.still_margin <= 1.0 &&
-                    c.min_age > 0.0 && c.max_newest_age >= c.min_age;
+                    c.min_age > 0.0 && c.max_newest_age >= c.min_age && c.max_ground_lift >= 0.0 &&
+                    std::isfinite(c.max_ground_lift);
     if (!ok) {
         throw std::invalid_argument(
             "ScanMotionConfig: match_radius and cell must be positive (cell <= match_radius), "
             "margins finite, point counts and candidates >= 1, min_match and still_margin in "
-            "[0, 1], 0 < min_age <= max_newest_age");
+            "[0, 1], 0 < min_age <= max_newest_age, max_ground_lift finite and >= 0");
     }
     if (!(max_speed >= 0.0) || !std::isfinite(max_speed)) {
         throw std::invalid_argument(
@@ -322,7 +323,7 @@ void Validate(const ScanMotionConfig& c, double max_speed) {
 
 ScanMotion EstimateScanMotion(const IndexedCloud& current, const Box3D& box,
                               const std::vector<IndexedCloud>& past, double max_speed,
-                              double ground_height, const ScanMotionConfig& config) {
+                              const ScanMotionConfig& config, double ground_height) {
     Validate(config, max_speed);
     ScanMotion result;
     const bool finite_box = box.center.allFinite() && std::isfinite(box.w) &&
@@ -336,7 +337,7 @@ ScanMotion EstimateScanMotion(const IndexedCloud& current, const Box3D& box,
         return a->age() < b->age();
     });
     if (scans.empty() || scans[0]->age() > config.max_newest_age) return result;
-    const ObjectPoints object = GatherObject(current, box, ground_height, config);
+    const ObjectPoints object = GatherObject(current, box, config, ground_height);
     result.points = int(object.all.size());
     result.scans = int(scans.size());
     if (result.points < config.min_points) return result;

@@ -56,15 +56,19 @@ ClassMotion Tracker::MotionOf(const std::string& detection_class) const {
 // is taken instead.
 void Tracker::Observe(Track* track, double time, const TrackInput& input) const {
     FitSlope(track, time, input.position);
-    const bool sparse =
-        input.points >= 0 && input.points < MotionOf(input.detection_class).sparse_points;
-    const bool measured_now = input.measured_velocity.allFinite() || sparse;
+    bool measured_lately = time - track->measured_time <= config_.velocity_window;
+    const bool measured = input.measured_velocity.allFinite();
+    // A sparse box stands for a measured zero, unless a real measurement is recent.
+    const bool sparse = !measured && input.points >= 0 &&
+                        input.points < MotionOf(input.detection_class).sparse_points &&
+                        (!measured_lately || track->measured_sparse);
+    const bool measured_now = measured || sparse;
     if (measured_now) {
-        track->measured =
-            input.measured_velocity.allFinite() ? input.measured_velocity : Eigen::Vector2d::Zero();
+        track->measured = measured ? input.measured_velocity : Eigen::Vector2d::Zero();
         track->measured_time = time;
+        track->measured_sparse = sparse;
+        measured_lately = true;
     }
-    const bool measured_lately = time - track->measured_time <= config_.velocity_window;
     if (measured_now || (!track->velocity_known && measured_lately)) {
         track->velocity = track->measured;
         track->velocity_known = true;

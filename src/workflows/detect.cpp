@@ -128,23 +128,27 @@ double GroundHeightUnder(const GroundPlane& plane, const GroundConfig& config,
 std::vector<ScanVelocity> ScanVelocitiesOf(const Frame& frame, const std::vector<Box3D>& boxes,
                                            const std::vector<std::string>& classes,
                                            const TrackerConfig& tracker,
-                                           const ScanMotionConfig& config) {
+                                           const ScanMotionConfig& config,
+                                           const GroundConfig& ground_config) {
     if (classes.size() != boxes.size()) {
         throw std::invalid_argument("ScanVelocitiesOf: one class per box");
     }
     std::vector<ScanVelocity> out(boxes.size());
     if (frame.past_scans.empty()) return out;
+    std::vector<double> max_speeds;
+    for (const std::string& c : classes) max_speeds.push_back(MotionOfClass(tracker, c).max_speed);
+    if (std::none_of(max_speeds.begin(), max_speeds.end(), [](double v) { return v > 0.0; })) {
+        return out;
+    }
     const IndexedCloud current(frame.points);
     const std::vector<IndexedCloud> past = PastClouds(frame);
-    // The road under each box, from the frame's ground plane fitted as step 2 fits it (default
-    // settings): a box's own bottom may lie below the road.
-    const GroundConfig ground_config;
+    // The road under each box: a box's own bottom may lie below it.
     const GroundPlane ground = FitGroundPlane(frame.points, ground_config);
     const Eigen::Matrix2d R_global_lidar = frame.T_global_lidar.linear().topLeftCorner<2, 2>();
     for (size_t i = 0; i < boxes.size(); ++i) {
-        const ScanMotion motion = EstimateScanMotion(
-            current, boxes[i], past, MotionOfClass(tracker, classes[i]).max_speed,
-            GroundHeightUnder(ground, ground_config, boxes[i].center), config);
+        const ScanMotion motion =
+            EstimateScanMotion(current, boxes[i], past, max_speeds[i], config,
+                               GroundHeightUnder(ground, ground_config, boxes[i].center));
         out[i].match = motion.match;
         out[i].points = motion.scans > 0 ? motion.points : -1;
         if (motion.known) out[i].velocity_global = R_global_lidar * motion.velocity;
@@ -153,7 +157,8 @@ std::vector<ScanVelocity> ScanVelocitiesOf(const Frame& frame, const std::vector
 }
 
 void MeasureScanVelocities(const Frame& frame, const TrackerConfig& tracker,
-                           const ScanMotionConfig& config, FrameDetections* detections) {
+                           const ScanMotionConfig& config, const GroundConfig& ground,
+                           FrameDetections* detections) {
     if (frame.past_scans.empty() || detections->objects.empty()) return;
     const Stopwatch watch;
     std::vector<Box3D> boxes;
@@ -163,7 +168,7 @@ void MeasureScanVelocities(const Frame& frame, const TrackerConfig& tracker,
         classes.push_back(o.detection_class);
     }
     const std::vector<ScanVelocity> measured =
-        ScanVelocitiesOf(frame, boxes, classes, tracker, config);
+        ScanVelocitiesOf(frame, boxes, classes, tracker, config, ground);
     for (size_t i = 0; i < measured.size(); ++i) {
         detections->objects[i].scan_velocity_global = measured[i].velocity_global;
         detections->objects[i].scan_match = measured[i].match;
@@ -185,7 +190,8 @@ DetectRunResult DetectDataset(const Dataset& dataset, const Detector& detector,
             const Frame frame = dataset.LoadFrame(f, true);
             result.frames[f] = DetectFrame(frame, f, detector, propose, config.duplicates);
             if (config.scan_velocity) {
-                MeasureScanVelocities(frame, config.tracker, config.scan_motion, &result.frames[f]);
+                MeasureScanVelocities(frame, config.tracker, config.scan_motion,
+                                      detector.config().ground, &result.frames[f]);
             }
         },
         progress);
@@ -240,7 +246,7 @@ bool HeadingFromMotion(const Transform& T_global_lidar, double min_speed, Detect
     const Eigen::Vector3d v_lidar =
         T_global_lidar.linear().transpose() *
         Eigen::Vector3d(o->velocity_global.x(), o->velocity_global.y(), 0.0);
-    o->detection.box.yaw = std::atan2(v_lidar.y(), v_lidar.x());
+    o->detection.box.yaw = WrapAngle(std::atan2(v_lidar.y(), v_lidar.x()));
     return true;
 }
 

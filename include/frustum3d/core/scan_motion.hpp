@@ -54,6 +54,9 @@ struct ScanMotionConfig {
     /// Points lower than this above the ground are left out [m]: the ground is the box's
     /// bottom, or the ground's height under the box when that is higher.
     double ground_clearance = 0.3;
+    /// The ground under the box lifts the band above the box's bottom by at most this [m]: a plane
+    /// that far above a box is more likely the plane's error than the box's.
+    double max_ground_lift = 0.5;
     double box_margin = 0.3;  ///< the object's points are those inside its box grown by this [m]
     /// The object's points are thinned to one per BEV voxel of this side first, or of a
     /// twentieth of the box's length when smaller (0: none) [m].
@@ -91,12 +94,12 @@ struct ScanMotion {
 /// already in the current LiDAR frame and at least min_age old (others are skipped); a box that
 /// is not finite gives no velocity. `max_speed` bounds the search [m/s]; 0 (a static class)
 /// gives no velocity. `ground_height` is the ground's z under the box (e.g. the frame's ground
-/// plane; NaN: unknown, the box's bottom stands for it) [m, current LiDAR frame]. Throws
-/// std::invalid_argument for a non-finite or negative max_speed or a bad config.
+/// plane; NaN or infinite: unknown, the box's bottom stands for it) [m, current LiDAR frame].
+/// Throws std::invalid_argument for a non-finite or negative max_speed or a bad config.
 ScanMotion EstimateScanMotion(const IndexedCloud& current, const Box3D& box,
                               const std::vector<IndexedCloud>& past, double max_speed,
-                              double ground_height = std::numeric_limits<double>::quiet_NaN(),
-                              const ScanMotionConfig& config = {});
+                              const ScanMotionConfig& config = {},
+                              double ground_height = std::numeric_limits<double>::quiet_NaN());
 
 template <typename Visit>
 void IndexedCloud::ForEachNear(double x0, double y0, double x1, double y1, Visit&& visit) const {

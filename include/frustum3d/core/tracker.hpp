@@ -30,11 +30,14 @@ struct ClassMotion {
     /// observation times it gives the velocity's standard error. A setting chosen on validation
     /// data (the still test's false alarms against slow movers), not a measured deviation.
     double centre_sigma = 0.5;
-    /// A detection with fewer points than this (TrackInput::points, when known) reads as still,
-    /// as a measured zero velocity would: a box fitted to a few points wanders by a metre
-    /// between samples (synthetic validation: median centre error 1.13 m under 3 points, 0.22 m
-    /// from 10), so its slope is noise, and most such boxes are far parked cars (car AVE 0.345 ->
-    /// 0.246 m/s). 0 = off.
+    /// A detection with fewer points than this (TrackInput::points, when known) and no velocity
+    /// of its own stands for a measured zero, unless its track has a real measurement within
+    /// velocity_window: a box fitted to a few points wanders by a metre between samples
+    /// (synthetic validation: median centre error 1.13 m under 3 points, 0.22 m from 10), so its
+    /// slope is noise, and most such boxes are far parked cars (car AVE 0.345 -> 0.246 m/s; as a
+    /// report only, the track keeping its slope, prediction and gate: 0.302). Its track is then
+    /// still, predicted at its last centre with a known velocity's gate, so a fast far car seen
+    /// this sparse at 2 Hz may start a new track each sample. 0 = off.
     int sparse_points = 5;
 };
 
@@ -86,8 +89,8 @@ struct TrackInput {
     /// the slope of its centres, from the track's first sample on.
     Eigen::Vector2d measured_velocity{std::numeric_limits<double>::quiet_NaN(),
                                       std::numeric_limits<double>::quiet_NaN()};
-    /// The detection's points above the ground, -1 when unknown: fewer than its class's
-    /// ClassMotion::sparse_points read as a measured zero velocity (unless one is measured).
+    /// The detection's points as step 5a counts them (ScanVelocity::points), -1 when unknown:
+    /// fewer than its class's ClassMotion::sparse_points report still (ClassMotion).
     int points = -1;
 };
 
@@ -134,6 +137,7 @@ class Tracker {
         /// The last measured velocity and when it was measured (NaN time: never).
         Eigen::Vector2d measured = Eigen::Vector2d::Zero();
         double measured_time = std::numeric_limits<double>::quiet_NaN();
+        bool measured_sparse = false;  ///< that measurement was a sparse box's zero
         /// The velocity it reports and predicts with: zero while still.
         Eigen::Vector2d Motion() const { return still ? Eigen::Vector2d::Zero() : velocity; }
     };

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "frustum3d/core/detector.hpp"
+#include "frustum3d/core/ground.hpp"
 #include "frustum3d/core/scan_motion.hpp"
 #include "frustum3d/core/tracker.hpp"
 #include "frustum3d/datasets/dataset.hpp"
@@ -71,7 +72,7 @@ struct DetectRunConfig {
     bool track = true;      ///< TrackObjects after detection (velocities, attributes, track ids)
     TrackerConfig tracker;  ///< its settings
     /// A tracked box moving faster than this takes its heading from its motion's direction [m/s]
-    /// (0 = off). Cars look much alike from the front and the back; the way they move does not,
+    /// (0 = off; never a static class's). Cars look much alike from the front and the back; the way they move does not,
     /// and the motion's direction is surer than the regressed axis too. 2 m/s is several times
     /// the velocity's error on a 1.5 s window.
     double heading_min_speed = 2.0;
@@ -93,7 +94,7 @@ struct DetectRunConfig {
     ScanMotionConfig scan_motion;
 };
 
-/// How TrackObjects may turn boxes end for end (all off by default).
+/// How TrackObjects may set boxes' headings (all off by default).
 struct TrackHeadingConfig {
     double min_speed = 0.0;             ///< DetectRunConfig::heading_min_speed (0 = off)
     double pedestrian_min_speed = 0.0;  ///< DetectRunConfig::pedestrian_heading_min_speed
@@ -125,34 +126,39 @@ struct ScanVelocity {
     Eigen::Vector2d velocity_global{std::numeric_limits<double>::quiet_NaN(),
                                     std::numeric_limits<double>::quiet_NaN()};
     double match = 0.0;  ///< ScanMotion::match
-    /// ScanMotion::points: the box's points above the ground that were compared with the past
-    /// scans (thinned to one per voxel); -1 when none were (no past scan young enough, a static
-    /// class).
+    /// ScanMotion::points: how many of the box's points were compared with the past scans (those
+    /// in the box grown by box_margin, from ground_clearance above the ground, one per BEV voxel,
+    /// at most max_points; 0 is a count); -1 when none could be (no past scan young enough, a
+    /// static class, a box that is not finite). The tracker's TrackInput::points.
     int points = -1;
 };
 
 /// Step 5a for `boxes` (LiDAR frame) of `frame`, one class each: their velocities from the frame's
 /// past scans, the search bounded by each class's max_speed under `tracker`
-/// (MotionOfClass; static classes are not measured). All unmeasured without past scans. Throws
-/// std::invalid_argument unless there is one class per box.
+/// (MotionOfClass; static classes are not measured). The ground under each box is the frame's
+/// plane fitted with `ground` (step 2's settings: DetectorConfig::ground), within its fit
+/// range; no plane is fitted when no box's class moves. All unmeasured without past scans.
+/// Throws std::invalid_argument unless there is one class per box.
 std::vector<ScanVelocity> ScanVelocitiesOf(const Frame& frame, const std::vector<Box3D>& boxes,
                                            const std::vector<std::string>& classes,
                                            const TrackerConfig& tracker = {},
-                                           const ScanMotionConfig& config = {});
+                                           const ScanMotionConfig& config = {},
+                                           const GroundConfig& ground = {});
 
-/// Step 5a: fills scan_velocity_global and scan_match of every object of `detections` (boxes of
-/// `frame`) from the frame's past scans, each moved into the frame's LiDAR frame; adds the time to
-/// detections->times.motion_ms. Nothing happens for a frame without past scans. A class whose
-/// max_speed (tracker's ClassMotion) is 0 is not searched.
+/// Step 5a: fills scan_velocity_global, scan_match and scan_points of every object of
+/// `detections` (boxes of `frame`) by ScanVelocitiesOf; adds the time (the plane fit included)
+/// to detections->times.motion_ms. Nothing happens for a frame without past scans.
 void MeasureScanVelocities(const Frame& frame, const TrackerConfig& tracker,
-                           const ScanMotionConfig& config, FrameDetections* detections);
+                           const ScanMotionConfig& config, const GroundConfig& ground,
+                           FrameDetections* detections);
 
 /// Step 5: runs a Tracker through each scene's frames in time order on the boxes' global BEV
 /// centres, filling track_id, velocity_global and velocity_known; a track id is unique in the
 /// run. Online: a box's velocity uses only its own and earlier samples. Scenes whose timestamps
 /// do not increase strictly (KITTI's unrelated frames, all stamped 0) are left untracked. With
 /// heading_min_speed > 0, a box whose known velocity is faster than that takes the velocity's
-/// direction as its heading; pedestrians' boxes do with pedestrian_min_speed instead. With votes,
+/// direction as its heading; pedestrians' boxes do with pedestrian_min_speed instead, and static
+/// classes (max_speed 0) never do. With votes,
 /// every other box then takes its track's voted end (only when its axis is within 45 degrees of the
 /// track's; online: the votes of this and earlier samples). All off by default here; DetectDataset
 /// passes DetectRunConfig's. Returns the number of scenes tracked.
