@@ -77,6 +77,28 @@ std::vector<int> AllIndices(const Points& p) {
     return indices;
 }
 
+// The plane's z under a point: a level road 1.8 m below the sensor, a 5 % slope along x, and
+// none for an invalid or a vertical plane.
+TEST(Ground, HeightAtIsThePlanesZ) {
+    GroundPlane level;
+    level.valid = true;
+    level.offset = 1.8;  // z + 1.8 = 0
+    EXPECT_DOUBLE_EQ(level.HeightAt(12.0, -7.0), -1.8);
+    GroundPlane slope;
+    slope.valid = true;
+    slope.normal = Eigen::Vector3d(-0.05, 0.0, 1.0).normalized();
+    slope.offset = 1.8 * slope.normal.z();
+    EXPECT_NEAR(slope.HeightAt(20.0, 3.0), -1.8 + 0.05 * 20.0, 1e-12);
+    EXPECT_NEAR(slope.SignedDistance({20.0, 3.0, slope.HeightAt(20.0, 3.0)}), 0.0, 1e-12);
+    GroundPlane invalid = level;
+    invalid.valid = false;
+    EXPECT_TRUE(std::isnan(invalid.HeightAt(0.0, 0.0)));
+    GroundPlane wall;
+    wall.valid = true;
+    wall.normal = Eigen::Vector3d::UnitX();
+    EXPECT_TRUE(std::isnan(wall.HeightAt(0.0, 0.0)));
+}
+
 TEST(Ground, RecoversTiltedPlaneAndRemovesOnlyGround) {
     const Scene s = TiltedRoad(30000, 3000, 3.0, 0.02, 1);
     const GroundConfig config;

@@ -49,10 +49,10 @@ Transform ObjectFrameOf(const FrustumAxis& axis, const GroundPlane& plane) {
     const double bearing = std::atan2(axis.direction.y(), axis.direction.x());
     Transform T = Transform::Identity();
     T.linear() = Eigen::AngleAxisd(-bearing, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    // The plane's height at the sensor, n.0 + d = d along a near-vertical normal: heights then
-    // count from the road, whatever the sensor's mounting height.
-    if (plane.valid && plane.normal.z() > 0.5)
-        T.translation().z() = plane.offset / plane.normal.z();
+    // Minus the plane's height at the sensor: heights then count from the road, whatever the
+    // sensor's mounting height.
+    const double road_at_sensor = plane.HeightAt(0.0, 0.0);
+    if (std::isfinite(road_at_sensor)) T.translation().z() = -road_at_sensor;
     return T;
 }
 

@@ -112,15 +112,12 @@ std::vector<IndexedCloud> PastClouds(const Frame& frame) {
 
 namespace {
 
-/// The plane's z at the BEV point of `at` [m]; NaN for an invalid or steep plane, and beyond
-/// the range the plane was fitted on (farther out a slight tilt is tens of centimetres).
+/// The plane's z under `at` [m]; NaN beyond the range the plane was fitted on (farther out a
+/// slight tilt is tens of centimetres) or where it has none.
 double GroundHeightUnder(const GroundPlane& plane, const GroundConfig& config,
                          const Eigen::Vector3d& at) {
-    if (!plane.valid || !(plane.normal.z() > 0.5) || at.head<2>().norm() > config.fit_range) {
-        return std::numeric_limits<double>::quiet_NaN();
-    }
-    return -(plane.normal.x() * at.x() + plane.normal.y() * at.y() + plane.offset) /
-           plane.normal.z();
+    if (at.head<2>().norm() > config.fit_range) return std::numeric_limits<double>::quiet_NaN();
+    return plane.HeightAt(at.x(), at.y());
 }
 
 }  // namespace
@@ -243,10 +240,8 @@ Eigen::Vector2d GlobalHeading(const Transform& T_global_lidar, double yaw) {
 bool HeadingFromMotion(const Transform& T_global_lidar, double min_speed, DetectedObject* o) {
     if (!(min_speed > 0.0) || !o->velocity_known) return false;
     if (!(o->velocity_global.norm() > min_speed)) return false;
-    const Eigen::Vector3d v_lidar =
-        T_global_lidar.linear().transpose() *
-        Eigen::Vector3d(o->velocity_global.x(), o->velocity_global.y(), 0.0);
-    o->detection.box.yaw = WrapAngle(std::atan2(v_lidar.y(), v_lidar.x()));
+    o->detection.box.yaw = TransformYaw(T_global_lidar.linear().transpose(),
+                                        std::atan2(o->velocity_global.y(), o->velocity_global.x()));
     return true;
 }
 

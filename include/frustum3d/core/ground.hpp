@@ -3,6 +3,7 @@
 // each frustum drops the points within (or below) the plane band.
 
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "frustum3d/core/types.hpp"
@@ -43,6 +44,11 @@ struct GroundPlane {
 
     /// Signed height of a point above the plane [m] (negative below).
     double SignedDistance(const Eigen::Vector3d& p) const { return normal.dot(p) + offset; }
+    /// The plane's z at (x, y) [m]; NaN for an invalid plane or one steeper than 60 degrees.
+    double HeightAt(double x, double y) const {
+        if (!valid || !(normal.z() > 0.5)) return std::numeric_limits<double>::quiet_NaN();
+        return -(normal.x() * x + normal.y() * y + offset) / normal.z();
+    }
 };
 
 /// Fits the ground plane of a frame (LiDAR frame, z up). Candidates are the finite points within

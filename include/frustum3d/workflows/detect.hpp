@@ -72,9 +72,9 @@ struct DetectRunConfig {
     bool track = true;      ///< TrackObjects after detection (velocities, attributes, track ids)
     TrackerConfig tracker;  ///< its settings
     /// A tracked box moving faster than this takes its heading from its motion's direction [m/s]
-    /// (0 = off; never a static class's). Cars look much alike from the front and the back; the way they move does not,
-    /// and the motion's direction is surer than the regressed axis too. 2 m/s is several times
-    /// the velocity's error on a 1.5 s window.
+    /// (0 = off; never a static class's). Cars look much alike from the front and the back; the
+    /// way they move does not, and the motion's direction is surer than the regressed axis too.
+    /// 2 m/s is several times the velocity's error on a 1.5 s window.
     double heading_min_speed = 2.0;
     /// The same for pedestrians [m/s] (0 = off): they walk at 1-1.5 m/s, under the vehicles'
     /// threshold, and their velocity from past scans is good to about 0.2 m/s, so a slower
@@ -158,10 +158,10 @@ void MeasureScanVelocities(const Frame& frame, const TrackerConfig& tracker,
 /// do not increase strictly (KITTI's unrelated frames, all stamped 0) are left untracked. With
 /// heading_min_speed > 0, a box whose known velocity is faster than that takes the velocity's
 /// direction as its heading; pedestrians' boxes do with pedestrian_min_speed instead, and static
-/// classes (max_speed 0) never do. With votes,
-/// every other box then takes its track's voted end (only when its axis is within 45 degrees of the
-/// track's; online: the votes of this and earlier samples). All off by default here; DetectDataset
-/// passes DetectRunConfig's. Returns the number of scenes tracked.
+/// classes (max_speed 0) never do. With votes, every other box then takes its track's voted end
+/// (only when its axis is within 45 degrees of the track's; online: the votes of this and earlier
+/// samples). All off by default here; DetectDataset passes DetectRunConfig's. Returns the number
+/// of scenes tracked.
 int TrackObjects(const TrackerConfig& config, DetectRunResult* run,
                  const TrackHeadingConfig& heading = {});
 
