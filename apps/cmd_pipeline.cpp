@@ -162,11 +162,12 @@ struct DetectorArgs {
                              "Smallest cluster whose L-shape the heading snaps to")
                 ->check(CLI::PositiveNumber),
             command
-                ->add_option("--front-check-points", front_check_points,
-                             "The learned front check: a cluster of at least this many points may "
-                             "turn its box end for end when its outline and place say the "
-                             "learned heading points backwards (0 = off, the default; it learns "
-                             "the training roads' traffic: docs/ACCURACY.md)")
+                ->add_option(
+                    "--front-check-points", front_check_points,
+                    "The learned front check: a vehicle's cluster of at least this many "
+                    "points may turn its box end for end when its cabin's setbacks, its "
+                    "outline and its place say the learned heading points backwards (0 = off, as "
+                    "the paper; not for pedestrians and cycles: docs/ACCURACY.md)")
                 ->check(CLI::NonNegativeNumber),
             command
                 ->add_option("--box-fit", box_fit,
@@ -312,6 +313,11 @@ struct DetectorArgs {
         if (use("--box-fit")) config.box_fit.min_share = box_fit;
         if (use("--box-fit-margin")) config.box_fit.margin = box_fit_margin;
         if (use("--frame")) config.frame = ValueOf(frame, kObjectFrameNames);
+        if (config.frame != ObjectFrame::kObject && config.front_choice.min_points > 0 &&
+            Given("--front-check-points")) {
+            // Asked for both: the check's cues exist in the object frame only.
+            throw std::invalid_argument("--front-check-points needs --frame object");
+        }
         LearnerConfig& l = config.regression.learner;
         if (use("--learner")) l.kind = learner;
         if (Given("--scorer-learner")) config.scorer.learner.kind = scorer_learner;

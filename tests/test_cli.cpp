@@ -336,6 +336,16 @@ TEST(Cli, EsfOptionsAndTimePartReachTheModelAndTheResults) {
     EXPECT_EQ(grid["cells"].get<int>(), 6);
     EXPECT_EQ(grid["cell_size"].get<double>(), 1.25);
     EXPECT_EQ(ReadJson(model)["config"]["front_choice"]["min_points"].get<int>(), 25);
+    // The check reads the object frame: asked for in the LiDAR frame, it is refused.
+    const Result lidar_check = RunCli("train " + data +
+                                      "--time-part train --frame lidar --front-check-points 10 "
+                                      "--out " +
+                                      (dir / "lidar.json").string());
+    EXPECT_NE(lidar_check.exit_code, 0);
+    EXPECT_NE(lidar_check.output.find("--front-check-points needs --frame object"),
+              std::string::npos)
+        << lidar_check.output;
+    EXPECT_FALSE(fs::exists(dir / "lidar.json"));
     EXPECT_EQ(ReadJson(model)["config"]["split"]["eps_ratio"].get<double>(), 0.3);
     EXPECT_EQ(ReadJson(model)["config"]["split"]["max_growth"].get<double>(), 1.5);
     // Two scenes of three samples: the train part holds the first two of each (4 of 6).

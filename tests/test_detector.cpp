@@ -259,21 +259,25 @@ TEST(Detector, RefusesABadTypicalSizeOrClusterSplit) {
     EXPECT_THROW(Detector{config}, std::invalid_argument);
 }
 
-TEST(Detector, FrontCheckNeedsTheObjectFrame) {
+// The front check is on by default, but only the object frame has its cues: in the LiDAR frame
+// (the paper's) a detector has none, and its config says so.
+TEST(Detector, TheFrontCheckIsOffInTheLidarFrame) {
     DetectorConfig config;
+    EXPECT_GT(config.front_choice.min_points, 0);
+    EXPECT_GT(Detector(config).config().front_choice.min_points, 0);
     config.frame = ObjectFrame::kLidar;
-    EXPECT_NO_THROW(Detector{config});
-    config.front_choice.min_points = 10;
-    try {
-        Detector detector(config);
-        ADD_FAILURE() << "no error";
-    } catch (const std::invalid_argument& e) {
-        EXPECT_NE(std::string(e.what()).find("front check needs the object frame"),
-                  std::string::npos)
-            << e.what();
-    }
+    EXPECT_EQ(Detector(config).config().front_choice.min_points, 0);
+    config.classes = {"car", "truck"};
+    EXPECT_EQ(Detector(config).config().front_choice.min_points, 0);
+    // Per class, in the object frame: vehicles are checked, walkers and cycles are not.
     config.frame = ObjectFrame::kObject;
-    EXPECT_NO_THROW(Detector{config});
+    config.classes = {"car", "truck", "pedestrian", "bicycle"};
+    const Detector per_class(config);
+    const std::vector<int> expected = {10, 10, 0, 0};
+    for (size_t k = 0; k < expected.size(); ++k) {
+        EXPECT_EQ(per_class.class_models()[k].config().front_choice.min_points, expected[k])
+            << config.classes[k];
+    }
 }
 
 TEST(Detector, RangeAdaptedSegmentationFindsASparseFarCar) {
@@ -557,7 +561,8 @@ TEST_F(TrainedDetector, BoxFitMovesBoxesAlongTheirRayOntoTheirCluster) {
                                                  {test_proposals_[i]}, nullptr, &traces);
         const Box3D with_fit = detector_->Regress(observed[0], 1.0).box;
         const Box3D without = off.Regress(observed[0], 1.0).box;
-        EXPECT_EQ(with_fit.yaw, without.yaw);
+        // The axis stays; the front check, which reads the fitted box's ends, may turn it round.
+        EXPECT_NEAR(std::abs(std::sin(with_fit.yaw - without.yaw)), 0.0, 1e-12);
         EXPECT_EQ(with_fit.l, without.l);
         EXPECT_EQ(with_fit.center.z(), without.center.z());
         if (with_fit.center == without.center) continue;

@@ -34,11 +34,35 @@ Points CarPoints(double heading, double x, double y, int points, std::mt19937_64
     return car;
 }
 
-ClusterOutline OutlineOfCar(double heading, int points, std::mt19937_64* rng) {
-    std::uniform_real_distribution<double> place(-8.0, 8.0);
+// The annotation box of CarPoints' car.
+Box3D CarBox(double heading, double x, double y) {
+    Box3D box;
+    box.center = {x, y, 0.75};
+    box.l = 4.5;
+    box.w = 1.8;
+    box.h = 1.5;
+    box.yaw = heading;
+    return box;
+}
+
+struct CarOutline {
     ClusterOutline outline;
-    OutlineOf(CarPoints(heading, 20.0 + place(*rng), place(*rng), points, rng), 0.3, &outline);
-    return outline;
+    Box3D box;  ///< the car's box, heading the truth
+    /// The box as learned: turned end for end or not, the axis and centre unchanged.
+    Box3D Learned(double learned) const {
+        Box3D b = box;
+        b.yaw = learned;
+        return b;
+    }
+};
+
+CarOutline OutlineOfCar(double heading, int points, std::mt19937_64* rng) {
+    std::uniform_real_distribution<double> place(-8.0, 8.0);
+    CarOutline car;
+    const double x = 20.0 + place(*rng), y = place(*rng);
+    OutlineOf(CarPoints(heading, x, y, points, rng), 0.3, &car.outline);
+    car.box = CarBox(heading, x, y);
+    return car;
 }
 
 TEST(FrontChoice, TheHypothesesAreTheLearnedHeadingAndItsReverse) {
@@ -66,12 +90,18 @@ TEST(FrontChoice, OutlineKeepsAnEvenSubsampleAndTheCount) {
 TEST(FrontChoice, CuesOfTheReverseAreTheMirrorImage) {
     std::mt19937_64 rng(2);
     const double heading = 0.7;
-    const ClusterOutline outline = OutlineOfCar(heading, 600, &rng);
+    const CarOutline car = OutlineOfCar(heading, 600, &rng);
     Eigen::Matrix<double, kNumFrontHypotheses, kNumFrontCues> cues;
-    FrontCues(outline, heading, &cues);
+    FrontCues(car.outline, car.box, &cues);
     // Extents, closeness, the place beside the vehicle, the size and height: the same for both.
     for (const int k : {0, 1, 2, 13, 14, 15, 16, 17})
         EXPECT_NEAR(cues(0, k), cues(1, k), 1e-9) << k;
+    // The setbacks and gaps at the front and the back: swapped.
+    for (const auto& [front, back] : {std::pair{18, 19}, std::pair{20, 21}}) {
+        EXPECT_EQ(cues(0, front), cues(1, back)) << front;
+        EXPECT_EQ(cues(0, back), cues(1, front)) << back;
+    }
+    EXPECT_GT(cues(0, 18), cues(0, 19) + 0.5);  // the bonnet's setback exceeds the boot's
     // Where the points and the tall part lie along the heading, and the heading itself: mirrored.
     for (const int k : {3, 4, 5, 6, 7, 8, 9, 10, 11, 12}) {
         EXPECT_NEAR(cues(0, k), -cues(1, k), 1e-6) << k;
@@ -83,18 +113,102 @@ TEST(FrontChoice, CuesOfTheReverseAreTheMirrorImage) {
     EXPECT_LT(cues(0, 7), -0.1);  // the front third is lower on average
 
     ClusterOutline empty;
-    EXPECT_THROW(FrontCues(empty, 0.0, &cues), std::invalid_argument);
+    EXPECT_THROW(FrontCues(empty, Box3D{}, &cues), std::invalid_argument);
+}
+
+// CarPoints' car in its box: the body reaches 2.25 m to both ends, the cabin ends 0.70 m before
+// the front (a bonnet's setback of 1.55 m) and 1.75 m behind the middle (a boot's 0.5 m).
+TEST(FrontChoice, CabinSetbacksMeasureTheBonnetAndTheBoot) {
+    std::mt19937_64 rng(5);
+    const double heading = -2.4, x = 14.0, y = -3.0;
+    const Box3D box = CarBox(heading, x, y);
+    ClusterOutline outline;
+    OutlineOf(CarPoints(heading, x, y, 2000, &rng), 0.0, &outline);
+    const CabinSetbacks side = CabinSetbacksOf(outline, box);
+    ASSERT_TRUE(side.read);
+    // From the outline's 128 points, a cabin of some 20 above 3/4 of the height: ends within
+    // about a tenth of its 2.45 m.
+    EXPECT_NEAR(side.front, 1.55, 0.25);
+    EXPECT_NEAR(side.back, 0.5, 0.25);
+    EXPECT_GT(side.front - side.back, 0.6);
+    EXPECT_NEAR(side.front_gap, 0.0, 0.15);
+    EXPECT_NEAR(side.back_gap, 0.0, 0.15);
+    // The box turned end for end reads the same car from its other end.
+    Box3D reversed = box;
+    reversed.yaw = WrapAngle(heading + kPi);
+    const CabinSetbacks turned = CabinSetbacksOf(outline, reversed);
+    EXPECT_NEAR(turned.front, side.back, 1e-5);
+    EXPECT_NEAR(turned.back, side.front, 1e-5);
+
+    // Seen end-on from the front: the bumper's face and the windscreen only. The front's setback
+    // stays; the unseen back reads below zero, its body far from the box's end.
+    const double c = std::cos(heading), s = std::sin(heading);
+    Points front_view(3, 0);
+    const Points all = CarPoints(heading, x, y, 4000, &rng);
+    std::vector<Eigen::Index> kept;
+    for (Eigen::Index i = 0; i < all.cols(); ++i) {
+        const double along = c * (all(0, i) - x) + s * (all(1, i) - y);
+        const bool cabin = all(2, i) > 0.9;
+        if ((cabin && along > 0.55) || (!cabin && along > 2.1)) kept.push_back(i);
+    }
+    front_view.resize(3, Eigen::Index(kept.size()));
+    for (size_t k = 0; k < kept.size(); ++k) front_view.col(Eigen::Index(k)) = all.col(kept[k]);
+    OutlineOf(front_view, 0.0, &outline);
+    const CabinSetbacks end_on = CabinSetbacksOf(outline, box);
+    ASSERT_TRUE(end_on.read);
+    EXPECT_NEAR(end_on.front, 1.55, 0.25);
+    EXPECT_LT(end_on.back, 0.0);
+    EXPECT_GT(end_on.back_gap, 4.0);
+    EXPECT_NEAR(end_on.front_gap, 0.0, 0.15);
+
+    // A taller neighbour beside the box (3 m to its left) is not the car's.
+    Points with_neighbour = CarPoints(heading, x, y, 120, &rng);
+    const Points neighbour = CarPoints(heading, x - 3.0 * s, y + 3.0 * c, 120, &rng);
+    with_neighbour.conservativeResize(3, 240);
+    with_neighbour.rightCols(120) = neighbour;
+    with_neighbour.rightCols(120).row(2).array() += 0.8f;
+    OutlineOf(with_neighbour.leftCols(120), 0.0, &outline);
+    const CabinSetbacks alone = CabinSetbacksOf(outline, box);
+    ClusterOutline both;
+    both.points = with_neighbour.leftCols(120);  // the car's points first ...
+    both.points.conservativeResize(3, kMaxOutlinePoints);
+    both.points.rightCols(kMaxOutlinePoints - 120) =
+        with_neighbour.middleCols(120, kMaxOutlinePoints - 120);  // ... then the neighbour's
+    const CabinSetbacks beside = CabinSetbacksOf(both, box);
+    EXPECT_EQ(beside.front, alone.front);
+    EXPECT_EQ(beside.back, alone.back);
+
+    // Nothing to read: a flat cluster, a body without a cabin, no points in the footprint.
+    Points flat = CarPoints(heading, x, y, 50, &rng);
+    flat.row(2).setConstant(0.5f);
+    OutlineOf(flat, 0.0, &outline);
+    CabinSetbacks none = CabinSetbacksOf(outline, box);
+    EXPECT_FALSE(none.read);
+    EXPECT_EQ(none.front, 0.0);
+    EXPECT_EQ(none.back, 0.0);
+    EXPECT_EQ(none.front_gap, box.l);
+    EXPECT_EQ(none.back_gap, box.l);
+    Points body_only = CarPoints(heading, x, y, 60, &rng);
+    body_only.col(0).z() = 1.5f;  // one point above the belt: no cabin of two
+    for (Eigen::Index i = 1; i < body_only.cols(); ++i)
+        body_only(2, i) = std::min(body_only(2, i), 0.6f);
+    OutlineOf(body_only, 0.0, &outline);
+    EXPECT_FALSE(CabinSetbacksOf(outline, box).read);
+    Box3D elsewhere = box;
+    elsewhere.center.x() += 20.0;
+    OutlineOf(CarPoints(heading, x, y, 50, &rng), 0.0, &outline);
+    EXPECT_FALSE(CabinSetbacksOf(outline, elsewhere).read);
 }
 
 // Rows as Detector::Fit makes them: both readings of each car's learned heading, with their
 // angular error. The learned heading is the truth or its reverse at random, so nothing but the
 // shape tells the front.
-void AddTrainingRows(double truth, double learned, const ClusterOutline& outline,
+void AddTrainingRows(double truth, double learned, const CarOutline& car,
                      std::vector<Eigen::Matrix<double, 1, kNumFrontCues>>* rows,
                      std::vector<double>* errors) {
     const auto hypotheses = FrontHypotheses(learned);
     Eigen::Matrix<double, kNumFrontHypotheses, kNumFrontCues> cues;
-    FrontCues(outline, learned, &cues);
+    FrontCues(car.outline, car.Learned(learned), &cues);
     for (int h = 0; h < kNumFrontHypotheses; ++h) {
         rows->push_back(cues.row(h));
         errors->push_back(std::abs(WrapAngle(hypotheses[size_t(h)] - truth)));
@@ -125,8 +239,8 @@ TEST(FrontChoice, ALearnedCheckFindsTheFrontOfHeldOutCars) {
     for (int i = 0; i < 200; ++i, ++cars) {
         const double truth = angle(rng);
         const double learned = WrapAngle(reversed(rng) ? truth + kPi : truth);
-        const ClusterOutline outline = OutlineOfCar(truth, size(rng), &rng);
-        const FrontChoice choice = chooser.Choose(learned, outline, 10);
+        const CarOutline car = OutlineOfCar(truth, size(rng), &rng);
+        const FrontChoice choice = chooser.Choose(car.Learned(learned), car.outline, 10);
         EXPECT_GE(choice.margin, 0.0);
         // Only ever the learned heading or its reverse: the axis stays.
         EXPECT_NEAR(std::abs(std::sin(choice.heading - learned)), 0.0, 1e-9);
@@ -135,23 +249,25 @@ TEST(FrontChoice, ALearnedCheckFindsTheFrontOfHeldOutCars) {
     EXPECT_GE(right, cars * 9 / 10) << right << " of " << cars;
 
     // Too few points, the check off, or no training: the learned heading as it was.
-    const ClusterOutline outline = OutlineOfCar(0.0, 40, &rng);
-    EXPECT_EQ(chooser.Choose(kPi / 2, outline, 41).heading, kPi / 2);
-    EXPECT_EQ(chooser.Choose(kPi / 2, outline, 41).margin, 0.0);
-    EXPECT_EQ(chooser.Choose(kPi / 2, outline, 0).heading, kPi / 2);
-    EXPECT_EQ(FrontChooser().Choose(kPi / 2, outline, 10).heading, kPi / 2);
+    const CarOutline small = OutlineOfCar(0.0, 40, &rng);
+    const Box3D sideways = small.Learned(kPi / 2);
+    EXPECT_EQ(chooser.Choose(sideways, small.outline, 41).heading, kPi / 2);
+    EXPECT_EQ(chooser.Choose(sideways, small.outline, 41).margin, 0.0);
+    EXPECT_EQ(chooser.Choose(sideways, small.outline, 0).heading, kPi / 2);
+    EXPECT_EQ(FrontChooser().Choose(sideways, small.outline, 10).heading, kPi / 2);
     ClusterOutline counted_but_empty;
     counted_but_empty.cluster_points = 50;
-    EXPECT_EQ(chooser.Choose(1.0, counted_but_empty, 10).heading, 1.0);
-    EXPECT_EQ(chooser.Choose(1.0, counted_but_empty, 10).margin, 0.0);
+    EXPECT_EQ(chooser.Choose(small.Learned(1.0), counted_but_empty, 10).heading, 1.0);
+    EXPECT_EQ(chooser.Choose(small.Learned(1.0), counted_but_empty, 10).margin, 0.0);
 
     // The model file's path: a chooser rebuilt from its learner's saved parameters chooses alike.
     const FrontChooser rebuilt(LoadLearner(
         chooser.learner()->Kind(), chooser.learner()->UsedSettings(), chooser.learner()->Save()));
     for (int i = 0; i < 20; ++i) {
         const double truth = angle(rng);
-        const ClusterOutline car = OutlineOfCar(truth, size(rng), &rng);
-        const FrontChoice a = chooser.Choose(truth, car, 10), b = rebuilt.Choose(truth, car, 10);
+        const CarOutline car = OutlineOfCar(truth, size(rng), &rng);
+        const FrontChoice a = chooser.Choose(car.box, car.outline, 10),
+                          b = rebuilt.Choose(car.box, car.outline, 10);
         EXPECT_EQ(a.heading, b.heading);
         EXPECT_NEAR(a.margin, b.margin, 1e-9);
     }

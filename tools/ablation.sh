@@ -12,7 +12,7 @@ shared=../shared/data
 mkdir -p "$out"
 P=(--dataset nuscenes --dataroot "$shared/nuscenes-pandaset" --version v1.0-pandaset --classes car)
 # Row name | options (each row adds its step to the one above it; earlier rows turn later steps off)
-esf="--features esf,statistics,ray --epsilon 0.01 --split-eps-ratio 0"
+esf="--features esf,statistics,ray --epsilon 0.01 --split-eps-ratio 0 --front-check-points 0"
 rows=(
   "paper method|--paper"
   "object frame + ray block, nearest-to-axis, fixed DBSCAN|$esf --cluster-rule nearest-to-axis --range-adaptive 0 --yaw sin-cos --box-fit 0"
@@ -22,9 +22,10 @@ rows=(
   "+ boosted-trees cluster scorer|$esf --yaw sin-cos --box-fit 0"
   "+ heading axis (--yaw axis)|$esf --box-fit 0"
   "+ box fit along the ray (--box-fit 0.9)|$esf"
-  "+ BEV grid instead of the ESF (--features grid,statistics,ray)|--epsilon 0.01 --split-eps-ratio 0"
-  "+ SVR tube 0.02 instead of 0.01 (--epsilon 0.02)|--split-eps-ratio 0"
-  "+ oversized clusters segmented again (--split-eps-ratio 0.4) = default|"
+  "+ BEV grid instead of the ESF (--features grid,statistics,ray)|--epsilon 0.01 --split-eps-ratio 0 --front-check-points 0"
+  "+ SVR tube 0.02 instead of 0.01 (--epsilon 0.02)|--split-eps-ratio 0 --front-check-points 0"
+  "+ oversized clusters segmented again (--split-eps-ratio 0.4)|--front-check-points 0"
+  "+ front check with the cabin's setbacks (--front-check-points 10) = default|"
 )
 field() { /usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(eval(sys.argv[2]))" "$@"; }
 echo "| method | time: IoU all | IoU ≤ 50 m | median centre error all / ≤ 50 m [m] | AOE / AOE mod π [rad] | right cluster | ms per object | KITTI IoU | KITTI median error [m] | nuScenes keyframe IoU |"

@@ -54,6 +54,9 @@ DetectorConfig ClassConfig(const DetectorConfig& base, std::string_view detectio
     if (!base.class_settings || detection_class == "car") return config;
     const ClassSegmentation segmentation = SegmentationOf(detection_class);
     if (!segmentation.vehicle) {
+        // The front check reads a vehicle's cabin; a walker's or a cycle's front it got wrong
+        // more often than the learners (synthetic validation, pedestrian AOE 0.58 -> 0.60).
+        config.front_choice.min_points = 0;
         config.dbscan.eps = segmentation.eps;
         config.dbscan.min_samples = segmentation.min_samples;
         config.dbscan.min_samples_far =

@@ -85,10 +85,9 @@ Detector::Detector(DetectorConfig config)
             "detector: anchor_length and anchor_width (the typical object size) must be finite "
             "and > 0");
     }
-    if (config_.front_choice.min_points > 0 && config_.frame != ObjectFrame::kObject) {
-        // Its cues read heights above the ground and the heading against the frustum's ray.
-        throw std::invalid_argument("detector: the front check needs the object frame");
-    }
+    // The front check's cues read heights above the ground and the heading against the
+    // frustum's ray: in the LiDAR frame (the paper's) there is no check.
+    if (config_.frame != ObjectFrame::kObject) config_.front_choice.min_points = 0;
     for (size_t k = 0; k < config_.classes.size(); ++k) {
         const std::string& name = config_.classes[k];
         if (name.empty() || std::find(config_.classes.begin(), config_.classes.begin() + long(k),
@@ -503,9 +502,9 @@ void Detector::FitFront(const std::vector<TrainingSample>& samples,
         const ClusterOutline& outline = s.outlines[size_t(rows[r].second)];
         // The learned heading of a training row is in-sample, near-perfect; since no cue says
         // which hypothesis it is, the check cannot learn to trust it from that.
-        const double learned =
-            regressor_.Predict(X.row(Eigen::Index(r)).transpose(), centroids[r], &targets).yaw;
-        const auto hypotheses = FrontHypotheses(learned);
+        const Box3D learned =
+            regressor_.Predict(X.row(Eigen::Index(r)).transpose(), centroids[r], &targets);
+        const auto hypotheses = FrontHypotheses(learned.yaw);
         FrontCues(outline, learned, &block);
         const Eigen::Index at = Eigen::Index(k) * kNumFrontHypotheses;
         cues.middleRows(at, kNumFrontHypotheses) = block;
@@ -649,11 +648,13 @@ Detection Detector::Regress(const ObjectObservation& observation, double score_2
     const Transform& T = observation.T_object_lidar;
     Box3D in_frame = regressor_.Predict(features, T * chosen.anchor->centre, &targets);
     in_frame.yaw = SnapHeading(in_frame.yaw, *chosen.anchor, config_.heading_snap);
+    // The fit first: the front check reads the cabin's setbacks against the box's ends (turning
+    // the box end for end moves no edge of its footprint).
+    in_frame = FitBoxToFootprint(in_frame, chosen.anchor->footprint, config_.box_fit);
     const FrontChoice heading =
-        front_.Choose(in_frame.yaw, chosen.anchor->outline, config_.front_choice.min_points);
+        front_.Choose(in_frame, chosen.anchor->outline, config_.front_choice.min_points);
     in_frame.yaw = heading.heading;
     detection.front_margin = heading.margin;
-    in_frame = FitBoxToFootprint(in_frame, chosen.anchor->footprint, config_.box_fit);
     detection.box = TransformBox(T.inverse(Eigen::Isometry), in_frame);
     detection.score = DetectionScore(score_2d, observation, chosen.points,
                                      Confidence(observation, chosen.candidate));

@@ -114,8 +114,56 @@ FrameCues CuesInFrame(const ClusterOutline& outline, const Eigen::Vector2d& cent
 
 }  // namespace
 
-void FrontCues(const ClusterOutline& outline, double learned,
+CabinSetbacks CabinSetbacksOf(const ClusterOutline& outline, const Box3D& box) {
+    // The lower half of the height range is the body; the top quarter the cabin (glass and roof).
+    constexpr double kBodyTop = 0.5, kCabinBottom = 0.75;
+    const auto& p = outline.points;
+    const double c = std::cos(box.yaw), s = std::sin(box.yaw);
+    const double half_l = 0.5 * box.l + kCabinCropMargin, half_w = 0.5 * box.w + kCabinCropMargin;
+    const auto in_footprint = [&](Eigen::Index i, double* u) {
+        const double dx = p(0, i) - box.center.x(), dy = p(1, i) - box.center.y();
+        *u = c * dx + s * dy;
+        return std::abs(*u) <= half_l && std::abs(-s * dx + c * dy) <= half_w;
+    };
+    double z_min = std::numeric_limits<double>::infinity(), z_max = -z_min, u = 0.0;
+    for (Eigen::Index i = 0; i < p.cols(); ++i) {
+        if (!in_footprint(i, &u)) continue;
+        z_min = std::min(z_min, double(p(2, i)));
+        z_max = std::max(z_max, double(p(2, i)));
+    }
+    CabinSetbacks setbacks;
+    setbacks.front_gap = setbacks.back_gap = box.l;
+    if (!(z_max > z_min)) return setbacks;
+    const double body_top = z_min + kBodyTop * (z_max - z_min);
+    const double cabin_bottom = z_min + kCabinBottom * (z_max - z_min);
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    double body_min = kInf, body_max = -kInf, cabin_min = kInf, cabin_max = -kInf;
+    int body = 0, cabin = 0;
+    for (Eigen::Index i = 0; i < p.cols(); ++i) {
+        if (!in_footprint(i, &u)) continue;
+        const double z = p(2, i);
+        if (z <= body_top) {
+            body_min = std::min(body_min, u);
+            body_max = std::max(body_max, u);
+            ++body;
+        } else if (z >= cabin_bottom) {
+            cabin_min = std::min(cabin_min, u);
+            cabin_max = std::max(cabin_max, u);
+            ++cabin;
+        }
+    }
+    if (body < 2 || cabin < 2) return setbacks;
+    setbacks.front = body_max - cabin_max;
+    setbacks.back = cabin_min - body_min;
+    setbacks.front_gap = 0.5 * box.l - body_max;
+    setbacks.back_gap = body_min + 0.5 * box.l;
+    setbacks.read = true;
+    return setbacks;
+}
+
+void FrontCues(const ClusterOutline& outline, const Box3D& learned_box,
                Eigen::Matrix<double, kNumFrontHypotheses, kNumFrontCues>* cues) {
+    const double learned = learned_box.yaw;
     const auto& p = outline.points;
     if (p.cols() == 0) throw std::invalid_argument("front cues: the outline has no point");
     const Eigen::Vector2d centre = p.topRows<2>().cast<double>().rowwise().mean();
@@ -128,21 +176,32 @@ void FrontCues(const ClusterOutline& outline, double learned,
     const auto hypotheses = FrontHypotheses(learned);
     // One pass over the points: the reverse reading sees the same outline mirrored along it.
     const FrameCues f = CuesInFrame(outline, centre, hypotheses[0], z_min, z_max);
+    const CabinSetbacks setbacks = CabinSetbacksOf(outline, learned_box);
     for (int h = 0; h < kNumFrontHypotheses; ++h) {
         const double heading = hypotheses[size_t(h)];
         const double sign = h == 0 ? 1.0 : -1.0;
+        // The reverse reading's front is the learned one's back.
+        const double front_setback = h == 0 ? setbacks.front : setbacks.back;
+        const double back_setback = h == 0 ? setbacks.back : setbacks.front;
+        const double front_gap = h == 0 ? setbacks.front_gap : setbacks.back_gap;
+        const double back_gap = h == 0 ? setbacks.back_gap : setbacks.front_gap;
         (*cues).row(h) << f.extent_along, f.extent_across, f.closeness, sign * f.top_offset,
             sign * f.mean_offset, sign * f.front_minus_back, sign * f.weighted_offset,
             sign * f.mean_front_minus_back, sign * f.gap_front_minus_back, std::cos(heading),
             std::sin(heading), std::cos(heading + b), std::sin(heading + b), ego_x, ego_y,
-            std::log1p(double(outline.cluster_points)), z_max - z_min, z_max;
+            std::log1p(double(outline.cluster_points)), z_max - z_min, z_max, front_setback,
+            back_setback, front_gap, back_gap;
     }
 }
 
 FrontChooser::FrontChooser(std::shared_ptr<const Learner> learner) : learner_(std::move(learner)) {
-    if (learner_ == nullptr || learner_->NumFeatures() != kNumFrontCues) {
-        throw std::invalid_argument("front chooser: expected a learner of " +
-                                    std::to_string(kNumFrontCues) + " cues");
+    if (learner_ == nullptr) throw std::invalid_argument("front chooser: no learner");
+    if (learner_->NumFeatures() != kNumFrontCues) {
+        // 18 cues: a check trained before the cabin's setbacks were cues.
+        throw std::invalid_argument("front chooser: the front check takes " +
+                                    std::to_string(kNumFrontCues) + " cues, this one " +
+                                    std::to_string(learner_->NumFeatures()) +
+                                    " (an older build's front check: retrain)");
     }
 }
 
@@ -158,15 +217,16 @@ void FrontChooser::Fit(const Eigen::MatrixXd& cues, const Eigen::VectorXd& error
     learner_ = std::move(learner);
 }
 
-FrontChoice FrontChooser::Choose(double learned, const ClusterOutline& outline,
+FrontChoice FrontChooser::Choose(const Box3D& learned_box, const ClusterOutline& outline,
                                  int min_points) const {
+    const double learned = learned_box.yaw;
     if (!fitted() || min_points <= 0 || outline.cluster_points < min_points ||
         outline.points.cols() == 0) {
         return {learned, 0.0};
     }
     const auto hypotheses = FrontHypotheses(learned);
     Eigen::Matrix<double, kNumFrontHypotheses, kNumFrontCues> cues;
-    FrontCues(outline, learned, &cues);
+    FrontCues(outline, learned_box, &cues);
     std::array<double, kNumFrontHypotheses> errors{};
     int best = 0;
     for (int h = 0; h < kNumFrontHypotheses; ++h) {

@@ -30,7 +30,8 @@ ClassSegmentation SegmentationOf(std::string_view detection_class);
 
 /// The settings of one class's model: `base` (without its class list) with, when
 /// base.class_settings is on and the class is not a car (the base settings were chosen on cars),
-/// the class's segmentation and its typical size as the amodal anchor.
+/// the class's segmentation and its typical size as the amodal anchor, and for a class that is not
+/// a vehicle no front check.
 DetectorConfig ClassConfig(const DetectorConfig& base, std::string_view detection_class);
 
 }  // namespace frustum3d

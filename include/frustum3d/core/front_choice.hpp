@@ -11,16 +11,15 @@
 // the two is the learned reading, so the near-perfect in-sample heading of the training objects
 // cannot teach the check to trust it.
 //
-// The place and direction cues learn the traffic of the training data's roads. Before the cluster
-// split, on the PandaSet time split they cut the mean heading error from 0.225 to 0.161 rad, but
-// a PandaSet model on the KITTI frames got 0.88 rad instead of 0.82. With the split every
-// held-out set gains or ties (KITTI 0.94 -> 0.81), while the heading of the boxes the nuScenes
-// metrics match gets worse (car AOE 0.064 -> 0.087 on the test part; docs/ACCURACY.md). So the
-// check is off by default.
+// The place and direction cues learn the traffic of the training data's roads; the cabin's
+// setbacks (CabinSetbacks) read the car's own shape: with them the check is on by default for
+// vehicles. On the validation sets (docs/ACCURACY.md): synthetic car AOE 0.42 -> 0.27, PandaSet
+// mean heading error over every car 0.30 -> 0.21, its nuScenes-metric NDS the same.
 
 #include <array>
 #include <memory>
 
+#include "frustum3d/core/box3d.hpp"
 #include "frustum3d/core/learner.hpp"
 #include "frustum3d/core/types.hpp"
 
@@ -42,9 +41,9 @@ struct ClusterOutline {
 void OutlineOf(const Points& cluster, double ego_bearing, ClusterOutline* outline);
 
 struct FrontChoiceConfig {
-    /// Clusters with fewer points keep the learned heading; 0 = the check is off (the default and
-    /// the paper; --front-check-points 10 turns it on).
-    int min_points = 0;
+    /// Clusters with fewer points keep the learned heading; 0 = the check is off (the paper,
+    /// --front-check-points 0). Per-class models check vehicles only (ClassConfig).
+    int min_points = 10;
     /// A model trained on fewer objects of at least min_points points has no check: boosted trees
     /// on fewer learn the training frames, not the front.
     int min_objects = 200;
@@ -54,18 +53,39 @@ struct FrontChoiceConfig {
     static LearnerConfig DefaultLearner();
 };
 
+/// How far a car's cabin starts behind each end of its body, read along a box's heading from the
+/// outline points inside the box's footprint (grown by kCabinCropMargin): the body is the lower
+/// half of those points' height range, the cabin its top quarter. A bonnet is longer than a boot
+/// (PandaSet's annotated cars, in their true frame: front ends a median 1.55 m, back ends 0.31 m;
+/// the simulator's 1.18 and 0.58 m), and the cue needs only the end's own points: a car seen
+/// end-on shows it too. An end the LiDAR did not see has a setback near zero or below, and its
+/// body points stay far from the box's end.
+struct CabinSetbacks {
+    double front = 0.0, back = 0.0;  ///< [m] body's end - cabin's end, along the heading
+    /// [m] how far the body's points stay inside the box's front and back ends (the box's length
+    /// when nothing was read)
+    double front_gap = 0.0, back_gap = 0.0;
+    bool read = false;  ///< false: under two body or two cabin points in the footprint
+};
+/// [m] Points this far beyond the box's footprint still count as the car's (the box may be off).
+inline constexpr double kCabinCropMargin = 0.6;
+
+/// The setbacks along `box.yaw` (object frame, as the outline). No allocation.
+CabinSetbacks CabinSetbacksOf(const ClusterOutline& outline, const Box3D& box);
+
 /// The two readings: the learned heading and its reverse [rad, object frame].
 inline constexpr int kNumFrontHypotheses = 2;
-inline constexpr int kNumFrontCues = 18;
+inline constexpr int kNumFrontCues = 22;
 
 /// The learned heading (wrapped) and its reverse.
 std::array<double, kNumFrontHypotheses> FrontHypotheses(double learned);
 
-/// The cues of both readings of `learned`, one row each in FrontHypotheses order
-/// (kNumFrontCues columns), in each reading's own frame: the reverse's are the mirror image of the
-/// learned one's (along-the-heading cues negated, the rest equal). The outline must hold at least
-/// one point (std::invalid_argument otherwise).
-void FrontCues(const ClusterOutline& outline, double learned,
+/// The cues of both readings of the learned box (`learned.yaw`, object frame), one row each in
+/// FrontHypotheses order (kNumFrontCues columns), in each reading's own frame: the reverse's are
+/// the mirror image of the learned one's (along-the-heading cues negated, front and back
+/// setbacks swapped, the rest equal). The outline must hold at least one point
+/// (std::invalid_argument otherwise).
+void FrontCues(const ClusterOutline& outline, const Box3D& learned,
                Eigen::Matrix<double, kNumFrontHypotheses, kNumFrontCues>* cues);
 
 /// The check's answer for one box.
@@ -89,10 +109,10 @@ class FrontChooser {
              const LearnerConfig& learner);
     bool fitted() const { return learner_ != nullptr; }
 
-    /// The reading with the lesser estimated error (the learned one on ties); the learned heading
-    /// with margin 0 when the chooser is not fitted or the cluster has fewer than min_points
-    /// points. No allocation.
-    FrontChoice Choose(double learned, const ClusterOutline& outline, int min_points) const;
+    /// The reading of the learned box (`learned.yaw`) with the lesser estimated error (the learned
+    /// one on ties); the learned heading with margin 0 when the chooser is not fitted or the
+    /// cluster has fewer than min_points points. No allocation.
+    FrontChoice Choose(const Box3D& learned, const ClusterOutline& outline, int min_points) const;
 
     const std::shared_ptr<const Learner>& learner() const { return learner_; }
 
