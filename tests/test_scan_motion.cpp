@@ -107,7 +107,9 @@ TEST(ScanMotion, RecoversKnownVelocitiesFromTenHertzScans) {
         EXPECT_NEAR(m.velocity.y(), vel[i].y(), 0.1) << "car " << i;
         EXPECT_GT(m.match, 0.7);
         EXPECT_EQ(m.scans, 5);
-        EXPECT_EQ(m.points, ScanMotionConfig{}.max_points);
+        // The band stops 0.3 m under the roof (top_clearance), and still holds many points.
+        EXPECT_GE(m.points, 3 * ScanMotionConfig{}.min_points);
+        EXPECT_LE(m.points, ScanMotionConfig{}.max_points);
     }
 }
 
@@ -235,6 +237,69 @@ TEST(ScanMotion, ABoxBelowTheRoadDoesNotReadTheRingsMotion) {
     EXPECT_EQ(EstimateScanMotion(now, low, past, 30.0, no_lift, -1.8).points, without.points);
 }
 
+/// A scan from a sensor at (sensor_x, 0), 1.8 m above the road, of a parked car 3.4 m to its
+/// side: its near side and both ends sampled anew (still), and its roof (0.3 m under the sensor)
+/// as the LiDAR's rings see it: arcs around the sensor, 0.02 rad apart in elevation.
+Points RoofRingScan(double sensor_x, uint32_t seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    std::vector<Eigen::Vector3f> points;
+    const double cx = 2.0, cy = -3.4, roof = -0.3;
+    for (int i = 0; i < 400; ++i) {
+        points.emplace_back(float(cx - 2.25 + 4.5 * u(rng)), float(cy + 0.9),
+                            float(-1.6 + (roof - 0.05 + 1.6) * u(rng)));
+    }
+    for (const double end : {-2.25, 2.25}) {
+        for (int i = 0; i < 100; ++i) {
+            points.emplace_back(float(cx + end), float(cy - 0.9 + 1.8 * u(rng)),
+                                float(-1.6 + (roof - 0.05 + 1.6) * u(rng)));
+        }
+    }
+    for (double e = 0.02; e < 0.2; e += 0.02) {
+        const double r = -roof / std::tan(e);
+        for (double a = 0.0; a < 2.0 * std::numbers::pi; a += std::numbers::pi / 900.0) {
+            const double x = sensor_x + r * std::cos(a), y = r * std::sin(a);
+            if (std::abs(x - cx) <= 2.25 && std::abs(y - cy) <= 0.9) {
+                points.emplace_back(float(x), float(y), float(roof));
+            }
+        }
+    }
+    return ToPoints(points);
+}
+
+TEST(ScanMotion, ARoofUnderTheSensorDoesNotReadTheRingsMotion) {
+    // The ego drives at 6 m/s along x past a parked car. The rings on the car's roof move with
+    // the sensor; the car's near side is a line that matches at any shift along it. With the
+    // whole box the rings win; without its top 0.3 m the car's ends hold it still.
+    const double ego_speed = 6.0;
+    const IndexedCloud now(RoofRingScan(0.0, 7));
+    std::vector<IndexedCloud> past;
+    for (const double age : {0.05, 0.1, 0.15, 0.2}) {
+        past.emplace_back(RoofRingScan(-ego_speed * age, uint32_t(100 + 1000 * age)), age);
+    }
+    Box3D car = CarBox(2.0, -3.4);
+    car.center.z() = -1.8 + 0.75;  // on the road, top 0.3 m under the sensor
+    const ScanMotion clear = EstimateScanMotion(now, car, past, 30.0);
+    ASSERT_TRUE(clear.known);
+    EXPECT_LT(clear.velocity.norm(), 0.3);
+    ScanMotionConfig off;
+    off.top_clearance = 0.0;
+    const ScanMotion rings = EstimateScanMotion(now, car, past, 30.0, off);
+    ASSERT_TRUE(rings.known);
+    EXPECT_GT(rings.velocity.norm(), 3.0);  // the failure this guards against
+    EXPECT_GT(rings.points, clear.points);
+    // A top above the sensor is not seen from above: the band reaches over it as without.
+    Box3D tall = car;
+    tall.h = 3.0;
+    tall.center.z() = -1.8 + 1.5;
+    EXPECT_EQ(EstimateScanMotion(now, tall, past, 30.0).points,
+              EstimateScanMotion(now, tall, past, 30.0, off).points);
+    // A clearance taller than the box keeps the band kMinScanBand tall.
+    ScanMotionConfig deep;
+    deep.top_clearance = 5.0;
+    EXPECT_GT(EstimateScanMotion(now, car, past, 30.0, deep).points, 0);
+}
+
 TEST(ScanMotion, NonFinitePointsAreLeftOut) {
     const std::vector<Eigen::Vector2d> starts = {{8.0, -4.0}};
     const std::vector<Eigen::Vector2d> vel = {{5.0, 0.0}};
@@ -255,6 +320,13 @@ TEST(ScanMotion, BadSettingsAreRefused) {
                  std::invalid_argument);
     ScanMotionConfig config;
     config.cell = 0.5;  // coarser than the match radius
+    EXPECT_THROW(EstimateScanMotion(now, CarBox(8.0, -4.0), {}, 30.0, config),
+                 std::invalid_argument);
+    config = {};
+    config.top_clearance = -0.1;
+    EXPECT_THROW(EstimateScanMotion(now, CarBox(8.0, -4.0), {}, 30.0, config),
+                 std::invalid_argument);
+    config.top_clearance = std::nan("");
     EXPECT_THROW(EstimateScanMotion(now, CarBox(8.0, -4.0), {}, 30.0, config),
                  std::invalid_argument);
     config = {};

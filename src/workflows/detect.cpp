@@ -8,6 +8,7 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "frustum3d/core/class_settings.hpp"
 #include "frustum3d/core/ground.hpp"
 #include "frustum3d/core/parallel.hpp"
 #include "frustum3d/core/timer.hpp"
@@ -143,8 +144,12 @@ std::vector<ScanVelocity> ScanVelocitiesOf(const Frame& frame, const std::vector
     const GroundPlane ground = FitGroundPlane(frame.points, ground_config);
     const Eigen::Matrix2d R_global_lidar = frame.T_global_lidar.linear().topLeftCorner<2, 2>();
     for (size_t i = 0; i < boxes.size(); ++i) {
+        // A walker's or a cycle's top is most of what the sensor sees of it; a vehicle's roof
+        // only rings (synthetic validation: pedestrian AVE 0.222 -> 0.243 with the clearance).
+        ScanMotionConfig box_config = config;
+        if (!SegmentationOf(classes[i]).vehicle) box_config.top_clearance = 0.0;
         const ScanMotion motion =
-            EstimateScanMotion(current, boxes[i], past, max_speeds[i], config,
+            EstimateScanMotion(current, boxes[i], past, max_speeds[i], box_config,
                                GroundHeightUnder(ground, ground_config, boxes[i].center));
         out[i].match = motion.match;
         out[i].points = motion.scans > 0 ? motion.points : -1;

@@ -47,6 +47,9 @@ class IndexedCloud {
     std::vector<uint32_t> starts_;  ///< per bucket (row-major), into points_; nx * ny + 1
 };
 
+/// The band of an object's points is at least this tall [m].
+inline constexpr double kMinScanBand = 0.2;
+
 struct ScanMotionConfig {
     double match_radius =
         0.3;            ///< r: a point farther than this from every past point matches 0 [m]
@@ -58,6 +61,13 @@ struct ScanMotionConfig {
     /// that far above a box is more likely the plane's error than the box's.
     double max_ground_lift = 0.5;
     double box_margin = 0.3;  ///< the object's points are those inside its box grown by this [m]
+    /// For a box whose top lies below the sensor (the LiDAR frame's origin), points within this of
+    /// the top are left out [m]; other boxes' band reaches box_margin above their top. A roof
+    /// under the sensor shows the scan's rings, circles around the sensor that match best moving
+    /// with it, as the road's do: two stopped cars 3.3 m beside the demo's ego read 2.7 and
+    /// 5.6 m/s, and their headings turned to that motion. The band keeps kMinScanBand.
+    /// ScanVelocitiesOf uses it for vehicles only. 0 = off.
+    double top_clearance = 0.3;
     /// The object's points are thinned to one per BEV voxel of this side first, or of a
     /// twentieth of the box's length when smaller (0: none) [m].
     double voxel = 0.15;
