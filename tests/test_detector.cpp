@@ -545,6 +545,47 @@ TEST_F(TrainedDetector, RecoversHeldOutCars) {
                 0.0, 1e-9);
 }
 
+// The front check trains on each object's in-sample box and on jittered copies of it (seeded):
+// the copies change what it learns, and the same seed learns the same.
+std::vector<double> PredictionsOn(const Learner& learner, const Eigen::MatrixXd& rows) {
+    std::vector<double> out;
+    for (Eigen::Index r = 0; r < rows.rows(); ++r) {
+        out.push_back(learner.Predict(rows.row(r).transpose()));
+    }
+    return out;
+}
+
+TEST_F(TrainedDetector, TheFrontCheckTrainsOnSeededJitteredCopies) {
+    // Two learners that predict alike on 200 random cue rows are taken for the same.
+    std::srand(3);
+    const Eigen::MatrixXd probe = Eigen::MatrixXd::Random(200, kNumFrontCues) * 3.0;
+    std::vector<const ObjectObservation*> pointers;
+    for (const auto& o : train_) pointers.push_back(&o);
+    const auto trained = [&](int copies, uint64_t seed) {
+        DetectorConfig config = FastConfig();
+        config.front_choice.jitter_copies = copies;
+        config.front_choice.jitter_seed = seed;
+        Detector detector(config);
+        detector.Fit(pointers, train_boxes_);
+        EXPECT_TRUE(detector.front_chooser().fitted());
+        return PredictionsOn(*detector.front_chooser().learner(), probe);
+    };
+    const std::vector<double> with_copies = trained(2, 1);
+    // The fixture's detector, trained alike (the default copies and seed): the same learner.
+    EXPECT_EQ(with_copies, PredictionsOn(*detector_->front_chooser().learner(), probe));
+    EXPECT_NE(trained(2, 2), with_copies);
+    EXPECT_NE(trained(0, 1), with_copies);
+    DetectorConfig bad = FastConfig();
+    bad.front_choice.jitter_copies = -1;
+    EXPECT_THROW(Detector{bad}, std::invalid_argument);
+    bad = FastConfig();
+    bad.front_choice.jitter_along = std::nan("");
+    EXPECT_THROW(Detector{bad}, std::invalid_argument);
+    bad = FastConfig();
+    bad.front_choice.jitter_yaw = -0.1;
+    EXPECT_THROW(Detector{bad}, std::invalid_argument);
+}
+
 // Step 4's box fit on a whole detector: each box either equals the box of the same detector
 // without the fit, or lies on that box's viewing ray and holds >= 90 % of its cluster (BEV).
 TEST_F(TrainedDetector, BoxFitMovesBoxesAlongTheirRayOntoTheirCluster) {
@@ -710,6 +751,26 @@ TEST_F(TrainedDetector, ModelFileReproducesTheDetector) {
         EXPECT_NEAR(a.l, b.l, 1e-9);
     }
     EXPECT_GT(with_margin, 0);  // the check ran on the held-out objects
+    // The check's training copies are in the file; a file from before them reads none (they
+    // only shape training) and detects alike.
+    EXPECT_EQ(loaded.config().front_choice.jitter_copies, 2);
+    EXPECT_EQ(loaded.config().front_choice.jitter_along, 0.5);
+    EXPECT_EQ(loaded.config().front_choice.jitter_yaw, 0.15);
+    {
+        std::ifstream saved_in(path);
+        nlohmann::json saved = nlohmann::json::parse(saved_in);
+        for (const char* field : {"jitter_copies", "jitter_along", "jitter_yaw", "jitter_seed"}) {
+            ASSERT_EQ(saved.at("config").at("front_choice").erase(field), 1u) << field;
+        }
+        const std::string older = (dir / "older.json").string();
+        std::ofstream(older) << saved.dump();
+        const Detector old = LoadModel(older);
+        EXPECT_EQ(old.config().front_choice.jitter_copies, 0);
+        EXPECT_EQ(old.config().front_choice.jitter_along, 0.0);
+        for (size_t i = 0; i < test_.size(); ++i) {
+            EXPECT_EQ(old.Regress(test_[i], 1.0).box.yaw, loaded.Regress(test_[i], 1.0).box.yaw);
+        }
+    }
 
     // Damaged files are clear errors naming the file.
     std::ifstream in(path);

@@ -286,8 +286,14 @@ TEST(FrontChoice, BadInputIsRefused) {
     EXPECT_THROW(FrontChooser(nullptr), std::invalid_argument);
     std::unique_ptr<Learner> other = MakeLearner(learner);
     other->Fit(Eigen::MatrixXd::Random(20, 3), Eigen::VectorXd::Random(20));
-    EXPECT_THROW(FrontChooser(std::shared_ptr<const Learner>(std::move(other))),
-                 std::invalid_argument);
+    try {
+        FrontChooser chooser_of_three(std::shared_ptr<const Learner>(std::move(other)));
+        ADD_FAILURE() << "a learner of 3 cues was taken";
+    } catch (const std::invalid_argument& e) {
+        EXPECT_NE(std::string(e.what()).find("takes 22 cues, this one 3"), std::string::npos)
+            << e.what();
+        EXPECT_NE(std::string(e.what()).find("retrain"), std::string::npos) << e.what();
+    }
 }
 
 }  // namespace

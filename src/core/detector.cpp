@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <random>
 #include <stdexcept>
 
 #include "frustum3d/core/class_settings.hpp"
@@ -84,6 +85,14 @@ Detector::Detector(DetectorConfig config)
         throw std::invalid_argument(
             "detector: anchor_length and anchor_width (the typical object size) must be finite "
             "and > 0");
+    }
+    const FrontChoiceConfig& check = config_.front_choice;
+    if (check.jitter_copies < 0 || !(check.jitter_along >= 0.0) ||
+        !std::isfinite(check.jitter_along) || !(check.jitter_yaw >= 0.0) ||
+        !std::isfinite(check.jitter_yaw)) {
+        throw std::invalid_argument(
+            "detector: front_choice jitter_copies, jitter_along and jitter_yaw must be finite and "
+            ">= 0");
     }
     // The front check's cues read heights above the ground and the heading against the
     // frustum's ray: in the LiDAR frame (the paper's) there is no check.
@@ -492,24 +501,38 @@ void Detector::FitFront(const std::vector<TrainingSample>& samples,
     }
     // Too few objects to learn from: the learned heading stays.
     if (kept.empty() || int(kept.size()) < config_.front_choice.min_objects) return;
-    Eigen::MatrixXd cues(Eigen::Index(kept.size()) * kNumFrontHypotheses, kNumFrontCues);
+    const FrontChoiceConfig& check = config_.front_choice;
+    const Eigen::Index readings = 1 + check.jitter_copies;
+    Eigen::MatrixXd cues(Eigen::Index(kept.size()) * readings * kNumFrontHypotheses, kNumFrontCues);
     Eigen::VectorXd errors(cues.rows());
     Eigen::Matrix<double, kNumFrontHypotheses, kNumFrontCues> block;
     Eigen::VectorXd targets;
-    for (size_t k = 0; k < kept.size(); ++k) {
-        const size_t r = kept[k];
+    std::mt19937_64 rng(check.jitter_seed);
+    std::normal_distribution<double> normal(0.0, 1.0);
+    Eigen::Index at = 0;
+    for (const size_t r : kept) {
         const TrainingSample& s = samples[rows[r].first];
         const ClusterOutline& outline = s.outlines[size_t(rows[r].second)];
         // The learned heading of a training row is in-sample, near-perfect; since no cue says
         // which hypothesis it is, the check cannot learn to trust it from that.
-        const Box3D learned =
+        const Box3D in_sample =
             regressor_.Predict(X.row(Eigen::Index(r)).transpose(), centroids[r], &targets);
-        const auto hypotheses = FrontHypotheses(learned.yaw);
-        FrontCues(outline, learned, &block);
-        const Eigen::Index at = Eigen::Index(k) * kNumFrontHypotheses;
-        cues.middleRows(at, kNumFrontHypotheses) = block;
-        for (int h = 0; h < kNumFrontHypotheses; ++h) {
-            errors[at + h] = std::abs(WrapAngle(hypotheses[size_t(h)] - boxes[r].yaw));
+        for (Eigen::Index copy = 0; copy < readings; ++copy, at += kNumFrontHypotheses) {
+            Box3D learned = in_sample;
+            if (copy > 0) {
+                const double along = check.jitter_along * normal(rng);
+                const double across = 0.5 * check.jitter_along * normal(rng);
+                const double c = std::cos(learned.yaw), s_yaw = std::sin(learned.yaw);
+                learned.center.x() += c * along - s_yaw * across;
+                learned.center.y() += s_yaw * along + c * across;
+                learned.yaw = WrapAngle(learned.yaw + check.jitter_yaw * normal(rng));
+            }
+            const auto hypotheses = FrontHypotheses(learned.yaw);
+            FrontCues(outline, learned, &block);
+            cues.middleRows(at, kNumFrontHypotheses) = block;
+            for (int h = 0; h < kNumFrontHypotheses; ++h) {
+                errors[at + h] = std::abs(WrapAngle(hypotheses[size_t(h)] - boxes[r].yaw));
+            }
         }
     }
     LearnerConfig learner = config_.front_choice.learner;

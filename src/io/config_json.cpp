@@ -23,6 +23,10 @@ struct Writer {
     void Enum(const char* path, const E& value, const EnumName<E> (&names)[N]) {
         (*this)(path, NameOf(value, names));
     }
+    template <typename T>
+    void Optional(const char* path, const T& value, const T& /*when_absent*/) {
+        (*this)(path, value);
+    }
 };
 
 /// Reads each visited field from a JSON object, naming the field when it is missing or malformed.
@@ -43,6 +47,15 @@ struct Reader {
             }
         } catch (const Json::exception& e) {
             throw std::invalid_argument(std::string("config field '") + path + "': " + e.what());
+        }
+    }
+    /// A field that older model files do not have: absent, it takes what those builds did.
+    template <typename T>
+    void Optional(const char* path, T& value, const T& when_absent) {
+        if (json->contains(Json::json_pointer(std::string("/") + path))) {
+            (*this)(path, value);
+        } else {
+            value = when_absent;
         }
     }
     template <typename E, size_t N>
@@ -136,6 +149,11 @@ void VisitConfig(Visitor& v, Config& c) {
     v("front_choice/min_points", c.front_choice.min_points);
     v("front_choice/min_objects", c.front_choice.min_objects);
     LearnerVisit(v, "front_choice/learner", c.front_choice.learner);
+    // Added 2026-12-24; before, the check trained on the in-sample boxes alone.
+    v.Optional("front_choice/jitter_copies", c.front_choice.jitter_copies, 0);
+    v.Optional("front_choice/jitter_along", c.front_choice.jitter_along, 0.0);
+    v.Optional("front_choice/jitter_yaw", c.front_choice.jitter_yaw, 0.0);
+    v.Optional("front_choice/jitter_seed", c.front_choice.jitter_seed, uint64_t{1});
     v("box_fit/min_share", c.box_fit.min_share);
     v("box_fit/margin", c.box_fit.margin);
     v("classes", c.classes);

@@ -13,10 +13,12 @@
 //
 // The place and direction cues learn the traffic of the training data's roads; the cabin's
 // setbacks (CabinSetbacks) read the car's own shape: with them the check is on by default for
-// vehicles. On the validation sets (docs/ACCURACY.md): synthetic car AOE 0.42 -> 0.27, PandaSet
-// mean heading error over every car 0.30 -> 0.21, its nuScenes-metric NDS the same.
+// vehicles. On the validation sets (docs/ACCURACY.md), with the jittered training copies:
+// synthetic car AOE 0.42 -> 0.24, PandaSet mean heading error over every car 0.30 -> 0.18, its
+// nuScenes-metric NDS the same.
 
 #include <array>
+#include <cstdint>
 #include <memory>
 
 #include "frustum3d/core/box3d.hpp"
@@ -48,6 +50,16 @@ struct FrontChoiceConfig {
     /// on fewer learn the training frames, not the front.
     int min_objects = 200;
     LearnerConfig learner = DefaultLearner();  ///< regresses a reading's angular error [rad]
+    /// Each training object's cues are read on its in-sample box and on this many copies of it
+    /// moved along its axis by N(0, jitter_along), across by N(0, jitter_along / 2) and turned by
+    /// N(0, jitter_yaw): in-sample boxes are near-perfect, the boxes the check reads when
+    /// detecting are not (validation: PandaSet every-car AOE 0.212 -> 0.183, synthetic car AOE
+    /// 0.261 -> 0.249, detector proposals 0.130 -> 0.092). Model files before 2026-12-24 have
+    /// none: they read as 0.
+    int jitter_copies = 2;
+    double jitter_along = 0.5;  ///< [m]
+    double jitter_yaw = 0.15;   ///< [rad]
+    uint64_t jitter_seed = 1;   ///< seed of the copies' draws
 
     /// Boosted trees of depth 4, shrinkage 0.2, at most 200 rounds.
     static LearnerConfig DefaultLearner();
