@@ -125,7 +125,8 @@ struct TrackingArgs {
         command->add_flag(
             "--heading-votes", heading_votes,
             "A tracked box, not a pedestrian's, takes the end its track's boxes voted for, "
-            "weighted by the front check's evidence (train --front-check-points)");
+            "weighted by the front check's evidence (a vehicle model's, train "
+            "--front-check-points)");
         command->add_flag(
             "--no-history", no_history,
             "With --time-part: track within the part only (default: the scene's earlier "
@@ -215,7 +216,8 @@ void RegisterDetect(CLI::App* app) {
         }
         if (tracking->heading_votes && !HasFrontCheck(detector)) {
             std::printf(
-                "note: the model has no front check (train --front-check-points): the heading "
+                "note: the model has no front check (too few training objects, or train "
+                "--front-check-points 0): the heading "
                 "votes count boxes alone\n");
         }
         const bool with_history = config.track && !args.time_part.empty() && !tracking->no_history;

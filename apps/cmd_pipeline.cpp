@@ -167,7 +167,8 @@ struct DetectorArgs {
                     "The learned front check: a vehicle's cluster of at least this many "
                     "points may turn its box end for end when its cabin's setbacks, its "
                     "outline and its place say the learned heading points backwards (0 = off, as "
-                    "the paper; not for pedestrians and cycles: docs/ACCURACY.md)")
+                    "the paper; per-class models with class settings, the default, check "
+                    "vehicles only: docs/ACCURACY.md)")
                 ->check(CLI::NonNegativeNumber),
             command
                 ->add_option("--box-fit", box_fit,

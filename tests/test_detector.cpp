@@ -578,6 +578,8 @@ TEST_F(TrainedDetector, TheFrontCheckTrainsOnSeededJitteredCopies) {
     DetectorConfig bad = FastConfig();
     bad.front_choice.jitter_copies = -1;
     EXPECT_THROW(Detector{bad}, std::invalid_argument);
+    bad.front_choice.jitter_copies = kMaxJitterCopies + 1;
+    EXPECT_THROW(Detector{bad}, std::invalid_argument);
     bad = FastConfig();
     bad.front_choice.jitter_along = std::nan("");
     EXPECT_THROW(Detector{bad}, std::invalid_argument);

@@ -165,9 +165,11 @@ def test_cameras_as_dicts_and_one_camera(detector, frame):
     np.testing.assert_array_equal(out["boxes_3d"], reference["boxes_3d"][mine])
     empty = detector.detect(frame.points, cam, np.zeros((0, 4)), classes="car")
     assert empty["boxes_3d"].shape == (0, 7) and empty["scores"].shape == (0,)
-    # A model trained without the front check has no evidence for any box's front.
+    # The front check's evidence for the end it kept: never negative (it keeps the end of the
+    # lesser estimated error), and 0 where it did not run.
     assert reference["front_margins"].shape == reference["scores"].shape
-    assert (reference["front_margins"] == 0).all()
+    assert np.isfinite(reference["front_margins"]).all()
+    assert (reference["front_margins"] >= 0).all()
 
 
 def test_clusters_and_frustums(detector, frame):

@@ -3,12 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-#include <random>
 #include <stdexcept>
 
 #include "frustum3d/core/class_settings.hpp"
 #include "frustum3d/core/lshape.hpp"
 #include "frustum3d/core/median.hpp"
+#include "frustum3d/core/random.hpp"
 #include "frustum3d/core/timer.hpp"
 #include "frustum3d/core/transform.hpp"
 
@@ -87,12 +87,12 @@ Detector::Detector(DetectorConfig config)
             "and > 0");
     }
     const FrontChoiceConfig& check = config_.front_choice;
-    if (check.jitter_copies < 0 || !(check.jitter_along >= 0.0) ||
-        !std::isfinite(check.jitter_along) || !(check.jitter_yaw >= 0.0) ||
-        !std::isfinite(check.jitter_yaw)) {
-        throw std::invalid_argument(
-            "detector: front_choice jitter_copies, jitter_along and jitter_yaw must be finite and "
-            ">= 0");
+    if (check.jitter_copies < 0 || check.jitter_copies > kMaxJitterCopies ||
+        !(check.jitter_along >= 0.0) || !std::isfinite(check.jitter_along) ||
+        !(check.jitter_yaw >= 0.0) || !std::isfinite(check.jitter_yaw)) {
+        throw std::invalid_argument("detector: front_choice jitter_copies must be in [0, " +
+                                    std::to_string(kMaxJitterCopies) +
+                                    "], jitter_along and jitter_yaw finite and >= 0");
     }
     // The front check's cues read heights above the ground and the heading against the
     // frustum's ray: in the LiDAR frame (the paper's) there is no check.
@@ -507,8 +507,7 @@ void Detector::FitFront(const std::vector<TrainingSample>& samples,
     Eigen::VectorXd errors(cues.rows());
     Eigen::Matrix<double, kNumFrontHypotheses, kNumFrontCues> block;
     Eigen::VectorXd targets;
-    std::mt19937_64 rng(check.jitter_seed);
-    std::normal_distribution<double> normal(0.0, 1.0);
+    SeededRng rng(check.jitter_seed);  // the same draws with every standard library
     Eigen::Index at = 0;
     for (const size_t r : kept) {
         const TrainingSample& s = samples[rows[r].first];
@@ -520,12 +519,12 @@ void Detector::FitFront(const std::vector<TrainingSample>& samples,
         for (Eigen::Index copy = 0; copy < readings; ++copy, at += kNumFrontHypotheses) {
             Box3D learned = in_sample;
             if (copy > 0) {
-                const double along = check.jitter_along * normal(rng);
-                const double across = 0.5 * check.jitter_along * normal(rng);
+                const double along = check.jitter_along * rng.Normal();
+                const double across = 0.5 * check.jitter_along * rng.Normal();
                 const double c = std::cos(learned.yaw), s_yaw = std::sin(learned.yaw);
                 learned.center.x() += c * along - s_yaw * across;
                 learned.center.y() += s_yaw * along + c * across;
-                learned.yaw = WrapAngle(learned.yaw + check.jitter_yaw * normal(rng));
+                learned.yaw = WrapAngle(learned.yaw + check.jitter_yaw * rng.Normal());
             }
             const auto hypotheses = FrontHypotheses(learned.yaw);
             FrontCues(outline, learned, &block);

@@ -14,7 +14,7 @@
 // The place and direction cues learn the traffic of the training data's roads; the cabin's
 // setbacks (CabinSetbacks) read the car's own shape: with them the check is on by default for
 // vehicles. On the validation sets (docs/ACCURACY.md), with the jittered training copies:
-// synthetic car AOE 0.42 -> 0.24, PandaSet mean heading error over every car 0.30 -> 0.18, its
+// synthetic car AOE 0.42 -> 0.25, PandaSet mean heading error over every car 0.30 -> 0.18, its
 // nuScenes-metric NDS the same.
 
 #include <array>
@@ -53,9 +53,10 @@ struct FrontChoiceConfig {
     /// Each training object's cues are read on its in-sample box and on this many copies of it
     /// moved along its axis by N(0, jitter_along), across by N(0, jitter_along / 2) and turned by
     /// N(0, jitter_yaw): in-sample boxes are near-perfect, the boxes the check reads when
-    /// detecting are not (validation: PandaSet every-car AOE 0.212 -> 0.183, synthetic car AOE
-    /// 0.261 -> 0.249, detector proposals 0.130 -> 0.092). Model files before 2026-12-24 have
-    /// none: they read as 0.
+    /// detecting are not, and are not yet moved by the box fit either (validation: PandaSet
+    /// every-car AOE 0.212 -> 0.183, synthetic car AOE 0.261 -> 0.246, detector proposals
+    /// 0.130 -> 0.092). Model files and observation stores before 2026-12-24 have none: they
+    /// read as 0. At most kMaxJitterCopies.
     int jitter_copies = 2;
     double jitter_along = 0.5;  ///< [m]
     double jitter_yaw = 0.15;   ///< [rad]
@@ -84,6 +85,9 @@ inline constexpr double kCabinCropMargin = 0.6;
 
 /// The setbacks along `box.yaw` (object frame, as the outline). No allocation.
 CabinSetbacks CabinSetbacksOf(const ClusterOutline& outline, const Box3D& box);
+
+/// FrontChoiceConfig::jitter_copies at most: each copy adds a training row per object.
+inline constexpr int kMaxJitterCopies = 20;
 
 /// The two readings: the learned heading and its reverse [rad, object frame].
 inline constexpr int kNumFrontHypotheses = 2;

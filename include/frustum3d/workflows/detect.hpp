@@ -127,8 +127,9 @@ struct ScanVelocity {
                                     std::numeric_limits<double>::quiet_NaN()};
     double match = 0.0;  ///< ScanMotion::match
     /// ScanMotion::points: how many of the box's points were compared with the past scans (those
-    /// in the box grown by box_margin, from ground_clearance above the ground, one per BEV voxel,
-    /// at most max_points; 0 is a count); -1 when none could be (no past scan young enough, a
+    /// in the box grown by box_margin, from ground_clearance above the ground, for a vehicle whose
+    /// top lies below the sensor up to top_clearance under its top, one per BEV voxel, at most
+    /// max_points; 0 is a count); -1 when none could be (no past scan young enough, a
     /// static class, a box that is not finite). The tracker's TrackInput::points.
     int points = -1;
 };
