@@ -521,9 +521,8 @@ void Detector::FitFront(const std::vector<TrainingSample>& samples,
             if (copy > 0) {
                 const double along = check.jitter_along * rng.Normal();
                 const double across = 0.5 * check.jitter_along * rng.Normal();
-                const double c = std::cos(learned.yaw), s_yaw = std::sin(learned.yaw);
-                learned.center.x() += c * along - s_yaw * across;
-                learned.center.y() += s_yaw * along + c * across;
+                learned.center.head<2>() +=
+                    Eigen::Rotation2Dd(learned.yaw) * Eigen::Vector2d(along, across);
                 learned.yaw = WrapAngle(learned.yaw + check.jitter_yaw * rng.Normal());
             }
             const auto hypotheses = FrontHypotheses(learned.yaw);

@@ -104,7 +104,6 @@ ObjectPoints GatherObject(const IndexedCloud& current, const Box3D& box,
     object.z1 = config.top_clearance > 0.0 && box.Top() < 0.0
                     ? std::max(object.z0 + kMinScanBand, box.Top() - config.top_clearance)
                     : box.Top() + config.box_margin;
-
     const double c = std::cos(box.yaw), s = std::sin(box.yaw);
     const double half_l = 0.5 * box.l + config.box_margin, half_w = 0.5 * box.w + config.box_margin;
     const double reach = std::hypot(half_l, half_w);
@@ -315,9 +314,8 @@ void Validate(const ScanMotionConfig& c, double max_speed) {
         throw std::invalid_argument(
             "ScanMotionConfig: match_radius and cell must be positive (cell <= match_radius), "
             "margins finite, point counts and candidates >= 1, min_match and still_margin in "
-            "[0, 1], 0 < min_age <= max_newest_age, max_ground_lift and top_clearance finite and "
-            ">= "
-            "0");
+            "[0, 1], 0 < min_age <= max_newest_age, max_ground_lift and top_clearance "
+            "finite and >= 0");
     }
     if (!(max_speed >= 0.0) || !std::isfinite(max_speed)) {
         throw std::invalid_argument(
