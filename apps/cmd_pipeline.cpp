@@ -51,6 +51,9 @@ struct DetectorArgs {
     double truncated_extension = defaults.frustum.truncated_extension;
     int heading_snap_points = defaults.heading_snap.min_points;
     int front_check_points = defaults.front_choice.min_points;
+    double front_check_reach = defaults.front_choice.scan_growth.reach;
+    double front_check_link = defaults.front_choice.scan_growth.link;
+    bool front_check_grow_all = !defaults.front_choice.scan_growth.truncated_only;
     double box_fit = defaults.box_fit.min_share;
     double box_fit_margin = defaults.box_fit.margin;
     double C = defaults.regression.learner.svr.C;
@@ -170,6 +173,20 @@ struct DetectorArgs {
                     "the paper; per-class models with class settings, the default, check "
                     "vehicles only: docs/ACCURACY.md)")
                 ->check(CLI::NonNegativeNumber),
+            command
+                ->add_option("--front-check-reach", front_check_reach,
+                             "The front check reads a cluster the image's border cuts together "
+                             "with the scan points joined to it beyond the frustum, up to this "
+                             "far from its centroid [m] (0 = the cluster alone)")
+                ->check(CLI::Range(0.0, 50.0)),
+            command
+                ->add_option("--front-check-link", front_check_link,
+                             "The longest gap a chain of scan points bridges for "
+                             "--front-check-reach [m]")
+                ->check(CLI::Range(0.01, 5.0)),
+            command->add_flag("--front-check-grow-all", front_check_grow_all,
+                              "Grow every cluster through the scan for --front-check-reach, not "
+                              "only the cut ones"),
             command
                 ->add_option("--box-fit", box_fit,
                              "Move each box along its viewing ray until it holds this share of "
@@ -311,6 +328,10 @@ struct DetectorArgs {
         if (use("--front-check-points")) {
             config.front_choice.min_points = front_check_points;
         }
+        ScanGrowthConfig& growth = config.front_choice.scan_growth;
+        if (use("--front-check-reach")) growth.reach = front_check_reach;
+        if (use("--front-check-link")) growth.link = front_check_link;
+        if (use("--front-check-grow-all")) growth.truncated_only = !front_check_grow_all;
         if (use("--box-fit")) config.box_fit.min_share = box_fit;
         if (use("--box-fit-margin")) config.box_fit.margin = box_fit_margin;
         if (use("--frame")) config.frame = ValueOf(frame, kObjectFrameNames);

@@ -218,6 +218,53 @@ TEST(Detector, TruncatedBoxCropsBeyondTheImageBorder) {
     EXPECT_EQ(checked, 6);
 }
 
+// The front check's scan growth: a car the image's border cuts gets the points beyond the
+// frustum in its outline, for the setbacks; a whole car, or growth off, gets none.
+TEST(Detector, TheCutCarsOutlineGrowsThroughTheScan) {
+    std::mt19937_64 rng(4);
+    const PinholeCamera camera = ForwardCamera();
+    for (int i = 0; i < 3; ++i) {
+        const SyntheticFrame frame = MakeFrame(&rng, 0.08, false, 0.05, Eigen::Vector2d(7.0, 6.5));
+        const auto box2d = ProjectBoxToImage(frame.car, camera);
+        ASSERT_TRUE(box2d.has_value());
+        ASSERT_LE(box2d->x1, kImageBorderMargin);
+        DetectorConfig config = FastConfig();
+        config.frustum.truncated_extension = 0.0;
+        ASSERT_TRUE(config.front_choice.scan_growth.enabled());  // on by default
+        const ObjectObservation cut =
+            Detector(config).Observe(frame.points, {camera}, {{0, *box2d, 1.0}}, nullptr)[0];
+        const OutlinePoints& grown = cut.anchor.outline.grown;
+        ASSERT_GT(grown.cols(), 20);
+        // Every grown point is the car's, and lies beyond the frustum: left of the image.
+        const Transform T_lidar_object = cut.T_object_lidar.inverse(Eigen::Isometry);
+        int beyond = 0;
+        for (Eigen::Index k = 0; k < grown.cols(); ++k) {
+            const Eigen::Vector3d p = T_lidar_object * grown.col(k).cast<double>();
+            EXPECT_TRUE(BoxContains(frame.car, p, 0.05)) << p.transpose();
+            const Eigen::Vector3d p_cam = camera.T_cam_lidar * p;
+            beyond += p_cam.z() <= 0.0 || ProjectCameraPoint(camera.K, p_cam).x() < 0.0;
+        }
+        // (A few may be the frustum's own: points DBSCAN left out of the cluster.)
+        EXPECT_GE(beyond, 0.9 * double(grown.cols()));
+        EXPECT_EQ(cut.anchor.outline.cluster_points, cut.cluster_points);
+
+        config.front_choice.scan_growth.reach = 0.0;
+        const ObjectObservation off =
+            Detector(config).Observe(frame.points, {camera}, {{0, *box2d, 1.0}}, nullptr)[0];
+        EXPECT_EQ(off.anchor.outline.grown.cols(), 0);
+        EXPECT_TRUE(off.anchor.outline.points == cut.anchor.outline.points);
+    }
+    // A car the image holds whole: no growth (truncated_only).
+    const SyntheticFrame whole = MakeFrame(&rng, 0.08, false, 0.05, Eigen::Vector2d(14.0, 1.0));
+    const auto box2d = ProjectBoxToImage(whole.car, camera);
+    ASSERT_TRUE(box2d.has_value());
+    ASSERT_GT(box2d->x1, kImageBorderMargin);
+    const ObjectObservation o =
+        Detector(FastConfig()).Observe(whole.points, {camera}, {{0, *box2d, 1.0}}, nullptr)[0];
+    EXPECT_GT(o.cluster_points, 100);
+    EXPECT_EQ(o.anchor.outline.grown.cols(), 0);
+}
+
 // The heading snap: the learned heading moves to the nearest of the L-shape's four directions only
 // within the set difference, and never without a valid rectangle.
 TEST(Detector, HeadingSnapsToTheNearestLShapeDirection) {

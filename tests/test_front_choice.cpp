@@ -87,6 +87,52 @@ TEST(FrontChoice, OutlineKeepsAnEvenSubsampleAndTheCount) {
     EXPECT_TRUE(outline.points == car.leftCols(5));
 }
 
+// A car the image's border cuts behind its cabin: the frustum's cluster holds the boot and the
+// cabin, the scan's grown points the bonnet. Only the setbacks read the grown points.
+TEST(FrontChoice, TheGrownPointsShowTheCutEndToTheSetbacksOnly) {
+    std::mt19937_64 rng(8);
+    const double heading = 0.4, x = 6.0, y = 4.0;
+    const Box3D box = CarBox(heading, x, y);
+    const Points all = CarPoints(heading, x, y, 3000, &rng);
+    const double c = std::cos(heading), s = std::sin(heading);
+    std::vector<Eigen::Index> seen, cut;
+    for (Eigen::Index i = 0; i < all.cols(); ++i) {
+        const double along = c * (all(0, i) - x) + s * (all(1, i) - y);
+        (along < 0.3 ? seen : cut).push_back(i);
+    }
+    ASSERT_GT(cut.size(), size_t(kMaxOutlinePoints));
+    Points cluster(3, Eigen::Index(seen.size()));
+    for (size_t k = 0; k < seen.size(); ++k) cluster.col(Eigen::Index(k)) = all.col(seen[k]);
+    OutlinePoints grown(3, kMaxOutlinePoints);
+    for (Eigen::Index k = 0; k < kMaxOutlinePoints; ++k)
+        grown.col(k) = all.col(cut[size_t(k) * cut.size() / kMaxOutlinePoints]);
+
+    ClusterOutline alone, with_grown;
+    OutlineOf(cluster, 0.2, &alone);
+    OutlineOf(cluster, 0.2, &with_grown, &grown);
+    EXPECT_TRUE(with_grown.points == alone.points);  // the other cues' points are the cluster's
+    EXPECT_TRUE(with_grown.grown == grown);
+    EXPECT_EQ(with_grown.cluster_points, int(seen.size()));
+    EXPECT_EQ(alone.grown.cols(), 0);
+
+    // Cut, the front end shows only the cabin's end: no bonnet's setback. Grown, it does.
+    const CabinSetbacks cut_short = CabinSetbacksOf(alone, box);
+    const CabinSetbacks whole = CabinSetbacksOf(with_grown, box);
+    ASSERT_TRUE(cut_short.read && whole.read);
+    EXPECT_LT(cut_short.front, 0.5);
+    EXPECT_NEAR(whole.front, 1.55, 0.25);
+    EXPECT_NEAR(whole.back, 0.5, 0.25);
+    EXPECT_NEAR(whole.front_gap, 0.0, 0.15);
+    EXPECT_GT(cut_short.front_gap, 1.5);
+
+    // The cues other than the setbacks and gaps (18-21) are those of the cluster alone.
+    Eigen::Matrix<double, kNumFrontHypotheses, kNumFrontCues> a, b;
+    FrontCues(alone, box, &a);
+    FrontCues(with_grown, box, &b);
+    EXPECT_TRUE(a.leftCols(18) == b.leftCols(18));
+    EXPECT_FALSE(a.rightCols(4) == b.rightCols(4));
+}
+
 TEST(FrontChoice, CuesOfTheReverseAreTheMirrorImage) {
     std::mt19937_64 rng(2);
     const double heading = 0.7;

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -95,6 +96,7 @@ TrainingSample RandomSample(std::mt19937_64* rng, int features) {
         // Outlines of every size up to the cap, an empty one included.
         ClusterOutline& outline = s.outlines.emplace_back();
         outline.points.setRandom(3, (k * 37 + n * 11) % (kMaxOutlinePoints + 1));
+        outline.grown.setRandom(3, (k * 53 + n * 7) % (kMaxOutlinePoints + 1));
         outline.cluster_points = int(outline.points.cols()) * 3;
         outline.ego_bearing = u(*rng) / 2;
     }
@@ -145,6 +147,8 @@ void ExpectSameSample(const TrainingSample& a, const TrainingSample& b) {
         const ClusterOutline &x = a.outlines[d], &y = b.outlines[d];
         ASSERT_EQ(x.points.cols(), y.points.cols());
         EXPECT_TRUE(x.points == y.points);  // f4 -> f8 -> f4 is exact
+        ASSERT_EQ(x.grown.cols(), y.grown.cols());
+        EXPECT_TRUE(x.grown == y.grown);
         EXPECT_EQ(x.cluster_points, y.cluster_points);
         EXPECT_EQ(x.ego_bearing, y.ego_bearing);
     }
@@ -271,6 +275,19 @@ TEST(ObservationStore, DamagedStoresNameTheFile) {
     fs::remove(store / "outline_meta.npy");
     EXPECT_NE(error_of(store).find("outline_meta.npy"), std::string::npos);
 
+    store = damaged("grown_nan");
+    std::vector<int64_t> grown_offsets(described + 1, 1);
+    grown_offsets[0] = 0;
+    WriteFileAtomic((store / "outline_grown.npy").string(),
+                    NpyBytes(std::vector<double>{0.0, std::nan(""), 0.0}, {1, 3}));
+    WriteFileAtomic((store / "outline_grown_offsets.npy").string(),
+                    NpyBytes(grown_offsets, {int64_t(described + 1)}, "<i8"));
+    EXPECT_NE(error_of(store).find("outline_grown.npy: outline 0 has a non-finite point"),
+              std::string::npos);
+    store = damaged("grown_missing");
+    fs::remove(store / "outline_grown_offsets.npy");
+    EXPECT_NE(error_of(store).find("outline_grown_offsets.npy"), std::string::npos);
+
     store = damaged("version");
     std::string index = ReadFile((store / "index.json").string());
     const std::string current = "\"format_version\": " + std::to_string(kObservationStoreVersion);
@@ -284,6 +301,33 @@ TEST(ObservationStore, DamagedStoresNameTheFile) {
     EXPECT_NE(error_of(store).find("index.json: not valid JSON"), std::string::npos);
 
     EXPECT_NE(error_of(dir / "missing").find("index.json"), std::string::npos);
+}
+
+// A version 5 store (before the scan growth) has no grown points and reads as grown-free.
+TEST(ObservationStore, AVersion5StoreReadsWithoutGrownPoints) {
+    const fs::path dir = testing::ScratchDir("store_version5");
+    const std::string path = (dir / "s").string();
+    const ObservationStore store = RandomStore(6, 4);
+    WriteObservationStore(path, store);
+    fs::remove(fs::path(path) / "outline_grown.npy");
+    fs::remove(fs::path(path) / "outline_grown_offsets.npy");
+    std::string index = ReadFile((fs::path(path) / "index.json").string());
+    const std::string current = "\"format_version\": " + std::to_string(kObservationStoreVersion);
+    ASSERT_NE(index.find(current), std::string::npos);
+    index.replace(index.find(current), current.size(), "\"format_version\": 5");
+    WriteFileAtomic((fs::path(path) / "index.json").string(), index);
+    const ObservationStore read = ReadObservationStore(path);
+    ASSERT_EQ(read.samples.size(), store.samples.size());
+    size_t outlines = 0;
+    for (size_t i = 0; i < read.samples.size(); ++i) {
+        ASSERT_EQ(read.samples[i].outlines.size(), store.samples[i].outlines.size());
+        for (size_t d = 0; d < read.samples[i].outlines.size(); ++d) {
+            EXPECT_EQ(read.samples[i].outlines[d].grown.cols(), 0);
+            EXPECT_TRUE(read.samples[i].outlines[d].points == store.samples[i].outlines[d].points);
+            ++outlines;
+        }
+    }
+    EXPECT_GT(outlines, 0u);
 }
 
 // A store whose features another configuration made (5 columns where the default describes an

@@ -94,6 +94,7 @@ Detector::Detector(DetectorConfig config)
                                     std::to_string(kMaxJitterCopies) +
                                     "], jitter_along and jitter_yaw finite and >= 0");
     }
+    CheckScanGrowthConfig(check.scan_growth);
     // The front check's cues read heights above the ground and the heading against the
     // frustum's ray: in the LiDAR frame (the paper's) there is no check.
     if (config_.frame != ObjectFrame::kObject) config_.front_choice.min_points = 0;
@@ -192,8 +193,8 @@ FeatureContext Detector::FeatureContextOf(const ObjectObservation& observation,
 
 void Detector::Describe(Points* cluster, const Eigen::Vector3d& centroid,
                         const Transform& T_object_lidar, const FeatureContext& context,
-                        FeatureWorkspace* workspace, Eigen::VectorXd* raw,
-                        BoxAnchor* anchor) const {
+                        FeatureWorkspace* workspace, Eigen::VectorXd* raw, BoxAnchor* anchor,
+                        const ClusterCandidate* candidate) const {
     // Steps 3-4 see the object in its own frame (identity in the LiDAR frame).
     if (config_.frame == ObjectFrame::kObject) {
         const Eigen::Matrix3f R = T_object_lidar.linear().cast<float>();
@@ -207,7 +208,17 @@ void Detector::Describe(Points* cluster, const Eigen::Vector3d& centroid,
     anchor->centre = centroid;
     if (config_.box_fit.min_share > 0.0) FootprintOf(*cluster, &anchor->footprint);
     if (config_.front_choice.min_points > 0) {
-        OutlineOf(*cluster, context.ego_bearing, &anchor->outline);
+        if (candidate != nullptr && candidate->grown.cols() > 0) {
+            const Eigen::Index m =
+                std::min<Eigen::Index>(candidate->grown.cols(), kMaxOutlinePoints);
+            OutlinePoints grown(3, m);
+            const Eigen::Matrix3f R = T_object_lidar.linear().cast<float>();
+            const Eigen::Vector3f t = T_object_lidar.translation().cast<float>();
+            for (Eigen::Index i = 0; i < m; ++i) grown.col(i) = R * candidate->grown.col(i) + t;
+            OutlineOf(*cluster, context.ego_bearing, &anchor->outline, &grown);
+        } else {
+            OutlineOf(*cluster, context.ego_bearing, &anchor->outline);
+        }
     }
     const bool amodal = config_.regression.centre == BoxRegressorConfig::Centre::kAmodalOffset;
     const bool snap = config_.heading_snap.max_difference_deg > 0.0 &&
@@ -242,7 +253,36 @@ struct Detector::ObserveBuffers {
     ClusterSplitWorkspace split;
     FeatureWorkspace features;
     Points cluster;
+    ScanGrowthWorkspace growth;
+    std::vector<const std::vector<int>*> seeds;
+    std::vector<int> seeded;
+    std::vector<std::vector<int>> grown;
 };
+
+void Detector::GrowCandidates(const PointsView& points, const GroundPlane& plane,
+                              ObjectObservation* observation, ObserveBuffers* buffers) const {
+    ObserveBuffers& b = *buffers;
+    b.seeds.clear();
+    b.seeded.clear();
+    std::vector<ClusterCandidate>& candidates = observation->candidates;
+    for (size_t k = 0; k < candidates.size(); ++k) {
+        if (int(candidates[k].indices.size()) < config_.front_choice.min_points) continue;
+        b.seeds.push_back(&candidates[k].indices);
+        b.seeded.push_back(int(k));
+    }
+    if (b.seeds.empty()) return;
+    GrowThroughScan(points, plane, config_.ground, b.seeds, config_.front_choice.scan_growth,
+                    &b.growth, &b.grown);
+    for (size_t s = 0; s < b.seeds.size(); ++s) {
+        ClusterCandidate& c = candidates[size_t(b.seeded[s])];
+        const std::vector<int>& grown = b.grown[s];
+        const size_t n = grown.size();
+        const size_t kept = std::min<size_t>(n, kMaxOutlinePoints);
+        c.grown.resize(3, Eigen::Index(kept));
+        for (size_t i = 0; i < kept; ++i)
+            c.grown.col(Eigen::Index(i)) = points.col(grown[i * n / kept]);
+    }
+}
 
 std::vector<ObjectObservation> Detector::Observe(const PointsView& points,
                                                  const std::vector<PinholeCamera>& cameras,
@@ -355,9 +395,21 @@ void Detector::ObserveProposal(const PointsView& points, const PinholeCamera& ca
         for (size_t i = 0; i < b.chosen.size(); ++i)
             b.cluster.col(Eigen::Index(i)) = points.col(b.chosen[i]);
         observation.centroid = b.cluster.cast<double>().rowwise().mean();
+        const ScanGrowthConfig& growth = config_.front_choice.scan_growth;
+        const FeatureContext& context = observation.feature_context;
+        const bool cut = context.truncated_left || context.truncated_right ||
+                         context.truncated_top || context.truncated_bottom;
+        if (config_.front_choice.min_points > 0 && growth.enabled() &&
+            (cut || !growth.truncated_only)) {
+            GrowCandidates(points, plane, &observation, &b);
+        }
+        const ClusterCandidate* candidate =
+            observation.chosen_candidate >= 0 && !observation.fallback
+                ? &observation.candidates[size_t(observation.chosen_candidate)]
+                : nullptr;
         Describe(&b.cluster, observation.centroid, observation.T_object_lidar,
                  observation.feature_context, &b.features, &observation.raw_features,
-                 &observation.anchor);
+                 &observation.anchor, candidate);
         observation.times.features_ms = float(watch.Milliseconds());
     }
     for (ClusterCandidate& c : observation.candidates) c.indices = {};  // of this frame only
@@ -611,7 +663,7 @@ Detector::ChosenCluster Detector::Candidate(const ObjectObservation& o, int k) c
         thread_local BoxAnchor anchor;
         cluster = c.points;
         Describe(&cluster, c.centroid, o.T_object_lidar, o.feature_context, &workspace, &raw,
-                 &anchor);
+                 &anchor, &c);
         return {k, int(c.points.cols()), &anchor, &raw};
     }
     return {k, o.cluster_points, &o.anchor, &o.raw_features};

@@ -11,12 +11,15 @@
 
 namespace frustum3d {
 
-void OutlineOf(const Points& cluster, double ego_bearing, ClusterOutline* outline) {
+void OutlineOf(const Points& cluster, double ego_bearing, ClusterOutline* outline,
+               const OutlinePoints* grown) {
     const Eigen::Index n = cluster.cols();
     const Eigen::Index kept = std::min<Eigen::Index>(n, kMaxOutlinePoints);
     outline->points.resize(3, kept);
     // Evenly spread over the cluster: LiDAR points come ring by ring.
     for (Eigen::Index k = 0; k < kept; ++k) outline->points.col(k) = cluster.col(k * n / kept);
+    outline->grown.resize(3, grown != nullptr ? grown->cols() : 0);
+    if (grown != nullptr) outline->grown = *grown;
     outline->cluster_points = int(n);
     outline->ego_bearing = ego_bearing;
 }
@@ -117,19 +120,25 @@ FrameCues CuesInFrame(const ClusterOutline& outline, const Eigen::Vector2d& cent
 CabinSetbacks CabinSetbacksOf(const ClusterOutline& outline, const Box3D& box) {
     // The lower half of the height range is the body; the top quarter the cabin (glass and roof).
     constexpr double kBodyTop = 0.5, kCabinBottom = 0.75;
-    const auto& p = outline.points;
     const double c = std::cos(box.yaw), s = std::sin(box.yaw);
     const double half_l = 0.5 * box.l + kCabinCropMargin, half_w = 0.5 * box.w + kCabinCropMargin;
+    const Eigen::Index from_cluster = outline.points.cols();
+    const Eigen::Index count = from_cluster + outline.grown.cols();
+    // The cluster's points, then the grown ones.
+    const auto point = [&](Eigen::Index i) {
+        return i < from_cluster ? outline.points.col(i) : outline.grown.col(i - from_cluster);
+    };
     const auto in_footprint = [&](Eigen::Index i, double* u) {
-        const double dx = p(0, i) - box.center.x(), dy = p(1, i) - box.center.y();
+        const auto q = point(i);
+        const double dx = q(0) - box.center.x(), dy = q(1) - box.center.y();
         *u = c * dx + s * dy;
         return std::abs(*u) <= half_l && std::abs(-s * dx + c * dy) <= half_w;
     };
     double z_min = std::numeric_limits<double>::infinity(), z_max = -z_min, u = 0.0;
-    for (Eigen::Index i = 0; i < p.cols(); ++i) {
+    for (Eigen::Index i = 0; i < count; ++i) {
         if (!in_footprint(i, &u)) continue;
-        z_min = std::min(z_min, double(p(2, i)));
-        z_max = std::max(z_max, double(p(2, i)));
+        z_min = std::min(z_min, double(point(i)(2)));
+        z_max = std::max(z_max, double(point(i)(2)));
     }
     CabinSetbacks setbacks;
     setbacks.front_gap = setbacks.back_gap = box.l;
@@ -139,9 +148,9 @@ CabinSetbacks CabinSetbacksOf(const ClusterOutline& outline, const Box3D& box) {
     constexpr double kInf = std::numeric_limits<double>::infinity();
     double body_min = kInf, body_max = -kInf, cabin_min = kInf, cabin_max = -kInf;
     int body = 0, cabin = 0;
-    for (Eigen::Index i = 0; i < p.cols(); ++i) {
+    for (Eigen::Index i = 0; i < count; ++i) {
         if (!in_footprint(i, &u)) continue;
-        const double z = p(2, i);
+        const double z = point(i)(2);
         if (z <= body_top) {
             body_min = std::min(body_min, u);
             body_max = std::max(body_max, u);

@@ -154,6 +154,11 @@ void VisitConfig(Visitor& v, Config& c) {
     v.Optional("front_choice/jitter_along", c.front_choice.jitter_along, 0.0);
     v.Optional("front_choice/jitter_yaw", c.front_choice.jitter_yaw, 0.0);
     v.Optional("front_choice/jitter_seed", c.front_choice.jitter_seed, uint64_t{1});
+    // Added 2026-12-24 (session 19); before, the outline was the frustum's cluster alone.
+    v.Optional("front_choice/scan_growth/reach", c.front_choice.scan_growth.reach, 0.0);
+    v.Optional("front_choice/scan_growth/link", c.front_choice.scan_growth.link, 0.4);
+    v.Optional("front_choice/scan_growth/truncated_only", c.front_choice.scan_growth.truncated_only,
+               true);
     v("box_fit/min_share", c.box_fit.min_share);
     v("box_fit/margin", c.box_fit.margin);
     v("classes", c.classes);

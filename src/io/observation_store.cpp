@@ -47,9 +47,9 @@ void WriteInts(const fs::path& file, const std::vector<int64_t>& values,
 
 // Row-major values of the store's arrays.
 struct Columns {
-    std::vector<double> boxes, depth, transforms, cues, raw, anchors, outlines, outline_meta;
+    std::vector<double> boxes, depth, transforms, cues, raw, anchors, outlines, outline_meta, grown;
     std::vector<int64_t> flags, order, cue_offsets{0}, described_offsets{0}, described,
-        outline_offsets{0};
+        outline_offsets{0}, grown_offsets{0};
 };
 
 Columns ColumnsOf(const ObservationStore& store, int64_t features) {
@@ -91,6 +91,9 @@ Columns ColumnsOf(const ObservationStore& store, int64_t features) {
             for (Eigen::Index k = 0; k < outline.points.cols(); ++k)
                 for (int r = 0; r < 3; ++r) c.outlines.push_back(outline.points(r, k));
             c.outline_offsets.push_back(c.outline_offsets.back() + outline.points.cols());
+            for (Eigen::Index k = 0; k < outline.grown.cols(); ++k)
+                for (int r = 0; r < 3; ++r) c.grown.push_back(outline.grown(r, k));
+            c.grown_offsets.push_back(c.grown_offsets.back() + outline.grown.cols());
             c.outline_meta.insert(c.outline_meta.end(),
                                   {double(outline.cluster_points), outline.ego_bearing});
         }
@@ -155,38 +158,54 @@ void CheckOffsets(const std::vector<int64_t>& offsets, int64_t rows, const fs::p
     }
 }
 
-// The outlines of the `described` candidates (outline_*.npy).
-std::vector<ClusterOutline> ReadOutlines(const fs::path& root, int64_t described) {
-    const NpyArray offsets = ReadArray(root, "outline_offsets.npy", "<i8", {described + 1});
-    const NpyArray points = ReadArray(root, "outlines.npy", "<f8", {-1, 3});
-    const NpyArray meta = ReadArray(root, "outline_meta.npy", "<f8", {described, 2});
-    CheckOffsets(offsets.ints, points.shape[0], root / "outline_offsets.npy");
-    std::vector<ClusterOutline> outlines(static_cast<size_t>(described));
+// Row r's points of an outline block: `offsets_name` (described + 1 offsets) into `points_name`
+// (rows of x, y, z), each row at most kMaxOutlinePoints points, all finite.
+void ReadOutlineBlocks(const fs::path& root, const char* offsets_name, const char* points_name,
+                       int64_t described, std::vector<ClusterOutline>* outlines,
+                       OutlinePoints ClusterOutline::*member) {
+    const NpyArray offsets = ReadArray(root, offsets_name, "<i8", {described + 1});
+    const NpyArray points = ReadArray(root, points_name, "<f8", {-1, 3});
+    CheckOffsets(offsets.ints, points.shape[0], root / offsets_name);
     for (int64_t r = 0; r < described; ++r) {
         const int64_t first = offsets.ints[size_t(r)], size = offsets.ints[size_t(r + 1)] - first;
-        const double count = meta.f8[size_t(2 * r)], bearing = meta.f8[size_t(2 * r + 1)];
         if (size > kMaxOutlinePoints) {
-            throw DatasetError((root / "outline_offsets.npy").string(),
+            throw DatasetError((root / offsets_name).string(),
                                "outline " + std::to_string(r) + " has more than " +
                                    std::to_string(kMaxOutlinePoints) + " points");
         }
-        if (!(count >= 0.0 && count <= 2e9) || !std::isfinite(bearing)) {
-            throw DatasetError((root / "outline_meta.npy").string(),
-                               "outline " + std::to_string(r) + " has a bad count or bearing");
-        }
-        ClusterOutline& outline = outlines[size_t(r)];
-        outline.points.resize(3, size);
+        OutlinePoints& block = (*outlines)[size_t(r)].*member;
+        block.resize(3, size);
         for (Eigen::Index k = 0; k < size; ++k) {
             for (int row = 0; row < 3; ++row) {
-                outline.points(row, k) = float(points.f8[size_t(3 * (first + k) + row)]);
-                if (!std::isfinite(outline.points(row, k))) {
-                    throw DatasetError((root / "outlines.npy").string(),
+                block(row, k) = float(points.f8[size_t(3 * (first + k) + row)]);
+                if (!std::isfinite(block(row, k))) {
+                    throw DatasetError((root / points_name).string(),
                                        "outline " + std::to_string(r) + " has a non-finite point");
                 }
             }
         }
-        outline.cluster_points = int(count);
-        outline.ego_bearing = bearing;
+    }
+}
+
+// The outlines of the `described` candidates (outline_*.npy; version 5 stores have no grown
+// points).
+std::vector<ClusterOutline> ReadOutlines(const fs::path& root, int64_t described, int version) {
+    std::vector<ClusterOutline> outlines(static_cast<size_t>(described));
+    ReadOutlineBlocks(root, "outline_offsets.npy", "outlines.npy", described, &outlines,
+                      &ClusterOutline::points);
+    if (version >= 6) {
+        ReadOutlineBlocks(root, "outline_grown_offsets.npy", "outline_grown.npy", described,
+                          &outlines, &ClusterOutline::grown);
+    }
+    const NpyArray meta = ReadArray(root, "outline_meta.npy", "<f8", {described, 2});
+    for (int64_t r = 0; r < described; ++r) {
+        const double count = meta.f8[size_t(2 * r)], bearing = meta.f8[size_t(2 * r + 1)];
+        if (!(count >= 0.0 && count <= 2e9) || !std::isfinite(bearing)) {
+            throw DatasetError((root / "outline_meta.npy").string(),
+                               "outline " + std::to_string(r) + " has a bad count or bearing");
+        }
+        outlines[size_t(r)].cluster_points = int(count);
+        outlines[size_t(r)].ego_bearing = bearing;
     }
     return outlines;
 }
@@ -220,6 +239,8 @@ void WriteObservationStore(const std::string& dir, const ObservationStore& store
     WriteInts(temp / "outline_offsets.npy", c.outline_offsets, {described + 1}, "<i8");
     WriteF8(temp / "outlines.npy", c.outlines, {c.outline_offsets.back(), 3});
     WriteF8(temp / "outline_meta.npy", c.outline_meta, {described, 2});
+    WriteInts(temp / "outline_grown_offsets.npy", c.grown_offsets, {described + 1}, "<i8");
+    WriteF8(temp / "outline_grown.npy", c.grown, {c.grown_offsets.back(), 3});
     WriteFileAtomic((temp / "index.json").string(), IndexJson(store, features).dump(1));
     staged.Commit();
 }
@@ -235,12 +256,14 @@ ObservationStore ReadObservationStore(const std::string& dir) {
     }
     ObservationStore store;
     int64_t features = 0;
+    int version = 0;
     try {
         if (!j.is_object() || j.value("format", "") != kFormat) {
             throw DatasetError(index_path, "not an observation store index");
         }
-        const int version = detail::JsonInteger<int>(j.at("format_version"), "format_version");
-        if (version != kObservationStoreVersion) {
+        version = detail::JsonInteger<int>(j.at("format_version"), "format_version");
+        // Version 5 differs only by the grown points, which its configuration cannot have made.
+        if (version != kObservationStoreVersion && version != 5) {
             throw DatasetError(index_path, "observation store version " + std::to_string(version) +
                                                " (this build reads " +
                                                std::to_string(kObservationStoreVersion) +
@@ -285,7 +308,7 @@ ObservationStore ReadObservationStore(const std::string& dir) {
     const NpyArray raw = ReadArray(root, "raw_features.npy", "<f8", {d, features});
     const NpyArray anchors = ReadArray(root, "anchors.npy", "<f8", {d, 3});
     // Stores made with the front check off hold empty outlines: the samples keep none.
-    std::vector<ClusterOutline> outlines = ReadOutlines(root, d);
+    std::vector<ClusterOutline> outlines = ReadOutlines(root, d, version);
     const bool with_outlines = store.config.front_choice.min_points > 0;
     CheckOffsets(cue_offsets.ints, cues.shape[0], root / "cue_offsets.npy");
     CheckOffsets(described_offsets.ints, d, root / "described_offsets.npy");

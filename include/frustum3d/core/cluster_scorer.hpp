@@ -42,6 +42,9 @@ struct ClusterCandidate {
     Points points;             ///< its points (LiDAR frame), kept for labels and pictures
     Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  ///< their mean (LiDAR frame)
     Eigen::VectorXd cues;                                ///< kNumClusterCues values
+    /// The scan points grown from the cluster beyond its frustum for the front check's outline
+    /// (ScanGrowthConfig; LiDAR frame): an even subsample of at most kMaxOutlinePoints of them.
+    Points grown;
 };
 
 struct ClusterScorerConfig {

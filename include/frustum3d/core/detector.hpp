@@ -396,9 +396,13 @@ class Detector {
     // Step 3 for a cluster's points (LiDAR frame; moved into the object frame when configured,
     // in place) given their centroid (LiDAR frame): its raw features and step 4's anchor (LiDAR
     // frame).
+    /// `candidate`, when given, is the cluster's candidate: its grown points join the outline.
     void Describe(Points* cluster, const Eigen::Vector3d& centroid, const Transform& T_object_lidar,
                   const FeatureContext& context, FeatureWorkspace* workspace, Eigen::VectorXd* raw,
-                  BoxAnchor* anchor) const;
+                  BoxAnchor* anchor, const ClusterCandidate* candidate) const;
+    /// Grows the candidates the front check reads through the scan (ScanGrowthConfig).
+    void GrowCandidates(const PointsView& points, const GroundPlane& plane,
+                        ObjectObservation* observation, ObserveBuffers* buffers) const;
 
     DetectorConfig config_;
     FeatureExtractor features_;

@@ -23,6 +23,7 @@
 
 #include "frustum3d/core/box3d.hpp"
 #include "frustum3d/core/learner.hpp"
+#include "frustum3d/core/scan_growth.hpp"
 #include "frustum3d/core/types.hpp"
 
 namespace frustum3d {
@@ -30,17 +31,26 @@ namespace frustum3d {
 /// At most this many points of a cluster describe its outline (an even subsample).
 inline constexpr int kMaxOutlinePoints = 128;
 
+/// At most kMaxOutlinePoints points, no heap.
+using OutlinePoints =
+    Eigen::Matrix<float, 3, Eigen::Dynamic, Eigen::ColMajor, 3, kMaxOutlinePoints>;
+
 /// What the front check reads of a cluster: up to kMaxOutlinePoints of its points in the object
 /// frame (x along the frustum's ray, z the height above the ground; the check needs
-/// ObjectFrame::kObject), no heap.
+/// ObjectFrame::kObject), and of the scan points grown from it (ScanGrowthConfig).
 struct ClusterOutline {
-    Eigen::Matrix<float, 3, Eigen::Dynamic, Eigen::ColMajor, 3, kMaxOutlinePoints> points;
-    int cluster_points = 0;    ///< the whole cluster's point count
+    OutlinePoints points;
+    /// Up to kMaxOutlinePoints of the scan points grown from the cluster (ScanGrowthConfig): only
+    /// the cabin's setbacks read them.
+    OutlinePoints grown;
+    int cluster_points = 0;    ///< the whole cluster's point count (not the grown ones)
     double ego_bearing = 0.0;  ///< the frustum ray's bearing from the vehicle's forward axis [rad]
 };
 
-/// The outline of `cluster` (object frame): every k-th point for clusters beyond the cap.
-void OutlineOf(const Points& cluster, double ego_bearing, ClusterOutline* outline);
+/// The outline of `cluster` (object frame): every k-th point for clusters beyond the cap, and
+/// `grown` (the scan points grown from it, same frame) when given.
+void OutlineOf(const Points& cluster, double ego_bearing, ClusterOutline* outline,
+               const OutlinePoints* grown = nullptr);
 
 struct FrontChoiceConfig {
     /// Clusters with fewer points keep the learned heading; 0 = the check is off (the paper,
@@ -61,18 +71,21 @@ struct FrontChoiceConfig {
     double jitter_along = 0.5;  ///< [m]
     double jitter_yaw = 0.15;   ///< [rad]
     uint64_t jitter_seed = 1;   ///< seed of the copies' draws
+    /// The outline of a cluster the image's border cuts also holds the scan points joined to it
+    /// beyond the frustum, for the cabin's setbacks.
+    ScanGrowthConfig scan_growth;
 
     /// Boosted trees of depth 4, shrinkage 0.2, at most 200 rounds.
     static LearnerConfig DefaultLearner();
 };
 
 /// How far a car's cabin starts behind each end of its body, read along a box's heading from the
-/// outline points inside the box's footprint (grown by kCabinCropMargin): the body is the lower
-/// half of those points' height range, the cabin its top quarter. A bonnet is longer than a boot
-/// (PandaSet's annotated cars, in their true frame: front ends a median 1.55 m, back ends 0.31 m;
-/// the simulator's 1.18 and 0.58 m), and the cue needs only the end's own points: a car seen
-/// end-on shows it too. An end the LiDAR did not see has a setback near zero or below, and its
-/// body points stay far from the box's end.
+/// outline's points and grown points inside the box's footprint (grown by kCabinCropMargin): the
+/// body is the lower half of those points' height range, the cabin its top quarter. A bonnet is
+/// longer than a boot (PandaSet's annotated cars, in their true frame: front ends a median 1.55 m,
+/// back ends 0.31 m; the simulator's 1.18 and 0.58 m), and the cue needs only the end's own points:
+/// a car seen end-on shows it too. An end the LiDAR did not see has a setback near zero or below,
+/// and its body points stay far from the box's end.
 struct CabinSetbacks {
     double front = 0.0, back = 0.0;  ///< [m] body's end - cabin's end, along the heading
     /// [m] how far the body's points stay inside the box's front and back ends (the box's length

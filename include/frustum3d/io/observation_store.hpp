@@ -21,6 +21,8 @@
 //   outlines.npy         (P, 3) f8  its outline's points (object frame; none when the front
 //                                   check is off)
 //   outline_meta.npy     (D, 2) f8  its outline's cluster point count and ego bearing [rad]
+//   outline_grown_offsets.npy (D+1,) i8 and outline_grown.npy (G, 3) f8: the same for the scan
+//                                   points grown from it (ScanGrowthConfig; version 6 on)
 
 #include <cstddef>
 #include <cstdint>
@@ -34,8 +36,9 @@ namespace frustum3d {
 
 /// Version 2: the configuration holds the per-class settings (DetectorConfig::classes). Version 4:
 /// the front check's settings and the described candidates' outlines. Version 5: the cluster
-/// split's settings in the configuration.
-inline constexpr int kObservationStoreVersion = 5;
+/// split's settings in the configuration. Version 6: the outlines' grown points (version 5 stores
+/// still read: their configuration grows nothing).
+inline constexpr int kObservationStoreVersion = 6;
 
 /// The largest index.json read [bytes]: 256 MiB, about 1.5 M objects of ~170 bytes; parsing takes
 /// about 6 bytes of memory a byte of JSON.
