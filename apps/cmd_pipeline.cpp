@@ -53,6 +53,7 @@ struct DetectorArgs {
     int front_check_points = defaults.front_choice.min_points;
     double front_check_reach = defaults.front_choice.scan_growth.reach;
     double front_check_link = defaults.front_choice.scan_growth.link;
+    double front_check_grow_height = defaults.front_choice.scan_growth.min_height;
     bool front_check_grow_all = !defaults.front_choice.scan_growth.truncated_only;
     double box_fit = defaults.box_fit.min_share;
     double box_fit_margin = defaults.box_fit.margin;
@@ -184,6 +185,12 @@ struct DetectorArgs {
                              "The longest gap a chain of scan points bridges for "
                              "--front-check-reach [m]")
                 ->check(CLI::Range(0.01, 5.0)),
+            command
+                ->add_option(
+                    "--front-check-grow-height", front_check_grow_height,
+                    "Only scan points this far above the ground join --front-check-reach's "
+                    "chains [m]: a kerb or pavement would link every parked car")
+                ->check(CLI::Range(0.0, 3.0)),
             command->add_flag("--front-check-grow-all", front_check_grow_all,
                               "Grow every cluster through the scan for --front-check-reach, not "
                               "only the cut ones"),
@@ -331,6 +338,7 @@ struct DetectorArgs {
         ScanGrowthConfig& growth = config.front_choice.scan_growth;
         if (use("--front-check-reach")) growth.reach = front_check_reach;
         if (use("--front-check-link")) growth.link = front_check_link;
+        if (use("--front-check-grow-height")) growth.min_height = front_check_grow_height;
         if (use("--front-check-grow-all")) growth.truncated_only = !front_check_grow_all;
         if (use("--box-fit")) config.box_fit.min_share = box_fit;
         if (use("--box-fit-margin")) config.box_fit.margin = box_fit_margin;

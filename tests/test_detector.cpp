@@ -633,6 +633,9 @@ TEST_F(TrainedDetector, TheFrontCheckTrainsOnSeededJitteredCopies) {
     bad = FastConfig();
     bad.front_choice.jitter_yaw = -0.1;
     EXPECT_THROW(Detector{bad}, std::invalid_argument);
+    bad = FastConfig();
+    bad.front_choice.scan_growth.link = 0.0;
+    EXPECT_THROW(Detector{bad}, std::invalid_argument);
 }
 
 // Step 4's box fit on a whole detector: each box either equals the box of the same detector
@@ -808,7 +811,8 @@ TEST_F(TrainedDetector, ModelFileReproducesTheDetector) {
     {
         std::ifstream saved_in(path);
         nlohmann::json saved = nlohmann::json::parse(saved_in);
-        for (const char* field : {"jitter_copies", "jitter_along", "jitter_yaw", "jitter_seed"}) {
+        for (const char* field :
+             {"jitter_copies", "jitter_along", "jitter_yaw", "jitter_seed", "scan_growth"}) {
             ASSERT_EQ(saved.at("config").at("front_choice").erase(field), 1u) << field;
         }
         const std::string older = (dir / "older.json").string();
@@ -816,6 +820,11 @@ TEST_F(TrainedDetector, ModelFileReproducesTheDetector) {
         const Detector old = LoadModel(older);
         EXPECT_EQ(old.config().front_choice.jitter_copies, 0);
         EXPECT_EQ(old.config().front_choice.jitter_along, 0.0);
+        // Before the scan growth: none (its check trained on the frustum's clusters alone).
+        EXPECT_FALSE(old.config().front_choice.scan_growth.enabled());
+        EXPECT_EQ(loaded.config().front_choice.scan_growth.reach, ScanGrowthConfig{}.reach);
+        EXPECT_EQ(loaded.config().front_choice.scan_growth.min_height,
+                  ScanGrowthConfig{}.min_height);
         for (size_t i = 0; i < test_.size(); ++i) {
             EXPECT_EQ(old.Regress(test_[i], 1.0).box.yaw, loaded.Regress(test_[i], 1.0).box.yaw);
         }

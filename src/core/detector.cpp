@@ -254,33 +254,28 @@ struct Detector::ObserveBuffers {
     FeatureWorkspace features;
     Points cluster;
     ScanGrowthWorkspace growth;
-    std::vector<const std::vector<int>*> seeds;
-    std::vector<int> seeded;
-    std::vector<std::vector<int>> grown;
+    const PointBlocks* blocks = nullptr;  ///< the frame's, for the scan growth
+    std::vector<int> grown;
 };
 
 void Detector::GrowCandidates(const PointsView& points, const GroundPlane& plane,
-                              ObjectObservation* observation, ObserveBuffers* buffers) const {
+                              bool every_candidate, ObjectObservation* observation,
+                              ObserveBuffers* buffers) const {
     ObserveBuffers& b = *buffers;
-    b.seeds.clear();
-    b.seeded.clear();
     std::vector<ClusterCandidate>& candidates = observation->candidates;
     for (size_t k = 0; k < candidates.size(); ++k) {
-        if (int(candidates[k].indices.size()) < config_.front_choice.min_points) continue;
-        b.seeds.push_back(&candidates[k].indices);
-        b.seeded.push_back(int(k));
-    }
-    if (b.seeds.empty()) return;
-    GrowThroughScan(points, plane, config_.ground, b.seeds, config_.front_choice.scan_growth,
-                    &b.growth, &b.grown);
-    for (size_t s = 0; s < b.seeds.size(); ++s) {
-        ClusterCandidate& c = candidates[size_t(b.seeded[s])];
-        const std::vector<int>& grown = b.grown[s];
-        const size_t n = grown.size();
+        const bool described =
+            every_candidate || (int(k) == observation->chosen_candidate && !observation->fallback);
+        if (!described || int(candidates[k].indices.size()) < config_.front_choice.min_points)
+            continue;
+        GrowThroughScan(points, plane, config_.ground, candidates[k].indices,
+                        config_.front_choice.scan_growth, &b.growth, &b.grown, b.blocks);
+        ClusterCandidate& c = candidates[k];
+        const size_t n = b.grown.size();
         const size_t kept = std::min<size_t>(n, kMaxOutlinePoints);
         c.grown.resize(3, Eigen::Index(kept));
         for (size_t i = 0; i < kept; ++i)
-            c.grown.col(Eigen::Index(i)) = points.col(grown[i * n / kept]);
+            c.grown.col(Eigen::Index(i)) = points.col(b.grown[i * n / kept]);
     }
 }
 
@@ -333,6 +328,7 @@ std::vector<ObjectObservation> Detector::Observe(const PointsView& points,
     local.frustum_ms += local.projection_ms;
 
     ObserveBuffers buffers;
+    buffers.blocks = &blocks;
     for (size_t p = 0; p < proposals.size(); ++p) {
         const Proposal2D& proposal = proposals[p];
         ObjectObservation& observation = observations[p];
@@ -401,7 +397,7 @@ void Detector::ObserveProposal(const PointsView& points, const PinholeCamera& ca
                          context.truncated_top || context.truncated_bottom;
         if (config_.front_choice.min_points > 0 && growth.enabled() &&
             (cut || !growth.truncated_only)) {
-            GrowCandidates(points, plane, &observation, &b);
+            GrowCandidates(points, plane, frame.every_candidate_outline, &observation, &b);
         }
         const ClusterCandidate* candidate =
             observation.chosen_candidate >= 0 && !observation.fallback

@@ -157,6 +157,7 @@ void VisitConfig(Visitor& v, Config& c) {
     // Added 2026-12-24 (session 19); before, the outline was the frustum's cluster alone.
     v.Optional("front_choice/scan_growth/reach", c.front_choice.scan_growth.reach, 0.0);
     v.Optional("front_choice/scan_growth/link", c.front_choice.scan_growth.link, 0.4);
+    v.Optional("front_choice/scan_growth/min_height", c.front_choice.scan_growth.min_height, 0.0);
     v.Optional("front_choice/scan_growth/truncated_only", c.front_choice.scan_growth.truncated_only,
                true);
     v("box_fit/min_share", c.box_fit.min_share);

@@ -114,8 +114,11 @@ CollectResult CollectObjects(const Dataset& dataset, const Detector& detector,
             }
             std::vector<PinholeCamera> cameras;
             for (const CameraView& view : frame.cameras) cameras.push_back(view.camera);
-            std::vector<ObjectObservation> observations = detector.Observe(
-                frame.points, cameras, inputs, &times[f], nullptr, DetectorContextOf(frame));
+            // Training may describe any candidate: each one's outline is made whole.
+            FrameContext context = DetectorContextOf(frame);
+            context.every_candidate_outline = true;
+            std::vector<ObjectObservation> observations =
+                detector.Observe(frame.points, cameras, inputs, &times[f], nullptr, context);
             for (size_t i = 0; i < kept.size(); ++i) {
                 if (filter.paper &&
                     observations[i].object_points < filter.paper_min_object_points) {

@@ -99,6 +99,10 @@ struct FrameContext {
     /// LiDAR -> ego (the vehicle: x forward, y left, z up). Sensors differ in their own axes
     /// (PandaSet's LiDAR has y forward, KITTI's Velodyne x forward): bearings count from here.
     Transform T_ego_lidar = Transform::Identity();
+    /// Observing for training: the front check's outline of every candidate is made whole
+    /// (ScanGrowthConfig), since training may describe any of them (the right one, or each when
+    /// the choice waits for the scorer). Detecting reads the chosen one's only.
+    bool every_candidate_outline = false;
 };
 
 /// A 2D box in one camera: the input of step 1.
@@ -400,8 +404,9 @@ class Detector {
     void Describe(Points* cluster, const Eigen::Vector3d& centroid, const Transform& T_object_lidar,
                   const FeatureContext& context, FeatureWorkspace* workspace, Eigen::VectorXd* raw,
                   BoxAnchor* anchor, const ClusterCandidate* candidate) const;
-    /// Grows the candidates the front check reads through the scan (ScanGrowthConfig).
-    void GrowCandidates(const PointsView& points, const GroundPlane& plane,
+    /// Grows the candidates the front check may read through the scan (ScanGrowthConfig): the
+    /// chosen one, or every one.
+    void GrowCandidates(const PointsView& points, const GroundPlane& plane, bool every_candidate,
                         ObjectObservation* observation, ObserveBuffers* buffers) const;
 
     DetectorConfig config_;

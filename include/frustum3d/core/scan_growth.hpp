@@ -11,7 +11,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "frustum3d/core/dbscan.hpp"
+#include "frustum3d/core/frustum.hpp"
 #include "frustum3d/core/ground.hpp"
 #include "frustum3d/core/types.hpp"
 
@@ -19,12 +19,16 @@ namespace frustum3d {
 
 struct ScanGrowthConfig {
     /// [m] Scan points farther than this (bird's eye) from the cluster's centroid are not grown
-    /// into; 0 = off (the setbacks read the frustum's cluster alone; 4 and 8 m did less on
-    /// validation). Model files and observation stores before 2026-12-24 read as 0.
-    double reach = 6.0;
+    /// into; 0 = off (the setbacks read the frustum's cluster alone). Validation: 4 and 6 m did
+    /// a little less, 10 and 12 m the same. Model files and observation stores before
+    /// 2026-12-24 read as 0.
+    double reach = 8.0;
     /// [m] The longest link of the chain: a neighbour parked further away stays out (0.25 and
     /// 0.7 m did less on validation).
     double link = 0.4;
+    /// [m] Only points this far above the ground plane join the chain: a kerb, a pavement or a
+    /// verge a little above the road would otherwise link every car parked along it.
+    double min_height = 0.3;
     /// Grow only the clusters of a proposal whose box touches the image's border (the cut ones);
     /// false grows every proposal's (validation: worse, 0.207 -> 0.225 on one synthetic set).
     bool truncated_only = true;
@@ -32,27 +36,31 @@ struct ScanGrowthConfig {
     bool enabled() const { return reach > 0.0; }
 };
 
-/// Throws std::invalid_argument unless reach is finite and >= 0 and link finite and > 0.
+/// Throws std::invalid_argument unless reach is finite and >= 0, link finite and > 0 and
+/// min_height finite and >= 0.
 void CheckScanGrowthConfig(const ScanGrowthConfig& config);
 
 /// Buffers of GrowThroughScan, reused from call to call (one per thread).
 struct ScanGrowthWorkspace {
-    std::vector<std::int32_t> owner;  ///< per scan point: 1 + its seed, 0 for none
-    std::vector<int> nearby, local, labels;
-    std::vector<std::uint8_t> touched;
-    DbscanWorkspace dbscan;
+    std::vector<std::uint8_t> seeded;  ///< per scan point: 1 for the seed's (kept zeroed)
+    std::vector<int> nearby, local, point_cells, cell_starts, cell_points, fill, table_cells, queue;
+    std::vector<std::uint64_t> table_keys, cell_keys;
+    std::vector<std::uint8_t> visited;
 };
 
-/// For each seed (indices into `points`, disjoint sets), the scan points joined to it: above the
-/// ground (RemoveGround with `plane` and `ground`), within config.reach of the seed's bird's-eye
-/// centroid, and linked to one of its points by a chain of points each within config.link of the
-/// next (DBSCAN with min_samples 1). The seed's own points are not in its growth; another seed's
-/// are when a chain joins them. (*grown)[s] is sorted. Empty seeds grow nothing; non-finite
-/// points are never grown into. Throws std::invalid_argument for a bad configuration or an index
-/// out of range.
+/// The scan points joined to `seed` (indices into `points`): points above the ground
+/// (RemoveGround with `plane` and `ground`, its band at least config.min_height) within
+/// config.reach of the seed's bird's-eye centroid, linked to one of the seed's points by a chain
+/// of such points each within config.link of the next. The seed's own points are not in it;
+/// `grown` is sorted. An empty seed grows nothing; non-finite points (and points beyond about
+/// 10^5 km) are never grown into. `blocks` (ComputePointBlocks of the same cloud), when given,
+/// skips the runs of the scan far from the seed. Exact single linkage, breadth-first over cells
+/// of side link / sqrt(3): the cost follows the grown part, not the whole reach. Throws
+/// std::invalid_argument for a bad configuration, an index out of range, or blocks of another
+/// cloud.
 void GrowThroughScan(const PointsView& points, const GroundPlane& plane, const GroundConfig& ground,
-                     const std::vector<const std::vector<int>*>& seeds,
-                     const ScanGrowthConfig& config, ScanGrowthWorkspace* workspace,
-                     std::vector<std::vector<int>>* grown);
+                     const std::vector<int>& seed, const ScanGrowthConfig& config,
+                     ScanGrowthWorkspace* workspace, std::vector<int>* grown,
+                     const PointBlocks* blocks = nullptr);
 
 }  // namespace frustum3d
