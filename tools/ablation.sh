@@ -25,7 +25,8 @@ rows=(
   "+ BEV grid instead of the ESF (--features grid,statistics,ray)|--epsilon 0.01 --split-eps-ratio 0 --front-check-points 0"
   "+ SVR tube 0.02 instead of 0.01 (--epsilon 0.02)|--split-eps-ratio 0 --front-check-points 0"
   "+ oversized clusters segmented again (--split-eps-ratio 0.4)|--front-check-points 0"
-  "+ front check with the cabin's setbacks (--front-check-points 10) = default|"
+  "+ front check with the cabin's setbacks (--front-check-points 10)|--front-check-reach 0"
+  "+ the setbacks of cut cars read the scan beyond the frustum (--front-check-reach 8) = default|"
 )
 field() { /usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(eval(sys.argv[2]))" "$@"; }
 echo "| method | time: IoU all | IoU ≤ 50 m | median centre error all / ≤ 50 m [m] | AOE / AOE mod π [rad] | right cluster | ms per object | KITTI IoU | KITTI median error [m] | nuScenes keyframe IoU |"

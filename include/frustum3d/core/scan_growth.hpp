@@ -5,8 +5,8 @@
 // whole scan: the points above the ground within `reach` of its centroid that a chain of links
 // no longer than `link` joins to it. Only the cabin's setbacks (CabinSetbacksOf) read the grown
 // points; the features, the box learners and the check's other cues see the frustum's cluster.
-// Validation (docs/ACCURACY.md, session 19), car AOE: two 30-scene synthetic sets 0.237 -> 0.207
-// and 0.207 -> 0.193, the 12-scene one 0.246 -> 0.255; PandaSet validation unchanged.
+// Validation (docs/ACCURACY.md, session 19), car AOE on three synthetic sets: 0.246 / 0.237 /
+// 0.207 -> 0.234 / 0.201 / 0.184; PandaSet validation unchanged.
 
 #include <cstdint>
 #include <vector>
@@ -27,10 +27,11 @@ struct ScanGrowthConfig {
     /// 0.7 m did less on validation).
     double link = 0.4;
     /// [m] Only points this far above the ground plane join the chain: a kerb, a pavement or a
-    /// verge a little above the road would otherwise link every car parked along it.
+    /// verge a little above the road would otherwise link every car parked along it (validation:
+    /// 0.2 and 0.5 m did a little less, none much less). Older files: 0.
     double min_height = 0.3;
     /// Grow only the clusters of a proposal whose box touches the image's border (the cut ones);
-    /// false grows every proposal's (validation: worse, 0.207 -> 0.225 on one synthetic set).
+    /// false grows every proposal's (validation: worse on two of the three synthetic sets).
     bool truncated_only = true;
 
     bool enabled() const { return reach > 0.0; }
