@@ -348,6 +348,14 @@ struct DetectorArgs {
             // Asked for both: the check's cues exist in the object frame only.
             throw std::invalid_argument("--front-check-points needs --frame object");
         }
+        for (const char* growth_option : {"--front-check-reach", "--front-check-link",
+                                          "--front-check-grow-height", "--front-check-grow-all"}) {
+            if (config.frame != ObjectFrame::kObject && Given(growth_option)) {
+                // The growth serves the front check, which the LiDAR frame does not have.
+                throw std::invalid_argument(std::string(growth_option) +
+                                            " needs --frame object (the front check's)");
+            }
+        }
         LearnerConfig& l = config.regression.learner;
         if (use("--learner")) l.kind = learner;
         if (Given("--scorer-learner")) config.scorer.learner.kind = scorer_learner;

@@ -325,6 +325,8 @@ TEST(Cli, EsfOptionsAndTimePartReachTheModelAndTheResults) {
     Result result = RunCli("train " + data +
                            "--time-part train --esf-samples 300 --esf-grid 32 --esf-bins 16 "
                            "--grid-cells 6 --grid-cell-size 1.25 --front-check-points 25 "
+                           "--front-check-reach 5 --front-check-link 0.3 "
+                           "--front-check-grow-height 0.25 --front-check-grow-all "
                            "--split-eps-ratio 0.3 --split-growth 1.5 --out " +
                            model.string());
     ASSERT_EQ(result.exit_code, 0) << result.output;
@@ -336,6 +338,11 @@ TEST(Cli, EsfOptionsAndTimePartReachTheModelAndTheResults) {
     EXPECT_EQ(grid["cells"].get<int>(), 6);
     EXPECT_EQ(grid["cell_size"].get<double>(), 1.25);
     EXPECT_EQ(ReadJson(model)["config"]["front_choice"]["min_points"].get<int>(), 25);
+    const nlohmann::json growth = ReadJson(model)["config"]["front_choice"]["scan_growth"];
+    EXPECT_EQ(growth["reach"].get<double>(), 5.0);
+    EXPECT_EQ(growth["link"].get<double>(), 0.3);
+    EXPECT_EQ(growth["min_height"].get<double>(), 0.25);
+    EXPECT_FALSE(growth["truncated_only"].get<bool>());
     // The check reads the object frame: asked for in the LiDAR frame, it is refused.
     const Result lidar_check = RunCli("train " + data +
                                       "--time-part train --frame lidar --front-check-points 10 "
@@ -345,6 +352,14 @@ TEST(Cli, EsfOptionsAndTimePartReachTheModelAndTheResults) {
     EXPECT_NE(lidar_check.output.find("--front-check-points needs --frame object"),
               std::string::npos)
         << lidar_check.output;
+    EXPECT_FALSE(fs::exists(dir / "lidar.json"));
+    const Result lidar_growth =
+        RunCli("train " + data + "--time-part train --frame lidar " +
+               "--front-check-reach 5 --out " + (dir / "lidar.json").string());
+    EXPECT_NE(lidar_growth.exit_code, 0);
+    EXPECT_NE(lidar_growth.output.find("--front-check-reach needs --frame object"),
+              std::string::npos)
+        << lidar_growth.output;
     EXPECT_FALSE(fs::exists(dir / "lidar.json"));
     EXPECT_EQ(ReadJson(model)["config"]["split"]["eps_ratio"].get<double>(), 0.3);
     EXPECT_EQ(ReadJson(model)["config"]["split"]["max_growth"].get<double>(), 1.5);

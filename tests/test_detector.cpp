@@ -247,6 +247,15 @@ TEST(Detector, TheCutCarsOutlineGrowsThroughTheScan) {
         // (A few may be the frustum's own: points DBSCAN left out of the cluster.)
         EXPECT_GE(beyond, 0.9 * double(grown.cols()));
         EXPECT_EQ(cut.anchor.outline.cluster_points, cut.cluster_points);
+        // Training describes the right candidate even when another was chosen: its outline
+        // keeps the grown points (Candidate() describes it again from the candidate).
+        ASSERT_GE(cut.chosen_candidate, 0);
+        ObjectObservation other_chosen = cut;
+        other_chosen.chosen_candidate = -1;
+        const TrainingSample sample = Detector(config).Sample(other_chosen, frame.car);
+        ASSERT_EQ(sample.described, std::vector<int>{cut.chosen_candidate});
+        ASSERT_EQ(sample.outlines.size(), 1u);
+        EXPECT_EQ(sample.outlines[0].grown.cols(), grown.cols());
 
         config.front_choice.scan_growth.reach = 0.0;
         const ObjectObservation off =

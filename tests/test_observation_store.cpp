@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <random>
 
 #include "frustum3d/core/cluster_scorer.hpp"
@@ -307,7 +308,7 @@ TEST(ObservationStore, DamagedStoresNameTheFile) {
 TEST(ObservationStore, AVersion5StoreReadsWithoutGrownPoints) {
     const fs::path dir = testing::ScratchDir("store_version5");
     const std::string path = (dir / "s").string();
-    const ObservationStore store = RandomStore(6, 4);
+    ObservationStore store = RandomStore(6, 4);
     WriteObservationStore(path, store);
     fs::remove(fs::path(path) / "outline_grown.npy");
     fs::remove(fs::path(path) / "outline_grown_offsets.npy");
@@ -315,8 +316,12 @@ TEST(ObservationStore, AVersion5StoreReadsWithoutGrownPoints) {
     const std::string current = "\"format_version\": " + std::to_string(kObservationStoreVersion);
     ASSERT_NE(index.find(current), std::string::npos);
     index.replace(index.find(current), current.size(), "\"format_version\": 5");
-    WriteFileAtomic((fs::path(path) / "index.json").string(), index);
+    // A version 5 configuration had no scan growth.
+    nlohmann::json index_json = nlohmann::json::parse(index);
+    ASSERT_EQ(index_json["config"]["front_choice"].erase("scan_growth"), 1u);
+    WriteFileAtomic((fs::path(path) / "index.json").string(), index_json.dump(1));
     const ObservationStore read = ReadObservationStore(path);
+    EXPECT_FALSE(read.config.front_choice.scan_growth.enabled());
     ASSERT_EQ(read.samples.size(), store.samples.size());
     size_t outlines = 0;
     for (size_t i = 0; i < read.samples.size(); ++i) {

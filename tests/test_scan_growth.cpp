@@ -96,7 +96,6 @@ TEST(ScanGrowth, ACutCarGrowsBackWholeAndItsNeighbourStaysOut) {
     for (size_t i = 0; i < car; ++i)
         if (v[i].x() > 2.0f) front.push_back(int(i));
     EXPECT_EQ(grown, front);
-    EXPECT_LT(car, neighbour);
 
     // A link longer than the gap takes the neighbour too; a reach short of the front stops there.
     config.link = 1.2;
@@ -166,6 +165,31 @@ TEST(ScanGrowth, EqualsABreadthFirstSearchOnRandomClouds) {
     EXPECT_GT(total, 1000u);  // the chains reach well beyond the seeds
 }
 
+// Far from the origin the cells' indices are large and negative: the same growth as the brute
+// force; beyond the packing limit a point is never grown into.
+TEST(ScanGrowth, FarFromTheOriginGrowsAlikeAndBeyondTheLimitNothingJoins) {
+    std::vector<Eigen::Vector3f> v;
+    AddCar(0.0, 4.5, &v);
+    AddCar(5.5, 4.5, &v);
+    for (Eigen::Vector3f& p : v) p += Eigen::Vector3f(-5.0e4f, 5.0e4f, 0.0f);
+    const Points points = ToPoints(v);
+    std::vector<int> seed;
+    for (size_t i = 0; i < v.size(); ++i)
+        if (v[i].x() <= -5.0e4f + 2.0f) seed.push_back(int(i));
+    ScanGrowthConfig config;
+    ScanGrowthWorkspace workspace;
+    std::vector<int> grown;
+    GrowThroughScan(points, FlatGround(), GroundConfig{}, seed, config, &workspace, &grown);
+    EXPECT_FALSE(grown.empty());
+    EXPECT_EQ(grown, BruteForceGrowth(points, seed, config, config.min_height));
+
+    // A car at 300 km with the default link: past 2^20 cells of 0.23 m, it grows nothing.
+    Points beyond = ToPoints(v);
+    beyond.row(0).array() += 3.5e5f;
+    GrowThroughScan(beyond, FlatGround(), GroundConfig{}, seed, config, &workspace, &grown);
+    EXPECT_TRUE(grown.empty());
+}
+
 TEST(ScanGrowth, EmptyAndNonFiniteInputGrowNothingAndBadInputThrows) {
     std::vector<Eigen::Vector3f> v;
     AddCar(0.0, 4.0, &v);
@@ -189,9 +213,14 @@ TEST(ScanGrowth, EmptyAndNonFiniteInputGrowNothingAndBadInputThrows) {
     std::vector<int> from_twice;
     GrowThroughScan(points, FlatGround(), GroundConfig{}, twice, config, &workspace, &from_twice);
     EXPECT_EQ(from_twice, grown);
-    // Without a ground plane nothing is ground: the same car.
+    // Without a ground plane (none found, or none asked for) nothing grows: the chain would run
+    // over the road.
     GrowThroughScan(points, GroundPlane{}, GroundConfig{}, first, config, &workspace, &grown);
-    EXPECT_EQ(grown.size(), v.size() - 2);
+    EXPECT_TRUE(grown.empty());
+    GroundConfig no_ground;
+    no_ground.method = GroundConfig::Method::kNone;
+    GrowThroughScan(points, FlatGround(), no_ground, first, config, &workspace, &grown);
+    EXPECT_TRUE(grown.empty());
 
     const std::vector<int> out_of_range{int(v.size())}, negative{-1};
     EXPECT_THROW(GrowThroughScan(points, FlatGround(), GroundConfig{}, out_of_range, config,

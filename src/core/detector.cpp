@@ -119,6 +119,7 @@ Detector::Detector(DetectorConfig config, FeatureExtractor features, BoxRegresso
       scorer_(std::move(scorer)),
       confidence_(std::move(confidence)),
       front_(std::move(front)) {
+    CheckScanGrowthConfig(config_.front_choice.scan_growth);  // a model file's, before any use
     if (regressor_.fitted() && features_.fitted() &&
         regressor_.NumFeatures() != features_.OutputSize()) {
         throw std::invalid_argument(
@@ -253,7 +254,6 @@ struct Detector::ObserveBuffers {
     ClusterSplitWorkspace split;
     FeatureWorkspace features;
     Points cluster;
-    ScanGrowthWorkspace growth;
     const PointBlocks* blocks = nullptr;  ///< the frame's, for the scan growth
     std::vector<int> grown;
 };
@@ -262,14 +262,17 @@ void Detector::GrowCandidates(const PointsView& points, const GroundPlane& plane
                               bool every_candidate, ObjectObservation* observation,
                               ObserveBuffers* buffers) const {
     ObserveBuffers& b = *buffers;
+    // Per thread, so that the buffers keep their capacity from frame to frame.
+    thread_local ScanGrowthWorkspace workspace;
     std::vector<ClusterCandidate>& candidates = observation->candidates;
     for (size_t k = 0; k < candidates.size(); ++k) {
-        const bool described =
+        const bool may_be_described =
             every_candidate || (int(k) == observation->chosen_candidate && !observation->fallback);
-        if (!described || int(candidates[k].indices.size()) < config_.front_choice.min_points)
+        if (!may_be_described ||
+            int(candidates[k].indices.size()) < config_.front_choice.min_points)
             continue;
         GrowThroughScan(points, plane, config_.ground, candidates[k].indices,
-                        config_.front_choice.scan_growth, &b.growth, &b.grown, b.blocks);
+                        config_.front_choice.scan_growth, &workspace, &b.grown, b.blocks);
         ClusterCandidate& c = candidates[k];
         const size_t n = b.grown.size();
         const size_t kept = std::min<size_t>(n, kMaxOutlinePoints);
@@ -397,7 +400,13 @@ void Detector::ObserveProposal(const PointsView& points, const PinholeCamera& ca
                          context.truncated_top || context.truncated_bottom;
         if (config_.front_choice.min_points > 0 && growth.enabled() &&
             (cut || !growth.truncated_only)) {
-            GrowCandidates(points, plane, frame.every_candidate_outline, &observation, &b);
+            // Training's Sample may describe another candidate than the chosen one (the right
+            // one, or each while the choice waits for the scorer); detecting reads the chosen.
+            const bool others =
+                config_.cluster.rule == ClusterChoiceConfig::Rule::kLearned &&
+                (observation.choice_deferred || config_.scorer.fit_on_right_cluster);
+            const bool training = frame.every_candidate_outline || !regressor_.fitted();
+            GrowCandidates(points, plane, others && training, &observation, &b);
         }
         const ClusterCandidate* candidate =
             observation.chosen_candidate >= 0 && !observation.fallback

@@ -32,9 +32,8 @@ uint64_t CellKey(int64_t x, int64_t y, int64_t z) {
            (uint64_t(y + kCellOffset) << kCellBits) | uint64_t(z + kCellOffset);
 }
 
-size_t Slot(uint64_t key, size_t mask) {
-    return size_t((key * 0x9E3779B97F4A7C15ull) >> 20) & mask;  // Fibonacci hashing
-}
+// Fibonacci hashing: the product's top bits depend on every bit of the key (x, y and z).
+size_t Slot(uint64_t key, int shift) { return size_t((key * 0x9E3779B97F4A7C15ull) >> shift); }
 
 // The cells of `local` in an open-addressing table, and each cell's points (positions in local)
 // by a counting sort.
@@ -42,9 +41,14 @@ void IndexCells(const PointsView& points, const std::vector<int>& local, double 
                 ScanGrowthWorkspace* w) {
     const size_t m = local.size();
     size_t capacity = 16;
-    while (capacity < 2 * m) capacity *= 2;
+    int bits = 4;
+    while (capacity < 2 * m) {
+        capacity *= 2;
+        ++bits;
+    }
     w->table_keys.assign(capacity, kNoKey);
     w->table_cells.resize(capacity);
+    w->table_shift = 64 - bits;
     w->cell_keys.clear();
     w->point_cells.resize(m);
     const size_t mask = capacity - 1;
@@ -53,7 +57,7 @@ void IndexCells(const PointsView& points, const std::vector<int>& local, double 
         const uint64_t key =
             CellKey(int64_t(std::floor(p.x() / side)), int64_t(std::floor(p.y() / side)),
                     int64_t(std::floor(p.z() / side)));
-        size_t slot = Slot(key, mask);
+        size_t slot = Slot(key, w->table_shift);
         while (w->table_keys[slot] != kNoKey && w->table_keys[slot] != key)
             slot = (slot + 1) & mask;
         if (w->table_keys[slot] == kNoKey) {
@@ -75,24 +79,24 @@ void IndexCells(const PointsView& points, const std::vector<int>& local, double 
 
 int FindCell(const ScanGrowthWorkspace& w, uint64_t key) {
     const size_t mask = w.table_keys.size() - 1;
-    for (size_t slot = Slot(key, mask);; slot = (slot + 1) & mask) {
+    for (size_t slot = Slot(key, w.table_shift);; slot = (slot + 1) & mask) {
         if (w.table_keys[slot] == key) return w.table_cells[slot];
         if (w.table_keys[slot] == kNoKey) return -1;
     }
 }
 
-// Breadth-first over the cells from those holding the seed's points (positions [0, seeded) of
-// local): a cell joins when one of its points lies within the link of a point of a joined cell.
+// Breadth-first over the cells from those holding the seed's points (positions [0, seed_count)
+// of local): a cell joins when one of its points lies within the link of a point of a joined cell.
 // Exact single linkage: the points of one cell are within the link of each other. Leaves
 // w->visited set for the joined cells.
-void LinkFromSeed(const PointsView& points, const std::vector<int>& local, size_t seeded,
+void LinkFromSeed(const PointsView& points, const std::vector<int>& local, size_t seed_count,
                   double link, ScanGrowthWorkspace* w) {
     const double side = link / std::sqrt(3.0) * (1.0 - 1e-12);
     IndexCells(points, local, side, w);
     const size_t cells = w->cell_keys.size();
     w->visited.assign(cells, 0);
     w->queue.clear();
-    for (size_t j = 0; j < seeded; ++j) {
+    for (size_t j = 0; j < seed_count; ++j) {
         const int c = w->point_cells[j];
         if (!w->visited[size_t(c)]) {
             w->visited[size_t(c)] = 1;
@@ -161,19 +165,27 @@ void GrowThroughScan(const PointsView& points, const GroundPlane& plane, const G
         const auto p = points.col(i);
         return p.allFinite() && p.cast<double>().cwiseAbs().maxCoeff() < limit;
     };
-    // The seed's points (marked in `seeded`, kept all-zero between calls) and centroid.
-    if (w.seeded.size() < size_t(n)) w.seeded.resize(size_t(n), 0);
+    // Without a ground plane there is no height to stand on: the chain would run over the road.
+    if (ground.method == GroundConfig::Method::kNone || !plane.valid) return;
+    // The seed's points (stamped with this call's generation: no reset, even when a call throws)
+    // and centroid.
+    if (w.stamps.size() < size_t(n)) w.stamps.resize(size_t(n), 0);
+    if (++w.generation == 0) {  // wrapped: old stamps could match again
+        std::fill(w.stamps.begin(), w.stamps.end(), 0);
+        w.generation = 1;
+    }
+    const auto in_seed = [&](Eigen::Index i) { return w.stamps[size_t(i)] == w.generation; };
     w.local.clear();
     Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
     for (const int i : seed) {
-        if (!usable(i) || w.seeded[size_t(i)] != 0) continue;
-        w.seeded[size_t(i)] = 1;
+        if (!usable(i) || in_seed(i)) continue;
+        w.stamps[size_t(i)] = w.generation;
         w.local.push_back(i);
         centroid += points.col(i).head<2>().cast<double>();
     }
-    const size_t own = w.local.size();
-    if (own == 0) return;
-    centroid /= double(own);
+    const size_t seed_count = w.local.size();
+    if (seed_count == 0) return;
+    centroid /= double(seed_count);
     const double reach2 = config.reach * config.reach;
 
     // The scan's other points within reach (runs of the scan skipped whole when far), then
@@ -191,7 +203,7 @@ void GrowThroughScan(const PointsView& points, const GroundPlane& plane, const G
         }
         const Eigen::Index end = std::min(n, first + step);
         for (Eigen::Index i = first; i < end; ++i) {
-            if (w.seeded[size_t(i)] != 0 || !usable(i)) continue;
+            if (in_seed(i) || !usable(i)) continue;
             if ((points.col(i).head<2>().cast<double>() - centroid).squaredNorm() <= reach2)
                 w.nearby.push_back(int(i));
         }
@@ -201,12 +213,11 @@ void GrowThroughScan(const PointsView& points, const GroundPlane& plane, const G
     RemoveGround(points, w.nearby, plane, above, &w.nearby);
     w.local.insert(w.local.end(), w.nearby.begin(), w.nearby.end());
 
-    LinkFromSeed(points, w.local, own, config.link, &w);
-    for (size_t j = own; j < w.local.size(); ++j) {
+    LinkFromSeed(points, w.local, seed_count, config.link, &w);
+    for (size_t j = seed_count; j < w.local.size(); ++j) {
         if (w.visited[size_t(w.point_cells[j])] != 0) grown->push_back(w.local[j]);
     }
     std::sort(grown->begin(), grown->end());
-    for (size_t j = 0; j < own; ++j) w.seeded[size_t(w.local[j])] = 0;
 }
 
 }  // namespace frustum3d

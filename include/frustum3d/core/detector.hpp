@@ -101,7 +101,8 @@ struct FrameContext {
     Transform T_ego_lidar = Transform::Identity();
     /// Observing for training: the front check's outline of every candidate is made whole
     /// (ScanGrowthConfig), since training may describe any of them (the right one, or each when
-    /// the choice waits for the scorer). Detecting reads the chosen one's only.
+    /// the choice waits for the scorer). Detecting reads the chosen one's only. An untrained
+    /// detector's observations are for training: they get every candidate's either way.
     bool every_candidate_outline = false;
 };
 

@@ -43,7 +43,9 @@ void CheckScanGrowthConfig(const ScanGrowthConfig& config);
 
 /// Buffers of GrowThroughScan, reused from call to call (one per thread).
 struct ScanGrowthWorkspace {
-    std::vector<std::uint8_t> seeded;  ///< per scan point: 1 for the seed's (kept zeroed)
+    std::vector<std::uint32_t> stamps;  ///< per scan point: the generation of the call it seeded
+    std::uint32_t generation = 0;
+    int table_shift = 64;  ///< the hash's shift: 64 - log2(table size)
     std::vector<int> nearby, local, point_cells, cell_starts, cell_points, fill, table_cells, queue;
     std::vector<std::uint64_t> table_keys, cell_keys;
     std::vector<std::uint8_t> visited;
@@ -53,10 +55,13 @@ struct ScanGrowthWorkspace {
 /// (RemoveGround with `plane` and `ground`, its band at least config.min_height) within
 /// config.reach of the seed's bird's-eye centroid, linked to one of the seed's points by a chain
 /// of such points each within config.link of the next. The seed's own points are not in it;
-/// `grown` is sorted. An empty seed grows nothing; non-finite points (and points beyond about
-/// 10^5 km) are never grown into. `blocks` (ComputePointBlocks of the same cloud), when given,
-/// skips the runs of the scan far from the seed. Exact single linkage, breadth-first over cells
-/// of side link / sqrt(3): the cost follows the grown part, not the whole reach. Throws
+/// `grown` is sorted. An empty seed grows nothing, and so does every seed without a ground plane
+/// (an invalid plane or GroundConfig::Method::kNone: the chain would run over the road).
+/// Non-finite points, and points farther from the origin than 2^20 cells (about 240 km at a
+/// link of 0.4 m), are never grown into. `blocks` (ComputePointBlocks of the same cloud), when
+/// given, skips the runs of the scan far from the seed. Exact single linkage, breadth-first over
+/// cells of side link / sqrt(3): the points within reach are indexed once (a hash of their
+/// cells), the walk visits only the grown part. Throws
 /// std::invalid_argument for a bad configuration, an index out of range, or blocks of another
 /// cloud.
 void GrowThroughScan(const PointsView& points, const GroundPlane& plane, const GroundConfig& ground,
