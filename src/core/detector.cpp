@@ -197,9 +197,9 @@ void Detector::Describe(Points* cluster, const Eigen::Vector3d& centroid,
                         FeatureWorkspace* workspace, Eigen::VectorXd* raw, BoxAnchor* anchor,
                         const ClusterCandidate* candidate) const {
     // Steps 3-4 see the object in its own frame (identity in the LiDAR frame).
+    const Eigen::Matrix3f R = T_object_lidar.linear().cast<float>();
+    const Eigen::Vector3f t = T_object_lidar.translation().cast<float>();
     if (config_.frame == ObjectFrame::kObject) {
-        const Eigen::Matrix3f R = T_object_lidar.linear().cast<float>();
-        const Eigen::Vector3f t = T_object_lidar.translation().cast<float>();
         for (Eigen::Index i = 0; i < cluster->cols(); ++i)
             cluster->col(i) = R * cluster->col(i) + t;
     }
@@ -210,12 +210,11 @@ void Detector::Describe(Points* cluster, const Eigen::Vector3d& centroid,
     if (config_.box_fit.min_share > 0.0) FootprintOf(*cluster, &anchor->footprint);
     if (config_.front_choice.min_points > 0) {
         if (candidate != nullptr && candidate->grown.cols() > 0) {
-            const Eigen::Index m =
-                std::min<Eigen::Index>(candidate->grown.cols(), kMaxOutlinePoints);
-            OutlinePoints grown(3, m);
-            const Eigen::Matrix3f R = T_object_lidar.linear().cast<float>();
-            const Eigen::Vector3f t = T_object_lidar.translation().cast<float>();
-            for (Eigen::Index i = 0; i < m; ++i) grown.col(i) = R * candidate->grown.col(i) + t;
+            // The object frame, as the cluster's (GrowCandidates keeps at most the cap).
+            OutlinePoints grown(3,
+                                std::min<Eigen::Index>(candidate->grown.cols(), kMaxOutlinePoints));
+            for (Eigen::Index i = 0; i < grown.cols(); ++i)
+                grown.col(i) = R * candidate->grown.col(i) + t;
             OutlineOf(*cluster, context.ego_bearing, &anchor->outline, &grown);
         } else {
             OutlineOf(*cluster, context.ego_bearing, &anchor->outline);

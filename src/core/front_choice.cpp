@@ -18,8 +18,11 @@ void OutlineOf(const Points& cluster, double ego_bearing, ClusterOutline* outlin
     outline->points.resize(3, kept);
     // Evenly spread over the cluster: LiDAR points come ring by ring.
     for (Eigen::Index k = 0; k < kept; ++k) outline->points.col(k) = cluster.col(k * n / kept);
-    outline->grown.resize(3, grown != nullptr ? grown->cols() : 0);
-    if (grown != nullptr) outline->grown = *grown;
+    if (grown != nullptr) {
+        outline->grown = *grown;
+    } else {
+        outline->grown.resize(3, 0);
+    }
     outline->cluster_points = int(n);
     outline->ego_bearing = ego_bearing;
 }

@@ -1,9 +1,7 @@
 #include "frustum3d/core/scan_growth.hpp"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
-#include <numeric>
 #include <stdexcept>
 #include <string>
 
