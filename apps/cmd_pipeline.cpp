@@ -51,6 +51,9 @@ struct DetectorArgs {
     double truncated_extension = defaults.frustum.truncated_extension;
     int heading_snap_points = defaults.heading_snap.min_points;
     int front_check_points = defaults.front_choice.min_points;
+    int axis_check_points = defaults.axis_choice.min_points;
+    std::string axis_check_criterion =
+        NameOf(defaults.axis_choice.lshape.criterion, kLShapeCriterionNames);
     double front_check_reach = defaults.front_choice.scan_growth.reach;
     double front_check_link = defaults.front_choice.scan_growth.link;
     double front_check_grow_height = defaults.front_choice.scan_growth.min_height;
@@ -175,6 +178,20 @@ struct DetectorArgs {
                     "vehicles only: docs/ACCURACY.md)")
                 ->check(CLI::NonNegativeNumber),
             command
+                ->add_option("--axis-check-points", axis_check_points,
+                             "The axis check: a vehicle's cluster of at least this many points "
+                             "takes the axis of one of its bird's-eye-view rectangle's edges "
+                             "instead of the learned one when boosted trees, from the fit's "
+                             "shape, quality and place, expect it nearer the truth (0 = off, as "
+                             "the paper; per-class models check vehicles only)")
+                ->check(CLI::NonNegativeNumber),
+            command
+                ->add_option("--axis-check-criterion", axis_check_criterion,
+                             "The rectangle fit's criterion for --axis-check-points (Zhang et "
+                             "al. 2017): the smallest area, the points closest to the edges, "
+                             "or the least variance of their distances to them")
+                ->check(CLI::IsMember(NamesOf(kLShapeCriterionNames))),
+            command
                 ->add_option("--front-check-reach", front_check_reach,
                              "The front check reads a cluster the image's border cuts together "
                              "with the scan points joined to it beyond the frustum, up to this "
@@ -269,7 +286,9 @@ struct DetectorArgs {
                                                 "--yaw",
                                                 "--min-class-objects",
                                                 "--box-fit",
-                                                "--box-fit-margin"};
+                                                "--box-fit-margin",
+                                                "--axis-check-points",
+                                                "--axis-check-criterion"};
         for (const CLI::Option* option : options) {
             const std::string name = "--" + option->get_lnames().front();
             if (option->count() > 0 && std::find(step4.begin(), step4.end(), name) == step4.end()) {
@@ -295,6 +314,18 @@ struct DetectorArgs {
         if (Given("--min-class-objects")) config.min_class_objects = min_class_objects;
         if (Given("--box-fit")) config.box_fit.min_share = box_fit;
         if (Given("--box-fit-margin")) config.box_fit.margin = box_fit_margin;
+        // The axis check reads the outlines of a store observed with either check on.
+        if (Given("--axis-check-points")) {
+            if (axis_check_points > 0 && !KeepsOutlines(config)) {
+                throw CLI::ValidationError("--axis-check-points",
+                                           "needs outlines, which this store has none of "
+                                           "(observed with both checks off)");
+            }
+            config.axis_choice.min_points = axis_check_points;
+        }
+        if (Given("--axis-check-criterion")) {
+            config.axis_choice.lshape.criterion = mine.axis_choice.lshape.criterion;
+        }
         config.regression.threads = threads;
         return config;
     }
@@ -335,6 +366,11 @@ struct DetectorArgs {
         if (use("--front-check-points")) {
             config.front_choice.min_points = front_check_points;
         }
+        if (use("--axis-check-points")) config.axis_choice.min_points = axis_check_points;
+        if (use("--axis-check-criterion")) {
+            config.axis_choice.lshape.criterion =
+                ValueOf(axis_check_criterion, kLShapeCriterionNames);
+        }
         ScanGrowthConfig& growth = config.front_choice.scan_growth;
         if (use("--front-check-reach")) growth.reach = front_check_reach;
         if (use("--front-check-link")) growth.link = front_check_link;
@@ -347,6 +383,10 @@ struct DetectorArgs {
             Given("--front-check-points")) {
             // Asked for both: the check's cues exist in the object frame only.
             throw std::invalid_argument("--front-check-points needs --frame object");
+        }
+        if (config.frame != ObjectFrame::kObject && config.axis_choice.min_points > 0 &&
+            Given("--axis-check-points")) {
+            throw std::invalid_argument("--axis-check-points needs --frame object");
         }
         for (const char* growth_option : {"--front-check-reach", "--front-check-link",
                                           "--front-check-grow-height", "--front-check-grow-all"}) {
@@ -492,6 +532,25 @@ void WriteEvalOutputs(const std::string& metrics_path, const std::string& report
         std::printf("wrote the report %s/index.html (with metrics.json, its objects and gallery)\n",
                     report_dir.c_str());
     }
+}
+
+// The samples of `dirs` (observation stores) for training `detector` beside a dataset's objects.
+std::vector<TrainingSample> ExtraTrainingSamples(const std::vector<std::string>& dirs,
+                                                 const Detector& detector) {
+    std::vector<TrainingSample> samples;
+    for (const std::string& dir : dirs) {
+        ObservationStore store = ReadObservationStore(dir);
+        if (!ObservedAlike(store.config, detector.config())) {
+            throw DatasetError(dir,
+                               "was observed with other steps 1-3 settings than this run's "
+                               "(observe it again with the same options)");
+        }
+        std::fprintf(stderr, "also training on %zu objects of %s (%s)\n", store.samples.size(),
+                     dir.c_str(), store.source.dataroot.c_str());
+        samples.insert(samples.end(), std::make_move_iterator(store.samples.begin()),
+                       std::make_move_iterator(store.samples.end()));
+    }
+    return samples;
 }
 
 void TrainFromStores(const std::vector<std::string>& dirs, const DetectorArgs& detector_args,
@@ -738,6 +797,11 @@ void RegisterExperiment(CLI::App* app) {
         ->delimiter(',');
     command->add_option("--test-scenes", *test_scenes, "Scene protocol: test scenes")
         ->delimiter(',');
+    auto also_train = std::make_shared<std::vector<std::string>>();
+    command->add_option("--also-train", *also_train,
+                        "Observation stores (`observe --out`) of other datasets whose objects "
+                        "join the training part, e.g. another sensor's drive; observed with the "
+                        "same steps 1-3 settings");
     auto report = std::make_shared<std::string>();
     command->add_option("--out", *out,
                         "Metrics JSON of the test set to write (with METRICS.objects.json and "
@@ -777,7 +841,8 @@ void RegisterExperiment(CLI::App* app) {
         }
         std::fprintf(stderr, "protocol %s: %zu train, %zu test objects\n", description.c_str(),
                      split.train.size(), split.test.size());
-        const TrainTimes times = TrainDetector(split.train, &detector);
+        const std::vector<TrainingSample> extra = ExtraTrainingSamples(*also_train, detector);
+        const TrainTimes times = TrainDetector(split.train, extra, &detector);
         PrintSkipped(detector);
         std::map<std::string, int> unserved;
         split.train = ServedObjects(detector, split.train);

@@ -137,6 +137,62 @@ TEST(Cli, TimeProtocolFrameAndLearnerOptions) {
     EXPECT_NE(result.exit_code, 0);
 }
 
+// Training on several datasets at once: a store of another dataset joins the training part, the
+// metrics carry the heading against the constant axis, the objects where their heading came from.
+TEST(Cli, ExperimentAlsoTrainsOnAnotherDatasetsStore) {
+    const fs::path dir = frustum3d::testing::ScratchDir("cli_also_train");
+    ASSERT_EQ(RunCli("fixture --out " + (dir / "a").string()).exit_code, 0);
+    ASSERT_EQ(RunCli("fixture --seed 5 --out " + (dir / "b").string()).exit_code, 0);
+    const std::string a =
+        "--dataset nuscenes --dataroot " + (dir / "a").string() + " --version v1.0-tiny ";
+    const std::string b =
+        "--dataset nuscenes --dataroot " + (dir / "b").string() + " --version v1.0-tiny ";
+    ASSERT_EQ(RunCli("observe " + b + "--out " + (dir / "store").string()).exit_code, 0);
+    const fs::path metrics = dir / "metrics.json";
+    const std::string experiment =
+        "experiment " + a + "--protocol time --train-fraction 0.5 --gap 1 --learner mean ";
+    Result result = RunCli(experiment + "--out " + metrics.string());
+    ASSERT_EQ(result.exit_code, 0) << result.output;
+    const int alone = ReadJson(metrics)["instances"].get<int>();
+    result = RunCli(experiment + "--also-train " + (dir / "store").string() + " --out " +
+                    metrics.string());
+    ASSERT_EQ(result.exit_code, 0) << result.output;
+    EXPECT_NE(result.output.find("also training on"), std::string::npos) << result.output;
+    EXPECT_NE(result.output.find("against the best constant axis"), std::string::npos)
+        << result.output;
+    const nlohmann::json json = ReadJson(metrics);
+    EXPECT_EQ(json["instances"].get<int>(), alone);  // the test part is this dataset's alone
+    for (const char* field : {"share_right", "constant_share", "constant_axis_rad"}) {
+        EXPECT_TRUE(json["heading_axis"].contains(field)) << field;
+    }
+    EXPECT_GE(json["heading_axis"]["constant_share"].get<double>(), 0.0);
+    EXPECT_EQ(json["dense"]["min_cluster_points"].get<int>(), 30);
+    const nlohmann::json objects = ReadJson(fs::path(dir / "metrics.objects.json"));
+    ASSERT_FALSE(objects["objects"].empty());
+    for (const auto& object : objects["objects"]) {
+        const std::string source = object["heading_source"];
+        EXPECT_TRUE(source == "learned" || source == "shape-long" || source == "shape-short" ||
+                    source == "prior")
+            << source;
+    }
+    // A store observed with other steps 1-3 settings is refused, naming it.
+    ASSERT_EQ(RunCli("observe " + b + "--eps 0.9 --out " + (dir / "other").string()).exit_code, 0);
+    result = RunCli(experiment + "--also-train " + (dir / "other").string());
+    EXPECT_NE(result.exit_code, 0);
+    EXPECT_NE(result.output.find((dir / "other").string()), std::string::npos) << result.output;
+    EXPECT_NE(result.output.find("other steps 1-3 settings"), std::string::npos) << result.output;
+    // The axis check's options; --frame lidar has no check.
+    result = RunCli(experiment + "--axis-check-points 8 --axis-check-criterion variance --out " +
+                    metrics.string());
+    ASSERT_EQ(result.exit_code, 0) << result.output;
+    EXPECT_EQ(ReadJson(metrics)["config"]["axis_choice"]["min_points"], 8);
+    EXPECT_EQ(ReadJson(metrics)["config"]["axis_choice"]["lshape"]["criterion"], "variance");
+    result = RunCli(experiment + "--frame lidar --axis-check-points 8");
+    EXPECT_NE(result.exit_code, 0);
+    EXPECT_NE(result.output.find("--axis-check-points needs --frame object"), std::string::npos)
+        << result.output;
+}
+
 // The documented scale-out: N = 3 shards observed by three concurrent processes merge into what
 // one unsharded observe writes, and train --observations on the shards writes the same model.
 TEST(Cli, ShardedObservationStoresMergeIntoTheUnshardedOne) {

@@ -321,8 +321,10 @@ TEST(Detector, TheFrontCheckIsOffInTheLidarFrame) {
     DetectorConfig config;
     EXPECT_GT(config.front_choice.min_points, 0);
     EXPECT_GT(Detector(config).config().front_choice.min_points, 0);
+    EXPECT_GT(Detector(config).config().axis_choice.min_points, 0);
     config.frame = ObjectFrame::kLidar;
     EXPECT_EQ(Detector(config).config().front_choice.min_points, 0);
+    EXPECT_EQ(Detector(config).config().axis_choice.min_points, 0);
     config.classes = {"car", "truck"};
     EXPECT_EQ(Detector(config).config().front_choice.min_points, 0);
     // Per class, in the object frame: vehicles are checked, walkers and cycles are not.
@@ -333,7 +335,10 @@ TEST(Detector, TheFrontCheckIsOffInTheLidarFrame) {
     for (size_t k = 0; k < expected.size(); ++k) {
         EXPECT_EQ(per_class.class_models()[k].config().front_choice.min_points, expected[k])
             << config.classes[k];
+        EXPECT_EQ(per_class.class_models()[k].config().axis_choice.min_points > 0, expected[k] > 0)
+            << config.classes[k];
     }
+    EXPECT_EQ(Detector(DetectorConfig::Paper()).config().axis_choice.min_points, 0);
 }
 
 TEST(Detector, RangeAdaptedSegmentationFindsASparseFarCar) {
@@ -786,6 +791,32 @@ TEST_F(TrainedDetector, EmptyFrustumGetsThePriorBox) {
     EXPECT_LT(d.score, 0.05);
 }
 
+// The axis check takes the rectangle's edge where the learned axis is off, and says so.
+TEST_F(TrainedDetector, TheAxisCheckRecordsWhereTheHeadingCameFrom) {
+    int from_shape = 0;
+    double learned_error = 0.0, checked_error = 0.0;
+    DetectorConfig off = detector_->config();
+    off.axis_choice.min_points = 0;
+    for (size_t i = 0; i < test_.size(); ++i) {
+        const Detection d = detector_->Regress(test_[i], 1.0);
+        from_shape += d.heading_source == HeadingSource::kShapeLong ||
+                      d.heading_source == HeadingSource::kShapeShort;
+        checked_error += HeadingDifferenceModPi(d.box.yaw, test_boxes_[i].yaw);
+    }
+    // The same parts without the check: the learned axis throughout.
+    const Detector unchecked(off, detector_->features(), detector_->regressor(), detector_->prior(),
+                             detector_->scorer(), detector_->confidence(),
+                             detector_->front_chooser(), detector_->axis_chooser());
+    for (size_t i = 0; i < test_.size(); ++i) {
+        const Detection d = unchecked.Regress(test_[i], 1.0);
+        EXPECT_EQ(d.heading_source, HeadingSource::kLearned);
+        learned_error += HeadingDifferenceModPi(d.box.yaw, test_boxes_[i].yaw);
+    }
+    EXPECT_GT(from_shape, 0);
+    // On the fixture's clean cars the check does not make the axis worse.
+    EXPECT_LE(checked_error, learned_error + 0.05 * double(test_.size()));
+}
+
 TEST_F(TrainedDetector, ModelFileReproducesTheDetector) {
     const auto dir = testing::ScratchDir("model_file");
     const std::string path = (dir / "model.json").string();
@@ -800,9 +831,13 @@ TEST_F(TrainedDetector, ModelFileReproducesTheDetector) {
     ASSERT_TRUE(loaded.scorer().fitted());  // the learned cluster choice is in the file
     ASSERT_TRUE(detector_->front_chooser().fitted());
     ASSERT_TRUE(loaded.front_chooser().fitted());  // and the front check
+    ASSERT_TRUE(detector_->axis_chooser().fitted());
+    ASSERT_TRUE(loaded.axis_chooser().fitted());  // and the axis check
     int with_margin = 0;
     for (size_t i = 0; i < test_.size(); ++i) {
         const Detection d = detector_->Regress(test_[i], 1.0);
+        EXPECT_EQ(loaded.Regress(test_[i], 1.0).heading_source, d.heading_source);
+        EXPECT_NE(d.heading_source, HeadingSource::kPrior);  // every test car has points
         with_margin += d.front_margin > 0.0;
         EXPECT_EQ(loaded.Regress(test_[i], 1.0).front_margin, d.front_margin);
         const Box3D a = d.box;
@@ -836,6 +871,17 @@ TEST_F(TrainedDetector, ModelFileReproducesTheDetector) {
                   ScanGrowthConfig{}.min_height);
         for (size_t i = 0; i < test_.size(); ++i) {
             EXPECT_EQ(old.Regress(test_[i], 1.0).box.yaw, loaded.Regress(test_[i], 1.0).box.yaw);
+        }
+        // Before the axis check (2026-12-25): none, so every axis is the learned one.
+        ASSERT_EQ(saved.erase("axis_chooser"), 1u);
+        ASSERT_EQ(saved.at("config").erase("axis_choice"), 1u);
+        const std::string before_axis = (dir / "before_axis.json").string();
+        std::ofstream(before_axis) << saved.dump();
+        const Detector no_axis = LoadModel(before_axis);
+        EXPECT_EQ(no_axis.config().axis_choice.min_points, 0);
+        EXPECT_FALSE(no_axis.axis_chooser().fitted());
+        for (size_t i = 0; i < test_.size(); ++i) {
+            EXPECT_EQ(no_axis.Regress(test_[i], 1.0).heading_source, HeadingSource::kLearned);
         }
     }
 

@@ -100,6 +100,11 @@ TrainingSample RandomSample(std::mt19937_64* rng, int features) {
         outline.grown.setRandom(3, (k * 53 + n * 7) % (kMaxOutlinePoints + 1));
         outline.cluster_points = int(outline.points.cols()) * 3;
         outline.ego_bearing = u(*rng) / 2;
+        // Half of them with a 2D box (the rest as from a detector without one).
+        if (k % 2 == 0) {
+            outline.box_angles = {-0.3 + 0.1 * u(*rng), -0.1, 0.2 + 0.1 * u(*rng), 0.15};
+            outline.truncated = k % 4 == 0;
+        }
     }
     s.raw_features = Eigen::MatrixXd::Random(n, features);
     return s;
@@ -152,6 +157,11 @@ void ExpectSameSample(const TrainingSample& a, const TrainingSample& b) {
         EXPECT_TRUE(x.grown == y.grown);
         EXPECT_EQ(x.cluster_points, y.cluster_points);
         EXPECT_EQ(x.ego_bearing, y.ego_bearing);
+        for (size_t k = 0; k < 4; ++k) {
+            EXPECT_TRUE(x.box_angles[k] == y.box_angles[k] ||
+                        (std::isnan(x.box_angles[k]) && std::isnan(y.box_angles[k])));
+        }
+        EXPECT_EQ(x.truncated, y.truncated);
     }
 }
 
@@ -245,10 +255,29 @@ TEST(ObservationStore, DamagedStoresNameTheFile) {
     const ObservationStore read = ReadObservationStore(good);
     size_t described = 0;
     for (const TrainingSample& s : read.samples) described += s.described.size();
-    std::vector<double> meta(2 * described, 10.0);
+    std::vector<double> meta(7 * described, 0.1);
     meta[1] = std::nan("");
-    WriteFileAtomic((store / "outline_meta.npy").string(), NpyBytes(meta, {int64_t(described), 2}));
+    WriteFileAtomic((store / "outline_meta.npy").string(), NpyBytes(meta, {int64_t(described), 7}));
     EXPECT_NE(error_of(store).find("outline_meta.npy: outline 0"), std::string::npos);
+
+    store = damaged("outline_angle");
+    meta.assign(7 * described, 0.0);
+    meta[3] = 7.0;  // not an angle from the optical axis
+    WriteFileAtomic((store / "outline_meta.npy").string(), NpyBytes(meta, {int64_t(described), 7}));
+    EXPECT_NE(error_of(store).find("outline_meta.npy: outline 0 has a bad 2D box angle"),
+              std::string::npos);
+
+    store = damaged("outline_truncation");
+    meta.assign(7 * described, 0.0);
+    meta[6] = 0.5;
+    WriteFileAtomic((store / "outline_meta.npy").string(), NpyBytes(meta, {int64_t(described), 7}));
+    EXPECT_NE(error_of(store).find("outline_meta.npy: outline 0 has a bad truncation flag"),
+              std::string::npos);
+
+    store = damaged("outline_old_shape");
+    meta.assign(2 * described, 0.0);
+    WriteFileAtomic((store / "outline_meta.npy").string(), NpyBytes(meta, {int64_t(described), 2}));
+    EXPECT_NE(error_of(store).find("outline_meta.npy: array of another shape"), std::string::npos);
 
     store = damaged("outline_nan");
     std::vector<double> points(3 * 10, 0.0);
@@ -305,19 +334,63 @@ TEST(ObservationStore, DamagedStoresNameTheFile) {
 }
 
 // A version 5 store (before the scan growth) has no grown points and reads as grown-free.
-TEST(ObservationStore, AVersion5StoreReadsWithoutGrownPoints) {
-    const fs::path dir = testing::ScratchDir("store_version5");
+// The outline_meta.npy of a store before version 7: each outline's count and bearing only.
+void KeepTwoMetaColumns(const std::string& path) {
+    const std::string file = (fs::path(path) / "outline_meta.npy").string();
+    const NpyArray meta = ParseNpy(ReadFile(file), file);
+    ASSERT_EQ(meta.shape.size(), 2u);
+    ASSERT_EQ(meta.shape[1], 7);
+    std::vector<double> two;
+    for (int64_t r = 0; r < meta.shape[0]; ++r) {
+        two.push_back(meta.f8[size_t(7 * r)]);
+        two.push_back(meta.f8[size_t(7 * r + 1)]);
+    }
+    WriteFileAtomic(file, NpyBytes(two, {meta.shape[0], 2}));
+}
+
+// Written as this build does, then made into a store of an older version.
+std::string OlderStore(const std::string& name, int version, ObservationStore* store) {
+    const fs::path dir = testing::ScratchDir(name);
     const std::string path = (dir / "s").string();
-    ObservationStore store = RandomStore(6, 4);
-    WriteObservationStore(path, store);
-    fs::remove(fs::path(path) / "outline_grown.npy");
-    fs::remove(fs::path(path) / "outline_grown_offsets.npy");
+    *store = RandomStore(6, 4);
+    WriteObservationStore(path, *store);
+    KeepTwoMetaColumns(path);
     std::string index = ReadFile((fs::path(path) / "index.json").string());
     const std::string current = "\"format_version\": " + std::to_string(kObservationStoreVersion);
-    ASSERT_NE(index.find(current), std::string::npos);
-    index.replace(index.find(current), current.size(), "\"format_version\": 5");
-    // A version 5 configuration had no scan growth.
+    EXPECT_NE(index.find(current), std::string::npos);
+    index.replace(index.find(current), current.size(),
+                  "\"format_version\": " + std::to_string(version));
     nlohmann::json index_json = nlohmann::json::parse(index);
+    EXPECT_EQ(index_json["config"].erase("axis_choice"), 1u);  // no axis check before version 7
+    WriteFileAtomic((fs::path(path) / "index.json").string(), index_json.dump(1));
+    return path;
+}
+
+TEST(ObservationStore, AVersion6StoreReadsWithoutTheOutlines2DBoxes) {
+    ObservationStore store;
+    const std::string path = OlderStore("store_version6", 6, &store);
+    const ObservationStore read = ReadObservationStore(path);
+    EXPECT_EQ(read.config.axis_choice.min_points, 0);  // the check came with version 7
+    ASSERT_EQ(read.samples.size(), store.samples.size());
+    size_t outlines = 0;
+    for (size_t i = 0; i < read.samples.size(); ++i) {
+        for (const ClusterOutline& outline : read.samples[i].outlines) {
+            for (const double angle : outline.box_angles) EXPECT_TRUE(std::isnan(angle));
+            EXPECT_FALSE(outline.truncated);
+            ++outlines;
+        }
+    }
+    EXPECT_GT(outlines, 0u);
+}
+
+TEST(ObservationStore, AVersion5StoreReadsWithoutGrownPoints) {
+    ObservationStore store;
+    const std::string path = OlderStore("store_version5", 5, &store);
+    fs::remove(fs::path(path) / "outline_grown.npy");
+    fs::remove(fs::path(path) / "outline_grown_offsets.npy");
+    // A version 5 configuration had no scan growth.
+    nlohmann::json index_json =
+        nlohmann::json::parse(ReadFile((fs::path(path) / "index.json").string()));
     ASSERT_EQ(index_json["config"]["front_choice"].erase("scan_growth"), 1u);
     WriteFileAtomic((fs::path(path) / "index.json").string(), index_json.dump(1));
     const ObservationStore read = ReadObservationStore(path);

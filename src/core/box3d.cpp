@@ -142,6 +142,12 @@ double HeadingDifferenceModPi(double yaw_a, double yaw_b) {
     return std::min(d, std::numbers::pi - d);
 }
 
+double AxisAngle(double yaw) {
+    double a = std::fmod(yaw, std::numbers::pi);
+    if (a < 0.0) a += std::numbers::pi;
+    return a >= std::numbers::pi ? 0.0 : a;
+}
+
 bool IsValidBox(const Box3D& box) {
     return box.center.allFinite() && std::isfinite(box.yaw) && std::isfinite(box.w) &&
            std::isfinite(box.l) && std::isfinite(box.h) && box.w > 0.0 && box.l > 0.0 &&

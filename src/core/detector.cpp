@@ -8,6 +8,7 @@
 #include "frustum3d/core/class_settings.hpp"
 #include "frustum3d/core/lshape.hpp"
 #include "frustum3d/core/median.hpp"
+#include "frustum3d/core/parallel.hpp"
 #include "frustum3d/core/random.hpp"
 #include "frustum3d/core/timer.hpp"
 #include "frustum3d/core/transform.hpp"
@@ -42,8 +43,13 @@ DetectorConfig DetectorConfig::Paper() {
     config.frame = ObjectFrame::kLidar;
     config.heading_snap.max_difference_deg = 0.0;
     config.front_choice.min_points = 0;
+    config.axis_choice.min_points = 0;
     config.box_fit.min_share = 0.0;
     return config;
+}
+
+bool KeepsOutlines(const DetectorConfig& config) {
+    return config.front_choice.min_points > 0 || config.axis_choice.min_points > 0;
 }
 
 Transform ObjectFrameOf(const FrustumAxis& axis, const GroundPlane& plane) {
@@ -95,9 +101,13 @@ Detector::Detector(DetectorConfig config)
                                     "], jitter_along and jitter_yaw finite and >= 0");
     }
     CheckScanGrowthConfig(check.scan_growth);
-    // The front check's cues read heights above the ground and the heading against the
-    // frustum's ray: in the LiDAR frame (the paper's) there is no check.
-    if (config_.frame != ObjectFrame::kObject) config_.front_choice.min_points = 0;
+    CheckAxisChoiceConfig(config_.axis_choice);
+    // The checks' cues read heights above the ground and the heading against the frustum's
+    // ray: in the LiDAR frame (the paper's) there is no check.
+    if (config_.frame != ObjectFrame::kObject) {
+        config_.front_choice.min_points = 0;
+        config_.axis_choice.min_points = 0;
+    }
     for (size_t k = 0; k < config_.classes.size(); ++k) {
         const std::string& name = config_.classes[k];
         if (name.empty() || std::find(config_.classes.begin(), config_.classes.begin() + long(k),
@@ -111,15 +121,17 @@ Detector::Detector(DetectorConfig config)
 
 Detector::Detector(DetectorConfig config, FeatureExtractor features, BoxRegressor regressor,
                    PriorBox prior, ClusterScorer scorer, ClusterScorer confidence,
-                   FrontChooser front)
+                   FrontChooser front, AxisChooser axis)
     : config_(std::move(config)),
       features_(std::move(features)),
       regressor_(std::move(regressor)),
       prior_(prior),
       scorer_(std::move(scorer)),
       confidence_(std::move(confidence)),
-      front_(std::move(front)) {
+      front_(std::move(front)),
+      axis_(std::move(axis)) {
     CheckScanGrowthConfig(config_.front_choice.scan_growth);  // a model file's, before any use
+    CheckAxisChoiceConfig(config_.axis_choice);
     if (regressor_.fitted() && features_.fitted() &&
         regressor_.NumFeatures() != features_.OutputSize()) {
         throw std::invalid_argument(
@@ -208,7 +220,7 @@ void Detector::Describe(Points* cluster, const Eigen::Vector3d& centroid,
     *anchor = BoxAnchor{};
     anchor->centre = centroid;
     if (config_.box_fit.min_share > 0.0) FootprintOf(*cluster, &anchor->footprint);
-    if (config_.front_choice.min_points > 0) {
+    if (KeepsOutlines(config_)) {
         if (candidate != nullptr && candidate->grown.cols() > 0) {
             // The object frame, as the cluster's (GrowCandidates keeps at most the cap).
             OutlinePoints grown(3,
@@ -219,6 +231,10 @@ void Detector::Describe(Points* cluster, const Eigen::Vector3d& centroid,
         } else {
             OutlineOf(*cluster, context.ego_bearing, &anchor->outline);
         }
+        const Box2D& a = context.box_angles;
+        anchor->outline.box_angles = {a.x1, a.y1, a.x2, a.y2};
+        anchor->outline.truncated = context.truncated_left || context.truncated_right ||
+                                    context.truncated_top || context.truncated_bottom;
     }
     const bool amodal = config_.regression.centre == BoxRegressorConfig::Centre::kAmodalOffset;
     const bool snap = config_.heading_snap.max_difference_deg > 0.0 &&
@@ -467,7 +483,7 @@ TrainingSample Detector::Sample(const ObjectObservation& o, const Box3D& truth) 
         const ChosenCluster c = Candidate(o, sample.described[d]);
         sample.raw_features.row(Eigen::Index(d)) = c.raw_features->transpose();
         sample.anchors.push_back(c.anchor->centre);
-        if (config_.front_choice.min_points > 0) sample.outlines.push_back(c.anchor->outline);
+        if (KeepsOutlines(config_)) sample.outlines.push_back(c.anchor->outline);
     }
     return sample;
 }
@@ -535,6 +551,7 @@ void Detector::Fit(const std::vector<TrainingSample>& samples, double* features_
     if (features_seconds != nullptr) *features_seconds = watch.Seconds();
     watch.Restart();
     regressor_.Fit(X, targets, centroids, config_.regression);
+    FitAxis(samples, rows, X, targets, centroids);
     FitFront(samples, rows, X, targets, centroids);
     if (regression_seconds != nullptr) *regression_seconds = watch.Seconds();
 }
@@ -592,6 +609,85 @@ void Detector::FitFront(const std::vector<TrainingSample>& samples,
     LearnerConfig learner = config_.front_choice.learner;
     learner.threads = config_.regression.threads;  // the box learners' are done by now
     front_.Fit(cues, errors, learner);
+}
+
+void Detector::FitAxis(const std::vector<TrainingSample>& samples,
+                       const std::vector<std::pair<size_t, Eigen::Index>>& rows,
+                       const Eigen::MatrixXd& X, const std::vector<Box3D>& boxes,
+                       const std::vector<Eigen::Vector3d>& centroids) {
+    axis_ = AxisChooser();
+    const AxisChoiceConfig& check = config_.axis_choice;
+    if (check.min_points <= 0) return;
+    std::vector<size_t> kept;
+    for (size_t r = 0; r < rows.size(); ++r) {
+        const TrainingSample& s = samples[rows[r].first];
+        const auto d = size_t(rows[r].second);
+        if (d < s.outlines.size() && s.outlines[d].cluster_points >= check.min_points &&
+            s.outlines[d].points.cols() >= 2) {
+            kept.push_back(r);
+        }
+    }
+    if (kept.empty() || int(kept.size()) < check.min_objects) return;
+    // The learned axis of each row from learners that did not see its fold: contiguous folds of
+    // the rows, so that a parked car's neighbouring frames mostly fall in one fold.
+    const auto n = Eigen::Index(rows.size());
+    Eigen::VectorXd axis_sin(n), axis_cos(n), held_out_axis(n);
+    for (Eigen::Index r = 0; r < n; ++r) {
+        axis_sin[r] = std::sin(2.0 * boxes[size_t(r)].yaw);
+        axis_cos[r] = std::cos(2.0 * boxes[size_t(r)].yaw);
+    }
+    LearnerConfig learner_config = config_.regression.learner;
+    learner_config.threads = 1;
+    const int folds = int(std::min<Eigen::Index>(check.folds, n));
+    for (int f = 0; f < folds; ++f) {
+        const Eigen::Index begin = n * f / folds, end = n * (f + 1) / folds;
+        if (end - begin == n) continue;
+        Eigen::MatrixXd train(n - (end - begin), X.cols());
+        Eigen::VectorXd train_sin(train.rows()), train_cos(train.rows());
+        train.topRows(begin) = X.topRows(begin);
+        train.bottomRows(n - end) = X.bottomRows(n - end);
+        train_sin << axis_sin.head(begin), axis_sin.tail(n - end);
+        train_cos << axis_cos.head(begin), axis_cos.tail(n - end);
+        std::unique_ptr<Learner> sin_learner = MakeLearner(learner_config);
+        std::unique_ptr<Learner> cos_learner = MakeLearner(learner_config);
+        ParallelFor(2, config_.regression.threads, [&](size_t t) {
+            if (t == 0) {
+                sin_learner->Fit(train, train_sin);
+            } else {
+                cos_learner->Fit(train, train_cos);
+            }
+        });
+        for (Eigen::Index r = begin; r < end; ++r) {
+            const Eigen::VectorXd x = X.row(r).transpose();
+            held_out_axis[r] = 0.5 * std::atan2(sin_learner->Predict(x), cos_learner->Predict(x));
+        }
+    }
+    Eigen::MatrixXd cues(Eigen::Index(kept.size()) * kNumAxisHypotheses, kNumAxisCues);
+    Eigen::VectorXd errors(cues.rows());
+    Eigen::Matrix<double, kNumAxisHypotheses, kNumAxisCues> block;
+    Eigen::VectorXd targets;
+    Eigen::Index at = 0;
+    for (const size_t r : kept) {
+        const TrainingSample& s = samples[rows[r].first];
+        const ClusterOutline& outline = s.outlines[size_t(rows[r].second)];
+        const BevRectangle rect = FitLShapeXY(outline.points.topRows<2>(), check.lshape);
+        if (!rect.valid) continue;
+        // The in-sample box for its size and place, with the held-out axis.
+        Box3D learned =
+            regressor_.Predict(X.row(Eigen::Index(r)).transpose(), centroids[r], &targets);
+        learned.yaw = HeadingOnAxis(held_out_axis[Eigen::Index(r)], learned.yaw);
+        AxisCues(outline, rect, learned, &block);
+        const auto axes = AxisHypotheses(learned.yaw, rect);
+        cues.middleRows(at, kNumAxisHypotheses) = block;
+        for (int h = 0; h < kNumAxisHypotheses; ++h) {
+            errors[at + h] = HeadingDifferenceModPi(axes[size_t(h)], boxes[r].yaw);
+        }
+        at += kNumAxisHypotheses;
+    }
+    if (at == 0) return;
+    LearnerConfig learner = check.learner;
+    learner.threads = config_.regression.threads;
+    axis_.Fit(cues.topRows(at), errors.head(at), learner);
 }
 
 void Detector::FitScorer(const std::vector<TrainingSample>& samples) {
@@ -711,12 +807,14 @@ Detection Detector::Regress(const ObjectObservation& observation, double score_2
         detection.box.l = prior_.l;
         detection.box.h = prior_.h;
         detection.box.yaw = std::atan2(axis.direction.y(), axis.direction.x());
+        detection.heading_source = HeadingSource::kPrior;
         detection.score = DetectionScore(score_2d, observation, -1, Confidence(observation, -1));
         return detection;
     }
     Stopwatch watch;
     const ChosenCluster chosen = Chosen(observation);
     detection.candidate = chosen.candidate;
+    detection.cluster_points = chosen.points;
     thread_local Eigen::VectorXd features, targets;
     features.resize(features_.OutputSize());
     features_.Transform(*chosen.raw_features, features);
@@ -725,6 +823,9 @@ Detection Detector::Regress(const ObjectObservation& observation, double score_2
     const Transform& T = observation.T_object_lidar;
     Box3D in_frame = regressor_.Predict(features, T * chosen.anchor->centre, &targets);
     in_frame.yaw = SnapHeading(in_frame.yaw, *chosen.anchor, config_.heading_snap);
+    const AxisChoice axis = axis_.Choose(in_frame, chosen.anchor->outline, config_.axis_choice);
+    in_frame.yaw = axis.heading;
+    detection.heading_source = axis.source;
     // The fit first: the front check reads the cabin's setbacks against the box's ends (turning
     // the box end for end moves no edge of its footprint).
     in_frame = FitBoxToFootprint(in_frame, chosen.anchor->footprint, config_.box_fit);

@@ -1,7 +1,9 @@
 #include "frustum3d/eval/paper_metrics.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <stdexcept>
 
 #include "frustum3d/core/median.hpp"
@@ -29,6 +31,46 @@ double TargetValue(const Box3D& box, int target) {
 }
 
 }  // namespace
+
+HeadingAxisMetrics ComputeHeadingAxisMetrics(const std::vector<Box3D>& truth,
+                                             const std::vector<Box3D>& predicted,
+                                             double tolerance) {
+    if (truth.size() != predicted.size()) {
+        throw std::invalid_argument("heading axis metrics: size mismatch");
+    }
+    if (!(tolerance >= 0.0)) throw std::invalid_argument("heading axis metrics: tolerance < 0");
+    HeadingAxisMetrics m;
+    const size_t n = truth.size();
+    m.objects = int(n);
+    if (n == 0) {
+        m.share_right = m.constant_share = m.constant_axis =
+            std::numeric_limits<double>::quiet_NaN();
+        return m;
+    }
+    std::vector<double> axes(n);
+    size_t right = 0;
+    for (size_t i = 0; i < n; ++i) {
+        right += HeadingDifferenceModPi(truth[i].yaw, predicted[i].yaw) <= tolerance;
+        axes[i] = AxisAngle(truth[i].yaw);
+    }
+    m.share_right = double(right) / double(n);
+    // An arc [a, a + 2 tolerance] holding the most axes can start at an axis: a sweep over the
+    // sorted axes, doubled by pi to cross the wrap.
+    std::sort(axes.begin(), axes.end());
+    std::vector<double> doubled = axes;
+    for (const double a : axes) doubled.push_back(a + std::numbers::pi);
+    size_t best = 0, end = 0;
+    for (size_t i = 0; i < n; ++i) {
+        end = std::max(end, i);
+        while (end < i + n && doubled[end] - axes[i] <= 2.0 * tolerance) ++end;
+        if (end - i > best) {
+            best = end - i;
+            m.constant_axis = AxisAngle(axes[i] + tolerance);
+        }
+    }
+    m.constant_share = double(best) / double(n);
+    return m;
+}
 
 double RSquared(const std::vector<double>& truth, const std::vector<double>& predicted) {
     if (truth.size() != predicted.size()) throw std::invalid_argument("R^2: size mismatch");
@@ -68,6 +110,7 @@ BoxMetrics ComputeBoxMetrics(const std::vector<Box3D>& truth, const std::vector<
         m.mae.fill(nan);
         m.r2_mean = m.iou3d_mean = m.iou_bev_mean = m.iou3d_ge_05 = m.iou3d_ge_07 = nan;
         m.ate = m.ate_median = m.ase = m.aoe = m.aoe_mod_pi = nan;
+        m.heading = ComputeHeadingAxisMetrics(truth, predicted);
         return m;
     }
     std::vector<double> t(n), p(n);
@@ -109,6 +152,7 @@ BoxMetrics ComputeBoxMetrics(const std::vector<Box3D>& truth, const std::vector<
     m.aoe = yaw_error * inv;
     m.aoe_mod_pi *= inv;
     m.mae[6] = m.aoe;  // wrapped, not the raw-angle difference
+    m.heading = ComputeHeadingAxisMetrics(truth, predicted);
     return m;
 }
 

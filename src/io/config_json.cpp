@@ -27,6 +27,11 @@ struct Writer {
     void Optional(const char* path, const T& value, const T& /*when_absent*/) {
         (*this)(path, value);
     }
+    template <typename E, size_t N>
+    void OptionalEnum(const char* path, const E& value, const EnumName<E> (&names)[N],
+                      const E& /*when_absent*/) {
+        Enum(path, value, names);
+    }
 };
 
 /// Reads each visited field from a JSON object, naming the field when it is missing or malformed.
@@ -59,6 +64,15 @@ struct Reader {
         }
     }
     template <typename E, size_t N>
+    void OptionalEnum(const char* path, E& value, const EnumName<E> (&names)[N],
+                      const E& when_absent) {
+        if (json->contains(Json::json_pointer(std::string("/") + path))) {
+            Enum(path, value, names);
+        } else {
+            value = when_absent;
+        }
+    }
+    template <typename E, size_t N>
     void Enum(const char* path, E& value, const EnumName<E> (&names)[N]) {
         std::string name;
         (*this)(path, name);
@@ -67,6 +81,27 @@ struct Reader {
         } catch (const std::invalid_argument& e) {
             throw std::invalid_argument(std::string("config field '") + path + "': " + e.what());
         }
+    }
+};
+
+/// A part of the schema that older model files do not have: each field, when absent, keeps the
+/// value it has (the defaults of a default-constructed config).
+template <typename Visitor>
+struct DefaultsWhenAbsent {
+    Visitor& v;
+    template <typename T>
+    void operator()(const char* path, T& value) {
+        const std::remove_const_t<T> kept = value;
+        v.Optional(path, value, kept);
+    }
+    template <typename T>
+    void Optional(const char* path, T& value, const T& when_absent) {
+        v.Optional(path, value, when_absent);
+    }
+    template <typename E, size_t N>
+    void Enum(const char* path, E& value, const EnumName<std::remove_const_t<E>> (&names)[N]) {
+        const std::remove_const_t<E> kept = value;
+        v.OptionalEnum(path, value, names, kept);
     }
 };
 
@@ -160,6 +195,18 @@ void VisitConfig(Visitor& v, Config& c) {
     v.Optional("front_choice/scan_growth/min_height", c.front_choice.scan_growth.min_height, 0.0);
     v.Optional("front_choice/scan_growth/truncated_only", c.front_choice.scan_growth.truncated_only,
                true);
+    // Added 2026-12-25 (session 20); older files had no axis check.
+    v.Optional("axis_choice/min_points", c.axis_choice.min_points, 0);
+    DefaultsWhenAbsent<Visitor> absent{v};
+    absent("axis_choice/min_objects", c.axis_choice.min_objects);
+    absent("axis_choice/folds", c.axis_choice.folds);
+    absent.Enum("axis_choice/lshape/criterion", c.axis_choice.lshape.criterion,
+                kLShapeCriterionNames);
+    absent("axis_choice/lshape/angle_steps", c.axis_choice.lshape.angle_steps);
+    absent("axis_choice/lshape/max_points", c.axis_choice.lshape.max_points);
+    absent("axis_choice/lshape/min_distance", c.axis_choice.lshape.min_distance);
+    absent("axis_choice/lshape/edge_band", c.axis_choice.lshape.edge_band);
+    LearnerVisit(absent, "axis_choice/learner", c.axis_choice.learner);
     v("box_fit/min_share", c.box_fit.min_share);
     v("box_fit/margin", c.box_fit.margin);
     v("classes", c.classes);

@@ -110,6 +110,8 @@ Json ModelPartsJson(const Detector& detector) {
     j["detection_confidence"] = ScorerJson(detector.confidence());
     const FrontChooser& heading = detector.front_chooser();
     j["front_chooser"] = heading.fitted() ? LearnerJson(*heading.learner()) : Json(nullptr);
+    const AxisChooser& axis = detector.axis_chooser();
+    j["axis_chooser"] = axis.fitted() ? LearnerJson(*axis.learner()) : Json(nullptr);
     return j;
 }
 
@@ -137,9 +139,12 @@ Detector ModelPartsFrom(const DetectorConfig& config, const Json& j) {
     for (const Json& r : j.at("regressors")) learners.push_back(LearnerFrom(r));
     BoxRegressor regressor(config.regression, std::move(learners));
     const Json& heading = j.at("front_chooser");
+    // Model files before the axis check (2026-12-25) have none.
+    const Json axis = j.value("axis_chooser", Json(nullptr));
     return Detector(config, std::move(features), std::move(regressor), prior,
                     ScorerFrom(j.at("cluster_scorer")), ScorerFrom(j.at("detection_confidence")),
-                    heading.is_null() ? FrontChooser() : FrontChooser(LearnerFrom(heading)));
+                    heading.is_null() ? FrontChooser() : FrontChooser(LearnerFrom(heading)),
+                    axis.is_null() ? AxisChooser() : AxisChooser(LearnerFrom(axis)));
 }
 
 // A per-class detector's models: {"class", "config", "trained", parts...} each; a skipped class

@@ -94,8 +94,11 @@ Columns ColumnsOf(const ObservationStore& store, int64_t features) {
             for (Eigen::Index k = 0; k < outline.grown.cols(); ++k)
                 for (int r = 0; r < 3; ++r) c.grown.push_back(outline.grown(r, k));
             c.grown_offsets.push_back(c.grown_offsets.back() + outline.grown.cols());
-            c.outline_meta.insert(c.outline_meta.end(),
-                                  {double(outline.cluster_points), outline.ego_bearing});
+            c.outline_meta.insert(
+                c.outline_meta.end(),
+                {double(outline.cluster_points), outline.ego_bearing, outline.box_angles[0],
+                 outline.box_angles[1], outline.box_angles[2], outline.box_angles[3],
+                 outline.truncated ? 1.0 : 0.0});
         }
         c.described_offsets.push_back(c.described_offsets.back() + int64_t(s.described.size()));
     }
@@ -187,6 +190,9 @@ void ReadOutlineBlocks(const fs::path& root, const char* offsets_name, const cha
     }
 }
 
+// Columns of outline_meta.npy from version 7 on.
+constexpr int64_t kOutlineMetaColumns = 7;
+
 // The outlines of the `described` candidates (outline_*.npy; version 5 stores have no grown
 // points).
 std::vector<ClusterOutline> ReadOutlines(const fs::path& root, int64_t described, int version) {
@@ -197,15 +203,33 @@ std::vector<ClusterOutline> ReadOutlines(const fs::path& root, int64_t described
         ReadOutlineBlocks(root, "outline_grown_offsets.npy", "outline_grown.npy", described,
                           &outlines, &ClusterOutline::grown);
     }
-    const NpyArray meta = ReadArray(root, "outline_meta.npy", "<f8", {described, 2});
+    const int64_t columns = version >= 7 ? kOutlineMetaColumns : 2;
+    const NpyArray meta = ReadArray(root, "outline_meta.npy", "<f8", {described, columns});
     for (int64_t r = 0; r < described; ++r) {
-        const double count = meta.f8[size_t(2 * r)], bearing = meta.f8[size_t(2 * r + 1)];
+        const double* row = &meta.f8[size_t(columns * r)];
+        const double count = row[0], bearing = row[1];
         if (!(count >= 0.0 && count <= 2e9) || !std::isfinite(bearing)) {
             throw DatasetError((root / "outline_meta.npy").string(),
                                "outline " + std::to_string(r) + " has a bad count or bearing");
         }
-        outlines[size_t(r)].cluster_points = int(count);
-        outlines[size_t(r)].ego_bearing = bearing;
+        ClusterOutline& outline = outlines[size_t(r)];
+        outline.cluster_points = int(count);
+        outline.ego_bearing = bearing;
+        if (columns < kOutlineMetaColumns) continue;
+        // NaN angles: an outline without its 2D box; anything else must be a real angle.
+        for (int k = 0; k < 4; ++k) {
+            const double angle = row[2 + k];
+            if (!std::isnan(angle) && !(std::abs(angle) < 2.0)) {
+                throw DatasetError((root / "outline_meta.npy").string(),
+                                   "outline " + std::to_string(r) + " has a bad 2D box angle");
+            }
+            outline.box_angles[size_t(k)] = angle;
+        }
+        if (row[6] != 0.0 && row[6] != 1.0) {
+            throw DatasetError((root / "outline_meta.npy").string(),
+                               "outline " + std::to_string(r) + " has a bad truncation flag");
+        }
+        outline.truncated = row[6] == 1.0;
     }
     return outlines;
 }
@@ -238,7 +262,7 @@ void WriteObservationStore(const std::string& dir, const ObservationStore& store
     WriteF8(temp / "anchors.npy", c.anchors, {described, 3});
     WriteInts(temp / "outline_offsets.npy", c.outline_offsets, {described + 1}, "<i8");
     WriteF8(temp / "outlines.npy", c.outlines, {c.outline_offsets.back(), 3});
-    WriteF8(temp / "outline_meta.npy", c.outline_meta, {described, 2});
+    WriteF8(temp / "outline_meta.npy", c.outline_meta, {described, kOutlineMetaColumns});
     WriteInts(temp / "outline_grown_offsets.npy", c.grown_offsets, {described + 1}, "<i8");
     WriteF8(temp / "outline_grown.npy", c.grown, {c.grown_offsets.back(), 3});
     WriteFileAtomic((temp / "index.json").string(), IndexJson(store, features).dump(1));
@@ -262,8 +286,9 @@ ObservationStore ReadObservationStore(const std::string& dir) {
             throw DatasetError(index_path, "not an observation store index");
         }
         version = detail::JsonInteger<int>(j.at("format_version"), "format_version");
-        // Version 5 differs only by the grown points, which its configuration cannot have made.
-        if (version != kObservationStoreVersion && version != 5) {
+        // Version 5 differs by the grown points, which its configuration cannot have made, and
+        // version 6 by the outlines' 2D boxes and the axis check (its configuration has none).
+        if (version != kObservationStoreVersion && version != 5 && version != 6) {
             throw DatasetError(index_path, "observation store version " + std::to_string(version) +
                                                " (this build reads " +
                                                std::to_string(kObservationStoreVersion) +
@@ -309,7 +334,7 @@ ObservationStore ReadObservationStore(const std::string& dir) {
     const NpyArray anchors = ReadArray(root, "anchors.npy", "<f8", {d, 3});
     // Stores made with the front check off hold empty outlines: the samples keep none.
     std::vector<ClusterOutline> outlines = ReadOutlines(root, d, version);
-    const bool with_outlines = store.config.front_choice.min_points > 0;
+    const bool with_outlines = KeepsOutlines(store.config);
     CheckOffsets(cue_offsets.ints, cues.shape[0], root / "cue_offsets.npy");
     CheckOffsets(described_offsets.ints, d, root / "described_offsets.npy");
 
@@ -353,6 +378,17 @@ ObservationStore ReadObservationStore(const std::string& dir) {
         }
     }
     return store;
+}
+
+bool ObservedAlike(const DetectorConfig& store, const DetectorConfig& config) {
+    if (KeepsOutlines(config) && !KeepsOutlines(store)) return false;
+    DetectorConfig same = store;
+    same.regression = config.regression;
+    same.min_class_objects = config.min_class_objects;
+    same.box_fit = config.box_fit;
+    same.axis_choice = config.axis_choice;
+    same.heading_snap = config.heading_snap;
+    return DetectorConfigJson(same) == DetectorConfigJson(config);
 }
 
 ObservationStore MergeObservationStores(std::vector<ObservationStore> stores) {

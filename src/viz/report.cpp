@@ -74,6 +74,28 @@ struct Page {
 
 const std::vector<std::string> kTargets = {"x", "y", "z", "w", "l", "h", "yaw"};
 
+// The heading's axis beside the best constant axis (absent from older metrics files): a share
+// that the constant reaches too measures the road, not the method.
+void HeadingAxisTable(const Json& m, std::string* html) {
+    if (!m.contains("heading_axis")) return;
+    *html +=
+        "<h2>Heading axis against a constant</h2>\n<p>Share of objects whose box axis is within "
+        "0.3 rad of the truth (mod π), and the share the best single axis, chosen with hindsight, "
+        "gets on the same objects.</p>\n<table><tr><th>objects</th><th>count</th>"
+        "<th>axis right</th><th>constant axis</th><th>constant [rad]</th></tr>\n";
+    auto row = [&](const std::string& name, const Json& h) {
+        *html += "<tr><td>" + Escape(name) + "</td><td>" + std::to_string(h.value("objects", 0)) +
+                 "</td><td>" + Fixed(h["share_right"]) + "</td><td>" + Fixed(h["constant_share"]) +
+                 "</td><td>" + Fixed(h["constant_axis_rad"]) + "</td></tr>\n";
+    };
+    row("all", m["heading_axis"]);
+    if (m.contains("dense") && m["dense"].contains("heading_axis")) {
+        row("≥ " + std::to_string(m["dense"].value("min_cluster_points", 0)) + " cluster points",
+            m["dense"]["heading_axis"]);
+    }
+    *html += "</table>\n";
+}
+
 void MetricsTables(const Json& m, std::string* html) {
     *html +=
         "<h2>Table 1: R² per target (the paper's \"accuracy\") and mean IoU</h2>\n<table><tr>"
@@ -94,6 +116,7 @@ void MetricsTables(const Json& m, std::string* html) {
              Fixed(m["aoe"]) + "</td><td>" + Fixed(m["aoe_mod_pi"]) + "</td>";
     for (const auto& t : kTargets) *html += "<td>" + Fixed(m["mae"][t]) + "</td>";
     *html += "</tr></table>\n";
+    HeadingAxisTable(m, html);
 
     if (m.contains("timing_ms")) {
         *html += "<h2>Table 2: inference time per module [ms per object]</h2>\n<table><tr>";
@@ -115,17 +138,23 @@ void BreakdownTable(const Json& m, std::string* html) {
     *html +=
         "<h2>By distance band [m] and camera</h2>\n<table><tr><th>group</th><th>objects</th>"
         "<th>IoU3D</th><th>IoU BEV</th><th>ATE [m]</th><th>median [m]</th><th>AOE [rad]</th>"
-        "<th>fallbacks</th></tr>\n";
+        "<th>axis right</th><th>constant axis</th><th>fallbacks</th></tr>\n";
     auto row = [&](const std::string& name, const Json& g) {
+        const Json axis = g.value("heading_axis", Json::object());
         *html += "<tr><td>" + Escape(name) + "</td><td>" + std::to_string(g.value("instances", 0)) +
                  "</td><td>" + Fixed(g["iou3d_mean"]) + "</td><td>" + Fixed(g["iou_bev_mean"]) +
                  "</td><td>" + Fixed(g["ate"], 2) + "</td><td>" + Fixed(g["ate_median"], 2) +
-                 "</td><td>" + Fixed(g["aoe"]) + "</td><td>" +
+                 "</td><td>" + Fixed(g["aoe"]) + "</td><td>" + Fixed(axis["share_right"]) +
+                 "</td><td>" + Fixed(axis["constant_share"]) + "</td><td>" +
                  std::to_string(g.value("fallbacks", 0)) + "</td></tr>\n";
     };
     for (auto it = m["by_distance_m"].begin(); it != m["by_distance_m"].end(); ++it)
         row(it.key(), it.value());
     if (m.contains("within_50m")) row("within 50 m", m["within_50m"]);
+    if (m.contains("dense")) {
+        row("≥ " + std::to_string(m["dense"].value("min_cluster_points", 0)) + " cluster points",
+            m["dense"]);
+    }
     for (auto it = m["by_camera"].begin(); it != m["by_camera"].end(); ++it)
         row(it.key(), it.value());
     *html += "</table>\n";

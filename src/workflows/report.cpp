@@ -51,6 +51,8 @@ std::string ObjectsJson(const std::vector<const ObjectRecord*>& objects, const E
             {"distance", o.gt_box.center.head<2>().norm()},
             {"frustum_points", o.observation.frustum_points},
             {"cluster_points", o.observation.cluster_points},
+            {"chosen_cluster_points", d.cluster_points},
+            {"heading_source", HeadingSourceName(d.heading_source)},
             {"fallback", d.fallback},
             {"empty", d.empty},
             {"right_cluster",
@@ -66,6 +68,19 @@ std::string ObjectsJson(const std::vector<const ObjectRecord*>& objects, const E
     }
     return Json{{"objects", list}}.dump(1);
 }
+
+namespace {
+
+// The heading's axis beside the best constant axis on the same objects.
+Json HeadingAxisJson(const HeadingAxisMetrics& h) {
+    return Json{{"objects", h.objects},
+                {"tolerance_rad", kHeadingAxisTolerance},
+                {"share_right", JsonNumber(h.share_right)},
+                {"constant_share", JsonNumber(h.constant_share)},
+                {"constant_axis_rad", JsonNumber(h.constant_axis)}};
+}
+
+}  // namespace
 
 std::string MetricsJson(const RunInfo& info, const EvalResult& eval, const Detector& detector) {
     const BoxMetrics& m = eval.metrics;
@@ -103,6 +118,7 @@ std::string MetricsJson(const RunInfo& info, const EvalResult& eval, const Detec
     j["ase"] = JsonNumber(m.ase);
     j["aoe"] = JsonNumber(m.aoe);
     j["aoe_mod_pi"] = JsonNumber(m.aoe_mod_pi);
+    j["heading_axis"] = HeadingAxisJson(m.heading);
     j["timing_ms"] = {
         {"frustum", eval.frustum.mean},
         {"ground", eval.ground.mean},
@@ -125,6 +141,7 @@ std::string MetricsJson(const RunInfo& info, const EvalResult& eval, const Detec
                     {"ate", JsonNumber(g.metrics.ate)},
                     {"ate_median", JsonNumber(g.metrics.ate_median)},
                     {"aoe", JsonNumber(g.metrics.aoe)},
+                    {"heading_axis", HeadingAxisJson(g.metrics.heading)},
                     {"fallbacks", g.fallbacks}};
     };
     Json by_distance = Json::object(), by_camera = Json::object();
@@ -133,6 +150,8 @@ std::string MetricsJson(const RunInfo& info, const EvalResult& eval, const Detec
     j["by_distance_m"] = by_distance;
     j["by_camera"] = by_camera;
     j["within_50m"] = group_json(eval.within_50m);
+    j["dense"] = group_json(eval.dense);
+    j["dense"]["min_cluster_points"] = kDenseClusterPoints;
     j["config"] = nlohmann::json::parse(DetectorConfigJson(detector.config()));
     Json learners = Json::array();
     for (const auto& [name, model] : TrainedModels(detector)) {
@@ -155,18 +174,24 @@ std::string MetricsJson(const RunInfo& info, const EvalResult& eval, const Detec
 
 std::string BreakdownTable(const EvalResult& eval) {
     std::string out =
-        "By distance band [m] and camera: 3D IoU, BEV IoU, centre error (mean, median), AOE\n";
-    out += "group            objects  IoU3D IoUBEV  ATE[m] median  AOE[rad] fallbacks\n";
+        "By distance band [m] and camera: 3D IoU, BEV IoU, centre error (mean, median), AOE, and\n"
+        "the share of axes within 0.3 rad (mod pi) beside the best constant axis' share\n";
+    out +=
+        "group            objects  IoU3D IoUBEV  ATE[m] median  AOE[rad] axis%  const% "
+        "fallbacks\n";
     auto row = [&out](const MetricsGroup& g) {
-        char line[160];
-        std::snprintf(line, sizeof line, "%-16s %7d %6.3f %6.3f %7.2f %6.2f %8.3f %9d\n",
-                      g.name.c_str(), g.metrics.instances, g.metrics.iou3d_mean,
-                      g.metrics.iou_bev_mean, g.metrics.ate, g.metrics.ate_median, g.metrics.aoe,
-                      g.fallbacks);
+        char line[192];
+        const HeadingAxisMetrics& h = g.metrics.heading;
+        std::snprintf(line, sizeof line,
+                      "%-16s %7d %6.3f %6.3f %7.2f %6.2f %8.3f %5.1f %6.1f %9d\n", g.name.c_str(),
+                      g.metrics.instances, g.metrics.iou3d_mean, g.metrics.iou_bev_mean,
+                      g.metrics.ate, g.metrics.ate_median, g.metrics.aoe, 100.0 * h.share_right,
+                      100.0 * h.constant_share, g.fallbacks);
         out += line;
     };
     for (const MetricsGroup& g : eval.by_distance) row(g);
     row(eval.within_50m);
+    row(eval.dense);
     for (const MetricsGroup& g : eval.by_camera) row(g);
     return out;
 }
@@ -219,6 +244,19 @@ std::string Table1(const std::vector<std::pair<std::string, const EvalResult*>>&
         out += line;
         for (double v : m.mae) out += Format(" %4.2f", v);
         out += "\n";
+    }
+    out +=
+        "\nHeading axis within 0.3 rad (mod pi) against the best constant axis on the same "
+        "objects\n";
+    out += "set      objects  axis%  const%   dense objects  axis%  const%\n";
+    for (const auto& [name, eval] : rows) {
+        const HeadingAxisMetrics& h = eval->metrics.heading;
+        const HeadingAxisMetrics& d = eval->dense.metrics.heading;
+        out += name + std::string(8 - std::min<size_t>(8, name.size()), ' ') +
+               Format(" %7.0f", h.objects) + Format(" %6.1f", 100.0 * h.share_right) +
+               Format(" %7.1f", 100.0 * h.constant_share) + Format(" %15.0f", d.objects) +
+               Format(" %6.1f", 100.0 * d.share_right) +
+               Format(" %7.1f", 100.0 * d.constant_share) + "\n";
     }
     return out;
 }

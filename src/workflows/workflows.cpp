@@ -167,6 +167,22 @@ CollectResult CollectObjects(const Dataset& dataset, const Detector& detector,
     return result;
 }
 
+TrainTimes TrainDetector(const std::vector<const ObjectRecord*>& train,
+                         const std::vector<TrainingSample>& extra, Detector* detector) {
+    if (extra.empty()) return TrainDetector(train, detector);
+    std::vector<TrainingSample> samples;
+    samples.reserve(train.size() + extra.size());
+    for (const ObjectRecord* record : train) {
+        samples.push_back(detector->Sample(record->observation, record->gt_box));
+    }
+    samples.insert(samples.end(), extra.begin(), extra.end());
+    TrainTimes times;
+    const Stopwatch watch;
+    detector->Fit(samples, &times.features_fit_s, &times.regression_fit_s);
+    times.total_s = watch.Seconds();
+    return times;
+}
+
 TrainTimes TrainDetector(const std::vector<const ObjectRecord*>& train, Detector* detector) {
     if (train.empty()) throw std::invalid_argument("training: no training objects");
     std::vector<const ObjectObservation*> observations;
@@ -190,8 +206,9 @@ void AddBreakdowns(const std::vector<const ObjectRecord*>& objects, const std::v
     std::map<std::string, std::vector<size_t>> cameras;
     constexpr size_t kBands = std::size(kDistanceBandEdges);
     std::vector<std::vector<size_t>> bands(kBands);
-    std::vector<size_t> near;
+    std::vector<size_t> near, dense;
     for (size_t i = 0; i < objects.size(); ++i) {
+        if (result->detections[i].cluster_points >= kDenseClusterPoints) dense.push_back(i);
         cameras[objects[i]->camera].push_back(i);
         const double distance = truth[i].center.head<2>().norm();
         size_t band = 0;
@@ -219,6 +236,7 @@ void AddBreakdowns(const std::vector<const ObjectRecord*>& objects, const std::v
     }
     for (const auto& [name, members] : cameras) result->by_camera.push_back(group(name, members));
     result->within_50m = group("within 50 m", near);
+    result->dense = group(">= " + std::to_string(kDenseClusterPoints) + " points", dense);
 }
 
 }  // namespace

@@ -62,6 +62,9 @@ double HeadingDifference(double yaw_a, double yaw_b);
 /// Heading difference modulo pi, in [0, pi/2]: for methods that cannot tell front from back.
 double HeadingDifferenceModPi(double yaw_a, double yaw_b);
 
+/// The axis of a heading: the angle modulo pi, in [0, pi).
+double AxisAngle(double yaw);
+
 /// Whether every field of the box is finite and its sizes are positive.
 bool IsValidBox(const Box3D& box);
 

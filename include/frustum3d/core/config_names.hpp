@@ -12,6 +12,7 @@
 #include "frustum3d/core/dbscan.hpp"
 #include "frustum3d/core/detector.hpp"
 #include "frustum3d/core/ground.hpp"
+#include "frustum3d/core/lshape.hpp"
 
 namespace frustum3d {
 
@@ -39,6 +40,11 @@ inline constexpr EnumName<BoxRegressorConfig::Yaw> kYawNames[] = {
     {BoxRegressorConfig::Yaw::kRaw, "raw"},
     {BoxRegressorConfig::Yaw::kSinCos, "sin-cos"},
     {BoxRegressorConfig::Yaw::kAxis, "axis"}};
+
+inline constexpr EnumName<LShapeConfig::Criterion> kLShapeCriterionNames[] = {
+    {LShapeConfig::Criterion::kArea, "area"},
+    {LShapeConfig::Criterion::kCloseness, "closeness"},
+    {LShapeConfig::Criterion::kVariance, "variance"}};
 
 /// The name of an enum value in its table.
 template <typename Enum, size_t N>

@@ -17,6 +17,7 @@
 #include <utility>
 #include <vector>
 
+#include "frustum3d/core/axis_choice.hpp"
 #include "frustum3d/core/box_fit.hpp"
 #include "frustum3d/core/box_regressor.hpp"
 #include "frustum3d/core/cluster_choice.hpp"
@@ -75,6 +76,7 @@ struct DetectorConfig {
     double anchor_length = 4.5;
     double anchor_width = 1.9;
     HeadingSnapConfig heading_snap;  ///< step 4: the learned heading onto the L-shape's
+    AxisChoiceConfig axis_choice;    ///< step 4: the learned axis or the cluster's rectangle's
     FrontChoiceConfig front_choice;  ///< step 4: the learned heading or its reverse
     BoxFitConfig box_fit;            ///< step 4: the box moved along its ray to hold the points
 
@@ -214,11 +216,13 @@ struct StageTimes {
 
 /// The answer to one proposal.
 struct Detection {
-    Box3D box;              ///< LiDAR frame
-    double score = 0.0;     ///< 2D score x cluster quality x confidence (DetectionScore)
-    bool fallback = false;  ///< no cluster was found
-    bool empty = false;     ///< no points at all: the prior box
-    int candidate = -1;     ///< the observation's candidate the box describes (-1: fallback)
+    Box3D box;               ///< LiDAR frame
+    double score = 0.0;      ///< 2D score x cluster quality x confidence (DetectionScore)
+    bool fallback = false;   ///< no cluster was found
+    bool empty = false;      ///< no points at all: the prior box
+    int candidate = -1;      ///< the observation's candidate the box describes (-1: fallback)
+    int cluster_points = 0;  ///< points of the cluster the box describes
+    HeadingSource heading_source = HeadingSource::kLearned;  ///< where its axis came from
     /// The front check's evidence for the box's front (FrontChoice::margin) [rad]; 0 without
     /// the check.
     double front_margin = 0.0;
@@ -269,7 +273,7 @@ class Detector {
     /// A trained detector from its parts (model files).
     Detector(DetectorConfig config, FeatureExtractor features, BoxRegressor regressor,
              PriorBox prior, ClusterScorer scorer = {}, ClusterScorer confidence = {},
-             FrontChooser front = {});
+             FrontChooser front = {}, AxisChooser axis = {});
     /// A trained per-class detector from its class models, one per config.classes entry (those of
     /// skipped classes untrained). Throws std::invalid_argument when they do not match.
     Detector(DetectorConfig config, std::vector<Detector> class_models,
@@ -343,6 +347,9 @@ class Detector {
     /// The front check (front_choice.hpp): unfitted when it is off, when training had fewer than
     /// its min_objects objects (null in the model file), and on a per-class detector itself.
     const FrontChooser& front_chooser() const { return front_; }
+    /// The axis check (axis_choice.hpp): unfitted when it is off, when training had fewer than
+    /// its min_objects objects (absent from the model file), and on a per-class detector itself.
+    const AxisChooser& axis_chooser() const { return axis_; }
 
     /// The candidate an observation's box is made from: the scorer's pick for a deferred choice
     /// (once trained), else the observation's own chosen_candidate.
@@ -374,6 +381,11 @@ class Detector {
     ChosenCluster Chosen(const ObjectObservation& observation) const;
     // Candidate k of an observation (-1 or its own chosen_candidate: the observation's fields).
     ChosenCluster Candidate(const ObjectObservation& observation, int k) const;
+    // After the box learners: the axis check, on the training rows' described candidates (as
+    // FitFront), with the learned axis of each row read out of fold.
+    void FitAxis(const std::vector<TrainingSample>& samples,
+                 const std::vector<std::pair<size_t, Eigen::Index>>& rows, const Eigen::MatrixXd& X,
+                 const std::vector<Box3D>& boxes, const std::vector<Eigen::Vector3d>& centroids);
     void FitScorer(const std::vector<TrainingSample>& samples);
     // After FitScorer: the confidence, on the chosen candidate of every training frustum with
     // cues (1 when it is the right one, 0 when not or when no candidate holds the object).
@@ -417,9 +429,13 @@ class Detector {
     ClusterScorer scorer_;
     ClusterScorer confidence_;
     FrontChooser front_;
+    AxisChooser axis_;
     std::vector<Detector> class_models_;  // per-class detectors, config_.classes order
     std::vector<SkippedClass> skipped_;
 };
+
+/// Whether a detector keeps each cluster's outline (the front check or the axis check is on).
+bool KeepsOutlines(const DetectorConfig& config);
 
 /// A detector's trained models with their class: {"", the detector} for one model of every class,
 /// {class, its model} for each trained class model of a per-class detector.

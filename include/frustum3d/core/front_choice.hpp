@@ -19,6 +19,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <memory>
 
 #include "frustum3d/core/box3d.hpp"
@@ -45,6 +46,11 @@ struct ClusterOutline {
     OutlinePoints grown;
     int cluster_points = 0;    ///< the whole cluster's point count (not the grown ones)
     double ego_bearing = 0.0;  ///< the frustum ray's bearing from the vehicle's forward axis [rad]
+    /// The proposal's 2D box as angles from its camera's optical axis (FeatureContext::box_angles:
+    /// left, top, right, bottom) [rad] for the axis check; NaN when unknown (older stores).
+    std::array<double, 4> box_angles = {kUnknownAngle, kUnknownAngle, kUnknownAngle, kUnknownAngle};
+    bool truncated = false;  ///< the 2D box touches the image's border
+    static constexpr double kUnknownAngle = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// The outline of `cluster` (object frame): every k-th point for clusters beyond the cap, and

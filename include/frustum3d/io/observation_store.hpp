@@ -20,7 +20,10 @@
 //   outline_offsets.npy  (D+1,) i8  described candidate d's outline is rows [o_d, o_d+1) of:
 //   outlines.npy         (P, 3) f8  its outline's points (object frame; none when the front
 //                                   check is off)
-//   outline_meta.npy     (D, 2) f8  its outline's cluster point count and ego bearing [rad]
+//   outline_meta.npy     (D, 7) f8  its outline's cluster point count, ego bearing [rad], the
+//                                   2D box as angles (left, top, right, bottom) [rad] and
+//                                   whether it is truncated (0/1); version 6 stores have the
+//                                   first two columns only
 //   outline_grown_offsets.npy (D+1,) i8 and outline_grown.npy (G, 3) f8: the same for the scan
 //                                   points grown from it (ScanGrowthConfig; version 6 on)
 
@@ -37,8 +40,9 @@ namespace frustum3d {
 /// Version 2: the configuration holds the per-class settings (DetectorConfig::classes). Version 4:
 /// the front check's settings and the described candidates' outlines. Version 5: the cluster
 /// split's settings in the configuration. Version 6: the outlines' grown points (version 5 stores
-/// still read: their configuration grows nothing).
-inline constexpr int kObservationStoreVersion = 6;
+/// still read: their configuration grows nothing). Version 7: the outlines' 2D boxes and the axis
+/// check's settings (version 5 and 6 stores still read, without them).
+inline constexpr int kObservationStoreVersion = 7;
 
 /// The largest index.json read [bytes]: 256 MiB, about 1.5 M objects of ~170 bytes; parsing takes
 /// about 6 bytes of memory a byte of JSON.
@@ -77,6 +81,12 @@ void WriteObservationStore(const std::string& dir, const ObservationStore& store
 /// (or one above kMaxStoreIndexBytes / kMaxStoreArrayBytes),
 /// another format version, arrays whose shapes disagree, or offsets out of range.
 ObservationStore ReadObservationStore(const std::string& dir);
+
+/// Whether samples observed with `store` may train a detector of `config`: the two agree on
+/// everything steps 1-3 read (the learners, their targets, the axis check, the heading snap, the
+/// box fit and the class size threshold may differ). Outlines must exist where `config` checks
+/// with them.
+bool ObservedAlike(const DetectorConfig& store, const DetectorConfig& config);
 
 /// One store from many (shards): the objects in dataset order (frame, then object index), so
 /// that shards merge into what one unsharded run writes. Throws std::invalid_argument when the

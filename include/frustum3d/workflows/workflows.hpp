@@ -96,6 +96,11 @@ struct TrainTimes {
 /// Fits a detector (config from `detector`) on training objects.
 TrainTimes TrainDetector(const std::vector<const ObjectRecord*>& train, Detector* detector);
 
+/// The same with more training samples beside the objects (observation stores of other datasets,
+/// observed with the detector's steps 1-3: ObservedAlike). The objects come first.
+TrainTimes TrainDetector(const std::vector<const ObjectRecord*>& train,
+                         const std::vector<TrainingSample>& extra, Detector* detector);
+
 /// Mean and standard deviation of per-object times [ms].
 struct TimeSummary {
     double mean = 0.0;
@@ -112,14 +117,20 @@ struct MetricsGroup {
 /// Distance bands (BEV distance of the true centre from the LiDAR) of EvalResult::by_distance [m].
 inline constexpr double kDistanceBandEdges[] = {0.0, 10.0, 20.0, 30.0, 50.0, 80.0};
 
+/// Clusters of at least this many points make EvalResult::dense.
+inline constexpr int kDenseClusterPoints = 30;
+
 struct EvalResult {
     BoxMetrics metrics;
     std::vector<MetricsGroup> by_distance;  ///< 0-10, 10-20, 20-30, 30-50, 50-80, 80+ m
     std::vector<MetricsGroup> by_camera;    ///< in name order
     MetricsGroup within_50m;                ///< nuScenes' car range
-    std::vector<Detection> detections;      ///< one per object, in input order
-    int fallbacks = 0;                      ///< objects without a cluster
-    int empties = 0;                        ///< objects whose frustum had no point left
+    /// Objects whose cluster has at least kDenseClusterPoints points: where a heading can be
+    /// read from the shape, so where it is compared with the best constant axis.
+    MetricsGroup dense;
+    std::vector<Detection> detections;  ///< one per object, in input order
+    int fallbacks = 0;                  ///< objects without a cluster
+    int empties = 0;                    ///< objects whose frustum had no point left
     /// The cluster choice against the ground truth: objects where some candidate cluster holds
     /// points of the true box, and of them those whose chosen cluster is the one holding most.
     int right_cluster_possible = 0;
