@@ -109,6 +109,7 @@ DetectorConfig FastConfig() {
     // The front check on, and with the fixtures' 150 training objects trained: every path runs.
     config.front_choice.min_points = 10;
     config.front_choice.min_objects = 100;
+    config.axis_choice.min_objects = 100;  // and the axis check
     return config;
 }
 

@@ -35,8 +35,10 @@ struct AxisChoiceConfig {
     /// Clusters with fewer points keep the learned axis; 0 = the check is off (the paper,
     /// --axis-check-points 0). Per-class models check vehicles only (ClassConfig).
     int min_points = 5;
-    /// A model trained on fewer objects of at least min_points points has no check.
-    int min_objects = 100;
+    /// A model trained on fewer objects of at least min_points points has no check: as for the
+    /// front check, boosted trees on fewer learn the training frames (the demo's 100-odd
+    /// trucks: truck AOE 1.35 -> 1.60 with a check, AP 0.47 -> 0.44).
+    int min_objects = 200;
     /// The training rows are cut into this many contiguous folds (dataset order, so mostly
     /// apart in time); the learned axis of each fold's rows comes from learners fitted on the
     /// others (>= 2).
