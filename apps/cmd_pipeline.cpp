@@ -52,6 +52,7 @@ struct DetectorArgs {
     int heading_snap_points = defaults.heading_snap.min_points;
     int front_check_points = defaults.front_choice.min_points;
     int axis_check_points = defaults.axis_choice.min_points;
+    int projection_fit_points = defaults.projection_fit.max_points;
     std::string axis_check_criterion =
         NameOf(defaults.axis_choice.lshape.criterion, kLShapeCriterionNames);
     double front_check_reach = defaults.front_choice.scan_growth.reach;
@@ -192,6 +193,12 @@ struct DetectorArgs {
                              "or the least variance of their distances to them")
                 ->check(CLI::IsMember(NamesOf(kLShapeCriterionNames))),
             command
+                ->add_option("--projection-fit-points", projection_fit_points,
+                             "The 2D-3D box constraint: a cluster of fewer points takes the "
+                             "depth along its ray at which its box projects onto its 2D box "
+                             "(0 = off, as the paper)")
+                ->check(CLI::NonNegativeNumber),
+            command
                 ->add_option("--front-check-reach", front_check_reach,
                              "The front check reads a cluster the image's border cuts together "
                              "with the scan points joined to it beyond the frustum, up to this "
@@ -288,6 +295,7 @@ struct DetectorArgs {
                                                 "--box-fit",
                                                 "--box-fit-margin",
                                                 "--axis-check-points",
+                                                "--projection-fit-points",
                                                 "--axis-check-criterion"};
         for (const CLI::Option* option : options) {
             const std::string name = "--" + option->get_lnames().front();
@@ -322,6 +330,9 @@ struct DetectorArgs {
                                            "(observed with both checks off)");
             }
             config.axis_choice.min_points = axis_check_points;
+        }
+        if (Given("--projection-fit-points")) {
+            config.projection_fit.max_points = projection_fit_points;
         }
         if (Given("--axis-check-criterion")) {
             config.axis_choice.lshape.criterion = mine.axis_choice.lshape.criterion;
@@ -367,6 +378,9 @@ struct DetectorArgs {
             config.front_choice.min_points = front_check_points;
         }
         if (use("--axis-check-points")) config.axis_choice.min_points = axis_check_points;
+        if (use("--projection-fit-points")) {
+            config.projection_fit.max_points = projection_fit_points;
+        }
         if (use("--axis-check-criterion")) {
             config.axis_choice.lshape.criterion =
                 ValueOf(axis_check_criterion, kLShapeCriterionNames);

@@ -182,9 +182,12 @@ TEST(Cli, ExperimentAlsoTrainsOnAnotherDatasetsStore) {
     EXPECT_NE(result.output.find((dir / "other").string()), std::string::npos) << result.output;
     EXPECT_NE(result.output.find("other steps 1-3 settings"), std::string::npos) << result.output;
     // The axis check's options; --frame lidar has no check.
-    result = RunCli(experiment + "--axis-check-points 8 --axis-check-criterion variance --out " +
+    result = RunCli(experiment +
+                    "--axis-check-points 8 --axis-check-criterion variance "
+                    "--projection-fit-points 10 --out " +
                     metrics.string());
     ASSERT_EQ(result.exit_code, 0) << result.output;
+    EXPECT_EQ(ReadJson(metrics)["config"]["projection_fit"]["max_points"], 10);
     EXPECT_EQ(ReadJson(metrics)["config"]["axis_choice"]["min_points"], 8);
     EXPECT_EQ(ReadJson(metrics)["config"]["axis_choice"]["lshape"]["criterion"], "variance");
     result = RunCli(experiment + "--frame lidar --axis-check-points 8");

@@ -117,6 +117,36 @@ TEST(Tracker, StillObjectsReportZeroNotTheirCentresJitter) {
     EXPECT_EQ(moving_reports, 7);
 }
 
+// A sparse LiDAR's boxes of a parked car wander by metres between keyframes (nuScenes' 32 beams):
+// the still test then reads the centres' own scatter about the fitted line where it is wider than
+// the class's sigma. Three keyframes 0.5 s apart, the parked car's x off by -1.2, +1.2, +0.9 m:
+// the slope is 2.1 m/s; with the class's sigma of 0.5 m its standard error is 0.71 m/s (2.1 >
+// 2.5 x 0.71: moving), with the scatter's 0.78 m it is 1.10 m/s (2.1 < 2.5 x 1.10: still). A car
+// driving at 8 m/s with the same scatter reads 10.1 m/s, far above either.
+TEST(Tracker, CentresScatteringMoreThanTheClassSigmaWidenTheStillTest) {
+    Tracker tracker;
+    const double offsets[] = {-1.2, 1.2, 0.9};
+    std::vector<TrackOutput> out;
+    for (int k = 0; k < 3; ++k) {
+        const double t = 0.5 * k;
+        out = tracker.Update(
+            t, {Car(12.0 + offsets[k], 4.0), Car(-40.0 + 8.0 * t + offsets[k], -6.0)});
+    }
+    ASSERT_EQ(out.size(), 2u);
+    ASSERT_TRUE(out[0].velocity_known);
+    EXPECT_TRUE(out[0].still);
+    EXPECT_EQ(out[0].velocity, Eigen::Vector2d::Zero());
+    EXPECT_FALSE(out[1].still);
+    EXPECT_NEAR(out[1].velocity.x(), 10.1, 1e-9);
+    // Two centres show no scatter: the class's sigma decides (2.4 m in 0.5 s: moving).
+    Tracker two;
+    two.Update(0.0, {Car(12.0 - 1.2, 4.0)});
+    const auto second = two.Update(0.5, {Car(12.0 + 1.2, 4.0)});
+    ASSERT_TRUE(second[0].velocity_known);
+    EXPECT_FALSE(second[0].still);
+    EXPECT_NEAR(second[0].velocity.x(), 4.8, 1e-9);
+}
+
 TEST(Tracker, SlowMotionShowsOnceTheSpanOutgrowsTheJitter) {
     // A pedestrian walking 1.2 m/s along y, sampled at 10 Hz with exact centres, its velocity
     // reported from the second sample: the threshold 2.5 x 0.1 m / sqrt(sum (t - mean t)^2) is

@@ -30,6 +30,23 @@ double MedianDepth(const PointsView& points, const std::vector<int>& indices,
     return MedianInPlace(*scratch, 0.0);
 }
 
+// The proposal's 2D box in normalised image coordinates, with the camera seen from the object
+// frame.
+ProposalView ProposalViewOf(const PinholeCamera& camera, const Box2D& box,
+                            const Transform& T_object_lidar) {
+    ProposalView view;
+    view.T_cam_object = camera.T_cam_lidar * T_object_lidar.inverse(Eigen::Isometry);
+    const double fx = camera.K(0, 0), fy = camera.K(1, 1), cx = camera.K(0, 2), cy = camera.K(1, 2);
+    view.box = {(box.x1 - cx) / fx, (box.y1 - cy) / fy, (box.x2 - cx) / fx, (box.y2 - cy) / fy};
+    view.cut_left = box.x1 <= kImageBorderMargin;
+    view.cut_top = box.y1 <= kImageBorderMargin;
+    view.cut_right = box.x2 >= camera.width - kImageBorderMargin;
+    view.cut_bottom = box.y2 >= camera.height - kImageBorderMargin;
+    view.valid = fx > 0.0 && fy > 0.0 && std::isfinite(view.box.x1) && std::isfinite(view.box.x2) &&
+                 std::isfinite(view.box.y1) && std::isfinite(view.box.y2);
+    return view;
+}
+
 }  // namespace
 
 DetectorConfig DetectorConfig::Paper() {
@@ -44,6 +61,7 @@ DetectorConfig DetectorConfig::Paper() {
     config.heading_snap.max_difference_deg = 0.0;
     config.front_choice.min_points = 0;
     config.axis_choice.min_points = 0;
+    config.projection_fit.max_points = 0;
     config.box_fit.min_share = 0.0;
     return config;
 }
@@ -102,6 +120,7 @@ Detector::Detector(DetectorConfig config)
     }
     CheckScanGrowthConfig(check.scan_growth);
     CheckAxisChoiceConfig(config_.axis_choice);
+    CheckProjectionFitConfig(config_.projection_fit);
     // The checks' cues read heights above the ground and the heading against the frustum's
     // ray: in the LiDAR frame (the paper's) there is no check.
     if (config_.frame != ObjectFrame::kObject) {
@@ -395,6 +414,7 @@ void Detector::ObserveProposal(const PointsView& points, const PinholeCamera& ca
     if (config_.frame == ObjectFrame::kObject) {
         observation.T_object_lidar = ObjectFrameOf(observation.axis, plane);
     }
+    observation.proposal_view = ProposalViewOf(camera, proposal.box, observation.T_object_lidar);
     const int chosen_label = Segment(points, b.object, b.labels,
                                      {&camera, proposal.box, observation.axis, plane, &projected},
                                      &observation, &b.chosen);
@@ -828,6 +848,9 @@ Detection Detector::Regress(const ObjectObservation& observation, double score_2
     detection.heading_source = axis.source;
     // The fit first: the front check reads the cabin's setbacks against the box's ends (turning
     // the box end for end moves no edge of its footprint).
+    if (chosen.points < config_.projection_fit.max_points) {
+        in_frame = FitBoxToProposal(in_frame, observation.proposal_view, config_.projection_fit);
+    }
     in_frame = FitBoxToFootprint(in_frame, chosen.anchor->footprint, config_.box_fit);
     const FrontChoice heading =
         front_.Choose(in_frame, chosen.anchor->outline, config_.front_choice.min_points);

@@ -110,8 +110,18 @@ void Tracker::FitSlope(Track* track, double time, const Eigen::Vector2d& positio
         stp += dt * (o.position - mean_p);
     }
     track->velocity = stp / stt;
-    // The slope's standard error along each axis is sigma / sqrt(stt).
-    const double standard_error = MotionOf(track->detection_class).centre_sigma / std::sqrt(stt);
+    // The slope's standard error along each axis is sigma / sqrt(stt): sigma the class's, or the
+    // centres' own scatter about the fitted line where they scatter more (a sparse LiDAR's boxes
+    // of a parked car wander by metres between keyframes 0.5 s apart).
+    double sigma = MotionOf(track->detection_class).centre_sigma;
+    if (h.size() >= 3) {
+        double residual = 0.0;
+        for (const Observation& o : h) {
+            residual += (o.position - mean_p - (o.time - mean_t) * track->velocity).squaredNorm();
+        }
+        sigma = std::max(sigma, std::sqrt(residual / (2.0 * double(h.size() - 2))));
+    }
+    const double standard_error = sigma / std::sqrt(stt);
     track->still = track->velocity.norm() < config_.still_significance * standard_error;
 }
 

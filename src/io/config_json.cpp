@@ -207,6 +207,9 @@ void VisitConfig(Visitor& v, Config& c) {
     absent("axis_choice/lshape/min_distance", c.axis_choice.lshape.min_distance);
     absent("axis_choice/lshape/edge_band", c.axis_choice.lshape.edge_band);
     LearnerVisit(absent, "axis_choice/learner", c.axis_choice.learner);
+    v.Optional("projection_fit/max_points", c.projection_fit.max_points, 0);  // 2026-12-25
+    absent("projection_fit/search", c.projection_fit.search);
+    absent("projection_fit/step", c.projection_fit.step);
     v("box_fit/min_share", c.box_fit.min_share);
     v("box_fit/margin", c.box_fit.margin);
     v("classes", c.classes);

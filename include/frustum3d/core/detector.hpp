@@ -28,6 +28,7 @@
 #include "frustum3d/core/front_choice.hpp"
 #include "frustum3d/core/frustum.hpp"
 #include "frustum3d/core/ground.hpp"
+#include "frustum3d/core/projection_fit.hpp"
 
 namespace frustum3d {
 
@@ -75,10 +76,11 @@ struct DetectorConfig {
     /// to [m].
     double anchor_length = 4.5;
     double anchor_width = 1.9;
-    HeadingSnapConfig heading_snap;  ///< step 4: the learned heading onto the L-shape's
-    AxisChoiceConfig axis_choice;    ///< step 4: the learned axis or the cluster's rectangle's
-    FrontChoiceConfig front_choice;  ///< step 4: the learned heading or its reverse
-    BoxFitConfig box_fit;            ///< step 4: the box moved along its ray to hold the points
+    HeadingSnapConfig heading_snap;      ///< step 4: the learned heading onto the L-shape's
+    AxisChoiceConfig axis_choice;        ///< step 4: the learned axis or the cluster's rectangle's
+    FrontChoiceConfig front_choice;      ///< step 4: the learned heading or its reverse
+    ProjectionFitConfig projection_fit;  ///< step 4: the depth the 2D box implies (sparse ones)
+    BoxFitConfig box_fit;                ///< step 4: the box moved along its ray to hold the points
 
     /// Per-class models: one model per detection class here, each with its own learners, cluster
     /// scorer and prior box, and (class_settings) its class's segmentation and size anchor
@@ -160,6 +162,7 @@ struct ObjectObservation {
     /// nearest-to-axis candidate meanwhile).
     bool choice_deferred = false;
     FeatureContext feature_context;  ///< what step 3 knew besides the points
+    ProposalView proposal_view;      ///< the 2D box as its camera sees it (step 4's constraint)
     ObjectTimes times;               ///< steps 1-3
     /// A per-class detector: the class model that observed it (Detector::classes() index).
     int class_model = -1;

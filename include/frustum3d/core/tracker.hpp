@@ -60,9 +60,10 @@ struct TrackerConfig {
     /// passes either.
     double min_velocity_span = 0.4;
     /// A known velocity whose norm is smaller than this many of its per-axis standard errors
-    /// (ClassMotion::centre_sigma over the spread of the observation times) is reported as zero,
-    /// the track as still: a parked car's centre wanders by half a metre between views, which two
-    /// samples 0.5 s apart would read as 1 m/s. For centres that jitter exactly as centre_sigma
+    /// (ClassMotion::centre_sigma, or from three centres on the centres' own scatter about the
+    /// fitted line where that is wider, over the spread of the observation times) is reported as
+    /// zero, the track as still: a parked car's centre wanders by half a metre between views, which
+    /// two samples 0.5 s apart would read as 1 m/s. For centres that jitter exactly as centre_sigma
     /// says, a still object reads as moving in exp(-k^2 / 2) of the reports (4.4 % at 2.5); there
     /// is no hysteresis, so a track can pass between still and moving, and its velocity jumps
     /// from 0 to at least k standard errors. A still track's prediction is its last centre.
