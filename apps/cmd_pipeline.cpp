@@ -45,6 +45,7 @@ struct DetectorArgs {
     int min_samples = defaults.dbscan.min_samples;
     double reference_depth = defaults.dbscan.reference_depth;
     int min_samples_far = defaults.dbscan.min_samples_far;
+    int reference_scan_points = defaults.dbscan.reference_scan_points;
     double split_eps_ratio = defaults.split.eps_ratio;
     double split_growth = defaults.split.max_growth;
     double heading_snap = defaults.heading_snap.max_difference_deg;
@@ -135,6 +136,12 @@ struct DetectorArgs {
                 ->add_option("--min-samples-far", min_samples_far,
                              "DBSCAN: the floor of the range-adapted min-samples")
                 ->check(CLI::PositiveNumber),
+            command
+                ->add_option("--reference-scan-points", reference_scan_points,
+                             "DBSCAN: a scan of fewer points (a sparser LiDAR) scales "
+                             "min-samples by its share of this many, down to --min-samples-far "
+                             "(0 = off)")
+                ->check(CLI::NonNegativeNumber),
             command
                 ->add_option("--split-eps-ratio", split_eps_ratio,
                              "A cluster too large for one object is segmented again with this "
@@ -368,6 +375,9 @@ struct DetectorArgs {
         if (use("--min-samples")) config.dbscan.min_samples = min_samples;
         if (use("--range-adaptive")) config.dbscan.reference_depth = reference_depth;
         if (use("--min-samples-far")) config.dbscan.min_samples_far = min_samples_far;
+        if (use("--reference-scan-points")) {
+            config.dbscan.reference_scan_points = reference_scan_points;
+        }
         if (use("--split-eps-ratio")) config.split.eps_ratio = split_eps_ratio;
         if (use("--split-growth")) config.split.max_growth = split_growth;
         if (use("--centre")) config.regression.centre = ValueOf(centre, kCentreNames);

@@ -188,8 +188,12 @@ TEST(Cli, ExperimentAlsoTrainsOnAnotherDatasetsStore) {
                     metrics.string());
     ASSERT_EQ(result.exit_code, 0) << result.output;
     EXPECT_EQ(ReadJson(metrics)["config"]["projection_fit"]["max_points"], 10);
+    EXPECT_EQ(ReadJson(metrics)["config"]["dbscan"]["reference_scan_points"], 100000);
     EXPECT_EQ(ReadJson(metrics)["config"]["axis_choice"]["min_points"], 8);
     EXPECT_EQ(ReadJson(metrics)["config"]["axis_choice"]["lshape"]["criterion"], "variance");
+    result = RunCli(experiment + "--reference-scan-points 0 --out " + metrics.string());
+    ASSERT_EQ(result.exit_code, 0) << result.output;
+    EXPECT_EQ(ReadJson(metrics)["config"]["dbscan"]["reference_scan_points"], 0);
     result = RunCli(experiment + "--frame lidar --axis-check-points 8");
     EXPECT_NE(result.exit_code, 0);
     EXPECT_NE(result.output.find("--axis-check-points needs --frame object"), std::string::npos)

@@ -462,6 +462,27 @@ TEST(Dbscan, RangeAdaptationFollowsTheInverseSquareDownToTheFloor) {
     EXPECT_EQ(config.AtDepth(1000.0).min_samples, 1);
 }
 
+TEST(Dbscan, SensorAdaptationScalesBySharePointsDownToTheFloor) {
+    DbscanConfig config;
+    config.min_samples = 20;
+    config.reference_scan_points = 100000;
+    config.min_samples_far = 2;
+    EXPECT_EQ(config.AtScanPoints(106000).min_samples, 20);  // a 64-beam scan: unchanged
+    EXPECT_EQ(config.AtScanPoints(100000).min_samples, 20);
+    EXPECT_EQ(config.AtScanPoints(34000).min_samples, 7);  // nuScenes' 32 beams: round(6.8)
+    EXPECT_EQ(config.AtScanPoints(1000).min_samples, 2);   // the floor
+    EXPECT_EQ(config.AtScanPoints(0).min_samples, 2);
+    EXPECT_EQ(config.AtScanPoints(-5).min_samples, 2);
+    EXPECT_EQ(config.AtScanPoints(34000).eps, config.eps);
+    // Then the range adaptation on top: 7 * (20 / 40)^2 = 1.75 -> the floor.
+    EXPECT_EQ(config.AtScanPoints(34000).AtDepth(40.0).min_samples, 2);
+    config.reference_scan_points = 0;
+    EXPECT_EQ(config.AtScanPoints(1000).min_samples, 20);  // off
+    config.reference_scan_points = 100000;
+    config.min_samples_far = 0;  // a floor below 1 still leaves a valid min_samples
+    EXPECT_EQ(config.AtScanPoints(10).min_samples, 1);
+}
+
 // A wedge of a real KITTI scan (above the road, 5-45 m ahead): real geometry, checked exactly.
 TEST(Dbscan, RealKittiWedgeMatchesBruteForce) {
     FRUSTUM3D_REQUIRE_SHARED("data/kitti/training/velodyne/000001.bin");

@@ -367,8 +367,13 @@ TEST(Detector, RangeAdaptedSegmentationFindsASparseFarCar) {
 
     DetectorConfig config = FastConfig();
     config.dbscan.reference_depth = 0.0;
+    config.dbscan.reference_scan_points = 0;  // the range alone (this cloud is a small scan)
     const auto fixed = Detector(config).Observe(points, {camera}, {{0, *box2d, 1.0}});
     EXPECT_TRUE(fixed[0].fallback);
+    // The scan's own sparseness (1700-odd points) lowers min_samples too.
+    config.dbscan.reference_scan_points = 100000;
+    EXPECT_FALSE(Detector(config).Observe(points, {camera}, {{0, *box2d, 1.0}})[0].fallback);
+    config.dbscan.reference_scan_points = 0;
     config.dbscan.reference_depth = 20.0;
     const auto adapted = Detector(config).Observe(points, {camera}, {{0, *box2d, 1.0}});
     EXPECT_FALSE(adapted[0].fallback);

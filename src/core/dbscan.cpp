@@ -642,6 +642,15 @@ DbscanConfig DbscanConfig::AtDepth(double depth) const {
     return out;
 }
 
+DbscanConfig DbscanConfig::AtScanPoints(int64_t scan_points) const {
+    DbscanConfig out = *this;
+    if (reference_scan_points <= 0 || scan_points >= reference_scan_points) return out;
+    const double share = double(std::max<int64_t>(scan_points, 0)) / reference_scan_points;
+    const double scaled = std::round(min_samples * share);
+    out.min_samples = std::min(min_samples, std::max(std::max(1, min_samples_far), int(scaled)));
+    return out;
+}
+
 std::vector<int> Dbscan(const PointsView& points, const DbscanConfig& config) {
     std::vector<int> indices(points.cols());
     std::iota(indices.begin(), indices.end(), 0);

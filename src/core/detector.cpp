@@ -52,8 +52,9 @@ ProposalView ProposalViewOf(const PinholeCamera& camera, const Box2D& box,
 DetectorConfig DetectorConfig::Paper() {
     DetectorConfig config;
     config.cluster.rule = ClusterChoiceConfig::Rule::kLargest;
-    config.dbscan.reference_depth = 0.0;  // one min_samples for every frustum
-    config.split.eps_ratio = 0.0;         // DBSCAN's clusters as they are
+    config.dbscan.reference_depth = 0.0;      // one min_samples for every frustum
+    config.dbscan.reference_scan_points = 0;  // and every sensor
+    config.split.eps_ratio = 0.0;             // DBSCAN's clusters as they are
     config.features.blocks = {"esf", "statistics"};
     config.features.esf.samples = 20000;  // the original ESF's
     config.regression = BoxRegressorConfig::Paper();
@@ -403,10 +404,12 @@ void Detector::ObserveProposal(const PointsView& points, const PinholeCamera& ca
 
     watch.Restart();
     observation.axis = FrustumAxisOf(camera, proposal.box);
+    // The sensor's density first (the scan's point count), then the frustum's depth.
+    const DbscanConfig sensor = config_.dbscan.AtScanPoints(points.cols());
     const DbscanConfig dbscan =
-        config_.dbscan.reference_depth > 0.0
-            ? config_.dbscan.AtDepth(MedianDepth(points, b.object, observation.axis, &b.depths))
-            : config_.dbscan;
+        sensor.reference_depth > 0.0
+            ? sensor.AtDepth(MedianDepth(points, b.object, observation.axis, &b.depths))
+            : sensor;
     observation.clusters = Dbscan(points, b.object, dbscan, &b.labels, &b.dbscan, nullptr);
     observation.clusters =
         SplitOversizedClusters(points, b.object, dbscan, config_.split, config_.anchor_length,

@@ -157,6 +157,8 @@ void VisitConfig(Visitor& v, Config& c) {
     v("dbscan/min_samples", c.dbscan.min_samples);
     v("dbscan/reference_depth", c.dbscan.reference_depth);
     v("dbscan/min_samples_far", c.dbscan.min_samples_far);
+    // Added 2026-12-25 (session 20); older files had one min_samples for every sensor.
+    v.Optional("dbscan/reference_scan_points", c.dbscan.reference_scan_points, 0);
     v.Enum("dbscan/algorithm", c.dbscan.algorithm, kDbscanAlgorithmNames);
     v("split/eps_ratio", c.split.eps_ratio);
     v("split/max_growth", c.split.max_growth);

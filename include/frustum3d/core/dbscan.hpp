@@ -44,10 +44,19 @@ struct DbscanConfig {
     /// 0.354 to 0.424, and cars beyond 80 m from 0.12 to 0.32.
     double reference_depth = 20.0;
     int min_samples_far = 2;  ///< the floor of the range-adapted min_samples (>= 1)
+    /// Sensor adaptation (AtScanPoints): a scan of fewer points than this comes from a sparser
+    /// LiDAR (nuScenes' 32 beams: about 34 000 points; PandaSet's 64: 106 000; KITTI's 64:
+    /// 120 000), whose surfaces hold fewer points at every depth, so min_samples shrinks by the
+    /// scan's share of it, down to min_samples_far. 0 = off (one min_samples for every sensor).
+    /// Dbscan() itself ignores it; the detector applies it once per frame.
+    int reference_scan_points = 100000;
 
     /// The settings for a frustum whose points lie at `depth` [m] from the sensor (the config
     /// itself when range adaptation is off or depth is not beyond reference_depth).
     DbscanConfig AtDepth(double depth) const;
+    /// The configuration for a scan of `scan_points` points (itself when the adaptation is off or
+    /// the scan holds at least reference_scan_points).
+    DbscanConfig AtScanPoints(int64_t scan_points) const;
 };
 
 /// Reusable buffers for repeated calls (one per thread): after the first few frustums the hot path
