@@ -95,6 +95,8 @@ py::dict DetectOutputs(size_t n, const std::vector<size_t>& at,
     std::vector<Box3D> boxes(n, Box3D{Eigen::Vector3d::Constant(kNaN), kNaN, kNaN, kNaN, kNaN});
     std::vector<double> scores(n, 0.0), front_margins(n, 0.0);
     std::vector<int> frustum_points(n, 0), cluster_points(n, 0);
+    py::list heading_sources;
+    for (size_t i = 0; i < n; ++i) heading_sources.append(py::none());
     py::array_t<bool> fallback{py::ssize_t(n)}, empty{py::ssize_t(n)}, served{py::ssize_t(n)};
     for (auto* flags : {&fallback, &empty, &served}) {
         std::fill(flags->mutable_data(), flags->mutable_data() + n, false);
@@ -104,6 +106,7 @@ py::dict DetectOutputs(size_t n, const std::vector<size_t>& at,
         boxes[i] = detections[j].box;
         scores[i] = detections[j].score;
         front_margins[i] = detections[j].front_margin;
+        heading_sources[i] = HeadingSourceName(detections[j].heading_source);
         fallback.mutable_at(i) = detections[j].fallback;
         empty.mutable_at(i) = detections[j].empty;
         served.mutable_at(i) = true;
@@ -114,6 +117,7 @@ py::dict DetectOutputs(size_t n, const std::vector<size_t>& at,
     out["boxes_3d"] = BoxesToNumpy(boxes);
     out["scores"] = ToNumpy(scores);
     out["front_margins"] = ToNumpy(front_margins);
+    out["heading_sources"] = heading_sources;
     out["fallback"] = fallback;
     out["empty"] = empty;
     out["served"] = served;

@@ -170,6 +170,8 @@ def test_cameras_as_dicts_and_one_camera(detector, frame):
     assert reference["front_margins"].shape == reference["scores"].shape
     assert np.isfinite(reference["front_margins"]).all()
     assert (reference["front_margins"] >= 0).all()
+    assert len(reference["heading_sources"]) == len(reference["scores"])
+    assert set(reference["heading_sources"]) <= {"learned", "shape-long", "shape-short", "prior", None}
 
 
 def test_clusters_and_frustums(detector, frame):
