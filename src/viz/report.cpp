@@ -85,8 +85,9 @@ void HeadingAxisTable(const Json& m, std::string* html) {
         "<th>axis right</th><th>constant axis</th><th>constant [rad]</th></tr>\n";
     auto row = [&](const std::string& name, const Json& h) {
         *html += "<tr><td>" + Escape(name) + "</td><td>" + std::to_string(h.value("objects", 0)) +
-                 "</td><td>" + Fixed(h["share_right"]) + "</td><td>" + Fixed(h["constant_share"]) +
-                 "</td><td>" + Fixed(h["constant_axis_rad"]) + "</td></tr>\n";
+                 "</td><td>" + Fixed(h.value("share_right", Json())) + "</td><td>" +
+                 Fixed(h.value("constant_share", Json())) + "</td><td>" +
+                 Fixed(h.value("constant_axis_rad", Json())) + "</td></tr>\n";
     };
     row("all", m["heading_axis"]);
     if (m.contains("dense") && m["dense"].contains("heading_axis")) {
@@ -144,8 +145,9 @@ void BreakdownTable(const Json& m, std::string* html) {
         *html += "<tr><td>" + Escape(name) + "</td><td>" + std::to_string(g.value("instances", 0)) +
                  "</td><td>" + Fixed(g["iou3d_mean"]) + "</td><td>" + Fixed(g["iou_bev_mean"]) +
                  "</td><td>" + Fixed(g["ate"], 2) + "</td><td>" + Fixed(g["ate_median"], 2) +
-                 "</td><td>" + Fixed(g["aoe"]) + "</td><td>" + Fixed(axis["share_right"]) +
-                 "</td><td>" + Fixed(axis["constant_share"]) + "</td><td>" +
+                 "</td><td>" + Fixed(g["aoe"]) + "</td><td>" +
+                 Fixed(axis.value("share_right", Json())) + "</td><td>" +
+                 Fixed(axis.value("constant_share", Json())) + "</td><td>" +
                  std::to_string(g.value("fallbacks", 0)) + "</td></tr>\n";
     };
     for (auto it = m["by_distance_m"].begin(); it != m["by_distance_m"].end(); ++it)
