@@ -574,27 +574,49 @@ void Detector::Fit(const std::vector<TrainingSample>& samples, double* features_
     if (features_seconds != nullptr) *features_seconds = watch.Seconds();
     watch.Restart();
     regressor_.Fit(X, targets, centroids, config_.regression);
-    FitAxis(samples, rows, X, targets, centroids);
-    FitFront(samples, rows, X, targets, centroids);
+    // The checks read each training row's in-sample box: predicted once for both.
+    std::vector<Box3D> in_sample;
+    if (KeepsOutlines(config_)) {
+        in_sample.reserve(rows.size());
+        Eigen::VectorXd scratch;
+        for (size_t r = 0; r < rows.size(); ++r) {
+            in_sample.push_back(
+                regressor_.Predict(X.row(Eigen::Index(r)).transpose(), centroids[r], &scratch));
+        }
+    }
+    FitAxis(samples, rows, X, targets, in_sample);
+    FitFront(samples, rows, targets, in_sample);
     if (regression_seconds != nullptr) *regression_seconds = watch.Seconds();
 }
 
-void Detector::FitFront(const std::vector<TrainingSample>& samples,
-                        const std::vector<std::pair<size_t, Eigen::Index>>& rows,
-                        const Eigen::MatrixXd& X, const std::vector<Box3D>& boxes,
-                        const std::vector<Eigen::Vector3d>& centroids) {
-    front_ = FrontChooser();
-    const int min_points = config_.front_choice.min_points;
-    if (min_points <= 0) return;
+namespace {
+
+// The training rows whose described candidate has an outline of a cluster of at least
+// `min_points` points and at least `min_outline_points` outline points.
+std::vector<size_t> RowsWithOutlines(const std::vector<TrainingSample>& samples,
+                                     const std::vector<std::pair<size_t, Eigen::Index>>& rows,
+                                     int min_points, Eigen::Index min_outline_points) {
     std::vector<size_t> kept;
     for (size_t r = 0; r < rows.size(); ++r) {
         const TrainingSample& s = samples[rows[r].first];
         const auto d = size_t(rows[r].second);
         if (d < s.outlines.size() && s.outlines[d].cluster_points >= min_points &&
-            s.outlines[d].points.cols() > 0) {
+            s.outlines[d].points.cols() >= min_outline_points) {
             kept.push_back(r);
         }
     }
+    return kept;
+}
+
+}  // namespace
+
+void Detector::FitFront(const std::vector<TrainingSample>& samples,
+                        const std::vector<std::pair<size_t, Eigen::Index>>& rows,
+                        const std::vector<Box3D>& boxes, const std::vector<Box3D>& in_sample) {
+    front_ = FrontChooser();
+    const int min_points = config_.front_choice.min_points;
+    if (min_points <= 0) return;
+    const std::vector<size_t> kept = RowsWithOutlines(samples, rows, min_points, 1);
     // Too few objects to learn from: the learned heading stays.
     if (kept.empty() || int(kept.size()) < config_.front_choice.min_objects) return;
     const FrontChoiceConfig& check = config_.front_choice;
@@ -602,7 +624,6 @@ void Detector::FitFront(const std::vector<TrainingSample>& samples,
     Eigen::MatrixXd cues(Eigen::Index(kept.size()) * readings * kNumFrontHypotheses, kNumFrontCues);
     Eigen::VectorXd errors(cues.rows());
     Eigen::Matrix<double, kNumFrontHypotheses, kNumFrontCues> block;
-    Eigen::VectorXd targets;
     SeededRng rng(check.jitter_seed);  // the same draws with every standard library
     Eigen::Index at = 0;
     for (const size_t r : kept) {
@@ -610,10 +631,8 @@ void Detector::FitFront(const std::vector<TrainingSample>& samples,
         const ClusterOutline& outline = s.outlines[size_t(rows[r].second)];
         // The learned heading of a training row is in-sample, near-perfect; since no cue says
         // which hypothesis it is, the check cannot learn to trust it from that.
-        const Box3D in_sample =
-            regressor_.Predict(X.row(Eigen::Index(r)).transpose(), centroids[r], &targets);
         for (Eigen::Index copy = 0; copy < readings; ++copy, at += kNumFrontHypotheses) {
-            Box3D learned = in_sample;
+            Box3D learned = in_sample[r];
             if (copy > 0) {
                 const double along = check.jitter_along * rng.Normal();
                 const double across = 0.5 * check.jitter_along * rng.Normal();
@@ -637,19 +656,11 @@ void Detector::FitFront(const std::vector<TrainingSample>& samples,
 void Detector::FitAxis(const std::vector<TrainingSample>& samples,
                        const std::vector<std::pair<size_t, Eigen::Index>>& rows,
                        const Eigen::MatrixXd& X, const std::vector<Box3D>& boxes,
-                       const std::vector<Eigen::Vector3d>& centroids) {
+                       const std::vector<Box3D>& in_sample) {
     axis_ = AxisChooser();
     const AxisChoiceConfig& check = config_.axis_choice;
     if (check.min_points <= 0) return;
-    std::vector<size_t> kept;
-    for (size_t r = 0; r < rows.size(); ++r) {
-        const TrainingSample& s = samples[rows[r].first];
-        const auto d = size_t(rows[r].second);
-        if (d < s.outlines.size() && s.outlines[d].cluster_points >= check.min_points &&
-            s.outlines[d].points.cols() >= 2) {
-            kept.push_back(r);
-        }
-    }
+    const std::vector<size_t> kept = RowsWithOutlines(samples, rows, check.min_points, 2);
     if (kept.empty() || int(kept.size()) < check.min_objects) return;
     // The learned axis of each row from learners that did not see its fold: contiguous folds of
     // the rows, so that a parked car's neighbouring frames mostly fall in one fold.
@@ -688,7 +699,6 @@ void Detector::FitAxis(const std::vector<TrainingSample>& samples,
     Eigen::MatrixXd cues(Eigen::Index(kept.size()) * kNumAxisHypotheses, kNumAxisCues);
     Eigen::VectorXd errors(cues.rows());
     Eigen::Matrix<double, kNumAxisHypotheses, kNumAxisCues> block;
-    Eigen::VectorXd targets;
     Eigen::Index at = 0;
     for (const size_t r : kept) {
         const TrainingSample& s = samples[rows[r].first];
@@ -696,8 +706,7 @@ void Detector::FitAxis(const std::vector<TrainingSample>& samples,
         const BevRectangle rect = FitLShapeXY(outline.points.topRows<2>(), check.lshape);
         if (!rect.valid) continue;
         // The in-sample box for its size and place, with the held-out axis.
-        Box3D learned =
-            regressor_.Predict(X.row(Eigen::Index(r)).transpose(), centroids[r], &targets);
+        Box3D learned = in_sample[r];
         learned.yaw = HeadingOnAxis(held_out_axis[Eigen::Index(r)], learned.yaw);
         AxisCues(outline, rect, learned, &block);
         const auto axes = AxisHypotheses(learned.yaw, rect);

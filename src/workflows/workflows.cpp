@@ -169,33 +169,23 @@ CollectResult CollectObjects(const Dataset& dataset, const Detector& detector,
 
 TrainTimes TrainDetector(const std::vector<const ObjectRecord*>& train,
                          const std::vector<TrainingSample>& extra, Detector* detector) {
-    if (extra.empty()) return TrainDetector(train, detector);
+    if (train.empty()) throw std::invalid_argument("training: no training objects");
+    // Fit(observations, boxes) is Fit of their samples: the same model either way.
+    TrainTimes times;
+    const Stopwatch watch;
     std::vector<TrainingSample> samples;
     samples.reserve(train.size() + extra.size());
     for (const ObjectRecord* record : train) {
         samples.push_back(detector->Sample(record->observation, record->gt_box));
     }
     samples.insert(samples.end(), extra.begin(), extra.end());
-    TrainTimes times;
-    const Stopwatch watch;
     detector->Fit(samples, &times.features_fit_s, &times.regression_fit_s);
     times.total_s = watch.Seconds();
     return times;
 }
 
 TrainTimes TrainDetector(const std::vector<const ObjectRecord*>& train, Detector* detector) {
-    if (train.empty()) throw std::invalid_argument("training: no training objects");
-    std::vector<const ObjectObservation*> observations;
-    std::vector<Box3D> boxes;
-    for (const ObjectRecord* record : train) {
-        observations.push_back(&record->observation);
-        boxes.push_back(record->gt_box);
-    }
-    TrainTimes times;
-    const Stopwatch watch;
-    detector->Fit(observations, boxes, &times.features_fit_s, &times.regression_fit_s);
-    times.total_s = watch.Seconds();
-    return times;
+    return TrainDetector(train, {}, detector);
 }
 
 namespace {

@@ -385,21 +385,20 @@ class Detector {
     // Candidate k of an observation (-1 or its own chosen_candidate: the observation's fields).
     ChosenCluster Candidate(const ObjectObservation& observation, int k) const;
     // After the box learners: the axis check, on the training rows' described candidates (as
-    // FitFront), with the learned axis of each row read out of fold.
+    // FitFront), with the learned axis of each row read out of fold (refitted on X's folds).
     void FitAxis(const std::vector<TrainingSample>& samples,
                  const std::vector<std::pair<size_t, Eigen::Index>>& rows, const Eigen::MatrixXd& X,
-                 const std::vector<Box3D>& boxes, const std::vector<Eigen::Vector3d>& centroids);
+                 const std::vector<Box3D>& boxes, const std::vector<Box3D>& in_sample);
     void FitScorer(const std::vector<TrainingSample>& samples);
     // After FitScorer: the confidence, on the chosen candidate of every training frustum with
     // cues (1 when it is the right one, 0 when not or when no candidate holds the object).
     void FitConfidence(const std::vector<TrainingSample>& samples);
     // After the box learners: the front check, on both readings of the training objects'
     // described candidates (rows[r] = (sample, described index) of the learners' row r of X).
-    // `boxes` and `centroids` are the rows' true boxes and anchors in the object frame.
+    // `boxes` and `in_sample` are the rows' true and in-sample learned boxes in the object frame.
     void FitFront(const std::vector<TrainingSample>& samples,
                   const std::vector<std::pair<size_t, Eigen::Index>>& rows,
-                  const Eigen::MatrixXd& X, const std::vector<Box3D>& boxes,
-                  const std::vector<Eigen::Vector3d>& centroids);
+                  const std::vector<Box3D>& boxes, const std::vector<Box3D>& in_sample);
     // The candidate a training sample's box would be made from: the scorer's pick for a deferred
     // choice, else the sample's own chosen_candidate (ChosenCandidate of its observation).
     int ChosenCandidate(const TrainingSample& sample) const;
