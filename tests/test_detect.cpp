@@ -282,6 +282,11 @@ TEST(TrackObjects, AMovingBoxTakesItsMotionsDirection) {
             EXPECT_NEAR(global_yaw(0), k >= 4 ? car_heading : car_heading + 0.3, 1e-9) << k;
             EXPECT_NEAR(global_yaw(1), k >= 4 ? -std::numbers::pi / 2 : 0.0, 1e-9) << k;
             EXPECT_NEAR(global_yaw(2), 1.0, 1e-12) << k;
+            // Where the heading came from: the motion once it turned the box, else as it was.
+            const HeadingSource turned = k >= 4 ? HeadingSource::kMotion : HeadingSource::kLearned;
+            EXPECT_EQ(objects[0].detection.heading_source, turned) << k;
+            EXPECT_EQ(objects[2].detection.heading_source, HeadingSource::kLearned) << k;
+            EXPECT_EQ(objects[3].detection.heading_source, HeadingSource::kLearned) << k;
             // A static class's drift (3 m/s here) is its boxes' jitter: it keeps its heading.
             ASSERT_EQ(objects[3].velocity_known, k >= 4) << k;
             if (k >= 4) {

@@ -247,6 +247,7 @@ bool HeadingFromMotion(const Transform& T_global_lidar, double min_speed, Detect
     if (!(o->velocity_global.norm() > min_speed)) return false;
     o->detection.box.yaw = TransformYaw(T_global_lidar.linear().transpose(),
                                         std::atan2(o->velocity_global.y(), o->velocity_global.x()));
+    o->detection.heading_source = HeadingSource::kMotion;
     return true;
 }
 
