@@ -12,6 +12,7 @@
 #include <numeric>
 #include <stdexcept>
 #include <string>
+#include <thread>
 
 #include "checked_cast.hpp"
 #include "frustum3d/core/random.hpp"
@@ -63,7 +64,7 @@ class Booster {
         set("verbosity", "0");
         set("objective", "reg:squarederror");
         set("tree_method", "hist");
-        set("nthread", std::to_string(std::max(0, threads)));
+        set("nthread", std::to_string(threads));
         set("eta", std::to_string(config.learning_rate));
         set("max_depth", std::to_string(config.max_depth));
         set("min_child_weight", std::to_string(config.min_child_weight));
@@ -166,6 +167,18 @@ GbdtForest ForestOf(const Booster& booster, const Matrix& matrix, const Eigen::M
     return forest;
 }
 
+// XGBoost's threads meet at OpenMP barriers many times per round, and libgomp spins while it
+// waits. Below this many rows per thread a round is so short that the barriers cost more than the
+// split work: idle, 2 threads save under 0.1 s on 10^4 rows, and on a busy machine (other fits,
+// ctest -j) the spinning threads starve each other, 5-50x slower. Small fits use one thread.
+constexpr Eigen::Index kRowsPerThread = 20000;
+
+int FitThreads(Eigen::Index rows, int requested) {
+    const int cores =
+        requested > 0 ? requested : std::max(1, int(std::thread::hardware_concurrency()));
+    return int(std::clamp<Eigen::Index>(rows / kRowsPerThread, 1, cores));
+}
+
 void RequireFinite(const Eigen::MatrixXd& X, const Eigen::VectorXd& y) {
     if (X.rows() == 0 || X.rows() != y.size() || X.cols() == 0) {
         throw std::invalid_argument("gbdt: no samples or mismatched sizes");
@@ -178,6 +191,7 @@ void RequireFinite(const Eigen::MatrixXd& X, const Eigen::VectorXd& y) {
 GbdtForest GbdtForest::Fit(const Eigen::MatrixXd& X, const Eigen::VectorXd& y,
                            const GbdtConfig& config, int threads) {
     RequireFinite(X, y);
+    threads = FitThreads(X.rows(), threads);
     if (config.max_rounds < 1 || config.max_depth < 1 || config.learning_rate <= 0.0) {
         throw std::invalid_argument("gbdt: max_rounds, max_depth and learning_rate must be > 0");
     }

@@ -35,9 +35,10 @@ class GbdtForest {
   public:
     GbdtForest() = default;
 
-    /// Fits on rows of X (samples x features) and targets y with `threads` XGBoost threads
-    /// (0 = all cores). Throws std::invalid_argument for mismatched sizes, no samples or
-    /// non-finite input, std::runtime_error with XGBoost's message when it fails.
+    /// Fits on rows of X (samples x features) and targets y with up to `threads` XGBoost threads
+    /// (0 = all cores), one per 20 000 rows at most. Throws std::invalid_argument for mismatched
+    /// sizes, no samples or non-finite input, std::runtime_error with XGBoost's message when it
+    /// fails.
     static GbdtForest Fit(const Eigen::MatrixXd& X, const Eigen::VectorXd& y,
                           const GbdtConfig& config, int threads);
 
