@@ -117,7 +117,12 @@ struct DetectorArgs {
                 ->check(CLI::Range(1, 64)),
             command->add_option("--grid-cell-size", grid_cell_size, "BEV grid block: cell side [m]")
                 ->check(CLI::PositiveNumber),
-            command->add_option("--ground", ground, "Ground removal")
+            command
+                ->add_option("--ground", ground,
+                             "Ground removal: ransac = one plane per frame (the paper's); local "
+                             "= that plane, then a plane per 5 m cell fitted on the lowest "
+                             "points near it (ground that is not one plane: a raised lot, a "
+                             "hill), heights counting from the ground at the object; none")
                 ->check(CLI::IsMember(NamesOf(kGroundMethodNames))),
             command
                 ->add_option("--truncated-extension", truncated_extension,

@@ -18,7 +18,7 @@ set(FRUSTUM3D_REAL_DATA_TESTS
 DnnProposalSource.*:EsfPclReference.*:Ground.RealKittiScan:GtProposals.*FrustumsHoldTheBoxPoints:\
 KittiDataset.TestingSplitHasNoLabels:KittiReal.*:KittiEvalReports.JsonAndTableCarryEveryNumber:\
 KittiEvalReal.*:NuScenesSample.*:NuScenesPandaset.*:NuScenesDetectionPandaset.*:\
-NuScenesGroundTruth.RealNuScenesKeyframe:Results.Kitti*:Workflows.PaperProtocolOnPandaSet:\
+NuScenesGroundTruth.RealNuScenesKeyframe:GroundMap.Real*:Results.Kitti*:Workflows.PaperProtocolOnPandaSet:\
 Viewer.ViewOnReal*")
 set(FRUSTUM3D_SLOW_TESTS
     "SynthWriter.EverySeedWritesADataset:SynthTraining.*:Box3D.AgreesWithMonteCarloOnRandomPairs:\

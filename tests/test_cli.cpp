@@ -191,6 +191,11 @@ TEST(Cli, ExperimentAlsoTrainsOnAnotherDatasetsStore) {
     EXPECT_EQ(ReadJson(metrics)["config"]["dbscan"]["reference_scan_points"], 100000);
     EXPECT_EQ(ReadJson(metrics)["config"]["axis_choice"]["min_points"], 8);
     EXPECT_EQ(ReadJson(metrics)["config"]["axis_choice"]["lshape"]["criterion"], "variance");
+    // The local ground reaches the model's settings, with its cells' settings.
+    result = RunCli(experiment + "--ground local --out " + metrics.string());
+    ASSERT_EQ(result.exit_code, 0) << result.output;
+    EXPECT_EQ(ReadJson(metrics)["config"]["ground"]["method"], "local");
+    EXPECT_EQ(ReadJson(metrics)["config"]["ground"]["local"]["cell_size"], 5.0);
     result = RunCli(experiment + "--reference-scan-points 0 --out " + metrics.string());
     ASSERT_EQ(result.exit_code, 0) << result.output;
     EXPECT_EQ(ReadJson(metrics)["config"]["dbscan"]["reference_scan_points"], 0);

@@ -113,6 +113,56 @@ DetectorConfig FastConfig() {
     return config;
 }
 
+// A car on a lot 0.85 m above the road the sensor stands on: the frame's plane is the road, so
+// with it the lot's ground stays in the frustum and joins the car's cluster; the local ground
+// removes it, and the object frame's heights count from the lot.
+TEST(Detector, LocalGroundIsolatesACarOnARaisedLot) {
+    std::mt19937_64 rng(3);
+    std::normal_distribution<double> noise(0.0, 0.01);
+    auto ground = [](double x) {
+        return x < 10.0 ? -1.8 : (x > 13.0 ? -0.95 : -1.8 + 0.85 * (x - 10.0) / 3.0);
+    };
+    Box3D car;
+    car.l = 4.5;
+    car.w = 1.8;
+    car.h = 1.5;
+    car.yaw = 0.3;
+    car.center = {24.0, 1.0, -0.95 + car.h / 2};
+    std::vector<Eigen::Vector3f> points;
+    for (double x = -30.0; x < 45.0; x += 0.25) {
+        for (double y = -20.0; y < 20.0; y += 0.25) {
+            const Eigen::Vector3d p(x, y, ground(x) + noise(rng));
+            if (!BoxContains(car, p, 0.05)) points.push_back(p.cast<float>());
+        }
+    }
+    const size_t first_car_point = points.size();
+    AddVisibleFaces(car, 0.08, &points);
+    int car_above_band = 0;
+    for (size_t i = first_car_point; i < points.size(); ++i)
+        car_above_band += points[i].z() > -0.95 + 0.1;
+    Points cloud(3, Eigen::Index(points.size()));
+    for (size_t i = 0; i < points.size(); ++i) cloud.col(Eigen::Index(i)) = points[i];
+    const auto box2d = ProjectBoxToImage(car, ForwardCamera());
+    ASSERT_TRUE(box2d.has_value());
+    DetectorConfig plane_config = FastConfig();
+    plane_config.ground.method = GroundConfig::Method::kRansac;
+    DetectorConfig local_config = FastConfig();
+    local_config.ground.method = GroundConfig::Method::kLocal;
+    const ObjectObservation by_plane =
+        Detector(plane_config).Observe(cloud, {ForwardCamera()}, {{0, *box2d, 1.0}})[0];
+    const ObjectObservation by_map =
+        Detector(local_config).Observe(cloud, {ForwardCamera()}, {{0, *box2d, 1.0}})[0];
+    // The frame plane leaves thousands of the lot's points in the frustum.
+    EXPECT_GT(by_plane.object_points, by_map.object_points + 1000);
+    EXPECT_GE(by_map.cluster_points, int(0.85 * car_above_band));
+    EXPECT_LE(by_map.cluster_points, int(1.1 * car_above_band) + 5);
+    // Heights from the lot: the car's centre is h / 2 above the object frame's z = 0.
+    const Eigen::Vector3d centre_in_object = by_map.T_object_lidar * car.center;
+    EXPECT_NEAR(centre_in_object.z(), car.h / 2, 0.1);
+    const Eigen::Vector3d centre_by_plane = by_plane.T_object_lidar * car.center;
+    EXPECT_NEAR(centre_by_plane.z(), car.h / 2 + 0.85, 0.1);
+}
+
 TEST(Detector, ObserveIsolatesTheCar) {
     std::mt19937_64 rng(1);
     const PinholeCamera camera = ForwardCamera();
@@ -889,6 +939,14 @@ TEST_F(TrainedDetector, ModelFileReproducesTheDetector) {
         for (size_t i = 0; i < test_.size(); ++i) {
             EXPECT_EQ(no_axis.Regress(test_[i], 1.0).heading_source, HeadingSource::kLearned);
         }
+        // Before the local ground (session 21): the cells' settings take their defaults.
+        ASSERT_EQ(saved.at("config").at("ground").erase("local"), 1u);
+        const std::string before_local = (dir / "before_local.json").string();
+        std::ofstream(before_local) << saved.dump();
+        const GroundConfig ground = LoadModel(before_local).config().ground;
+        EXPECT_EQ(ground.method, GroundConfig::Method::kRansac);
+        EXPECT_EQ(ground.local.cell_size, GroundConfig::Local{}.cell_size);
+        EXPECT_EQ(ground.local.max_cell_points, GroundConfig::Local{}.max_cell_points);
     }
 
     // Damaged files are clear errors naming the file.

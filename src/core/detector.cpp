@@ -52,9 +52,10 @@ ProposalView ProposalViewOf(const PinholeCamera& camera, const Box2D& box,
 DetectorConfig DetectorConfig::Paper() {
     DetectorConfig config;
     config.cluster.rule = ClusterChoiceConfig::Rule::kLargest;
-    config.dbscan.reference_depth = 0.0;      // one min_samples for every frustum
-    config.dbscan.reference_scan_points = 0;  // and every sensor
-    config.split.eps_ratio = 0.0;             // DBSCAN's clusters as they are
+    config.ground.method = GroundConfig::Method::kRansac;  // one plane per frame
+    config.dbscan.reference_depth = 0.0;                   // one min_samples for every frustum
+    config.dbscan.reference_scan_points = 0;               // and every sensor
+    config.split.eps_ratio = 0.0;                          // DBSCAN's clusters as they are
     config.features.blocks = {"esf", "statistics"};
     config.features.esf.samples = 20000;  // the original ESF's
     config.regression = BoxRegressorConfig::Paper();
@@ -337,7 +338,8 @@ std::vector<ObjectObservation> Detector::Observe(const PointsView& points,
     // Step 2 needs the ground plane of the whole frame: fitted once, used by every frustum (the
     // class models share the frame-level settings).
     Stopwatch watch;
-    const GroundPlane plane = FitGroundPlane(points, config_.ground);
+    thread_local GroundMap ground;  // its buffers keep their capacity from frame to frame
+    ground.Fit(points, FitGroundPlane(points, config_.ground), config_.ground);
     local.ground_fit_ms = watch.Milliseconds();
     local.ground_ms += local.ground_fit_ms;
 
@@ -371,7 +373,7 @@ std::vector<ObjectObservation> Detector::Observe(const PointsView& points,
         const Proposal2D& proposal = proposals[p];
         ObjectObservation& observation = observations[p];
         const Detector& model = models[p] >= 0 ? class_models_[size_t(models[p])] : *this;
-        model.ObserveProposal(points, cameras[proposal.camera], projected[proposal.camera], plane,
+        model.ObserveProposal(points, cameras[proposal.camera], projected[proposal.camera], ground,
                               proposal, frame, &buffers, &observation,
                               traces != nullptr ? &(*traces)[p] : nullptr);
         observation.class_model = models[p];
@@ -385,7 +387,7 @@ std::vector<ObjectObservation> Detector::Observe(const PointsView& points,
 }
 
 void Detector::ObserveProposal(const PointsView& points, const PinholeCamera& camera,
-                               const ProjectedPoints& projected, const GroundPlane& plane,
+                               const ProjectedPoints& projected, const GroundMap& ground,
                                const Proposal2D& proposal, const FrameContext& frame,
                                ObserveBuffers* buffers, ObjectObservation* observation_out,
                                ObjectTrace* trace) const {
@@ -398,18 +400,22 @@ void Detector::ObserveProposal(const PointsView& points, const PinholeCamera& ca
     observation.times.frustum_ms = float(watch.Milliseconds());
 
     watch.Restart();
-    RemoveGround(points, b.frustum, plane, config_.ground, &b.object);
+    RemoveGround(points, b.frustum, ground, config_.ground, &b.object);
     observation.object_points = int(b.object.size());
+    observation.axis = FrustumAxisOf(camera, proposal.box);
+    const bool local_ground = ground.fitted_cells() > 0;
+    const DbscanConfig sensor = config_.dbscan.AtScanPoints(points.cols());
+    const double depth = sensor.reference_depth > 0.0 || local_ground
+                             ? MedianDepth(points, b.object, observation.axis, &b.depths)
+                             : 0.0;
+    // With local ground, heights count from the ground at the frustum's median depth.
+    const Eigen::Vector3d place = observation.axis.origin + depth * observation.axis.direction;
+    const GroundPlane plane = ground.PlaneAt(place.x(), place.y());
     observation.times.ground_ms = float(watch.Milliseconds());
 
     watch.Restart();
-    observation.axis = FrustumAxisOf(camera, proposal.box);
     // The sensor's density first (the scan's point count), then the frustum's depth.
-    const DbscanConfig sensor = config_.dbscan.AtScanPoints(points.cols());
-    const DbscanConfig dbscan =
-        sensor.reference_depth > 0.0
-            ? sensor.AtDepth(MedianDepth(points, b.object, observation.axis, &b.depths))
-            : sensor;
+    const DbscanConfig dbscan = sensor.reference_depth > 0.0 ? sensor.AtDepth(depth) : sensor;
     observation.clusters = Dbscan(points, b.object, dbscan, &b.labels, &b.dbscan, nullptr);
     observation.clusters =
         SplitOversizedClusters(points, b.object, dbscan, config_.split, config_.anchor_length,

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "frustum3d/core/random.hpp"
+#include "ground_internal.hpp"
 
 namespace frustum3d {
 namespace {
@@ -250,18 +251,11 @@ bool RefitPlane(const CandidateArrays& pts, double band, Eigen::Vector3d* n, dou
     // Shift by a point of the plane so the covariance does not lose precision far from the origin.
     const Eigen::Vector3d shift = -(*d) * (*n);
     const InlierMoments moments = MomentsOfInliers(pts, *n, *d, band, shift);
-    const Eigen::Index count = moments.count;
-    if (count < 3) return false;
-    const Eigen::Vector3d& sum = moments.sum;
-    const Eigen::Matrix3d& outer = moments.outer;
-    const Eigen::Vector3d mean = sum / double(count);
-    const Eigen::Matrix3d cov = outer / double(count) - mean * mean.transpose();
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(cov);
-    if (solver.info() != Eigen::Success) return false;
-    Eigen::Vector3d normal = solver.eigenvectors().col(0);  // smallest eigenvalue first
-    if (!normal.allFinite() || normal.norm() < 0.5) return false;
-    normal.normalize();
-    if (normal.z() < 0.0) normal = -normal;
+    Eigen::Vector3d normal, mean;
+    if (!detail::PlaneFromMoments(long(moments.count), moments.sum, moments.outer, false, &normal,
+                                  &mean)) {
+        return false;
+    }
     *n = normal;
     *d = -normal.dot(mean + shift);
     return true;
@@ -360,34 +354,16 @@ GroundPlane FitGroundPlane(const PointsView& frame_points, const GroundConfig& c
 
 void RemoveGround(const PointsView& points, const std::vector<int>& indices,
                   const GroundPlane& plane, const GroundConfig& config, std::vector<int>* kept) {
-    if (kept == nullptr) throw std::invalid_argument("RemoveGround: kept is null");
-    const Eigen::Index cols = points.cols();
-    for (const int index : indices) {
-        if (index < 0 || index >= cols) {
-            throw std::invalid_argument("RemoveGround: index " + std::to_string(index) +
-                                        " out of range for " + std::to_string(cols) + " points");
-        }
-    }
+    detail::CheckRemovalInput(points, indices, kept);
     if (config.method == GroundConfig::Method::kNone || !plane.valid) {
         if (kept != &indices) kept->assign(indices.begin(), indices.end());
         return;
     }
     const double nx = plane.normal.x(), ny = plane.normal.y(), nz = plane.normal.z();
-    const double offset = plane.offset, band = config.inlier_distance;
-    // In-place compaction works for kept == &indices as well: the write position never passes
-    // the read position.
-    const std::size_t n = indices.size();
-    if (kept != &indices) kept->resize(n);
-    int* out = kept->data();
-    std::size_t written = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-        const int index = indices[i];
-        const auto p = points.col(index);
-        const double height = nx * p.x() + ny * p.y() + nz * p.z() + offset;
-        out[written] = index;
-        written += height > band ? 1 : 0;  // NaN compares false: dropped
-    }
-    kept->resize(written);
+    const double offset = plane.offset;
+    detail::KeepAboveBand(
+        points, indices, config.inlier_distance,
+        [&](const auto& p) { return nx * p.x() + ny * p.y() + nz * p.z() + offset; }, kept);
 }
 
 }  // namespace frustum3d

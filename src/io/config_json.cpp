@@ -153,6 +153,21 @@ void VisitConfig(Visitor& v, Config& c) {
     v("ground/min_inliers", c.ground.min_inliers);
     v("ground/refine_iterations", c.ground.refine_iterations);
     v("ground/seed", c.ground.seed);
+    {  // Added 2026-12-25 (session 21) with the method "local"; older files are "ransac".
+        DefaultsWhenAbsent<Visitor> absent{v};
+        auto& l = c.ground.local;
+        absent("ground/local/cell_size", l.cell_size);
+        absent("ground/local/window", l.window);
+        absent("ground/local/range", l.range);
+        absent("ground/local/max_offset", l.max_offset);
+        absent("ground/local/lowest_points", l.lowest_points);
+        absent("ground/local/seed_band", l.seed_band);
+        absent("ground/local/fit_band", l.fit_band);
+        absent("ground/local/refine_iterations", l.refine_iterations);
+        absent("ground/local/min_points", l.min_points);
+        absent("ground/local/max_cell_points", l.max_cell_points);
+        absent("ground/local/max_normal_angle_deg", l.max_normal_angle_deg);
+    }
     v("dbscan/eps", c.dbscan.eps);
     v("dbscan/min_samples", c.dbscan.min_samples);
     v("dbscan/reference_depth", c.dbscan.reference_depth);

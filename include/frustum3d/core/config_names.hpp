@@ -23,7 +23,9 @@ struct EnumName {
 };
 
 inline constexpr EnumName<GroundConfig::Method> kGroundMethodNames[] = {
-    {GroundConfig::Method::kRansac, "ransac"}, {GroundConfig::Method::kNone, "none"}};
+    {GroundConfig::Method::kRansac, "ransac"},
+    {GroundConfig::Method::kLocal, "local"},
+    {GroundConfig::Method::kNone, "none"}};
 inline constexpr EnumName<DbscanConfig::Algorithm> kDbscanAlgorithmNames[] = {
     {DbscanConfig::Algorithm::kGrid, "grid"}, {DbscanConfig::Algorithm::kKdTree, "kdtree"}};
 inline constexpr EnumName<ClusterChoiceConfig::Rule> kClusterRuleNames[] = {

@@ -28,6 +28,7 @@
 #include "frustum3d/core/front_choice.hpp"
 #include "frustum3d/core/frustum.hpp"
 #include "frustum3d/core/ground.hpp"
+#include "frustum3d/core/ground_map.hpp"
 #include "frustum3d/core/projection_fit.hpp"
 
 namespace frustum3d {
@@ -360,9 +361,9 @@ class Detector {
 
   private:
     struct ObserveBuffers;  // per-call scratch of ObserveProposal
-    // Steps 1-3 for one proposal, given its camera's projection and the frame's ground plane.
+    // Steps 1-3 for one proposal, given its camera's projection and the frame's ground.
     void ObserveProposal(const PointsView& points, const PinholeCamera& camera,
-                         const ProjectedPoints& projected, const GroundPlane& plane,
+                         const ProjectedPoints& projected, const GroundMap& ground,
                          const Proposal2D& proposal, const FrameContext& frame,
                          ObserveBuffers* buffers, ObjectObservation* observation,
                          ObjectTrace* trace) const;

@@ -1,6 +1,7 @@
 #pragma once
 // Ground removal: one plane per frame fitted by seeded RANSAC and refined by least squares, then
-// each frustum drops the points within (or below) the plane band.
+// each frustum drops the points within (or below) the plane band. Ground that is not one plane
+// (a parking lot raised above the road, ramps) gets local planes on top: core/ground_map.hpp.
 
 #include <cstdint>
 #include <limits>
@@ -13,6 +14,7 @@ namespace frustum3d {
 struct GroundConfig {
     enum class Method {
         kRansac,  ///< fit a plane per frame and remove the points near or below it
+        kLocal,   ///< the frame's plane, then a plane per bird's-eye-view cell (GroundMap)
         kNone     ///< keep every point
     };
 
@@ -34,6 +36,22 @@ struct GroundConfig {
     int min_inliers = 100;      ///< fewer final inliers make the plane invalid (nothing removed)
     int refine_iterations = 2;  ///< least-squares refits on the inliers of the current plane
     std::uint64_t seed = 42;    ///< std::mt19937_64 seed
+
+    /// Method::kLocal: each cell's plane is fitted, as Zermas et al. 2017 fit theirs, on the
+    /// lowest points of its neighbourhood and refined on the points near it.
+    struct Local {
+        double cell_size = 5.0;     ///< cell side in bird's-eye view [m]
+        int window = 1;             ///< a cell fits on its (2 window + 1)^2 cells' points
+        double range = 80.0;        ///< the cells cover |x|, |y| < range [m, LiDAR frame]
+        double max_offset = 2.5;    ///< only points within this of the frame's plane fit [m]
+        int lowest_points = 20;     ///< their mean height is the seed height
+        double seed_band = 0.3;     ///< the seeds: up to this above the seed height [m]
+        double fit_band = 0.15;     ///< the refits' inliers: below the plane or this above [m]
+        int refine_iterations = 3;  ///< refits on the points near the current plane
+        int min_points = 20;        ///< fewer final inliers: the frame's plane stands in
+        int max_cell_points = 64;   ///< a denser cell is thinned evenly to this many for the fit
+        double max_normal_angle_deg = 15.0;  ///< a steeper cell plane is not taken [deg]
+    } local;
 };
 
 struct GroundPlane {
