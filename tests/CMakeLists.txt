@@ -25,6 +25,9 @@ set(FRUSTUM3D_SLOW_TESTS
 Viewer.ViewCommandOnASyntheticFrame:KillMidRun.*")
 set(FRUSTUM3D_BROWSER_TESTS "Report.RendersInHeadlessChromium:Viewer.*InHeadlessChromium")
 
+# OpenMP threads (XGBoost's) sleep at their barriers instead of spinning: ctest -j runs tests side
+# by side, and spinning threads of one test starve the others' (a 60 s timeout on a busy machine).
+set(FRUSTUM3D_TEST_ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
 foreach(source ${FRUSTUM3D_TEST_SOURCES})
     get_filename_component(name ${source} NAME_WE)
     add_executable(${name} ${source})
@@ -32,13 +35,13 @@ foreach(source ${FRUSTUM3D_TEST_SOURCES})
     frustum3d_target_options(${name})
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
         TEST_FILTER "-${FRUSTUM3D_REAL_DATA_TESTS}:${FRUSTUM3D_SLOW_TESTS}:${FRUSTUM3D_BROWSER_TESTS}"
-        PROPERTIES LABELS unit TIMEOUT 60)
+        PROPERTIES LABELS unit TIMEOUT 60 ENVIRONMENT ${FRUSTUM3D_TEST_ENVIRONMENT})
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${FRUSTUM3D_REAL_DATA_TESTS}"
-        PROPERTIES LABELS real-data TIMEOUT 300)
+        PROPERTIES LABELS real-data TIMEOUT 300 ENVIRONMENT ${FRUSTUM3D_TEST_ENVIRONMENT})
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${FRUSTUM3D_SLOW_TESTS}"
-        PROPERTIES LABELS slow TIMEOUT 600)
+        PROPERTIES LABELS slow TIMEOUT 600 ENVIRONMENT ${FRUSTUM3D_TEST_ENVIRONMENT})
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${FRUSTUM3D_BROWSER_TESTS}"
-        PROPERTIES LABELS browser TIMEOUT 300)
+        PROPERTIES LABELS browser TIMEOUT 300 ENVIRONMENT ${FRUSTUM3D_TEST_ENVIRONMENT})
 endforeach()
 
 # The CLI tests run the real binary.
