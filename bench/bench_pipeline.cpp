@@ -12,7 +12,10 @@
 // "threads_2", "speedup"} (with held-out objects, as the inference figures), "dataroot", "version".
 // "cluster scorer fit, rest" holds the scorer's and the detection confidence's fits. The frames/s
 // are those of `detect` with ground-truth proposals over every frame of the dataset (loading
-// included, tracking not), the best of three runs per thread count.
+// included, tracking not), the best of three runs per thread count. "detect_ms_per_frame" is
+// `detect` as users run it: tracking on and each box's velocity from up to five past scans
+// ({"threads_1", "threads_2", "velocity_ms_per_box", "past_scans", "boxes_per_frame"}, the best of
+// two runs per thread count).
 
 #include <algorithm>
 #include <chrono>
@@ -81,10 +84,44 @@ nlohmann::json FrameRates(const Dataset& dataset, const Detector& detector) {
     return {{"threads_1", one}, {"threads_2", two}, {"speedup", two / one}};
 }
 
+/// `detect` as users run it: tracking and step 5a's velocity from up to five past scans (the
+/// dataset opened again with them). Milliseconds per frame on 1 and 2 threads, loading included,
+/// the best of two runs each, and step 5a's cost per box.
+nlohmann::json DetectWithVelocity(const std::string& dataroot, DatasetOptions options,
+                                  const Detector& detector) {
+    options.past_scans.max_scans = 5;
+    const auto dataset = OpenDataset("nuscenes", dataroot, options);
+    const ProposalFunction propose = [](const Frame& frame) { return GenerateGtProposals(frame); };
+    double best[2] = {1e30, 1e30};
+    double motion_ms_per_box = 0.0, boxes = 0.0;
+    for (int repeat = 0; repeat < 2; ++repeat) {
+        for (int threads = 1; threads <= 2; ++threads) {
+            DetectRunConfig run;
+            run.threads = threads;
+            const DetectRunResult result = DetectDataset(*dataset, detector, propose, run, {});
+            best[threads - 1] = std::min(best[threads - 1], result.seconds);
+            boxes = double(result.detections);
+            motion_ms_per_box = result.times.motion_ms / std::max(1.0, boxes);
+        }
+    }
+    const double frames = std::max<double>(1.0, double(dataset->NumFrames()));
+    const double one = 1000.0 * best[0] / frames, two = 1000.0 * best[1] / frames;
+    std::printf(
+        "detect with tracking and velocity from 5 past scans (%.0f boxes per frame, loading "
+        "included): %.1f ms per frame on 1 thread, %.1f on 2; velocity %.3f ms per box\n",
+        boxes / frames, one, two, motion_ms_per_box);
+    return {{"threads_1", one},
+            {"threads_2", two},
+            {"velocity_ms_per_box", motion_ms_per_box},
+            {"past_scans", options.past_scans.max_scans},
+            {"boxes_per_frame", boxes / frames}};
+}
+
 const char* const kUsage =
     "usage: bench_pipeline [DATAROOT VERSION] [--json FILE]\n"
     "Per-object inference and training times of the default detector on one core, by stage,\n"
-    "and detect's frames/s on one and two threads (default data:\n"
+    "detect's frames/s on one and two threads, and detect's ms per frame with tracking and\n"
+    "velocity from past scans (default data:\n"
     "../shared/data/nuscenes-pandaset v1.0-pandaset, class car).\n";
 
 int Run(int argc, char** argv) {
@@ -241,6 +278,7 @@ int Run(int argc, char** argv) {
                            {"box_learners", Median(svr)}};
     report["held_out_iou3d_mean"] = eval.metrics.iou3d_mean;
     report["frames_per_s"] = FrameRates(*dataset, detector);
+    report["detect_ms_per_frame"] = DetectWithVelocity(dataroot, options, detector);
     write_report();
     return 0;
 }

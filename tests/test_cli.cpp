@@ -305,6 +305,10 @@ TEST(Cli, BenchPipelineWritesTheTrackedNumbers) {
         EXPECT_TRUE(json["stages_ms"].contains(key)) << key;
     }
     EXPECT_GT(json["objects"]["held_out"].get<int>(), 0);
+    for (const char* key : {"threads_1", "threads_2"}) {
+        EXPECT_GT(json["detect_ms_per_frame"][key].get<double>(), 0.0) << key;
+    }
+    EXPECT_EQ(json["detect_ms_per_frame"]["past_scans"], 5);
     EXPECT_NE(std::system((bench.string() + " --bogus >/dev/null 2>&1").c_str()), 0);
 }
 
