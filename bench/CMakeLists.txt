@@ -18,6 +18,7 @@ endif()
 # The 2D detector benchmark needs OpenCV.
 if(TARGET bench_detector2d)
     target_link_libraries(bench_detector2d PRIVATE frustum3d_detectors2d)
+    target_link_libraries(bench_pipeline PRIVATE frustum3d_detectors2d)
 endif()
 
 # The CLI test runs bench_pipeline --json on the tiny fixture.

@@ -15,7 +15,9 @@
 // included, tracking not), the best of three runs per thread count. "detect_ms_per_frame" is
 // `detect` as users run it: tracking on and each box's velocity from up to five past scans
 // ({"threads_1", "threads_2", "velocity_ms_per_box", "past_scans", "boxes_per_frame"}, the best of
-// two runs per thread count).
+// two runs per thread count). "dnn_frames_per_s" is `detect --proposals dnn` on the six cameras
+// of ../shared/data/nuscenes-singapore ({"threads_1", "threads_2", "frames", "model"}; null when
+// the data or the model is absent, or DATAROOT is given).
 
 #include <algorithm>
 #include <chrono>
@@ -30,6 +32,7 @@
 #include "bench_support.hpp"
 #include "frustum3d/datasets/dataset.hpp"
 #include "frustum3d/datasets/fixture.hpp"
+#include "frustum3d/detectors2d/proposal_sources.hpp"
 #include "frustum3d/io/files.hpp"
 #include "frustum3d/proposals/proposal.hpp"
 #include "frustum3d/workflows/detect.hpp"
@@ -117,11 +120,54 @@ nlohmann::json DetectWithVelocity(const std::string& dataroot, DatasetOptions op
             {"boxes_per_frame", boxes / frames}};
 }
 
+/// `detect --proposals dnn` on real nuScenes: the singapore scene's six cameras (1600 x 900)
+/// through yolo-fastest-1.1 (one OpenCV thread per frame), then steps 1-4, tracking and velocity as
+/// `detect` runs them (the car model serves the car proposals). Frames per second over the
+/// scene's 41 keyframes on 1 and 2 threads, loading included. Null without the data or model.
+nlohmann::json DnnFrameRates(const Detector& detector) {
+    namespace fs = std::filesystem;
+    const fs::path shared = FRUSTUM3D_SHARED_DIR;
+    const fs::path root = shared / "data" / "nuscenes-singapore";
+    const fs::path model = shared / "models" / "yolo-fastest-1.1";
+    if (!fs::exists(root / "v1.0-singapore") || !fs::exists(model / "yolo-fastest-1.1.cfg")) {
+        std::printf("detect --proposals dnn: %s or %s is absent, not measured\n", root.c_str(),
+                    model.c_str());
+        return nullptr;
+    }
+    DatasetOptions options;
+    options.version = "v1.0-singapore";
+    options.filter.classes = {"car"};
+    const auto dataset = OpenDataset("nuscenes", root.string(), options);
+    ProposalSourceOptions source_options;
+    source_options.kind = ProposalKind::kDnn;
+    source_options.dnn.darknet_cfg = (model / "yolo-fastest-1.1.cfg").string();
+    source_options.dnn.darknet_weights = (model / "yolo-fastest-1.1.weights").string();
+    source_options.dnn.threads = 1;
+    const std::unique_ptr<ProposalSource> source = MakeProposalSource(source_options);
+    const ProposalFunction propose = [&](const Frame& frame) { return source->Propose(frame); };
+    double rate[2] = {0.0, 0.0};
+    for (int threads = 1; threads <= 2; ++threads) {
+        DetectRunConfig run;
+        run.threads = threads;
+        const DetectRunResult result = DetectDataset(*dataset, detector, propose, run, {});
+        rate[threads - 1] = double(dataset->NumFrames()) / result.seconds;
+    }
+    std::printf(
+        "detect --proposals dnn on nuScenes singapore (%zu keyframes, six cameras): %.1f "
+        "frames/s on 1 thread, %.1f on 2\n",
+        dataset->NumFrames(), rate[0], rate[1]);
+    return {{"threads_1", rate[0]},
+            {"threads_2", rate[1]},
+            {"frames", dataset->NumFrames()},
+            {"model", "yolo-fastest-1.1"}};
+}
+
 const char* const kUsage =
     "usage: bench_pipeline [DATAROOT VERSION] [--json FILE]\n"
     "Per-object inference and training times of the default detector on one core, by stage,\n"
     "detect's frames/s on one and two threads, and detect's ms per frame with tracking and\n"
-    "velocity from past scans (default data:\n"
+    "velocity from past scans, and detect --proposals dnn's frames/s on six nuScenes cameras\n"
+    "(default data:\n"
     "../shared/data/nuscenes-pandaset v1.0-pandaset, class car).\n";
 
 int Run(int argc, char** argv) {
@@ -279,6 +325,13 @@ int Run(int argc, char** argv) {
     report["held_out_iou3d_mean"] = eval.metrics.iou3d_mean;
     report["frames_per_s"] = FrameRates(*dataset, detector);
     report["detect_ms_per_frame"] = DetectWithVelocity(dataroot, options, detector);
+    // The dnn path runs on its own real data: measured with the default data only.
+    if (positional.empty()) {
+        report["dnn_frames_per_s"] = DnnFrameRates(detector);
+    } else {
+        std::printf("detect --proposals dnn: measured with the default data only\n");
+        report["dnn_frames_per_s"] = nullptr;
+    }
     write_report();
     return 0;
 }

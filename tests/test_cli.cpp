@@ -309,6 +309,7 @@ TEST(Cli, BenchPipelineWritesTheTrackedNumbers) {
         EXPECT_GT(json["detect_ms_per_frame"][key].get<double>(), 0.0) << key;
     }
     EXPECT_EQ(json["detect_ms_per_frame"]["past_scans"], 5);
+    EXPECT_TRUE(json.contains("dnn_frames_per_s"));  // null: measured with the default data only
     EXPECT_NE(std::system((bench.string() + " --bogus >/dev/null 2>&1").c_str()), 0);
 }
 
