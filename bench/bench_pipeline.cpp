@@ -20,6 +20,7 @@
 // the data or the model is absent, or DATAROOT is given).
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -63,21 +64,32 @@ void PrintShare(const char* name, double value, double total, const char* unit) 
                 total > 0 ? 100.0 * value / total : 0.0);
 }
 
+/// The best wall time [s] of `repeats` alternating `detect` runs of `run` on 1 and on 2 threads,
+/// so that a burst of load elsewhere on the machine does not decide it. `one_thread` (optional)
+/// gets the last one-thread run.
+std::array<double, 2> BestDetectSeconds(const Dataset& dataset, const Detector& detector,
+                                        const ProposalFunction& propose, DetectRunConfig run,
+                                        int repeats, DetectRunResult* one_thread = nullptr) {
+    std::array<double, 2> best = {1e30, 1e30};
+    for (int repeat = 0; repeat < repeats; ++repeat) {
+        for (int threads = 1; threads <= 2; ++threads) {
+            run.threads = threads;
+            DetectRunResult result = DetectDataset(dataset, detector, propose, run, {});
+            best[size_t(threads - 1)] = std::min(best[size_t(threads - 1)], result.seconds);
+            if (threads == 1 && one_thread != nullptr) *one_thread = std::move(result);
+        }
+    }
+    return best;
+}
+
 /// Frames per second of `detect` over the dataset (ground-truth proposals, no tracking) on 1 and
 /// 2 threads: the best of three alternating runs each, so that a burst of load elsewhere on the
 /// machine does not decide it.
 nlohmann::json FrameRates(const Dataset& dataset, const Detector& detector) {
     const ProposalFunction propose = [](const Frame& frame) { return GenerateGtProposals(frame); };
-    double best[2] = {1e30, 1e30};
-    for (int repeat = 0; repeat < 3; ++repeat) {
-        for (int threads = 1; threads <= 2; ++threads) {
-            DetectRunConfig run;
-            run.threads = threads;
-            run.track = false;
-            const DetectRunResult result = DetectDataset(dataset, detector, propose, run, {});
-            best[threads - 1] = std::min(best[threads - 1], result.seconds);
-        }
-    }
+    DetectRunConfig run;
+    run.track = false;
+    const std::array<double, 2> best = BestDetectSeconds(dataset, detector, propose, run, 3);
     const double frames = double(dataset.NumFrames());
     const double one = frames / best[0], two = frames / best[1];
     std::printf(
@@ -89,24 +101,17 @@ nlohmann::json FrameRates(const Dataset& dataset, const Detector& detector) {
 
 /// `detect` as users run it: tracking and step 5a's velocity from up to five past scans (the
 /// dataset opened again with them). Milliseconds per frame on 1 and 2 threads, loading included,
-/// the best of two runs each, and step 5a's cost per box.
+/// the best of two runs each, and step 5a's cost per box (of a one-thread run).
 nlohmann::json DetectWithVelocity(const std::string& dataroot, DatasetOptions options,
                                   const Detector& detector) {
     options.past_scans.max_scans = 5;
     const auto dataset = OpenDataset("nuscenes", dataroot, options);
     const ProposalFunction propose = [](const Frame& frame) { return GenerateGtProposals(frame); };
-    double best[2] = {1e30, 1e30};
-    double motion_ms_per_box = 0.0, boxes = 0.0;
-    for (int repeat = 0; repeat < 2; ++repeat) {
-        for (int threads = 1; threads <= 2; ++threads) {
-            DetectRunConfig run;
-            run.threads = threads;
-            const DetectRunResult result = DetectDataset(*dataset, detector, propose, run, {});
-            best[threads - 1] = std::min(best[threads - 1], result.seconds);
-            boxes = double(result.detections);
-            motion_ms_per_box = result.times.motion_ms / std::max(1.0, boxes);
-        }
-    }
+    DetectRunResult one_thread;
+    const std::array<double, 2> best =
+        BestDetectSeconds(*dataset, detector, propose, DetectRunConfig{}, 2, &one_thread);
+    const double boxes = double(one_thread.detections);
+    const double motion_ms_per_box = one_thread.times.motion_ms / std::max(1.0, boxes);
     const double frames = std::max<double>(1.0, double(dataset->NumFrames()));
     const double one = 1000.0 * best[0] / frames, two = 1000.0 * best[1] / frames;
     std::printf(
@@ -145,13 +150,10 @@ nlohmann::json DnnFrameRates(const Detector& detector) {
     source_options.dnn.threads = 1;
     const std::unique_ptr<ProposalSource> source = MakeProposalSource(source_options);
     const ProposalFunction propose = [&](const Frame& frame) { return source->Propose(frame); };
-    double rate[2] = {0.0, 0.0};
-    for (int threads = 1; threads <= 2; ++threads) {
-        DetectRunConfig run;
-        run.threads = threads;
-        const DetectRunResult result = DetectDataset(*dataset, detector, propose, run, {});
-        rate[threads - 1] = double(dataset->NumFrames()) / result.seconds;
-    }
+    const std::array<double, 2> best =
+        BestDetectSeconds(*dataset, detector, propose, DetectRunConfig{}, 1);
+    const double frames = double(dataset->NumFrames());
+    const double rate[2] = {frames / best[0], frames / best[1]};
     std::printf(
         "detect --proposals dnn on nuScenes singapore (%zu keyframes, six cameras): %.1f "
         "frames/s on 1 thread, %.1f on 2\n",

@@ -38,10 +38,11 @@ ProposalView ProposalViewOf(const PinholeCamera& camera, const Box2D& box,
     view.T_cam_object = camera.T_cam_lidar * T_object_lidar.inverse(Eigen::Isometry);
     const double fx = camera.K(0, 0), fy = camera.K(1, 1), cx = camera.K(0, 2), cy = camera.K(1, 2);
     view.box = {(box.x1 - cx) / fx, (box.y1 - cy) / fy, (box.x2 - cx) / fx, (box.y2 - cy) / fy};
-    view.cut_left = box.x1 <= kImageBorderMargin;
-    view.cut_top = box.y1 <= kImageBorderMargin;
-    view.cut_right = box.x2 >= camera.width - kImageBorderMargin;
-    view.cut_bottom = box.y2 >= camera.height - kImageBorderMargin;
+    const BorderCuts cut = BorderCutsOf(box, camera.width, camera.height);
+    view.cut_left = cut.left;
+    view.cut_top = cut.top;
+    view.cut_right = cut.right;
+    view.cut_bottom = cut.bottom;
     view.valid = fx > 0.0 && fy > 0.0 && std::isfinite(view.box.x1) && std::isfinite(view.box.x2) &&
                  std::isfinite(view.box.y1) && std::isfinite(view.box.y2);
     return view;
@@ -218,10 +219,11 @@ FeatureContext Detector::FeatureContextOf(const ObjectObservation& observation,
     const double fx = camera.K(0, 0), fy = camera.K(1, 1), cx = camera.K(0, 2), cy = camera.K(1, 2);
     context.box_angles = {std::atan((box.x1 - cx) / fx), std::atan((box.y1 - cy) / fy),
                           std::atan((box.x2 - cx) / fx), std::atan((box.y2 - cy) / fy)};
-    context.truncated_left = box.x1 <= kImageBorderMargin;
-    context.truncated_top = box.y1 <= kImageBorderMargin;
-    context.truncated_right = box.x2 >= camera.width - kImageBorderMargin;
-    context.truncated_bottom = box.y2 >= camera.height - kImageBorderMargin;
+    const BorderCuts cut = BorderCutsOf(box, camera.width, camera.height);
+    context.truncated_left = cut.left;
+    context.truncated_top = cut.top;
+    context.truncated_right = cut.right;
+    context.truncated_bottom = cut.bottom;
     return context;
 }
 
@@ -423,7 +425,11 @@ void Detector::ObserveProposal(const PointsView& points, const PinholeCamera& ca
     if (config_.frame == ObjectFrame::kObject) {
         observation.T_object_lidar = ObjectFrameOf(observation.axis, plane);
     }
-    observation.proposal_view = ProposalViewOf(camera, proposal.box, observation.T_object_lidar);
+    // Only the 2D-3D constraint reads the view (off by default): not made for nothing.
+    if (config_.projection_fit.max_points > 0) {
+        observation.proposal_view =
+            ProposalViewOf(camera, proposal.box, observation.T_object_lidar);
+    }
     const int chosen_label = Segment(points, b.object, b.labels,
                                      {&camera, proposal.box, observation.axis, plane, &projected},
                                      &observation, &b.chosen);

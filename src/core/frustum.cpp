@@ -258,10 +258,11 @@ Box2D CropRegionOf(const Box2D& box, int image_width, int image_height,
     if (config.truncated_extension <= 0.0) return region;
     const double sideways = config.truncated_extension * box.Height();
     const double vertical = 0.5 * sideways;
-    if (box.x1 <= kImageBorderMargin) region.x1 -= sideways;
-    if (box.x2 >= image_width - kImageBorderMargin) region.x2 += sideways;
-    if (box.y1 <= kImageBorderMargin) region.y1 -= vertical;
-    if (box.y2 >= image_height - kImageBorderMargin) region.y2 += vertical;
+    const BorderCuts cut = BorderCutsOf(box, image_width, image_height);
+    if (cut.left) region.x1 -= sideways;
+    if (cut.right) region.x2 += sideways;
+    if (cut.top) region.y1 -= vertical;
+    if (cut.bottom) region.y2 += vertical;
     return region;
 }
 

@@ -25,6 +25,18 @@ struct FrustumConfig {
 /// A box side this near an image border is taken as cut by it [px].
 inline constexpr double kImageBorderMargin = 2.0;
 
+/// Which sides of a 2D box the image's border cuts (within kImageBorderMargin): the object goes
+/// on beyond them.
+struct BorderCuts {
+    bool left = false, top = false, right = false, bottom = false;
+    bool any() const { return left || top || right || bottom; }
+};
+inline BorderCuts BorderCutsOf(const Box2D& box, int image_width, int image_height) {
+    return {box.x1 <= kImageBorderMargin, box.y1 <= kImageBorderMargin,
+            box.x2 >= image_width - kImageBorderMargin,
+            box.y2 >= image_height - kImageBorderMargin};
+}
+
 /// The region CropFrustum should take for a proposal: the box itself, with the sides that touch
 /// the image border moved out by FrustumConfig::truncated_extension.
 Box2D CropRegionOf(const Box2D& box, int image_width, int image_height,
