@@ -989,6 +989,12 @@ TEST_F(TrainedDetector, ModelFileReproducesTheDetector) {
     ASSERT_NE(scorer_at, std::string::npos);
     bad_scorer.replace(bad_scorer.find("\"mean\":", scorer_at), 7, "\"maen\":");
     expect_error(bad_scorer, "damaged");
+    // Local ground cells of no size: refused on loading, not at the first frame.
+    std::string no_cells = text;
+    const size_t cells_at = no_cells.find("\"cell_size\":5.0");
+    ASSERT_NE(cells_at, std::string::npos);
+    no_cells.replace(cells_at, std::string("\"cell_size\":5.0").size(), "\"cell_size\":0.0");
+    expect_error(no_cells, "cell_size");
     EXPECT_THROW(LoadModel((dir / "missing.json").string()), DatasetError);
 }
 

@@ -106,6 +106,7 @@ void StageTimes::Add(const StageTimes& other) {
 
 Detector::Detector(DetectorConfig config)
     : config_(std::move(config)), features_(config_.features) {
+    CheckGroundConfig(config_.ground);
     CheckClusterSplitConfig(config_.split);
     if (!(config_.anchor_length > 0.0 && config_.anchor_width > 0.0 &&
           std::isfinite(config_.anchor_length) && std::isfinite(config_.anchor_width))) {
@@ -152,7 +153,8 @@ Detector::Detector(DetectorConfig config, FeatureExtractor features, BoxRegresso
       confidence_(std::move(confidence)),
       front_(std::move(front)),
       axis_(std::move(axis)) {
-    CheckScanGrowthConfig(config_.front_choice.scan_growth);  // a model file's, before any use
+    CheckGroundConfig(config_.ground);  // a model file's, before any use
+    CheckScanGrowthConfig(config_.front_choice.scan_growth);
     CheckAxisChoiceConfig(config_.axis_choice);
     if (regressor_.fitted() && features_.fitted() &&
         regressor_.NumFeatures() != features_.OutputSize()) {

@@ -21,6 +21,7 @@ Detector::Detector(DetectorConfig config, std::vector<Detector> class_models,
                                     " class models for " + std::to_string(config_.classes.size()) +
                                     " classes");
     }
+    CheckGroundConfig(config_.ground);  // the frame-level settings the class models share
     for (const Detector& model : class_models_) {
         if (model.per_class()) throw std::invalid_argument("detector: a class model has classes");
     }

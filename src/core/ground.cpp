@@ -15,7 +15,27 @@
 namespace frustum3d {
 namespace {
 
-void Validate(const GroundConfig& c) {
+void ValidateLocal(const GroundConfig::Local& c) {
+    auto fail = [](const std::string& what) {
+        throw std::invalid_argument("GroundConfig::local: " + what);
+    };
+    if (!(c.cell_size >= 0.5 && c.cell_size <= 100.0)) fail("cell_size must be in [0.5, 100] m");
+    if (c.window < 0 || c.window > 5) fail("window must be in [0, 5]");
+    if (!(c.range > 0.0 && c.range <= 1000.0)) fail("range must be in (0, 1000] m");
+    if (c.range / c.cell_size > 2000.0) fail("range / cell_size must be <= 2000");
+    if (!(c.max_offset > 0.0 && std::isfinite(c.max_offset))) fail("max_offset must be > 0");
+    if (c.lowest_points < 1) fail("lowest_points must be >= 1");
+    if (!(c.seed_band > 0.0 && std::isfinite(c.seed_band))) fail("seed_band must be > 0");
+    if (!(c.fit_band > 0.0 && std::isfinite(c.fit_band))) fail("fit_band must be > 0");
+    if (c.refine_iterations < 0) fail("refine_iterations must be >= 0");
+    if (c.min_points < 3) fail("min_points must be >= 3");
+    if (c.max_cell_points < 1) fail("max_cell_points must be >= 1");
+    if (!(c.max_normal_angle_deg >= 0.0 && c.max_normal_angle_deg < 90.0)) {
+        fail("max_normal_angle_deg must be in [0, 90)");
+    }
+}
+
+void ValidatePlane(const GroundConfig& c) {
     auto fail = [](const std::string& what) {
         throw std::invalid_argument("GroundConfig: " + what);
     };
@@ -263,8 +283,13 @@ bool RefitPlane(const CandidateArrays& pts, double band, Eigen::Vector3d* n, dou
 
 }  // namespace
 
+void CheckGroundConfig(const GroundConfig& config) {
+    ValidatePlane(config);
+    ValidateLocal(config.local);
+}
+
 GroundPlane FitGroundPlane(const PointsView& frame_points, const GroundConfig& config) {
-    Validate(config);
+    CheckGroundConfig(config);
     GroundPlane plane;
     if (config.method == GroundConfig::Method::kNone) return plane;
 

@@ -69,6 +69,10 @@ struct GroundPlane {
     }
 };
 
+/// Throws std::invalid_argument naming the first setting out of range (the plane's or, whatever
+/// the method, the local cells').
+void CheckGroundConfig(const GroundConfig& config);
+
 /// Fits the ground plane of a frame (LiDAR frame, z up). Candidates are the finite points within
 /// fit_range (BEV) and below max_height; RANSAC scores (inliers minus points more than
 /// below_margin below the plane, so the lowest large surface wins) up to `iterations` 3-point
