@@ -25,8 +25,10 @@ command -v npm >/dev/null 2>&1 || packages+=(npm)
 # The fuzz job builds with Clang and its libFuzzer runtime.
 fuzz_packages=(clang-14 libfuzzer-14-dev)
 
-# The test job also opens the HTML report in a real browser and runs the Python module's tests.
-test_packages=(chromium python3-pytest)
+# The test job also opens the HTML report in a real browser and runs the Python module's tests,
+# frustum3d.distributed's on a Dask LocalCluster and tools/slurm_observe_train.sh's on a Slurm
+# the test starts on localhost.
+test_packages=(chromium python3-pytest python3-distributed python3-dask python3-xgboost slurm-wlm)
 
 install_missing_packages() {
     local missing=()

@@ -13,6 +13,7 @@
 #include "frustum3d/core/detector.hpp"
 #include "frustum3d/datasets/dataset.hpp"
 #include "frustum3d/io/model_file.hpp"
+#include "pipeline.hpp"
 
 namespace frustum3d::python {
 
@@ -39,6 +40,26 @@ void BindDatasets(py::module_& m);
 void BindDetector(py::module_& m);
 void BindEvaluation(py::module_& m);
 void BindTracker(py::module_& m);
+void BindDistributed(py::module_& m);
+
+// ------------------------------------------------------------------------------ runs
+
+/// The defaults (or the paper's method) with the fields of `config` (a dict in the model file's
+/// "config" schema, possibly partial, or None) overlaid; a field the schema lacks is an error.
+DetectorConfig ConfigOf(py::handle config, bool paper);
+
+/// A dataset run as the CLI's options make it: the dataset re-opened with `classes` as its
+/// annotation filter (the CLI's --classes) when it was opened with another.
+struct Run {
+    std::shared_ptr<const Dataset> owner;
+    DatasetRun run;
+};
+Run RunOf(const PyDataset& data, const std::vector<std::string>& classes, bool paper_filters,
+          bool all_cameras, py::handle min_depth, py::handle near_plane, int threads);
+/// The classes a run keeps: those given (a name or a list), else the dataset's filter, else
+/// `fallback`.
+std::vector<std::string> RunClasses(const PyDataset& data, py::handle classes,
+                                    std::vector<std::string> fallback);
 
 // ------------------------------------------------------------------------------ conversions
 

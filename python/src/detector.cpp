@@ -33,8 +33,8 @@ void Merge(py::dict into, py::dict from, const std::string& path) {
     }
 }
 
-// The defaults (or the paper's method) with the fields of `config` (a dict in the model file's
-// "config" schema, possibly partial) overlaid.
+}  // namespace
+
 DetectorConfig ConfigOf(py::handle config, bool paper) {
     const DetectorConfig base = paper ? DetectorConfig::Paper() : DetectorConfig{};
     if (config.is_none()) return base;
@@ -46,6 +46,8 @@ DetectorConfig ConfigOf(py::handle config, bool paper) {
     Merge(merged, py::reinterpret_borrow<py::dict>(config), "");
     return DetectorConfigFromJson(ToJson(merged));
 }
+
+namespace {
 
 std::vector<Proposal2D> ProposalsOf(py::handle boxes2d, py::handle camera_ids, py::handle scores,
                                     py::handle classes, size_t cameras) {
@@ -172,12 +174,7 @@ py::dict Detect(const PyDetector& self, py::handle points, py::handle cameras, p
                          return_clusters ? &traces : nullptr);
 }
 
-// A dataset run as the CLI's options make it: the dataset re-opened with `classes` as its
-// annotation filter (the CLI's --classes) when it was opened with another.
-struct Run {
-    std::shared_ptr<const Dataset> owner;
-    DatasetRun run;
-};
+}  // namespace
 
 Run RunOf(const PyDataset& data, const std::vector<std::string>& classes, bool paper_filters,
           bool all_cameras, py::handle min_depth, py::handle near_plane, int threads) {
@@ -201,7 +198,6 @@ Run RunOf(const PyDataset& data, const std::vector<std::string>& classes, bool p
     return r;
 }
 
-// The classes a run keeps: those given, else the dataset's filter, else `fallback`.
 std::vector<std::string> RunClasses(const PyDataset& data, py::handle classes,
                                     std::vector<std::string> fallback) {
     if (py::isinstance<py::str>(classes)) return {classes.cast<std::string>()};
@@ -209,6 +205,8 @@ std::vector<std::string> RunClasses(const PyDataset& data, py::handle classes,
     if (!data.options.filter.classes.empty()) return data.options.filter.classes;
     return fallback;
 }
+
+namespace {
 
 std::shared_ptr<PyDetector> Train(const PyDataset& data, py::handle classes, py::handle config,
                                   bool paper, bool shared_model, bool paper_filters,

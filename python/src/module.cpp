@@ -1,8 +1,10 @@
-// The frustum3d Python module: datasets, the detector, and the official evaluations.
+// The compiled part of the frustum3d Python package (frustum3d._core, re-exported by
+// frustum3d/__init__.py): datasets, the detector, the official evaluations, and the observation
+// stores and external boosted-tree fits that frustum3d.distributed drives.
 
 #include "binding.hpp"
 
-PYBIND11_MODULE(frustum3d, m) {
+PYBIND11_MODULE(_core, m) {
     namespace python = frustum3d::python;
     m.doc() =
         "frustum3d: 3D boxes from camera 2D boxes and LiDAR points (frustum crop, ground "
@@ -15,4 +17,5 @@ PYBIND11_MODULE(frustum3d, m) {
     python::BindDetector(m);
     python::BindEvaluation(m);
     python::BindTracker(m);
+    python::BindDistributed(m);
 }
