@@ -19,10 +19,10 @@ DnnProposalSource.*:EsfPclReference.*:Ground.RealKittiScan:GtProposals.*Frustums
 KittiDataset.TestingSplitHasNoLabels:KittiReal.*:KittiEvalReports.JsonAndTableCarryEveryNumber:\
 KittiEvalReal.*:NuScenesSample.*:NuScenesPandaset.*:NuScenesDetectionPandaset.*:\
 NuScenesGroundTruth.RealNuScenesKeyframe:GroundMap.Real*:Results.Kitti*:Workflows.PaperProtocolOnPandaSet:\
-Viewer.ViewOnReal*")
+Viewer.ViewOnReal*:PlausibilityReal.*")
 set(FRUSTUM3D_SLOW_TESTS
     "SynthWriter.EverySeedWritesADataset:SynthTraining.*:Box3D.AgreesWithMonteCarloOnRandomPairs:\
-Viewer.ViewCommandOnASyntheticFrame:KillMidRun.*")
+Viewer.ViewCommandOnASyntheticFrame:KillMidRun.*:Soak.*")
 set(FRUSTUM3D_BROWSER_TESTS "Report.RendersInHeadlessChromium:Viewer.*InHeadlessChromium")
 
 # OpenMP threads (XGBoost's) sleep at their barriers instead of spinning: ctest -j runs tests side
@@ -45,7 +45,7 @@ foreach(source ${FRUSTUM3D_TEST_SOURCES})
 endforeach()
 
 # The CLI tests run the real binary.
-foreach(name test_cli test_bad_input test_viewer)
+foreach(name test_cli test_bad_input test_viewer test_plausibility test_output_failures test_soak)
     if(TARGET ${name})
         add_dependencies(${name} frustum3d)
     endif()
@@ -68,15 +68,17 @@ if(TARGET test_gbdt)
 endif()
 
 # The 2D detector tests need OpenCV (and the Darknet cfg's limits and fuzz targets).
-foreach(name test_dnn_detector test_input_limits test_fuzz_regressions)
+foreach(name test_dnn_detector test_input_limits test_fuzz_regressions test_fuzz_corpus)
     if(TARGET ${name})
         target_link_libraries(${name} PRIVATE frustum3d_detectors2d)
     endif()
 endforeach()
 
 # The fuzzers' reproducers run through the harnesses' targets (tests/fuzz/fuzz_targets.hpp).
-if(TARGET test_fuzz_regressions)
-    target_include_directories(test_fuzz_regressions PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/fuzz)
-    target_compile_definitions(test_fuzz_regressions PRIVATE
-        FRUSTUM3D_FUZZ_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz")
-endif()
+foreach(name test_fuzz_regressions test_fuzz_corpus)
+    if(TARGET ${name})
+        target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/fuzz)
+        target_compile_definitions(${name} PRIVATE
+            FRUSTUM3D_FUZZ_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz")
+    endif()
+endforeach()

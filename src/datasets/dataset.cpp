@@ -40,6 +40,11 @@ std::pair<size_t, size_t> TimePartRange(size_t samples, const TimePart& time) {
                                 "' (train, test, val-train, val-test)");
 }
 
+const SkipLog& Dataset::Skipped() const {
+    static const SkipLog none;
+    return none;
+}
+
 std::unique_ptr<Dataset> OpenDataset(const std::string& name, const std::string& dataroot,
                                      const DatasetOptions& options) {
     if (name == "kitti") return std::make_unique<KittiDataset>(dataroot, options);

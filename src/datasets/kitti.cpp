@@ -485,7 +485,10 @@ std::pair<int, int> ReadPngSize(const std::string& path) {
 // ----------------------------------------------------------------------------------- dataset
 
 KittiDataset::KittiDataset(std::string dataroot, const DatasetOptions& options)
-    : split_(options.split.empty() ? "training" : options.split), filter_(options.filter) {
+    : split_(options.split.empty() ? "training" : options.split),
+      filter_(options.filter),
+      limits_(options.plausibility) {
+    CheckPlausibilityLimits(limits_);
     if (!options.time.part.empty()) {
         throw std::invalid_argument(
             "KITTI frames have no scenes in time: --time-part needs nuScenes");
@@ -524,6 +527,18 @@ std::string KittiDataset::CalibPath(const std::string& frame_id) const {
     return (fs::path(root_) / "calib" / (frame_id + ".txt")).string();
 }
 
+bool KittiDataset::SkipImplausible(const KittiLabel& label, const Box3D& box,
+                                   const std::string& path, size_t index) const {
+    if (label.h == -1.0 && label.w == -1.0 && label.l == -1.0) return false;  // no 3D box
+    ImplausibleKind kind = ImplausibleKind::kNone;
+    const std::string problem = ImplausibleBoxProblem(box, limits_, &kind);
+    if (problem.empty()) return false;
+    const std::string record = "line " + std::to_string(index + 1) + " (" + label.type + ")";
+    skipped_.Note(path, record, kind, problem);
+    ProcessSkipLog().Note(path, record, kind, problem);
+    return true;
+}
+
 Frame KittiDataset::LoadFrame(size_t index, bool with_points) const {
     if (index >= frame_ids_.size()) {
         throw std::out_of_range("KittiDataset::LoadFrame: index " + std::to_string(index) +
@@ -543,6 +558,13 @@ Frame KittiDataset::LoadFrame(size_t index, bool with_points) const {
     view.image_path = (root / "image_2" / (id + ".png")).string();
     const auto [width, height] = ReadPngSize(view.image_path);
     view.camera = calib.Camera2(width, height);
+    // The image size is another file's: a calibration that does not fit it is noted, not fatal.
+    if (const std::string problem = PrincipalPointProblem(view.camera.K, width, height, limits_);
+        !problem.empty()) {
+        const std::string record = "P2 (image " + view.image_path + ")";
+        skipped_.Note(CalibPath(id), record, ImplausibleKind::kCalibration, problem);
+        ProcessSkipLog().Note(CalibPath(id), record, ImplausibleKind::kCalibration, problem);
+    }
     view.token = id;
     frame.cameras.push_back(std::move(view));
 
@@ -551,7 +573,8 @@ Frame KittiDataset::LoadFrame(size_t index, bool with_points) const {
     if (count_points) ReadFloatPointFile(frame.lidar_path, 4, &frame.points, &frame.intensity);
 
     if (has_labels_) {
-        const auto labels = ReadKittiLabels((fs::path(LabelDir()) / (id + ".txt")).string());
+        const std::string label_path = (fs::path(LabelDir()) / (id + ".txt")).string();
+        const auto labels = ReadKittiLabels(label_path);
         for (size_t i = 0; i < labels.size(); ++i) {
             const KittiLabel& label = labels[i];
             // DontCare marks an unlabelled image region, not an object: it has no 3D box (sizes
@@ -562,6 +585,7 @@ Frame KittiDataset::LoadFrame(size_t index, bool with_points) const {
             annotation.category = label.type;
             annotation.detection_class = KittiDetectionClass(label.type);
             annotation.box = KittiLabelToLidarBox(label, calib);
+            if (SkipImplausible(label, annotation.box, label_path, i)) continue;
             annotation.box_global = annotation.box;
             annotation.truncation = label.truncation;
             annotation.occlusion = label.occlusion;

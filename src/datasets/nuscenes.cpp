@@ -121,6 +121,7 @@ NuScenesDataset::NuScenesDataset(std::string dataroot, const DatasetOptions& opt
     }
     tables_ = nuscenes_internal::ReadTables(version_dir.string(), past_scans_.max_scans > 0);
     const Tables& t = *tables_;
+    implausible_ = nuscenes_internal::CheckPlausibility(t, options.plausibility, &skipped_);
 
     std::unordered_map<std::string_view, uint32_t> scene_by_name;
     for (uint32_t i = 0; i < t.scenes.size(); ++i) scene_by_name.emplace(t.scenes[i].name, i);
@@ -277,6 +278,7 @@ Frame NuScenesDataset::BuildFrame(uint32_t sample, bool with_points) const {
     const Eigen::Matrix3d R_lidar_global = T_lidar_global.linear();
     for (uint32_t k = t.annotation_offsets[sample]; k < t.annotation_offsets[sample + 1]; ++k) {
         const uint32_t a = t.annotation_order[k];
+        if (implausible_[a] != 0) continue;  // skipped and noted when the dataset was opened
         const auto& rec = t.annotations[a];
         Annotation ann;
         ann.token = t.annotation_tokens.Get(a);

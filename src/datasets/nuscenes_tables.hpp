@@ -197,6 +197,14 @@ namespace nuscenes_internal {
 std::unique_ptr<NuScenesDataset::Tables> ReadTables(const std::string& version_dir,
                                                     bool keep_sweeps = false);
 
+/// Checks the tables against `limits` (plausibility.hpp): a camera's principal point far outside
+/// its image, two samples of a scene at the same time, or an ego pose that jumps (between two
+/// samples of a scene, or between a sample's LIDAR_TOP and camera poses) throw DatasetError naming
+/// the table and the records. Returns a flag per annotation: 1 when its box is impossible (too
+/// large, too far from its sample's LiDAR), which is then noted in `log` and ProcessSkipLog().
+std::vector<uint8_t> CheckPlausibility(const NuScenesDataset::Tables& tables,
+                                       const PlausibilityLimits& limits, SkipLog* log);
+
 }  // namespace nuscenes_internal
 
 }  // namespace frustum3d

@@ -1,5 +1,6 @@
 #include "frustum3d/io/files.hpp"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -7,7 +8,9 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <initializer_list>
 #include <sstream>
+#include <string_view>
 #include <system_error>
 
 #include "frustum3d/io/errors.hpp"
@@ -15,13 +18,51 @@
 
 namespace frustum3d {
 
+namespace {
+
+// Writes `parts` to the new file `temp` with write(2), checking every call and close(2): a full
+// disk (ENOSPC), a file-size limit (EFBIG, SIGXFSZ ignored) or an I/O error is an error naming
+// `path` and the system's reason. On failure `temp` is removed.
+void WriteNewFile(const std::string& path, const std::string& temp,
+                  std::initializer_list<std::string_view> parts) {
+    const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    if (fd < 0) {
+        throw DatasetError(detail::OutputName(path),
+                           std::string("cannot write: ") + std::strerror(errno));
+    }
+    int error = 0;
+    for (const std::string_view part : parts) {
+        for (size_t done = 0; done < part.size() && error == 0;) {
+            const ssize_t n = ::write(fd, part.data() + done, part.size() - done);
+            if (n < 0 && errno == EINTR) continue;
+            if (n <= 0) error = n < 0 ? errno : ENOSPC;
+            if (n > 0) done += size_t(n);
+        }
+    }
+    if (::close(fd) != 0 && error == 0) error = errno;
+    if (error != 0) {
+        ::unlink(temp.c_str());
+        throw DatasetError(detail::OutputName(path), std::string("write failed: ") +
+                                                         std::strerror(error) +
+                                                         " (nothing was written under this name)");
+    }
+}
+
+}  // namespace
+
 void WriteFileAtomic(const std::string& path, const std::string& content) {
+    WriteFileAtomic(path, {std::string_view(content)});
+}
+
+void WriteFileAtomic(const std::string& path, std::initializer_list<std::string_view> parts) {
     namespace fs = std::filesystem;
     const fs::path target(path);
     std::error_code ec;
     if (target.has_parent_path()) {
         fs::create_directories(target.parent_path(), ec);
-        if (ec) throw DatasetError(path, "cannot create folder: " + ec.message());
+        if (ec) {
+            throw DatasetError(detail::OutputName(path), "cannot create folder: " + ec.message());
+        }
     }
     // A per-process, per-call name keeps concurrent writers from clobbering each other's temp.
     static std::atomic<unsigned> counter{0};
@@ -33,20 +74,12 @@ void WriteFileAtomic(const std::string& path, const std::string& content) {
         int slot;
         ~Registration() { detail::UnregisterTemporary(slot); }
     } registration{detail::RegisterTemporary(temp.string())};
-    {
-        std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-        if (!out) throw DatasetError(path, std::string("cannot write: ") + std::strerror(errno));
-        out.write(content.data(), std::streamsize(content.size()));
-        out.flush();
-        if (!out) {
-            fs::remove(temp, ec);
-            throw DatasetError(path, "write failed (disk full?)");
-        }
-    }
+    WriteNewFile(path, temp.string(), parts);
     fs::rename(temp, target, ec);
     if (ec) {
         fs::remove(temp, ec);
-        throw DatasetError(path, "cannot move the finished file into place: " + ec.message());
+        throw DatasetError(detail::OutputName(path),
+                           "cannot move the finished file into place: " + ec.message());
     }
 }
 

@@ -27,11 +27,10 @@ constexpr const char* kFormat = "frustum3d-observations";
 // ---- writing --------------------------------------------------------------------------------
 
 void WriteArray(const fs::path& file, const std::string& header, const void* data, size_t bytes) {
-    std::ofstream out(file, std::ios::binary | std::ios::trunc);
-    out.write(header.data(), std::streamsize(header.size()));
-    out.write(static_cast<const char*>(data), std::streamsize(bytes));
-    out.flush();
-    if (!out) throw DatasetError(file.string(), "write failed (disk full?)");
+    // Checked write by write; inside the staged store, so the rename costs nothing.
+    WriteFileAtomic(file.string(),
+                    {std::string_view(header),
+                     std::string_view(static_cast<const char*>(data), data ? bytes : 0)});
 }
 
 void WriteF8(const fs::path& file, const std::vector<double>& values,

@@ -3,6 +3,8 @@
 #include <dirent.h>
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
+#include <sys/stat.h>
 #include <sys/syscall.h>
 #include <unistd.h>
 
@@ -15,9 +17,12 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <mutex>
 #include <system_error>
 
 #include "frustum3d/io/errors.hpp"
+#include "frustum3d/io/files.hpp"
 
 namespace frustum3d {
 namespace {
@@ -118,9 +123,95 @@ void RemoveStalePartials(const fs::path& target) {
     }
 }
 
+// ---- staged folders being built (temp -> target), for error messages ----------------------
+
+std::mutex& StagedMutex() {
+    static std::mutex mutex;
+    return mutex;
+}
+std::map<std::string, std::string>& StagedTargets() {
+    static std::map<std::string, std::string> targets;
+    return targets;
+}
+
+void ForgetStaged(const std::string& temp) {
+    const std::lock_guard<std::mutex> lock(StagedMutex());
+    StagedTargets().erase(temp);
+}
+
+// ---- output locks held by this process --------------------------------------------------------
+
+struct HeldLock {
+    int fd = -1;
+    int count = 0;
+    int slot = -1;  // the interrupt cleanup removes the lock file too
+};
+std::mutex& LockMutex() {
+    static std::mutex mutex;
+    return mutex;
+}
+std::map<std::string, HeldLock>& HeldLocks() {
+    static std::map<std::string, HeldLock> locks;
+    return locks;
+}
+
+// The PID a lock file names (its holder wrote it), or "unknown".
+std::string HolderOf(int fd) {
+    char buffer[32] = {};
+    const ssize_t n = ::pread(fd, buffer, sizeof buffer - 1, 0);
+    if (n <= 0) return "unknown";
+    buffer[n] = '\0';
+    return std::string(buffer, std::strcspn(buffer, "\n"));
+}
+
+// Opens and locks `lock` for `target`; returns the descriptor. Retries when the file it locked was
+// removed by its previous holder meanwhile (the lock would then guard nothing).
+int AcquireLockFile(const std::string& target, const std::string& lock) {
+    for (int attempt = 0;; ++attempt) {
+        const int fd = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+        if (fd < 0) {
+            throw DatasetError(target, "cannot create the lock file " + lock + ": " +
+                                           std::strerror(errno) + " (is the folder writable?)");
+        }
+        if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+            const int error = errno;
+            const std::string holder = HolderOf(fd);
+            ::close(fd);
+            if (error == EWOULDBLOCK) {
+                throw DatasetError(target, "is being written by another frustum3d run (pid " +
+                                               holder + ", lock file " + lock +
+                                               "): wait for it to finish or choose another output");
+            }
+            throw DatasetError(target, "cannot lock " + lock + ": " + std::strerror(error));
+        }
+        struct stat locked = {}, named = {};
+        if (::fstat(fd, &locked) == 0 && ::stat(lock.c_str(), &named) == 0 &&
+            locked.st_ino == named.st_ino && locked.st_dev == named.st_dev) {
+            const std::string pid = std::to_string(::getpid()) + "\n";
+            if (::ftruncate(fd, 0) != 0 || ::pwrite(fd, pid.data(), pid.size(), 0) < 0) {
+                // The PID is only for the other run's message; the lock holds without it.
+            }
+            return fd;
+        }
+        ::close(fd);
+        if (attempt == 100) throw DatasetError(target, "cannot lock " + lock + ": keeps changing");
+    }
+}
+
 }  // namespace
 
 namespace detail {
+
+std::string OutputName(const std::string& path) {
+    const std::lock_guard<std::mutex> lock(StagedMutex());
+    for (const auto& [temp, target] : StagedTargets()) {
+        if (path.size() > temp.size() && path.compare(0, temp.size(), temp) == 0 &&
+            path[temp.size()] == '/') {
+            return target + path.substr(temp.size()) + " (being written as " + path + ")";
+        }
+    }
+    return path;
+}
 
 std::string HiddenName(const std::filesystem::path& target, const std::string& suffix) {
     std::string name = target.filename().string();
@@ -152,6 +243,43 @@ void UnregisterTemporary(int slot) {
 
 }  // namespace detail
 
+OutputLock::OutputLock(const std::string& target) {
+    fs::path t = fs::path(target).lexically_normal();
+    if (t.filename().empty()) t = t.parent_path();  // "out/" names the folder "out"
+    const fs::path parent = t.parent_path().empty() ? fs::path(".") : t.parent_path();
+    std::error_code ec;
+    fs::create_directories(parent, ec);
+    if (ec) throw DatasetError(target, "cannot create its parent folder: " + ec.message());
+    const fs::path lock =
+        fs::absolute(parent, ec).lexically_normal() / detail::HiddenName(t, ".lock");
+    key_ = lock.string();
+    const std::lock_guard<std::mutex> guard(LockMutex());
+    HeldLock& held = HeldLocks()[key_];
+    if (held.count > 0) {
+        ++held.count;
+        return;
+    }
+    try {
+        held.fd = AcquireLockFile(target, key_);
+    } catch (...) {
+        HeldLocks().erase(key_);
+        throw;
+    }
+    held.slot = detail::RegisterTemporary(key_);
+    held.count = 1;
+}
+
+OutputLock::~OutputLock() {
+    const std::lock_guard<std::mutex> guard(LockMutex());
+    const auto it = HeldLocks().find(key_);
+    if (it == HeldLocks().end() || --it->second.count > 0) return;
+    // Removed while still locked: a run that opened it meanwhile finds it gone and retries.
+    ::unlink(key_.c_str());
+    ::close(it->second.fd);
+    detail::UnregisterTemporary(it->second.slot);
+    HeldLocks().erase(it);
+}
+
 StagedFolder::StagedFolder(std::string target) : target_(std::move(target)) {
     fs::path t = fs::path(target_).lexically_normal();
     if (t.filename().empty()) t = t.parent_path();  // "out/" names the folder "out"
@@ -159,6 +287,7 @@ StagedFolder::StagedFolder(std::string target) : target_(std::move(target)) {
         throw DatasetError(target_, "cannot be replaced as an output folder: name a new folder");
     }
     target_ = t.string();
+    lock_ = std::make_unique<OutputLock>(target_);  // a second run on this target stops here
     std::error_code ec;
     if (fs::exists(t, ec)) {
         if (!fs::is_directory(t, ec)) throw DatasetError(target_, "exists and is not a folder");
@@ -187,14 +316,22 @@ StagedFolder::StagedFolder(std::string target) : target_(std::move(target)) {
     fs::remove_all(temp_, ec);
     fs::create_directory(temp_, ec);
     if (ec) fail(target_, "cannot create the folder " + temp_ + ": " + ec.message());
-    std::ofstream marker(fs::path(temp_) / StagedFolder::kOutputMarker);
-    marker << "Written by frustum3d, which replaces this folder as a whole when it writes it "
-              "again.\n";
-    marker.close();
-    if (!marker) fail(temp_, "cannot write " + std::string(StagedFolder::kOutputMarker));
+    {
+        const std::lock_guard<std::mutex> lock(StagedMutex());
+        StagedTargets()[temp_] = target_;
+    }
+    try {
+        WriteFileAtomic((fs::path(temp_) / StagedFolder::kOutputMarker).string(),
+                        "Written by frustum3d, which replaces this folder as a whole when it "
+                        "writes it again.\n");
+    } catch (const DatasetError& e) {
+        ForgetStaged(temp_);
+        fail(target_, std::string("cannot start the output: ") + e.what());
+    }
 }
 
 StagedFolder::~StagedFolder() {
+    ForgetStaged(temp_);
     if (!committed_) {
         std::error_code ec;
         fs::remove_all(temp_, ec);
@@ -227,6 +364,8 @@ void InstallInterruptCleanup() {
     for (const int signal_number : {SIGINT, SIGTERM, SIGHUP}) {
         ::sigaction(signal_number, &action, nullptr);
     }
+    // Past a file-size limit a write then fails with EFBIG, which the writers report.
+    ::signal(SIGXFSZ, SIG_IGN);
 }
 
 }  // namespace frustum3d

@@ -6,6 +6,8 @@
 // tests/fuzz/regressions/<target>/ in the normal test suite.
 
 #include <cstdlib>
+#include <functional>
+#include <map>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -162,6 +164,24 @@ inline void NuScenesTables(const uint8_t* data, size_t size) {
         const NuScenesDataset opened(dataset->root().string(), options);
         for (size_t f = 0; f < opened.NumFrames(); ++f) opened.LoadFrame(f, false);
     });
+}
+
+/// Every target by the name of its corpus folder (tests/fuzz/corpus/NAME, regressions/NAME).
+inline const std::map<std::string, std::function<void(const uint8_t*, size_t)>>& AllTargets() {
+    static const std::map<std::string, std::function<void(const uint8_t*, size_t)>> targets = {
+        {"class_map", ClassMaps},
+        {"coco_detections", CocoDetectionFiles},
+        {"darknet_cfg", DarknetCfg},
+        {"kitti_calib", KittiCalib},
+        {"kitti_labels", KittiLabels},
+        {"model_file", ModelFiles},
+        {"npy", NpyArrays},
+        {"nuscenes_submission", NuScenesSubmissions},
+        {"nuscenes_tables", NuScenesTables},
+        {"observation_store", ObservationStores},
+        {"points", PointFiles},
+    };
+    return targets;
 }
 
 }  // namespace frustum3d::fuzz

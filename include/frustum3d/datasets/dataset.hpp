@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "frustum3d/datasets/frame.hpp"
+#include "frustum3d/datasets/plausibility.hpp"
 
 namespace frustum3d {
 
@@ -48,6 +49,8 @@ struct DatasetOptions {
     TimePart time;                      ///< nuScenes: a time part of each scene (KITTI: refused)
     AnnotationFilter filter;            ///< which annotations frames carry
     PastScanOptions past_scans;         ///< earlier LiDAR scans with each frame (nuScenes)
+    /// Values that parse but cannot be real: errors or skipped annotations (plausibility.hpp).
+    PlausibilityLimits plausibility;
 };
 
 class Dataset {
@@ -62,6 +65,10 @@ class Dataset {
     /// Frame `index` with cameras and filtered annotations; reads the point cloud when
     /// `with_points`. Thread-safe. Throws DatasetError for a missing or damaged file.
     virtual Frame LoadFrame(size_t index, bool with_points = true) const = 0;
+    /// The annotations skipped for impossible values (PlausibilityLimits) so far: nuScenes finds
+    /// them all when it is opened, KITTI as LoadFrame reads each label file. Each is also noted
+    /// in ProcessSkipLog().
+    virtual const SkipLog& Skipped() const;
 };
 
 /// Opens "kitti" or "nuscenes" at `dataroot`. Throws DatasetError for a bad dataroot or

@@ -94,7 +94,9 @@ std::pair<int, int> ReadPngSize(const std::string& path);
 class KittiDataset : public Dataset {
   public:
     /// `options.split` is "training" (default) or "testing". Throws DatasetError when the split's
-    /// folders are missing.
+    /// folders are missing. LoadFrame checks `options.plausibility`: a principal point far outside
+    /// the image is an error naming the calib file; a label whose box is impossible (too large,
+    /// too far) is skipped and noted in Skipped() and ProcessSkipLog().
     KittiDataset(std::string dataroot, const DatasetOptions& options);
     std::string Name() const override { return "kitti"; }
     std::vector<std::string> SceneNames() const override { return {split_}; }
@@ -104,13 +106,22 @@ class KittiDataset : public Dataset {
     /// The split's label folder and a frame's calibration file, as LoadFrame reads them.
     std::string LabelDir() const;
     std::string CalibPath(const std::string& frame_id) const;
+    /// The labels LoadFrame skipped so far for impossible boxes (too large, too far).
+    const SkipLog& Skipped() const override { return skipped_; }
 
   private:
+    /// Whether the label of line `index` + 1 of `path` (its `box` in the velodyne frame) is
+    /// impossible; notes it when it is.
+    bool SkipImplausible(const KittiLabel& label, const Box3D& box, const std::string& path,
+                         size_t index) const;
+
     std::string root_;   ///< dataroot/split
     std::string split_;  ///< training | testing
     AnnotationFilter filter_;
     std::vector<std::string> frame_ids_;  ///< sorted ids with a velodyne file
     bool has_labels_ = false;             ///< label_2/ exists (required for "training")
+    PlausibilityLimits limits_;
+    mutable SkipLog skipped_;
 };
 
 }  // namespace frustum3d

@@ -77,7 +77,10 @@ inline constexpr size_t kMaxSplitsBytes = size_t(64) << 20;
 /// Every table is parsed and cross-checked in the constructor: a missing version folder or table,
 /// a table larger than kMaxNuScenesTableBytes, malformed JSON, a dangling token, a sample without a
 /// LIDAR_TOP keyframe, a camera without intrinsics, an unknown split or scene throw DatasetError
-/// naming the file. A missing or truncated point cloud is reported by LoadFrame. After construction
+/// naming the file. So do impossible values (DatasetOptions::plausibility): a principal point far
+/// outside its image, two samples of a scene at the same time, an ego pose that jumps; an
+/// impossible box (too large, too far) is skipped and noted in Skipped(). A missing or truncated
+/// point cloud is reported by LoadFrame. After construction
 /// the object is immutable, so LoadFrame may be called from several threads.
 class NuScenesDataset : public Dataset {
   public:
@@ -111,6 +114,9 @@ class NuScenesDataset : public Dataset {
     std::vector<std::string> AvailableSplits() const;
     /// Records per table.
     const NuScenesTableCounts& Counts() const;
+    /// The annotations of the version (every scene, selected or not) skipped for impossible
+    /// values; complete once the dataset is open.
+    const SkipLog& Skipped() const override { return skipped_; }
 
     struct Tables;  ///< parsed tables (defined in the implementation)
 
@@ -130,6 +136,8 @@ class NuScenesDataset : public Dataset {
     std::vector<std::string> sample_tokens_;  ///< sample token per frame
     std::vector<int32_t> frame_of_sample_;    ///< frame index per sample, -1 when not selected
     std::vector<std::string> custom_splits_;  ///< keys of splits.json
+    std::vector<uint8_t> implausible_;        ///< per annotation: 1 = skipped (plausibility)
+    SkipLog skipped_;
 };
 
 }  // namespace frustum3d
