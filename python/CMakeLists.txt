@@ -86,6 +86,7 @@ if(FRUSTUM3D_BUILD_TESTS)
     # python3-xgboost; skipped without them), and tools/slurm_observe_train.sh on a Slurm started
     # by the test (slurm-wlm, root; skipped, saying why, where it cannot start).
     frustum3d_add_pytest(Python.Distributed test_distributed.py unit 300)
-    frustum3d_add_pytest(Python.DistributedPandaSet test_distributed_pandaset.py real-data 300)
+    # About 5 min: 18 boosted-tree fits through xgboost.dask, each paying its histogram allreduce.
+    frustum3d_add_pytest(Python.DistributedPandaSet test_distributed_pandaset.py real-data 600)
     frustum3d_add_pytest(Python.Slurm test_slurm.py slurm 300)
 endif()

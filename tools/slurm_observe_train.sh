@@ -73,6 +73,7 @@ rm -rf "$work/shards" "$work/store" "$work/model.json" "$work/logs"
 mkdir -p "$work/logs" "$work/shards"
 
 quoted() { printf '%q ' "$@"; }
+q() { printf '%q' "$1"; }
 last=$((shards - 1))
 
 cat >"$work/observe.sbatch" <<EOF
@@ -85,7 +86,7 @@ set -euo pipefail
 k="\$SLURM_ARRAY_TASK_ID"
 echo "shard \$k/$shards on \$(hostname) (job \$SLURM_ARRAY_JOB_ID)"
 # observe stages its store and renames it into place: a killed task leaves no shard-\$k.
-exec $(quoted "$cli") observe $(quoted "${observe_options[@]}") --threads $cpus \\
+exec $(q "$cli") observe $(quoted "${observe_options[@]}") --threads $cpus \\
     --shard "\$k/$shards" --out "$work/shards/shard-\$k"
 EOF
 
@@ -103,15 +104,15 @@ for k in \$(seq 0 $last); do
     fi
     shards+=("$work/shards/shard-\$k")
 done
-${python_path:+export PYTHONPATH=$(quoted "$python_path")\${PYTHONPATH:+:\$PYTHONPATH}}
-if $(quoted "$python") -c "import frustum3d" 2>/dev/null; then
-    $(quoted "$python") -m frustum3d.distributed merge --out "$work/store" "\${shards[@]}"
+${python_path:+export PYTHONPATH=$(q "$python_path")\${PYTHONPATH:+:\$PYTHONPATH}}
+if $(q "$python") -c "import frustum3d" 2>/dev/null; then
+    $(q "$python") -m frustum3d.distributed merge --out "$work/store" "\${shards[@]}"
     stores=("$work/store")
 else
     echo "no frustum3d Python package for $python: training on the shards (merged in memory)"
     stores=("\${shards[@]}")
 fi
-exec $(quoted "$cli") train --observations "\${stores[@]}" $train_options --threads $cpus \\
+exec $(q "$cli") train --observations "\${stores[@]}" $train_options --threads $cpus \\
     --out "$work/model.json"
 EOF
 

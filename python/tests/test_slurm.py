@@ -8,7 +8,6 @@ up)."""
 
 import glob
 import os
-import pathlib
 import shutil
 import socket
 import subprocess
@@ -143,7 +142,8 @@ def test_the_array_and_the_dependent_train_job(slurm, synth_root, tmp_path):
     assert (work / "shards" / "shard-0" / "index.json").is_file()
     # The merged store is the unsharded one's, the model the CLI's on it (1 CPU per task).
     cli_store = tmp_path / "cli_store"
-    cli("observe", *SYNTH, "--dataroot", synth_root, "--classes", "car", "--out", cli_store)
+    cli("observe", *SYNTH, "--dataroot", synth_root, "--classes", "car", "--threads", 1, "--out",
+        cli_store)
     assert_same_store(work / "store", cli_store)
     expected = tmp_path / "model.json"
     cli("train", "--observations", cli_store, "--learner", "gbdt", "--threads", 1, "--out",
@@ -153,9 +153,10 @@ def test_the_array_and_the_dependent_train_job(slurm, synth_root, tmp_path):
 
 def test_a_failed_shard_is_named_and_no_model_is_trained(slurm, synth_root, tmp_path):
     work = tmp_path / "bad"
-    # A class the dataset does not know fails in every task.
-    run = run_script(slurm, work, *SYNTH, "--dataroot", synth_root, "--classes", "no_such_class")
+    # A version folder the dataset does not have fails in every task.
+    run = run_script(slurm, work, "--dataset", "nuscenes", "--version", "v1.0-nosuch",
+                     "--dataroot", synth_root)
     assert run.returncode == 1
     assert "shard 0/2 failed" in run.stderr and "shard 1/2 failed" in run.stderr
     assert not (work / "model.json").exists()
-    pathlib.Path(work / "logs" / "observe-0.out").read_text()  # the task's own error is there
+    assert "v1.0-nosuch" in (work / "logs" / "observe-0.out").read_text()  # the task's error
