@@ -12,6 +12,7 @@
 #include "frustum3d/core/text.hpp"
 #include "frustum3d/core/timer.hpp"
 #include "frustum3d/datasets/nuscenes.hpp"
+#include "frustum3d/io/config_json.hpp"
 #include "frustum3d/io/errors.hpp"
 #include "frustum3d/io/files.hpp"
 #include "frustum3d/io/model_file.hpp"
@@ -73,6 +74,7 @@ struct DetectorArgs {
     bool shared_model = false;
     bool class_settings = defaults.class_settings;
     int min_class_objects = defaults.min_class_objects;
+    std::vector<std::string> settings;  ///< --set PATH=VALUE, applied last
     std::vector<CLI::Option*> options;
 
     void Register(CLI::App* command) {
@@ -281,6 +283,11 @@ struct DetectorArgs {
                 ->check(CLI::PositiveNumber),
         };
         options.insert(options.end(), step4.begin(), step4.end());
+        command->add_option("--set", settings,
+                            "Any detector setting by its path in the model file's \"config\", "
+                            "e.g. --set ground/local/cell_size=4 or --set "
+                            "regression/learner/svr/C=2 (repeatable; applied after the options "
+                            "above; values are JSON, or names)");
     }
 
     bool Given(const std::string& name) const {
@@ -349,6 +356,19 @@ struct DetectorArgs {
         if (Given("--axis-check-criterion")) {
             config.axis_choice.lshape.criterion = mine.axis_choice.lshape.criterion;
         }
+        for (const std::string& setting : settings) {
+            // Step 4's settings only: steps 1-3 ran when the store was observed.
+            const bool step4_setting =
+                setting.starts_with("regression/") || setting.starts_with("scorer/learner/") ||
+                setting.starts_with("box_fit/") || setting.starts_with("projection_fit/") ||
+                setting.starts_with("min_class_objects=");
+            if (!step4_setting) {
+                throw CLI::ValidationError("--set " + setting,
+                                           "is fixed by the observation store (steps 1-3 ran "
+                                           "with it): observe again to change it");
+            }
+        }
+        config = WithSettings(std::move(config), settings);
         config.regression.threads = threads;
         return config;
     }
@@ -435,6 +455,7 @@ struct DetectorArgs {
         if (use("--gbdt-rounds")) l.gbdt.max_rounds = gbdt_rounds;
         if (use("--gbdt-depth")) l.gbdt.max_depth = gbdt_depth;
         if (use("--gbdt-eta")) l.gbdt.learning_rate = gbdt_eta;
+        config = WithSettings(std::move(config), settings);
         config.regression.threads = threads;
         return config;
     }

@@ -196,6 +196,22 @@ TEST(Cli, ExperimentAlsoTrainsOnAnotherDatasetsStore) {
     ASSERT_EQ(result.exit_code, 0) << result.output;
     EXPECT_EQ(ReadJson(metrics)["config"]["ground"]["method"], "local");
     EXPECT_EQ(ReadJson(metrics)["config"]["ground"]["local"]["cell_size"], 5.0);
+    // Any setting by its path; a misspelt one is refused, naming it.
+    result = RunCli(experiment + "--ground local --set ground/local/min_points=30 --set " +
+                    "regression/learner/svr/C=2 --out " + metrics.string());
+    ASSERT_EQ(result.exit_code, 0) << result.output;
+    EXPECT_EQ(ReadJson(metrics)["config"]["ground"]["local"]["min_points"], 30);
+    EXPECT_EQ(ReadJson(metrics)["config"]["regression"]["learner"]["svr"]["C"], 2.0);
+    result = RunCli(experiment + "--set ground/local/min_pionts=30");
+    EXPECT_NE(result.exit_code, 0);
+    EXPECT_NE(result.output.find("no setting ground/local/min_pionts"), std::string::npos)
+        << result.output;
+    // Training on a store may change step 4 only.
+    result = RunCli("train --observations " + (dir / "store").string() +
+                    " --set dbscan/eps=0.5 --out " + (dir / "m.model").string());
+    EXPECT_NE(result.exit_code, 0);
+    EXPECT_NE(result.output.find("fixed by the observation store"), std::string::npos)
+        << result.output;
     result = RunCli(experiment + "--reference-scan-points 0 --out " + metrics.string());
     ASSERT_EQ(result.exit_code, 0) << result.output;
     EXPECT_EQ(ReadJson(metrics)["config"]["dbscan"]["reference_scan_points"], 0);

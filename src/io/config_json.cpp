@@ -272,4 +272,43 @@ DetectorConfig DetectorConfigFromJson(const std::string& text) {
     return detail::ConfigFromJson(json);
 }
 
+DetectorConfig WithSettings(DetectorConfig config, const std::vector<std::string>& assignments) {
+    if (assignments.empty()) return config;
+    const Json schema = detail::ConfigToJson(config);  // the fields' types
+    Json json = schema;
+    for (const std::string& assignment : assignments) {
+        const auto fail = [&](const std::string& what) {
+            throw std::invalid_argument("setting '" + assignment + "': " + what);
+        };
+        const size_t equals = assignment.find('=');
+        if (equals == std::string::npos || equals == 0) fail("expected PATH=VALUE");
+        const std::string path = assignment.substr(0, equals);
+        const std::string text = assignment.substr(equals + 1);
+        Json::json_pointer pointer;
+        try {
+            pointer = Json::json_pointer("/" + path);
+        } catch (const Json::exception&) {
+            fail("not a setting's path");
+        }
+        if (!schema.contains(pointer) || schema[pointer].is_object()) {
+            fail("no setting " + path + " (the paths are those of the model file's \"config\")");
+        }
+        Json value = Json::parse(text, nullptr, /*allow_exceptions=*/false);
+        if (value.is_discarded()) value = text;  // a bare word: an enum's name
+        const Json& old = schema[pointer];
+        const bool same_kind = (old.is_number() && value.is_number()) ||
+                               old.type() == value.type() || (old.is_null() && !value.is_object());
+        if (!same_kind) fail(std::string("expected a value of type ") + old.type_name());
+        if (old.is_number_integer() && !value.is_number_integer()) fail("expected an integer");
+        json[pointer] = value;
+    }
+    try {
+        return detail::ConfigFromJson(json);
+    } catch (const std::invalid_argument& e) {
+        std::string joined;
+        for (const std::string& a : assignments) joined += (joined.empty() ? "" : ", ") + a;
+        throw std::invalid_argument("settings " + joined + ": " + e.what());
+    }
+}
+
 }  // namespace frustum3d

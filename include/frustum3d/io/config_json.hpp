@@ -7,6 +7,7 @@
 // with enum values by their names (config_names.hpp).
 
 #include <string>
+#include <vector>
 
 #include "frustum3d/core/detector.hpp"
 
@@ -18,5 +19,12 @@ std::string DetectorConfigJson(const DetectorConfig& config);
 /// The configuration from JSON text. Every field must be present with the right type; throws
 /// std::invalid_argument naming the first missing or malformed one.
 DetectorConfig DetectorConfigFromJson(const std::string& text);
+
+/// `config` with settings changed by "path=value" assignments (the CLI's --set, applied in
+/// order): the path names a field of the schema above ("ground/local/cell_size"), the value is
+/// JSON (2.5, true, [1, 2], "name") or else taken as a string (an enum's name, "local"). Throws
+/// std::invalid_argument naming the assignment for no '=', a path that is not a field, a value
+/// of another type than the field's, or a value the schema refuses.
+DetectorConfig WithSettings(DetectorConfig config, const std::vector<std::string>& assignments);
 
 }  // namespace frustum3d
