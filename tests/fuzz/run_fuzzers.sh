@@ -8,6 +8,14 @@
 # Corpora: BUILD_DIR/corpus/TARGET (kept between runs) seeded from tests/fuzz/corpus/TARGET, from
 # ../shared (read in place, never copied into the repository) and from the valid inputs the folder
 # and model harnesses write (FRUSTUM3D_FUZZ_WRITE_SEEDS).
+#
+# A campaign (docs/RELIABILITY.md): FRUSTUM3D_FUZZ_RUNS=N stops each target after N executions
+# (or SECONDS, whichever comes first); FRUSTUM3D_FUZZ_MERGE=1 then merges what the run found into
+# tests/fuzz/corpus/TARGET (-merge=1 -use_counters=0: only inputs that add edges), which CI's
+# short runs and the FuzzCorpus test start from. The summary adds the coverage (libFuzzer's cov,
+# the edges, and ft, the features).
+# FRUSTUM3D_FUZZ_SHARED_SEEDS=0 leaves out the seeds from ../shared: a campaign whose corpus is
+# kept must not grow it from real data (its licences; nothing of ../shared enters the repository).
 set -uo pipefail
 
 cd "$(dirname "${BASH_SOURCE[0]}")/../.."
@@ -28,7 +36,7 @@ fi
 shared_seeds() {
     local target="$1" dir="$2"
     mkdir -p "$dir"
-    [ -d "$shared" ] || return 0
+    [ -d "$shared" ] && [ "${FRUSTUM3D_FUZZ_SHARED_SEEDS:-1}" = 1 ] || return 0
     case "$target" in
         kitti_labels) cp "$shared"/kitti/training/label_2/*.txt "$dir"/ 2>/dev/null ;;
         kitti_calib) cp "$shared"/kitti/training/calib/*.txt "$dir"/ 2>/dev/null ;;
@@ -70,6 +78,7 @@ for target in "${targets[@]}"; do
     FRUSTUM3D_FUZZ_WRITE_SEEDS="$seeds" "$program" -runs=1 >/dev/null 2>&1
     options=(-max_total_time="$seconds" -rss_limit_mb=2048 -malloc_limit_mb=2048 -timeout=30
              -print_final_stats=1 -artifact_prefix="$crashes/")
+    [ -n "${FRUSTUM3D_FUZZ_RUNS:-}" ] && options+=(-runs="$FRUSTUM3D_FUZZ_RUNS")
     case "$target" in
         points) options+=(-max_len=65536) ;;
         nuscenes_tables) options+=(-max_len=262144 -dict="$here/json.dict") ;;
@@ -86,10 +95,24 @@ for target in "${targets[@]}"; do
         runs="$(grep -o '^#[0-9]*' "$log" | tail -1 | tr -d '#')"
         rate="$(grep -o 'exec/s: [0-9]*' "$log" | tail -1 | sed 's/exec\/s: //')"
     fi
+    coverage="$(grep -oE 'cov: [0-9]+ ft: [0-9]+' "$log" | tail -1)"
     found="$(find "$crashes" -type f | wc -l)"
     if [ "$status" -ne 0 ] && [ "$found" -eq 0 ]; then found=1; fi
     [ "$found" -ne 0 ] && failed=1
-    summary+=("fuzz $target: ${runs:-0} runs, $found crashes (${rate:-0} runs/s)")
+    summary+=("fuzz $target: ${runs:-0} runs, $found crashes (${rate:-0} runs/s; ${coverage:-cov: ?})")
+    if [ "${FRUSTUM3D_FUZZ_MERGE:-0}" = 1 ] && [ "$found" -eq 0 ]; then
+        mkdir -p "$here/corpus/$target"
+        merge_options=()
+        for option in "${options[@]}"; do
+            case "$option" in -max_len=* | -rss_limit_mb=* | -malloc_limit_mb=* | -timeout=*)
+                merge_options+=("$option") ;;
+            esac
+        done
+        # By edge coverage only (no hit counters): far fewer files for the same edges.
+        "$program" -merge=1 -use_counters=0 "${merge_options[@]}" "$here/corpus/$target" "$corpus" \
+            >"$build/logs/$target.merge.log" 2>&1 ||
+            echo "fuzz $target: merge failed (see $build/logs/$target.merge.log)" >&2
+    fi
     if [ "$found" -ne 0 ]; then
         grep -m1 -E "ERROR: |runtime error|Sanitizer" "$log" >&2
         echo "fuzz $target: reproducer(s) in $crashes/ (run: $program FILE)" >&2
