@@ -70,8 +70,7 @@ void WriteDetectReport(const DatasetArgs& args, const Dataset& dataset, const De
 
 // Whether the model (or one of its class models) has a trained front check.
 bool HasFrontCheck(const Detector& detector) {
-    if (detector.front_chooser().fitted()) return true;
-    for (const Detector& model : detector.class_models()) {
+    for (const ClassModel& model : detector.models()) {
         if (model.front_chooser().fitted()) return true;
     }
     return false;

@@ -162,6 +162,11 @@ struct DetectorArgs {
                 ->check(CLI::PositiveNumber),
         };
         RegisterStep4(command);
+        command->add_option("--set", settings,
+                            "Any detector setting by its path in the model file's \"config\", "
+                            "e.g. --set ground/local/cell_size=4 or --set "
+                            "regression/learner/svr/C=2 (repeatable; applied after the options "
+                            "above; values are JSON, or names)");
         for (CLI::Option* option : options) {
             if (option->get_expected_min() > 0) option->capture_default_str();
         }
@@ -283,11 +288,6 @@ struct DetectorArgs {
                 ->check(CLI::PositiveNumber),
         };
         options.insert(options.end(), step4.begin(), step4.end());
-        command->add_option("--set", settings,
-                            "Any detector setting by its path in the model file's \"config\", "
-                            "e.g. --set ground/local/cell_size=4 or --set "
-                            "regression/learner/svr/C=2 (repeatable; applied after the options "
-                            "above; values are JSON, or names)");
     }
 
     bool Given(const std::string& name) const {
@@ -428,14 +428,11 @@ struct DetectorArgs {
         if (use("--box-fit")) config.box_fit.min_share = box_fit;
         if (use("--box-fit-margin")) config.box_fit.margin = box_fit_margin;
         if (use("--frame")) config.frame = ValueOf(frame, kObjectFrameNames);
-        if (config.frame != ObjectFrame::kObject && config.front_choice.min_points > 0 &&
-            Given("--front-check-points")) {
-            // Asked for both: the check's cues exist in the object frame only.
-            throw std::invalid_argument("--front-check-points needs --frame object");
-        }
-        if (config.frame != ObjectFrame::kObject && config.axis_choice.min_points > 0 &&
-            Given("--axis-check-points")) {
-            throw std::invalid_argument("--axis-check-points needs --frame object");
+        if (config.frame != ObjectFrame::kObject) {
+            // The checks exist in the object frame only: off there unless asked for, which
+            // CheckDetectorConfig then refuses.
+            if (!Given("--front-check-points")) config.front_choice.min_points = 0;
+            if (!Given("--axis-check-points")) config.axis_choice.min_points = 0;
         }
         for (const char* growth_option : {"--front-check-reach", "--front-check-link",
                                           "--front-check-grow-height", "--front-check-grow-all"}) {
@@ -457,6 +454,7 @@ struct DetectorArgs {
         if (use("--gbdt-eta")) l.gbdt.learning_rate = gbdt_eta;
         config = WithSettings(std::move(config), settings);
         config.regression.threads = threads;
+        CheckDetectorConfig(config);  // the library's rules, before any data is read
         return config;
     }
 };

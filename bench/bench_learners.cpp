@@ -58,15 +58,16 @@ void FitInChild(const std::vector<TrainingSample>& samples, size_t n, const std:
     const Stopwatch watch;
     detector.Fit(train);
     const double seconds = watch.Seconds();
-    Eigen::VectorXd features(detector.features().OutputSize()), targets;
+    const ClassModel& model = detector.models().front();
+    Eigen::VectorXd features(model.features().OutputSize()), targets;
     double predict_ms = 0.0;
     int predicted = 0;
     for (size_t i = n; i < samples.size() && predicted < 2000; ++i) {
         const TrainingSample& s = samples[i];
         if (s.empty || s.raw_features.rows() == 0) continue;
         const Stopwatch one;
-        detector.features().Transform(s.raw_features.row(0).transpose(), features);
-        detector.regressor().Predict(features, s.T_object_lidar * s.anchors[0], &targets);
+        model.features().Transform(s.raw_features.row(0).transpose(), features);
+        model.regressor().Predict(features, s.T_object_lidar * s.anchors[0], &targets);
         predict_ms += one.Milliseconds();
         ++predicted;
     }

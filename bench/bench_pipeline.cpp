@@ -250,7 +250,7 @@ int Run(int argc, char** argv) {
     PrintShare("raw features", feat_ms / 1000.0, total_s, "s");
     PrintShare("scalers + PCA fit", fit.features_fit_s, total_s, "s");
     const std::string learners =
-        "box learners (" + std::to_string(detector.regressor().NumTargets()) + ")";
+        "box learners (" + std::to_string(detector.models().front().regressor().NumTargets()) + ")";
     PrintShare((learners + " fit").c_str(), fit.regression_fit_s, total_s, "s");
     const double scorer_s = std::max(0.0, fit.total_s - fit.features_fit_s - fit.regression_fit_s);
     PrintShare("cluster scorer fit, rest", scorer_s, total_s, "s");

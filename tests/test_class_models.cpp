@@ -128,8 +128,8 @@ TEST(ClassSettings, SmallClassesGetTheirOwnSegmentationAndCarsKeepTheDetectors) 
 TEST(ClassModels, EachProposalGoesToItsClassModelAndGetsItsClassSize) {
     Detector detector(PerClassConfig(10));
     ASSERT_TRUE(detector.per_class());
-    ASSERT_EQ(detector.class_models().size(), 2u);
-    EXPECT_LT(detector.class_models()[1].config().dbscan.eps, 1.0);  // the pedestrian's settings
+    ASSERT_EQ(detector.models().size(), 2u);
+    EXPECT_LT(detector.models()[1].config().dbscan.eps, 1.0);  // the pedestrian's settings
     EXPECT_TRUE(detector.Serves("car") && detector.Serves("pedestrian"));
     EXPECT_FALSE(detector.Serves("bus"));
     Observed train, test_cars, test_people;
@@ -217,7 +217,7 @@ TEST(ClassModels, BadClassListsAreRefused) {
     config.classes = {"car", ""};
     EXPECT_THROW(Detector{config}, std::invalid_argument);
     config.classes = {"car"};
-    EXPECT_THROW(Detector(config, std::vector<Detector>{}, {}), std::invalid_argument);
+    EXPECT_THROW(Detector(config, std::vector<ClassModel>{}, {}), std::invalid_argument);
 }
 
 TEST(ClassModels, ModelFileKeepsEveryClassModelAndTheSkippedOnes) {
@@ -234,8 +234,7 @@ TEST(ClassModels, ModelFileKeepsEveryClassModelAndTheSkippedOnes) {
     const Detector loaded = LoadModel(path);
     ASSERT_TRUE(loaded.per_class());
     EXPECT_EQ(loaded.config().classes, detector.config().classes);
-    EXPECT_EQ(loaded.class_models()[1].config().dbscan.eps,
-              detector.class_models()[1].config().dbscan.eps);
+    EXPECT_EQ(loaded.models()[1].config().dbscan.eps, detector.models()[1].config().dbscan.eps);
     for (const ObjectObservation& o : test.observations) {
         const Box3D a = detector.Regress(o, 1.0).box, b = loaded.Regress(o, 1.0).box;
         EXPECT_NEAR((a.center - b.center).norm(), 0.0, 1e-9);

@@ -217,8 +217,7 @@ TEST(Cli, ExperimentAlsoTrainsOnAnotherDatasetsStore) {
     EXPECT_EQ(ReadJson(metrics)["config"]["dbscan"]["reference_scan_points"], 0);
     result = RunCli(experiment + "--frame lidar --axis-check-points 8");
     EXPECT_NE(result.exit_code, 0);
-    EXPECT_NE(result.output.find("--axis-check-points needs --frame object"), std::string::npos)
-        << result.output;
+    EXPECT_NE(result.output.find("need the object frame"), std::string::npos) << result.output;
 }
 
 // The documented scale-out: N = 3 shards observed by three concurrent processes merge into what
@@ -438,8 +437,7 @@ TEST(Cli, EsfOptionsAndTimePartReachTheModelAndTheResults) {
                                       "--out " +
                                       (dir / "lidar.json").string());
     EXPECT_NE(lidar_check.exit_code, 0);
-    EXPECT_NE(lidar_check.output.find("--front-check-points needs --frame object"),
-              std::string::npos)
+    EXPECT_NE(lidar_check.output.find("need the object frame"), std::string::npos)
         << lidar_check.output;
     EXPECT_FALSE(fs::exists(dir / "lidar.json"));
     const Result lidar_growth =

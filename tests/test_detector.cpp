@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "frustum3d/core/detector.hpp"
+#include "frustum3d/core/object_frame.hpp"
 #include "frustum3d/io/errors.hpp"
 #include "frustum3d/io/model_file.hpp"
 #include "frustum3d/io/observation_store.hpp"
@@ -185,7 +186,7 @@ TEST(Detector, ObserveIsolatesTheCar) {
         EXPECT_GE(o.cluster_points, int(0.9 * in_box));
         EXPECT_LE(o.cluster_points, int(1.1 * in_box) + 5);
         EXPECT_LT((o.centroid - frame.car.center).head<2>().norm(), frame.car.l / 2 + 0.2);
-        EXPECT_EQ(o.raw_features.size(), detector.features().RawSize());
+        EXPECT_EQ(o.raw_features.size(), detector.models().front().features().RawSize());
         EXPECT_TRUE(o.raw_features.allFinite());
         EXPECT_EQ(times.frames, 1);
         ++checked;
@@ -366,30 +367,44 @@ TEST(Detector, RefusesABadTypicalSizeOrClusterSplit) {
     EXPECT_THROW(Detector{config}, std::invalid_argument);
 }
 
-// The front check is on by default, but only the object frame has its cues: in the LiDAR frame
-// (the paper's) a detector has none, and its config says so.
-TEST(Detector, TheFrontCheckIsOffInTheLidarFrame) {
+// The checks are on by default, but only the object frame has their cues: in the LiDAR frame
+// (the paper's) a configuration with them is refused, naming them, and InLidarFrame turns them off.
+TEST(Detector, TheChecksNeedTheObjectFrame) {
     DetectorConfig config;
     EXPECT_GT(config.front_choice.min_points, 0);
     EXPECT_GT(Detector(config).config().front_choice.min_points, 0);
     EXPECT_GT(Detector(config).config().axis_choice.min_points, 0);
     config.frame = ObjectFrame::kLidar;
-    EXPECT_EQ(Detector(config).config().front_choice.min_points, 0);
-    EXPECT_EQ(Detector(config).config().axis_choice.min_points, 0);
-    config.classes = {"car", "truck"};
-    EXPECT_EQ(Detector(config).config().front_choice.min_points, 0);
+    try {
+        Detector{config};
+        ADD_FAILURE() << "the LiDAR frame with the checks on was accepted";
+    } catch (const std::invalid_argument& e) {
+        EXPECT_NE(std::string(e.what()).find("front_choice/min_points"), std::string::npos)
+            << e.what();
+    }
+    EXPECT_THROW(ClassModel{config}, std::invalid_argument);
+    const DetectorConfig lidar = DetectorConfig().InLidarFrame();
+    EXPECT_EQ(lidar.frame, ObjectFrame::kLidar);
+    EXPECT_EQ(Detector(lidar).config().front_choice.min_points, 0);
+    EXPECT_EQ(Detector(lidar).config().axis_choice.min_points, 0);
+    DetectorConfig lidar_classes = lidar;
+    lidar_classes.classes = {"car", "truck"};
+    EXPECT_EQ(Detector(lidar_classes).models().size(), 2u);
     // Per class, in the object frame: vehicles are checked, walkers and cycles are not.
     config.frame = ObjectFrame::kObject;
     config.classes = {"car", "truck", "pedestrian", "bicycle"};
     const Detector per_class(config);
     const std::vector<int> expected = {10, 10, 0, 0};
     for (size_t k = 0; k < expected.size(); ++k) {
-        EXPECT_EQ(per_class.class_models()[k].config().front_choice.min_points, expected[k])
+        EXPECT_EQ(per_class.models()[k].config().front_choice.min_points, expected[k])
             << config.classes[k];
-        EXPECT_EQ(per_class.class_models()[k].config().axis_choice.min_points > 0, expected[k] > 0)
+        EXPECT_EQ(per_class.models()[k].config().axis_choice.min_points > 0, expected[k] > 0)
             << config.classes[k];
     }
     EXPECT_EQ(Detector(DetectorConfig::Paper()).config().axis_choice.min_points, 0);
+    // A repeated class is refused.
+    config.classes = {"car", "car"};
+    EXPECT_THROW(Detector{config}, std::invalid_argument);
 }
 
 TEST(Detector, RangeAdaptedSegmentationFindsASparseFarCar) {
@@ -488,7 +503,7 @@ void CheckLearnedConfidence(bool per_class) {
     Detector detector(config);
     // A per-class detector keeps the confidence in its class's model.
     auto confidence_of = [&](const Detector& d) -> const ClusterScorer& {
-        return per_class ? d.class_models().at(0).confidence() : d.confidence();
+        return d.models().at(0).confidence();
     };
     std::vector<ObjectObservation> observations;
     std::vector<Box3D> boxes;
@@ -684,12 +699,13 @@ TEST_F(TrainedDetector, TheFrontCheckTrainsOnSeededJitteredCopies) {
         config.front_choice.jitter_seed = seed;
         Detector detector(config);
         detector.Fit(pointers, train_boxes_);
-        EXPECT_TRUE(detector.front_chooser().fitted());
-        return PredictionsOn(*detector.front_chooser().learner(), probe);
+        EXPECT_TRUE(detector.models().front().front_chooser().fitted());
+        return PredictionsOn(*detector.models().front().front_chooser().learner(), probe);
     };
     const std::vector<double> with_copies = trained(2, 1);
     // The fixture's detector, trained alike (the default copies and seed): the same learner.
-    EXPECT_EQ(with_copies, PredictionsOn(*detector_->front_chooser().learner(), probe));
+    EXPECT_EQ(with_copies,
+              PredictionsOn(*detector_->models().front().front_chooser().learner(), probe));
     EXPECT_NE(trained(2, 2), with_copies);
     EXPECT_NE(trained(0, 1), with_copies);
     DetectorConfig bad = FastConfig();
@@ -773,7 +789,7 @@ TEST_F(TrainedDetector, StridedPointsGiveThePackedBoxes) {
 // Where clutter sits behind the car on the axis, the nearest-to-axis rule takes the clutter; the
 // learned choice (trained on the training frames' right clusters) takes the car.
 TEST_F(TrainedDetector, LearnedChoiceTakesTheCarWhereTheAxisRuleTakesTheClutter) {
-    ASSERT_TRUE(detector_->scorer().fitted());
+    ASSERT_TRUE(detector_->models().front().scorer().fitted());
     int with_choice = 0, rule_right = 0, learned_right = 0;
     for (size_t i = 0; i < test_.size(); ++i) {
         const ObjectObservation& o = test_[i];
@@ -822,8 +838,8 @@ TEST_F(TrainedDetector, FitFromAStoreReadBackIsTheSameDetector) {
         Detector from_store(read.config);
         from_store.Fit(read.samples);
         // The outlines made the trip: the front check trains from the store too.
-        EXPECT_TRUE(direct.front_chooser().fitted());
-        EXPECT_TRUE(from_store.front_chooser().fitted());
+        EXPECT_TRUE(direct.models().front().front_chooser().fitted());
+        EXPECT_TRUE(from_store.models().front().front_chooser().fitted());
         for (size_t i = 0; i < test_.size(); ++i) {
             const Box3D a = direct.Regress(test_[i], 1.0).box;
             const Box3D b = from_store.Regress(test_[i], 1.0).box;
@@ -841,9 +857,9 @@ TEST_F(TrainedDetector, EmptyFrustumGetsThePriorBox) {
     empty.axis.direction = Eigen::Vector3d::UnitX();
     const Detection d = detector_->Regress(empty, 1.0);
     EXPECT_TRUE(d.empty);
-    EXPECT_NEAR(d.box.center.x(), detector_->prior().depth, 1e-12);
-    EXPECT_GT(detector_->prior().depth, 8.0);
-    EXPECT_LT(detector_->prior().depth, 25.0);
+    EXPECT_NEAR(d.box.center.x(), detector_->models().front().prior().depth, 1e-12);
+    EXPECT_GT(detector_->models().front().prior().depth, 8.0);
+    EXPECT_LT(detector_->models().front().prior().depth, 25.0);
     EXPECT_LT(d.score, 0.05);
 }
 
@@ -860,9 +876,9 @@ TEST_F(TrainedDetector, TheAxisCheckRecordsWhereTheHeadingCameFrom) {
         checked_error += HeadingDifferenceModPi(d.box.yaw, test_boxes_[i].yaw);
     }
     // The same parts without the check: the learned axis throughout.
-    const Detector unchecked(off, detector_->features(), detector_->regressor(), detector_->prior(),
-                             detector_->scorer(), detector_->confidence(),
-                             detector_->front_chooser(), detector_->axis_chooser());
+    const ClassModel& m = detector_->models().front();
+    const ClassModel unchecked(off, {m.features(), m.regressor(), m.prior(), m.scorer(),
+                                     m.confidence(), m.front_chooser(), m.axis_chooser()});
     for (size_t i = 0; i < test_.size(); ++i) {
         const Detection d = unchecked.Regress(test_[i], 1.0);
         EXPECT_EQ(d.heading_source, HeadingSource::kLearned);
@@ -884,11 +900,12 @@ TEST_F(TrainedDetector, ModelFileReproducesTheDetector) {
     const Detector loaded = LoadModel(path, &loaded_record);
     EXPECT_EQ(loaded_record.dataset, "synthetic");
     EXPECT_EQ(loaded_record.instances, 150);
-    ASSERT_TRUE(loaded.scorer().fitted());  // the learned cluster choice is in the file
-    ASSERT_TRUE(detector_->front_chooser().fitted());
-    ASSERT_TRUE(loaded.front_chooser().fitted());  // and the front check
-    ASSERT_TRUE(detector_->axis_chooser().fitted());
-    ASSERT_TRUE(loaded.axis_chooser().fitted());  // and the axis check
+    ASSERT_TRUE(
+        loaded.models().front().scorer().fitted());  // the learned cluster choice is in the file
+    ASSERT_TRUE(detector_->models().front().front_chooser().fitted());
+    ASSERT_TRUE(loaded.models().front().front_chooser().fitted());  // and the front check
+    ASSERT_TRUE(detector_->models().front().axis_chooser().fitted());
+    ASSERT_TRUE(loaded.models().front().axis_chooser().fitted());  // and the axis check
     int with_margin = 0;
     for (size_t i = 0; i < test_.size(); ++i) {
         const Detection d = detector_->Regress(test_[i], 1.0);
@@ -935,7 +952,7 @@ TEST_F(TrainedDetector, ModelFileReproducesTheDetector) {
         std::ofstream(before_axis) << saved.dump();
         const Detector no_axis = LoadModel(before_axis);
         EXPECT_EQ(no_axis.config().axis_choice.min_points, 0);
-        EXPECT_FALSE(no_axis.axis_chooser().fitted());
+        EXPECT_FALSE(no_axis.models().front().axis_chooser().fitted());
         for (size_t i = 0; i < test_.size(); ++i) {
             EXPECT_EQ(no_axis.Regress(test_[i], 1.0).heading_source, HeadingSource::kLearned);
         }

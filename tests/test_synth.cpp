@@ -614,9 +614,9 @@ TEST(SynthTraining, HeldOutScenesReachMeanIou06) {
     for (int s = 0; s < options.num_scenes; ++s)
         (s < 14 ? train : test).push_back(SynthSceneName(s));
     for (const ObjectFrame frame : {ObjectFrame::kLidar, ObjectFrame::kObject}) {
-        DetectorConfig config;
+        DetectorConfig config =
+            frame == ObjectFrame::kLidar ? DetectorConfig().InLidarFrame() : DetectorConfig();
         config.features.blocks = {"statistics", "ray"};
-        config.frame = frame;
         config.regression.threads = 2;
         Detector detector(config);
         InstanceFilter filter;

@@ -97,10 +97,10 @@ double PriorBoxIou(const Detector& detector, const std::vector<const ObjectRecor
     for (const ObjectRecord* o : objects) {
         const FrustumAxis& axis = o->observation.axis;
         Box3D prior;
-        prior.center = axis.origin + detector.prior().depth * axis.direction;
-        prior.w = detector.prior().w;
-        prior.l = detector.prior().l;
-        prior.h = detector.prior().h;
+        prior.center = axis.origin + detector.models().front().prior().depth * axis.direction;
+        prior.w = detector.models().front().prior().w;
+        prior.l = detector.models().front().prior().l;
+        prior.h = detector.models().front().prior().h;
         prior.yaw = std::atan2(axis.direction.y(), axis.direction.x());
         sum += Iou3D(prior, o->gt_box);
     }

@@ -83,7 +83,7 @@ bool Skipped(const Detector& d, const std::string& detection_class) {
     const std::vector<std::string>& classes = d.config().classes;
     for (size_t k = 0; k < classes.size(); ++k) {
         if (classes[k] == detection_class || (detection_class.empty() && classes.size() == 1)) {
-            return !d.class_models()[k].fitted();
+            return !d.models()[k].fitted();
         }
     }
     return false;

@@ -85,7 +85,7 @@ ClusterScorer ScorerFrom(const Json& saved) {
 
 // One model's fitted parts: the prior box, the feature blocks, the box learners, the cluster
 // scorer and the detection confidence (a per-class detector writes these once per class).
-Json ModelPartsJson(const Detector& detector) {
+Json ModelPartsJson(const ClassModel& detector) {
     Json j;
     const PriorBox& prior = detector.prior();
     j["prior"] = {{"depth", prior.depth}, {"w", prior.w}, {"l", prior.l}, {"h", prior.h}};
@@ -115,7 +115,7 @@ Json ModelPartsJson(const Detector& detector) {
     return j;
 }
 
-Detector ModelPartsFrom(const DetectorConfig& config, const Json& j) {
+ClassModel ModelPartsFrom(const DetectorConfig& config, const Json& j) {
     PriorBox prior;
     prior.depth = j.at("prior").at("depth");
     prior.w = j.at("prior").at("w");
@@ -141,18 +141,22 @@ Detector ModelPartsFrom(const DetectorConfig& config, const Json& j) {
     const Json& heading = j.at("front_chooser");
     // Model files before the axis check (2026-12-25) have none.
     const Json axis = j.value("axis_chooser", Json(nullptr));
-    return Detector(config, std::move(features), std::move(regressor), prior,
-                    ScorerFrom(j.at("cluster_scorer")), ScorerFrom(j.at("detection_confidence")),
-                    heading.is_null() ? FrontChooser() : FrontChooser(LearnerFrom(heading)),
-                    axis.is_null() ? AxisChooser() : AxisChooser(LearnerFrom(axis)));
+    ModelParts parts{std::move(features),
+                     std::move(regressor),
+                     prior,
+                     ScorerFrom(j.at("cluster_scorer")),
+                     ScorerFrom(j.at("detection_confidence")),
+                     heading.is_null() ? FrontChooser() : FrontChooser(LearnerFrom(heading)),
+                     axis.is_null() ? AxisChooser() : AxisChooser(LearnerFrom(axis))};
+    return ClassModel(config, std::move(parts));
 }
 
 // A per-class detector's models: {"class", "config", "trained", parts...} each; a skipped class
 // has no parts but its count of training objects ("objects").
 Json ClassModelsJson(const Detector& detector) {
     Json models = Json::array();
-    for (size_t k = 0; k < detector.class_models().size(); ++k) {
-        const Detector& model = detector.class_models()[k];
+    for (size_t k = 0; k < detector.models().size(); ++k) {
+        const ClassModel& model = detector.models()[k];
         Json m = model.fitted() ? ModelPartsJson(model) : Json::object();
         m["class"] = detector.config().classes[k];
         m["config"] = detail::ConfigToJson(model.config());
@@ -169,7 +173,7 @@ Detector ClassModelsFrom(const DetectorConfig& config, const Json& models) {
     if (!models.is_array() || models.size() != config.classes.size()) {
         throw std::invalid_argument("\"class_models\" does not hold one model per class");
     }
-    std::vector<Detector> detectors;
+    std::vector<ClassModel> detectors;
     std::vector<SkippedClass> skipped;
     for (size_t k = 0; k < models.size(); ++k) {
         const Json& m = models[k];
@@ -193,7 +197,7 @@ Detector ClassModelsFrom(const DetectorConfig& config, const Json& models) {
 
 void SaveModel(const std::string& path, const Detector& detector, const TrainingRecord& record) {
     if (!detector.fitted()) throw std::logic_error("SaveModel: the detector is not trained");
-    Json j = detector.per_class() ? Json::object() : ModelPartsJson(detector);
+    Json j = detector.per_class() ? Json::object() : ModelPartsJson(detector.models().front());
     j["format"] = "frustum3d-model";
     j["format_version"] = kModelFormatVersion;
     j["training"] = {{"dataset", record.dataset},     {"dataroot", record.dataroot},
@@ -243,7 +247,9 @@ Detector ParseModel(const std::string& text, const std::string& path, TrainingRe
             record->seconds = t.value("seconds", 0.0);
         }
         if (!config.classes.empty()) return ClassModelsFrom(config, j.at("class_models"));
-        return ModelPartsFrom(config, j);
+        std::vector<ClassModel> model;
+        model.push_back(ModelPartsFrom(config, j));
+        return Detector(config, std::move(model));
     } catch (const DatasetError&) {
         throw;
     } catch (const std::exception& e) {

@@ -52,7 +52,7 @@ inline std::vector<TrainingSample> RandomSamples(int n, int features,
 inline ObservationStore RandomStore(int n) {
     ObservationStore store;
     store.source = {"nuscenes", "/data", "v1.0-tiny", "", "car", "default", 0, 0.0};
-    const int features = Detector(store.config).features().RawSize();
+    const int features = Detector(store.config).models().front().features().RawSize();
     store.samples = RandomSamples(n, features, {"car"}, 7);
     for (int i = 0; i < n; ++i) {
         store.objects.push_back({"scene-" + std::to_string(i % 2), "sample" + std::to_string(i / 3),
@@ -65,7 +65,7 @@ inline ObservationStore RandomStore(int n) {
 inline Detector RandomDetector(const DetectorConfig& config, int n,
                                const std::vector<std::string>& classes) {
     Detector detector(config);
-    detector.Fit(RandomSamples(n, detector.features().RawSize(), classes, 3));
+    detector.Fit(RandomSamples(n, detector.models().front().features().RawSize(), classes, 3));
     return detector;
 }
 

@@ -5,7 +5,7 @@
 
 #include <string_view>
 
-#include "frustum3d/core/detector.hpp"
+#include "frustum3d/core/detector_config.hpp"
 
 namespace frustum3d {
 

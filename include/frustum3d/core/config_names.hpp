@@ -10,7 +10,7 @@
 #include "frustum3d/core/box_regressor.hpp"
 #include "frustum3d/core/cluster_choice.hpp"
 #include "frustum3d/core/dbscan.hpp"
-#include "frustum3d/core/detector.hpp"
+#include "frustum3d/core/detector_config.hpp"
 #include "frustum3d/core/ground.hpp"
 #include "frustum3d/core/lshape.hpp"
 

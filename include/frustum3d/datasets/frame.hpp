@@ -9,7 +9,7 @@
 
 #include "frustum3d/core/box3d.hpp"
 #include "frustum3d/core/camera.hpp"
-#include "frustum3d/core/detector.hpp"
+#include "frustum3d/core/observation.hpp"
 
 namespace frustum3d {
 
