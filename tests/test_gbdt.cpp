@@ -79,6 +79,24 @@ TEST(Gbdt, FlatForestGivesXGBoostsOwnPredictions) {
     for (int i = 0; i < 100; ++i) {
         EXPECT_NEAR(forest.Predict(X_test.row(i).transpose()), expected[i], 1e-4) << i;
     }
+    // The booster's JSON, as an outside fit hands it back (frustum3d.distributed), is the same
+    // forest; fewer trees predict less well, and damaged JSON is refused.
+    bst_ulong json_length = 0;
+    const char* json = nullptr;
+    ASSERT_EQ(XGBoosterSaveModelToBuffer(booster, R"({"format": "json"})", &json_length, &json), 0);
+    const std::string model(json, json_length);
+    const GbdtForest copied = GbdtForest::FromXGBoostJson(model, 40, y.mean(), 3);
+    EXPECT_EQ(copied.NumTrees(), 40);
+    for (int i = 0; i < 100; ++i) {
+        EXPECT_NEAR(copied.Predict(X_test.row(i).transpose()), expected[i], 1e-4) << i;
+    }
+    EXPECT_EQ(GbdtForest::FromXGBoostJson(model, 10, y.mean(), 3).NumTrees(), 10);
+    EXPECT_THROW(GbdtForest::FromXGBoostJson(model, 41, y.mean(), 3), std::invalid_argument);
+    EXPECT_THROW(GbdtForest::FromXGBoostJson(model, 40, y.mean(), 2), std::invalid_argument);
+    EXPECT_THROW(GbdtForest::FromXGBoostJson(model.substr(0, 100), 1, 0.0, 3),
+                 std::invalid_argument);
+    EXPECT_THROW(GbdtForest::FromXGBoostJson(R"({"learner": 1})", 1, 0.0, 3),
+                 std::invalid_argument);
     XGBoosterFree(booster);
     XGDMatrixFree(train);
     XGDMatrixFree(test);
@@ -247,6 +265,39 @@ TEST(Gbdt, LearnerRegistryServesIt) {
         LoadLearner("gbdt", learner->UsedSettings(), learner->Save());
     EXPECT_EQ(loaded->Predict(X.row(3).transpose()), learner->Predict(X.row(3).transpose()));
     EXPECT_EQ(loaded->UsedSettings(), learner->UsedSettings());
+}
+
+// An installed fit hook gets every "gbdt" learner's fit with its rows and settings; removing it
+// restores the library's own fit.
+TEST(Gbdt, FitHookReceivesEveryLearnerFit) {
+    Eigen::MatrixXd X;
+    Eigen::VectorXd y;
+    SmoothRegressionData(200, 10, &X, &y);
+    LearnerConfig config;
+    config.kind = "gbdt";
+    config.gbdt.max_rounds = 30;
+    int calls = 0;
+    const GbdtFitHook previous =
+        SetGbdtFitHook([&](const Eigen::MatrixXd& rows, const Eigen::VectorXd& targets,
+                           const GbdtConfig& gbdt, int threads) {
+            ++calls;
+            EXPECT_EQ(rows.rows(), X.rows());
+            EXPECT_EQ(gbdt.max_rounds, 30);
+            GbdtConfig fewer = gbdt;
+            fewer.max_rounds = 3;
+            fewer.early_stopping_rounds = 0;
+            return GbdtForest::Fit(rows, targets, fewer, threads);
+        });
+    EXPECT_FALSE(previous);
+    std::unique_ptr<Learner> hooked = MakeLearner(config);
+    hooked->Fit(X, y);
+    EXPECT_EQ(calls, 1);
+    EXPECT_EQ(hooked->UsedSettings().at("rounds"), 3);  // the hook's forest
+    EXPECT_TRUE(SetGbdtFitHook({}));                    // the hook it replaces
+    std::unique_ptr<Learner> own = MakeLearner(config);
+    own->Fit(X, y);
+    EXPECT_EQ(calls, 1);
+    EXPECT_GT(own->UsedSettings().at("rounds"), 3);
 }
 
 }  // namespace

@@ -9,7 +9,6 @@
 #include <cmath>
 #include <limits>
 #include <mutex>
-#include <nlohmann/json.hpp>
 #include <numeric>
 #include <string>
 #include <thread>
@@ -64,44 +63,6 @@ py::dict BoosterParameters(const GbdtConfig& config, int threads, double base_sc
     return p;
 }
 
-/// The first `trees` trees of an XGBoost JSON model as a forest (the layout GbdtForest::Fit
-/// copies from XGBoost: each tree's nodes contiguous, a leaf's value in split_conditions).
-GbdtForest ForestOfJson(const std::string& model, int trees, double base, int features) {
-    const nlohmann::json json = nlohmann::json::parse(model);
-    const auto& all = json.at("learner").at("gradient_booster").at("model").at("trees");
-    if (trees < 1 || size_t(trees) > all.size()) {
-        throw std::runtime_error("gbdt (external fit): " + std::to_string(trees) +
-                                 " trees asked of a model of " + std::to_string(all.size()));
-    }
-    std::vector<GbdtForest::Node> nodes;
-    std::vector<int32_t> roots;
-    for (int t = 0; t < trees; ++t) {
-        const auto& tree = all[size_t(t)];
-        const auto& left = tree.at("left_children");
-        const auto& right = tree.at("right_children");
-        const auto& feature = tree.at("split_indices");
-        const auto& condition = tree.at("split_conditions");
-        const auto& default_left = tree.at("default_left");
-        const auto offset = int32_t(nodes.size());
-        roots.push_back(offset);
-        for (size_t i = 0; i < left.size(); ++i) {
-            GbdtForest::Node node;
-            const int child = left.at(i).get<int>();
-            if (child < 0) {
-                node.value = condition.at(i).get<float>();
-            } else {
-                node.feature = feature.at(i).get<int32_t>();
-                node.threshold = condition.at(i).get<float>();
-                node.left = offset + child;
-                node.right = offset + right.at(i).get<int32_t>();
-                node.default_left = default_left.at(i).get<int>() != 0;
-            }
-            nodes.push_back(node);
-        }
-    }
-    return GbdtForest::FromNodes(std::move(nodes), std::move(roots), base, features);
-}
-
 /// A GbdtFitHook that boosts through `fit` (a Python callable), with GbdtForest::Fit's rows: the
 /// same seeded shuffle, the same held-out fold for early stopping, the same base score.
 ///
@@ -152,7 +113,7 @@ class PythonFit {
             rows = order;
         }
         (void)rows;
-        return ForestOfJson(model, trees, base, int(X.cols()));
+        return GbdtForest::FromXGBoostJson(model, trees, base, int(X.cols()));
     }
 
     int fits() const { return fits_; }
@@ -181,7 +142,8 @@ class PythonFit {
             const int trees = out[1].cast<int>();
             const auto predictions = out[2].cast<py::array_t<double, py::array::forcecast>>();
             // The copied trees must predict what the booster predicted (as GbdtForest::Fit checks).
-            const GbdtForest forest = ForestOfJson(model, trees, base, int(X.cols()));
+            const GbdtForest forest =
+                GbdtForest::FromXGBoostJson(model, trees, base, int(X.cols()));
             const auto p = predictions.unchecked<1>();
             for (py::ssize_t r = 0; r < std::min<py::ssize_t>(p.shape(0), py::ssize_t(rows.size()));
                  ++r) {

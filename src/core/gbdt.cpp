@@ -399,6 +399,27 @@ GbdtForest GbdtForest::FromParameters(const Parameters& p) {
                      detail::CheckedInteger<int>(p.Scalar("features"), "gbdt features"));
 }
 
+GbdtForest GbdtForest::FromXGBoostJson(const std::string& model, int trees, double base,
+                                       int features) {
+    try {
+        const nlohmann::json json = nlohmann::json::parse(model);
+        const auto& all = json.at("learner").at("gradient_booster").at("model").at("trees");
+        if (trees < 1 || size_t(trees) > all.size()) {
+            throw std::invalid_argument(std::to_string(trees) + " trees asked of a model of " +
+                                        std::to_string(all.size()));
+        }
+        std::vector<Node> nodes;
+        std::vector<int32_t> roots;
+        for (int t = 0; t < trees; ++t)
+            roots.push_back(AppendTree(all[size_t(t)], features, &nodes));
+        return FromNodes(std::move(nodes), std::move(roots), base, features);
+    } catch (const std::invalid_argument& e) {
+        throw std::invalid_argument(std::string("gbdt: XGBoost JSON model: ") + e.what());
+    } catch (const std::exception& e) {  // nlohmann's parse and type errors, a bad split
+        throw std::invalid_argument(std::string("gbdt: XGBoost JSON model: ") + e.what());
+    }
+}
+
 GbdtForest GbdtForest::FromNodes(std::vector<Node> nodes, std::vector<int32_t> roots, double base,
                                  int features) {
     const auto n = int32_t(nodes.size());

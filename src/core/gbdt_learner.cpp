@@ -1,12 +1,30 @@
 // The "gbdt" learner: gradient-boosted trees (gbdt.hpp), fitted by XGBoost with early stopping.
 
+#include <mutex>
 #include <stdexcept>
+#include <utility>
 
 #include "frustum3d/core/gbdt.hpp"
 #include "frustum3d/core/learner.hpp"
 
 namespace frustum3d {
 namespace {
+
+std::mutex hook_mutex;
+GbdtFitHook& InstalledHook() {  // guarded by hook_mutex
+    static GbdtFitHook hook;
+    return hook;
+}
+
+GbdtForest FitForest(const Eigen::MatrixXd& X, const Eigen::VectorXd& y, const GbdtConfig& config,
+                     int threads) {
+    GbdtFitHook hook;
+    {
+        const std::lock_guard lock(hook_mutex);
+        hook = InstalledHook();
+    }
+    return hook ? hook(X, y, config, threads) : GbdtForest::Fit(X, y, config, threads);
+}
 
 class GbdtLearner final : public Learner {
   public:
@@ -16,7 +34,7 @@ class GbdtLearner final : public Learner {
     std::string Kind() const override { return "gbdt"; }
 
     void Fit(const Eigen::MatrixXd& features, const Eigen::VectorXd& target) override {
-        forest_ = GbdtForest::Fit(features, target, config_.gbdt, config_.threads);
+        forest_ = FitForest(features, target, config_.gbdt, config_.threads);
         const GbdtConfig& g = config_.gbdt;
         used_ = {{"rounds", forest_.NumTrees()},
                  {"learning_rate", g.learning_rate},
@@ -49,6 +67,12 @@ std::unique_ptr<Learner> MakeGbdtLearner(const LearnerConfig& config) {
 
 std::unique_ptr<Learner> LoadGbdtLearner(const Settings& settings, const Parameters& parameters) {
     return std::make_unique<GbdtLearner>(GbdtForest::FromParameters(parameters), settings);
+}
+
+GbdtFitHook SetGbdtFitHook(GbdtFitHook hook) {
+    const std::lock_guard lock(hook_mutex);
+    std::swap(InstalledHook(), hook);
+    return hook;
 }
 
 }  // namespace frustum3d

@@ -8,6 +8,8 @@
 // SVR training grows about as n^2.5; this grows about as n, which is what 10^5-10^6 objects need.
 
 #include <cstdint>
+#include <functional>
+#include <string>
 #include <vector>
 
 #include "frustum3d/core/parameters.hpp"
@@ -61,6 +63,11 @@ class GbdtForest {
     /// parent) and each tree's root. Throws std::invalid_argument for out-of-range nodes.
     static GbdtForest FromNodes(std::vector<Node> nodes, std::vector<int32_t> roots, double base,
                                 int features);
+    /// The first `trees` trees of an XGBoost JSON model (Booster.save_raw("json") of XGBoost 1.7)
+    /// as a forest of `features` inputs. Throws std::invalid_argument for a model that is not
+    /// such JSON, has fewer trees, or splits on a feature out of range.
+    static GbdtForest FromXGBoostJson(const std::string& model, int trees, double base,
+                                      int features);
 
     /// One node; a leaf has feature -1 and its value in `value`.
     struct Node {
@@ -91,5 +98,15 @@ class GbdtForest {
     std::vector<float> split_threshold_;
     std::vector<float> leaf_value_;
 };
+
+/// Fits one forest as GbdtForest::Fit(X, y, config, threads) does, elsewhere (the Python module's
+/// frustum3d.distributed boosts through XGBoost's Dask backend). Called from training threads,
+/// possibly several at once.
+using GbdtFitHook = std::function<GbdtForest(const Eigen::MatrixXd& X, const Eigen::VectorXd& y,
+                                             const GbdtConfig& config, int threads)>;
+
+/// Sends the fit of every "gbdt" learner (learner.hpp) in this process to `hook`; an empty hook
+/// restores GbdtForest::Fit. Returns the hook it replaces. Thread-safe.
+GbdtFitHook SetGbdtFitHook(GbdtFitHook hook);
 
 }  // namespace frustum3d
