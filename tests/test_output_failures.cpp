@@ -133,14 +133,21 @@ void FillDisk(const fs::path& dir) {
 // The fixture and a mean-learner model trained on it, made once for every test here.
 class OutputFailures : public ::testing::Test {
   protected:
+    // One folder per process: ctest runs each test in its own process, side by side.
     static void SetUpTestSuite() {
-        dir_ = new fs::path(testing::ScratchDir("output_failures"));
+        dir_ = new fs::path(testing::ScratchDir("output_failures_" + std::to_string(::getpid())));
         const CliRun fixture = RunCli("fixture --out " + (*dir_ / "data").string());
-        ASSERT_EQ(fixture.exit_code, 0) << fixture.output;
         const CliRun train = RunCli("train " + Data() + "--learner mean --out " + Model());
-        ASSERT_EQ(train.exit_code, 0) << train.output;
+        *setup_ = fixture.output + train.output;
+        ready_ = fixture.exit_code == 0 && train.exit_code == 0;
+    }
+    // A failed suite set-up fails every test (gtest would only skip them).
+    void SetUp() override {
+        ASSERT_TRUE(ready_) << "the fixture or the model failed:\n" << *setup_;
     }
     static void TearDownTestSuite() {
+        std::error_code ec;
+        fs::remove_all(*dir_, ec);
         delete dir_;
         dir_ = nullptr;
     }
@@ -177,6 +184,8 @@ class OutputFailures : public ::testing::Test {
         return Snapshot(target);
     }
     static fs::path* dir_;
+    static inline bool ready_ = false;
+    static inline std::string* setup_ = new std::string;
 };
 fs::path* OutputFailures::dir_ = nullptr;
 
