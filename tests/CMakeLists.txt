@@ -68,14 +68,14 @@ if(TARGET test_gbdt)
 endif()
 
 # The 2D detector tests need OpenCV (and the Darknet cfg's limits and fuzz targets).
-foreach(name test_dnn_detector test_input_limits test_fuzz_regressions test_fuzz_corpus)
+foreach(name test_dnn_detector test_input_limits test_fuzz_regressions)
     if(TARGET ${name})
         target_link_libraries(${name} PRIVATE frustum3d_detectors2d)
     endif()
 endforeach()
 
 # The fuzzers' reproducers run through the harnesses' targets (tests/fuzz/fuzz_targets.hpp).
-foreach(name test_fuzz_regressions test_fuzz_corpus)
+foreach(name test_fuzz_regressions)
     if(TARGET ${name})
         target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/fuzz)
         target_compile_definitions(${name} PRIVATE

@@ -1,11 +1,16 @@
-// The fuzzers' reproducers (tests/fuzz/regressions/<target>/*) fed to their targets: each must be
-// accepted or refused with a DatasetError, never crash or throw anything else.
+// The fuzzers' inputs fed to their targets in the normal test suite, without Clang: the
+// reproducers of fixed crashes (tests/fuzz/regressions/<target>/*) and the campaign's kept corpus
+// (tests/fuzz/corpus/<target>/*, grown and merged by tests/fuzz/run_fuzzers.sh,
+// docs/RELIABILITY.md). Every input must be accepted or refused with a DatasetError, never crash
+// or throw anything else, so a change that breaks a parser on an input the fuzzers once reached
+// fails here.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <filesystem>
-#include <functional>
 #include <map>
+#include <string>
+#include <vector>
 
 #include "fuzz_targets.hpp"
 
@@ -14,30 +19,15 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const std::map<std::string, std::function<void(const uint8_t*, size_t)>>& Targets() {
-    static const std::map<std::string, std::function<void(const uint8_t*, size_t)>> targets = {
-        {"class_map", fuzz::ClassMaps},
-        {"coco_detections", fuzz::CocoDetectionFiles},
-        {"darknet_cfg", fuzz::DarknetCfg},
-        {"kitti_calib", fuzz::KittiCalib},
-        {"kitti_labels", fuzz::KittiLabels},
-        {"model_file", fuzz::ModelFiles},
-        {"npy", fuzz::NpyArrays},
-        {"nuscenes_submission", fuzz::NuScenesSubmissions},
-        {"nuscenes_tables", fuzz::NuScenesTables},
-        {"observation_store", fuzz::ObservationStores},
-        {"points", fuzz::PointFiles},
-    };
-    return targets;
-}
-
-TEST(FuzzRegressions, EveryReproducerIsAcceptedOrRefusedCleanly) {
-    const fs::path root = fs::path(FRUSTUM3D_FUZZ_DIR) / "regressions";
-    int count = 0;
+// Feeds every file under root/<target>/ to its target (in name order); the inputs per target.
+std::map<std::string, int> RunInputsUnder(const fs::path& root) {
+    const auto& targets = fuzz::AllTargets();
+    std::map<std::string, int> counts;
     for (const auto& entry : fs::directory_iterator(root)) {
         if (!entry.is_directory()) continue;
         const std::string target = entry.path().filename().string();
-        ASSERT_TRUE(Targets().contains(target)) << "no fuzz target " << target;
+        EXPECT_TRUE(targets.contains(target)) << "no fuzz target " << target;
+        if (!targets.contains(target)) continue;
         std::vector<fs::path> files;
         for (const auto& file : fs::directory_iterator(entry.path())) files.push_back(file.path());
         std::sort(files.begin(), files.end());
@@ -45,11 +35,23 @@ TEST(FuzzRegressions, EveryReproducerIsAcceptedOrRefusedCleanly) {
             const std::string bytes = fuzz::ReadBytes(file);
             SCOPED_TRACE(file.string());
             EXPECT_NO_THROW(
-                Targets().at(target)(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size()));
-            ++count;
+                targets.at(target)(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size()));
+            ++counts[target];
         }
     }
-    EXPECT_GT(count, 0);
+    return counts;
+}
+
+TEST(FuzzRegressions, EveryReproducerIsAcceptedOrRefusedCleanly) {
+    const std::map<std::string, int> counts =
+        RunInputsUnder(fs::path(FRUSTUM3D_FUZZ_DIR) / "regressions");
+    EXPECT_FALSE(counts.empty());
+}
+
+TEST(FuzzCorpus, EveryKeptInputIsAcceptedOrRefusedCleanly) {
+    std::map<std::string, int> counts = RunInputsUnder(fs::path(FRUSTUM3D_FUZZ_DIR) / "corpus");
+    // Every target has a corpus.
+    for (const auto& [target, run] : fuzz::AllTargets()) EXPECT_GT(counts[target], 0) << target;
 }
 
 }  // namespace
