@@ -688,17 +688,8 @@ void RegisterObserve(CLI::App* app) {
         options.shard = k;
         options.shards = n;
         CollectResult collected = Collect(*args, *dataset, detector, options);
-        ObservationStore store;
-        store.config = detector.config();
-        store.source = RecordOf(*args, 0, 0.0);
-        store.shard = k;
-        store.shards = n;
-        for (ObjectRecord& o : collected.objects) {
-            store.objects.push_back({o.scene, o.sample_token, o.annotation_token, o.camera,
-                                     o.detection_class, int64_t(o.frame_index),
-                                     int64_t(o.object_index)});
-            store.samples.push_back(std::move(o.sample));
-        }
+        const ObservationStore store =
+            StoreOfObjects(detector.config(), RecordOf(*args, 0, 0.0), k, n, &collected.objects);
         WriteObservationStore(*out, store);
         std::printf("observed %zu objects of %d frames (shard %d/%d); wrote %s\n",
                     store.objects.size(), collected.frames, k, n, out->c_str());

@@ -100,17 +100,8 @@ ShardObservation ObserveShard(const DatasetRun& run, const DetectorConfig& confi
         throw std::runtime_error("observe: shard " + std::to_string(shard) + "/" +
                                  std::to_string(shards) + ": " + *failure);
     }
-    ObservationStore store;
-    store.config = detector.config();
-    store.source = RecordOf(run);
-    store.shard = shard;
-    store.shards = shards;
-    for (ObjectRecord& o : collected.objects) {
-        store.objects.push_back({o.scene, o.sample_token, o.annotation_token, o.camera,
-                                 o.detection_class, int64_t(o.frame_index),
-                                 int64_t(o.object_index)});
-        store.samples.push_back(std::move(o.sample));
-    }
+    const ObservationStore store =
+        StoreOfObjects(detector.config(), RecordOf(run), shard, shards, &collected.objects);
     WriteObservationStore(out, store);
     return {store.objects.size(), collected.frames, collected.proposals, collected.seconds};
 }

@@ -36,6 +36,24 @@ std::string InstanceFilter::Describe() const {
            " frustum points after ground removal)";
 }
 
+ObservationStore StoreOfObjects(const DetectorConfig& config, const TrainingRecord& source,
+                                int shard, int shards, std::vector<ObjectRecord>* objects) {
+    ObservationStore store;
+    store.config = config;
+    store.source = source;
+    store.shard = shard;
+    store.shards = shards;
+    store.objects.reserve(objects->size());
+    store.samples.reserve(objects->size());
+    for (ObjectRecord& o : *objects) {
+        store.objects.push_back({o.scene, o.sample_token, o.annotation_token, o.camera,
+                                 o.detection_class, int64_t(o.frame_index),
+                                 int64_t(o.object_index)});
+        store.samples.push_back(std::move(o.sample));
+    }
+    return store;
+}
+
 std::set<std::string> ScenesOfShard(std::vector<std::string> scenes, int shard, int shards) {
     if (shards < 1 || shard < 0 || shard >= shards) {
         throw std::invalid_argument("shard " + std::to_string(shard) + "/" +

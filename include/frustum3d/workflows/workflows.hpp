@@ -12,6 +12,7 @@
 #include "frustum3d/core/detector.hpp"
 #include "frustum3d/datasets/dataset.hpp"
 #include "frustum3d/eval/paper_metrics.hpp"
+#include "frustum3d/io/observation_store.hpp"
 #include "frustum3d/proposals/proposal.hpp"
 
 namespace frustum3d {
@@ -51,6 +52,11 @@ struct ObjectRecord {
 /// shard i mod shards, whatever order the dataset lists them in. Throws std::invalid_argument
 /// unless 0 <= shard < shards.
 std::set<std::string> ScenesOfShard(std::vector<std::string> scenes, int shard, int shards);
+
+/// The observation store of objects collected with CollectOptions::samples_only: each object's
+/// identity and its training sample (moved out of `objects`), shard `shard` of `shards`.
+ObservationStore StoreOfObjects(const DetectorConfig& config, const TrainingRecord& source,
+                                int shard, int shards, std::vector<ObjectRecord>* objects);
 
 /// What CollectObjects keeps and which frames it visits.
 struct CollectOptions {
