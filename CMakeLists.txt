@@ -36,7 +36,7 @@ include(Frustum3dWarnings)
 
 # Pure computation core: Eigen + nanoflann + libsvm + XGBoost, no file I/O, no printing. XGBoost
 # fits the boosted trees (its model leaves through an in-memory JSON buffer, hence nlohmann_json).
-file(GLOB FRUSTUM3D_CORE_SOURCES CONFIGURE_DEPENDS src/core/*.cpp)
+file(GLOB FRUSTUM3D_CORE_SOURCES CONFIGURE_DEPENDS src/core/*/*.cpp)
 add_library(frustum3d_core ${FRUSTUM3D_CORE_SOURCES})
 target_include_directories(frustum3d_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(frustum3d_core PUBLIC Eigen3::Eigen nanoflann::nanoflann PRIVATE LIBSVM::LIBSVM

@@ -8,7 +8,7 @@
 #include <sstream>
 
 #include "common.hpp"
-#include "frustum3d/core/text.hpp"
+#include "frustum3d/core/base/text.hpp"
 #include "frustum3d/datasets/nuscenes.hpp"
 #include "frustum3d/detectors2d/proposal_sources.hpp"
 #include "frustum3d/io/model_file.hpp"

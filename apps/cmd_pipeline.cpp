@@ -8,9 +8,9 @@
 #include <set>
 
 #include "common.hpp"
-#include "frustum3d/core/config_names.hpp"
-#include "frustum3d/core/text.hpp"
-#include "frustum3d/core/timer.hpp"
+#include "frustum3d/core/base/text.hpp"
+#include "frustum3d/core/base/timer.hpp"
+#include "frustum3d/core/detector/config_names.hpp"
 #include "frustum3d/datasets/nuscenes.hpp"
 #include "frustum3d/io/config_json.hpp"
 #include "frustum3d/io/errors.hpp"

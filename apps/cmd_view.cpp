@@ -4,7 +4,7 @@
 #include <limits>
 
 #include "common.hpp"
-#include "frustum3d/core/text.hpp"
+#include "frustum3d/core/base/text.hpp"
 #include "frustum3d/io/files.hpp"
 #include "frustum3d/io/model_file.hpp"
 #include "frustum3d/viz/viewer.hpp"

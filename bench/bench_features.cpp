@@ -17,8 +17,8 @@
 #include <utility>
 #include <vector>
 
-#include "frustum3d/core/features.hpp"
-#include "frustum3d/core/statistics_features.hpp"
+#include "frustum3d/core/features/features.hpp"
+#include "frustum3d/core/features/statistics_features.hpp"
 
 namespace frustum3d {
 namespace {

@@ -28,7 +28,7 @@
 #include <vector>
 
 #include "bench_support.hpp"
-#include "frustum3d/core/timer.hpp"
+#include "frustum3d/core/base/timer.hpp"
 #include "frustum3d/datasets/dataset.hpp"
 #include "frustum3d/io/files.hpp"
 #include "frustum3d/synth/writer.hpp"

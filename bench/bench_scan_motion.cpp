@@ -9,7 +9,7 @@
 #include <memory>
 #include <string>
 
-#include "frustum3d/core/scan_motion.hpp"
+#include "frustum3d/core/tracking/scan_motion.hpp"
 #include "frustum3d/datasets/nuscenes.hpp"
 #include "frustum3d/synth/writer.hpp"
 #include "frustum3d/workflows/detect.hpp"

@@ -11,10 +11,10 @@
 #include <random>
 #include <vector>
 
-#include "frustum3d/core/cluster_choice.hpp"
-#include "frustum3d/core/cluster_split.hpp"
-#include "frustum3d/core/dbscan.hpp"
-#include "frustum3d/core/ground.hpp"
+#include "frustum3d/core/segmentation/cluster_choice.hpp"
+#include "frustum3d/core/segmentation/cluster_split.hpp"
+#include "frustum3d/core/segmentation/dbscan.hpp"
+#include "frustum3d/core/segmentation/ground.hpp"
 
 namespace frustum3d {
 namespace {

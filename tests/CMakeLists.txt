@@ -82,3 +82,17 @@ foreach(name test_fuzz_regressions)
             FRUSTUM3D_FUZZ_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz")
     endif()
 endforeach()
+
+# Core's one-way folder rule (docs/ARCHITECTURE.md): the tree keeps it, and the check reports a
+# file that breaks it.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+    add_test(NAME Layers.CoreFoldersAreOneWay
+             COMMAND Python3::Interpreter ${CMAKE_SOURCE_DIR}/tools/core_layers.py ${CMAKE_SOURCE_DIR})
+    add_test(NAME Layers.CheckReportsABreach
+             COMMAND Python3::Interpreter ${CMAKE_SOURCE_DIR}/tools/core_layers.py
+                     ${CMAKE_CURRENT_SOURCE_DIR}/data/core_layers_breach)
+    set_tests_properties(Layers.CoreFoldersAreOneWay Layers.CheckReportsABreach
+                         PROPERTIES LABELS unit TIMEOUT 60)
+    set_tests_properties(Layers.CheckReportsABreach PROPERTIES WILL_FAIL TRUE)
+endif()

@@ -17,8 +17,8 @@
 #include <utility>
 #include <vector>
 
-#include "frustum3d/core/axis_choice.hpp"
-#include "frustum3d/core/transform.hpp"
+#include "frustum3d/core/detector/axis_choice.hpp"
+#include "frustum3d/core/geometry/transform.hpp"
 
 namespace frustum3d {
 namespace {

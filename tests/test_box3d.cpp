@@ -7,7 +7,7 @@
 #include <numbers>
 #include <random>
 
-#include "frustum3d/core/box3d.hpp"
+#include "frustum3d/core/geometry/box3d.hpp"
 
 namespace frustum3d {
 namespace {

@@ -7,7 +7,7 @@
 #include <numbers>
 #include <random>
 
-#include "frustum3d/core/box_fit.hpp"
+#include "frustum3d/core/geometry/box_fit.hpp"
 
 namespace frustum3d {
 namespace {

@@ -7,7 +7,7 @@
 #include <numbers>
 #include <random>
 
-#include "frustum3d/core/box_regressor.hpp"
+#include "frustum3d/core/learners/box_regressor.hpp"
 
 namespace frustum3d {
 namespace {

@@ -8,8 +8,8 @@
 #include <random>
 #include <string>
 
-#include "frustum3d/core/class_settings.hpp"
-#include "frustum3d/core/detector.hpp"
+#include "frustum3d/core/detector/class_settings.hpp"
+#include "frustum3d/core/detector/detector.hpp"
 #include "frustum3d/io/config_json.hpp"
 #include "frustum3d/io/model_file.hpp"
 #include "testing_support.hpp"

@@ -7,8 +7,8 @@
 #include <random>
 #include <vector>
 
-#include "frustum3d/core/cluster_choice.hpp"
-#include "frustum3d/core/transform.hpp"
+#include "frustum3d/core/geometry/transform.hpp"
+#include "frustum3d/core/segmentation/cluster_choice.hpp"
 #include "testing_support.hpp"
 
 namespace frustum3d {

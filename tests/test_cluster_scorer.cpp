@@ -8,7 +8,7 @@
 #include <random>
 #include <vector>
 
-#include "frustum3d/core/cluster_scorer.hpp"
+#include "frustum3d/core/segmentation/cluster_scorer.hpp"
 #include "testing_support.hpp"
 
 namespace frustum3d {

@@ -9,8 +9,8 @@
 #include <stdexcept>
 #include <vector>
 
-#include "frustum3d/core/cluster_split.hpp"
-#include "frustum3d/core/dbscan.hpp"
+#include "frustum3d/core/segmentation/cluster_split.hpp"
+#include "frustum3d/core/segmentation/dbscan.hpp"
 
 namespace frustum3d {
 namespace {

@@ -15,7 +15,7 @@
 #include <set>
 #include <vector>
 
-#include "frustum3d/core/dbscan.hpp"
+#include "frustum3d/core/segmentation/dbscan.hpp"
 #include "testing_support.hpp"
 
 namespace frustum3d {

@@ -9,7 +9,7 @@
 #include <set>
 #include <string>
 
-#include "frustum3d/core/transform.hpp"
+#include "frustum3d/core/geometry/transform.hpp"
 #include "frustum3d/datasets/fixture.hpp"
 #include "frustum3d/workflows/detect.hpp"
 #include "frustum3d/workflows/workflows.hpp"

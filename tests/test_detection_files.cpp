@@ -5,7 +5,7 @@
 
 #include <fstream>
 
-#include "frustum3d/core/detector.hpp"
+#include "frustum3d/core/detector/detector.hpp"
 #include "frustum3d/io/errors.hpp"
 #include "frustum3d/io/files.hpp"
 #include "frustum3d/proposals/detection_files.hpp"

@@ -16,8 +16,8 @@
 #include <string>
 #include <vector>
 
-#include "frustum3d/core/detector.hpp"
-#include "frustum3d/core/object_frame.hpp"
+#include "frustum3d/core/detector/detector.hpp"
+#include "frustum3d/core/geometry/object_frame.hpp"
 #include "frustum3d/io/errors.hpp"
 #include "frustum3d/io/model_file.hpp"
 #include "frustum3d/io/observation_store.hpp"

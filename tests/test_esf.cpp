@@ -21,9 +21,9 @@
 #include <string>
 #include <vector>
 
-#include "frustum3d/core/box3d.hpp"
-#include "frustum3d/core/esf.hpp"
-#include "frustum3d/core/random.hpp"
+#include "frustum3d/core/base/random.hpp"
+#include "frustum3d/core/features/esf.hpp"
+#include "frustum3d/core/geometry/box3d.hpp"
 #include "frustum3d/datasets/dataset.hpp"
 #include "testing_support.hpp"
 

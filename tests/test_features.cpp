@@ -14,9 +14,9 @@
 #include <stdexcept>
 #include <vector>
 
-#include "frustum3d/core/features.hpp"
-#include "frustum3d/core/pca.hpp"
-#include "frustum3d/core/statistics_features.hpp"
+#include "frustum3d/core/features/features.hpp"
+#include "frustum3d/core/features/statistics_features.hpp"
+#include "frustum3d/core/learners/pca.hpp"
 
 // Counts heap allocations (operator new and Eigen both end in malloc) by interposing glibc's
 // malloc; off under AddressSanitizer, which owns malloc itself.

@@ -8,8 +8,8 @@
 #include <numbers>
 #include <random>
 
-#include "frustum3d/core/front_choice.hpp"
-#include "frustum3d/core/transform.hpp"
+#include "frustum3d/core/detector/front_choice.hpp"
+#include "frustum3d/core/geometry/transform.hpp"
 
 namespace frustum3d {
 namespace {

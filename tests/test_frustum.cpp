@@ -8,8 +8,8 @@
 #include <limits>
 #include <random>
 
-#include "frustum3d/core/frustum.hpp"
-#include "frustum3d/core/transform.hpp"
+#include "frustum3d/core/geometry/frustum.hpp"
+#include "frustum3d/core/geometry/transform.hpp"
 #include "testing_support.hpp"
 
 namespace frustum3d {

@@ -10,8 +10,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "frustum3d/core/gbdt.hpp"
-#include "frustum3d/core/learner.hpp"
+#include "frustum3d/core/learners/gbdt.hpp"
+#include "frustum3d/core/learners/learner.hpp"
 #include "testing_support.hpp"
 
 namespace frustum3d {

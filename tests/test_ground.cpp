@@ -17,8 +17,8 @@
 #include <tuple>
 #include <vector>
 
-#include "frustum3d/core/ground.hpp"
-#include "frustum3d/core/random.hpp"
+#include "frustum3d/core/base/random.hpp"
+#include "frustum3d/core/segmentation/ground.hpp"
 #include "frustum3d/io/point_cloud.hpp"
 #include "testing_support.hpp"
 

@@ -10,7 +10,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "frustum3d/core/ground_map.hpp"
+#include "frustum3d/core/segmentation/ground_map.hpp"
 #include "frustum3d/datasets/dataset.hpp"
 #include "testing_support.hpp"
 

@@ -13,9 +13,9 @@
 #include <string>
 #include <vector>
 
-#include "frustum3d/core/box3d.hpp"
-#include "frustum3d/core/frustum.hpp"
-#include "frustum3d/core/transform.hpp"
+#include "frustum3d/core/geometry/box3d.hpp"
+#include "frustum3d/core/geometry/frustum.hpp"
+#include "frustum3d/core/geometry/transform.hpp"
 #include "frustum3d/datasets/kitti.hpp"
 #include "frustum3d/io/errors.hpp"
 #include "frustum3d/io/point_cloud.hpp"

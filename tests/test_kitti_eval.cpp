@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "frustum3d/core/box3d.hpp"
+#include "frustum3d/core/geometry/box3d.hpp"
 #include "frustum3d/datasets/kitti.hpp"
 #include "frustum3d/eval/kitti_eval.hpp"
 #include "frustum3d/io/errors.hpp"

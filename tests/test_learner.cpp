@@ -7,7 +7,8 @@
 #include <random>
 #include <stdexcept>
 
-#include "frustum3d/core/learner.hpp"
+#include "frustum3d/core/learners/learner.hpp"
+#include "frustum3d/core/learners/svr.hpp"
 #include "testing_support.hpp"
 
 namespace frustum3d {

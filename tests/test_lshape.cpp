@@ -16,8 +16,8 @@
 #include <utility>
 #include <vector>
 
-#include "frustum3d/core/feature_block.hpp"
-#include "frustum3d/core/lshape.hpp"
+#include "frustum3d/core/features/feature_block.hpp"
+#include "frustum3d/core/geometry/lshape.hpp"
 
 namespace frustum3d {
 namespace {

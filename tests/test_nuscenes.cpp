@@ -16,7 +16,7 @@
 #include <thread>
 #include <vector>
 
-#include "frustum3d/core/box3d.hpp"
+#include "frustum3d/core/geometry/box3d.hpp"
 #include "frustum3d/datasets/fixture.hpp"
 #include "frustum3d/datasets/nuscenes.hpp"
 #include "frustum3d/datasets/nuscenes_writer.hpp"

@@ -16,8 +16,8 @@
 #include <string>
 #include <vector>
 
-#include "frustum3d/core/detection_classes.hpp"
-#include "frustum3d/core/transform.hpp"
+#include "frustum3d/core/detector/detection_classes.hpp"
+#include "frustum3d/core/geometry/transform.hpp"
 #include "frustum3d/datasets/nuscenes.hpp"
 #include "frustum3d/datasets/nuscenes_ground_truth.hpp"
 #include "frustum3d/eval/nuscenes_detection.hpp"

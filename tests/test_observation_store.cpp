@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
-#include "frustum3d/core/cluster_scorer.hpp"
+#include "frustum3d/core/segmentation/cluster_scorer.hpp"
 #include "frustum3d/io/errors.hpp"
 #include "frustum3d/io/files.hpp"
 #include "frustum3d/io/npy.hpp"

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "frustum3d/core/transform.hpp"
+#include "frustum3d/core/geometry/transform.hpp"
 #include "frustum3d/eval/paper_metrics.hpp"
 
 namespace frustum3d {

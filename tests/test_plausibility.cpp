@@ -14,7 +14,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "frustum3d/core/text.hpp"
+#include "frustum3d/core/base/text.hpp"
 #include "frustum3d/datasets/dataset.hpp"
 #include "frustum3d/datasets/fixture.hpp"
 #include "frustum3d/datasets/kitti.hpp"

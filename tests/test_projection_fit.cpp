@@ -8,10 +8,10 @@
 #include <numbers>
 #include <random>
 
-#include "frustum3d/core/box3d.hpp"
-#include "frustum3d/core/camera.hpp"
-#include "frustum3d/core/frustum.hpp"
-#include "frustum3d/core/projection_fit.hpp"
+#include "frustum3d/core/geometry/box3d.hpp"
+#include "frustum3d/core/geometry/camera.hpp"
+#include "frustum3d/core/geometry/frustum.hpp"
+#include "frustum3d/core/geometry/projection_fit.hpp"
 
 namespace frustum3d {
 namespace {

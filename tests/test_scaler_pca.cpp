@@ -9,8 +9,8 @@
 #include <random>
 #include <stdexcept>
 
-#include "frustum3d/core/pca.hpp"
-#include "frustum3d/core/scaler.hpp"
+#include "frustum3d/core/learners/pca.hpp"
+#include "frustum3d/core/learners/scaler.hpp"
 
 namespace frustum3d {
 namespace {

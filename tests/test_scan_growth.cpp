@@ -12,7 +12,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "frustum3d/core/scan_growth.hpp"
+#include "frustum3d/core/segmentation/scan_growth.hpp"
 
 namespace frustum3d {
 namespace {

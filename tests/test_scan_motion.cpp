@@ -13,7 +13,7 @@
 #include <random>
 #include <vector>
 
-#include "frustum3d/core/scan_motion.hpp"
+#include "frustum3d/core/tracking/scan_motion.hpp"
 #include "frustum3d/datasets/nuscenes.hpp"
 #include "frustum3d/workflows/detect.hpp"
 #include "testing_support.hpp"

@@ -10,7 +10,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "frustum3d/core/svr.hpp"
+#include "frustum3d/core/learners/svr.hpp"
 
 namespace frustum3d {
 namespace {

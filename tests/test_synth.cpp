@@ -14,9 +14,9 @@
 #include <set>
 #include <sstream>
 
-#include "frustum3d/core/detector.hpp"
-#include "frustum3d/core/scan_motion.hpp"
-#include "frustum3d/core/transform.hpp"
+#include "frustum3d/core/detector/detector.hpp"
+#include "frustum3d/core/geometry/transform.hpp"
+#include "frustum3d/core/tracking/scan_motion.hpp"
 #include "frustum3d/datasets/nuscenes.hpp"
 #include "frustum3d/datasets/nuscenes_schema.hpp"
 #include "frustum3d/io/errors.hpp"

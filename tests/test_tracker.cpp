@@ -6,7 +6,7 @@
 #include <limits>
 #include <random>
 
-#include "frustum3d/core/tracker.hpp"
+#include "frustum3d/core/tracking/tracker.hpp"
 
 namespace frustum3d {
 namespace {

@@ -6,7 +6,7 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "frustum3d/core/transform.hpp"
+#include "frustum3d/core/geometry/transform.hpp"
 
 namespace frustum3d {
 namespace {

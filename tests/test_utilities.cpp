@@ -4,8 +4,8 @@
 
 #include <limits>
 
-#include "frustum3d/core/median.hpp"
-#include "frustum3d/core/text.hpp"
+#include "frustum3d/core/base/median.hpp"
+#include "frustum3d/core/base/text.hpp"
 
 namespace frustum3d {
 namespace {

@@ -15,7 +15,7 @@
 #include <regex>
 #include <string>
 
-#include "frustum3d/core/text.hpp"
+#include "frustum3d/core/base/text.hpp"
 #include "frustum3d/datasets/dataset.hpp"
 #include "frustum3d/io/files.hpp"
 #include "frustum3d/io/model_file.hpp"

@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <string>
 
-#include "frustum3d/core/camera.hpp"
+#include "frustum3d/core/geometry/camera.hpp"
 #include "frustum3d/io/errors.hpp"
 
 namespace frustum3d::testing {

@@ -8,7 +8,7 @@
 #include <utility>
 
 #include "binding.hpp"
-#include "frustum3d/core/text.hpp"
+#include "frustum3d/core/base/text.hpp"
 #include "frustum3d/io/config_json.hpp"
 #include "pipeline.hpp"
 

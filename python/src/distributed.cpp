@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "binding.hpp"
-#include "frustum3d/core/random.hpp"
+#include "frustum3d/core/base/random.hpp"
 #include "frustum3d/io/config_json.hpp"
 #include "gbdt_seam.hpp"
 #include "pipeline.hpp"
@@ -43,7 +43,7 @@ py::array_t<float> ValuesOf(const Eigen::VectorXd& y, const std::vector<int>& ro
     return out;
 }
 
-/// GbdtForest::Fit's booster parameters (src/core/gbdt.cpp), as the strings it sets.
+/// GbdtForest::Fit's booster parameters (src/core/learners/gbdt.cpp), as the strings it sets.
 py::dict BoosterParameters(const GbdtConfig& config, int threads, double base_score) {
     py::dict p;
     p["verbosity"] = "0";

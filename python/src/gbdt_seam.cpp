@@ -1,4 +1,4 @@
-// The module's guard over the library's gbdt fit hook (SetGbdtFitHook, core/gbdt.hpp).
+// The module's guard over the library's gbdt fit hook (SetGbdtFitHook, core/learners/gbdt.hpp).
 
 #include "gbdt_seam.hpp"
 

@@ -1,10 +1,11 @@
 #pragma once
 // Where the Python module lets boosted trees be fitted outside this process (frustum3d.distributed:
-// XGBoost's Dask backend), through the library's SetGbdtFitHook (core/gbdt.hpp): the fit of every
-// "gbdt" learner goes to the hook while a guard is alive. Everything else of training (which rows
-// and targets each learner gets, in which order, the folds, the checks) stays the library's.
+// XGBoost's Dask backend), through the library's SetGbdtFitHook (core/learners/gbdt.hpp): the fit
+// of every "gbdt" learner goes to the hook while a guard is alive. Everything else of training
+// (which rows and targets each learner gets, in which order, the folds, the checks) stays the
+// library's.
 
-#include "frustum3d/core/gbdt.hpp"
+#include "frustum3d/core/learners/gbdt.hpp"
 
 namespace frustum3d::python {
 

@@ -5,8 +5,8 @@
 #include <utility>
 #include <vector>
 
-#include "frustum3d/core/text.hpp"
-#include "frustum3d/core/timer.hpp"
+#include "frustum3d/core/base/text.hpp"
+#include "frustum3d/core/base/timer.hpp"
 #include "frustum3d/io/config_json.hpp"
 #include "frustum3d/io/errors.hpp"
 #include "frustum3d/io/observation_store.hpp"

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "frustum3d/core/detector.hpp"
+#include "frustum3d/core/detector/detector.hpp"
 #include "frustum3d/datasets/dataset.hpp"
 #include "frustum3d/io/model_file.hpp"
 #include "frustum3d/proposals/proposal.hpp"

@@ -1,7 +1,7 @@
 // frustum3d.Tracker: step 5 online, for a robot's stream of frames. Boxes' BEV centres in a fixed
 // frame go in frame by frame; track ids, velocities and the still flag come out.
 
-#include "frustum3d/core/tracker.hpp"
+#include "frustum3d/core/tracking/tracker.hpp"
 
 #include <pybind11/stl.h>
 

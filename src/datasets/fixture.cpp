@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
-#include "frustum3d/core/box3d.hpp"
-#include "frustum3d/core/random.hpp"
-#include "frustum3d/core/transform.hpp"
+#include "frustum3d/core/base/random.hpp"
+#include "frustum3d/core/geometry/box3d.hpp"
+#include "frustum3d/core/geometry/transform.hpp"
 #include "frustum3d/datasets/nuscenes.hpp"
 #include "frustum3d/datasets/nuscenes_schema.hpp"
 #include "frustum3d/datasets/nuscenes_writer.hpp"

@@ -13,8 +13,8 @@
 #include <string_view>
 #include <system_error>
 
-#include "frustum3d/core/detection_classes.hpp"
-#include "frustum3d/core/transform.hpp"
+#include "frustum3d/core/detector/detection_classes.hpp"
+#include "frustum3d/core/geometry/transform.hpp"
 #include "frustum3d/io/errors.hpp"
 #include "frustum3d/io/files.hpp"
 #include "frustum3d/io/point_cloud.hpp"

@@ -13,8 +13,8 @@
 #include <unordered_map>
 #include <unordered_set>
 
-#include "frustum3d/core/text.hpp"
-#include "frustum3d/core/transform.hpp"
+#include "frustum3d/core/base/text.hpp"
+#include "frustum3d/core/geometry/transform.hpp"
 #include "frustum3d/io/errors.hpp"
 #include "frustum3d/io/files.hpp"
 #include "frustum3d/io/point_cloud.hpp"

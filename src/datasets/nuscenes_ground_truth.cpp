@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <stdexcept>
 
-#include "frustum3d/core/transform.hpp"
+#include "frustum3d/core/geometry/transform.hpp"
 #include "frustum3d/datasets/nuscenes.hpp"
 
 namespace frustum3d {

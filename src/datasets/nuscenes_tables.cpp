@@ -20,8 +20,8 @@
 #include <string>
 #include <vector>
 
-#include "frustum3d/core/detection_classes.hpp"
-#include "frustum3d/core/transform.hpp"
+#include "frustum3d/core/detector/detection_classes.hpp"
+#include "frustum3d/core/geometry/transform.hpp"
 #include "frustum3d/io/errors.hpp"
 #include "frustum3d/io/files.hpp"
 

@@ -12,8 +12,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "frustum3d/core/text.hpp"
-#include "frustum3d/core/timer.hpp"
+#include "frustum3d/core/base/text.hpp"
+#include "frustum3d/core/base/timer.hpp"
 #include "frustum3d/detectors2d/yolo.hpp"
 #include "frustum3d/io/errors.hpp"
 

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "frustum3d/core/parallel.hpp"
+#include "frustum3d/core/base/parallel.hpp"
 
 namespace frustum3d {
 

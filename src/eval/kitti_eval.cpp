@@ -8,7 +8,7 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "frustum3d/core/transform.hpp"
+#include "frustum3d/core/geometry/transform.hpp"
 #include "frustum3d/io/json_values.hpp"
 
 namespace frustum3d {

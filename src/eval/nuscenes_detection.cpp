@@ -15,8 +15,8 @@
 #include <unordered_map>
 #include <unordered_set>
 
-#include "frustum3d/core/detection_classes.hpp"
-#include "frustum3d/core/timer.hpp"
+#include "frustum3d/core/base/timer.hpp"
+#include "frustum3d/core/detector/detection_classes.hpp"
 #include "frustum3d/io/json_values.hpp"
 
 namespace frustum3d {

@@ -6,7 +6,7 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "frustum3d/core/median.hpp"
+#include "frustum3d/core/base/median.hpp"
 
 namespace frustum3d {
 namespace {

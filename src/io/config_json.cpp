@@ -5,7 +5,7 @@
 #include <type_traits>
 
 #include "config_json_internal.hpp"
-#include "frustum3d/core/config_names.hpp"
+#include "frustum3d/core/detector/config_names.hpp"
 
 namespace frustum3d {
 namespace {

@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "frustum3d/core/detector.hpp"
+#include "frustum3d/core/detector/detector.hpp"
 
 namespace frustum3d::detail {
 

@@ -10,7 +10,7 @@
 #include <stdexcept>
 
 #include "config_json_internal.hpp"
-#include "frustum3d/core/cluster_scorer.hpp"
+#include "frustum3d/core/segmentation/cluster_scorer.hpp"
 #include "frustum3d/io/config_json.hpp"
 #include "frustum3d/io/errors.hpp"
 #include "frustum3d/io/files.hpp"

@@ -5,8 +5,8 @@
 #include <stdexcept>
 #include <utility>
 
-#include "frustum3d/core/detection_classes.hpp"
-#include "frustum3d/core/text.hpp"
+#include "frustum3d/core/base/text.hpp"
+#include "frustum3d/core/detector/detection_classes.hpp"
 
 namespace frustum3d {
 namespace {

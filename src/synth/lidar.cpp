@@ -7,7 +7,7 @@
 #include <limits>
 #include <numbers>
 
-#include "frustum3d/core/random.hpp"
+#include "frustum3d/core/base/random.hpp"
 
 namespace frustum3d::synth {
 namespace {

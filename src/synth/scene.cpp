@@ -8,8 +8,8 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "frustum3d/core/random.hpp"
-#include "frustum3d/core/transform.hpp"
+#include "frustum3d/core/base/random.hpp"
+#include "frustum3d/core/geometry/transform.hpp"
 #include "frustum3d/synth/palette.hpp"
 
 namespace frustum3d::synth {

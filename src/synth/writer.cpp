@@ -14,10 +14,10 @@
 #include <stdexcept>
 #include <vector>
 
-#include "frustum3d/core/parallel.hpp"
-#include "frustum3d/core/random.hpp"
-#include "frustum3d/core/timer.hpp"
-#include "frustum3d/core/transform.hpp"
+#include "frustum3d/core/base/parallel.hpp"
+#include "frustum3d/core/base/random.hpp"
+#include "frustum3d/core/base/timer.hpp"
+#include "frustum3d/core/geometry/transform.hpp"
 #include "frustum3d/datasets/nuscenes.hpp"
 #include "frustum3d/datasets/nuscenes_schema.hpp"
 #include "frustum3d/datasets/nuscenes_writer.hpp"

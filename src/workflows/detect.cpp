@@ -8,11 +8,11 @@
 #include <numeric>
 #include <stdexcept>
 
-#include "frustum3d/core/class_settings.hpp"
-#include "frustum3d/core/ground.hpp"
-#include "frustum3d/core/parallel.hpp"
-#include "frustum3d/core/timer.hpp"
-#include "frustum3d/core/transform.hpp"
+#include "frustum3d/core/base/parallel.hpp"
+#include "frustum3d/core/base/timer.hpp"
+#include "frustum3d/core/detector/class_settings.hpp"
+#include "frustum3d/core/geometry/transform.hpp"
+#include "frustum3d/core/segmentation/ground.hpp"
 
 namespace frustum3d {
 

@@ -8,8 +8,8 @@
 #include <set>
 #include <stdexcept>
 
-#include "frustum3d/core/detection_classes.hpp"
-#include "frustum3d/core/transform.hpp"
+#include "frustum3d/core/detector/detection_classes.hpp"
+#include "frustum3d/core/geometry/transform.hpp"
 #include "frustum3d/datasets/nuscenes.hpp"
 #include "frustum3d/datasets/nuscenes_ground_truth.hpp"
 #include "frustum3d/eval/kitti_eval.hpp"

@@ -9,9 +9,9 @@
 #include <set>
 #include <stdexcept>
 
-#include "frustum3d/core/parallel.hpp"
-#include "frustum3d/core/text.hpp"
-#include "frustum3d/core/timer.hpp"
+#include "frustum3d/core/base/parallel.hpp"
+#include "frustum3d/core/base/text.hpp"
+#include "frustum3d/core/base/timer.hpp"
 #include "frustum3d/datasets/nuscenes.hpp"
 
 namespace frustum3d {

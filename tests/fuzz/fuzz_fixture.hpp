@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "frustum3d/core/cluster_scorer.hpp"
-#include "frustum3d/core/detector.hpp"
+#include "frustum3d/core/detector/detector.hpp"
+#include "frustum3d/core/segmentation/cluster_scorer.hpp"
 #include "frustum3d/io/observation_store.hpp"
 
 namespace frustum3d::fuzz {

@@ -7,7 +7,7 @@
 // they interpose libc's for libpcl_features too. Two modes:
 //  - glibc: time() returns the chosen seed and srand/rand forward to libc, so PCL runs exactly
 //    as shipped, with srand(seed) instead of srand(now);
-//  - stream: rand() returns the top 31 bits of frustum3d's SeededRng(seed) (core/random.hpp),
+//  - stream: rand() returns the top 31 bits of frustum3d's SeededRng(seed) (core/base/random.hpp),
 //    the stream frustum3d::ComputeEsf draws its triplet indices from (index = value % n). PCL
 //    and frustum3d then sample the same triplets, so their vectors must agree up to rounding.
 //
@@ -29,7 +29,7 @@
 #include <string>
 #include <vector>
 
-#include "frustum3d/core/random.hpp"
+#include "frustum3d/core/base/random.hpp"
 
 namespace {
 

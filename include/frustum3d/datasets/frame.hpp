@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "frustum3d/core/box3d.hpp"
-#include "frustum3d/core/camera.hpp"
-#include "frustum3d/core/observation.hpp"
+#include "frustum3d/core/detector/observation.hpp"
+#include "frustum3d/core/geometry/box3d.hpp"
+#include "frustum3d/core/geometry/camera.hpp"
 
 namespace frustum3d {
 

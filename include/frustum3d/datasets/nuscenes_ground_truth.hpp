@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "frustum3d/core/box3d.hpp"
+#include "frustum3d/core/geometry/box3d.hpp"
 #include "frustum3d/datasets/frame.hpp"
 #include "frustum3d/io/nuscenes_submission.hpp"
 

@@ -8,7 +8,7 @@
 #include <string_view>
 #include <vector>
 
-#include "frustum3d/core/types.hpp"
+#include "frustum3d/core/base/types.hpp"
 
 namespace frustum3d {
 

@@ -10,7 +10,7 @@
 #include <utility>
 #include <vector>
 
-#include "frustum3d/core/types.hpp"
+#include "frustum3d/core/base/types.hpp"
 
 namespace frustum3d {
 

@@ -17,8 +17,8 @@
 #include <string>
 #include <vector>
 
-#include "frustum3d/core/box3d.hpp"
-#include "frustum3d/core/types.hpp"
+#include "frustum3d/core/base/types.hpp"
+#include "frustum3d/core/geometry/box3d.hpp"
 
 namespace frustum3d {
 

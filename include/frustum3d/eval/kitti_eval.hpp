@@ -25,7 +25,7 @@
 #include <string_view>
 #include <vector>
 
-#include "frustum3d/core/box3d.hpp"
+#include "frustum3d/core/geometry/box3d.hpp"
 #include "frustum3d/datasets/frame.hpp"
 #include "frustum3d/datasets/kitti.hpp"
 

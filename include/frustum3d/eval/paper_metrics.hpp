@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "frustum3d/core/box3d.hpp"
+#include "frustum3d/core/geometry/box3d.hpp"
 
 namespace frustum3d {
 

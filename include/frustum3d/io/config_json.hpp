@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "frustum3d/core/detector.hpp"
+#include "frustum3d/core/detector/detector.hpp"
 
 namespace frustum3d {
 

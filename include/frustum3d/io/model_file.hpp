@@ -15,7 +15,7 @@
 #include <cstddef>
 #include <string>
 
-#include "frustum3d/core/detector.hpp"
+#include "frustum3d/core/detector/detector.hpp"
 
 namespace frustum3d {
 

@@ -32,7 +32,7 @@
 #include <string>
 #include <vector>
 
-#include "frustum3d/core/detector.hpp"
+#include "frustum3d/core/detector/detector.hpp"
 #include "frustum3d/io/model_file.hpp"
 
 namespace frustum3d {

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "frustum3d/core/types.hpp"
+#include "frustum3d/core/base/types.hpp"
 
 namespace frustum3d {
 

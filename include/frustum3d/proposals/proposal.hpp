@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "frustum3d/core/box3d.hpp"
-#include "frustum3d/core/frustum.hpp"
+#include "frustum3d/core/geometry/box3d.hpp"
+#include "frustum3d/core/geometry/frustum.hpp"
 #include "frustum3d/datasets/frame.hpp"
 
 namespace frustum3d {

@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "frustum3d/core/types.hpp"
+#include "frustum3d/core/base/types.hpp"
 #include "frustum3d/synth/scene.hpp"
 
 namespace frustum3d::synth {

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "frustum3d/core/types.hpp"
+#include "frustum3d/core/base/types.hpp"
 #include "frustum3d/synth/palette.hpp"
 #include "frustum3d/synth/scene.hpp"
 

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "frustum3d/core/detector.hpp"
+#include "frustum3d/core/detector/detector.hpp"
 #include "frustum3d/datasets/frame.hpp"
 #include "frustum3d/proposals/proposal.hpp"
 #include "frustum3d/workflows/detect.hpp"

@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "frustum3d/core/box3d.hpp"
-#include "frustum3d/core/camera.hpp"
-#include "frustum3d/core/detector.hpp"
+#include "frustum3d/core/detector/detector.hpp"
+#include "frustum3d/core/geometry/box3d.hpp"
+#include "frustum3d/core/geometry/camera.hpp"
 
 namespace frustum3d {
 

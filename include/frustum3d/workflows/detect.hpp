@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
-#include "frustum3d/core/detector.hpp"
-#include "frustum3d/core/ground.hpp"
-#include "frustum3d/core/scan_motion.hpp"
-#include "frustum3d/core/tracker.hpp"
+#include "frustum3d/core/detector/detector.hpp"
+#include "frustum3d/core/segmentation/ground.hpp"
+#include "frustum3d/core/tracking/scan_motion.hpp"
+#include "frustum3d/core/tracking/tracker.hpp"
 #include "frustum3d/datasets/dataset.hpp"
 #include "frustum3d/proposals/proposal.hpp"
 #include "frustum3d/workflows/workflows.hpp"

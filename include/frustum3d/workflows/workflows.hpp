@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "frustum3d/core/detector.hpp"
+#include "frustum3d/core/detector/detector.hpp"
 #include "frustum3d/datasets/dataset.hpp"
 #include "frustum3d/eval/paper_metrics.hpp"
 #include "frustum3d/io/observation_store.hpp"
