@@ -165,18 +165,6 @@ ProposalSourceOptions ProposalSourceArgs::ToOptions(const GtProposalConfig& gt) 
     return options;
 }
 
-ProposalFunction ProposalsOfClasses(const ProposalSource& source,
-                                    const std::vector<std::string>& classes) {
-    return [&source,
-            wanted = std::set<std::string>(classes.begin(), classes.end())](const Frame& frame) {
-        std::vector<Proposal> kept;
-        for (Proposal& p : source.Propose(frame)) {
-            if (wanted.empty() || wanted.count(p.detection_class)) kept.push_back(std::move(p));
-        }
-        return kept;
-    };
-}
-
 ProgressBar::ProgressBar(std::string label)
     : label_(std::move(label)), enabled_(::isatty(STDERR_FILENO) == 1) {}
 

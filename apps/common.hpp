@@ -9,6 +9,7 @@
 #include "frustum3d/datasets/dataset.hpp"
 #include "frustum3d/detectors2d/proposal_sources.hpp"
 #include "frustum3d/proposals/proposal.hpp"
+#include "frustum3d/workflows/run.hpp"
 #include "frustum3d/workflows/workflows.hpp"
 
 namespace frustum3d::cli {
@@ -55,11 +56,6 @@ struct ProposalSourceArgs {
     /// are matched to the ground truth (2D IoU >= 0.5) and never cropped (the detector crops).
     ProposalSourceOptions ToOptions(const GtProposalConfig& gt) const;
 };
-
-/// The proposals of `source` whose class is one of `classes` (all when empty): a model answers
-/// only the classes it was trained for. `source` must outlive the function.
-ProposalFunction ProposalsOfClasses(const ProposalSource& source,
-                                    const std::vector<std::string>& classes);
 
 /// A one-line progress bar on stderr, drawn only when stderr is a terminal.
 class ProgressBar {

@@ -13,7 +13,7 @@
 #include "frustum3d/core/detector/detector.hpp"
 #include "frustum3d/datasets/dataset.hpp"
 #include "frustum3d/io/model_file.hpp"
-#include "pipeline.hpp"
+#include "frustum3d/workflows/run.hpp"
 
 namespace frustum3d::python {
 

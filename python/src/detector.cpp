@@ -10,7 +10,7 @@
 #include "binding.hpp"
 #include "frustum3d/core/base/text.hpp"
 #include "frustum3d/io/config_json.hpp"
-#include "pipeline.hpp"
+#include "frustum3d/io/detector_options.hpp"
 
 namespace frustum3d::python {
 
@@ -194,7 +194,6 @@ Run RunOf(const PyDataset& data, const std::vector<std::string>& classes, bool p
         py::gil_scoped_release release;
         r.owner = OpenDataset(r.run.name, r.run.root, r.run.options);
     }
-    r.run.dataset = r.owner.get();
     return r;
 }
 
@@ -208,19 +207,63 @@ std::vector<std::string> RunClasses(const PyDataset& data, py::handle classes,
 
 namespace {
 
+// The text the CLI's --name takes for a Python value: True for a flag, a number, a word, or a
+// list of words (joined by commas).
+std::string OptionText(const DetectorOption& option, py::handle value) {
+    if (option.IsFlag()) {
+        if (!py::isinstance<py::bool_>(value) || !value.cast<bool>()) {
+            throw py::value_error("options: " + option.name + " is a flag: give it as True");
+        }
+        return "";
+    }
+    if (py::isinstance<py::str>(value)) return value.cast<std::string>();
+    if (py::isinstance<py::list>(value) || py::isinstance<py::tuple>(value)) {
+        return Join(value.cast<std::vector<std::string>>(), ",");
+    }
+    return ToJson(value);
+}
+
+// The named options of `options` (a dict: CLI name without "--" -> value) over `config`.
+DetectorConfig WithPythonOptions(DetectorConfig config, py::handle options) {
+    if (options.is_none()) return config;
+    if (!py::isinstance<py::dict>(options)) throw py::type_error("options: expected a dict");
+    std::vector<std::pair<std::string, std::string>> named;
+    for (const auto& [key, value] : options.cast<py::dict>()) {
+        const std::string name = py::str(key);
+        named.emplace_back(name, OptionText(DetectorOptionNamed(name), value));
+    }
+    return WithOptions(std::move(config), named);
+}
+
+py::list OptionsTable() {
+    py::list table;
+    const DetectorConfig defaults;
+    for (const DetectorOption& option : DetectorOptions()) {
+        py::dict row;
+        row["name"] = option.name;
+        row["path"] = option.path;
+        row["help"] = option.help;
+        row["kind"] = option.IsFlag() ? std::string("flag") : ValueKind(option);
+        row["default"] = ValueText(option, defaults);
+        row["choices"] = option.choices;
+        table.append(row);
+    }
+    return table;
+}
+
 std::shared_ptr<PyDetector> Train(const PyDataset& data, py::handle classes, py::handle config,
-                                  bool paper, bool shared_model, bool paper_filters,
-                                  bool all_cameras, py::handle min_depth, py::handle near_plane,
-                                  int threads) {
+                                  py::handle options, bool paper, bool shared_model,
+                                  bool paper_filters, bool all_cameras, py::handle min_depth,
+                                  py::handle near_plane, int threads) {
     const std::vector<std::string> names = RunClasses(data, classes, {"car"});
-    DetectorConfig c = ConfigOf(config, paper);
+    DetectorConfig c = WithPythonOptions(ConfigOf(config, paper), options);
     if (!shared_model) c.classes = names;
     c.regression.threads = threads;
     const Run r = RunOf(data, names, paper_filters, all_cameras, min_depth, near_plane, threads);
-    TrainingRecord record;
     py::gil_scoped_release release;
-    Detector detector = TrainOnDataset(r.run, c, &record);
-    return std::make_shared<PyDetector>(PyDetector{std::move(detector), std::move(record), ""});
+    DatasetTraining trained = TrainOnDataset(r.run, *r.owner, c);
+    return std::make_shared<PyDetector>(
+        PyDetector{std::move(trained.detector), std::move(trained.record), ""});
 }
 
 py::object Evaluate(const PyDetector& self, const PyDataset& data, py::handle classes,
@@ -231,14 +274,18 @@ py::object Evaluate(const PyDetector& self, const PyDataset& data, py::handle cl
                    self.detector.per_class() ? self.detector.config().classes
                                              : std::vector<std::string>{"car"});
     const Run r = RunOf(data, names, paper_filters, all_cameras, min_depth, near_plane, threads);
-    EvalJson json;
+    std::string metrics_json, objects_json;
     {
         py::gil_scoped_release release;
-        json = EvaluateOnDataset(r.run, self.detector, self.path);
+        const Evaluation evaluation = EvaluateOnDataset(r.run, *r.owner, self.detector);
+        RunInfo info = InfoOf(r.run, "eval");
+        info.model = self.path;
+        metrics_json = MetricsJson(info, evaluation.eval, self.detector);
+        if (return_objects) objects_json = ObjectsJson(evaluation.objects, evaluation.eval);
     }
-    py::object metrics = FromJson(json.metrics);
+    py::object metrics = FromJson(metrics_json);
     if (!return_objects) return metrics;
-    return py::make_tuple(metrics, FromJson(json.objects)["objects"]);
+    return py::make_tuple(metrics, FromJson(objects_json)["objects"]);
 }
 
 py::dict RecordOf(const TrainingRecord& r) {
@@ -294,6 +341,9 @@ void BindDetector(py::module_& m) {
         },
         py::arg("points"),
         "Testing aid: whether detect() reads these points in place (True) or copies them once");
+    m.def("detector_options", &OptionsTable,
+          "The detector's named options, as the CLI's --name flags: a list of {name, path (the "
+          "setting in default_config()'s schema), help, kind, default, choices}");
     m.def(
         "default_config",
         [](bool paper) {
@@ -315,13 +365,15 @@ void BindDetector(py::module_& m) {
             },
             py::arg("path"), "Reads a model file written by `frustum3d train` or save()")
         .def_static("train", &Train, py::arg("dataset"), py::arg("classes") = py::none(),
-                    py::kw_only(), py::arg("config") = py::none(), py::arg("paper") = false,
-                    py::arg("shared_model") = false, py::arg("paper_filters") = false,
-                    py::arg("all_cameras") = false, py::arg("min_depth") = py::none(),
-                    py::arg("near_plane") = py::none(), py::arg("threads") = 0,
+                    py::kw_only(), py::arg("config") = py::none(), py::arg("options") = py::none(),
+                    py::arg("paper") = false, py::arg("shared_model") = false,
+                    py::arg("paper_filters") = false, py::arg("all_cameras") = false,
+                    py::arg("min_depth") = py::none(), py::arg("near_plane") = py::none(),
+                    py::arg("threads") = 0,
                     "`frustum3d train` on a Dataset: one model per class of `classes` (default: "
                     "the dataset's class filter, else car) unless shared_model; config: a dict "
-                    "overlaid on default_config(paper)")
+                    "overlaid on default_config(paper); options: the CLI's named options, "
+                    "{name: value} (detector_options() lists them), applied after config")
         .def(
             "save",
             [](PyDetector& self, py::handle path) {

@@ -10,6 +10,7 @@
 #include <limits>
 #include <mutex>
 #include <numeric>
+#include <optional>
 #include <string>
 #include <thread>
 #include <utility>
@@ -19,7 +20,6 @@
 #include "frustum3d/core/base/random.hpp"
 #include "frustum3d/io/config_json.hpp"
 #include "gbdt_seam.hpp"
-#include "pipeline.hpp"
 
 namespace frustum3d::python {
 namespace {
@@ -213,13 +213,18 @@ py::dict ObserveShardOf(const PyDataset& data, py::handle out, int shard, int sh
     ShardObservation result;
     {
         py::gil_scoped_release release;
-        result = ObserveShard(r.run, c, shard, shards, dir, report, &progress_error);
+        result = ObserveShard(r.run, *r.owner, c, shard, shards, report);
+        if (!progress_error.empty()) {
+            throw std::runtime_error("observe: shard " + std::to_string(shard) + "/" +
+                                     std::to_string(shards) + ": " + progress_error);
+        }
+        WriteObservationStore(dir, result.store);  // whole or not at all
     }
     py::dict d;
-    d["objects"] = result.objects;
-    d["frames"] = result.frames;
-    d["proposals"] = result.proposals;
-    d["seconds"] = result.seconds;
+    d["objects"] = result.store.objects.size();
+    d["frames"] = result.observed.frames;
+    d["proposals"] = result.observed.proposals;
+    d["seconds"] = result.observed.seconds;
     return d;
 }
 
@@ -228,11 +233,15 @@ py::dict TrainOnStoresOf(const std::vector<py::object>& dirs, py::handle out,
     std::vector<std::string> folders;
     for (const py::object& dir : dirs) folders.push_back(PathOf(dir));
     const std::string model = PathOf(out);
-    StoreTraining result;
+    std::optional<StoreTraining> result;
     int fits = 0;
+    const auto train = [&] {
+        result.emplace(TrainOnStores(folders, settings, threads));
+        SaveModel(model, result->detector, result->record);
+    };
     if (fit.is_none()) {
         py::gil_scoped_release release;
-        result = TrainOnStores(folders, settings, threads, model);
+        train();
     } else {
         auto hook = std::make_shared<PythonFit>(fit);
         {
@@ -240,21 +249,23 @@ py::dict TrainOnStoresOf(const std::vector<py::object>& dirs, py::handle out,
             const GbdtFitHookGuard guard(
                 [hook](const Eigen::MatrixXd& X, const Eigen::VectorXd& y, const GbdtConfig& config,
                        int fit_threads) { return (*hook)(X, y, config, fit_threads); });
-            result = TrainOnStores(folders, settings, threads, model);
+            train();
         }
         fits = hook->fits();
     }
     py::dict d;
-    d["objects"] = result.objects;
-    d["read_s"] = result.read_s;
-    d["seconds"] = result.seconds;
-    d["features_s"] = result.features_s;
-    d["regression_s"] = result.regression_s;
+    d["objects"] = result->objects;
+    d["read_s"] = result->read_s;
+    d["seconds"] = result->record.seconds;
+    d["features_s"] = result->features_s;
+    d["regression_s"] = result->regression_s;
     d["external_fits"] = fits;
     py::dict skipped;
-    for (const SkippedClass& c : result.skipped) skipped[py::str(c.detection_class)] = c.objects;
+    for (const SkippedClass& c : result->detector.skipped()) {
+        skipped[py::str(c.detection_class)] = c.objects;
+    }
     d["skipped"] = skipped;
-    d["config"] = FromJson(DetectorConfigJson(result.config));
+    d["config"] = FromJson(DetectorConfigJson(result->detector.config()));
     return d;
 }
 
@@ -285,7 +296,9 @@ void BindDistributed(py::module_& m) {
             for (const py::object& dir : dirs) folders.push_back(PathOf(dir));
             const std::string target = PathOf(out);
             py::gil_scoped_release release;
-            return MergeStores(folders, target);
+            const ObservationStore merged = ReadStores(folders);
+            WriteObservationStore(target, merged);
+            return merged.objects.size();
         },
         py::arg("dirs"), py::arg("out"),
         "Merges observation stores (shards of one observation) into one at out, in dataset "

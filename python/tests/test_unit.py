@@ -81,6 +81,29 @@ def test_config_overlay_and_errors(dataset):
         frustum3d.Detector.train(dataset, ["car"], config={"cluster": {"rule": "biggest"}})
 
 
+def test_named_options_are_the_clis(work, synth_root):
+    table = {row["name"]: row for row in frustum3d.detector_options()}
+    assert table["eps"]["path"] == "dbscan/eps" and table["eps"]["kind"] == "FLOAT:>0"
+    assert table["cluster-rule"]["choices"] == ["largest", "nearest-to-axis", "learned"]
+    assert table["grid-search"]["kind"] == "flag"
+    assert table["features"]["default"] == ",".join(frustum3d.default_config()["features"]["blocks"])
+    path = work / "cli_options_model.json"
+    cli("train", *SYNTH, "--dataroot", synth_root, "--classes", "car", "--eps", "1.5",
+        "--features", "grid,statistics", "--front-check-grow-all", "--out", path)
+    unfiltered = frustum3d.open_dataset("nuscenes", str(synth_root), version="v1.0-synth")
+    trained = frustum3d.Detector.train(unfiltered, ["car"], options={
+        "eps": 1.5, "features": ["grid", "statistics"], "front-check-grow-all": True})
+    assert trained.config["front_choice"]["scan_growth"]["truncated_only"] is False
+    trained.save(work / "binding_options_model.json")
+    assert model_without_timing(work / "binding_options_model.json") == model_without_timing(path)
+    with pytest.raises(ValueError, match="--eps -1: expected more than 0"):
+        frustum3d.Detector.train(unfiltered, ["car"], options={"eps": -1})
+    with pytest.raises(ValueError, match="no detector option 'epz'"):
+        frustum3d.Detector.train(unfiltered, ["car"], options={"epz": 1})
+    with pytest.raises(ValueError, match="is a flag"):
+        frustum3d.Detector.train(unfiltered, ["car"], options={"grid-search": 1})
+
+
 def test_detect_gives_the_boxes_of_cli_eval(work, synth_root, cli_model, detector, dataset):
     metrics = work / "metrics.json"
     cli("eval", *SYNTH, "--dataroot", synth_root, "--classes", ",".join(CLASSES), "--model",
