@@ -76,7 +76,7 @@ if(FRUSTUM3D_BUILD_TESTS)
                  COMMAND ${Python3_EXECUTABLE} -m pytest -q -rs -p no:cacheprovider
                          ${CMAKE_CURRENT_SOURCE_DIR}/tests/${file}
                  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-        set_tests_properties(${name} PROPERTIES LABELS ${label} TIMEOUT ${timeout}
+        set_tests_properties(${name} PROPERTIES LABELS "${label};python" TIMEOUT ${timeout}
             SKIP_RETURN_CODE 77 ENVIRONMENT "${_environment}")
     endfunction()
     frustum3d_add_pytest(Python.Unit test_unit.py unit 120)

@@ -3,6 +3,9 @@
 // build tree on it and checks the exit status, that the message names the file and the field, and
 // that the output given with --out is not left behind. Records skipped by design (invalid
 // detections of a detection file) must be counted and named in one line per file.
+//
+// Labels beside unit (tests/CMakeLists.txt; gtest patterns, ':' between):
+// ctest-label real-data: KittiReal.*
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -19,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_support.hpp"
 #include "testing_support.hpp"
 
 namespace {

@@ -1,5 +1,8 @@
 // The frustum3d command line, end to end: fixture -> info (text and JSON), train -> eval (model
 // file and metrics JSON), experiment on real KITTI, --help, bad input.
+//
+// Labels beside unit (tests/CMakeLists.txt; gtest patterns, ':' between):
+// ctest-label real-data: Cli.*Real*:Cli.DetectWritesKittiResultsForEveryFrame
 
 #include <gtest/gtest.h>
 
@@ -13,6 +16,7 @@
 #include <sstream>
 #include <string>
 
+#include "cli_support.hpp"
 #include "frustum3d/datasets/nuscenes.hpp"
 #include "frustum3d/datasets/nuscenes_ground_truth.hpp"
 #include "frustum3d/io/model_file.hpp"

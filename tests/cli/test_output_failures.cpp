@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_support.hpp"
 #include "frustum3d/io/staged_output.hpp"
 #include "testing_support.hpp"
 

@@ -5,6 +5,9 @@
 // get slower; then the same frames one by one with nothing kept, where the memory must stay
 // within 20 MiB (a leak of 12 KiB a frame breaks it). These are resource bounds, not speed
 // asserts; the numbers are printed for the record.
+//
+// Labels beside unit (tests/CMakeLists.txt; gtest patterns, ':' between):
+// ctest-label slow: Soak.*
 
 #include <gtest/gtest.h>
 
@@ -17,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_support.hpp"
 #include "frustum3d/datasets/nuscenes.hpp"
 #include "frustum3d/io/model_file.hpp"
 #include "frustum3d/proposals/proposal_source.hpp"

@@ -2,6 +2,11 @@
 // decimation keeps at most its limit (and every frustum point), the page fetches nothing, the
 // `view` command refuses bad frames without leaving output, and a real browser (headless
 // Chromium with software WebGL) draws the boxes where they project and answers a click.
+//
+// Labels beside unit (tests/CMakeLists.txt; gtest patterns, ':' between):
+// ctest-label real-data: Viewer.ViewOnReal*
+// ctest-label slow: Viewer.ViewCommandOnASyntheticFrame
+// ctest-label browser: Viewer.*InHeadlessChromium
 
 #include <gtest/gtest.h>
 
@@ -15,6 +20,7 @@
 #include <regex>
 #include <string>
 
+#include "cli_support.hpp"
 #include "frustum3d/core/base/text.hpp"
 #include "frustum3d/datasets/dataset.hpp"
 #include "frustum3d/io/files.hpp"

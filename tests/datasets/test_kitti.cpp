@@ -1,5 +1,8 @@
 // KITTI loader: calib and label parsing, the camera <-> LiDAR box conversion, difficulty, PNG size,
 // the dataset on a hand-made tree, and the 12 real frames in ../shared/data/kitti.
+//
+// Labels beside unit (tests/CMakeLists.txt; gtest patterns, ':' between):
+// ctest-label real-data: KittiDataset.TestingSplitHasNoLabels:KittiReal.*
 
 #include <algorithm>
 #include <cmath>
@@ -19,6 +22,7 @@
 #include "frustum3d/datasets/kitti.hpp"
 #include "frustum3d/io/errors.hpp"
 #include "frustum3d/io/point_cloud.hpp"
+#include "io_support.hpp"
 #include "testing_support.hpp"
 
 namespace frustum3d {

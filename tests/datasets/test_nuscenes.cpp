@@ -1,5 +1,9 @@
 // nuScenes-schema loader: official splits, the embedded fixture, every error path, and the two real
-// datasets in ../shared (one nuScenes v1.0-mini keyframe and PandaSet sequence 002 converted).
+// datasets in ../shared (one nuScenes v1.0-mini keyframe and PandaSet sequence 002 converted);
+// the local ground map on the singapore scene's raised parking lot.
+//
+// Labels beside unit (tests/CMakeLists.txt; gtest patterns, ':' between):
+// ctest-label real-data: NuScenesSample.*:NuScenesPandaset.*:GroundMap.Real*
 
 #include <gtest/gtest.h>
 
@@ -17,6 +21,8 @@
 #include <vector>
 
 #include "frustum3d/core/geometry/box3d.hpp"
+#include "frustum3d/core/segmentation/ground_map.hpp"
+#include "frustum3d/datasets/dataset.hpp"
 #include "frustum3d/datasets/fixture.hpp"
 #include "frustum3d/datasets/nuscenes.hpp"
 #include "frustum3d/datasets/nuscenes_writer.hpp"
@@ -724,3 +730,45 @@ TEST(NuScenesPandaset, SplitsAndPointCounts) {
             index, agree, agree_lidar, frame.annotations.size());
     }
 }
+
+// The local ground map (core/segmentation) on a real nuScenes scene.
+namespace frustum3d {
+namespace {
+
+// scene-0916's later keyframes: the cars stand on a lot about 0.85 m above the road under the
+// ego. The map finds their ground; the frame plane does not.
+TEST(GroundMap, RealNuScenesParkingLotAboveTheRoad) {
+    FRUSTUM3D_REQUIRE_SHARED("data/nuscenes-singapore/v1.0-singapore/sample.json");
+    DatasetOptions options;
+    options.version = "v1.0-singapore";
+    options.filter.classes = {"car"};
+    options.filter.min_lidar_points = 1;
+    const auto dataset = OpenDataset(
+        "nuscenes", (testing::SharedDir() / "data/nuscenes-singapore").string(), options);
+    ASSERT_GE(dataset->NumFrames(), 40u);
+    GroundConfig config;  // the local ground
+    config.method = GroundConfig::Method::kLocal;
+    std::vector<double> map_error, plane_error;
+    GroundMap map;
+    for (size_t f = dataset->NumFrames() - 4; f < dataset->NumFrames(); ++f) {
+        const Frame frame = dataset->LoadFrame(f);
+        map.Fit(frame.points, FitGroundPlane(frame.points, config), config);
+        for (const Annotation& a : frame.annotations) {
+            const Box3D& box = a.box;
+            const double bottom = box.center.z() - box.h / 2.0;
+            map_error.push_back(std::abs(bottom - map.HeightAt(box.center.x(), box.center.y())));
+            plane_error.push_back(
+                std::abs(bottom - map.frame_plane().HeightAt(box.center.x(), box.center.y())));
+        }
+    }
+    ASSERT_GE(map_error.size(), 100u);
+    auto median = [](std::vector<double> v) {
+        std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(v.size() / 2), v.end());
+        return v[v.size() / 2];
+    };
+    EXPECT_GT(median(plane_error), 0.6);
+    EXPECT_LT(median(map_error), 0.3);
+}
+
+}  // namespace
+}  // namespace frustum3d

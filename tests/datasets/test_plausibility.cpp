@@ -2,6 +2,9 @@
 // of a copy of the embedded nuScenes fixture or of a hand-made KITTI tree and checks what the docs
 // say (docs/RELIABILITY.md): an impossible calibration or motion is an error naming the table and
 // the record; an impossible box is skipped, counted and named, and the CLI says so once.
+//
+// Labels beside unit (tests/CMakeLists.txt; gtest patterns, ':' between):
+// ctest-label real-data: PlausibilityReal.*
 
 #include <gtest/gtest.h>
 
@@ -14,6 +17,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "cli_support.hpp"
 #include "frustum3d/core/base/text.hpp"
 #include "frustum3d/datasets/dataset.hpp"
 #include "frustum3d/datasets/fixture.hpp"
@@ -21,6 +25,7 @@
 #include "frustum3d/datasets/nuscenes.hpp"
 #include "frustum3d/datasets/plausibility.hpp"
 #include "frustum3d/io/point_cloud.hpp"
+#include "io_support.hpp"
 #include "testing_support.hpp"
 
 namespace frustum3d {

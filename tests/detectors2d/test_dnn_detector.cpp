@@ -1,5 +1,8 @@
 // The YOLO detector: letterbox, decoding of hand-built outputs in the three layouts, NMS against a
 // brute-force reference and OpenCV's, and the real yolo-fastest-1.1 model on KITTI and nuScenes.
+//
+// Labels beside unit (tests/CMakeLists.txt; gtest patterns, ':' between):
+// ctest-label real-data: YoloDetector.*:DnnProposalSource.*
 
 #include <gtest/gtest.h>
 

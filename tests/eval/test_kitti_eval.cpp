@@ -2,6 +2,9 @@
 // detections, DontCare regions, thresholds, R11 vs R40, AOS), the camera-frame IoUs against
 // hand values, the devkit's polygons and the project's LiDAR-frame Box3D, the folder reader and
 // reports, and ground truth evaluated as detections on the 12 real frames in ../shared/data/kitti.
+//
+// Labels beside unit (tests/CMakeLists.txt; gtest patterns, ':' between):
+// ctest-label real-data: KittiEvalReports.JsonAndTableCarryEveryNumber:KittiEvalReal.*
 
 #include <cmath>
 #include <filesystem>
@@ -17,6 +20,7 @@
 #include "frustum3d/datasets/kitti.hpp"
 #include "frustum3d/eval/kitti_eval.hpp"
 #include "frustum3d/io/errors.hpp"
+#include "io_support.hpp"
 #include "testing_support.hpp"
 
 namespace frustum3d {

@@ -3,6 +3,9 @@
 // TestTPSimple, test_calc_ap, test_calc_tp) with their stated expected values, the filters, the
 // summary outputs, and ground truth submitted as predictions on real data (PandaSet 002 in the
 // nuScenes schema).
+//
+// Labels beside unit (tests/CMakeLists.txt; gtest patterns, ':' between):
+// ctest-label real-data: NuScenesDetectionPandaset.*
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,9 @@
 // nuScenes submissions (read, validate, write), attributes, LiDAR boxes as global submission
 // boxes, and the evaluation's ground truth taken from a dataset (velocity as the devkit's
 // box_velocity, ego position, attributes, bicycle racks).
+//
+// Labels beside unit (tests/CMakeLists.txt; gtest patterns, ':' between):
+// ctest-label real-data: NuScenesGroundTruth.RealNuScenesKeyframe
 
 #include <gtest/gtest.h>
 

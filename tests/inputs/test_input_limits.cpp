@@ -17,6 +17,7 @@
 #include "frustum3d/io/observation_store.hpp"
 #include "frustum3d/io/point_cloud.hpp"
 #include "frustum3d/proposals/detection_files.hpp"
+#include "io_support.hpp"
 #include "testing_support.hpp"
 
 namespace frustum3d {

@@ -15,6 +15,7 @@
 #include "frustum3d/io/files.hpp"
 #include "frustum3d/io/npy.hpp"
 #include "frustum3d/io/observation_store.hpp"
+#include "io_support.hpp"
 #include "testing_support.hpp"
 
 namespace frustum3d {

@@ -12,6 +12,7 @@
 
 #include "frustum3d/io/errors.hpp"
 #include "frustum3d/io/point_cloud.hpp"
+#include "io_support.hpp"
 #include "testing_support.hpp"
 
 namespace frustum3d {

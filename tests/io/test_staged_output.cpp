@@ -1,6 +1,9 @@
 // Outputs that appear whole or not at all: StagedFolder (commit, abandon, refusal, stale
 // leftovers), the interrupt cleanup (a forked child killed by SIGTERM) and, through the CLI, a
 // long `detect` killed mid-run leaving the previous results and report intact.
+//
+// Labels beside unit (tests/CMakeLists.txt; gtest patterns, ':' between):
+// ctest-label slow: KillMidRun.*
 
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -13,9 +16,11 @@
 #include <thread>
 #include <vector>
 
+#include "cli_support.hpp"
 #include "frustum3d/io/errors.hpp"
 #include "frustum3d/io/files.hpp"
 #include "frustum3d/io/staged_output.hpp"
+#include "io_support.hpp"
 #include "testing_support.hpp"
 
 namespace frustum3d {

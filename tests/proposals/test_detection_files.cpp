@@ -10,6 +10,7 @@
 #include "frustum3d/io/files.hpp"
 #include "frustum3d/proposals/detection_files.hpp"
 #include "frustum3d/proposals/proposal_source.hpp"
+#include "io_support.hpp"
 #include "testing_support.hpp"
 
 namespace frustum3d {

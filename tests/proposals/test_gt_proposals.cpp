@@ -2,6 +2,9 @@
 // inside one image, the frustum holds (at least 95 % of) the LiDAR points inside the 3D box.
 // Objects in front of the camera and inside the image project inside their 2D box by convexity,
 // so anything short of 100 % would be a projection or frame bug.
+//
+// Labels beside unit (tests/CMakeLists.txt; gtest patterns, ':' between):
+// ctest-label real-data: GtProposals.*FrustumsHoldTheBoxPoints
 
 #include <gtest/gtest.h>
 

@@ -1,13 +1,11 @@
 #include "testing_support.hpp"
 
-#include <sys/wait.h>
-
 #include <cmath>
-#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
 #include <random>
+#include <vector>
 
 namespace frustum3d::testing {
 
@@ -45,19 +43,6 @@ PinholeCamera ForwardCamera(double focal, int width, int height, const Eigen::Ve
     return camera;
 }
 
-CliRun RunCli(const std::string& arguments) {
-    const std::string command =
-        std::string(FRUSTUM3D_BINARY_DIR) + "/frustum3d " + arguments + " 2>&1";
-    CliRun run;
-    FILE* pipe = popen(command.c_str(), "r");
-    if (pipe == nullptr) return run;
-    char buffer[4096];
-    for (size_t n; (n = fread(buffer, 1, sizeof buffer, pipe)) > 0;) run.output.append(buffer, n);
-    const int status = pclose(pipe);
-    run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return run;
-}
-
 std::filesystem::path ScratchDir(const std::string& name) {
     const auto dir = std::filesystem::path(FRUSTUM3D_BINARY_DIR) / "test_scratch" / name;
     std::filesystem::remove_all(dir);
@@ -73,6 +58,23 @@ void WriteText(const std::filesystem::path& path, const std::string& text) {
 std::string ReadText(const std::filesystem::path& path) {
     std::ifstream in(path, std::ios::binary);
     return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+Points ReadScanXyz(const std::filesystem::path& path, int floats_per_point) {
+    std::ifstream in(path, std::ios::binary);
+    std::vector<float> raw(std::filesystem::file_size(path) / sizeof(float));
+    in.read(reinterpret_cast<char*>(raw.data()), std::streamsize(raw.size() * sizeof(float)));
+    if (!in.good()) {
+        ADD_FAILURE() << "cannot read " << path;
+        return Points(3, 0);
+    }
+    const auto stride = size_t(floats_per_point);
+    Points points(3, Eigen::Index(raw.size() / stride));
+    for (Eigen::Index i = 0; i < points.cols(); ++i) {
+        const size_t first = size_t(i) * stride;
+        points.col(i) = Eigen::Vector3f(raw[first], raw[first + 1], raw[first + 2]);
+    }
+    return points;
 }
 
 }  // namespace frustum3d::testing

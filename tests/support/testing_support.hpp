@@ -1,13 +1,15 @@
 #pragma once
-// Helpers shared by the tests: where ../shared is, and a skip when it is absent.
+// Helpers every test folder may use (core and up): where ../shared is and a skip when it is
+// absent, scratch folders and whole files, a forward camera, smooth regression data.
+// io_support.hpp and cli_support.hpp add what needs io or the frustum3d binary.
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <string>
 
+#include "frustum3d/core/base/types.hpp"
 #include "frustum3d/core/geometry/camera.hpp"
-#include "frustum3d/io/errors.hpp"
 
 namespace frustum3d::testing {
 
@@ -24,15 +26,6 @@ PinholeCamera ForwardCamera(double focal = 1000.0, int width = 1600, int height 
 /// n rows of 3 features uniform in [-2, 2] and the smooth target cos(x0) + 0.3 x1 x2, seeded.
 void SmoothRegressionData(int n, uint64_t seed, Eigen::MatrixXd* X, Eigen::VectorXd* y);
 
-/// What a run of the frustum3d binary of this build tree gave.
-struct CliRun {
-    int exit_code = -1;
-    std::string output;  ///< stdout and stderr
-};
-
-/// Runs `frustum3d ARGUMENTS` (the binary of this build tree) through the shell.
-CliRun RunCli(const std::string& arguments);
-
 /// A fresh empty directory under the build tree for one test's files.
 std::filesystem::path ScratchDir(const std::string& name);
 
@@ -42,16 +35,10 @@ void WriteText(const std::filesystem::path& path, const std::string& text);
 /// The whole content of `path` (empty when it cannot be read).
 std::string ReadText(const std::filesystem::path& path);
 
-/// The message of the DatasetError `fn` throws (empty when it throws none).
-template <typename Fn>
-std::string DatasetErrorOf(Fn&& fn) {
-    try {
-        fn();
-    } catch (const DatasetError& e) {
-        return e.what();
-    }
-    return {};
-}
+/// The xyz of a raw LiDAR scan of float32 records, `floats_per_point` floats each (KITTI's .bin 4,
+/// nuScenes' .pcd.bin 5): core's tests on real scans, without io's reader. A file that cannot be
+/// read whole fails the test and gives no points.
+Points ReadScanXyz(const std::filesystem::path& path, int floats_per_point);
 
 }  // namespace frustum3d::testing
 

@@ -1,6 +1,9 @@
 // The simulator: known answers of the ray caster and the renderer on an isolated car, the detector
 // on simulated returns, the written dataset through the project's loader (tokens, counts,
 // visibility), determinism, and a detector trained and tested on simulated scenes.
+//
+// Labels beside unit (tests/CMakeLists.txt; gtest patterns, ':' between):
+// ctest-label slow: SynthWriter.EverySeedWritesADataset:SynthTraining.*
 
 #include <gtest/gtest.h>
 #include <unistd.h>

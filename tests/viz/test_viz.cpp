@@ -1,6 +1,9 @@
 // Pictures and the report: the camera and bird's-eye views put boxes and points where the
 // geometry says, plots have their bars where the data says, the HTML report holds its tables and
 // embedded images, and a real browser (headless Chromium, when installed) renders it.
+//
+// Labels beside unit (tests/CMakeLists.txt; gtest patterns, ':' between):
+// ctest-label browser: Report.RendersInHeadlessChromium
 
 #include <gtest/gtest.h>
 

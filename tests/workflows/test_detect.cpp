@@ -1,16 +1,25 @@
 // Detection over a dataset: duplicate merging (hand-built cases) and DetectDataset on the
-// embedded fixture (every frame answered, one box per object even when several cameras see it).
+// embedded fixture (every frame answered, one box per object even when several cameras see it),
+// tracking, and the velocity from past scans (PastClouds) on PandaSet.
+//
+// Labels beside unit (tests/CMakeLists.txt; gtest patterns, ':' between):
+// ctest-label real-data: NuScenesPandaset.*
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <map>
 #include <numbers>
 #include <set>
 #include <string>
 
 #include "frustum3d/core/geometry/transform.hpp"
+#include "frustum3d/core/tracking/scan_motion.hpp"
 #include "frustum3d/datasets/fixture.hpp"
+#include "frustum3d/datasets/nuscenes.hpp"
 #include "frustum3d/workflows/detect.hpp"
 #include "frustum3d/workflows/workflows.hpp"
 #include "testing_support.hpp"
@@ -363,6 +372,58 @@ TEST(KeepFrames, KeepsTheTokensAndRecounts) {
     EXPECT_EQ(run.proposals, 6);
     EXPECT_EQ(run.detections, 4);
     EXPECT_EQ(run.times.objects, 6);  // the kept frames' times only
+}
+
+// ---------------------------------------------------------------------------------------------
+// Velocity from past scans on real data: PandaSet sequence 002 at 10 Hz, whose earlier
+// keyframes are its past scans.
+
+TEST(NuScenesPandaset, ScanVelocityAgreesWithTheAnnotations) {
+    FRUSTUM3D_REQUIRE_SHARED("data/nuscenes-pandaset");
+    const std::filesystem::path root = testing::SharedDir() / "data/nuscenes-pandaset";
+    DatasetOptions options;
+    options.version = "v1.0-pandaset";
+    options.past_scans.max_scans = 5;
+    const NuScenesDataset dataset(root.string(), options);
+    // Every fourth sample, ground-truth boxes of cars with >= 50 points and a velocity (the
+    // devkit's, from the annotations before and after): moving above 1 m/s, still below 0.2.
+    std::vector<double> moving_errors, still_speeds;
+    for (size_t f = 5; f < dataset.NumFrames(); f += 4) {
+        const Frame frame = dataset.LoadFrame(f);
+        ASSERT_EQ(frame.past_scans.size(), 5u);
+        const IndexedCloud now(frame.points);
+        const std::vector<IndexedCloud> past = PastClouds(frame);
+        const Eigen::Matrix2d R_lidar_global =
+            frame.T_global_lidar.linear().transpose().topLeftCorner<2, 2>();
+        for (const Annotation& a : frame.annotations) {
+            if (a.detection_class != "car" || a.num_lidar_pts < 50) continue;
+            if (!a.velocity_global.allFinite()) continue;
+            const ScanMotion m = EstimateScanMotion(now, a.box, past, 30.0);
+            if (!m.known) continue;
+            const Eigen::Vector2d truth = R_lidar_global * a.velocity_global;
+            if (truth.norm() > 1.0) moving_errors.push_back((m.velocity - truth).norm());
+            if (truth.norm() < 0.2) still_speeds.push_back(m.velocity.norm());
+        }
+    }
+    const auto median = [](std::vector<double> v) {
+        std::sort(v.begin(), v.end());
+        return v.empty() ? std::nan("") : v[v.size() / 2];
+    };
+    const auto share = [](const std::vector<double>& v, double x) {
+        return double(std::count_if(v.begin(), v.end(), [&](double e) { return e > x; })) /
+               double(std::max<size_t>(1, v.size()));
+    };
+    std::printf(
+        "pandaset cars: %zu moving, median velocity error %.3f m/s (%.1f %% over 1 m/s); %zu "
+        "still, median speed %.3f m/s (%.1f %% over 0.5 m/s)\n",
+        moving_errors.size(), median(moving_errors), 100.0 * share(moving_errors, 1.0),
+        still_speeds.size(), median(still_speeds), 100.0 * share(still_speeds, 0.5));
+    ASSERT_GE(moving_errors.size(), 100u);
+    ASSERT_GE(still_speeds.size(), 250u);
+    EXPECT_LT(median(moving_errors), 0.3);
+    EXPECT_LT(share(moving_errors, 1.0), 0.1);
+    EXPECT_LT(median(still_speeds), 0.05);
+    EXPECT_LT(share(still_speeds, 0.5), 0.05);
 }
 
 }  // namespace

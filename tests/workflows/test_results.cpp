@@ -2,6 +2,9 @@
 // results (alpha included) reach the devkit's ceiling with AOS = AP, a fixture submission of the
 // ground truth scores mAP 1, formats that do not fit the dataset are refused, and the run summary
 // line.
+//
+// Labels beside unit (tests/CMakeLists.txt; gtest patterns, ':' between):
+// ctest-label real-data: Results.Kitti*
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,8 @@
 // Dataset-level workflows: splits, observing a dataset, train + evaluate end to end (the embedded
 // fixture everywhere; the real PandaSet and nuScenes data when ../shared is there).
+//
+// Labels beside unit (tests/CMakeLists.txt; gtest patterns, ':' between):
+// ctest-label real-data: Workflows.PaperProtocolOnPandaSet
 
 #include <gtest/gtest.h>
 

@@ -4,6 +4,9 @@
 // agree with PCL at PCL's own seed-to-seed noise. Also layout and unit sum, determinism,
 // qualitative shape properties (plate, hollow and solid box), scale and translation invariance,
 // degenerate input.
+//
+// Labels beside unit (tests/CMakeLists.txt; gtest patterns, ':' between):
+// ctest-label real-data: EsfPclReference.*
 
 #include <gtest/gtest.h>
 
@@ -288,7 +291,7 @@ struct PclReferenceFile {
 };
 
 std::filesystem::path ReferenceDir() {
-    return std::filesystem::path(__FILE__).parent_path() / "data" / "esf";
+    return std::filesystem::path(FRUSTUM3D_TEST_DATA_DIR) / "esf";
 }
 
 template <class T>

@@ -1,5 +1,8 @@
 // Box3D geometry: corners, containment, exact rotated BEV / 3D IoU against hand-computed cases and
 // a Monte Carlo reference, nuScenes aligned-size IoU and heading differences.
+//
+// Labels beside unit (tests/CMakeLists.txt; gtest patterns, ':' between):
+// ctest-label slow: Box3D.AgreesWithMonteCarloOnRandomPairs
 
 #include <gtest/gtest.h>
 

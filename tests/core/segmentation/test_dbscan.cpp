@@ -1,13 +1,15 @@
 // DBSCAN: both neighbour searches against an O(n^2) reference (scikit-learn's expansion order),
 // on random clouds, lattices with points exactly eps apart, frustum-like scenes, a real KITTI
 // wedge, and the degenerate cases.
+//
+// Labels beside unit (tests/CMakeLists.txt; gtest patterns, ':' between):
+// ctest-label real-data: Dbscan.RealKitti*
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <map>
 #include <numeric>
@@ -486,14 +488,11 @@ TEST(Dbscan, SensorAdaptationScalesBySharePointsDownToTheFloor) {
 // A wedge of a real KITTI scan (above the road, 5-45 m ahead): real geometry, checked exactly.
 TEST(Dbscan, RealKittiWedgeMatchesBruteForce) {
     FRUSTUM3D_REQUIRE_SHARED("data/kitti/training/velodyne/000001.bin");
-    const auto path = testing::SharedDir() / "data/kitti/training/velodyne/000001.bin";
-    std::ifstream in(path, std::ios::binary);
-    std::vector<float> raw(std::filesystem::file_size(path) / sizeof(float));
-    in.read(reinterpret_cast<char*>(raw.data()), std::streamsize(raw.size() * sizeof(float)));
-    ASSERT_TRUE(in.good());
+    const Points scan =
+        testing::ReadScanXyz(testing::SharedDir() / "data/kitti/training/velodyne/000001.bin", 4);
     std::vector<Eigen::Vector3f> kept;
-    for (std::size_t i = 0; i + 3 < raw.size(); i += 4) {
-        const Eigen::Vector3f q(raw[i], raw[i + 1], raw[i + 2]);
+    for (Eigen::Index i = 0; i < scan.cols(); ++i) {
+        const Eigen::Vector3f q = scan.col(i);
         const float azimuth = std::atan2(q.y(), q.x());
         if (q.x() > 5.f && q.x() < 45.f && std::abs(azimuth) < 0.2f && q.z() > -1.4f) {
             kept.push_back(q);

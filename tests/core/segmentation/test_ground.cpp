@@ -1,5 +1,8 @@
 // Ground removal: RANSAC + least-squares plane on synthetic tilted roads with objects, the normal
 // cone rejecting a wall, determinism, degenerate input, the removal rule, and a real KITTI scan.
+//
+// Labels beside unit (tests/CMakeLists.txt; gtest patterns, ':' between):
+// ctest-label real-data: Ground.RealKittiScan
 
 #include <gtest/gtest.h>
 
@@ -7,7 +10,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <numbers>
 #include <numeric>
@@ -19,7 +21,6 @@
 
 #include "frustum3d/core/base/random.hpp"
 #include "frustum3d/core/segmentation/ground.hpp"
-#include "frustum3d/io/point_cloud.hpp"
 #include "testing_support.hpp"
 
 namespace frustum3d {
@@ -429,15 +430,8 @@ void ExpectTheReferencePlane(const Points& points, const GroundConfig& config,
 // The KITTI Velodyne is mounted 1.73 m above the road: the fitted plane must say so.
 TEST(Ground, RealKittiScan) {
     FRUSTUM3D_REQUIRE_SHARED("data/kitti/training/velodyne/000000.bin");
-    const auto path = testing::SharedDir() / "data/kitti/training/velodyne/000000.bin";
-    std::ifstream in(path, std::ios::binary);
-    std::vector<float> raw(std::filesystem::file_size(path) / sizeof(float));
-    in.read(reinterpret_cast<char*>(raw.data()), std::streamsize(raw.size() * sizeof(float)));
-    ASSERT_TRUE(in.good());
-    Points points(3, Eigen::Index(raw.size() / 4));
-    for (Eigen::Index i = 0; i < points.cols(); ++i) {
-        points.col(i) = Eigen::Vector3f(raw[4 * i], raw[4 * i + 1], raw[4 * i + 2]);
-    }
+    const Points points =
+        testing::ReadScanXyz(testing::SharedDir() / "data/kitti/training/velodyne/000000.bin", 4);
     ASSERT_GT(points.cols(), 50000);
     const GroundConfig config;
     const GroundPlane plane = FitGroundPlane(points, config);
@@ -472,9 +466,7 @@ TEST(Ground, FastFitGivesTheReferencePlaneOnRealScans) {
     }
     ASSERT_GE(scans.size(), 12u);
     for (const auto& [path, floats] : scans) {
-        Points points;
-        std::vector<float> intensity;
-        ReadFloatPointFile(path.string(), floats, &points, &intensity);
+        const Points points = testing::ReadScanXyz(path, floats);
         ExpectTheReferencePlane(points, GroundConfig{}, path.filename().string());
         GroundConfig all;
         all.sample_points = 1 << 30;  // every candidate scores, no subset

@@ -1,6 +1,6 @@
 // Local ground: the map against analytic grounds (two terraces, a slope), its equality with the
-// frame plane where it has no cells, degenerate input, bad settings, and the real nuScenes
-// parking lot that stands above the ego's road.
+// frame plane where it has no cells, degenerate input and bad settings. On the real nuScenes
+// parking lot that stands above the ego's road: tests/datasets/test_nuscenes.cpp.
 
 #include <gtest/gtest.h>
 
@@ -11,7 +11,6 @@
 #include <vector>
 
 #include "frustum3d/core/segmentation/ground_map.hpp"
-#include "frustum3d/datasets/dataset.hpp"
 #include "testing_support.hpp"
 
 namespace frustum3d {
@@ -198,40 +197,6 @@ TEST(GroundMap, RefusesUnusableSettings) {
         GroundMap map;
         EXPECT_THROW(map.Fit(none, level, config), std::invalid_argument);
     }
-}
-
-// scene-0916's later keyframes: the cars stand on a lot about 0.85 m above the road under the
-// ego. The map finds their ground; the frame plane does not.
-TEST(GroundMap, RealNuScenesParkingLotAboveTheRoad) {
-    FRUSTUM3D_REQUIRE_SHARED("data/nuscenes-singapore/v1.0-singapore/sample.json");
-    DatasetOptions options;
-    options.version = "v1.0-singapore";
-    options.filter.classes = {"car"};
-    options.filter.min_lidar_points = 1;
-    const auto dataset = OpenDataset(
-        "nuscenes", (testing::SharedDir() / "data/nuscenes-singapore").string(), options);
-    ASSERT_GE(dataset->NumFrames(), 40u);
-    const GroundConfig config = LocalConfig();
-    std::vector<double> map_error, plane_error;
-    GroundMap map;
-    for (size_t f = dataset->NumFrames() - 4; f < dataset->NumFrames(); ++f) {
-        const Frame frame = dataset->LoadFrame(f);
-        map.Fit(frame.points, FitGroundPlane(frame.points, config), config);
-        for (const Annotation& a : frame.annotations) {
-            const Box3D& box = a.box;
-            const double bottom = box.center.z() - box.h / 2.0;
-            map_error.push_back(std::abs(bottom - map.HeightAt(box.center.x(), box.center.y())));
-            plane_error.push_back(
-                std::abs(bottom - map.frame_plane().HeightAt(box.center.x(), box.center.y())));
-        }
-    }
-    ASSERT_GE(map_error.size(), 100u);
-    auto median = [](std::vector<double> v) {
-        std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(v.size() / 2), v.end());
-        return v[v.size() / 2];
-    };
-    EXPECT_GT(median(plane_error), 0.6);
-    EXPECT_LT(median(map_error), 0.3);
 }
 
 }  // namespace
