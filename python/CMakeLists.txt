@@ -80,6 +80,9 @@ if(FRUSTUM3D_BUILD_TESTS)
             SKIP_RETURN_CODE 77 ENVIRONMENT "${_environment}")
     endfunction()
     frustum3d_add_pytest(Python.Unit test_unit.py unit 120)
+    # The binding's array and value conversions fuzzed (issue 41), each entry point's loop in its
+    # own interpreter so that a crash names the entry point and the case; about 45 s.
+    frustum3d_add_pytest(Python.FuzzArrays test_fuzz_arrays.py unit 180)
     frustum3d_add_pytest(Python.RealKitti test_kitti.py real-data 300)
     frustum3d_add_pytest(Python.RealPandaSet test_pandaset.py real-data 300)
     # frustum3d.distributed on a Dask LocalCluster (python3-distributed, python3-dask,

@@ -65,6 +65,19 @@ std::vector<std::string> RunClasses(const PyDataset& data, py::handle classes,
 
 /// A path argument (str or os.PathLike) as a string.
 std::string PathOf(py::handle path);
+/// `value` as a T (a number, a str, a list of str: the caller includes pybind11/stl.h for those),
+/// else a TypeError naming `what` and `expected` (pybind11's own cast_error is a RuntimeError that
+/// names neither).
+template <typename T>
+T CastOf(py::handle value, const std::string& what, const char* expected) {
+    try {
+        return value.cast<T>();
+    } catch (const py::cast_error&) {
+        throw py::type_error(what + ": expected " + expected + ", got " +
+                             py::str(py::type::of(value).attr("__name__")).cast<std::string>() +
+                             " " + py::repr(value).cast<std::string>().substr(0, 80));
+    }
+}
 /// JSON text as Python values (json.loads), and back (json.dumps).
 py::object FromJson(const std::string& text);
 std::string ToJson(py::handle value);

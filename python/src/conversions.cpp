@@ -2,6 +2,8 @@
 // Python exception instead of a wrong answer.
 
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <string>
 
 #include "binding.hpp"
@@ -22,15 +24,21 @@ std::string DtypeOf(const py::array& a) { return py::str(a.dtype()).cast<std::st
 
 py::array AsArray(py::handle value) { return py::module_::import("numpy").attr("asarray")(value); }
 
-// Numbers of any real dtype (bool, complex, strings and objects are refused) as float64.
-py::array_t<double, py::array::c_style> RealArrayOf(py::handle value, const char* what) {
+// Numbers of any real dtype (bool, complex, strings and objects are refused), as given.
+py::array RealArrayOf(py::handle value, const char* what) {
     const py::array a = AsArray(value);
     const char kind = a.dtype().kind();
     if (kind != 'f' && kind != 'i' && kind != 'u') {
         throw py::type_error(std::string(what) + ": expected real numbers, got dtype " +
                              DtypeOf(a));
     }
-    return py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
+    return a;
+}
+
+// `a` (of a real dtype, its shape checked) as C-contiguous float64. Converted by the constructor,
+// not ensure(): a failed copy (MemoryError for a huge broadcast array) is raised, not a null array.
+py::array_t<double, py::array::c_style> DoublesOf(const py::array& a) {
+    return py::array_t<double, py::array::c_style | py::array::forcecast>(a);
 }
 
 // The frame whose points `a` views in place (Frame.points), or null.
@@ -87,22 +95,32 @@ PointsView PointsOf(py::handle value, Points* storage, const char* what) {
         throw py::value_error(std::string(what) +
                               ": expected shape (N, 3+) with x, y, z first, got " + ShapeOf(a));
     }
+    if (a.shape(0) > std::numeric_limits<int>::max()) {
+        throw py::value_error(std::string(what) + ": " + std::to_string(a.shape(0)) +
+                              " points, more than the 2^31 - 1 that point indices hold");
+    }
     if (const Frame* frame = ViewedFrame(a)) return frame->points;  // validated when loaded
     constexpr py::ssize_t kFloat = sizeof(float);
-    if (a.strides(0) < 0 || a.strides(1) < 0 || a.strides(0) % kFloat || a.strides(1) % kFloat) {
-        // Reversed or byte-offset views: one contiguous copy of the x, y, z columns first.
+    const bool misaligned = reinterpret_cast<std::uintptr_t>(a.data()) % alignof(float) != 0;
+    if (misaligned || a.strides(0) < 0 || a.strides(1) < 0 || a.strides(0) % kFloat ||
+        a.strides(1) % kFloat) {
+        // Reversed or byte-offset views: one contiguous copy of the x, y, z columns first. A copy
+        // always (numpy.array), not ascontiguousarray, which returns a one-row array as it is,
+        // its negative stride too, and this would recurse for ever.
         const py::object xyz =
             a[py::make_tuple(py::slice(py::none(), py::none(), py::none()), py::slice(0, 3, 1))];
-        const py::object contiguous = py::module_::import("numpy").attr("ascontiguousarray")(xyz);
+        const py::object contiguous =
+            py::module_::import("numpy").attr("array")(xyz, py::arg("order") = "C");
         *storage = PointsOf(contiguous, storage, what);  // a view of `contiguous`, which dies here
         return *storage;
     }
     // Point i, coordinate r is at data[i * stride0 + r * stride1]: a 3 x N column-major block
     // with outer stride stride0 and inner stride stride1. With stride1 = 1 (any C-contiguous
-    // (N, 3+) array) that is the view's own layout, used in place.
+    // (N, 3+) array) that is the view's own layout, used in place, unless every row is the same
+    // floats (stride0 = 0, a broadcast point), which Eigen::Ref would read as stride 3.
     const auto* data = static_cast<const float*>(a.data());
     const Eigen::Index n = a.shape(0), outer = a.strides(0) / kFloat, inner = a.strides(1) / kFloat;
-    if (inner == 1) {
+    if (inner == 1 && (outer != 0 || n <= 1)) {
         const Eigen::Map<const Points, Eigen::Unaligned, Eigen::OuterStride<>> in_place(
             data, 3, n, Eigen::OuterStride<>(outer));
         CheckFinite(in_place, what);
@@ -116,13 +134,17 @@ PointsView PointsOf(py::handle value, Points* storage, const char* what) {
 
 Eigen::MatrixXd MatrixOf(py::handle value, int rows, int cols, const char* what,
                          bool require_finite) {
-    const auto a = RealArrayOf(value, what);
-    if (rows < 0 && a.size() == 0) return Eigen::MatrixXd(0, cols);  // [] for no rows
-    if (a.ndim() != 2 || (rows >= 0 && a.shape(0) != rows) || a.shape(1) != cols) {
+    const py::array given = RealArrayOf(value, what);
+    // [] (or (0, cols)) for no rows; (3, 0) is not, and neither is (0, cols + 1).
+    const bool none =
+        given.size() == 0 && (given.ndim() == 1 || (given.ndim() == 2 && given.shape(1) == cols));
+    if (rows < 0 && none) return Eigen::MatrixXd(0, cols);
+    if (given.ndim() != 2 || (rows >= 0 && given.shape(0) != rows) || given.shape(1) != cols) {
         throw py::value_error(std::string(what) + ": expected shape (" +
                               (rows >= 0 ? std::to_string(rows) : std::string("M")) + ", " +
-                              std::to_string(cols) + "), got " + ShapeOf(a));
+                              std::to_string(cols) + "), got " + ShapeOf(given));
     }
+    const auto a = DoublesOf(given);
     const Eigen::MatrixXd m =
         Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
             a.data(), a.shape(0), a.shape(1));
@@ -136,11 +158,12 @@ Eigen::MatrixXd MatrixOf(py::handle value, int rows, int cols, const char* what,
 }
 
 Eigen::VectorXd VectorOf(py::handle value, py::ssize_t n, const char* what) {
-    const auto a = RealArrayOf(value, what);
-    if (a.ndim() != 1 || a.shape(0) != n) {
+    const py::array given = RealArrayOf(value, what);
+    if (given.ndim() != 1 || given.shape(0) != n) {
         throw py::value_error(std::string(what) + ": expected shape (" + std::to_string(n) +
-                              ",), one per box, got " + ShapeOf(a));
+                              ",), one per box, got " + ShapeOf(given));
     }
+    const auto a = DoublesOf(given);
     const Eigen::VectorXd v = Eigen::Map<const Eigen::VectorXd>(a.data(), n);
     for (py::ssize_t i = 0; i < n; ++i) {
         if (!std::isfinite(v[i])) {
@@ -161,7 +184,7 @@ std::vector<int> IndicesOf(py::handle value, py::ssize_t n, const char* what) {
         throw py::value_error(std::string(what) + ": expected shape (" + std::to_string(n) +
                               ",), one per box, got " + ShapeOf(a));
     }
-    const auto ints = py::array_t<long long, py::array::c_style | py::array::forcecast>::ensure(a);
+    const py::array_t<long long, py::array::c_style | py::array::forcecast> ints(a);
     std::vector<int> out(static_cast<size_t>(n));
     for (py::ssize_t i = 0; i < n; ++i) {
         const long long v = ints.at(i);
@@ -227,6 +250,10 @@ std::vector<std::string> ClassesOf(py::handle classes, size_t n) {
     std::vector<std::string> out;
     for (const py::handle c : py::iter(classes)) {
         if (!py::isinstance<py::str>(c)) throw py::type_error("classes: expected strings");
+        if (out.size() == n) {  // read no further: the iterable may not end
+            throw py::value_error("classes: expected " + std::to_string(n) +
+                                  " names, one per box, got more");
+        }
         out.push_back(c.cast<std::string>());
     }
     if (out.size() != n) {

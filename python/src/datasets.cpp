@@ -67,8 +67,12 @@ py::dict GtProposalsOf(const Frame& frame, bool all_cameras, py::object min_dept
     GtProposalConfig config;
     config.all_cameras = all_cameras;
     config.crop_frustums = false;  // the detector crops its frustums itself
-    if (!min_depth.is_none()) config.frustum.min_depth = min_depth.cast<double>();
-    if (!near_plane.is_none()) config.frustum.near_plane = near_plane.cast<double>();
+    if (!min_depth.is_none()) {
+        config.frustum.min_depth = CastOf<double>(min_depth, "min_depth", "a number");
+    }
+    if (!near_plane.is_none()) {
+        config.frustum.near_plane = CastOf<double>(near_plane, "near_plane", "a number");
+    }
     std::vector<Proposal> proposals;
     {
         py::gil_scoped_release release;
@@ -279,7 +283,9 @@ std::shared_ptr<PyDataset> Open(const std::string& name, py::handle root,
     d->options.filter.classes = std::move(classes);
     d->options.filter.min_visibility = min_visibility;
     d->options.filter.min_lidar_points = min_lidar_points;
-    if (!max_distance.is_none()) d->options.filter.max_distance = max_distance.cast<double>();
+    if (!max_distance.is_none()) {
+        d->options.filter.max_distance = CastOf<double>(max_distance, "max_distance", "a number");
+    }
     d->options.past_scans = {past_scans, past_scan_age};
     py::gil_scoped_release release;
     d->dataset = OpenDataset(d->name, d->root, d->options);
@@ -309,7 +315,8 @@ std::vector<PinholeCamera> CamerasOf(py::handle cameras) {
         }
         py::object width, height;
         if (d.contains("image_size")) {
-            const auto size = d["image_size"].cast<std::pair<int, int>>();
+            const auto size = CastOf<std::pair<int, int>>(d["image_size"], "cameras: image_size",
+                                                          "(width, height) integers");
             width = py::int_(size.first);
             height = py::int_(size.second);
         } else if (d.contains("width") && d.contains("height")) {
@@ -318,8 +325,10 @@ std::vector<PinholeCamera> CamerasOf(py::handle cameras) {
         } else {
             throw py::value_error("cameras: no image size ('width' and 'height', or 'image_size')");
         }
-        out.push_back(
-            MakeCamera(d["K"], d["T_cam_lidar"], width.cast<int>(), height.cast<int>(), "").camera);
+        out.push_back(MakeCamera(d["K"], d["T_cam_lidar"],
+                                 CastOf<int>(width, "cameras: width", "an integer"),
+                                 CastOf<int>(height, "cameras: height", "an integer"), "")
+                          .camera);
     }
     return out;
 }

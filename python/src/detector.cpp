@@ -53,6 +53,15 @@ std::vector<Proposal2D> ProposalsOf(py::handle boxes2d, py::handle camera_ids, p
                                     py::handle classes, size_t cameras) {
     const Eigen::MatrixXd boxes = MatrixOf(boxes2d, -1, 4, "boxes2d");
     const py::ssize_t n = boxes.rows();
+    // No image is this large; the library's frustum index (CropFrustum's float -> int column)
+    // overflows, and crashes, from about 1.7e10 px.
+    constexpr double kMaxPixel = 1e9;
+    for (py::ssize_t i = 0; i < n; ++i) {
+        if (boxes.row(i).cwiseAbs().maxCoeff() > kMaxPixel) {
+            throw py::value_error("boxes2d: box " + std::to_string(i) +
+                                  " has a coordinate beyond 1e9 px, which no image has");
+        }
+    }
     std::vector<int> ids(size_t(n), 0);
     if (!camera_ids.is_none()) {
         ids = IndicesOf(camera_ids, n, "camera_ids");
@@ -185,8 +194,12 @@ Run RunOf(const PyDataset& data, const std::vector<std::string>& classes, bool p
     r.run.options.filter.classes = classes;
     r.run.filter.paper = paper_filters;
     r.run.proposals.all_cameras = all_cameras;
-    if (!min_depth.is_none()) r.run.proposals.frustum.min_depth = min_depth.cast<double>();
-    if (!near_plane.is_none()) r.run.proposals.frustum.near_plane = near_plane.cast<double>();
+    if (!min_depth.is_none()) {
+        r.run.proposals.frustum.min_depth = CastOf<double>(min_depth, "min_depth", "a number");
+    }
+    if (!near_plane.is_none()) {
+        r.run.proposals.frustum.near_plane = CastOf<double>(near_plane, "near_plane", "a number");
+    }
     r.run.threads = threads;
     if (classes == data.options.filter.classes) {
         r.owner = data.dataset;
@@ -200,7 +213,9 @@ Run RunOf(const PyDataset& data, const std::vector<std::string>& classes, bool p
 std::vector<std::string> RunClasses(const PyDataset& data, py::handle classes,
                                     std::vector<std::string> fallback) {
     if (py::isinstance<py::str>(classes)) return {classes.cast<std::string>()};
-    if (!classes.is_none()) return classes.cast<std::vector<std::string>>();
+    if (!classes.is_none()) {
+        return CastOf<std::vector<std::string>>(classes, "classes", "a name or a list of names");
+    }
     if (!data.options.filter.classes.empty()) return data.options.filter.classes;
     return fallback;
 }
@@ -218,7 +233,8 @@ std::string OptionText(const DetectorOption& option, py::handle value) {
     }
     if (py::isinstance<py::str>(value)) return value.cast<std::string>();
     if (py::isinstance<py::list>(value) || py::isinstance<py::tuple>(value)) {
-        return Join(value.cast<std::vector<std::string>>(), ",");
+        return Join(CastOf<std::vector<std::string>>(value, "options: " + option.name, "words"),
+                    ",");
     }
     return ToJson(value);
 }
@@ -317,9 +333,9 @@ points: (N, >=3) float32 in the LiDAR frame (x, y, z first; further columns such
   ignored). Read in place when a point's x, y, z are adjacent floats (C-contiguous (N, 3) or
   (N, 4) arrays, row slices, Frame.points); other layouts are copied once.
 cameras: a Camera, a dict {K (3x3), T_cam_lidar (4x4), width, height (or image_size)}, or a list.
-boxes2d: (M, 4) [x1, y1, x2, y2] pixels of the full image; camera_ids: (M,) camera indices
-  (optional with one camera); scores: (M,) 2D confidences (default 1); classes: None, one class
-  name for every box, or M names (a per-class detector sends each box to its class's model; a
+boxes2d: (M, 4) [x1, y1, x2, y2] pixels of the full image (finite, within +-1e9); camera_ids:
+  (M,) camera indices (optional with one camera); scores: (M,) 2D confidences (default 1);
+  classes: None, one class name for every box, or M names (a per-class detector sends each box to its class's model; a
   one-class model accepts empty names).
 T_ego_lidar: 4x4 LiDAR -> ego (x forward), Frame.T_ego_lidar; identity by default.
 return_clusters: also return the point indices of each box's chosen cluster and frustum.

@@ -190,7 +190,9 @@ py::dict ObserveShardOf(const PyDataset& data, py::handle out, int shard, int sh
     c.min_class_objects = min_class_objects;
     // The store records `threads` (the CLI's --threads) in its configuration; the frames may be
     // observed on another number (a Dask worker's).
-    const int workers = observe_threads.is_none() ? threads : observe_threads.cast<int>();
+    const int workers = observe_threads.is_none()
+                            ? threads
+                            : CastOf<int>(observe_threads, "observe_threads", "an integer");
     const Run r = RunOf(data, names, paper_filters, all_cameras, min_depth, near_plane, workers);
     const std::string dir = PathOf(out);
     // The library calls progress on its frame threads, where nothing may be thrown: an error of

@@ -54,10 +54,17 @@ void BindEvaluation(py::module_& m) {
         [](py::handle dataset, py::handle results, py::object version, py::object split,
            py::object scenes, py::object time_part, bool return_details) {
             DatasetOptions options;
-            if (!version.is_none()) options.version = version.cast<std::string>();
-            if (!split.is_none()) options.split = split.cast<std::string>();
-            if (!scenes.is_none()) options.scenes = scenes.cast<std::vector<std::string>>();
-            if (!time_part.is_none()) options.time.part = time_part.cast<std::string>();
+            if (!version.is_none()) {
+                options.version = CastOf<std::string>(version, "version", "a str");
+            }
+            if (!split.is_none()) options.split = CastOf<std::string>(split, "split", "a str");
+            if (!scenes.is_none()) {
+                options.scenes =
+                    CastOf<std::vector<std::string>>(scenes, "scenes", "a list of names");
+            }
+            if (!time_part.is_none()) {
+                options.time.part = CastOf<std::string>(time_part, "time_part", "a str");
+            }
             const bool given =
                 !version.is_none() || !split.is_none() || !scenes.is_none() || !time_part.is_none();
             return Score("nuscenes", dataset, results, options, given, return_details);
@@ -74,7 +81,7 @@ void BindEvaluation(py::module_& m) {
         "evaluate_kitti",
         [](py::handle dataset, py::handle results, py::object split) {
             DatasetOptions options;
-            if (!split.is_none()) options.split = split.cast<std::string>();
+            if (!split.is_none()) options.split = CastOf<std::string>(split, "split", "a str");
             return Score("kitti", dataset, results, options, !split.is_none(), false);
         },
         py::arg("dataset"), py::arg("results"), py::kw_only(), py::arg("split") = py::none(),
