@@ -5,7 +5,7 @@
 
 #include "frustum3d/core/base/text.hpp"
 #include "frustum3d/viz/eval_outputs.hpp"
-#include "frustum3d/workflows/report.hpp"
+#include "frustum3d/workflows/metrics_report.hpp"
 #include "run_args.hpp"
 
 namespace frustum3d::cli {

@@ -6,7 +6,7 @@
 #include "frustum3d/io/model_file.hpp"
 #include "frustum3d/io/observation_store.hpp"
 #include "frustum3d/viz/eval_outputs.hpp"
-#include "frustum3d/workflows/report.hpp"
+#include "frustum3d/workflows/metrics_report.hpp"
 #include "run_args.hpp"
 
 namespace frustum3d::cli {

@@ -312,6 +312,8 @@ def check_camera(K, T, width, height):
             elif not abs(np.linalg.det(K)) >= 1e-9 or K[2, 2] == 0 or \
                     not abs(np.linalg.det(T[:3, :3])) >= 1e-9:
                 refusals.append(Refused((ValueError,), "singular K or T_cam_lidar"))
+            elif np.abs(K).max() > 1e6:  # the library's kMaxIntrinsic
+                refusals.append(Refused((ValueError,), "K entry beyond 1e6 px"))
     if refusals:
         raise Refused(tuple(k for r in refusals for k in r.kinds),
                       "; ".join(str(r) for r in refusals))

@@ -1,5 +1,5 @@
 // The metrics JSON, the objects JSON and the paper's tables as text (declared in
-// frustum3d/workflows/report.hpp; named apart from viz/report.cpp, the HTML report).
+// frustum3d/workflows/metrics_report.hpp; named apart from viz/report.cpp, the HTML report).
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +9,7 @@
 
 #include "frustum3d/io/config_json.hpp"
 #include "frustum3d/io/json_values.hpp"
-#include "frustum3d/workflows/report.hpp"
+#include "frustum3d/workflows/metrics_report.hpp"
 
 namespace frustum3d {
 namespace {

@@ -11,7 +11,7 @@
 #include <set>
 
 #include "frustum3d/datasets/fixture.hpp"
-#include "frustum3d/workflows/report.hpp"
+#include "frustum3d/workflows/metrics_report.hpp"
 #include "frustum3d/workflows/workflows.hpp"
 #include "testing_support.hpp"
 

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "frustum3d/workflows/report.hpp"
+#include "frustum3d/workflows/metrics_report.hpp"
 #include "frustum3d/workflows/workflows.hpp"
 
 namespace frustum3d {

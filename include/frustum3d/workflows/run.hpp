@@ -15,7 +15,7 @@
 #include "frustum3d/io/observation_store.hpp"
 #include "frustum3d/proposals/proposal.hpp"
 #include "frustum3d/proposals/proposal_source.hpp"
-#include "frustum3d/workflows/report.hpp"
+#include "frustum3d/workflows/metrics_report.hpp"
 #include "frustum3d/workflows/workflows.hpp"
 
 namespace frustum3d {

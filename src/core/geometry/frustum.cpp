@@ -277,8 +277,12 @@ void CropFrustum(const ProjectedPoints& projected, const Box2D& box, const Frust
     const float left = float(projected.window.x1);
     const float per_column = 1.0f / kIndexColumnWidth;
     const int last = int(projected.column_start.size()) - 2;
-    const int c1 = x1 <= left ? 0 : std::min(last, int((x1 - left) * per_column));
-    const int c2 = x2 < left ? -1 : std::min(last, int((x2 - left) * per_column));
+    // Clamped as floats: a coordinate far beyond the image would not convert to an int.
+    const auto column = [&](float x) {
+        return int(std::min(float(last), (x - left) * per_column));
+    };
+    const int c1 = x1 <= left ? 0 : column(x1);
+    const int c2 = x2 < left ? -1 : column(x2);
     if (c2 < c1) return;
     for (size_t e = size_t(projected.column_start[size_t(c1)]);
          e < size_t(projected.column_start[size_t(c2) + 1]); ++e) {

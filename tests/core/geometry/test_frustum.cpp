@@ -65,7 +65,32 @@ TEST(Frustum, BoxBehindOrOutsideIsDropped) {
     broken = camera;
     broken.width = 0;
     EXPECT_THROW(ValidateCamera(broken, "test"), std::invalid_argument);
+    // Finite but absurd: a focal length of 1e308 px projects everything to infinity.
+    broken = camera;
+    broken.K(0, 0) = 1e308;
+    EXPECT_THROW(ValidateCamera(broken, "test"), std::invalid_argument);
     EXPECT_NO_THROW(ValidateCamera(camera, "test"));
+}
+
+TEST(Frustum, CropOfABoxFarBeyondTheImageNeitherCrashesNorLosesPoints) {
+    const PinholeCamera camera = ForwardCamera();
+    Points points(3, 3);
+    points << 10.0, 10.0, 10.0,  //
+        -1.0, 0.0, 1.0,          //
+        0.0, 0.0, 0.0;
+    ProjectedPoints projected;
+    ProjectPoints(points, camera, &projected);
+    std::vector<int> all, huge_right, huge_left;
+    CropFrustum(projected, {0.0, 0.0, double(camera.width), double(camera.height)}, {}, &all);
+    ASSERT_EQ(all.size(), 3u);
+    // Coordinates whose column does not fit an int: the same points as the image's own box.
+    CropFrustum(projected, {0.0, 0.0, 1e13, double(camera.height)}, {}, &huge_right);
+    EXPECT_EQ(huge_right, all);
+    CropFrustum(projected, {-1e13, 0.0, 1e12, double(camera.height)}, {}, &huge_left);
+    EXPECT_EQ(huge_left, all);
+    std::vector<int> beyond;
+    CropFrustum(projected, {1e12, 0.0, 1e13, double(camera.height)}, {}, &beyond);
+    EXPECT_TRUE(beyond.empty());
 }
 
 TEST(Frustum, ClippedBoxMatchesBruteForceOverItsVisiblePart) {

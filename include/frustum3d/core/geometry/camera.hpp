@@ -22,8 +22,12 @@ inline Eigen::Vector2d ProjectCameraPoint(const Eigen::Matrix3d& K, const Eigen:
     return {uvw.x() / uvw.z(), uvw.y() / uvw.z()};
 }
 
+/// The largest magnitude ValidateCamera accepts in K [px].
+inline constexpr double kMaxIntrinsic = 1e6;
+
 /// Throws std::invalid_argument when the camera cannot project (non-finite or singular K, an
-/// image of non-positive size, a non-finite transform). `what` names the source in the message.
+/// entry of K beyond kMaxIntrinsic, an image of non-positive size, a non-finite transform).
+/// `what` names the source in the message.
 void ValidateCamera(const PinholeCamera& camera, const char* what);
 
 }  // namespace frustum3d

@@ -49,8 +49,10 @@ struct ClassMotion {
 ClassMotion DefaultClassMotion(const std::string& detection_class);
 
 struct TrackerConfig {
-    /// A track unmatched for longer than this ends [s] (an occluded object keeps its id across
-    /// gaps up to it).
+    /// A track that an update leaves unmatched more than this after it was last seen ends [s]
+    /// (an occluded object keeps its id across gaps up to it). The gap is counted at updates:
+    /// until one has left it unmatched, a track may still be matched, however long ago the
+    /// previous update was.
     double max_gap = 1.5;
     /// The velocity is the slope over the track's centres of this recent span [s].
     double velocity_window = 1.5;
