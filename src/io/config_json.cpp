@@ -32,6 +32,8 @@ struct Writer {
                       const E& /*when_absent*/) {
         Enum(path, value, names);
     }
+    template <typename T>
+    void Retired(const char* /*path*/, const T& /*off*/, const char* /*what*/) {}
 };
 
 /// Reads each visited field from a JSON object, naming the field when it is missing or malformed.
@@ -81,6 +83,18 @@ struct Reader {
         } catch (const std::invalid_argument& e) {
             throw std::invalid_argument(std::string("config field '") + path + "': " + e.what());
         }
+    }
+    /// A setting this build no longer has: files written before its removal hold it, off unless
+    /// it was turned on. Off, it reads as nothing; on, the file is refused, since the model would
+    /// not run as it was trained.
+    template <typename T>
+    void Retired(const char* path, const T& off, const char* what) {
+        const Json::json_pointer pointer(std::string("/") + path);
+        if (!json->contains(pointer) || json->at(pointer) == Json(off)) return;
+        throw std::invalid_argument(std::string("config field '") + path + "' is " +
+                                    json->at(pointer).dump() + ", but " + what +
+                                    " was removed (docs/ACCURACY.md, \"Retired\"): retrain "
+                                    "without it");
     }
 };
 
@@ -141,7 +155,10 @@ template <typename Visitor, typename Config>
 void VisitConfig(Visitor& v, Config& c) {
     v("frustum/min_depth", c.frustum.min_depth);
     v("frustum/near_plane", c.frustum.near_plane);
-    v("frustum/truncated_extension", c.frustum.truncated_extension);
+    // Removed within format 8 (issue 38, docs/ACCURACY.md "Retired"): older files hold them, off
+    // unless given (heading_snap/min_points, unused without the snap, is ignored).
+    v.Retired("frustum/truncated_extension", 0.0, "the crop beyond a truncated box");
+    v.Retired("heading_snap/max_difference_deg", 0.0, "the heading snap");
     v.Enum("ground/method", c.ground.method, kGroundMethodNames);
     v("ground/inlier_distance", c.ground.inlier_distance);
     v("ground/max_normal_angle_deg", c.ground.max_normal_angle_deg);
@@ -153,7 +170,7 @@ void VisitConfig(Visitor& v, Config& c) {
     v("ground/min_inliers", c.ground.min_inliers);
     v("ground/refine_iterations", c.ground.refine_iterations);
     v("ground/seed", c.ground.seed);
-    {  // Added 2026-12-25 (session 21) with the method "local"; older files are "ransac".
+    {  // Added within format 8 with the method "local"; older files are "ransac".
         DefaultsWhenAbsent<Visitor> absent{v};
         auto& l = c.ground.local;
         absent("ground/local/cell_size", l.cell_size);
@@ -172,7 +189,7 @@ void VisitConfig(Visitor& v, Config& c) {
     v("dbscan/min_samples", c.dbscan.min_samples);
     v("dbscan/reference_depth", c.dbscan.reference_depth);
     v("dbscan/min_samples_far", c.dbscan.min_samples_far);
-    // Added 2026-12-25 (session 20); older files had one min_samples for every sensor.
+    // Added within format 8; older files had one min_samples for every sensor.
     v.Optional("dbscan/reference_scan_points", c.dbscan.reference_scan_points, 0);
     v.Enum("dbscan/algorithm", c.dbscan.algorithm, kDbscanAlgorithmNames);
     v("split/eps_ratio", c.split.eps_ratio);
@@ -196,23 +213,21 @@ void VisitConfig(Visitor& v, Config& c) {
     v.Enum("frame", c.frame, kObjectFrameNames);
     v("anchor_length", c.anchor_length);
     v("anchor_width", c.anchor_width);
-    v("heading_snap/max_difference_deg", c.heading_snap.max_difference_deg);
-    v("heading_snap/min_points", c.heading_snap.min_points);
     v("front_choice/min_points", c.front_choice.min_points);
     v("front_choice/min_objects", c.front_choice.min_objects);
     LearnerVisit(v, "front_choice/learner", c.front_choice.learner);
-    // Added 2026-12-24; before, the check trained on the in-sample boxes alone.
+    // Added within format 8; before, the check trained on the in-sample boxes alone.
     v.Optional("front_choice/jitter_copies", c.front_choice.jitter_copies, 0);
     v.Optional("front_choice/jitter_along", c.front_choice.jitter_along, 0.0);
     v.Optional("front_choice/jitter_yaw", c.front_choice.jitter_yaw, 0.0);
     v.Optional("front_choice/jitter_seed", c.front_choice.jitter_seed, uint64_t{1});
-    // Added 2026-12-24 (session 19); before, the outline was the frustum's cluster alone.
+    // Added within format 8; before, the outline was the frustum's cluster alone.
     v.Optional("front_choice/scan_growth/reach", c.front_choice.scan_growth.reach, 0.0);
     v.Optional("front_choice/scan_growth/link", c.front_choice.scan_growth.link, 0.4);
     v.Optional("front_choice/scan_growth/min_height", c.front_choice.scan_growth.min_height, 0.0);
     v.Optional("front_choice/scan_growth/truncated_only", c.front_choice.scan_growth.truncated_only,
                true);
-    // Added 2026-12-25 (session 20); older files had no axis check.
+    // Added within format 8; older files had no axis check.
     v.Optional("axis_choice/min_points", c.axis_choice.min_points, 0);
     DefaultsWhenAbsent<Visitor> absent{v};
     absent("axis_choice/min_objects", c.axis_choice.min_objects);
@@ -224,7 +239,7 @@ void VisitConfig(Visitor& v, Config& c) {
     absent("axis_choice/lshape/min_distance", c.axis_choice.lshape.min_distance);
     absent("axis_choice/lshape/edge_band", c.axis_choice.lshape.edge_band);
     LearnerVisit(absent, "axis_choice/learner", c.axis_choice.learner);
-    v.Optional("projection_fit/max_points", c.projection_fit.max_points, 0);  // 2026-12-25
+    v.Optional("projection_fit/max_points", c.projection_fit.max_points, 0);  // within format 8
     absent("projection_fit/search", c.projection_fit.search);
     absent("projection_fit/step", c.projection_fit.step);
     v("box_fit/min_share", c.box_fit.min_share);

@@ -71,10 +71,6 @@ std::vector<DetectorOption> SegmentationOptions() {
                "one plane: a raised lot, a hill), heights counting from the ground at the object; "
                "none",
                NamesOf(kGroundMethodNames)),
-        Value("truncated-extension", "frustum/truncated_extension", g,
-              "A 2D box side on the image border is cut by it while the LiDAR sees on: crop that "
-              "far beyond it [box heights] (0 = off)",
-              0.0),
         Positive(Value("eps", "dbscan/eps", g, "DBSCAN radius [m]")),
         Value("min-samples", "dbscan/min_samples", g,
               "DBSCAN core point neighbours (self included)", 1.0),
@@ -125,12 +121,6 @@ std::vector<DetectorOption> FeatureOptions() {
 std::vector<DetectorOption> BoxCheckOptions() {
     const Group g = Group::kRegression;
     return {
-        Value("heading-snap", "heading_snap/max_difference_deg", g,
-              "Move the learned heading onto the nearest of the cluster's four L-shape directions "
-              "when within this angle [deg] (0 = off)",
-              0.0, 45.0),
-        Value("heading-snap-points", "heading_snap/min_points", g,
-              "Smallest cluster whose L-shape the heading snaps to", 1.0),
         Value("front-check-points", "front_choice/min_points", g,
               "The learned front check: a vehicle's cluster of at least this many points may turn "
               "its box end for end when its cabin's setbacks, its outline and its place say the "

@@ -139,7 +139,7 @@ ClassModel ModelPartsFrom(const DetectorConfig& config, const Json& j) {
     for (const Json& r : j.at("regressors")) learners.push_back(LearnerFrom(r));
     BoxRegressor regressor(config.regression, std::move(learners));
     const Json& heading = j.at("front_chooser");
-    // Model files before the axis check (2026-12-25) have none.
+    // Model files written before the axis check have none.
     const Json axis = j.value("axis_chooser", Json(nullptr));
     ModelParts parts{std::move(features),
                      std::move(regressor),

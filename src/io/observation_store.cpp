@@ -387,7 +387,6 @@ bool ObservedAlike(const DetectorConfig& store, const DetectorConfig& config) {
     same.box_fit = config.box_fit;
     same.axis_choice = config.axis_choice;
     same.projection_fit = config.projection_fit;
-    same.heading_snap = config.heading_snap;
     return DetectorConfigJson(same) == DetectorConfigJson(config);
 }
 

@@ -14,8 +14,7 @@ std::vector<Proposal> GenerateGtProposals(const Frame& frame, const GtProposalCo
         const PinholeCamera& camera = frame.cameras[c].camera;
         ValidateCamera(camera, (frame.token + " " + frame.cameras[c].name).c_str());
         if (config.crop_frustums) {
-            ProjectPoints(frame.points, camera, &projected[c],
-                          CropWindowMargin(camera, config.frustum), &blocks);
+            ProjectPoints(frame.points, camera, &projected[c], kCropWindowMargin, &blocks);
         }
     }
     for (size_t a = 0; a < frame.annotations.size(); ++a) {
@@ -65,7 +64,7 @@ void CropFrustums(const Frame& frame, int camera_index, const FrustumConfig& con
     }
     ProjectedPoints projected;
     const PinholeCamera& camera = frame.cameras[camera_index].camera;
-    ProjectPoints(frame.points, camera, &projected, CropWindowMargin(camera, config));
+    ProjectPoints(frame.points, camera, &projected);
     for (Proposal& proposal : *proposals) {
         if (proposal.camera_index == camera_index) {
             CropFrustum(projected, proposal.box2d, config, &proposal.frustum_indices);

@@ -145,7 +145,7 @@ std::vector<ScanVelocity> ScanVelocitiesOf(const Frame& frame, const std::vector
     const Eigen::Matrix2d R_global_lidar = frame.T_global_lidar.linear().topLeftCorner<2, 2>();
     for (size_t i = 0; i < boxes.size(); ++i) {
         // A walker's or a cycle's top is most of what the sensor sees of it; a vehicle's roof
-        // only rings (synthetic validation: pedestrian AVE 0.222 -> 0.243 with the clearance).
+        // only rings (docs/ACCURACY.md).
         ScanMotionConfig box_config = config;
         if (!SegmentationOf(classes[i]).vehicle) box_config.top_clearance = 0.0;
         const ScanMotion motion =
@@ -240,8 +240,7 @@ Eigen::Vector2d GlobalHeading(const Transform& T_global_lidar, double yaw) {
 
 // The box's heading set to the direction of a motion faster than min_speed; false when the
 // motion says nothing. Not only the end: a moving object goes where it faces, and the motion's
-// direction is surer than the regressed axis (a walker's box is near square; validation: car AOE
-// 0.434 -> 0.419 synthetic, 0.051 -> 0.047 PandaSet, against turning the box end for end).
+// direction is surer than the regressed axis (a walker's box is near square; docs/ACCURACY.md).
 bool HeadingFromMotion(const Transform& T_global_lidar, double min_speed, DetectedObject* o) {
     if (!(min_speed > 0.0) || !o->velocity_known) return false;
     if (!(o->velocity_global.norm() > min_speed)) return false;

@@ -122,16 +122,17 @@ TEST(Cli, TimeProtocolFrameAndLearnerOptions) {
     // --validation splits the training part again; it needs the time protocol.
     result = RunCli("experiment " + data +
                     "--protocol time --train-fraction 0.7 --gap 0 --validation --learner mean "
-                    "--range-adaptive 30 --min-samples-far 3 --features esf,statistics,ray,shape "
-                    "--centre amodal-offset --fit-cluster chosen --out " +
+                    "--range-adaptive 30 --min-samples-far 3 "
+                    "--features esf,statistics,ray,shape,proposal --centre absolute "
+                    "--fit-cluster chosen --out " +
                     metrics.string());
     ASSERT_EQ(result.exit_code, 0) << result.output;
     EXPECT_NE(result.output.find("time, validation"), std::string::npos) << result.output;
     EXPECT_EQ(ReadJson(metrics)["config"]["dbscan"]["reference_depth"], 30.0);
     EXPECT_EQ(ReadJson(metrics)["config"]["dbscan"]["min_samples_far"], 3);
-    EXPECT_EQ(ReadJson(metrics)["config"]["regression"]["centre"], "amodal-offset");
+    EXPECT_EQ(ReadJson(metrics)["config"]["regression"]["centre"], "absolute");
     EXPECT_EQ(ReadJson(metrics)["config"]["scorer"]["fit_on_right_cluster"], false);
-    EXPECT_EQ(ReadJson(metrics)["config"]["features"]["blocks"].size(), 4u);
+    EXPECT_EQ(ReadJson(metrics)["config"]["features"]["blocks"].size(), 5u);
     EXPECT_TRUE(ReadJson(metrics)["cluster_choice"].contains("right_share"));
     result = RunCli("experiment " + data + "--validation");
     EXPECT_NE(result.exit_code, 0);

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -26,6 +27,32 @@ TEST(ConfigJson, RoundTripKeepsEveryField) {
     config.dbscan.eps = 0.77;
     const std::string json = DetectorConfigJson(config);
     EXPECT_EQ(DetectorConfigJson(DetectorConfigFromJson(json)), json);
+}
+
+// Model files of format 8 written before the heading snap and the truncated-box crop were removed
+// hold their fields: off, they read as the same configuration; on, they are refused by name.
+TEST(ConfigJson, RetiredSettingsReadWhenOffAndAreRefusedWhenOn) {
+    const DetectorConfig base;
+    nlohmann::json old = nlohmann::json::parse(DetectorConfigJson(base));
+    old["frustum"]["truncated_extension"] = 0.0;
+    old["heading_snap"] = {{"max_difference_deg", 0.0}, {"min_points", 20}};
+    EXPECT_EQ(DetectorConfigJson(DetectorConfigFromJson(old.dump())), DetectorConfigJson(base));
+    nlohmann::json snapped = old;
+    snapped["heading_snap"]["max_difference_deg"] = 30.0;
+    try {
+        DetectorConfigFromJson(snapped.dump());
+        ADD_FAILURE() << "a heading snap was read";
+    } catch (const std::invalid_argument& e) {
+        EXPECT_NE(std::string(e.what()).find("heading_snap/max_difference_deg"), std::string::npos)
+            << e.what();
+        EXPECT_NE(std::string(e.what()).find("removed"), std::string::npos) << e.what();
+    }
+    nlohmann::json extended = old;
+    extended["frustum"]["truncated_extension"] = 1;
+    EXPECT_THROW(DetectorConfigFromJson(extended.dump()), std::invalid_argument);
+    nlohmann::json amodal = old;
+    amodal["regression"]["centre"] = "amodal-offset";
+    EXPECT_THROW(DetectorConfigFromJson(amodal.dump()), std::invalid_argument);
 }
 
 TEST(ConfigJson, SettingsChangeTheirFieldOnly) {

@@ -78,14 +78,13 @@ struct DetectRunConfig {
     double heading_min_speed = 2.0;
     /// The same for pedestrians [m/s] (0 = off): they walk at 1-1.5 m/s, under the vehicles'
     /// threshold, and their velocity from past scans is good to about 0.2 m/s, so a slower
-    /// motion still stands above its error (synthetic validation pedestrian AOE: 1 m/s 1.03,
-    /// 0.5 m/s 0.58).
+    /// motion still stands above its error (docs/ACCURACY.md).
     double pedestrian_heading_min_speed = 0.5;
     /// A tracked box (not a pedestrian's) takes the end its track's boxes have voted for so far,
     /// each vote weighted by the front check's margin (Detection::front_margin), a box turned by
     /// its motion counting as a sure vote. A parked car seen first end-on and then from the side
-    /// keeps the side view's answer. Off by default, as the front check is (without its margins
-    /// the votes only count boxes: PandaSet car AOE 0.073 -> 0.134).
+    /// keeps the side view's answer. Off by default: without the front check's margins the votes
+    /// only count boxes, which lost on PandaSet (docs/ACCURACY.md).
     bool heading_votes = false;
     /// Step 5a: each box's velocity from the frame's past LiDAR scans (when the dataset was
     /// opened with DatasetOptions::past_scans), searched up to its class's max_speed of

@@ -2,12 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 #include <stdexcept>
 #include <string>
 
 #include "frustum3d/core/base/timer.hpp"
-#include "frustum3d/core/geometry/lshape.hpp"
 #include "frustum3d/core/geometry/object_frame.hpp"
 #include "frustum3d/core/geometry/transform.hpp"
 
@@ -168,30 +166,6 @@ void ClassModel::Describe(Points* cluster, const Eigen::Vector3d& centroid,
         anchor->outline.truncated = context.truncated_left || context.truncated_right ||
                                     context.truncated_top || context.truncated_bottom;
     }
-    const bool amodal = config_.regression.centre == BoxRegressorConfig::Centre::kAmodalOffset;
-    const bool snap = config_.heading_snap.max_difference_deg > 0.0 &&
-                      cluster->cols() >= config_.heading_snap.min_points;
-    if (!amodal && !snap) return;
-    const BevRectangle rect = FitLShape(*cluster);
-    anchor->lshape_valid = snap && rect.valid;
-    anchor->lshape_heading = rect.heading;
-    if (amodal) {
-        Eigen::Vector3d in_frame = T_object_lidar * centroid;
-        in_frame.head<2>() = AmodalCentre(rect, context.axis.origin.head<2>(),
-                                          config_.anchor_length, config_.anchor_width);
-        anchor->centre = T_object_lidar.inverse(Eigen::Isometry) * in_frame;
-    }
-}
-
-double SnapHeading(double learned, const BoxAnchor& anchor, const HeadingSnapConfig& config) {
-    if (!anchor.lshape_valid || config.max_difference_deg <= 0.0) return learned;
-    constexpr double kQuarter = 0.5 * std::numbers::pi;
-    // The L-shape direction nearest to the learned heading, among the four a + k pi/2.
-    const double offset = WrapAngle(learned - anchor.lshape_heading);
-    const double nearest = anchor.lshape_heading + kQuarter * std::round(offset / kQuarter);
-    const double difference = std::abs(WrapAngle(learned - nearest));
-    return difference <= config.max_difference_deg * std::numbers::pi / 180.0 ? WrapAngle(nearest)
-                                                                              : learned;
 }
 
 void ClassModel::GrowCandidates(const FrameView& frame, const GroundPlane& plane,
@@ -230,8 +204,7 @@ void ClassModel::Observe(const FrameView& frame, const Proposal2D& proposal,
     const ProjectedPoints& projected = *frame.projected;
     const GroundMap& ground = *frame.ground;
     Stopwatch watch;
-    CropFrustum(projected, CropRegionOf(proposal.box, camera.width, camera.height, config_.frustum),
-                config_.frustum, &b.frustum);
+    CropFrustum(projected, proposal.box, config_.frustum, &b.frustum);
     observation.frustum_points = int(b.frustum.size());
     observation.times.frustum_ms = float(watch.Milliseconds());
 
@@ -410,7 +383,6 @@ Detection ClassModel::Regress(const ObjectObservation& observation, double score
     watch.Restart();
     const Transform& T = observation.T_object_lidar;
     Box3D in_frame = parts_.regressor.Predict(features, T * chosen.anchor->centre, &targets);
-    in_frame.yaw = SnapHeading(in_frame.yaw, *chosen.anchor, config_.heading_snap);
     const AxisChoice axis =
         parts_.axis.Choose(in_frame, chosen.anchor->outline, config_.axis_choice);
     in_frame.yaw = axis.heading;

@@ -55,7 +55,7 @@ DetectorConfig ClassConfig(const DetectorConfig& base, std::string_view detectio
     const ClassSegmentation segmentation = SegmentationOf(detection_class);
     if (!segmentation.vehicle) {
         // The front check reads a vehicle's cabin; a walker's or a cycle's front it got wrong
-        // more often than the learners (synthetic validation, pedestrian AOE 0.58 -> 0.60).
+        // more often than the learners (docs/ACCURACY.md).
         config.front_choice.min_points = 0;
         config.axis_choice.min_points = 0;  // a walker's box is near square
         config.dbscan.eps = segmentation.eps;

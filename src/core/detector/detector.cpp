@@ -115,8 +115,7 @@ std::vector<ObjectObservation> Detector::Observe(const PointsView& points,
     ComputePointBlocks(points, &blocks);
     for (size_t c = 0; c < cameras.size(); ++c) {
         if (needed[c]) {
-            ProjectPoints(points, cameras[c], &projected[c],
-                          CropWindowMargin(cameras[c], config_.frustum), &blocks);
+            ProjectPoints(points, cameras[c], &projected[c], kCropWindowMargin, &blocks);
         }
     }
     local.projection_ms = watch.Milliseconds();

@@ -18,7 +18,6 @@ DetectorConfig DetectorConfig::Paper() {
     config.features.esf.samples = 20000;  // the original ESF's
     config.regression = BoxRegressorConfig::Paper();
     config.frame = ObjectFrame::kLidar;
-    config.heading_snap.max_difference_deg = 0.0;
     config.front_choice.min_points = 0;
     config.axis_choice.min_points = 0;
     config.projection_fit.max_points = 0;

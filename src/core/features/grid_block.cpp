@@ -3,8 +3,8 @@
 // default, the ray along +x) holds each cell's share of the points and the height of its highest
 // point; min-max scaled and reduced by PCA to k components, as the ESF is. It sees what the ESF
 // sees of a car's outline (which faces the LiDAR hit, how long and wide the visible part is, where
-// it is tall) in one pass over the points: 0.009 ms per object in bench_pipeline against the
-// ESF's 0.45 ms, with the same validation IoU (docs/ACCURACY.md).
+// it is tall) in one pass over the points, at a fraction of the ESF's cost for the same accuracy
+// (docs/ACCURACY.md).
 
 #include <cmath>
 #include <stdexcept>

@@ -12,14 +12,6 @@ namespace {
 constexpr int kBoxEdges[12][2] = {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {4, 5}, {5, 6},
                                   {6, 7}, {7, 4}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
 
-}  // namespace
-
-double CropWindowMargin(const PinholeCamera& camera, const FrustumConfig& config) {
-    return kCropWindowMargin + std::max(0.0, config.truncated_extension) * double(camera.height);
-}
-
-namespace {
-
 // The bounds of each block of points `stride` floats apart; kStride > 0 fixes the stride at
 // compile time (packed points), so that the loop keeps its constant offsets.
 template <size_t kStride>
@@ -250,20 +242,6 @@ std::optional<Box2D> ProjectBoxToImage(const Box3D& box_lidar, const PinholeCame
     const Box2D visible = Intersect(*full, camera.ImageBox());
     if (visible.Empty()) return std::nullopt;
     return visible;
-}
-
-Box2D CropRegionOf(const Box2D& box, int image_width, int image_height,
-                   const FrustumConfig& config) {
-    Box2D region = box;
-    if (config.truncated_extension <= 0.0) return region;
-    const double sideways = config.truncated_extension * box.Height();
-    const double vertical = 0.5 * sideways;
-    const BorderCuts cut = BorderCutsOf(box, image_width, image_height);
-    if (cut.left) region.x1 -= sideways;
-    if (cut.right) region.x2 += sideways;
-    if (cut.top) region.y1 -= vertical;
-    if (cut.bottom) region.y2 += vertical;
-    return region;
 }
 
 void CropFrustum(const ProjectedPoints& projected, const Box2D& box, const FrustumConfig& config,

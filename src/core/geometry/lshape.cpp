@@ -7,21 +7,6 @@
 #include <numbers>
 
 namespace frustum3d {
-
-Eigen::Vector2d AmodalCentre(const BevRectangle& rect, const Eigen::Vector2d& sensor,
-                             double prior_length, double prior_width) {
-    if (!rect.valid) return rect.center;
-    const Eigen::Vector2d along(std::cos(rect.heading), std::sin(rect.heading));
-    const Eigen::Vector2d across(-along.y(), along.x());
-    const Eigen::Vector2d away = rect.center - sensor;
-    Eigen::Vector2d centre = rect.center;
-    const double grow_length = std::max(0.0, prior_length - rect.length);
-    const double grow_width = std::max(0.0, prior_width - rect.width);
-    centre += 0.5 * grow_length * (away.dot(along) >= 0.0 ? 1.0 : -1.0) * along;
-    centre += 0.5 * grow_width * (away.dot(across) >= 0.0 ? 1.0 : -1.0) * across;
-    return centre;
-}
-
 namespace {
 
 // The searched points' coordinates along the two edges of one orientation.

@@ -159,13 +159,12 @@ int RightCandidate(const std::vector<ClusterCandidate>& candidates, const Box3D&
 
 LearnerConfig ClusterScorerConfig::DefaultLearner() {
     LearnerConfig learner;
-    // Boosted trees: on the PandaSet validation split they pick the right cluster for 174 of 176
-    // cars where the RBF SVR picked 160, and lift the mean 3D IoU from 0.579 to 0.630.
+    // Boosted trees: they pick the right cluster more often than the RBF SVR on the PandaSet
+    // validation split (docs/ACCURACY.md).
     learner.kind = "gbdt";
     learner.svr.C = 1.0;  // for --scorer-learner svr
     learner.svr.epsilon = 0.1;
-    // Twice the shrinkage in half the rounds: the same validation IoU (0.665) with 176 of 176
-    // right clusters instead of 174, in 0.25 s instead of 0.41 s on 1000 objects.
+    // Twice the shrinkage in half the rounds: the same validation IoU in less time.
     learner.gbdt.learning_rate = 0.2;
     learner.gbdt.max_rounds = 200;
     return learner;

@@ -282,8 +282,8 @@ Candidate Refine(const std::vector<const IndexedCloud*>& scans, const ObjectPoin
             return sum;
         };
         // Hill climbing on the lattice of `step` within n steps of v: to the best of the eight
-        // neighbours while one is better. The exhaustive lattice (17 x 17 sums) gave the same
-        // velocity for 459 of PandaSet's 464 boxes and the same AVE, at 1.3x the cost.
+        // neighbours while one is better: as good as the exhaustive lattice (17 x 17 sums) on
+        // PandaSet, for less (docs/ACCURACY.md).
         Eigen::Vector2i at(0, 0);
         double best_sum = sum_at(v);
         for (int moves = 0; moves < 4 * n + 4; ++moves) {

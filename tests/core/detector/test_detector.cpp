@@ -10,7 +10,6 @@
 #include <iterator>
 #include <limits>
 #include <nlohmann/json.hpp>
-#include <numbers>
 #include <optional>
 #include <random>
 #include <string>
@@ -240,36 +239,6 @@ TEST(Detector, ClusterSplitPartsCarsParkedNoseToTail) {
     EXPECT_GT(near_points, 100);
 }
 
-// A car at the image's left border: its 2D box is cut there, but the LiDAR sees all of it. The crop
-// beyond the cut side keeps the hidden part: more of the car's points, a centroid nearer its
-// centre.
-TEST(Detector, TruncatedBoxCropsBeyondTheImageBorder) {
-    std::mt19937_64 rng(4);
-    const PinholeCamera camera = ForwardCamera();
-    int checked = 0;
-    for (int i = 0; i < 6; ++i) {
-        // Bearing ~43 deg, beyond the camera's half field of view of ~39 deg.
-        const SyntheticFrame frame = MakeFrame(&rng, 0.08, false, 0.05, Eigen::Vector2d(7.0, 6.5));
-        const auto box2d = ProjectBoxToImage(frame.car, camera);
-        ASSERT_TRUE(box2d.has_value());
-        ASSERT_LE(box2d->x1, kImageBorderMargin);
-        DetectorConfig cut = FastConfig(), extended = FastConfig();
-        cut.frustum.truncated_extension = 0.0;
-        extended.frustum.truncated_extension = 4.0;  // this near, the hidden part is wide
-        const ObjectObservation a =
-            Detector(cut).Observe(frame.points, {camera}, {{0, *box2d, 1.0}}, nullptr)[0];
-        const ObjectObservation b =
-            Detector(extended).Observe(frame.points, {camera}, {{0, *box2d, 1.0}}, nullptr)[0];
-        // The cut frustum misses over 10 % of the car; the extended one holds nearly all of it.
-        const int car = frame.car_points_above_ground_band;
-        EXPECT_LT(a.cluster_points, int(0.9 * car));
-        EXPECT_GE(b.cluster_points, int(0.9 * car));
-        EXPECT_LE(b.cluster_points, int(1.1 * car) + 5);
-        ++checked;
-    }
-    EXPECT_EQ(checked, 6);
-}
-
 // The front check's scan growth: a car the image's border cuts gets the points beyond the
 // frustum in its outline, for the setbacks; a whole car, or growth off, gets none.
 TEST(Detector, TheCutCarsOutlineGrowsThroughTheScan) {
@@ -281,7 +250,6 @@ TEST(Detector, TheCutCarsOutlineGrowsThroughTheScan) {
         ASSERT_TRUE(box2d.has_value());
         ASSERT_LE(box2d->x1, kImageBorderMargin);
         DetectorConfig config = FastConfig();
-        config.frustum.truncated_extension = 0.0;
         ASSERT_TRUE(config.front_choice.scan_growth.enabled());  // on by default
         const ObjectObservation cut =
             Detector(config).Observe(frame.points, {camera}, {{0, *box2d, 1.0}}, nullptr)[0];
@@ -324,29 +292,6 @@ TEST(Detector, TheCutCarsOutlineGrowsThroughTheScan) {
         Detector(FastConfig()).Observe(whole.points, {camera}, {{0, *box2d, 1.0}}, nullptr)[0];
     EXPECT_GT(o.cluster_points, 100);
     EXPECT_EQ(o.anchor.outline.grown.cols(), 0);
-}
-
-// The heading snap: the learned heading moves to the nearest of the L-shape's four directions only
-// within the set difference, and never without a valid rectangle.
-TEST(Detector, HeadingSnapsToTheNearestLShapeDirection) {
-    HeadingSnapConfig config;
-    config.max_difference_deg = 20.0;
-    BoxAnchor anchor;
-    anchor.lshape_heading = 0.3;
-    anchor.lshape_valid = true;
-    const double quarter = 0.5 * std::numbers::pi;
-    EXPECT_NEAR(SnapHeading(0.4, anchor, config), 0.3, 1e-12);
-    EXPECT_NEAR(SnapHeading(0.3 + quarter - 0.2, anchor, config), 0.3 + quarter, 1e-12);
-    EXPECT_NEAR(SnapHeading(0.3 - std::numbers::pi + 0.1, anchor, config), 0.3 - std::numbers::pi,
-                1e-12);
-    // 40 deg from every direction: beyond 20 deg, kept.
-    const double far = 0.3 + 40.0 * std::numbers::pi / 180.0;
-    EXPECT_EQ(SnapHeading(far, anchor, config), far);
-    anchor.lshape_valid = false;
-    EXPECT_EQ(SnapHeading(0.4, anchor, config), 0.4);
-    anchor.lshape_valid = true;
-    config.max_difference_deg = 0.0;
-    EXPECT_EQ(SnapHeading(0.4, anchor, config), 0.4);
 }
 
 // A car 90 m ahead seen by a sparse LiDAR (0.8 m between points): no point has 20 neighbours

@@ -313,28 +313,6 @@ TEST(Frustum, PointBlocksOfAnotherCloudAreAnError) {
     EXPECT_TRUE(std::isinf(blocks.bounds[6 + 5]));
 }
 
-TEST(Frustum, CropRegionGrowsOnlyTheSidesOnTheImageBorder) {
-    FrustumConfig config;
-    config.truncated_extension = 2.0;
-    const Box2D inside{100, 200, 300, 400};
-    const Box2D same = CropRegionOf(inside, 1600, 900, config);
-    EXPECT_EQ(same.x1, 100);
-    EXPECT_EQ(same.x2, 300);
-    EXPECT_EQ(same.y1, 200);
-    EXPECT_EQ(same.y2, 400);
-    // Cut at the left and the bottom: 2 box heights sideways, 1 downwards.
-    const Box2D cut = CropRegionOf({0.5, 700, 200, 899}, 1600, 900, config);
-    EXPECT_NEAR(cut.x1, 0.5 - 2 * 199, 1e-9);
-    EXPECT_EQ(cut.x2, 200);
-    EXPECT_EQ(cut.y1, 700);
-    EXPECT_NEAR(cut.y2, 899 + 199, 1e-9);
-    const Box2D right_top = CropRegionOf({1500, 0, 1599, 100}, 1600, 900, config);
-    EXPECT_NEAR(right_top.x2, 1599 + 200, 1e-9);
-    EXPECT_NEAR(right_top.y1, -100, 1e-9);
-    config.truncated_extension = 0.0;
-    EXPECT_EQ(CropRegionOf({0, 700, 200, 899}, 1600, 900, config).x1, 0);
-}
-
 TEST(Frustum, EmptyCloudAndEmptyBoxGiveNoPoints) {
     const PinholeCamera camera = ForwardCamera();
     ProjectedPoints projected;

@@ -1,6 +1,6 @@
-// The L-shape rectangle fit in bird's-eye view, the amodal centre built on it, and the "shape"
-// feature block: known answers on the visible faces of rectangles at every heading, each of Zhang
-// et al.'s three criteria against a brute-force search, and the fit's quality fields.
+// The L-shape rectangle fit in bird's-eye view and the "shape" feature block: known answers on the
+// visible faces of rectangles at every heading, each of Zhang et al.'s three criteria against a
+// brute-force search, and the fit's quality fields.
 
 #include <gtest/gtest.h>
 
@@ -108,25 +108,6 @@ TEST(LShape, DegenerateInput) {
     EXPECT_TRUE(rect.valid);
     EXPECT_NEAR(rect.length, 0.0, 1e-9);
     EXPECT_NEAR((rect.center - Eigen::Vector2d(1.0, 2.0)).norm(), 0.0, 1e-6);
-}
-
-TEST(LShape, AmodalCentreGrowsAwayFromTheSensor) {
-    // A car 20 m ahead, broadside (heading +y): only its near long face (x = 19.1) is seen.
-    BevRectangle seen;
-    seen.valid = true;
-    seen.center = {19.1, 0.0};
-    seen.heading = kPi / 2;
-    seen.length = 4.5;
-    seen.width = 0.0;
-    const Eigen::Vector2d c = AmodalCentre(seen, Eigen::Vector2d::Zero(), 4.5, 1.8);
-    EXPECT_NEAR(c.x(), 20.0, 1e-9);  // pushed back by half the prior width
-    EXPECT_NEAR(c.y(), 0.0, 1e-9);
-    // A sensor on the other side pushes the other way; a rectangle already of full size stays.
-    EXPECT_NEAR(AmodalCentre(seen, Eigen::Vector2d(40.0, 0.0), 4.5, 1.8).x(), 18.2, 1e-9);
-    seen.width = 2.0;
-    EXPECT_NEAR(AmodalCentre(seen, Eigen::Vector2d::Zero(), 4.5, 1.8).x(), 19.1, 1e-9);
-    EXPECT_EQ(AmodalCentre(BevRectangle{}, Eigen::Vector2d::Zero(), 4.5, 1.8),
-              Eigen::Vector2d::Zero());
 }
 
 TEST(ShapeBlock, RawValuesDescribeTheRectangle) {

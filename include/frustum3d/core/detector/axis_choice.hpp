@@ -13,8 +13,8 @@
 //
 // No cue says where the axis points in the vehicle's frame or how far it is from the learned one:
 // with them the check learns the training roads' direction again, and trusts the learned axis
-// wherever the training data's cars were parallel to the road (a PandaSet model on nuScenes:
-// 26 % of the dense cars' axes right with them, 55 % without; docs/ACCURACY.md).
+// wherever the training data's cars were parallel to the road (docs/ACCURACY.md, "Real
+// nuScenes").
 //
 // The check learns from out-of-fold learned axes (the learners refitted on each fold of the
 // training rows, read on the other), so the learned hypothesis shows the error it has on data it
@@ -36,8 +36,8 @@ struct AxisChoiceConfig {
     /// --axis-check-points 0). Per-class models check vehicles only (ClassConfig).
     int min_points = 5;
     /// A model trained on fewer objects of at least min_points points has no check: as for the
-    /// front check, boosted trees on fewer learn the training frames (the demo's 100-odd
-    /// trucks: truck AOE 1.35 -> 1.60 with a check, AP 0.47 -> 0.44).
+    /// front check, boosted trees on fewer learn the training frames (the demo's 100-odd trucks
+    /// lose with a check; docs/ACCURACY.md).
     int min_objects = 200;
     /// The training rows are cut into this many contiguous folds (dataset order, so mostly
     /// apart in time); the learned axis of each fold's rows comes from learners fitted on the

@@ -28,10 +28,6 @@ struct ModelParts {
     AxisChooser axis;           ///< the axis check
 };
 
-/// The learned heading moved onto the nearest of the anchor's four L-shape directions when within
-/// the configured difference (unchanged when the anchor has no valid rectangle or the snap is off).
-double SnapHeading(double learned, const BoxAnchor& anchor, const HeadingSnapConfig& config);
-
 /// What one proposal's steps 1-3 share with the rest of its frame: the frame's ground, its camera's
 /// projection of the scan, the scan's point blocks.
 struct FrameView {

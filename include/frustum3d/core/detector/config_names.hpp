@@ -34,8 +34,7 @@ inline constexpr EnumName<ClusterChoiceConfig::Rule> kClusterRuleNames[] = {
     {ClusterChoiceConfig::Rule::kLearned, "learned"}};
 inline constexpr EnumName<BoxRegressorConfig::Centre> kCentreNames[] = {
     {BoxRegressorConfig::Centre::kAbsolute, "absolute"},
-    {BoxRegressorConfig::Centre::kClusterOffset, "cluster-offset"},
-    {BoxRegressorConfig::Centre::kAmodalOffset, "amodal-offset"}};
+    {BoxRegressorConfig::Centre::kClusterOffset, "cluster-offset"}};
 inline constexpr EnumName<ObjectFrame> kObjectFrameNames[] = {{ObjectFrame::kLidar, "lidar"},
                                                               {ObjectFrame::kObject, "object"}};
 inline constexpr EnumName<BoxRegressorConfig::Yaw> kYawNames[] = {

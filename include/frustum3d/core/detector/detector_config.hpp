@@ -28,15 +28,6 @@ enum class ObjectFrame {
               ///< and mounting height, and its heading is regressed relative to the ray
 };
 
-/// The geometric heading: the cluster's L-shape rectangle (lshape.hpp) gives the heading up to
-/// pi/2; the learners' heading says which of its four directions it is (which edge is the length,
-/// which end the front). The predicted heading moves to the nearest of the four when it is within
-/// `max_difference_deg` of it and the cluster has enough points for the rectangle to be trusted.
-struct HeadingSnapConfig {
-    double max_difference_deg = 0.0;  ///< [deg] 0 = off (the default and the paper)
-    int min_points = 20;              ///< clusters with fewer points keep the learned heading
-};
-
 struct DetectorConfig {
     FrustumConfig frustum;          ///< step 1
     GroundConfig ground;            ///< step 2: ground removal
@@ -48,11 +39,10 @@ struct DetectorConfig {
     BoxRegressorConfig regression;  ///< step 4
     /// Steps 3-4. kLidar has no front or axis check (InLidarFrame turns them off).
     ObjectFrame frame = ObjectFrame::kObject;
-    /// Regression::Centre::kAmodalOffset: the vehicle size the anchor grows the visible rectangle
-    /// to [m].
+    /// The class's typical size [m]: the cluster split segments a cluster larger than this again
+    /// (class_settings.hpp sets it per class).
     double anchor_length = 4.5;
     double anchor_width = 1.9;
-    HeadingSnapConfig heading_snap;      ///< step 4: the learned heading onto the L-shape's
     AxisChoiceConfig axis_choice;        ///< step 4: the learned axis or the cluster's rectangle's
     FrontChoiceConfig front_choice;      ///< step 4: the learned heading or its reverse
     ProjectionFitConfig projection_fit;  ///< step 4: the depth the 2D box implies (sparse ones)

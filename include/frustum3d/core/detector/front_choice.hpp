@@ -13,9 +13,7 @@
 //
 // The place and direction cues learn the traffic of the training data's roads; the cabin's
 // setbacks (CabinSetbacks) read the car's own shape: with them the check is on by default for
-// vehicles. On the validation sets (docs/ACCURACY.md), with the jittered training copies:
-// synthetic car AOE 0.42 -> 0.25, PandaSet mean heading error over every car 0.30 -> 0.18, its
-// nuScenes-metric NDS the same.
+// vehicles (measured in docs/ACCURACY.md, "The cabin's setbacks").
 
 #include <array>
 #include <cstdint>
@@ -69,10 +67,9 @@ struct FrontChoiceConfig {
     /// Each training object's cues are read on its in-sample box and on this many copies of it
     /// moved along its axis by N(0, jitter_along), across by N(0, jitter_along / 2) and turned by
     /// N(0, jitter_yaw): in-sample boxes are near-perfect, the boxes the check reads when
-    /// detecting are not, and are not yet moved by the box fit either (validation: PandaSet
-    /// every-car AOE 0.212 -> 0.183, synthetic car AOE 0.261 -> 0.246, detector proposals
-    /// 0.130 -> 0.092). Model files and observation stores before 2026-12-24 have none: they
-    /// read as 0. At most kMaxJitterCopies.
+    /// detecting are not, and are not yet moved by the box fit either (docs/ACCURACY.md). Model
+    /// files and observation stores written before the copies have none: they read as 0. At most
+    /// kMaxJitterCopies.
     int jitter_copies = 2;
     double jitter_along = 0.5;  ///< [m]
     double jitter_yaw = 0.15;   ///< [rad]

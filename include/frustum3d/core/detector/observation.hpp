@@ -57,12 +57,10 @@ struct ObjectTimes {
     float regression_ms = 0.0f;    ///< learner prediction
 };
 
-/// Where step 4 regresses from, beyond the features: the centre's reference point, and the
-/// geometric heading the learned one may snap to.
+/// Where step 4 regresses from, beyond the features: the centre's reference point, and what the
+/// box fit and the checks read of the cluster.
 struct BoxAnchor {
-    Eigen::Vector3d centre = Eigen::Vector3d::Zero();  ///< LiDAR frame: the centroid or amodal
-    double lshape_heading = 0.0;  ///< the L-shape's longer edge, in the object frame [rad]
-    bool lshape_valid = false;    ///< false when the snap is off or the cluster is too small
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();  ///< LiDAR frame: the cluster's centroid
     /// (x, y) of the cluster's points in the frame steps 3-4 work in, for the box fit (empty when
     /// the fit is off).
     BevFootprint footprint;

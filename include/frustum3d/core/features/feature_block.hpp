@@ -26,12 +26,13 @@ struct BevGridConfig {
 
 struct FeatureConfig {
     /// Blocks in the order of their values (names of FeatureBlockNames()): the BEV grid (the
-    /// paper's ESF costs 50x more for the same validation IoU), the paper's statistics, the ray's
-    /// bearing. The paper's are "esf", "statistics" (DetectorConfig::Paper()).
+    /// paper's ESF costs far more for the same accuracy, docs/ACCURACY.md), the paper's
+    /// statistics, the ray's bearing. The paper's are "esf", "statistics"
+    /// (DetectorConfig::Paper()); "shape" and "proposal" are options.
     std::vector<std::string> blocks = {"grid", "statistics", "ray"};
-    /// "esf": its parameters (esf.hpp). 2000 triplets rather than the original 20000: ~0.25 ms
-    /// instead of ~2.5-4 ms per object, and the sampling noise stays ~1 % of the variance of the
-    /// PCA scores (bench_features).
+    /// "esf": its parameters (esf.hpp). 2000 triplets rather than the original 20000: a tenth of
+    /// the time, and the sampling noise stays small against the variance of the PCA scores
+    /// (bench_features).
     EsfConfig esf{.samples = 2000};
     BevGridConfig grid;       ///< "grid": its cells
     int pca_components = 20;  ///< "esf", "grid": PCA components kept of the min-max scaled values

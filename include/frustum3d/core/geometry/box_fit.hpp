@@ -19,8 +19,8 @@ using BevFootprint =
     Eigen::Matrix<float, 2, Eigen::Dynamic, Eigen::ColMajor, 2, kMaxFootprintPoints>;
 
 struct BoxFitConfig {
-    /// Share of the footprint's points the box must hold, in (0, 1]; 0 = off (the paper). On the
-    /// PandaSet validation split 0.9 gave the best mean 3D IoU (see docs/ACCURACY.md).
+    /// Share of the footprint's points the box must hold, in (0, 1]; 0 = off (the paper). 0.9
+    /// was chosen on the PandaSet validation split (docs/ACCURACY.md).
     double min_share = 0.9;
     double margin = 0.0;  ///< [m] the footprint test grows the box's sides by this much (>= 0)
 };

@@ -24,12 +24,6 @@ struct FrustumConfig {
     double min_depth = 0.1;  ///< points nearer than this to the image plane are left out [m]
     double near_plane =
         0.1;  ///< ground-truth boxes are clipped to z_cam >= this before projecting [m]
-    /// A box side on the image border (within kImageBorderMargin) is cut by it, while the LiDAR
-    /// sees on: the crop moves that side out by this many box heights (horizontally; half as
-    /// many vertically), so a truncated car keeps its hidden part [box heights] (0 = off: the
-    /// default and the paper; 1.0 gained 0.013 IoU on validation, within its noise, and lost
-    /// 0.004 on the time split's test part, docs/ACCURACY.md).
-    double truncated_extension = 0.0;
 };
 
 /// A box side this near an image border is taken as cut by it [px].
@@ -47,15 +41,9 @@ inline BorderCuts BorderCutsOf(const Box2D& box, int image_width, int image_heig
             box.y2 >= image_height - kImageBorderMargin};
 }
 
-/// The region CropFrustum should take for a proposal: the box itself, with the sides that touch
-/// the image border moved out by FrustumConfig::truncated_extension.
-Box2D CropRegionOf(const Box2D& box, int image_width, int image_height,
-                   const FrustumConfig& config);
-
-/// How far beyond the image a crop may reach [px]: a proposal a little outside the image, plus
-/// the truncated-box extension (FrustumConfig::truncated_extension image heights at most).
+/// How far beyond the image the crop index reaches [px]: a proposal may lie a little outside the
+/// image.
 inline constexpr double kCropWindowMargin = 64.0;
-double CropWindowMargin(const PinholeCamera& camera, const FrustumConfig& config);
 
 /// Width of a column of the crop index [px] (a power of two; 256 or so columns keep the counting
 /// sort's counters in L1 cache).

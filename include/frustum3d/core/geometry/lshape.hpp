@@ -45,12 +45,6 @@ struct BevRectangle {
     int points = 0;  ///< the points searched
 };
 
-/// The amodal centre of a vehicle whose visible points span `rect`: each edge grown to at least the
-/// prior size (the longer edge taken as the length), the growth going away from `sensor`, so that
-/// the visible faces stay the near faces. Returns rect.center when the rectangle is invalid.
-Eigen::Vector2d AmodalCentre(const BevRectangle& rect, const Eigen::Vector2d& sensor,
-                             double prior_length, double prior_width);
-
 /// The rectangle of `cluster` (x, y of its columns; z is ignored) that scores best by the
 /// configured criterion. Deterministic; no heap allocation.
 BevRectangle FitLShape(const Points& cluster, const LShapeConfig& config = {});

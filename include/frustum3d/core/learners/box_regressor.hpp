@@ -21,10 +21,8 @@ namespace frustum3d {
 class SharedRbfKernel;
 
 struct BoxRegressorConfig {
-    /// kClusterOffset: from the cluster centroid; kAmodalOffset: from the amodal anchor (the
-    /// cluster's L-shape rectangle grown to the prior size away from the sensor, lshape.hpp),
-    /// which the detector passes in place of the centroid.
-    enum class Centre { kAbsolute, kClusterOffset, kAmodalOffset };
+    /// kClusterOffset: from the cluster centroid.
+    enum class Centre { kAbsolute, kClusterOffset };
     enum class Yaw { kRaw, kSinCos, kAxis };
     LearnerConfig learner = DefaultLearner();  ///< the learner of every target and its settings
     Centre centre = Centre::kClusterOffset;    ///< kAbsolute = paper
@@ -34,7 +32,7 @@ struct BoxRegressorConfig {
     /// The paper's settings: SVR, absolute centre, raw yaw, C = 10, epsilon = 0.01, gamma 'scale'.
     static BoxRegressorConfig Paper();
     /// SVR, C = 10, gamma 'scale', epsilon = 0.02 (the paper's 0.01 ties it on the PandaSet
-    /// validation split, mean 3D IoU 0.665, and takes a third longer to train).
+    /// validation split and takes longer to train; docs/ACCURACY.md).
     static LearnerConfig DefaultLearner();
 };
 

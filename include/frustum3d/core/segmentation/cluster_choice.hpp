@@ -17,8 +17,7 @@ struct ClusterChoiceConfig {
                    ///< ChooseCluster, and an untrained detector, apply kNearestToAxis
     };
 
-    /// kNearestToAxis: on PandaSet (paper protocol) it lifts mean 3D IoU from 0.418 (kLargest,
-    /// the paper's rule) to 0.455. kLearned is measured in docs/ACCURACY.md.
+    /// kNearestToAxis beats kLargest (the paper's rule), kLearned beats both (docs/ACCURACY.md).
     Rule rule = Rule::kLearned;
     /// kNearestToAxis: clusters smaller than this fraction of the largest are not candidates
     /// (small clutter near the axis must not beat the object).

@@ -56,9 +56,8 @@ struct ClusterScorerConfig {
     /// Clusters smaller than this share of the largest are not candidates.
     double min_candidate_share = 0.05;
     /// Training fits steps 3-4 on each object's right cluster (the candidate holding most of the
-    /// true box's points, where one does) rather than on the scorer's pick: clean targets. On the
-    /// PandaSet validation split it lifts mean 3D IoU from 0.548 to 0.579 and the median centre
-    /// error from 0.51 to 0.28 m.
+    /// true box's points, where one does) rather than on the scorer's pick: clean targets, better
+    /// boxes on validation (docs/ACCURACY.md).
     bool fit_on_right_cluster = true;
 
     static LearnerConfig DefaultLearner();

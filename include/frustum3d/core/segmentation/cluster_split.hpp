@@ -2,9 +2,7 @@
 // Step 2, after DBSCAN (beyond the paper): a cluster too long or too wide for one object is
 // segmented again with a smaller radius. DBSCAN's radius (1.75 m, chosen for far, sparse cars)
 // joins cars parked a metre apart, or a pedestrian and the car beside them; the cluster choice
-// then has only the merged blob to pick. On the PandaSet time split's validation part (GT
-// proposals) this second pass lifts the car model's mean 3D IoU from 0.665 to 0.682 and the
-// ten-class NDS from 0.294 to 0.390 (docs/ACCURACY.md).
+// then has only the merged blob to pick (measured in docs/ACCURACY.md, "The cluster split").
 
 #include <utility>
 #include <vector>

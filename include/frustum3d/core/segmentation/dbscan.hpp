@@ -40,8 +40,7 @@ struct DbscanConfig {
     /// beyond this depth min_samples shrinks by (reference_depth / depth)^2, down to
     /// min_samples_far. 0 = off (the paper's fixed min_samples) [m]. Dbscan() itself ignores it;
     /// the detector applies AtDepth to each frustum. 20 m was chosen on the PandaSet validation
-    /// split (`experiment --protocol time --validation`): against 0 it lifts mean 3D IoU from
-    /// 0.354 to 0.424, and cars beyond 80 m from 0.12 to 0.32.
+    /// split (`experiment --protocol time --validation`; docs/ACCURACY.md).
     double reference_depth = 20.0;
     int min_samples_far = 2;  ///< the floor of the range-adapted min_samples (>= 1)
     /// Sensor adaptation (AtScanPoints): a scan of fewer points than this comes from a sparser

@@ -5,8 +5,7 @@
 // whole scan: the points above the ground within `reach` of its centroid that a chain of links
 // no longer than `link` joins to it. Only the cabin's setbacks (CabinSetbacksOf) read the grown
 // points; the features, the box learners and the check's other cues see the frustum's cluster.
-// Validation (docs/ACCURACY.md, session 19), car AOE on three synthetic sets: 0.246 / 0.237 /
-// 0.207 -> 0.234 / 0.201 / 0.184; PandaSet validation unchanged.
+// The settings were chosen on validation (docs/ACCURACY.md, "The setbacks beyond the frustum").
 
 #include <cstdint>
 #include <vector>
@@ -19,19 +18,17 @@ namespace frustum3d {
 
 struct ScanGrowthConfig {
     /// [m] Scan points farther than this (bird's eye) from the cluster's centroid are not grown
-    /// into; 0 = off (the setbacks read the frustum's cluster alone). Validation: 4 and 6 m did
-    /// a little less, 10 and 12 m the same. Model files and observation stores before
-    /// 2026-12-24 read as 0.
+    /// into; 0 = off (the setbacks read the frustum's cluster alone). Model files and observation
+    /// stores written before the growth read as 0.
     double reach = 8.0;
-    /// [m] The longest link of the chain: a neighbour parked further away stays out (0.25 and
-    /// 0.7 m did less on validation).
+    /// [m] The longest link of the chain: a neighbour parked further away stays out.
     double link = 0.4;
     /// [m] Only points this far above the ground plane join the chain: a kerb, a pavement or a
-    /// verge a little above the road would otherwise link every car parked along it (validation:
-    /// 0.2 and 0.5 m did a little less, none much less). Older files: 0.
+    /// verge a little above the road would otherwise link every car parked along it. Older
+    /// files: 0.
     double min_height = 0.3;
     /// Grow only the clusters of a proposal whose box touches the image's border (the cut ones);
-    /// false grows every proposal's (validation: worse on two of the three synthetic sets).
+    /// false grows every proposal's (worse on validation).
     bool truncated_only = true;
 
     bool enabled() const { return reach > 0.0; }

@@ -73,12 +73,12 @@ struct ScanMotionConfig {
     double voxel = 0.15;
     int max_points = 128;  ///< then at most this many of them (an even subsample)
     int min_points = 10;   ///< fewer object points: no velocity
-    /// Displacements of the newest scan refined through the older ones. A third changed one of
-    /// PandaSet's 464 velocities and no AVE (validation and test), for 16 % more time per box.
+    /// Displacements of the newest scan refined through the older ones (a third changed almost
+    /// nothing on PandaSet, for more time per box).
     int candidates = 2;
     /// No velocity unless the newest past scan is at most this old [s]: in a scan 0.5 s old a
-    /// car parked in a row of bays matches its neighbour 2.7 m away as well as itself (the demo's
-    /// keyframes without sweeps: car AVE 1.13 -> 6.18 m/s), and a fast car has gone 15 m.
+    /// car parked in a row of bays matches its neighbour 2.7 m away as well as itself, and a fast
+    /// car has gone 15 m.
     double max_newest_age = 0.2;
     /// Past scans younger than this are left out [s]: a damaged chain's scan microseconds old
     /// would ask for a search of km/s.

@@ -32,20 +32,17 @@ struct ClassMotion {
     double centre_sigma = 0.5;
     /// A detection with fewer points than this (TrackInput::points, when known) and no velocity
     /// of its own stands for a measured zero, unless its track has a real measurement within
-    /// velocity_window: a box fitted to a few points wanders by a metre between samples
-    /// (synthetic validation: median centre error 1.13 m under 3 points, 0.22 m from 10), so its
-    /// slope is noise, and most such boxes are far parked cars (car AVE 0.345 -> 0.246 m/s; as a
-    /// report only, the track keeping its slope, prediction and gate: 0.302). Its track is then
-    /// still, predicted at its last centre with a known velocity's gate, so a fast far car seen
-    /// this sparse at 2 Hz may start a new track each sample. 0 = off.
+    /// velocity_window: a box fitted to a few points wanders by a metre between samples, so its
+    /// slope is noise, and most such boxes are far parked cars (docs/ACCURACY.md). Its track is
+    /// then still, predicted at its last centre with a known velocity's gate, so a fast far car
+    /// seen this sparse at 2 Hz may start a new track each sample. 0 = off.
     int sparse_points = 5;
 };
 
 /// The motion of a detection class: vehicles 2 m / 30 m/s, centres 0.5 m, still under 5 points;
 /// motorcycle, bicycle 1.5 m / 15 m/s, 0.3 m; pedestrian 1 m / 3 m/s (1.5 m/s of error), 0.1 m;
 /// barrier, traffic_cone 1 m / 0 m/s (static), 0.2 m; other names the vehicle values. Only
-/// vehicles read sparse boxes as still: a sparse walker or cyclist moves more often than not
-/// (synthetic validation pedestrian AAE 0.051 -> 0.209 when they did too).
+/// vehicles read sparse boxes as still: a sparse walker or cyclist moves more often than not.
 ClassMotion DefaultClassMotion(const std::string& detection_class);
 
 struct TrackerConfig {
@@ -58,8 +55,7 @@ struct TrackerConfig {
     double velocity_window = 1.5;
     /// Observations must span at least this long before a velocity is reported [s]; a shorter
     /// track reports zero velocity, marked unknown. 0.4 s was chosen on PandaSet validation with
-    /// detector proposals (car AVE 0.340 against 0.386 at 0.3 s); at 2 Hz the second keyframe
-    /// passes either.
+    /// detector proposals; at 2 Hz the second keyframe passes either.
     double min_velocity_span = 0.4;
     /// A known velocity whose norm is smaller than this many of its per-axis standard errors
     /// (ClassMotion::centre_sigma, or from three centres on the centres' own scatter about the
@@ -72,8 +68,8 @@ struct TrackerConfig {
     /// 0 = off.
     double still_significance = 2.5;
     /// A measured velocity (TrackInput::measured_velocity) slower than this reads as still, and
-    /// is reported as zero [m/s]: past-scan velocities of parked cars on PandaSet have a median of
-    /// 0.000 m/s and moving ones an error of 0.18 m/s.
+    /// is reported as zero [m/s]: above the past-scan velocities of parked PandaSet cars, under
+    /// the error of moving ones.
     double measured_still_speed = 0.2;
     /// Per-class motion; a class not listed gets DefaultClassMotion.
     std::vector<std::pair<std::string, ClassMotion>> motion;
