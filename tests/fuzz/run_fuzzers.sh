@@ -96,7 +96,11 @@ for target in "${targets[@]}"; do
         rate="$(grep -o 'exec/s: [0-9]*' "$log" | tail -1 | sed 's/exec\/s: //')"
     fi
     coverage="$(grep -oE 'cov: [0-9]+ ft: [0-9]+' "$log" | tail -1)"
-    found="$(find "$crashes" -type f | wc -l)"
+    # A slow unit (over 10 s, libFuzzer's report) is no crash: on a loaded machine any input can
+    # be; -timeout catches the inputs that hang.
+    found="$(find "$crashes" -type f ! -name 'slow-unit-*' | wc -l)"
+    slow="$(find "$crashes" -type f -name 'slow-unit-*' | wc -l)"
+    [ "$slow" -ne 0 ] && echo "fuzz $target: $slow slow unit(s) in $crashes/ (not counted)" >&2
     if [ "$status" -ne 0 ] && [ "$found" -eq 0 ]; then found=1; fi
     [ "$found" -ne 0 ] && failed=1
     summary+=("fuzz $target: ${runs:-0} runs, $found crashes (${rate:-0} runs/s; ${coverage:-cov: ?})")
