@@ -40,7 +40,6 @@ void DetectorArgs::Register(CLI::App* command) {
     command->add_flag("--paper", paper,
                       "The paper's method exactly: largest cluster, absolute centre, raw yaw, ESF "
                       "with 20000 samples (the options below, when given, change it)");
-    const DetectorConfig defaults;
     const std::vector<DetectorOption>& table = DetectorOptions();
     named_.resize(table.size());
     for (size_t i = 0; i < table.size(); ++i) {
@@ -52,7 +51,7 @@ void DetectorArgs::Register(CLI::App* command) {
             named.cli = command->add_flag(flag, option.help);
         } else {
             named.cli = command->add_option(flag, named.text, option.help)
-                            ->default_str(ValueText(option, defaults))
+                            ->default_str(DefaultText(option))
                             ->type_name(ValueKind(option));
             if (!option.choices.empty()) named.cli->check(CLI::IsMember(option.choices));
             named.cli->check([&option](const std::string& text) { return Refusal(option, text); });

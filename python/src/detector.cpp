@@ -253,14 +253,13 @@ DetectorConfig WithPythonOptions(DetectorConfig config, py::handle options) {
 
 py::list OptionsTable() {
     py::list table;
-    const DetectorConfig defaults;
     for (const DetectorOption& option : DetectorOptions()) {
         py::dict row;
         row["name"] = option.name;
         row["path"] = option.path;
         row["help"] = option.help;
         row["kind"] = option.IsFlag() ? std::string("flag") : ValueKind(option);
-        row["default"] = ValueText(option, defaults);
+        row["default"] = DefaultText(option);
         row["choices"] = option.choices;
         table.append(row);
     }

@@ -274,9 +274,16 @@ std::string AssignmentOf(const DetectorOption& option, const std::string& text) 
     return option.path + "=" + text;
 }
 
-std::string ValueText(const DetectorOption& option, const DetectorConfig& config) {
+namespace {
+
+// DetectorConfig{} as JSON, made once: every help text and kind reads it.
+const Json& DefaultsJson() {
+    static const Json json = Json::parse(DetectorConfigJson(DetectorConfig{}));
+    return json;
+}
+
+std::string ValueTextIn(const DetectorOption& option, const Json& json) {
     if (option.IsFlag()) return "";
-    const Json json = Json::parse(DetectorConfigJson(config));
     const Json& value = json.at(Json::json_pointer("/" + option.path));
     if (!option.choice_values.empty()) {
         for (size_t i = 0; i < option.choice_values.size(); ++i) {
@@ -293,10 +300,19 @@ std::string ValueText(const DetectorOption& option, const DetectorConfig& config
     return value.dump();
 }
 
+}  // namespace
+
+std::string ValueText(const DetectorOption& option, const DetectorConfig& config) {
+    return ValueTextIn(option, Json::parse(DetectorConfigJson(config)));
+}
+
+std::string DefaultText(const DetectorOption& option) {
+    return ValueTextIn(option, DefaultsJson());
+}
+
 std::string ValueKind(const DetectorOption& option) {
     if (option.IsFlag()) return "";
-    const Json json = Json::parse(DetectorConfigJson(DetectorConfig{}));
-    const Json& value = json.at(Json::json_pointer("/" + option.path));
+    const Json& value = DefaultsJson().at(Json::json_pointer("/" + option.path));
     if (!option.choices.empty() || option.to_json != nullptr || value.is_string() ||
         value.is_array()) {
         return "TEXT";

@@ -1,6 +1,8 @@
 // The metrics JSON, the objects JSON and the paper's tables as text (declared in
 // frustum3d/workflows/metrics_report.hpp; named apart from viz/report.cpp, the HTML report).
 
+#include "frustum3d/workflows/metrics_report.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -9,7 +11,6 @@
 
 #include "frustum3d/io/config_json.hpp"
 #include "frustum3d/io/json_values.hpp"
-#include "frustum3d/workflows/metrics_report.hpp"
 
 namespace frustum3d {
 namespace {

@@ -53,6 +53,9 @@ std::string AssignmentOf(const DetectorOption& option, const std::string& text);
 /// The option's value in `config` as a user would write it (for help texts; flags: "").
 std::string ValueText(const DetectorOption& option, const DetectorConfig& config);
 
+/// ValueText in DetectorConfig{}, from one JSON of the defaults made once (the CLI's help).
+std::string DefaultText(const DetectorOption& option);
+
 /// What the option's value is, for help texts: "INT", "FLOAT", "BOOL" or "TEXT" (the setting's
 /// type in the schema; lists and choices are TEXT), with its range ("FLOAT:[0,0.99]",
 /// "FLOAT:>0", "INT:>=1"); flags: "".
