@@ -155,6 +155,8 @@ class MatchGrid {
         ny_ = int(std::clamp(std::ceil((y1 - y0) / cell_), 1.0, double(kMaxGridSide - 1))) + 1;
         match_.assign(size_t(nx_) * size_t(ny_), float(r2_));
         const int reach = int(std::ceil(config.match_radius / cell_));
+        thread_local std::vector<double> dx2;
+        dx2.resize(size_t(2 * reach + 1));
         const Points& p = cloud.points();
         const double r = config.match_radius;
         cloud.ForEachNear(x0 - r, y0 - r, x1 + r, y1 + r, [&](uint32_t i) {
@@ -163,12 +165,19 @@ class MatchGrid {
             const double px = p(0, i), py = p(1, i);
             const int gx = int(std::lround((px - x0_) / cell_));
             const int gy = int(std::lround((py - y0_) / cell_));
+            const int xx0 = std::max(0, gx - reach), xx1 = std::min(nx_ - 1, gx + reach);
+            if (xx0 > xx1) return;
+            // The columns' squared offsets once per point, not once per row.
+            for (int xx = xx0; xx <= xx1; ++xx) {
+                const double dx = x0_ + xx * cell_ - px;
+                dx2[size_t(xx - xx0)] = dx * dx;
+            }
             for (int yy = std::max(0, gy - reach); yy <= std::min(ny_ - 1, gy + reach); ++yy) {
                 const double dy = y0_ + yy * cell_ - py;
-                float* row = match_.data() + size_t(yy) * size_t(nx_);
-                for (int xx = std::max(0, gx - reach); xx <= std::min(nx_ - 1, gx + reach); ++xx) {
-                    const double dx = x0_ + xx * cell_ - px;
-                    row[xx] = std::min(row[xx], float(dx * dx + dy * dy));
+                const double dy2 = dy * dy;
+                float* row = match_.data() + size_t(yy) * size_t(nx_) + size_t(xx0);
+                for (int k = 0; k <= xx1 - xx0; ++k) {
+                    row[k] = std::min(row[k], float(dx2[size_t(k)] + dy2));
                 }
             }
         });
@@ -191,6 +200,59 @@ class MatchGrid {
             const float* row = match_.data() + size_t(iy) * size_t(nx_) + size_t(ix);
             sum += (1.0f - fy) * ((1.0f - fx) * row[0] + fx * row[1]) +
                    fy * ((1.0f - fx) * row[nx_] + fx * row[nx_ + 1]);
+        }
+        return points.empty() ? 0.0 : double(sum) / double(points.size());
+    }
+
+    /// `out` becomes this grid with each cell's match replaced by the largest within `radius`
+    /// cells (a square): MeanMatch on it bounds the match of any shift that moves the reads by
+    /// at most radius - 1 cells (the bilinear reads' four cells all lie within reach).
+    void Dilate(int radius, MatchGrid* out) const {
+        *out = *this;
+        std::vector<float>& rows = out->match_;
+        std::vector<float> line(size_t(std::max(nx_, ny_)));
+        // Rows, then columns: the square's maximum is the maximum of the rows' maxima.
+        for (int y = 0; y < ny_; ++y) {
+            float* row = rows.data() + size_t(y) * size_t(nx_);
+            std::copy(row, row + nx_, line.begin());
+            for (int x = 0; x < nx_; ++x) {
+                float m = line[size_t(x)];
+                for (int k = std::max(0, x - radius); k <= std::min(nx_ - 1, x + radius); ++k) {
+                    m = std::max(m, line[size_t(k)]);
+                }
+                row[x] = m;
+            }
+        }
+        for (int x = 0; x < nx_; ++x) {
+            for (int y = 0; y < ny_; ++y)
+                line[size_t(y)] = rows[size_t(y) * size_t(nx_) + size_t(x)];
+            for (int y = 0; y < ny_; ++y) {
+                float m = line[size_t(y)];
+                for (int k = std::max(0, y - radius); k <= std::min(ny_ - 1, y + radius); ++k) {
+                    m = std::max(m, line[size_t(k)]);
+                }
+                rows[size_t(y) * size_t(nx_) + size_t(x)] = m;
+            }
+        }
+    }
+
+    /// MeanMatch with the reads clamped into the grid rather than left out: on a dilated grid,
+    /// an upper bound of MeanMatch for every shift near (dx, dy), including those whose reads
+    /// fall inside where this one's fall outside.
+    double ClampedMeanMatch(const std::vector<Eigen::Vector2f>& points, double dx,
+                            double dy) const {
+        const float ox = float((x0_ + dx) * inv_cell_), oy = float((y0_ + dy) * inv_cell_);
+        const float inv_cell = float(inv_cell_);
+        const float max_x = std::nextafter(float(nx_ - 1), 0.0f);
+        const float max_y = std::nextafter(float(ny_ - 1), 0.0f);
+        float sum = 0.0f;
+        for (const Eigen::Vector2f& q : points) {
+            const float gx = std::clamp(q.x() * inv_cell - ox, 0.0f, max_x);
+            const float gy = std::clamp(q.y() * inv_cell - oy, 0.0f, max_y);
+            const int ix = int(gx), iy = int(gy);
+            const float* row = match_.data() + size_t(iy) * size_t(nx_) + size_t(ix);
+            // The largest of the four: a bound whatever the weights' rounding.
+            sum += std::max(std::max(row[0], row[1]), std::max(row[nx_], row[nx_ + 1]));
         }
         return points.empty() ? 0.0 : double(sum) / double(points.size());
     }
@@ -221,40 +283,109 @@ struct Candidate {
     double match = 0.0;
 };
 
-/// The newest scan's best displacements (at least 0.5 m apart), as velocities.
+/// A candidate of the wide search, with its place in the search's row-major scan of the lattice
+/// (ties go to the earlier).
+struct Scanned {
+    Candidate candidate;
+    int order = 0;
+};
+
+/// The best candidate not near one kept, again and again (the earlier of equal matches): what a
+/// scan of them sorted by match would keep, without the sort.
+std::vector<Candidate> KeepApart(const std::vector<Scanned>& all, int count, double apart) {
+    std::vector<Candidate> kept;
+    while (int(kept.size()) < count) {
+        const Scanned* best = nullptr;
+        for (const Scanned& s : all) {
+            if (best != nullptr &&
+                !(s.candidate.match > best->candidate.match ||
+                  (s.candidate.match == best->candidate.match && s.order < best->order))) {
+                continue;
+            }
+            const bool near = std::any_of(kept.begin(), kept.end(), [&](const Candidate& k) {
+                return (k.velocity - s.candidate.velocity).norm() < apart;
+            });
+            if (!near) best = &s;
+        }
+        if (best == nullptr) break;
+        kept.push_back(best->candidate);
+    }
+    return kept;
+}
+
+/// Displacements of the wide search's lattice taken together: the bound is an upper bound of
+/// every one's match.
+struct LatticeBlock {
+    double bound = 0.0;
+    int ix0 = 0, ix1 = 0, iy0 = 0, iy1 = 0;  ///< lattice indices, inclusive
+};
+
+/// The wide search's lattice points (indices within +-steps, displacements within the reach)
+/// in blocks of kBlock x kBlock, each with a bound from `dilated`; blocks that hold no point or
+/// bound nothing above 0 are left out. Sorted by bound, largest first.
+std::vector<LatticeBlock> BoundedBlocks(const MatchGrid& dilated, const ObjectPoints& object,
+                                        int steps, double step, double reach) {
+    constexpr int kBlock = 4;
+    std::vector<LatticeBlock> blocks;
+    const auto nearest = [](int i0, int i1) { return i0 > 0 ? i0 : i1 < 0 ? -i1 : 0; };
+    for (int iy0 = -steps; iy0 <= steps; iy0 += kBlock) {
+        for (int ix0 = -steps; ix0 <= steps; ix0 += kBlock) {
+            LatticeBlock b{0.0, ix0, std::min(steps, ix0 + kBlock - 1), iy0,
+                           std::min(steps, iy0 + kBlock - 1)};
+            const double closest = step * std::hypot(nearest(b.ix0, b.ix1), nearest(b.iy0, b.iy1));
+            if (closest > reach + 0.5 * step) continue;
+            b.bound = dilated.ClampedMeanMatch(object.coarse, 0.5 * step * (b.ix0 + b.ix1),
+                                               0.5 * step * (b.iy0 + b.iy1));
+            if (b.bound > 0.0) blocks.push_back(b);
+        }
+    }
+    std::stable_sort(
+        blocks.begin(), blocks.end(),
+        [](const LatticeBlock& a, const LatticeBlock& b) { return a.bound > b.bound; });
+    return blocks;
+}
+
+/// The newest scan's best displacements (at least 0.5 m apart), as velocities: the best matches
+/// of the displacements on a lattice of the wide step within the reach. Branch and bound, exact:
+/// the lattice's blocks are searched in the order of their bound, and the search stops once the
+/// candidates kept match better than any block left could.
 std::vector<Candidate> WideSearch(const IndexedCloud& newest, const ObjectPoints& object,
                                   double max_speed, const ScanMotionConfig& config) {
     const double reach = max_speed * newest.age();
-    MatchGrid grid;
+    thread_local MatchGrid grid, dilated;
     BuildAround(newest, object, Eigen::Vector2d::Zero(), reach + config.cell, config, &grid);
     const double step = WideStep(reach, config);
     const int steps = int(std::ceil(reach / step));
-    std::vector<Candidate> all;
-    for (int iy = -steps; iy <= steps; ++iy) {
-        for (int ix = -steps; ix <= steps; ++ix) {
-            const double dx = ix * step, dy = iy * step;
-            if (std::hypot(dx, dy) > reach + 0.5 * step) continue;
-            const double match = grid.MeanMatch(object.coarse, dx, dy);
-            if (match > 0.0) all.push_back({Eigen::Vector2d(dx, dy) / newest.age(), match});
-        }
-    }
-    // The best candidate not near one kept, again and again (the first of equal matches): what
-    // a scan of them sorted by match would keep, without the sort.
-    std::vector<Candidate> kept;
+    const int side = 2 * steps + 1;
+    // A block's shifts lie within 1.5 steps of its centre: reads within that plus two cells.
+    grid.Dilate(int(std::ceil(1.5 * step / config.cell)) + 2, &dilated);
+    const std::vector<LatticeBlock> blocks = BoundedBlocks(dilated, object, steps, step, reach);
     const double apart = 0.5 / newest.age();
-    while (int(kept.size()) < config.candidates) {
-        const Candidate* best = nullptr;
-        for (const Candidate& c : all) {
-            if (best != nullptr && !(c.match > best->match)) continue;
-            const bool near = std::any_of(kept.begin(), kept.end(), [&](const Candidate& k) {
-                return (k.velocity - c.velocity).norm() < apart;
-            });
-            if (!near) best = &c;
+    // Below this the bound's float sum may round under the match it bounds.
+    constexpr double kBoundSlack = 1e-4;
+    std::vector<Scanned> all;
+    for (size_t b = 0; b < blocks.size(); ++b) {
+        if (b > 0 && ((b & (b - 1)) == 0 || b % 16 == 0)) {
+            const std::vector<Candidate> kept = KeepApart(all, config.candidates, apart);
+            if (int(kept.size()) == config.candidates &&
+                kept.back().match > blocks[b].bound + kBoundSlack) {
+                break;
+            }
         }
-        if (best == nullptr) break;
-        kept.push_back(*best);
+        const LatticeBlock& block = blocks[b];
+        for (int iy = block.iy0; iy <= block.iy1; ++iy) {
+            for (int ix = block.ix0; ix <= block.ix1; ++ix) {
+                const double dx = ix * step, dy = iy * step;
+                if (std::hypot(dx, dy) > reach + 0.5 * step) continue;
+                const double match = grid.MeanMatch(object.coarse, dx, dy);
+                if (match > 0.0) {
+                    all.push_back({{Eigen::Vector2d(dx, dy) / newest.age(), match},
+                                   (iy + steps) * side + (ix + steps)});
+                }
+            }
+        }
     }
-    return kept;
+    return KeepApart(all, config.candidates, apart);
 }
 
 /// One candidate refined through the scans (newest first): at each, a grid search around the
@@ -262,7 +393,9 @@ std::vector<Candidate> WideSearch(const IndexedCloud& newest, const ObjectPoints
 /// it. Returns the velocity and its mean match over every scan.
 Candidate Refine(const std::vector<const IndexedCloud*>& scans, const ObjectPoints& object,
                  Candidate start, double max_speed, const ScanMotionConfig& config) {
-    std::vector<MatchGrid> grids(scans.size());
+    thread_local std::vector<MatchGrid> grids;
+    thread_local std::vector<double> lattice_sums;
+    grids.resize(std::max(grids.size(), scans.size()));
     Eigen::Vector2d v = start.velocity;
     double total = 0.0;  // the summed match of the scans so far at v
     // [m/s], of the wide search
@@ -283,9 +416,17 @@ Candidate Refine(const std::vector<const IndexedCloud*>& scans, const ObjectPoin
         };
         // Hill climbing on the lattice of `step` within n steps of v: to the best of the eight
         // neighbours while one is better: as good as the exhaustive lattice (17 x 17 sums) on
-        // PandaSet, for less (docs/ACCURACY.md).
+        // PandaSet, for less (docs/ACCURACY.md). Neighbourhoods of successive moves overlap, so
+        // each lattice point's sum is kept once computed.
+        const int side = 2 * n + 1;
+        lattice_sums.assign(size_t(side) * size_t(side), std::numeric_limits<double>::quiet_NaN());
+        auto sum_on_lattice = [&](const Eigen::Vector2i& c) {
+            double& kept = lattice_sums[size_t(c.y() + n) * size_t(side) + size_t(c.x() + n)];
+            if (std::isnan(kept)) kept = sum_at(v + step * c.cast<double>());
+            return kept;
+        };
         Eigen::Vector2i at(0, 0);
-        double best_sum = sum_at(v);
+        double best_sum = sum_on_lattice(at);
         for (int moves = 0; moves < 4 * n + 4; ++moves) {
             Eigen::Vector2i next = at;
             double next_sum = best_sum;
@@ -295,7 +436,7 @@ Candidate Refine(const std::vector<const IndexedCloud*>& scans, const ObjectPoin
                     if ((dx == 0 && dy == 0) || std::abs(c.x()) > n || std::abs(c.y()) > n) {
                         continue;
                     }
-                    const double sum = sum_at(v + step * c.cast<double>());
+                    const double sum = sum_on_lattice(c);
                     if (sum > next_sum) next_sum = sum, next = c;
                 }
             }
