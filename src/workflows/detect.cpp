@@ -99,13 +99,22 @@ FrameDetections DetectFrame(const Frame& frame, size_t frame_index, const Detect
     return out;
 }
 
-std::vector<IndexedCloud> PastClouds(const Frame& frame) {
+std::vector<IndexedCloud> PastClouds(const Frame& frame, const HeightBand& band) {
     const Transform T_lidar_global = frame.T_global_lidar.inverse(Eigen::Isometry);
     std::vector<IndexedCloud> past;
     for (const PastScan& scan : frame.past_scans) {
         const Transform T_lidar_past = T_lidar_global * scan.T_global_lidar;
         Points moved = (T_lidar_past.linear().cast<float>() * scan.points).colwise() +
                        T_lidar_past.translation().cast<float>();
+        // Kept in place, in order: NaN points stay (the index leaves them out).
+        Eigen::Index kept = 0;
+        for (Eigen::Index i = 0; i < moved.cols(); ++i) {
+            const double z = moved(2, i);
+            if (z < band.z0 || z > band.z1) continue;
+            if (kept != i) moved.col(kept) = moved.col(i);
+            ++kept;
+        }
+        moved.conservativeResize(3, kept);
         past.emplace_back(std::move(moved), 1e-6 * double(frame.timestamp - scan.timestamp));
     }
     return past;
@@ -139,9 +148,18 @@ std::vector<ScanVelocity> ScanVelocitiesOf(const Frame& frame, const std::vector
         return out;
     }
     const IndexedCloud current(frame.points);
-    const std::vector<IndexedCloud> past = PastClouds(frame);
     // The road under each box: a box's own bottom may lie below it.
     const GroundPlane ground = FitGroundPlane(frame.points, ground_config);
+    std::vector<Box3D> moving;
+    std::vector<double> grounds(boxes.size()), moving_grounds;
+    for (size_t i = 0; i < boxes.size(); ++i) {
+        grounds[i] = GroundHeightUnder(ground, ground_config, boxes[i].center);
+        if (max_speeds[i] <= 0.0) continue;
+        moving.push_back(boxes[i]);
+        moving_grounds.push_back(grounds[i]);
+    }
+    const std::vector<IndexedCloud> past =
+        PastClouds(frame, ScanHeightBand(moving, moving_grounds, config));
     const Eigen::Matrix2d R_global_lidar = frame.T_global_lidar.linear().topLeftCorner<2, 2>();
     for (size_t i = 0; i < boxes.size(); ++i) {
         // A walker's or a cycle's top is most of what the sensor sees of it; a vehicle's roof
@@ -149,8 +167,7 @@ std::vector<ScanVelocity> ScanVelocitiesOf(const Frame& frame, const std::vector
         ScanMotionConfig box_config = config;
         if (!SegmentationOf(classes[i]).vehicle) box_config.top_clearance = 0.0;
         const ScanMotion motion =
-            EstimateScanMotion(current, boxes[i], past, max_speeds[i], box_config,
-                               GroundHeightUnder(ground, ground_config, boxes[i].center));
+            EstimateScanMotion(current, boxes[i], past, max_speeds[i], box_config, grounds[i]);
         out[i].match = motion.match;
         out[i].points = motion.scans > 0 ? motion.points : -1;
         if (motion.known) out[i].velocity_global = R_global_lidar * motion.velocity;

@@ -116,8 +116,9 @@ struct DetectRunResult {
 int MergeDuplicates(const DuplicateConfig& config, std::vector<DetectedObject>* objects);
 
 /// The frame's past scans moved into its LiDAR frame (ego motion removed: the world stands
-/// still), each with its age before the frame [s], for EstimateScanMotion.
-std::vector<IndexedCloud> PastClouds(const Frame& frame);
+/// still), each with its age before the frame [s], for EstimateScanMotion; only their points
+/// within `band` once moved (ScanHeightBand of the boxes to measure: the rest is never read).
+std::vector<IndexedCloud> PastClouds(const Frame& frame, const HeightBand& band = {});
 
 /// What step 5a measured for one box.
 struct ScanVelocity {

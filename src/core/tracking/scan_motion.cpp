@@ -88,9 +88,8 @@ std::vector<Eigen::Vector2f> VoxelSubsample(const std::vector<Eigen::Vector2f>& 
     return kept;
 }
 
-ObjectPoints GatherObject(const IndexedCloud& current, const Box3D& box,
-                          const ScanMotionConfig& config, double ground_height) {
-    ObjectPoints object;
+/// The heights of the box's points that are matched.
+HeightBand ObjectBand(const Box3D& box, const ScanMotionConfig& config, double ground_height) {
     // The band starts above the ground, when that is above the box's bottom: a box whose bottom
     // lies below the road takes in the road's scan rings, which are circles around the sensor and
     // so match best when moving with it (a parked truck read at the ego's 10 m/s). A plane far
@@ -99,11 +98,21 @@ ObjectPoints GatherObject(const IndexedCloud& current, const Box3D& box,
     if (std::isfinite(ground_height) && ground_height > ground) {
         ground = std::min(ground_height, ground + config.max_ground_lift);
     }
-    object.z0 = ground + config.ground_clearance;
+    HeightBand band;
+    band.z0 = ground + config.ground_clearance;
     // Only a top below the sensor (the LiDAR frame's origin) is seen from above.
-    object.z1 = config.top_clearance > 0.0 && box.Top() < 0.0
-                    ? std::max(object.z0 + kMinScanBand, box.Top() - config.top_clearance)
-                    : box.Top() + config.box_margin;
+    band.z1 = config.top_clearance > 0.0 && box.Top() < 0.0
+                  ? std::max(band.z0 + kMinScanBand, box.Top() - config.top_clearance)
+                  : box.Top() + config.box_margin;
+    return band;
+}
+
+ObjectPoints GatherObject(const IndexedCloud& current, const Box3D& box,
+                          const ScanMotionConfig& config, double ground_height) {
+    ObjectPoints object;
+    const HeightBand band = ObjectBand(box, config, ground_height);
+    object.z0 = band.z0;
+    object.z1 = band.z1;
     const double c = std::cos(box.yaw), s = std::sin(box.yaw);
     const double half_l = 0.5 * box.l + config.box_margin, half_w = 0.5 * box.w + config.box_margin;
     const double reach = std::hypot(half_l, half_w);
@@ -489,6 +498,34 @@ void Validate(const ScanMotionConfig& c, double max_speed) {
 }
 
 }  // namespace
+
+HeightBand ScanHeightBand(const std::vector<Box3D>& boxes,
+                          const std::vector<double>& ground_heights,
+                          const ScanMotionConfig& config) {
+    if (!ground_heights.empty() && ground_heights.size() != boxes.size()) {
+        throw std::invalid_argument("ScanHeightBand: one ground height per box, or none");
+    }
+    HeightBand band{std::numeric_limits<double>::infinity(),
+                    -std::numeric_limits<double>::infinity()};
+    const ScanMotionConfig without_top = [&] {
+        ScanMotionConfig c = config;
+        c.top_clearance = 0.0;
+        return c;
+    }();
+    for (size_t i = 0; i < boxes.size(); ++i) {
+        const Box3D& box = boxes[i];
+        if (!std::isfinite(box.Bottom()) || !std::isfinite(box.Top())) continue;
+        const double ground =
+            ground_heights.empty() ? std::numeric_limits<double>::quiet_NaN() : ground_heights[i];
+        // The band with the top clearance and without: the union holds either.
+        for (const ScanMotionConfig* c : {&config, &without_top}) {
+            const HeightBand b = ObjectBand(box, *c, ground);
+            band.z0 = std::min(band.z0, b.z0);
+            band.z1 = std::max(band.z1, b.z1);
+        }
+    }
+    return band;
+}
 
 ScanMotion EstimateScanMotion(const IndexedCloud& current, const Box3D& box,
                               const std::vector<IndexedCloud>& past, double max_speed,

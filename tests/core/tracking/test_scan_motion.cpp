@@ -109,6 +109,51 @@ TEST(ScanMotion, RecoversKnownVelocitiesFromTenHertzScans) {
     }
 }
 
+TEST(ScanMotion, PastScansCutToTheBoxesHeightBandGiveTheSameVelocities) {
+    const std::vector<Eigen::Vector2d> starts = {{8.0, -4.0}, {-10.0, 4.0}, {15.0, 5.0}};
+    const std::vector<Eigen::Vector2d> vel = {{12.0, 0.0}, {-1.5, 0.8}, {0.0, 0.0}};
+    const std::vector<double> ages = {0.1, 0.2, 0.3};
+    const IndexedCloud now(Scan(starts, vel, 0.0, 7));
+    std::vector<Box3D> boxes;
+    for (const Eigen::Vector2d& s : starts) boxes.push_back(CarBox(s.x(), s.y()));
+    // A box sunk 0.4 m into the road, whose band the ground under it lifts.
+    boxes[1].center.z() -= 0.4;
+    const std::vector<double> road(boxes.size(), -1.8);
+    const HeightBand band = ScanHeightBand(boxes, road);
+    EXPECT_GT(band.z0, -1.8) << "the road is outside every box's band";
+    // Without the ground's heights the sunk box's band reaches below the road.
+    EXPECT_LT(ScanHeightBand(boxes).z0, -1.8);
+    EXPECT_THROW(ScanHeightBand(boxes, {-1.8}), std::invalid_argument);
+    EXPECT_LT(band.z1, 1.0);
+    std::vector<IndexedCloud> whole = PastScans(starts, vel, ages), cut;
+    for (const IndexedCloud& scan : whole) {
+        Points kept(3, 0);
+        for (Eigen::Index i = 0; i < scan.points().cols(); ++i) {
+            const double z = scan.points()(2, i);
+            if (z < band.z0 || z > band.z1) continue;
+            kept.conservativeResize(3, kept.cols() + 1);
+            kept.col(kept.cols() - 1) = scan.points().col(i);
+        }
+        EXPECT_LT(kept.cols(), scan.points().cols() / 2) << "most of a scan is road";
+        cut.emplace_back(kept, scan.age());
+    }
+    for (size_t i = 0; i < boxes.size(); ++i) {
+        const ScanMotion a = EstimateScanMotion(now, boxes[i], whole, 30.0, {}, -1.8);
+        const ScanMotion b = EstimateScanMotion(now, boxes[i], cut, 30.0, {}, -1.8);
+        EXPECT_TRUE(a.known) << "car " << i;
+        EXPECT_EQ(a.known, b.known) << "car " << i;
+        EXPECT_EQ(a.velocity, b.velocity) << "car " << i;
+        EXPECT_EQ(a.match, b.match) << "car " << i;
+        EXPECT_EQ(a.still_match, b.still_match) << "car " << i;
+        EXPECT_EQ(a.points, b.points) << "car " << i;
+    }
+    // No finite box: an empty band.
+    Box3D bad = boxes[0];
+    bad.center.z() = std::numeric_limits<double>::quiet_NaN();
+    const HeightBand none = ScanHeightBand({bad});
+    EXPECT_GT(none.z0, none.z1);
+}
+
 TEST(ScanMotion, OneScanOrTwentyHertzSweepsAlsoGiveTheVelocity) {
     const std::vector<Eigen::Vector2d> starts = {{6.0, -5.0}};
     const std::vector<Eigen::Vector2d> vel = {{-9.0, 0.5}};

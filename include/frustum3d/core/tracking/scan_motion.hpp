@@ -113,6 +113,22 @@ ScanMotion EstimateScanMotion(const IndexedCloud& current, const Box3D& box,
                               const ScanMotionConfig& config = {},
                               double ground_height = std::numeric_limits<double>::quiet_NaN());
 
+/// Heights [m]: z0 <= z <= z1.
+struct HeightBand {
+    double z0 = -std::numeric_limits<double>::infinity();
+    double z1 = std::numeric_limits<double>::infinity();
+};
+
+/// The heights from which EstimateScanMotion reads the past scans for any of `boxes`, each with
+/// its `ground_heights` entry (as EstimateScanMotion's ground_height; empty: all unknown), under
+/// `config` with or without its top clearance: a past point outside this band never changes a
+/// velocity, so the scans may leave it out (the ground, mostly). Non-finite boxes are left out;
+/// no box gives an empty band (z0 > z1). Throws std::invalid_argument unless ground_heights is
+/// empty or has one entry per box.
+HeightBand ScanHeightBand(const std::vector<Box3D>& boxes,
+                          const std::vector<double>& ground_heights = {},
+                          const ScanMotionConfig& config = {});
+
 template <typename Visit>
 void IndexedCloud::ForEachNear(double x0, double y0, double x1, double y1, Visit&& visit) const {
     if (nx_ == 0 || !(x1 >= x0) || !(y1 >= y0)) return;
