@@ -46,8 +46,9 @@ const Frame& CachedFrame(bool synthetic) {
     return synthetic ? synth : pandaset;
 }
 
-// Per object: every annotated car of the frame with at least 10 points, in turn.
-void BM_ScanMotionPerCar(benchmark::State& state, bool synthetic) {
+// Per object: every annotated car of the frame with at least 10 points, in turn; `exhaustive`:
+// the wide search without its branch and bound (the same velocities).
+void BM_ScanMotionPerCar(benchmark::State& state, bool synthetic, bool exhaustive = false) {
     const Frame& frame = CachedFrame(synthetic);
     if (frame.points.cols() == 0) {
         state.SkipWithError("../shared PandaSet absent");
@@ -59,10 +60,12 @@ void BM_ScanMotionPerCar(benchmark::State& state, bool synthetic) {
     for (const Annotation& a : frame.annotations) {
         if (a.detection_class == "car" && a.num_lidar_pts >= 10) cars.push_back(a.box);
     }
+    ScanMotionConfig config;
+    config.exhaustive_wide_search = exhaustive;
     size_t next = 0;
     int known = 0, runs = 0;
     for (auto _ : state) {
-        const ScanMotion m = EstimateScanMotion(current, cars[next], past, 30.0);
+        const ScanMotion m = EstimateScanMotion(current, cars[next], past, 30.0, config);
         benchmark::DoNotOptimize(m.velocity.data());
         known += m.known;
         ++runs;
@@ -74,8 +77,11 @@ void BM_ScanMotionPerCar(benchmark::State& state, bool synthetic) {
 }
 BENCHMARK_CAPTURE(BM_ScanMotionPerCar, pandaset, false)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_ScanMotionPerCar, synthetic, true)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ScanMotionPerCar, pandaset_exhaustive, false, true)
+    ->Unit(benchmark::kMillisecond);
 
-// Per frame: the past scans moved into the LiDAR frame and indexed, and the frame indexed.
+// Per frame: the past scans moved into the LiDAR frame and indexed (whole: detect keeps only the
+// boxes' height band), and the frame indexed.
 void BM_PastCloudsPerFrame(benchmark::State& state, bool synthetic) {
     const Frame& frame = CachedFrame(synthetic);
     if (frame.points.cols() == 0) {

@@ -330,10 +330,10 @@ struct LatticeBlock {
 };
 
 /// The wide search's lattice points (indices within +-steps, displacements within the reach)
-/// in blocks of kBlock x kBlock, each with a bound from `dilated`; blocks that hold no point or
-/// bound nothing above 0 are left out. Sorted by bound, largest first.
+/// in blocks of kBlock x kBlock, each with a bound from `dilated`; blocks that hold no point, or
+/// (unless keep_all) bound nothing above 0, are left out. Sorted by bound, largest first.
 std::vector<LatticeBlock> BoundedBlocks(const MatchGrid& dilated, const ObjectPoints& object,
-                                        int steps, double step, double reach) {
+                                        int steps, double step, double reach, bool keep_all) {
     constexpr int kBlock = 4;
     std::vector<LatticeBlock> blocks;
     const auto nearest = [](int i0, int i1) { return i0 > 0 ? i0 : i1 < 0 ? -i1 : 0; };
@@ -345,7 +345,7 @@ std::vector<LatticeBlock> BoundedBlocks(const MatchGrid& dilated, const ObjectPo
             if (closest > reach + 0.5 * step) continue;
             b.bound = dilated.ClampedMeanMatch(object.coarse, 0.5 * step * (b.ix0 + b.ix1),
                                                0.5 * step * (b.iy0 + b.iy1));
-            if (b.bound > 0.0) blocks.push_back(b);
+            if (b.bound > 0.0 || keep_all) blocks.push_back(b);
         }
     }
     std::stable_sort(
@@ -368,13 +368,14 @@ std::vector<Candidate> WideSearch(const IndexedCloud& newest, const ObjectPoints
     const int side = 2 * steps + 1;
     // A block's shifts lie within 1.5 steps of its centre: reads within that plus two cells.
     grid.Dilate(int(std::ceil(1.5 * step / config.cell)) + 2, &dilated);
-    const std::vector<LatticeBlock> blocks = BoundedBlocks(dilated, object, steps, step, reach);
+    const std::vector<LatticeBlock> blocks =
+        BoundedBlocks(dilated, object, steps, step, reach, config.exhaustive_wide_search);
     const double apart = 0.5 / newest.age();
     // Below this the bound's float sum may round under the match it bounds.
     constexpr double kBoundSlack = 1e-4;
     std::vector<Scanned> all;
     for (size_t b = 0; b < blocks.size(); ++b) {
-        if (b > 0 && ((b & (b - 1)) == 0 || b % 16 == 0)) {
+        if (!config.exhaustive_wide_search && b > 0 && ((b & (b - 1)) == 0 || b % 16 == 0)) {
             const std::vector<Candidate> kept = KeepApart(all, config.candidates, apart);
             if (int(kept.size()) == config.candidates &&
                 kept.back().match > blocks[b].bound + kBoundSlack) {

@@ -154,6 +154,38 @@ TEST(ScanMotion, PastScansCutToTheBoxesHeightBandGiveTheSameVelocities) {
     EXPECT_GT(none.z0, none.z1);
 }
 
+TEST(ScanMotion, TheBoundedWideSearchFindsWhatTheExhaustiveOneFinds) {
+    // Moving cars among parked look-alikes: the wide search's landscape has many near-equal
+    // peaks, where a bound that prunes a winner would change the answer.
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> speed(-14.0, 14.0), place(-20.0, 20.0);
+    std::vector<Eigen::Vector2d> starts, vel;
+    for (int i = 0; i < 12; ++i) {
+        starts.emplace_back(place(rng), place(rng) / 2.0);
+        vel.emplace_back(i % 3 == 0 ? Eigen::Vector2d::Zero()
+                                    : Eigen::Vector2d(speed(rng), speed(rng) / 4.0));
+    }
+    const IndexedCloud now(Scan(starts, vel, 0.0, 7));
+    ScanMotionConfig exhaustive;
+    exhaustive.exhaustive_wide_search = true;
+    for (const std::vector<double>& ages :
+         {std::vector<double>{0.1, 0.2, 0.3}, std::vector<double>{0.2}}) {
+        const std::vector<IndexedCloud> past = PastScans(starts, vel, ages);
+        for (size_t i = 0; i < starts.size(); ++i) {
+            const Box3D box = CarBox(starts[i].x(), starts[i].y());
+            for (const int candidates : {1, 2, 4}) {
+                ScanMotionConfig bounded;
+                bounded.candidates = exhaustive.candidates = candidates;
+                const ScanMotion a = EstimateScanMotion(now, box, past, 30.0, bounded);
+                const ScanMotion b = EstimateScanMotion(now, box, past, 30.0, exhaustive);
+                EXPECT_EQ(a.known, b.known) << "car " << i;
+                EXPECT_EQ(a.velocity, b.velocity) << "car " << i << ", " << candidates;
+                EXPECT_EQ(a.match, b.match) << "car " << i << ", " << candidates;
+            }
+        }
+    }
+}
+
 TEST(ScanMotion, OneScanOrTwentyHertzSweepsAlsoGiveTheVelocity) {
     const std::vector<Eigen::Vector2d> starts = {{6.0, -5.0}};
     const std::vector<Eigen::Vector2d> vel = {{-9.0, 0.5}};

@@ -88,6 +88,10 @@ struct ScanMotionConfig {
     /// vehicle drives by, its scans see other parts of a parked car, whose points then match
     /// a little better slid along the car's side.
     double still_margin = 0.02;
+    /// The wide search evaluates every displacement of its lattice, without the branch and
+    /// bound that skips those that cannot win: the same result, slower (the reference for
+    /// tests and benchmarks).
+    bool exhaustive_wide_search = false;
 };
 
 /// An object's velocity from past scans.
