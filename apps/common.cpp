@@ -4,13 +4,19 @@
 
 #include <cmath>
 #include <cstdio>
-#include <limits>
-#include <set>
 
-#include "frustum3d/proposals/detection_files.hpp"
+#include "frustum3d/datasets/dataset_options.hpp"
+#include "frustum3d/detectors2d/proposal_source_options.hpp"
+#include "frustum3d/proposals/proposal_options.hpp"
+#include "frustum3d/workflows/run_options.hpp"
 
 namespace frustum3d::cli {
+namespace {
 
+using Kind = OptionSpec::Kind;
+
+// Refuses "nan" and "inf", which CLI11's Range and NonNegativeNumber let through (a NaN fails
+// both of Range's comparisons).
 const CLI::Validator& FiniteNumber() {
     static const CLI::Validator validator(
         [](std::string& text) {
@@ -23,146 +29,110 @@ const CLI::Validator& FiniteNumber() {
     return validator;
 }
 
-void DatasetArgs::Register(CLI::App* command, bool with_filters) {
-    command->add_option("--dataset", dataset, "Dataset format")
-        ->required()
-        ->check(CLI::IsMember({"kitti", "nuscenes"}));
-    command->add_option("--dataroot", dataroot, "Dataset root folder")
-        ->required()
-        ->check(CLI::ExistingDirectory);
-    command
-        ->add_option("--version", version,
-                     "nuScenes version folder (v1.0-mini, v1.0-trainval, ...)")
-        ->capture_default_str();
-    auto* split_option = command->add_option(
-        "--split", split,
-        "nuScenes: mini_train, mini_val, train, val, test or a splits.json key; KITTI: training "
-        "(default) or testing");
-    command->add_option("--scenes", scenes, "Explicit nuScenes scene names (comma separated)")
-        ->delimiter(',')
-        ->excludes(split_option);
-    command
-        ->add_option("--time-part", time_part,
-                     "nuScenes: only this part of each scene in time, by experiment --protocol "
-                     "time's rule (the first 80 % of the samples train, 5 dropped, the rest test; "
-                     "val-train / val-test split the train part again)")
-        ->check(CLI::IsMember(TimePartNames()));
-    if (!with_filters) return;
-    command
-        ->add_option("--classes", classes,
-                     classes.empty() ? "Detection classes to keep, e.g. car,truck (default all)"
-                                     : "Detection classes to keep, e.g. car,truck")
-        ->delimiter(',')
-        ->capture_default_str();
-    command
-        ->add_option("--min-visibility", min_visibility,
-                     "Keep nuScenes visibility level >= this (1-4)")
-        ->check(CLI::Range(0, 4));
-    command
-        ->add_option("--min-lidar-points", min_lidar_points,
-                     "Keep annotations with num_lidar_pts >= this")
-        ->check(CLI::NonNegativeNumber);
-    command
-        ->add_option("--max-distance", max_distance,
-                     "Keep annotations within this BEV range of the LiDAR [m] (0 = all)")
-        ->check(CLI::NonNegativeNumber);
-}
-
-DatasetOptions DatasetArgs::ToOptions() const {
-    DatasetOptions options;
-    options.version = version;
-    options.split = split;
-    options.scenes = scenes;
-    options.time.part = time_part;
-    options.filter.classes = classes;
-    options.filter.min_visibility = min_visibility;
-    options.filter.min_lidar_points = min_lidar_points;
-    options.filter.max_distance =
-        max_distance > 0.0 ? max_distance : std::numeric_limits<double>::infinity();
-    options.past_scans = past_scans;
-    return options;
-}
-
-std::unique_ptr<Dataset> DatasetArgs::Open() const {
-    return OpenDataset(dataset, dataroot, ToOptions());
-}
-
-void ProposalArgs::Register(CLI::App* command) {
-    command
-        ->add_option("--min-depth", config.frustum.min_depth,
-                     "Frustum points must be this far in front of the camera [m]")
-        ->capture_default_str();
-    command
-        ->add_option("--near-plane", config.frustum.near_plane,
-                     "Ground-truth boxes are clipped to this camera depth before projection [m]")
-        ->capture_default_str();
-    command->add_flag("--all-cameras", config.all_cameras,
-                      "One proposal per camera that sees an object (default: the camera with the "
-                      "largest visible 2D box)");
-}
-
-void ProposalSourceArgs::Register(CLI::App* command, const std::string& purpose) {
-    command
-        ->add_option("--proposals", source,
-                     "2D proposal source " + purpose +
-                         ": gt = ground-truth boxes projected into the images; file = "
-                         "--detections; dnn = the YOLO model of --detector on the images "
-                         "(detector boxes are matched to the ground truth by 2D IoU >= 0.5)")
-        ->check(CLI::IsMember({"gt", "file", "dnn"}))
-        ->capture_default_str();
-    command->add_option("--detections", detections,
-                        "--proposals file: a folder of KITTI 2D detection files (<frame>.txt) or "
-                        "a COCO-style results JSON");
-    command->add_option("--detections-format", detections_format, "auto, kitti or coco")
-        ->check(CLI::IsMember({"auto", "kitti", "coco"}))
-        ->capture_default_str();
-    command
-        ->add_option("--detector", detector_files,
-                     "--proposals dnn: Darknet CFG,WEIGHTS or an ONNX file (YOLO family, COCO "
-                     "classes)")
-        ->delimiter(',');
-    command->add_option("--dnn-input-width", dnn.input_width,
-                        "Network input width [px] (0 = the model's); a multiple of 32");
-    command->add_flag("--dnn-fit-aspect", dnn.fit_aspect,
-                      "Input height from the image's aspect ratio (fully convolutional models)");
-    command->add_option("--dnn-confidence", dnn.confidence_threshold, "2D score threshold")
-        ->capture_default_str();
-    command->add_option("--dnn-threads", dnn.threads, "OpenCV threads for the 2D detector")
-        ->capture_default_str();
-    command->add_option("--class-map", class_map,
-                        "Detector class names to ours, e.g. \"motorbike=motorcycle,van=car\" "
-                        "(on top of the COCO and KITTI defaults; \"name=\" drops a name)");
-    command->add_option("--min-score", min_score, "Drop 2D detections below this score")
-        ->capture_default_str();
-}
-
-ProposalSourceOptions ProposalSourceArgs::ToOptions(const GtProposalConfig& gt) const {
-    ProposalSourceOptions options;
-    options.kind = ParseProposalKind(source);
-    options.gt = gt;
-    options.gt.crop_frustums = false;  // the detector crops (and times) the frustums
-    options.detections.crop_frustums = false;
-    options.detections.min_score = min_score;
-    options.class_map = class_map;
-    if (options.kind == ProposalKind::kFile) {
-        if (detections.empty()) throw std::invalid_argument("--proposals file needs --detections");
-        options.file.path = detections;
-        options.file.format = ParseDetectionFileFormat(detections_format);
-        options.file.missing_is_empty = true;
+CLI::Option* AddBound(CLI::App* command, const std::string& flag, OptionFlags::Bound* bound) {
+    const std::string& help = bound->spec.help;
+    switch (bound->spec.kind) {
+        case Kind::kInt:
+            return command->add_option(flag, bound->integer, help);
+        case Kind::kUnsigned:
+            return command->add_option(flag, bound->whole, help);
+        case Kind::kNumber:
+            return command->add_option(flag, bound->number, help);
+        case Kind::kList:
+            return command->add_option(flag, bound->list, help)->delimiter(',');
+        default:
+            return command->add_option(flag, bound->text, help);
     }
-    if (options.kind == ProposalKind::kDnn) {
-        options.dnn = dnn;
-        if (detector_files.size() == 2) {
-            options.dnn.darknet_cfg = detector_files[0];
-            options.dnn.darknet_weights = detector_files[1];
-        } else if (detector_files.size() == 1) {
-            options.dnn.onnx = detector_files[0];
-        } else {
-            throw std::invalid_argument(
-                "--proposals dnn needs --detector CFG,WEIGHTS (Darknet) or --detector MODEL.onnx");
+}
+
+}  // namespace
+
+void OptionFlags::Add(CLI::App* command, const std::vector<OptionSpec>& table) {
+    for (const OptionSpec& spec : table) {
+        Bound& bound = bound_.emplace_back();
+        bound.spec = spec;
+        const std::string flag = "--" + spec.name;
+        if (spec.kind == Kind::kFlag) {
+            bound.option = command->add_flag(flag, bound.flag, spec.help);
+            continue;
+        }
+        CLI::Option* option = bound.option = AddBound(command, flag, &bound);
+        if (!spec.choices.empty()) option->check(CLI::IsMember(spec.choices));
+        if (spec.path == OptionSpec::Path::kDirectory) option->check(CLI::ExistingDirectory);
+        if (spec.path == OptionSpec::Path::kFile) option->check(CLI::ExistingFile);
+        if (spec.path == OptionSpec::Path::kExisting) option->check(CLI::ExistingPath);
+        if (spec.check == OptionSpec::Check::kNonNegative) option->check(CLI::NonNegativeNumber);
+        if (spec.check == OptionSpec::Check::kPositive) option->check(CLI::PositiveNumber);
+        if (spec.check == OptionSpec::Check::kRange && spec.kind == Kind::kNumber) {
+            const CLI::Validator range = CLI::Range(spec.min, spec.max);
+            option->check(spec.finite ? range & FiniteNumber() : range);
+        } else if (spec.check == OptionSpec::Check::kRange) {
+            option->check(CLI::Range(int(spec.min), int(spec.max)));
+        }
+        if (!spec.default_text.empty()) option->default_str(spec.default_text);
+        if (spec.required) option->required();
+        if (!spec.excludes.empty()) option->excludes("--" + spec.excludes);
+    }
+}
+
+OptionValues OptionFlags::Values() const {
+    OptionValues values;
+    for (const Bound& bound : bound_) {
+        if (bound.option->count() == 0) continue;
+        std::vector<std::string>& texts = values[bound.spec.name];
+        char number[32];
+        switch (bound.spec.kind) {
+            case Kind::kText:
+                texts = {bound.text};
+                break;
+            case Kind::kInt:
+                texts = {std::to_string(bound.integer)};
+                break;
+            case Kind::kUnsigned:
+                texts = {std::to_string(bound.whole)};
+                break;
+            case Kind::kNumber:
+                std::snprintf(number, sizeof(number), "%.17g", bound.number);
+                texts = {number};
+                break;
+            case Kind::kFlag:
+                texts = {bound.flag ? "true" : "false"};
+                break;
+            case Kind::kList:
+                texts = bound.list;
+                break;
         }
     }
-    return options;
+    return values;
+}
+
+void DatasetFlags::Register(CLI::App* command, const std::vector<std::string>& classes,
+                            const std::string& purpose) {
+    RegisterDataset(command, classes);
+    RegisterSources(command, purpose);
+}
+
+void DatasetFlags::RegisterDataset(CLI::App* command, const std::vector<std::string>& classes) {
+    flags.Add(command, DatasetOptionTable(true, classes));
+    flags.Add(command, GtProposalOptionTable());
+    classes_ = classes;
+}
+
+void DatasetFlags::RegisterSources(CLI::App* command, const std::string& purpose) {
+    flags.Add(command, ProposalSourceOptionTable(purpose));
+}
+
+DatasetRun DatasetFlags::Run(std::unique_ptr<ProposalSource>* source, bool always_source) const {
+    const OptionValues values = flags.Values();
+    DatasetOptions base;
+    base.filter.classes = classes_;
+    DatasetRun run = DatasetRunOf(values, base);
+    const ProposalSourceOptions options = ProposalSourceOptionsOf(values, run.proposals);
+    if (always_source || options.kind != ProposalKind::kGroundTruth) {
+        *source = MakeProposalSource(options);
+        run.source = source->get();
+    }
+    return run;
 }
 
 ProgressBar::ProgressBar(std::string label)
@@ -182,6 +152,10 @@ void ProgressBar::Update(size_t done, size_t total) {
     std::fprintf(stderr, "\r%s [%.*s%*s] %zu/%zu", label_.c_str(), filled,
                  "########################################", kWidth - filled, "", done, total);
     std::fflush(stderr);
+}
+
+std::function<void(size_t, size_t)> ProgressBar::Callback() {
+    return [this](size_t done, size_t total) { Update(done, total); };
 }
 
 }  // namespace frustum3d::cli

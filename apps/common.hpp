@@ -1,60 +1,58 @@
 #pragma once
-// Options and helpers shared by the frustum3d commands.
+// What the frustum3d commands share: flags made from the library's option tables, the run's
+// dataset and proposal flags, and a progress bar.
 
 #include <CLI/CLI.hpp>
+#include <deque>
 #include <memory>
 #include <string>
 #include <vector>
 
-#include "frustum3d/datasets/dataset.hpp"
 #include "frustum3d/detectors2d/proposal_sources.hpp"
-#include "frustum3d/proposals/proposal.hpp"
+#include "frustum3d/io/option_table.hpp"
 #include "frustum3d/workflows/run.hpp"
-#include "frustum3d/workflows/workflows.hpp"
 
 namespace frustum3d::cli {
 
-/// --dataset, --dataroot, --version, --split, --scenes and the annotation filters.
-struct DatasetArgs {
-    std::string dataset;
-    std::string dataroot;
-    std::string version = "v1.0-mini";
-    std::string split;
-    std::vector<std::string> scenes;
-    std::string time_part;
-    std::vector<std::string> classes;
-    int min_visibility = 0;
-    int min_lidar_points = 0;
-    double max_distance = 0.0;   // 0 = no limit
-    PastScanOptions past_scans;  // not an option of every command: detect's --past-scans
+/// The --name flags of option tables on one command (help, default, kind, range, checks), and
+/// the values given, for the table's functions (DatasetOptionsOf, DetectJobOf, ...).
+class OptionFlags {
+  public:
+    void Add(CLI::App* command, const std::vector<OptionSpec>& table);
+    OptionValues Values() const;
 
-    /// Adds the options; `with_filters` false leaves out the annotation filters (for commands
-    /// that need every annotation, such as evaluate).
-    void Register(CLI::App* command, bool with_filters = true);
-    DatasetOptions ToOptions() const;
-    std::unique_ptr<Dataset> Open() const;
+    struct Bound {
+        OptionSpec spec;
+        CLI::Option* option = nullptr;
+        std::string text;
+        int integer = 0;
+        uint64_t whole = 0;
+        double number = 0.0;
+        bool flag = false;
+        std::vector<std::string> list;
+    };
+
+  private:
+    std::deque<Bound> bound_;  // stable addresses: CLI11 writes into them
 };
 
-/// --min-depth, --near-plane, --all-cameras.
-struct ProposalArgs {
-    GtProposalConfig config;
-    void Register(CLI::App* command);
-};
+/// The flags of the dataset, its ground-truth proposals and the proposal source (observe, train,
+/// eval, experiment, detect, view), with the command's own tables added after them.
+struct DatasetFlags {
+    OptionFlags flags;
 
-/// --proposals gt|file|dnn and the options of the file and dnn sources.
-struct ProposalSourceArgs {
-    std::string source = "gt";
-    std::string detections;
-    std::string detections_format = "auto";
-    std::vector<std::string> detector_files;
-    std::string class_map;
-    double min_score = 0.0;
-    Detector2DConfig dnn;
+    /// `classes`: --classes' default; `purpose` completes --proposals' help. Register is
+    /// RegisterDataset (the dataset and its ground-truth proposals), then RegisterSources.
+    void Register(CLI::App* command, const std::vector<std::string>& classes,
+                  const std::string& purpose);
+    void RegisterDataset(CLI::App* command, const std::vector<std::string>& classes);
+    void RegisterSources(CLI::App* command, const std::string& purpose);
+    /// The run of the values given (DatasetRunOf); a proposal source made into `source` (always
+    /// with `always_source`, else only when not gt).
+    DatasetRun Run(std::unique_ptr<ProposalSource>* source, bool always_source = false) const;
 
-    void Register(CLI::App* command, const std::string& purpose);
-    /// The source's options; `gt` carries the ground-truth proposal settings. Detector proposals
-    /// are matched to the ground truth (2D IoU >= 0.5) and never cropped (the detector crops).
-    ProposalSourceOptions ToOptions(const GtProposalConfig& gt) const;
+  private:
+    std::vector<std::string> classes_;
 };
 
 /// A one-line progress bar on stderr, drawn only when stderr is a terminal.
@@ -63,23 +61,14 @@ class ProgressBar {
     explicit ProgressBar(std::string label);
     ~ProgressBar();
     void Update(size_t done, size_t total);
+    /// Update as a callback.
+    std::function<void(size_t, size_t)> Callback();
 
   private:
     std::string label_;
     bool enabled_;
     int last_permille_ = -1;
 };
-
-/// `evaluate`: scores a results file (nuScenes submission or KITTI label folder; `format` empty
-/// = the dataset's) against `data`'s ground truth, prints the official table and writes the
-/// summary (`out`) and curves (`details`), saying so unless `announce` is false. Returns the table.
-std::string EvaluateResults(const DatasetArgs& data, const std::string& results,
-                            const std::string& format, const std::string& out,
-                            const std::string& details, bool announce = true);
-
-/// Refuses "nan" and "inf", which CLI11's Range and NonNegativeNumber let through (a NaN fails
-/// both of Range's comparisons).
-const CLI::Validator& FiniteNumber();
 
 void RegisterInfo(CLI::App* app);
 void RegisterFixture(CLI::App* app);

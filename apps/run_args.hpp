@@ -10,7 +10,6 @@
 
 #include "common.hpp"
 #include "frustum3d/io/detector_options.hpp"
-#include "frustum3d/viz/eval_outputs.hpp"
 
 namespace frustum3d::cli {
 
@@ -38,39 +37,18 @@ struct DetectorArgs {
     };
     std::vector<Named> named_;  // one per DetectorOptions(), in order; text is --name's value
 
-    bool Given(const std::string& name) const;
-    /// The assignments of the options given, in the table's order.
-    std::vector<std::string> GivenAssignments() const;
+    /// The options given (name, text), in the table's order.
+    std::vector<std::pair<std::string, std::string>> GivenOptions() const;
 };
 
 /// Options shared by observe, train, eval and experiment: the dataset, its proposals, the
 /// paper's filters and the threads.
 struct RunArgs {
-    DatasetArgs data;
-    ProposalArgs proposals;
-    ProposalSourceArgs sources;
-    bool paper_filters = false;
-    int threads = 0;
+    DatasetFlags data;
 
     void Register(CLI::App* command);
     /// The run (a proposal source made into `source` when not gt).
-    DatasetRun Run(std::unique_ptr<ProposalSource>* source) const;
+    DatasetRun Run(std::unique_ptr<ProposalSource>* source) const { return data.Run(source); }
 };
-
-/// The counts of an observed run (and the proposal source's notes) on stderr.
-void PrintObserved(const DatasetRun& run, const CollectResult& result, size_t instances);
-
-/// ObserveRun with a progress bar, and its counts (and the proposal source's notes) on stderr.
-CollectResult Observe(const DatasetRun& run, const Dataset& dataset, const Detector& detector,
-                      const CollectOptions& options = {});
-
-/// Says which classes training skipped (per-class models).
-void PrintSkipped(const Detector& detector);
-
-/// The right cluster's share on `set` ("eval", "test").
-void PrintClusterChoice(const char* set, const EvalResult& eval);
-
-/// What WriteEvalOutputs wrote, one line each.
-void PrintWritten(const WrittenEvalOutputs& written);
 
 }  // namespace frustum3d::cli

@@ -3,14 +3,23 @@
 
 #include <pybind11/stl.h>
 
+#include <cstdio>
 #include <limits>
 
 #include "binding.hpp"
+#include "frustum3d/datasets/dataset_options.hpp"
 #include "frustum3d/proposals/proposal.hpp"
 #include "frustum3d/workflows/detect.hpp"
 
 namespace frustum3d::python {
 namespace {
+
+// A number as text that reads back to the same double.
+std::string NumberText(double value) {
+    char text[32];
+    std::snprintf(text, sizeof(text), "%.17g", value);
+    return text;
+}
 
 // A read-only view of `count` rows of `columns` floats at `data`, kept alive by `owner`.
 py::array_t<float> FloatView(const float* data, Eigen::Index count, py::ssize_t columns,
@@ -276,17 +285,21 @@ std::shared_ptr<PyDataset> Open(const std::string& name, py::handle root,
     auto d = std::make_shared<PyDataset>();
     d->name = name;
     d->root = PathOf(root);
-    d->options.version = version;
-    d->options.split = split;
-    d->options.scenes = std::move(scenes);
-    d->options.time.part = time_part;
-    d->options.filter.classes = std::move(classes);
-    d->options.filter.min_visibility = min_visibility;
-    d->options.filter.min_lidar_points = min_lidar_points;
+    // The CLI's options by the same names (DatasetOptionsOf): only max_distance None is absent.
+    OptionValues values = {{"version", {version}},
+                           {"split", {split}},
+                           {"scenes", std::move(scenes)},
+                           {"time-part", {time_part}},
+                           {"classes", std::move(classes)},
+                           {"min-visibility", {std::to_string(min_visibility)}},
+                           {"min-lidar-points", {std::to_string(min_lidar_points)}},
+                           {"past-scans", {std::to_string(past_scans)}},
+                           {"past-scan-age", {NumberText(past_scan_age)}}};
     if (!max_distance.is_none()) {
-        d->options.filter.max_distance = CastOf<double>(max_distance, "max_distance", "a number");
+        values["max-distance"] = {
+            NumberText(CastOf<double>(max_distance, "max_distance", "a number"))};
     }
-    d->options.past_scans = {past_scans, past_scan_age};
+    d->options = DatasetOptionsOf(values);
     py::gil_scoped_release release;
     d->dataset = OpenDataset(d->name, d->root, d->options);
     return d;

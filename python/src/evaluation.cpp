@@ -4,6 +4,7 @@
 #include <pybind11/stl.h>
 
 #include "binding.hpp"
+#include "frustum3d/datasets/dataset_options.hpp"
 #include "frustum3d/workflows/results.hpp"
 
 namespace frustum3d::python {
@@ -53,20 +54,20 @@ void BindEvaluation(py::module_& m) {
         "evaluate_nuscenes",
         [](py::handle dataset, py::handle results, py::object version, py::object split,
            py::object scenes, py::object time_part, bool return_details) {
-            DatasetOptions options;
+            OptionValues values;  // the CLI's names (DatasetOptionsOf)
             if (!version.is_none()) {
-                options.version = CastOf<std::string>(version, "version", "a str");
+                values["version"] = {CastOf<std::string>(version, "version", "a str")};
             }
-            if (!split.is_none()) options.split = CastOf<std::string>(split, "split", "a str");
+            if (!split.is_none()) values["split"] = {CastOf<std::string>(split, "split", "a str")};
             if (!scenes.is_none()) {
-                options.scenes =
+                values["scenes"] =
                     CastOf<std::vector<std::string>>(scenes, "scenes", "a list of names");
             }
             if (!time_part.is_none()) {
-                options.time.part = CastOf<std::string>(time_part, "time_part", "a str");
+                values["time-part"] = {CastOf<std::string>(time_part, "time_part", "a str")};
             }
-            const bool given =
-                !version.is_none() || !split.is_none() || !scenes.is_none() || !time_part.is_none();
+            const DatasetOptions options = DatasetOptionsOf(values);
+            const bool given = !values.empty();
             return Score("nuscenes", dataset, results, options, given, return_details);
         },
         py::arg("dataset"), py::arg("results"), py::kw_only(), py::arg("version") = py::none(),
@@ -80,9 +81,10 @@ void BindEvaluation(py::module_& m) {
     m.def(
         "evaluate_kitti",
         [](py::handle dataset, py::handle results, py::object split) {
-            DatasetOptions options;
-            if (!split.is_none()) options.split = CastOf<std::string>(split, "split", "a str");
-            return Score("kitti", dataset, results, options, !split.is_none(), false);
+            OptionValues values;
+            if (!split.is_none()) values["split"] = {CastOf<std::string>(split, "split", "a str")};
+            return Score("kitti", dataset, results, DatasetOptionsOf(values), !values.empty(),
+                         false);
         },
         py::arg("dataset"), py::arg("results"), py::kw_only(), py::arg("split") = py::none(),
         "`frustum3d evaluate --format kitti`: scores a folder of KITTI label files with scores "

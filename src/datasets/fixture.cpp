@@ -422,4 +422,17 @@ void WriteTinyNuScenesFixture(const std::string& dataroot, const TinyFixtureOpti
     staged.Commit();
 }
 
+std::vector<OptionSpec> FixtureOptionTable() {
+    return {
+        Required(TextOption("out", "Dataset root to write (replaced as a whole once complete)")),
+        UnsignedOption("seed", "Random seed", std::to_string(TinyFixtureOptions{}.seed)),
+    };
+}
+
+TinyFixtureOptions FixtureOptionsOf(const OptionValues& values) {
+    TinyFixtureOptions options;
+    options.seed = UnsignedOf(values, "seed", options.seed);
+    return options;
+}
+
 }  // namespace frustum3d

@@ -336,6 +336,50 @@ DetectorConfig WithOptions(DetectorConfig config,
     return WithSettings(std::move(config), assignments);
 }
 
+DetectorConfig ConfigOfOptions(bool paper,
+                               const std::vector<std::pair<std::string, std::string>>& given) {
+    DetectorConfig config = WithOptions(paper ? DetectorConfig::Paper() : DetectorConfig{}, given);
+    if (config.frame == ObjectFrame::kObject) return config;
+    const auto is_given = [&given](const std::string& name) {
+        return std::any_of(given.begin(), given.end(),
+                           [&name](const auto& option) { return option.first == name; });
+    };
+    if (!is_given("front-check-points")) config.front_choice.min_points = 0;
+    if (!is_given("axis-check-points")) config.axis_choice.min_points = 0;
+    for (const char* growth : {"front-check-reach", "front-check-link", "front-check-grow-height",
+                               "front-check-grow-all"}) {
+        if (is_given(growth)) {
+            throw std::invalid_argument("--" + std::string(growth) +
+                                        " needs --frame object (the front check's)");
+        }
+    }
+    return config;
+}
+
+std::string GroupTitle(DetectorOption::Group group) {
+    switch (group) {
+        case Group::kSegmentation:
+            return "Steps 1-2: frustum, ground, DBSCAN";
+        case Group::kFeatures:
+            return "Step 3: features";
+        case Group::kRegression:
+            return "Step 4: learners and the box checks";
+        case Group::kModels:
+            return "Models";
+    }
+    return "Detector";
+}
+
+std::string Refusal(const DetectorOption& option, const std::string& text) {
+    try {
+        WithSettings(DetectorConfig{}, {AssignmentOf(option, text)});
+    } catch (const std::invalid_argument& e) {
+        const std::string message = e.what(), named = "--" + option.name + " ";
+        return message.starts_with(named) ? message.substr(named.size()) : message;
+    }
+    return {};
+}
+
 bool IsTrainingSetting(const std::string& path) {
     for (const char* prefix :
          {"regression/", "scorer/learner/", "box_fit/", "projection_fit/", "axis_choice/"}) {

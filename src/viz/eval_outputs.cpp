@@ -42,4 +42,43 @@ WrittenEvalOutputs WriteEvalOutputs(const EvalOutputs& outputs, const RunInfo& i
     return written;
 }
 
+std::string DescribeWritten(const WrittenEvalOutputs& written) {
+    std::string text;
+    if (!written.metrics.empty()) {
+        text += "wrote " + written.metrics + " (and " + written.objects + ")\n";
+        text += "wrote the gallery " + written.gallery + "\n";
+    }
+    if (!written.report_index.empty()) {
+        text += "wrote the report " + written.report_index +
+                " (with metrics.json, its objects and gallery)\n";
+    }
+    return text;
+}
+
+ResultsEvaluation WriteDetectReport(const DatasetRun& run, const DetectOutcome& outcome,
+                                    const Detector& detector, const std::string& results,
+                                    const std::string& dir) {
+    StagedFolder staged(dir);
+    const std::string staging = staged.path();
+    ReportInputs inputs;
+    DatasetOptions unfiltered = run.options;  // the official evaluation needs every annotation
+    unfiltered.filter = AnnotationFilter{};
+    const bool nuscenes = outcome.format == "nuscenes";
+    if (nuscenes) {
+        inputs.nuscenes_summary_json = staging + "/nuscenes_summary.json";
+        inputs.nuscenes_details_json = staging + "/nuscenes_details.json";
+    }
+    const std::string summary =
+        nuscenes ? inputs.nuscenes_summary_json : staging + "/kitti_summary.json";
+    const ResultsEvaluation evaluation =
+        EvaluateResultsTo(*OpenDataset(run.name, run.root, unfiltered), results, outcome.format,
+                          summary, inputs.nuscenes_details_json);
+    if (!nuscenes) inputs.evaluation_text = evaluation.table;  // nuScenes: tables instead
+    inputs.gallery_dir = staging + "/frames.gallery";
+    RenderDetectionGallery(*outcome.dataset, detector, outcome.run, inputs.gallery_dir);
+    WriteReport(inputs, staging);
+    staged.Commit();
+    return evaluation;
+}
+
 }  // namespace frustum3d

@@ -217,4 +217,16 @@ ResultsEvaluation EvaluateResultsFile(const Dataset& dataset, const std::string&
     throw std::invalid_argument("unknown results format '" + format + "' (nuscenes, kitti)");
 }
 
+ResultsEvaluation EvaluateResultsTo(const Dataset& dataset, const std::string& results,
+                                    const std::string& format, const std::string& out,
+                                    const std::string& details) {
+    ResultsEvaluation evaluation =
+        EvaluateResultsFile(dataset, results, format.empty() ? dataset.Name() : format);
+    if (!out.empty()) WriteFileAtomic(out, evaluation.summary_json);
+    if (!details.empty() && !evaluation.details_json.empty()) {
+        WriteFileAtomic(details, evaluation.details_json);
+    }
+    return evaluation;
+}
+
 }  // namespace frustum3d

@@ -24,6 +24,10 @@ std::string PathOf(const std::string& assignment) {
 
 }  // namespace
 
+std::unique_ptr<Dataset> OpenDataset(const DatasetRun& run) {
+    return OpenDataset(run.name, run.root, run.options);
+}
+
 RunInfo InfoOf(const DatasetRun& run, const std::string& protocol) {
     RunInfo info;
     info.dataset = run.name;

@@ -4,6 +4,9 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
+
+#include "frustum3d/io/option_table.hpp"
 
 namespace frustum3d {
 
@@ -25,5 +28,9 @@ struct TinyFixtureOptions {
 /// Files are written through a temporary name and a rename. The same options give the same bytes.
 /// Throws DatasetError when a file cannot be written, std::invalid_argument for bad options.
 void WriteTinyNuScenesFixture(const std::string& dataroot, const TinyFixtureOptions& options = {});
+
+/// `fixture`'s options (option_table.hpp): --out and --seed.
+std::vector<OptionSpec> FixtureOptionTable();
+TinyFixtureOptions FixtureOptionsOf(const OptionValues& values);
 
 }  // namespace frustum3d

@@ -47,4 +47,14 @@ struct DatasetStatsConfig {
 DatasetStats ComputeDatasetStats(const Dataset& dataset, const DatasetStatsConfig& config,
                                  const std::function<void(size_t, size_t)>& progress = {});
 
+/// What `info` prints: the statistics of `dataset` (its name) at `root` as a table.
+std::string DatasetStatsText(const DatasetStats& stats, const std::string& dataset,
+                             const std::string& root);
+
+/// What `info --json` writes: {"dataset", "dataroot", "version" (nuScenes), "split", "scenes",
+/// "scene_names", "samples", "lidar_points", "annotations", "categories", "proposals",
+/// "annotations_unseen", "frustum_points", "frustum_points_in_box"}.
+std::string DatasetStatsJson(const DatasetStats& stats, const std::string& dataset,
+                             const std::string& root, const DatasetOptions& options);
+
 }  // namespace frustum3d

@@ -66,6 +66,20 @@ std::string ValueKind(const DetectorOption& option);
 DetectorConfig WithOptions(DetectorConfig config,
                            const std::vector<std::pair<std::string, std::string>>& options);
 
+/// DetectorConfig{} (`paper`: DetectorConfig::Paper()) with the named options given applied
+/// (WithOptions) and the object frame's rule: in another frame the front and axis checks are
+/// off unless their options are given (CheckDetectorConfig then refuses them), and the front
+/// check's growth options (which serve it) are refused with std::invalid_argument.
+DetectorConfig ConfigOfOptions(bool paper,
+                               const std::vector<std::pair<std::string, std::string>>& given);
+
+/// The title of the group in help texts ("Step 3: features").
+std::string GroupTitle(DetectorOption::Group group);
+
+/// Why `text` is refused for the option (empty: it is not): its own rule, then the setting's
+/// type against the schema. The message does not name the option.
+std::string Refusal(const DetectorOption& option, const std::string& text);
+
 /// Whether training from an observation store may change the setting at `path`: step 4's
 /// learners and encodings, the box fit, the 2D-3D constraint, the axis check and the class
 /// minimum. Steps 1-3 ran when the store was observed, so everything else is fixed by it.

@@ -5,7 +5,9 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
+#include "frustum3d/io/option_table.hpp"
 #include "frustum3d/synth/lidar.hpp"
 #include "frustum3d/synth/scene.hpp"
 
@@ -39,6 +41,11 @@ struct SynthSummary {
     int64_t bytes = 0;  ///< of the sample files (point clouds and images)
     double scene_s = 0.0, lidar_s = 0.0, render_s = 0.0, encode_s = 0.0, write_s = 0.0;
 };
+
+/// `synth`'s options (option_table.hpp): --out, --scenes, --samples-per-scene, --sweeps,
+/// --seed, --version, --train-scenes, --annotation-range, --no-images and --threads.
+std::vector<OptionSpec> SynthOptionTable();
+SynthOptions SynthOptionsOf(const OptionValues& values);
 
 /// Writes DATAROOT/VERSION/*.json, DATAROOT/samples/LIDAR_TOP/*.pcd.bin,
 /// DATAROOT/samples/CAM_*/*.png and DATAROOT/sweeps/LIDAR_TOP/*.pcd.bin. Throws

@@ -1,12 +1,14 @@
 #pragma once
 // What `eval --out/--report` and `experiment --out/--report` write for one evaluated set: the
 // metrics JSON, the per-object records beside it, a gallery of its best, median and worst
-// objects and, with a report folder, the HTML report.
+// objects and, with a report folder, the HTML report; and `detect --report`'s report.
 
 #include <string>
 #include <vector>
 
 #include "frustum3d/workflows/metrics_report.hpp"
+#include "frustum3d/workflows/results.hpp"
+#include "frustum3d/workflows/run.hpp"
 #include "frustum3d/workflows/workflows.hpp"
 
 namespace frustum3d {
@@ -28,5 +30,16 @@ WrittenEvalOutputs WriteEvalOutputs(const EvalOutputs& outputs, const RunInfo& i
                                     const EvalResult& eval, const Detector& detector,
                                     const Dataset& dataset,
                                     const std::vector<const ObjectRecord*>& objects);
+
+/// What was written, one line each ("wrote ...").
+std::string DescribeWritten(const WrittenEvalOutputs& written);
+
+/// `detect --report`: the official evaluation of the results file `results` against every
+/// annotation of the run's dataset (its filters off) and an HTML report with pictures of the
+/// frames, in `dir` (which appears whole or not at all, with the evaluation's summary JSON).
+/// Returns the evaluation, for the caller to print its table and note.
+ResultsEvaluation WriteDetectReport(const DatasetRun& run, const DetectOutcome& outcome,
+                                    const Detector& detector, const std::string& results,
+                                    const std::string& dir);
 
 }  // namespace frustum3d

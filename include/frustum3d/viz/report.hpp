@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "frustum3d/datasets/dataset.hpp"
+#include "frustum3d/io/option_table.hpp"
 #include "frustum3d/workflows/detect.hpp"
 #include "frustum3d/workflows/workflows.hpp"
 
@@ -43,6 +44,12 @@ struct ReportInputs {
     std::string nuscenes_details_json;  ///< optional: `evaluate --details` (PR curves)
     std::string evaluation_text;        ///< optional: an official table as printed (KITTI)
 };
+
+/// `report`'s options (option_table.hpp): --metrics, --objects, --gallery, --nuscenes-summary,
+/// --nuscenes-details and --out, and the inputs they name. Throws std::invalid_argument when
+/// none of --metrics, --nuscenes-summary and --gallery is given (nothing to report).
+std::vector<OptionSpec> ReportOptionTable();
+ReportInputs ReportInputsOf(const OptionValues& values);
 
 /// The files a metrics JSON has beside it (`m.json` -> `m.objects.json`, `m.gallery`).
 std::string ObjectsPathFor(const std::string& metrics_json);

@@ -5,12 +5,15 @@
 // viewer/ and docs/VIEWER.md). Nothing in the page fetches anything: it works offline.
 
 #include <cstddef>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "frustum3d/core/detector/detector.hpp"
+#include "frustum3d/datasets/dataset.hpp"
 #include "frustum3d/datasets/frame.hpp"
+#include "frustum3d/io/option_table.hpp"
 #include "frustum3d/proposals/proposal.hpp"
 #include "frustum3d/workflows/detect.hpp"
 
@@ -69,5 +72,25 @@ std::string ViewerPage(const std::string& scene_json, const std::string& title);
 /// The viewer as a section of another page (the report): a block, the data and the script.
 /// Throws std::runtime_error when !ViewerAvailable().
 std::string ViewerSection(const std::string& scene_json);
+
+/// `view`'s options beyond the dataset's and its proposals' (option_table.hpp): --model,
+/// --sample, --frame, --max-points, --wedge-range, --image-width, --no-images and --out.
+std::vector<OptionSpec> ViewOptionTable();
+
+/// What WriteFrameView wrote, for the caller to report.
+struct WrittenFrameView {
+    size_t index = 0;  ///< the frame's index in the dataset
+    std::string token;
+    size_t objects = 0, bytes = 0;
+    int merged = 0;                       ///< duplicate boxes merged (as detect does)
+    std::map<std::string, int> unserved;  ///< proposals per class without a model
+};
+
+/// `view`: the frame of --sample (a nuScenes sample token or a KITTI frame id) or --frame
+/// (default 0) of `dataset` as a 3D page at --out, with `detector`'s boxes on `propose`'s
+/// proposals (`detect` false: the proposals observed alone). Throws std::invalid_argument for a
+/// frame the dataset does not have, std::runtime_error when !ViewerAvailable().
+WrittenFrameView WriteFrameView(const Dataset& dataset, const Detector& detector, bool detect,
+                                const ProposalFunction& propose, const OptionValues& values);
 
 }  // namespace frustum3d

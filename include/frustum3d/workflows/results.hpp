@@ -57,4 +57,10 @@ struct ResultsEvaluation {
 ResultsEvaluation EvaluateResultsFile(const Dataset& dataset, const std::string& results,
                                       const std::string& format);
 
+/// `evaluate`: EvaluateResultsFile (format empty: the dataset's), the summary written to `out`
+/// and the curves (nuScenes) to `details` when they are not empty.
+ResultsEvaluation EvaluateResultsTo(const Dataset& dataset, const std::string& results,
+                                    const std::string& format, const std::string& out,
+                                    const std::string& details);
+
 }  // namespace frustum3d

@@ -1,11 +1,12 @@
 #pragma once
 // One run API for the CLI (apps/) and the Python module: a dataset run's options in one struct,
-// and what `observe`, `train` (from a dataset or from observation stores), `eval` and
-// `experiment` do with them. Nothing here prints; results carry what the callers report.
+// and what `observe`, `train` (from a dataset or from observation stores), `eval`, `experiment`
+// and `detect` do with them. Nothing here prints; results carry what the callers report.
 
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,7 @@
 #include "frustum3d/io/observation_store.hpp"
 #include "frustum3d/proposals/proposal.hpp"
 #include "frustum3d/proposals/proposal_source.hpp"
+#include "frustum3d/workflows/detect.hpp"
 #include "frustum3d/workflows/metrics_report.hpp"
 #include "frustum3d/workflows/workflows.hpp"
 
@@ -33,6 +35,9 @@ struct DatasetRun {
     /// ground truth projected into the images. Must outlive the run's calls.
     const ProposalSource* source = nullptr;
 };
+
+/// OpenDataset of the run's dataset with its options.
+std::unique_ptr<Dataset> OpenDataset(const DatasetRun& run);
 
 /// The run as the metrics JSON records it (`protocol`: "eval", the split's description).
 RunInfo InfoOf(const DatasetRun& run, const std::string& protocol);
@@ -146,5 +151,39 @@ struct Experiment {
 Experiment RunExperiment(const Dataset& dataset, const CollectResult& observed,
                          const ProtocolConfig& protocol, const std::vector<TrainingSample>& extra,
                          Detector* detector);
+
+/// The classes a model serves ("car,truck" in its record) when `options` names none.
+DatasetOptions WithModelClasses(DatasetOptions options, const TrainingRecord& record);
+
+/// `detect`'s settings beyond the dataset and its proposals (run_options.hpp's DetectJobOf).
+struct DetectJob {
+    DetectRunConfig config;
+    std::string format;   ///< "nuscenes" | "kitti"; empty: the dataset's
+    std::string out;      ///< the results file (nuscenes) or folder (kitti), written whole
+    std::string tracks;   ///< also the tracks as a nuScenes tracking submission (empty: none)
+    std::string report;   ///< a report folder (viz/eval_outputs.hpp's WriteDetectReport)
+    bool history = true;  ///< a time part's earlier samples run first as the tracker's history
+    PastScanOptions past_scans{5, PastScanOptions{}.max_age};  ///< config.scan_velocity's
+};
+
+/// The job's results format on the run's dataset. Throws std::invalid_argument, before any data
+/// is read, for a format of another dataset, --tracks without nuScenes results or tracking, and
+/// --heading-votes without tracking.
+std::string CheckDetectJob(const DatasetRun& run, const DetectJob& job);
+
+/// `detect`: `detector` on every frame of the run's dataset (opened with the job's past scans)
+/// from `source`'s proposals of the run's classes, tracked as the job says (a time part's tracks
+/// start with the scene: with `history`, its earlier samples run first and only the part's are
+/// kept), and the results (and tracks) written.
+struct DetectOutcome {
+    std::unique_ptr<Dataset> dataset;  ///< the dataset detected on
+    DetectRunResult run;
+    std::string format;              ///< the results' format
+    int history_frames = 0;          ///< earlier samples run as the tracker's history
+    std::vector<std::string> notes;  ///< for the user (e.g. heading votes without front check)
+};
+DetectOutcome DetectOnDataset(DatasetRun run, const Detector& detector,
+                              const ProposalSource& source, const DetectJob& job,
+                              const std::function<void(size_t, size_t)>& progress = {});
 
 }  // namespace frustum3d
