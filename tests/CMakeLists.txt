@@ -8,7 +8,8 @@ include(GoogleTest)
 #   frustum3d_test_support      core: ../shared, scratch folders, whole files, a forward camera
 #   frustum3d_test_support_io   io and up: DatasetErrorOf
 #   frustum3d_test_support_cli  RunCli, the frustum3d binary of this build tree (no library)
-add_library(frustum3d_test_support STATIC support/testing_support.cpp)
+add_library(frustum3d_test_support STATIC support/testing_support.cpp support/scan_scenes.cpp
+            support/detector_scenes.cpp)
 target_include_directories(frustum3d_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(frustum3d_test_support PUBLIC frustum3d_core GTest::gtest)
 target_compile_definitions(frustum3d_test_support PUBLIC
@@ -117,19 +118,14 @@ foreach(name test_cli test_bad_input test_viewer test_output_failures test_soak)
     add_dependencies(${name} frustum3d)
 endforeach()
 
-# Outside tests/cli/, a test that runs the binary: the CLI's warning on impossible values, and a
-# long detect killed mid-run.
-foreach(name test_plausibility test_staged_output)
+# Outside tests/cli/, a test that runs the binary: the CLI's warning on impossible values, a long
+# detect killed mid-run, and workflows on the simulator's datasets (written by `frustum3d synth`).
+foreach(name test_plausibility test_staged_output test_synth_workflows)
     target_link_libraries(${name} PRIVATE frustum3d_test_support_cli)
     add_dependencies(${name} frustum3d)
 endforeach()
 
 # Tests that still link a layer above their folder's, until their cases move (issue 38, item 6).
-target_link_libraries(test_detector PRIVATE frustum3d_io)
-target_link_libraries(test_class_models PRIVATE frustum3d_io)
-target_link_libraries(test_esf PRIVATE frustum3d_datasets)
-target_link_libraries(test_synth PRIVATE frustum3d_workflows)
-target_link_libraries(test_scan_motion PRIVATE frustum3d_workflows)
 
 # The viewer's browser test clicks through the DevTools protocol with Node (found with npm).
 target_compile_definitions(test_viewer PRIVATE FRUSTUM3D_NODE="${FRUSTUM3D_NODE}"

@@ -1,9 +1,10 @@
 // The simulator: known answers of the ray caster and the renderer on an isolated car, the detector
 // on simulated returns, the written dataset through the project's loader (tokens, counts,
-// visibility), determinism, and a detector trained and tested on simulated scenes.
+// visibility) and determinism (a detector trained and tested on simulated scenes, and the sweeps'
+// motion through the workflow: tests/workflows/test_synth_workflows.cpp).
 //
 // Labels beside unit (tests/CMakeLists.txt; gtest patterns, ':' between):
-// ctest-label slow: SynthWriter.EverySeedWritesADataset:SynthTraining.*
+// ctest-label slow: SynthWriter.EverySeedWritesADataset
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -28,8 +29,6 @@
 #include "frustum3d/synth/lidar.hpp"
 #include "frustum3d/synth/render.hpp"
 #include "frustum3d/synth/writer.hpp"
-#include "frustum3d/workflows/detect.hpp"
-#include "frustum3d/workflows/workflows.hpp"
 #include "testing_support.hpp"
 
 namespace frustum3d::synth {
@@ -521,41 +520,8 @@ TEST(SynthWriter, SweepsChainBeforeEachKeyframeAndShowTheTrafficsMotion) {
         EXPECT_FALSE(frame.past_scans[0].T_global_lidar.isApprox(frame.T_global_lidar, 1e-12) &&
                      frame.past_scans[3].T_global_lidar.isApprox(frame.T_global_lidar, 1e-12));
     }
-    // The sweeps show each annotated car's motion: its points against them give the
-    // annotations' velocity (moving) or none (parked), so poses, times and objects agree.
+    // The sweeps show each annotated car's motion (tests/workflows/test_synth_workflows.cpp).
     const Frame frame = dataset.LoadFrame(2);
-    const IndexedCloud now(frame.points);
-    const std::vector<IndexedCloud> past = PastClouds(frame);
-    const Eigen::Matrix2d R_lidar_global =
-        frame.T_global_lidar.linear().transpose().topLeftCorner<2, 2>();
-    int moving = 0, still = 0;
-    for (const Annotation& a : frame.annotations) {
-        if (a.detection_class != "car" || a.num_lidar_pts < 100 || !a.velocity_global.allFinite())
-            continue;
-        const ScanMotion m = EstimateScanMotion(now, a.box, past, 30.0);
-        ASSERT_TRUE(m.known) << a.token;
-        const Eigen::Vector2d truth = R_lidar_global * a.velocity_global;
-        EXPECT_LT((m.velocity - truth).norm(), 0.5) << a.token << ": " << truth.transpose();
-        (truth.norm() > 1.0 ? moving : still) += 1;
-    }
-    EXPECT_GT(moving, 0);
-    EXPECT_GT(still, 0);
-    // The same through the workflow's ScanVelocitiesOf; a frame without past scans measures
-    // nothing, and the boxes need one class each.
-    const auto dense =
-        std::find_if(frame.annotations.begin(), frame.annotations.end(), [](const Annotation& a) {
-            return a.detection_class == "car" && a.num_lidar_pts >= 100 &&
-                   a.velocity_global.allFinite();
-        });
-    ASSERT_NE(dense, frame.annotations.end());
-    const Box3D car = dense->box;
-    const std::vector<ScanVelocity> global = ScanVelocitiesOf(frame, {car}, {"car"});
-    ASSERT_EQ(global.size(), 1u);
-    EXPECT_LT((global[0].velocity_global - dense->velocity_global).norm(), 0.5);
-    Frame alone = frame;
-    alone.past_scans.clear();
-    EXPECT_FALSE(ScanVelocitiesOf(alone, {car}, {"car"})[0].velocity_global.allFinite());
-    EXPECT_THROW(ScanVelocitiesOf(frame, {car}, {}), std::invalid_argument);
     // A sweep file that is absent (a keyframe-only copy) ends the chain there, without an error.
     fs::remove(frame.past_scans[2].lidar_path);
     EXPECT_EQ(dataset.LoadFrame(2).past_scans.size(), 2u);
@@ -585,56 +551,6 @@ TEST(SynthWriter, PngFilesAreValid) {
     EXPECT_EQ(png.substr(1, 3), "PNG");
     EXPECT_EQ(png.substr(png.size() - 8, 4), "IEND");
     EXPECT_THROW(EncodePalettePng(pixels, 8, 3, Palette()), std::invalid_argument);
-}
-
-}  // namespace
-}  // namespace frustum3d::synth
-
-namespace frustum3d::synth {
-namespace {
-
-// Train on 14 simulated scenes, test on 6 others (cars, the paper's instance filters: visibility
-// 4 and >= 100 points). Many scenes of few samples: the samples of one scene show the same cars,
-// so scene diversity is what generalises (6 scenes x 10 samples reach only ~0.45; see the report
-// in the branch's history). The statistics features generalise better than ESF here. On these
-// straight simulated roads seen by one fixed sensor, absolute LiDAR coordinates are a strong prior:
-// the LiDAR frame reaches 0.6, the object frame (the default, which carries over to other sensors
-// and bearings) 0.57.
-TEST(SynthTraining, HeldOutScenesReachMeanIou06) {
-    const fs::path dir = testing::ScratchDir("synth_training");
-    SynthOptions options;
-    options.seed = 4;
-    options.num_scenes = 20;
-    options.samples_per_scene = 5;
-    options.write_images = false;
-    options.threads = 2;
-    WriteSyntheticNuScenes(dir.string(), options);
-    DatasetOptions dataset_options;
-    dataset_options.version = "v1.0-synth";
-    dataset_options.filter.classes = {"car"};
-    const NuScenesDataset dataset(dir.string(), dataset_options);
-    std::vector<std::string> train, test;
-    for (int s = 0; s < options.num_scenes; ++s)
-        (s < 14 ? train : test).push_back(SynthSceneName(s));
-    for (const ObjectFrame frame : {ObjectFrame::kLidar, ObjectFrame::kObject}) {
-        DetectorConfig config =
-            frame == ObjectFrame::kLidar ? DetectorConfig().InLidarFrame() : DetectorConfig();
-        config.features.blocks = {"statistics", "ray"};
-        config.regression.threads = 2;
-        Detector detector(config);
-        InstanceFilter filter;
-        filter.paper = true;
-        const CollectResult collected =
-            CollectObjects(dataset, detector, GtProposalConfig{}, filter, 2);
-        const ObjectSplit split = SplitByScene(collected.objects, train, test);
-        ASSERT_GT(split.test.size(), 100u);
-        TrainDetector(split.train, &detector);
-        const EvalResult result = EvaluateDetector(detector, split.test, collected.times);
-        const bool lidar = frame == ObjectFrame::kLidar;
-        RecordProperty(lidar ? "lidar_frame_iou3d_mean" : "object_frame_iou3d_mean",
-                       std::to_string(result.metrics.iou3d_mean));
-        EXPECT_GE(result.metrics.iou3d_mean, lidar ? 0.6 : 0.55) << (lidar ? "lidar" : "object");
-    }
 }
 
 }  // namespace

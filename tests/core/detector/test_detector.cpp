@@ -1,117 +1,30 @@
 // The composed pipeline on synthetic frames whose answer is known: ground + cars seen by one
 // camera. Steps 1-3 must isolate the car; a trained detector must recover boxes of held-out cars;
-// a model file must reproduce the detector exactly and reject damaged files.
+// (the model file and the observation store reproducing it: tests/io/test_detector_files.cpp).
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <limits>
-#include <nlohmann/json.hpp>
 #include <optional>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "detector_scenes.hpp"
 #include "frustum3d/core/detector/detector.hpp"
 #include "frustum3d/core/geometry/object_frame.hpp"
-#include "frustum3d/io/errors.hpp"
-#include "frustum3d/io/model_file.hpp"
-#include "frustum3d/io/observation_store.hpp"
 #include "testing_support.hpp"
 
 namespace frustum3d {
 namespace {
 
+using testing::FastConfig;
 using testing::ForwardCamera;  // 1600x900, f = 1000, at the origin
-
-struct SyntheticFrame {
-    Points points;
-    Box3D car;
-    int car_points_above_ground_band = 0;  ///< car points the ground removal must keep
-};
-
-// Samples the box's surface every `spacing` metres and keeps the points of the faces that look at
-// the sensor (no occlusion); returns how many lie above the ground band (z > -1.7).
-int AddVisibleFaces(const Box3D& car, double spacing, std::vector<Eigen::Vector3f>* points) {
-    int above = 0;
-    const double c = std::cos(car.yaw), s = std::sin(car.yaw);
-    for (double u = -0.5; u <= 0.5; u += spacing / car.l) {
-        for (double v = -0.5; v <= 0.5; v += spacing / car.h) {
-            for (double side : {-1.0, 1.0}) {
-                // Long sides (local y = +-w/2) and short sides (local x = +-l/2).
-                const Eigen::Vector2d long_side(u * car.l, side * car.w / 2);
-                const Eigen::Vector2d short_side(side * car.l / 2, u * car.w);
-                for (const auto& local : {long_side, short_side}) {
-                    const Eigen::Vector3d p(car.center.x() + c * local.x() - s * local.y(),
-                                            car.center.y() + s * local.x() + c * local.y(),
-                                            car.center.z() + v * car.h);
-                    const Eigen::Vector2d outward = local == long_side
-                                                        ? Eigen::Vector2d(-s * side, c * side)
-                                                        : Eigen::Vector2d(c * side, s * side);
-                    if (outward.dot(p.head<2>()) < 0.0) {
-                        points->push_back(p.cast<float>());
-                        above += p.z() > -1.8 + 0.1;
-                    }
-                }
-            }
-        }
-    }
-    return above;
-}
-
-// Ground at z = -1.8 (LiDAR 1.8 m up) and one car whose faces towards the sensor carry points.
-// With `clutter`, a dense 0.5 m block 6 m behind the car, centred on the frustum axis of the
-// car's 2D box: nearer the axis than the car's visible faces, so the nearest-to-axis rule picks it.
-// `centre_xy` places the car instead of drawing its position.
-SyntheticFrame MakeFrame(std::mt19937_64* rng, double spacing = 0.08, bool clutter = false,
-                         double clutter_step = 0.05,
-                         std::optional<Eigen::Vector2d> centre_xy = std::nullopt) {
-    std::uniform_real_distribution<double> dist(8.0, 25.0), lateral(-4.0, 4.0), yaw(-3.0, 3.0),
-        length(3.8, 5.0), width(1.6, 2.0), height(1.4, 1.8);
-    std::normal_distribution<double> noise(0.0, 0.01);
-    SyntheticFrame frame;
-    Box3D& car = frame.car;
-    car.l = length(*rng);
-    car.w = width(*rng);
-    car.h = height(*rng);
-    car.center = {dist(*rng), lateral(*rng), -1.8 + car.h / 2};
-    car.yaw = yaw(*rng);
-    if (centre_xy) car.center.head<2>() = *centre_xy;
-    std::vector<Eigen::Vector3f> points;
-    for (double x = 2.0; x < 40.0; x += 0.25) {
-        for (double y = -15.0; y < 15.0; y += 0.25) {
-            const Eigen::Vector3d p(x, y, -1.8 + noise(*rng));
-            if (!BoxContains(car, p, 0.05)) points.push_back(p.cast<float>());
-        }
-    }
-    frame.car_points_above_ground_band = AddVisibleFaces(car, spacing, &points);
-    const auto box2d = ProjectBoxToImage(car, ForwardCamera());
-    if (clutter && box2d) {
-        const FrustumAxis axis = FrustumAxisOf(ForwardCamera(), *box2d);
-        const Eigen::Vector3d centre = axis.origin + (car.center.norm() + 6.0) * axis.direction;
-        for (double dx = -0.25; dx <= 0.25; dx += clutter_step)
-            for (double dy = -0.25; dy <= 0.25; dy += clutter_step)
-                for (double dz = -0.25; dz <= 0.25; dz += clutter_step)
-                    points.push_back((centre + Eigen::Vector3d(dx, dy, dz)).cast<float>());
-    }
-    frame.points.resize(3, Eigen::Index(points.size()));
-    for (size_t i = 0; i < points.size(); ++i) frame.points.col(Eigen::Index(i)) = points[i];
-    return frame;
-}
-
-DetectorConfig FastConfig() {
-    DetectorConfig config;
-    config.features.esf.samples = 500;
-    config.regression.threads = 2;
-    // The front check on, and with the fixtures' 150 training objects trained: every path runs.
-    config.front_choice.min_points = 10;
-    config.front_choice.min_objects = 100;
-    config.axis_choice.min_objects = 100;  // and the axis check
-    return config;
-}
+using testing::MakeFrame;
+using testing::SyntheticFrame;
+using testing::TrainedDetector;
 
 // A car on a lot 0.85 m above the road the sensor stands on: the frame's plane is the road, so
 // with it the lot's ground stays in the frustum and joins the car's cluster; the local ground
@@ -136,7 +49,7 @@ TEST(Detector, LocalGroundIsolatesACarOnARaisedLot) {
         }
     }
     const size_t first_car_point = points.size();
-    AddVisibleFaces(car, 0.08, &points);
+    testing::AddVisibleFaces(car, 0.08, &points);
     int car_above_band = 0;
     for (size_t i = first_car_point; i < points.size(); ++i)
         car_above_band += points[i].z() > -0.95 + 0.1;
@@ -205,8 +118,8 @@ TEST(Detector, ClusterSplitPartsCarsParkedNoseToTail) {
     far_car.center.x() += near_car.l + 0.8;
     far_car.h = 1.7;  // taller, so its roof shows above the near car
     far_car.center.z() = -1.8 + far_car.h / 2;
-    const int near_points = AddVisibleFaces(near_car, 0.08, &points);
-    AddVisibleFaces(far_car, 0.08, &points);
+    const int near_points = testing::AddVisibleFaces(near_car, 0.08, &points);
+    testing::AddVisibleFaces(far_car, 0.08, &points);
     Points cloud(3, Eigen::Index(points.size()));
     for (size_t i = 0; i < points.size(); ++i) cloud.col(Eigen::Index(i)) = points[i];
     const auto box2d = ProjectBoxToImage(near_car, ForwardCamera());
@@ -437,104 +350,6 @@ TEST(Detector, LearnedRuleFitsTheBoxLearnersOnTheRightCluster) {
     EXPECT_GT(mean_centre_error(false), 3.0);
 }
 
-// The learned detection confidence: frustums whose car left no point (only clutter behind it)
-// must score far below those holding their car, on held-out frames; the model file keeps it, and
-// a file without one ("detection_confidence": null) scores by the point count alone.
-void CheckLearnedConfidence(bool per_class) {
-    std::mt19937_64 rng(5);
-    const PinholeCamera camera = ForwardCamera();
-    DetectorConfig config = FastConfig();
-    if (per_class) config.classes = {"car"};
-    Detector detector(config);
-    // A per-class detector keeps the confidence in its class's model.
-    auto confidence_of = [&](const Detector& d) -> const ClusterScorer& {
-        return d.models().at(0).confidence();
-    };
-    std::vector<ObjectObservation> observations;
-    std::vector<Box3D> boxes;
-    std::vector<bool> hidden;
-    while (observations.size() < 200) {
-        const bool hide = observations.size() % 3 == 2;
-        // The hidden cars' clutter is denser than any car: the point count alone would rank
-        // those frustums first.
-        SyntheticFrame frame = MakeFrame(&rng, 0.08, /*clutter=*/true, hide ? 0.02 : 0.05);
-        const auto box2d = ProjectBoxToImage(frame.car, camera);
-        if (!box2d) continue;
-        if (hide) {  // the car is there (its 2D box) but the LiDAR has none of its points
-            std::vector<Eigen::Index> kept;
-            for (Eigen::Index i = 0; i < frame.points.cols(); ++i) {
-                if (!BoxContains(frame.car, frame.points.col(i).cast<double>(), 0.1))
-                    kept.push_back(i);
-            }
-            frame.points = Points(frame.points(Eigen::all, kept));
-        }
-        const Proposal2D proposal(0, *box2d, 1.0, per_class ? "car" : "");
-        observations.push_back(detector.Observe(frame.points, {camera}, {proposal})[0]);
-        boxes.push_back(frame.car);
-        hidden.push_back(hide);
-    }
-    const size_t n_train = 150;
-    std::vector<const ObjectObservation*> train(n_train);
-    for (size_t i = 0; i < n_train; ++i) train[i] = &observations[i];
-    detector.Fit(train, std::vector<Box3D>(boxes.begin(), boxes.begin() + n_train));
-    ASSERT_TRUE(confidence_of(detector).fitted());
-
-    const auto dir = testing::ScratchDir(per_class ? "confidence_class_model" : "confidence_model");
-    const std::string path = (dir / "model.json").string();
-    SaveModel(path, detector, TrainingRecord{});
-    const Detector loaded = LoadModel(path);
-    std::ifstream in(path);
-    nlohmann::json saved = nlohmann::json::parse(in);
-    // A model trained with nothing to learn the confidence from stores null.
-    nlohmann::json& parts = per_class ? saved.at("class_models").at(0) : saved;
-    ASSERT_FALSE(parts.at("detection_confidence").is_null());
-    parts["detection_confidence"] = nullptr;
-    const std::string old_path = (dir / "without.json").string();
-    std::ofstream(old_path) << saved.dump();
-    const Detector old = LoadModel(old_path);
-    EXPECT_TRUE(confidence_of(loaded).fitted());
-    EXPECT_FALSE(confidence_of(old).fitted());
-
-    std::vector<double> shown_scores, hidden_scores;
-    for (size_t i = n_train; i < observations.size(); ++i) {
-        const Detection d = detector.Regress(observations[i], 1.0);
-        EXPECT_EQ(loaded.Regress(observations[i], 1.0).score, d.score);
-        // Without the confidence: the same box, scored by its point count alone; the confidence
-        // only ever lowers that score, to no less than its floor.
-        const Detection by_points = old.Regress(observations[i], 1.0);
-        EXPECT_EQ(by_points.box.center, d.box.center);
-        EXPECT_GT(by_points.score, 0.5);
-        EXPECT_LE(d.score, by_points.score);
-        EXPECT_GE(d.score, kMinConfidence * by_points.score - 1e-12);
-        (hidden[i] ? hidden_scores : shown_scores).push_back(d.score);
-    }
-    ASSERT_GE(hidden_scores.size(), 10u);
-    int ordered = 0, pairs = 0;
-    for (const double h : hidden_scores) {
-        for (const double v : shown_scores) {
-            ordered += h < v;
-            ++pairs;
-        }
-    }
-    EXPECT_GE(ordered, pairs * 9 / 10) << ordered << " of " << pairs << " pairs ordered";
-    int by_points_ordered = 0;
-    for (size_t i = n_train; i < observations.size(); ++i) {
-        for (size_t j = n_train; j < observations.size(); ++j) {
-            if (hidden[i] && !hidden[j]) {
-                by_points_ordered += old.Regress(observations[i], 1.0).score <
-                                     old.Regress(observations[j], 1.0).score;
-            }
-        }
-    }
-    EXPECT_LE(by_points_ordered, pairs / 10) << "the point count alone should not tell them apart";
-}
-
-TEST(Detector, LearnedConfidenceScoresDownFrustumsWithoutTheirObject) {
-    CheckLearnedConfidence(false);
-}
-
-TEST(Detector, LearnedConfidenceOfAClassModel) { CheckLearnedConfidence(true); }
-
 TEST(Detector, EmptyFrustumAndUntrainedUse) {
     const PinholeCamera camera = ForwardCamera();
     Detector detector(FastConfig());
@@ -547,53 +362,6 @@ TEST(Detector, EmptyFrustumAndUntrainedUse) {
     EXPECT_THROW(detector.Observe(Points(3, 0), {camera}, {{3, {0, 0, 1, 1}, 1}}),
                  std::invalid_argument);
 }
-
-class TrainedDetector : public ::testing::Test {
-  protected:
-    static void SetUpTestSuite() {
-        std::mt19937_64 rng(2);
-        const PinholeCamera camera = ForwardCamera();
-        detector_ = new Detector(FastConfig());
-        auto observe = [&](int n, std::vector<ObjectObservation>* observations,
-                           std::vector<Box3D>* boxes, std::vector<Proposal2D>* proposals,
-                           std::vector<Points>* clouds) {
-            while (int(boxes->size()) < n) {
-                // Every other frame has clutter behind the car (the learned choice's case).
-                SyntheticFrame frame = MakeFrame(&rng, 0.08, boxes->size() % 2 == 1);
-                const auto box2d = ProjectBoxToImage(frame.car, camera);
-                if (!box2d) continue;
-                const Proposal2D proposal{0, *box2d, 1.0};
-                observations->push_back(detector_->Observe(frame.points, {camera}, {proposal})[0]);
-                boxes->push_back(frame.car);
-                proposals->push_back(proposal);
-                clouds->push_back(std::move(frame.points));
-            }
-        };
-        std::vector<Proposal2D> train_proposals;
-        std::vector<Points> train_clouds;
-        observe(150, &train_, &train_boxes_, &train_proposals, &train_clouds);
-        observe(40, &test_, &test_boxes_, &test_proposals_, &test_clouds_);
-        std::vector<const ObjectObservation*> pointers;
-        for (const auto& o : train_) pointers.push_back(&o);
-        detector_->Fit(pointers, train_boxes_);
-    }
-    static void TearDownTestSuite() { delete detector_; }
-
-    static Detector* detector_;
-    static std::vector<ObjectObservation> train_;  // observed by the untrained detector
-    static std::vector<Box3D> train_boxes_;
-    static std::vector<ObjectObservation> test_;
-    static std::vector<Box3D> test_boxes_;
-    static std::vector<Proposal2D> test_proposals_;
-    static std::vector<Points> test_clouds_;
-};
-Detector* TrainedDetector::detector_ = nullptr;
-std::vector<ObjectObservation> TrainedDetector::train_;
-std::vector<Box3D> TrainedDetector::train_boxes_;
-std::vector<ObjectObservation> TrainedDetector::test_;
-std::vector<Box3D> TrainedDetector::test_boxes_;
-std::vector<Proposal2D> TrainedDetector::test_proposals_;
-std::vector<Points> TrainedDetector::test_clouds_;
 
 TEST_F(TrainedDetector, RecoversHeldOutCars) {
     ASSERT_TRUE(detector_->fitted());
@@ -753,48 +521,6 @@ TEST_F(TrainedDetector, LearnedChoiceTakesTheCarWhereTheAxisRuleTakesTheClutter)
     EXPECT_GE(learned_right, with_choice * 9 / 10);
 }
 
-// Training from an observation store: the samples of the training observations, written and read
-// back, fit a detector that predicts exactly what the one fitted on the observations does; also
-// with the box learners fit on the chosen cluster (every candidate described, chosen at Fit).
-TEST_F(TrainedDetector, FitFromAStoreReadBackIsTheSameDetector) {
-    const std::filesystem::path dir = testing::ScratchDir("detector_store");
-    for (const bool on_right : {true, false}) {
-        DetectorConfig config = FastConfig();
-        config.scorer.fit_on_right_cluster = on_right;
-        Detector direct(config);
-        std::vector<const ObjectObservation*> pointers;
-        for (const auto& o : train_) pointers.push_back(&o);
-        direct.Fit(pointers, train_boxes_);
-
-        const Detector untrained(config);
-        ObservationStore store;
-        store.config = config;
-        for (size_t i = 0; i < train_.size(); ++i) {
-            store.objects.push_back(
-                {"scene", "sample", std::to_string(i), "CAM", "car", int64_t(i), 0});
-            store.samples.push_back(untrained.Sample(train_[i], train_boxes_[i]));
-            if (!on_right && !train_[i].candidates.empty()) {
-                EXPECT_EQ(store.samples.back().described.size(), train_[i].candidates.size());
-            }
-        }
-        const std::string path = (dir / (on_right ? "right" : "chosen")).string();
-        WriteObservationStore(path, store);
-        const ObservationStore read = ReadObservationStore(path);
-        Detector from_store(read.config);
-        from_store.Fit(read.samples);
-        // The outlines made the trip: the front check trains from the store too.
-        EXPECT_TRUE(direct.models().front().front_chooser().fitted());
-        EXPECT_TRUE(from_store.models().front().front_chooser().fitted());
-        for (size_t i = 0; i < test_.size(); ++i) {
-            const Box3D a = direct.Regress(test_[i], 1.0).box;
-            const Box3D b = from_store.Regress(test_[i], 1.0).box;
-            EXPECT_EQ(a.center, b.center) << i;
-            EXPECT_EQ(a.yaw, b.yaw) << i;
-            EXPECT_EQ(a.l, b.l) << i;
-        }
-    }
-}
-
 TEST_F(TrainedDetector, EmptyFrustumGetsThePriorBox) {
     ObjectObservation empty;
     empty.empty = true;
@@ -832,132 +558,6 @@ TEST_F(TrainedDetector, TheAxisCheckRecordsWhereTheHeadingCameFrom) {
     EXPECT_GT(from_shape, 0);
     // On the fixture's clean cars the check does not make the axis worse.
     EXPECT_LE(checked_error, learned_error + 0.05 * double(test_.size()));
-}
-
-TEST_F(TrainedDetector, ModelFileReproducesTheDetector) {
-    const auto dir = testing::ScratchDir("model_file");
-    const std::string path = (dir / "model.json").string();
-    TrainingRecord record;
-    record.dataset = "synthetic";
-    record.instances = 150;
-    SaveModel(path, *detector_, record);
-    TrainingRecord loaded_record;
-    const Detector loaded = LoadModel(path, &loaded_record);
-    EXPECT_EQ(loaded_record.dataset, "synthetic");
-    EXPECT_EQ(loaded_record.instances, 150);
-    ASSERT_TRUE(
-        loaded.models().front().scorer().fitted());  // the learned cluster choice is in the file
-    ASSERT_TRUE(detector_->models().front().front_chooser().fitted());
-    ASSERT_TRUE(loaded.models().front().front_chooser().fitted());  // and the front check
-    ASSERT_TRUE(detector_->models().front().axis_chooser().fitted());
-    ASSERT_TRUE(loaded.models().front().axis_chooser().fitted());  // and the axis check
-    int with_margin = 0;
-    for (size_t i = 0; i < test_.size(); ++i) {
-        const Detection d = detector_->Regress(test_[i], 1.0);
-        EXPECT_EQ(loaded.Regress(test_[i], 1.0).heading_source, d.heading_source);
-        EXPECT_NE(d.heading_source, HeadingSource::kPrior);  // every test car has points
-        with_margin += d.front_margin > 0.0;
-        EXPECT_EQ(loaded.Regress(test_[i], 1.0).front_margin, d.front_margin);
-        const Box3D a = d.box;
-        const Box3D b = loaded.Regress(test_[i], 1.0).box;
-        EXPECT_NEAR((a.center - b.center).norm(), 0.0, 1e-9);
-        EXPECT_NEAR(a.yaw, b.yaw, 1e-9);
-        EXPECT_NEAR(a.l, b.l, 1e-9);
-    }
-    EXPECT_GT(with_margin, 0);  // the check ran on the held-out objects
-    // The check's training copies are in the file; a file from before them reads none (they
-    // only shape training) and detects alike.
-    EXPECT_EQ(loaded.config().front_choice.jitter_copies, 2);
-    EXPECT_EQ(loaded.config().front_choice.jitter_along, 0.5);
-    EXPECT_EQ(loaded.config().front_choice.jitter_yaw, 0.15);
-    {
-        std::ifstream saved_in(path);
-        nlohmann::json saved = nlohmann::json::parse(saved_in);
-        for (const char* field :
-             {"jitter_copies", "jitter_along", "jitter_yaw", "jitter_seed", "scan_growth"}) {
-            ASSERT_EQ(saved.at("config").at("front_choice").erase(field), 1u) << field;
-        }
-        const std::string older = (dir / "older.json").string();
-        std::ofstream(older) << saved.dump();
-        const Detector old = LoadModel(older);
-        EXPECT_EQ(old.config().front_choice.jitter_copies, 0);
-        EXPECT_EQ(old.config().front_choice.jitter_along, 0.0);
-        // Before the scan growth: none (its check trained on the frustum's clusters alone).
-        EXPECT_FALSE(old.config().front_choice.scan_growth.enabled());
-        EXPECT_EQ(loaded.config().front_choice.scan_growth.reach, ScanGrowthConfig{}.reach);
-        EXPECT_EQ(loaded.config().front_choice.scan_growth.min_height,
-                  ScanGrowthConfig{}.min_height);
-        for (size_t i = 0; i < test_.size(); ++i) {
-            EXPECT_EQ(old.Regress(test_[i], 1.0).box.yaw, loaded.Regress(test_[i], 1.0).box.yaw);
-        }
-        // Before the axis check (2026-12-25): none, so every axis is the learned one.
-        ASSERT_EQ(saved.erase("axis_chooser"), 1u);
-        ASSERT_EQ(saved.at("config").erase("axis_choice"), 1u);
-        const std::string before_axis = (dir / "before_axis.json").string();
-        std::ofstream(before_axis) << saved.dump();
-        const Detector no_axis = LoadModel(before_axis);
-        EXPECT_EQ(no_axis.config().axis_choice.min_points, 0);
-        EXPECT_FALSE(no_axis.models().front().axis_chooser().fitted());
-        for (size_t i = 0; i < test_.size(); ++i) {
-            EXPECT_EQ(no_axis.Regress(test_[i], 1.0).heading_source, HeadingSource::kLearned);
-        }
-        // Before the local ground (session 21): the cells' settings take their defaults.
-        ASSERT_EQ(saved.at("config").at("ground").erase("local"), 1u);
-        const std::string before_local = (dir / "before_local.json").string();
-        std::ofstream(before_local) << saved.dump();
-        const GroundConfig ground = LoadModel(before_local).config().ground;
-        EXPECT_EQ(ground.method, GroundConfig::Method::kRansac);
-        EXPECT_EQ(ground.local.cell_size, GroundConfig::Local{}.cell_size);
-        EXPECT_EQ(ground.local.max_cell_points, GroundConfig::Local{}.max_cell_points);
-    }
-
-    // Damaged files are clear errors naming the file.
-    std::ifstream in(path);
-    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    auto expect_error = [&](const std::string& content, const std::string& fragment) {
-        const std::string bad = (dir / "bad.json").string();
-        std::ofstream(bad) << content;
-        try {
-            LoadModel(bad);
-            ADD_FAILURE() << "no error for " << fragment;
-        } catch (const DatasetError& e) {
-            EXPECT_NE(std::string(e.what()).find("bad.json"), std::string::npos) << e.what();
-            EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
-        }
-    };
-    expect_error(text.substr(0, text.size() / 2), "not valid JSON");
-    std::string other_version = text;
-    const size_t at =
-        other_version.find("\"format_version\":" + std::to_string(kModelFormatVersion));
-    ASSERT_NE(at, std::string::npos);
-    other_version.replace(at, 18, "\"format_version\":99");
-    expect_error(other_version, "version 99");
-    // An older file (version 3 had no boosted-trees settings) asks to retrain.
-    other_version.replace(at, 19, "\"format_version\":3");
-    expect_error(other_version, "retrain with this build");
-    std::string no_eps = text;
-    no_eps.replace(no_eps.find("\"eps\":"), 6, "\"ep5\":");
-    expect_error(no_eps, "config field 'dbscan/eps' is missing");
-    std::string unknown_learner = text;
-    unknown_learner.replace(unknown_learner.find("\"learner\":\"svr\""), 15, "\"learner\":\"rvs\"");
-    expect_error(unknown_learner, "unknown learner 'rvs'");
-    expect_error("{\"format\":\"something-else\"}", "not a frustum3d model");
-    std::string broken = text;
-    broken.replace(broken.find("\"rho\":"), 6, "\"rh0\":");
-    expect_error(broken, "damaged");
-    // A cluster scorer whose cue scaler lost its values is damaged too.
-    std::string bad_scorer = text;
-    const size_t scorer_at = bad_scorer.find("\"cluster_scorer\":{");
-    ASSERT_NE(scorer_at, std::string::npos);
-    bad_scorer.replace(bad_scorer.find("\"mean\":", scorer_at), 7, "\"maen\":");
-    expect_error(bad_scorer, "damaged");
-    // Local ground cells of no size: refused on loading, not at the first frame.
-    std::string no_cells = text;
-    const size_t cells_at = no_cells.find("\"cell_size\":5.0");
-    ASSERT_NE(cells_at, std::string::npos);
-    no_cells.replace(cells_at, std::string("\"cell_size\":5.0").size(), "\"cell_size\":0.0");
-    expect_error(no_cells, "cell_size");
-    EXPECT_THROW(LoadModel((dir / "missing.json").string()), DatasetError);
 }
 
 }  // namespace

@@ -13,11 +13,15 @@
 #include <vector>
 
 #include "frustum3d/core/tracking/scan_motion.hpp"
-#include "frustum3d/workflows/detect.hpp"
+#include "scan_scenes.hpp"
 #include "testing_support.hpp"
 
 namespace frustum3d {
 namespace {
+
+using testing::CarBox;
+using testing::RoofRingScan;
+using testing::ToPoints;
 
 /// Points on the visible faces of an upright box (x0..x1 along x, y0..y1, z0..z1) at a random
 /// spacing of about `step`: what a scan of a car-sized block holds, sampled anew each scan.
@@ -52,19 +56,6 @@ void AddWorld(std::mt19937* rng, std::vector<Eigen::Vector3f>* out) {
     std::uniform_real_distribution<double> x(-30.0, 30.0), y(-15.0, 15.0), z(-1.8, 1.0);
     for (int i = 0; i < 20000; ++i) out->emplace_back(float(x(*rng)), float(y(*rng)), -1.8f);
     for (int i = 0; i < 4000; ++i) out->emplace_back(float(x(*rng)), 12.0f, float(z(*rng)));
-}
-
-Points ToPoints(const std::vector<Eigen::Vector3f>& v) {
-    Points p(3, Eigen::Index(v.size()));
-    for (size_t i = 0; i < v.size(); ++i) p.col(Eigen::Index(i)) = v[i];
-    return p;
-}
-
-Box3D CarBox(double cx, double cy) {
-    Box3D box;
-    box.center = {cx, cy, -1.05};
-    box.w = 1.8, box.l = 4.5, box.h = 1.5;
-    return box;
 }
 
 /// One scan `age` seconds ago (0: now) with cars at their starts moved by velocity x (-age).
@@ -310,36 +301,6 @@ TEST(ScanMotion, ABoxBelowTheRoadDoesNotReadTheRingsMotion) {
     EXPECT_EQ(EstimateScanMotion(now, low, past, 30.0, no_lift, -1.8).points, without.points);
 }
 
-/// A scan from a sensor at (sensor_x, 0), 1.8 m above the road, of a parked car 3.4 m to its
-/// side: its near side and both ends sampled anew (still), and its roof (0.3 m under the sensor)
-/// as the LiDAR's rings see it: arcs around the sensor, 0.02 rad apart in elevation.
-Points RoofRingScan(double sensor_x, uint32_t seed) {
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<double> u(0.0, 1.0);
-    std::vector<Eigen::Vector3f> points;
-    const double cx = 2.0, cy = -3.4, roof = -0.3;
-    for (int i = 0; i < 400; ++i) {
-        points.emplace_back(float(cx - 2.25 + 4.5 * u(rng)), float(cy + 0.9),
-                            float(-1.6 + (roof - 0.05 + 1.6) * u(rng)));
-    }
-    for (const double end : {-2.25, 2.25}) {
-        for (int i = 0; i < 100; ++i) {
-            points.emplace_back(float(cx + end), float(cy - 0.9 + 1.8 * u(rng)),
-                                float(-1.6 + (roof - 0.05 + 1.6) * u(rng)));
-        }
-    }
-    for (double e = 0.02; e < 0.2; e += 0.02) {
-        const double r = -roof / std::tan(e);
-        for (double a = 0.0; a < 2.0 * std::numbers::pi; a += std::numbers::pi / 900.0) {
-            const double x = sensor_x + r * std::cos(a), y = r * std::sin(a);
-            if (std::abs(x - cx) <= 2.25 && std::abs(y - cy) <= 0.9) {
-                points.emplace_back(float(x), float(y), float(roof));
-            }
-        }
-    }
-    return ToPoints(points);
-}
-
 TEST(ScanMotion, ARoofUnderTheSensorDoesNotReadTheRingsMotion) {
     // The ego drives at 6 m/s along x past a parked car. The rings on the car's roof move with
     // the sensor; the car's near side is a line that matches at any shift along it. With the
@@ -373,34 +334,8 @@ TEST(ScanMotion, ARoofUnderTheSensorDoesNotReadTheRingsMotion) {
     EXPECT_GT(EstimateScanMotion(now, car, past, 30.0, deep).points, 0);
 }
 
-// The same through ScanVelocitiesOf, as detect measures a frame: the clearance is a vehicle's.
-// A bicycle box (fast enough to follow the ego, not a vehicle) keeps its whole band and so
-// reads the rings' motion, where the same box as a car stands still.
-TEST(ScanMotion, OnlyVehiclesLeaveTheirRoofOut) {
-    const double ego_speed = 6.0;
-    Frame frame;
-    frame.timestamp = 1'000'000;
-    frame.points = RoofRingScan(0.0, 7);
-    for (const double age : {0.05, 0.1, 0.15, 0.2}) {
-        PastScan scan;
-        scan.timestamp = frame.timestamp - int64_t(std::llround(age * 1e6));
-        const double sensor_x = -ego_speed * age;
-        scan.T_global_lidar = Transform::Identity();
-        scan.T_global_lidar.translation() = Eigen::Vector3d(sensor_x, 0.0, 0.0);
-        scan.points = RoofRingScan(sensor_x, uint32_t(100 + 1000 * age));
-        scan.points.row(0).array() -= float(sensor_x);  // into that scan's own LiDAR frame
-        frame.past_scans.push_back(scan);
-    }
-    Box3D box = CarBox(2.0, -3.4);
-    box.center.z() = -1.8 + 0.75;
-    const std::vector<ScanVelocity> v = ScanVelocitiesOf(frame, {box, box}, {"car", "bicycle"});
-    ASSERT_EQ(v.size(), 2u);
-    ASSERT_TRUE(v[0].velocity_global.allFinite());
-    EXPECT_LT(v[0].velocity_global.norm(), 0.3);
-    ASSERT_TRUE(v[1].velocity_global.allFinite());
-    EXPECT_GT(v[1].velocity_global.norm(), 3.0);
-    EXPECT_GT(v[1].points, v[0].points);
-}
+// The same through ScanVelocitiesOf on a frame, as detect measures it (the clearance is a
+// vehicle's): tests/workflows/test_scan_velocity.cpp.
 
 TEST(ScanMotion, NonFinitePointsAreLeftOut) {
     const std::vector<Eigen::Vector2d> starts = {{8.0, -4.0}};
