@@ -5,7 +5,8 @@ include(GoogleTest)
 # the frustum3d binary) and tests/inputs/ (every parser of outside input at once). Each test file
 # is its own executable, so failures are easy to place, and links only its folder's library (and,
 # through it, the layers below) with the support of that level (tests/support/):
-#   frustum3d_test_support      core: ../shared, scratch folders, whole files, a forward camera
+#   frustum3d_test_support      core: ../shared, scratch folders, whole files, a forward camera,
+#                               the scenes two levels share (detector, scan motion, ESF)
 #   frustum3d_test_support_io   io and up: DatasetErrorOf
 #   frustum3d_test_support_cli  RunCli, the frustum3d binary of this build tree (no library)
 add_library(frustum3d_test_support STATIC support/testing_support.cpp support/scan_scenes.cpp
@@ -124,8 +125,6 @@ foreach(name test_plausibility test_staged_output test_synth_workflows)
     target_link_libraries(${name} PRIVATE frustum3d_test_support_cli)
     add_dependencies(${name} frustum3d)
 endforeach()
-
-# Tests that still link a layer above their folder's, until their cases move (issue 38, item 6).
 
 # The viewer's browser test clicks through the DevTools protocol with Node (found with npm).
 target_compile_definitions(test_viewer PRIVATE FRUSTUM3D_NODE="${FRUSTUM3D_NODE}"
