@@ -1,4 +1,5 @@
-// The feature block registry: a new block is its own file plus one line here.
+// The feature block registry: a new block is its own file plus one line in
+// FRUSTUM3D_FEATURE_BLOCKS here.
 
 #include <stdexcept>
 
@@ -6,13 +7,20 @@
 
 namespace frustum3d {
 
-// Defined in each block's own file.
-std::unique_ptr<FeatureBlock> MakeEsfBlock(const FeatureConfig& config);
-std::unique_ptr<FeatureBlock> MakeStatisticsBlock(const FeatureConfig& config);
-std::unique_ptr<FeatureBlock> MakeRayBlock(const FeatureConfig& config);
-std::unique_ptr<FeatureBlock> MakeShapeBlock(const FeatureConfig& config);
-std::unique_ptr<FeatureBlock> MakeProposalBlock(const FeatureConfig& config);
-std::unique_ptr<FeatureBlock> MakeGridBlock(const FeatureConfig& config);
+// The registry: one line per block, its name and the function that makes it (defined in the
+// block's own file). The list is expanded twice: the declarations, then the table.
+#define FRUSTUM3D_FEATURE_BLOCKS(BLOCK)      \
+    BLOCK("esf", MakeEsfBlock)               \
+    BLOCK("grid", MakeGridBlock)             \
+    BLOCK("statistics", MakeStatisticsBlock) \
+    BLOCK("ray", MakeRayBlock)               \
+    BLOCK("shape", MakeShapeBlock)           \
+    BLOCK("proposal", MakeProposalBlock)
+
+#define FRUSTUM3D_DECLARE_BLOCK(name, make) \
+    std::unique_ptr<FeatureBlock> make(const FeatureConfig& config);
+FRUSTUM3D_FEATURE_BLOCKS(FRUSTUM3D_DECLARE_BLOCK)
+#undef FRUSTUM3D_DECLARE_BLOCK
 
 namespace {
 
@@ -21,10 +29,10 @@ struct BlockEntry {
     std::unique_ptr<FeatureBlock> (*make)(const FeatureConfig&);
 };
 
-constexpr BlockEntry kBlocks[] = {
-    {"esf", MakeEsfBlock}, {"grid", MakeGridBlock},   {"statistics", MakeStatisticsBlock},
-    {"ray", MakeRayBlock}, {"shape", MakeShapeBlock}, {"proposal", MakeProposalBlock},
-};
+#define FRUSTUM3D_BLOCK_ENTRY(name, make) {name, make},
+constexpr BlockEntry kBlocks[] = {FRUSTUM3D_FEATURE_BLOCKS(FRUSTUM3D_BLOCK_ENTRY)};
+#undef FRUSTUM3D_BLOCK_ENTRY
+#undef FRUSTUM3D_FEATURE_BLOCKS
 
 }  // namespace
 

@@ -1,4 +1,4 @@
-// The learner registry: a new learner is its own file plus one line here.
+// The learner registry: a new learner is its own file plus one line in FRUSTUM3D_LEARNERS here.
 
 #include <stdexcept>
 
@@ -6,13 +6,18 @@
 
 namespace frustum3d {
 
-// Defined in each learner's own file.
-std::unique_ptr<Learner> MakeSvrLearner(const LearnerConfig& config);
-std::unique_ptr<Learner> LoadSvrLearner(const Settings& settings, const Parameters& parameters);
-std::unique_ptr<Learner> MakeGbdtLearner(const LearnerConfig& config);
-std::unique_ptr<Learner> LoadGbdtLearner(const Settings& settings, const Parameters& parameters);
-std::unique_ptr<Learner> MakeMeanLearner(const LearnerConfig& config);
-std::unique_ptr<Learner> LoadMeanLearner(const Settings& settings, const Parameters& parameters);
+// The registry: one line per learner, its kind and the functions that make and load it (defined
+// in the learner's own file). The list is expanded twice: the declarations, then the table.
+#define FRUSTUM3D_LEARNERS(LEARNER)                   \
+    LEARNER("svr", MakeSvrLearner, LoadSvrLearner)    \
+    LEARNER("gbdt", MakeGbdtLearner, LoadGbdtLearner) \
+    LEARNER("mean", MakeMeanLearner, LoadMeanLearner)
+
+#define FRUSTUM3D_DECLARE_LEARNER(kind, make, load)             \
+    std::unique_ptr<Learner> make(const LearnerConfig& config); \
+    std::unique_ptr<Learner> load(const Settings& settings, const Parameters& parameters);
+FRUSTUM3D_LEARNERS(FRUSTUM3D_DECLARE_LEARNER)
+#undef FRUSTUM3D_DECLARE_LEARNER
 
 namespace {
 
@@ -22,11 +27,10 @@ struct LearnerEntry {
     std::unique_ptr<Learner> (*load)(const Settings&, const Parameters&);
 };
 
-constexpr LearnerEntry kLearners[] = {
-    {"svr", MakeSvrLearner, LoadSvrLearner},
-    {"gbdt", MakeGbdtLearner, LoadGbdtLearner},
-    {"mean", MakeMeanLearner, LoadMeanLearner},
-};
+#define FRUSTUM3D_LEARNER_ENTRY(kind, make, load) {kind, make, load},
+constexpr LearnerEntry kLearners[] = {FRUSTUM3D_LEARNERS(FRUSTUM3D_LEARNER_ENTRY)};
+#undef FRUSTUM3D_LEARNER_ENTRY
+#undef FRUSTUM3D_LEARNERS
 
 const LearnerEntry& Find(const std::string& kind) {
     for (const LearnerEntry& entry : kLearners) {
