@@ -15,7 +15,8 @@ namespace frustum3d {
     BLOCK("statistics", MakeStatisticsBlock) \
     BLOCK("ray", MakeRayBlock)               \
     BLOCK("shape", MakeShapeBlock)           \
-    BLOCK("proposal", MakeProposalBlock)
+    BLOCK("proposal", MakeProposalBlock)     \
+    /* a new block: one line above this one */
 
 #define FRUSTUM3D_DECLARE_BLOCK(name, make) \
     std::unique_ptr<FeatureBlock> make(const FeatureConfig& config);

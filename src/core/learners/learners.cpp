@@ -11,7 +11,8 @@ namespace frustum3d {
 #define FRUSTUM3D_LEARNERS(LEARNER)                   \
     LEARNER("svr", MakeSvrLearner, LoadSvrLearner)    \
     LEARNER("gbdt", MakeGbdtLearner, LoadGbdtLearner) \
-    LEARNER("mean", MakeMeanLearner, LoadMeanLearner)
+    LEARNER("mean", MakeMeanLearner, LoadMeanLearner) \
+    /* a new learner: one line above this one */
 
 #define FRUSTUM3D_DECLARE_LEARNER(kind, make, load)             \
     std::unique_ptr<Learner> make(const LearnerConfig& config); \
