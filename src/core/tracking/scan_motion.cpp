@@ -219,7 +219,9 @@ class MatchGrid {
     void Dilate(int radius, MatchGrid* out) const {
         *out = *this;
         std::vector<float>& rows = out->match_;
-        std::vector<float> line(size_t(std::max(nx_, ny_)));
+        // Per thread, so that the line keeps its capacity from box to box.
+        thread_local std::vector<float> line;
+        line.resize(size_t(std::max(nx_, ny_)));
         // Rows, then columns: the square's maximum is the maximum of the rows' maxima.
         for (int y = 0; y < ny_; ++y) {
             float* row = rows.data() + size_t(y) * size_t(nx_);
